@@ -1,0 +1,2 @@
+//! criterion benchmarks of the kinematics.
+fn main() {}

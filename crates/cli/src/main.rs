@@ -1,0 +1,3 @@
+//! The `multipoint` command line.
+
+fn main() {}

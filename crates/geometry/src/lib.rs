@@ -1,0 +1,1 @@
+//! Link and obstacle shapes on parry3d, distances, and the rule that turns nearest points into virtual end-points
