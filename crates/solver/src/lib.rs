@@ -1,1 +1,28 @@
-//! Joint stiffness for multi-point compliance: the paper's weighted least squares, baselines, and the exact closed-chain variant
+#![doc = include_str!("../README.md")]
+
+mod active_stiffness;
+mod error;
+mod evaluate;
+mod exact;
+mod fit;
+mod free_end;
+mod linalg;
+mod model;
+mod paper;
+mod problem;
+mod solution;
+mod solve;
+mod workspace;
+
+pub use active_stiffness::active_stiffness;
+pub use error::{Axis, Error};
+pub use evaluate::{evaluate, BOUNDED_TOLERANCE};
+pub use exact::exact;
+pub use fit::{fit_factored, fit_realizable};
+pub use free_end::free_end;
+pub use linalg::{full_rank_factorization, pseudo_inverse};
+pub use paper::paper;
+pub use problem::{Method, Options, Problem, DEFAULT_RANK_TOLERANCE, SYMMETRY_TOLERANCE};
+pub use solution::{Evaluation, Solution};
+pub use solve::{solve, solve_with};
+pub use workspace::Workspace;

@@ -1,0 +1,79 @@
+//! The exact closed-chain variant (METHOD.md sec. 5).
+
+use nalgebra::DMatrix;
+
+use crate::fit::fit_core;
+use crate::linalg::{SymmetricDecomposition, TruncatedSvd};
+use crate::model::{finish, Fitted, ModelMap};
+use crate::problem::symmetrized;
+use crate::{Error, Method, Problem, Solution, Workspace};
+
+/// Joint stiffness that makes the *true* closed-chain compliance meet the target
+/// (METHOD.md sec. 5): `C_theta` minimises `||W (C* - A C_theta A^T) W^T||_F` by the
+/// least squares of eq. (27)-(28) with `A^T` in the role of `J_j`; then
+/// `K_theta = C_theta^+ + k_null (I - A^+ A)` and `K_j = K_theta - J_m^T K_o J_m`.
+/// `k_null` = [`Options::null_space_stiffness`](crate::Options), default
+/// `mean(diag(A^T K* A))`, gives the self-motion a positive stiffness.
+///
+/// When `A` has full row rank (`rank A = r`) the closed chain shows `C_true = C*` exactly.
+/// Reports eq. (25)/(26) at this `K_j` (the free-end model without an object) and
+/// `rank = rank A`.
+///
+/// # Errors
+///
+/// Everything [`Problem::validate`] reports; [`Error::NoConvergence`] if a decomposition
+/// fails.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::{DMatrix, DVector};
+/// use solver::{Options, Problem, Workspace};
+/// // Two joints, one 1-D contact with a 100 N/m object, target 1/300 m/N.
+/// let jm = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+/// let p = Problem::new(
+///     DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 0.0]), DMatrix::from_row_slice(1, 3, &[0.0, 0.0, 1.0]),
+///     jm.clone(), jm, Some(DMatrix::from_element(1, 1, 100.0)),
+///     DMatrix::from_element(1, 1, 1.0 / 300.0), DVector::from_element(1, 1.0),
+///     0..1, vec![0], Options::default(),
+/// ).unwrap();
+/// let s = solver::exact(&p, &mut Workspace::new()).unwrap();
+/// approx::assert_relative_eq!(s.evaluation.true_compliance.unwrap()[(0, 0)], 1.0 / 300.0, epsilon = 1e-12);
+/// assert!(s.evaluation.stable);
+/// ```
+pub fn exact(problem: &Problem, _ws: &mut Workspace) -> Result<Solution, Error> {
+    let prepared = problem.prepare()?;
+    let tol = problem.options.rank_tolerance;
+    let m = problem.dof();
+    let a = TruncatedSvd::new(&problem.a, tol, "a")?;
+    // A^T = V S U^T: T = V S, U = U^T, so (T^T)^+ = V S^-1.
+    let mut p = a.v.clone();
+    for (mut col, s) in p.column_iter_mut().zip(a.sigma.iter()) {
+        col /= *s;
+    }
+    let c_theta = fit_core(&p, &a.u, &problem.weights, &problem.target_compliance)?;
+    let k_null = match problem.options.null_space_stiffness {
+        Some(k) => k,
+        None => {
+            let akt = problem.a.tr_mul(&(&prepared.target_stiffness * &problem.a));
+            akt.trace() / m as f64
+        }
+    };
+    let c_eig = SymmetricDecomposition::new(&c_theta, "closed_chain_compliance")?;
+    let null_projector = DMatrix::identity(m, m) - &a.v * a.v.transpose();
+    let k_theta = c_eig.pseudo_inverse(tol) + null_projector * k_null;
+    let mut joint_stiffness = k_theta;
+    if problem.object_stiffness.is_some() {
+        let jm = &problem.jm;
+        joint_stiffness -= jm.tr_mul(&(&prepared.object_stiffness * jm));
+    }
+    let joint_stiffness = symmetrized(joint_stiffness);
+    let map = ModelMap::for_problem(problem, &prepared, &a)?;
+    let fitted = Fitted {
+        method: Method::Exact,
+        joint_stiffness,
+        rank: a.rank(),
+        fitted_rows: problem.target_rows(),
+    };
+    finish(problem, prepared, &map, fitted)
+}

@@ -1,0 +1,63 @@
+//! The paper's method, eq. (22)-(31).
+
+use crate::fit::fit_core;
+use crate::free_end::free_end_as;
+use crate::linalg::TruncatedSvd;
+use crate::model::{finish, Fitted, ModelMap};
+use crate::{Error, Method, Problem, Solution, Workspace};
+
+/// The paper's joint stiffness (eq. 22-31): `J = J_0^+ + J_1^+` (23) split into `J_j` (first m
+/// rows) and `J_o` (last l) (24), then the weighted least squares (27)-(28) of
+/// `G = ||W (K* - J_o^T K_o J_o - J_j^T K_j J_j) W^T||_F` (26) through the rank-revealing
+/// full-rank factorisation `J_j = T U` from its SVD, with `rank_tolerance`. When
+/// `rank J_j = r` this is eq. (30) and `G = 0` (`realizable`). `C_j = K_j^+` (31).
+///
+/// Reports `rank = rank J_j`. Without an object (`object_stiffness: None`) this is
+/// [`free_end`](crate::free_end) (DESIGN.md), reported as [`Method::Paper`].
+///
+/// # Errors
+///
+/// Everything [`Problem::validate`] reports; [`Error::NoConvergence`] if a decomposition
+/// fails.
+///
+/// # Examples
+///
+/// ```
+/// use nalgebra::{DMatrix, DVector};
+/// use solver::{Options, Problem, Workspace};
+/// // One joint pushing a 1-D object of 100 N/m; target contact stiffness 300 N/m.
+/// let jm = DMatrix::from_element(1, 1, 1.0);
+/// let p = Problem::new(
+///     DMatrix::from_row_slice(1, 2, &[1.0, 0.0]), DMatrix::from_row_slice(1, 2, &[0.0, 1.0]),
+///     jm.clone(), jm, Some(DMatrix::from_element(1, 1, 100.0)),
+///     DMatrix::from_element(1, 1, 1.0 / 300.0), DVector::from_element(1, 1.0),
+///     0..1, vec![0], Options::default(),
+/// ).unwrap();
+/// let s = solver::paper(&p, &mut Workspace::new()).unwrap();
+/// // K_j = J_m^T (K*_c - K_o) J_m = 200; the closed chain then shows C*.
+/// approx::assert_relative_eq!(s.joint_stiffness[(0, 0)], 200.0, epsilon = 1e-9);
+/// approx::assert_relative_eq!(s.evaluation.true_compliance.unwrap()[(0, 0)], 1.0 / 300.0, epsilon = 1e-12);
+/// ```
+pub fn paper(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
+    let prepared = problem.prepare()?;
+    if problem.object_stiffness.is_none() {
+        return free_end_as(problem, prepared, Method::Paper, ws);
+    }
+    let tol = problem.options.rank_tolerance;
+    let map = ModelMap::paper(problem, &prepared)?;
+    // J_j = U S V^T: T = U S, U = V^T, so (T^T)^+ = U S^-1.
+    let svd = TruncatedSvd::new(&map.jj, tol, "j_j")?;
+    let mut p = svd.u.clone();
+    for (mut col, s) in p.column_iter_mut().zip(svd.sigma.iter()) {
+        col /= *s;
+    }
+    let d = map.arm_target(&prepared.target_stiffness);
+    let joint_stiffness = fit_core(&p, &svd.v, &problem.weights, &d)?;
+    let fitted = Fitted {
+        method: Method::Paper,
+        joint_stiffness,
+        rank: svd.rank(),
+        fitted_rows: problem.target_rows(),
+    };
+    finish(problem, prepared, &map, fitted)
+}
