@@ -1,0 +1,478 @@
+//! A [`Chain`]: the movable joints between a base link and a tip link, ordered base → tip,
+//! with everything else below the base carried rigidly.
+//!
+//! Internally the chain is a tree of *segments* (one per moving joint, `parents[i] < i`):
+//! the joints on the path base → tip, plus any mimic joint off the path whose leader is
+//! a chain joint (its links really move with the chain). Each segment drives one chain
+//! variable `q[k]` with `q_joint = multiplier * q[k] + offset`, so a mimic joint folds
+//! into its leader's Jacobian column. Fixed joints, and movable joints off the path, are
+//! folded into constant transforms at their locked values.
+
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::error::{Error, Result};
+use crate::model::{Inertial, Joint, JointId, JointKind, Limit, LinkId, Robot};
+
+/// How a segment moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Motion {
+    /// Rotation about the axis (revolute and continuous joints).
+    Revolute,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+/// One moving joint of the chain's tree.
+#[derive(Debug, Clone)]
+pub struct Segment {
+    /// The URDF joint.
+    pub joint: JointId,
+    /// Its name.
+    pub name: String,
+    /// How it moves.
+    pub motion: Motion,
+    /// The parent segment (`None`: the base).
+    pub parent: Option<usize>,
+    /// `pose_parent_joint`: the joint frame at zero position in the parent segment's
+    /// frame (or the base frame), with fixed and locked joints folded in.
+    pub pose_parent_joint: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// The chain variable `q[variable]` that drives it.
+    pub variable: usize,
+    /// `q_joint = multiplier * q[variable] + offset` (1 and 0 for the variable's own joint).
+    pub multiplier: f64,
+    /// See `multiplier` [rad or m].
+    pub offset: f64,
+}
+
+/// One chain variable: an independent movable joint on the path base → tip.
+#[derive(Debug, Clone)]
+pub struct Variable {
+    /// The URDF joint.
+    pub joint: JointId,
+    /// Its name.
+    pub name: String,
+    /// Its type (revolute, continuous or prismatic).
+    pub kind: JointKind,
+    /// The segment of its own joint.
+    pub segment: usize,
+    /// URDF limits, if any.
+    pub limit: Option<Limit>,
+    /// URDF viscous damping [N m s/rad or N s/m].
+    pub damping: f64,
+}
+
+/// A link carried by the chain.
+#[derive(Debug, Clone)]
+pub struct ChainLink {
+    /// Its URDF name.
+    pub name: String,
+    /// The segment whose motion it follows (`None`: rigid with the base).
+    pub segment: Option<usize>,
+    /// `pose_segment_link`: the link frame in that segment's frame (or the base frame).
+    pub pose_segment_link: Isometry3<f64>,
+    /// Mass properties, if any.
+    pub inertial: Option<Inertial>,
+}
+
+/// The movable joints between a base and a tip link. See the module docs.
+#[derive(Debug, Clone)]
+pub struct Chain {
+    pub(crate) source: String,
+    pub(crate) base: LinkId,
+    pub(crate) tip: LinkId,
+    pub(crate) link_names: Vec<String>,
+    pub(crate) segments: Vec<Segment>,
+    pub(crate) variables: Vec<Variable>,
+    /// Indexed by `LinkId`; `None` for links the chain does not carry.
+    pub(crate) links: Vec<Option<ChainLink>>,
+    /// Carried links in topological order (parents first).
+    pub(crate) carried: Vec<LinkId>,
+    /// Links on the path base → tip.
+    pub(crate) path: Vec<LinkId>,
+}
+
+fn joint_motion(joint: &Joint, value: f64) -> Isometry3<f64> {
+    match joint.kind {
+        JointKind::Revolute | JointKind::Continuous => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&joint.axis, value),
+        ),
+        JointKind::Prismatic => Isometry3::from_parts(
+            Translation3::from(joint.axis.into_inner() * value),
+            UnitQuaternion::identity(),
+        ),
+        JointKind::Fixed | JointKind::Floating | JointKind::Planar | JointKind::Spherical => {
+            Isometry3::identity()
+        }
+    }
+}
+
+/// What drives a joint once the chain is chosen.
+#[derive(Clone, Copy)]
+enum Drive {
+    /// `multiplier * q[variable] + offset`.
+    Variable {
+        variable: usize,
+        multiplier: f64,
+        offset: f64,
+    },
+    /// A constant value.
+    Locked(f64),
+}
+
+impl Robot {
+    /// The chain from `base` to `tip`, with every joint off the path locked at 0.
+    ///
+    /// # Errors
+    /// Unknown link names, a base that is not an ancestor of the tip
+    /// ([`Error::NotAncestor`]), a floating, planar or spherical joint on the path
+    /// ([`Error::UnsupportedJoint`]).
+    ///
+    /// # Examples
+    /// ```
+    /// use multipoint_kinematics::{LoadOptions, Robot};
+    /// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
+    /// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).unwrap();
+    /// let chain = robot.chain("base_link", "link3").unwrap();
+    /// assert_eq!(chain.joint_names(), ["joint1", "joint2", "joint3"]);
+    /// ```
+    pub fn chain(&self, base: &str, tip: &str) -> Result<Chain> {
+        self.chain_with_locked(base, tip, &[])
+    }
+
+    /// The chain from `base` to `tip`; joints off the chain take the values in `locked`
+    /// (0 for those not named). Values named for the chain's own variables are ignored
+    /// here: they are `q`.
+    ///
+    /// # Errors
+    /// As [`Robot::chain`], and [`Error::UnknownJoint`] for a locked name the robot
+    /// does not have, [`Error::NonFiniteInput`] for a NaN value.
+    pub fn chain_with_locked(
+        &self,
+        base: &str,
+        tip: &str,
+        locked: &[(String, f64)],
+    ) -> Result<Chain> {
+        let base_id = self.link_id(base)?;
+        let tip_id = self.link_id(tip)?;
+        let mut locked_values = vec![0.0; self.joints.len()];
+        for (index, (name, value)) in locked.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(Error::NonFiniteInput {
+                    what: "locked joint values",
+                    index,
+                });
+            }
+            locked_values[self.joint_id(name)?.0] = *value;
+        }
+
+        // The path, tip → base.
+        let mut path = vec![tip_id];
+        let mut on_path = vec![false; self.joints.len()];
+        let mut cur = tip_id;
+        while cur != base_id {
+            let Some(j) = self.links[cur.0].parent_joint else {
+                return Err(Error::NotAncestor {
+                    file: self.source.clone(),
+                    base: base.to_owned(),
+                    tip: tip.to_owned(),
+                });
+            };
+            on_path[j.0] = true;
+            cur = self.joints[j.0].parent;
+            path.push(cur);
+        }
+        path.reverse();
+
+        // Variables: independent movable joints on the path, base → tip.
+        let mut variables = Vec::new();
+        let mut variable_of = vec![None; self.joints.len()];
+        for link in &path[1..] {
+            let jid = self.links[link.0]
+                .parent_joint
+                .expect("path links below the base have a parent joint");
+            let joint = &self.joints[jid.0];
+            match joint.kind {
+                JointKind::Floating | JointKind::Planar | JointKind::Spherical => {
+                    return Err(Error::UnsupportedJoint {
+                        file: self.source.clone(),
+                        joint: joint.name.clone(),
+                        kind: joint.kind.name(),
+                        line: joint.line,
+                    });
+                }
+                JointKind::Fixed => {}
+                _ if joint.mimic.is_some() => {}
+                _ => {
+                    variable_of[jid.0] = Some(variables.len());
+                    variables.push(Variable {
+                        joint: jid,
+                        name: joint.name.clone(),
+                        kind: joint.kind,
+                        segment: usize::MAX, // set below
+                        limit: joint.limit,
+                        damping: joint.damping,
+                    });
+                }
+            }
+        }
+
+        // What drives each joint: a variable (through any mimic relations) or a constant.
+        let drive = |jid: JointId| -> Drive {
+            let (mut multiplier, mut offset, mut cur) = (1.0, 0.0, jid);
+            // Mimic relations were checked acyclic at load; each step composes
+            // q_cur = m q_leader + o into the accumulated affine map.
+            while let Some(m) = self.joints[cur.0].mimic {
+                offset += multiplier * m.offset;
+                multiplier *= m.multiplier;
+                cur = m.leader;
+            }
+            match variable_of[cur.0] {
+                Some(variable) => Drive::Variable {
+                    variable,
+                    multiplier,
+                    offset,
+                },
+                None => Drive::Locked(multiplier * locked_values[cur.0] + offset),
+            }
+        };
+
+        let mut links: Vec<Option<ChainLink>> = vec![None; self.links.len()];
+        let mut segments: Vec<Segment> = Vec::new();
+        let mut carried = Vec::new();
+        let mk_link = |id: LinkId, segment, pose| ChainLink {
+            name: self.links[id.0].name.clone(),
+            segment,
+            pose_segment_link: pose,
+            inertial: self.links[id.0].inertial,
+        };
+        links[base_id.0] = Some(mk_link(base_id, None, Isometry3::identity()));
+        let mut stack = vec![base_id];
+        while let Some(lid) = stack.pop() {
+            carried.push(lid);
+            let (parent_segment, pose_seg_parent) = {
+                let l = links[lid.0].as_ref().expect("pushed links are filled");
+                (l.segment, l.pose_segment_link)
+            };
+            for &jid in self.links[lid.0].child_joints.iter().rev() {
+                let joint = &self.joints[jid.0];
+                let moving = joint.kind.is_one_dof() && (on_path[jid.0] || joint.mimic.is_some());
+                let entry = match drive(jid) {
+                    Drive::Variable {
+                        variable,
+                        multiplier,
+                        offset,
+                    } if moving => {
+                        let index = segments.len();
+                        if variable_of[jid.0].is_some() {
+                            variables[variable].segment = index;
+                        }
+                        segments.push(Segment {
+                            joint: jid,
+                            name: joint.name.clone(),
+                            motion: if joint.kind == JointKind::Prismatic {
+                                Motion::Prismatic
+                            } else {
+                                Motion::Revolute
+                            },
+                            parent: parent_segment,
+                            pose_parent_joint: pose_seg_parent * joint.origin,
+                            axis: joint.axis,
+                            variable,
+                            multiplier,
+                            offset,
+                        });
+                        mk_link(joint.child, Some(index), Isometry3::identity())
+                    }
+                    Drive::Variable { .. } => {
+                        unreachable!(
+                            "only one-dof path joints and mimic joints are driven by variables"
+                        )
+                    }
+                    Drive::Locked(value) => mk_link(
+                        joint.child,
+                        parent_segment,
+                        pose_seg_parent * joint.origin * joint_motion(joint, value),
+                    ),
+                };
+                links[joint.child.0] = Some(entry);
+                stack.push(joint.child);
+            }
+        }
+        debug_assert!(variables.iter().all(|v| v.segment != usize::MAX));
+        Ok(Chain {
+            source: self.source.clone(),
+            base: base_id,
+            tip: tip_id,
+            link_names: self.links.iter().map(|l| l.name.clone()).collect(),
+            segments,
+            variables,
+            links,
+            carried,
+            path,
+        })
+    }
+
+    /// The chain from `base` to `tip` at a full named joint state (as ROS publishes it):
+    /// names of chain joints give `q` (missing ones are 0), all other names lock their
+    /// joints at the given value. Returns the chain and `q`.
+    ///
+    /// # Errors
+    /// As [`Robot::chain_with_locked`]; a name the URDF does not have is
+    /// [`Error::UnknownJoint`].
+    pub fn chain_at(
+        &self,
+        base: &str,
+        tip: &str,
+        state: &[(String, f64)],
+    ) -> Result<(Chain, Vec<f64>)> {
+        let chain = self.chain_with_locked(base, tip, state)?;
+        let mut q = vec![0.0; chain.nq()];
+        for (name, value) in state {
+            if let Some(k) = chain.variables.iter().position(|v| &v.name == name) {
+                q[k] = *value;
+            }
+        }
+        Ok((chain, q))
+    }
+}
+
+impl Chain {
+    /// Number of chain variables (the length of `q`).
+    pub fn nq(&self) -> usize {
+        self.variables.len()
+    }
+
+    /// Number of velocity variables; equal to [`Chain::nq`] (every chain joint has one).
+    pub fn nv(&self) -> usize {
+        self.variables.len()
+    }
+
+    /// The chain variables, base → tip.
+    pub fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    /// Names of the chain variables, base → tip.
+    pub fn joint_names(&self) -> Vec<&str> {
+        self.variables.iter().map(|v| v.name.as_str()).collect()
+    }
+
+    /// The moving segments in topological order (`parent < index`).
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// The base link.
+    pub fn base(&self) -> LinkId {
+        self.base
+    }
+
+    /// The tip link.
+    pub fn tip(&self) -> LinkId {
+        self.tip
+    }
+
+    /// Name of a link of the robot the chain was made from.
+    pub fn link_name(&self, link: LinkId) -> &str {
+        &self.link_names[link.0]
+    }
+
+    /// The source file of the robot.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Links on the path base → tip.
+    pub fn path(&self) -> &[LinkId] {
+        &self.path
+    }
+
+    /// Every link the chain carries (below the base), parents first.
+    pub fn carried_links(&self) -> &[LinkId] {
+        &self.carried
+    }
+
+    /// The chain's view of a link.
+    ///
+    /// # Errors
+    /// [`Error::LinkNotOnChain`] for a link not below the base.
+    pub fn link(&self, link: LinkId) -> Result<&ChainLink> {
+        self.links
+            .get(link.0)
+            .and_then(Option::as_ref)
+            .ok_or_else(|| Error::LinkNotOnChain {
+                link: self
+                    .link_names
+                    .get(link.0)
+                    .cloned()
+                    .unwrap_or_else(|| format!("#{}", link.0)),
+                base: self.link_names[self.base.0].clone(),
+                tip: self.link_names[self.tip.0].clone(),
+            })
+    }
+
+    /// The link with this name, if the chain carries it.
+    ///
+    /// # Errors
+    /// [`Error::UnknownLink`] or [`Error::LinkNotOnChain`].
+    pub fn link_id(&self, name: &str) -> Result<LinkId> {
+        let id = self
+            .link_names
+            .iter()
+            .position(|n| n == name)
+            .map(LinkId)
+            .ok_or_else(|| Error::UnknownLink {
+                file: self.source.clone(),
+                name: name.to_owned(),
+            })?;
+        self.link(id)?;
+        Ok(id)
+    }
+
+    /// Whether segment `ancestor` moves segment `segment` (a segment moves itself).
+    pub fn segment_supports(&self, ancestor: usize, segment: usize) -> bool {
+        let mut cur = Some(segment);
+        while let Some(s) = cur {
+            if s == ancestor {
+                return true;
+            }
+            if s < ancestor {
+                return false; // parents have smaller indices
+            }
+            cur = self.segments[s].parent;
+        }
+        false
+    }
+
+    /// Whether segment `segment` moves link `link`.
+    ///
+    /// # Errors
+    /// [`Error::LinkNotOnChain`].
+    pub fn moves_link(&self, segment: usize, link: LinkId) -> Result<bool> {
+        Ok(self
+            .link(link)?
+            .segment
+            .is_some_and(|s| self.segment_supports(segment, s)))
+    }
+
+    /// Checks that `q` has the chain's length and finite entries.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] or [`Error::NonFiniteInput`] naming `what`.
+    pub fn check_vector(&self, what: &'static str, q: &[f64]) -> Result<()> {
+        if q.len() != self.nq() {
+            return Err(Error::Dimension {
+                what,
+                expected: self.nq(),
+                got: q.len(),
+            });
+        }
+        match q.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(Error::NonFiniteInput { what, index }),
+            None => Ok(()),
+        }
+    }
+}

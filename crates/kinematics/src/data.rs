@@ -1,0 +1,81 @@
+//! Reusable state for the kinematics algorithms, sized once from a chain.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+
+use crate::chain::Chain;
+use crate::model::LinkId;
+
+/// A point fixed on a link: model data, not a loose vector.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkPoint {
+    /// The link.
+    pub link: LinkId,
+    /// The point in the link's frame [m].
+    pub offset: Vector3<f64>,
+}
+
+impl LinkPoint {
+    /// A point on `link` at `offset` in its frame [m].
+    pub fn new(link: LinkId, offset: Vector3<f64>) -> Self {
+        LinkPoint { link, offset }
+    }
+}
+
+/// Poses of every segment and carried link in the chain's base frame, as written by
+/// [`crate::fk`]. Algorithms that need forward kinematics take `&Poses`.
+#[derive(Debug, Clone)]
+pub struct Poses {
+    /// `pose_base_segment` after the joint's motion, per segment.
+    pub(crate) segments: Vec<Isometry3<f64>>,
+    /// `pose_base_link` per robot link (identity for links the chain does not carry).
+    pub(crate) links: Vec<Isometry3<f64>>,
+    /// Joint positions of each segment [rad or m].
+    pub(crate) segment_q: Vec<f64>,
+}
+
+impl Poses {
+    /// `pose_base_segment`: frame of segment `s` (its joint frame, after the motion).
+    pub fn segment(&self, s: usize) -> &Isometry3<f64> {
+        &self.segments[s]
+    }
+
+    /// `pose_base_link`: the link's frame in the base frame.
+    pub fn link(&self, link: LinkId) -> &Isometry3<f64> {
+        &self.links[link.0]
+    }
+
+    /// A link point in the base frame [m].
+    pub fn point(&self, point: &LinkPoint) -> Point3<f64> {
+        self.links[point.link.0] * Point3::from(point.offset)
+    }
+
+    /// Joint position of segment `s` [rad or m] (mimic relations applied).
+    pub fn segment_position(&self, s: usize) -> f64 {
+        self.segment_q[s]
+    }
+}
+
+/// Scratch and results of the kinematics algorithms for one chain: made once with
+/// [`Data::new`], reused for every call without allocating.
+#[derive(Debug, Clone)]
+pub struct Data {
+    pub(crate) poses: Poses,
+}
+
+impl Data {
+    /// Data sized for `chain`.
+    pub fn new(chain: &Chain) -> Self {
+        Data {
+            poses: Poses {
+                segments: vec![Isometry3::identity(); chain.segments.len()],
+                links: vec![Isometry3::identity(); chain.links.len()],
+                segment_q: vec![0.0; chain.segments.len()],
+            },
+        }
+    }
+
+    /// The poses of the last [`crate::fk`] call.
+    pub fn poses(&self) -> &Poses {
+        &self.poses
+    }
+}

@@ -1,0 +1,220 @@
+//! The one error type of the kinematics crate.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong while loading a robot, extracting a chain or evaluating
+/// kinematics. Every variant names the file (`file`: a path, or `<string>` for URDF text
+/// given directly) and the element at fault, with its line where the XML gives one.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The URDF file could not be read.
+    #[error("cannot read URDF file {path}: {source}")]
+    Io {
+        /// The path that failed.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The text is not well-formed XML.
+    #[error("{file}:{line}:{column}: malformed XML: {message}")]
+    Xml {
+        /// The file.
+        file: String,
+        /// 1-based line.
+        line: u32,
+        /// 1-based column.
+        column: u32,
+        /// The XML parser's message.
+        message: String,
+    },
+    /// The XML is well formed but not a URDF urdf-rs can read (missing attribute, unknown
+    /// joint type, wrong number of vector components, ...).
+    #[error("{file}: invalid URDF: {message}")]
+    Urdf {
+        /// The file.
+        file: String,
+        /// urdf-rs's message.
+        message: String,
+    },
+    /// The robot has no `<link>`.
+    #[error("{file}: the robot has no links")]
+    NoLinks {
+        /// The file.
+        file: String,
+    },
+    /// Two links or two joints share a name.
+    #[error("{file}:{line}: duplicate {element} name '{name}' (first at line {first_line})")]
+    DuplicateName {
+        /// The file.
+        file: String,
+        /// `link` or `joint`.
+        element: &'static str,
+        /// The repeated name.
+        name: String,
+        /// Line of the second occurrence.
+        line: u32,
+        /// Line of the first occurrence.
+        first_line: u32,
+    },
+    /// A joint names a parent or child link that does not exist.
+    #[error("{file}:{line}: joint '{joint}' names {role} link '{link}', which does not exist")]
+    MissingLink {
+        /// The file.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// `parent` or `child`.
+        role: &'static str,
+        /// The missing link's name.
+        link: String,
+        /// Line of the joint.
+        line: u32,
+    },
+    /// A link is the child of more than one joint.
+    #[error(
+        "{file}:{line}: link '{link}' is the child of joint '{joint}' and of joint '{other_joint}'"
+    )]
+    MultipleParents {
+        /// The file.
+        file: String,
+        /// The link.
+        link: String,
+        /// The later joint.
+        joint: String,
+        /// The earlier joint.
+        other_joint: String,
+        /// Line of the later joint.
+        line: u32,
+    },
+    /// More than one link has no parent joint: the links do not form one tree.
+    #[error("{file}: the robot has several root links: {roots:?}")]
+    MultipleRoots {
+        /// The file.
+        file: String,
+        /// The parentless links.
+        roots: Vec<String>,
+    },
+    /// The joints form a cycle (a closed kinematic loop), which a URDF tree cannot hold.
+    #[error("{file}:{line}: link '{link}' lies on a cycle of joints (URDF must be a tree)")]
+    Cycle {
+        /// The file.
+        file: String,
+        /// A link on the cycle.
+        link: String,
+        /// Line of that link.
+        line: u32,
+    },
+    /// A joint axis of zero length.
+    #[error("{file}:{line}: joint '{joint}' has a zero axis")]
+    ZeroAxis {
+        /// The file.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// Line of the joint.
+        line: u32,
+    },
+    /// A number that is NaN or infinite where a finite one is required.
+    #[error("{file}:{line}: {element} '{name}': {field} is not finite")]
+    NonFinite {
+        /// The file.
+        file: String,
+        /// `link` or `joint`.
+        element: &'static str,
+        /// Its name.
+        name: String,
+        /// The attribute, e.g. `origin xyz`, `inertia ixx`, `limit lower`.
+        field: String,
+        /// Line of the element.
+        line: u32,
+    },
+    /// A mimic joint whose leader is missing, or mimic joints that follow each other in a
+    /// circle.
+    #[error("{file}:{line}: joint '{joint}' mimics '{leader}': {reason}")]
+    BadMimic {
+        /// The file.
+        file: String,
+        /// The mimic joint.
+        joint: String,
+        /// The joint it names.
+        leader: String,
+        /// What is wrong.
+        reason: &'static str,
+        /// Line of the mimic joint.
+        line: u32,
+    },
+    /// A link name the robot does not have.
+    #[error("{file}: unknown link '{name}'")]
+    UnknownLink {
+        /// The file.
+        file: String,
+        /// The name asked for.
+        name: String,
+    },
+    /// A joint name the robot does not have.
+    #[error("{file}: unknown joint '{name}'")]
+    UnknownJoint {
+        /// The file.
+        file: String,
+        /// The name asked for.
+        name: String,
+    },
+    /// The requested base link is not an ancestor of the requested tip link.
+    #[error(
+        "{file}: link '{base}' is not an ancestor of link '{tip}', so there is no chain from it to the tip"
+    )]
+    NotAncestor {
+        /// The file.
+        file: String,
+        /// The base asked for.
+        base: String,
+        /// The tip asked for.
+        tip: String,
+    },
+    /// A joint type the chain cannot move through (floating, planar, spherical).
+    #[error(
+        "{file}:{line}: joint '{joint}' on the chain is {kind}: only revolute, continuous, prismatic and fixed joints are supported on a chain"
+    )]
+    UnsupportedJoint {
+        /// The file.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// Its type.
+        kind: &'static str,
+        /// Line of the joint.
+        line: u32,
+    },
+    /// A link that the chain does not carry (not below the base).
+    #[error("link '{link}' is not carried by the chain {base} -> {tip}")]
+    LinkNotOnChain {
+        /// The link.
+        link: String,
+        /// The chain's base.
+        base: String,
+        /// The chain's tip.
+        tip: String,
+    },
+    /// An input vector or matrix of the wrong size.
+    #[error("{what}: expected length {expected}, got {got}")]
+    Dimension {
+        /// What was given (e.g. `q`).
+        what: &'static str,
+        /// The size the chain needs.
+        expected: usize,
+        /// The size given.
+        got: usize,
+    },
+    /// A NaN or infinite input value.
+    #[error("{what}[{index}] is not finite")]
+    NonFiniteInput {
+        /// What was given (e.g. `q`).
+        what: &'static str,
+        /// The offending index.
+        index: usize,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = std::result::Result<T, Error>;

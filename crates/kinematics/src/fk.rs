@@ -1,0 +1,70 @@
+//! Forward kinematics of a chain.
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+
+use crate::chain::{Chain, Motion};
+use crate::data::{Data, Poses};
+use crate::error::Result;
+
+/// Forward kinematics: the pose of every segment and every carried link in the chain's
+/// base frame at joint positions `q` (length [`Chain::nq`], [rad or m]).
+///
+/// `pose_base_segment = pose_base_parent * pose_parent_joint * motion(q_joint)`, with
+/// `q_joint = multiplier * q[variable] + offset`; `pose_base_link = pose_base_segment *
+/// pose_segment_link`. Writes into `data`, allocates nothing, and returns the poses that
+/// [`crate::jacobian`] needs.
+///
+/// # Errors
+/// [`crate::Error::Dimension`] if `q` has the wrong length,
+/// [`crate::Error::NonFiniteInput`] for a NaN or infinite entry.
+///
+/// # Examples
+/// ```
+/// use multipoint_kinematics::{fk, Data, LoadOptions, Robot};
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
+/// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).unwrap();
+/// let chain = robot.chain("base_link", "link3").unwrap();
+/// let mut data = Data::new(&chain);
+/// let poses = fk(&chain, &mut data, &[0.0, 0.0, 0.0]).unwrap();
+/// // Stretched out along x: link3's frame sits at the sum of the first two lengths.
+/// let tip = poses.link(chain.tip()).translation.vector;
+/// assert!((tip.x - 0.55).abs() < 1e-12 && tip.y.abs() < 1e-12);
+/// ```
+pub fn fk<'d>(chain: &Chain, data: &'d mut Data, q: &[f64]) -> Result<&'d Poses> {
+    chain.check_vector("q", q)?;
+    debug_assert_eq!(
+        data.poses.segments.len(),
+        chain.segments.len(),
+        "Data was made for another chain"
+    );
+    let poses = &mut data.poses;
+    for (s, seg) in chain.segments.iter().enumerate() {
+        let value = seg.multiplier * q[seg.variable] + seg.offset;
+        let motion = match seg.motion {
+            Motion::Revolute => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&seg.axis, value),
+            ),
+            Motion::Prismatic => Isometry3::from_parts(
+                Translation3::from(seg.axis.into_inner() * value),
+                UnitQuaternion::identity(),
+            ),
+        };
+        let parent = match seg.parent {
+            Some(p) => poses.segments[p] * seg.pose_parent_joint,
+            None => seg.pose_parent_joint,
+        };
+        poses.segments[s] = parent * motion;
+        poses.segment_q[s] = value;
+    }
+    for &lid in &chain.carried {
+        let link = chain.links[lid.0]
+            .as_ref()
+            .expect("carried links are on the chain");
+        poses.links[lid.0] = match link.segment {
+            Some(s) => poses.segments[s] * link.pose_segment_link,
+            None => link.pose_segment_link,
+        };
+    }
+    Ok(&data.poses)
+}
