@@ -132,7 +132,7 @@ impl Robot {
     ///
     /// # Examples
     /// ```
-    /// use multipoint_kinematics::{LoadOptions, Robot};
+    /// use kinematics::{LoadOptions, Robot};
     /// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
     /// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).unwrap();
     /// let chain = robot.chain("base_link", "link3").unwrap();

@@ -20,7 +20,7 @@ use crate::error::Result;
 ///
 /// # Examples
 /// ```
-/// use multipoint_kinematics::{fk, Data, LoadOptions, Robot};
+/// use kinematics::{fk, Data, LoadOptions, Robot};
 /// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
 /// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).unwrap();
 /// let chain = robot.chain("base_link", "link3").unwrap();

@@ -57,7 +57,7 @@ pub fn segment_twist(
 ///
 /// # Examples
 /// ```
-/// use multipoint_kinematics::{fk, jacobian, Data, Frame, LinkPoint, LoadOptions, Robot};
+/// use kinematics::{fk, jacobian, Data, Frame, LinkPoint, LoadOptions, Robot};
 /// use nalgebra::Vector3;
 /// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
 /// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).unwrap();

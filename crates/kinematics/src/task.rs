@@ -43,7 +43,7 @@ impl TaskSpace {
     ///
     /// # Examples
     /// ```
-    /// use multipoint_kinematics::TaskSpace;
+    /// use kinematics::TaskSpace;
     /// use nalgebra::Matrix6xX;
     /// let j = Matrix6xX::from_fn(2, |r, c| (10 * r + c) as f64);
     /// let p = TaskSpace::Planar.project(&j);

@@ -75,7 +75,7 @@ impl Robot {
     ///
     /// # Examples
     /// ```
-    /// use multipoint_kinematics::{LoadOptions, Robot};
+    /// use kinematics::{LoadOptions, Robot};
     /// let robot = Robot::from_urdf_str(
     ///     r#"<robot name="r"><link name="a"/><link name="b"/>
     ///        <joint name="j" type="revolute"><parent link="a"/><child link="b"/>

@@ -1,1 +1,9 @@
-//! Virtual end-points and the virtual arms that split the closed chain at each point (Tsuji et al., section 2)
+#![doc = include_str!("../README.md")]
+
+pub mod arms;
+pub mod error;
+pub mod point;
+
+pub use arms::{compute_virtual_arms, VirtualArms};
+pub use error::Error;
+pub use point::{Points, VirtualPoint};
