@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Vector3};
 
-use kinematics::{jacobian_into, segment_twist, Chain, Frame, Poses};
+use kinematics::{Chain, Frame, Poses, jacobian_into, segment_twist};
 
 use crate::error::Error;
 use crate::point::Points;
@@ -91,7 +91,7 @@ pub fn compute_virtual_arms(
         .link(contact.point.link)
         .map_err(|source| Error::Kinematics {
             point: contact.name.clone(),
-            source,
+            source: Box::new(source),
         })?
         .segment;
     out.j0.fill(0.0);
@@ -107,7 +107,7 @@ pub fn compute_virtual_arms(
     )
     .map_err(|source| Error::Kinematics {
         point: contact.name.clone(),
-        source,
+        source: Box::new(source),
     })?;
     for (i, &row) in task_rows.iter().enumerate() {
         for c in 0..m {
@@ -119,7 +119,7 @@ pub fn compute_virtual_arms(
     for p in points.iter() {
         let err = |source| Error::Kinematics {
             point: p.name.clone(),
-            source,
+            source: Box::new(source),
         };
         let link = chain.link(p.point.link).map_err(err)?;
         let point_world = poses.point(&p.point);

@@ -10,10 +10,12 @@ pub enum Error {
         /// The point whose setup failed.
         point: String,
         /// The kinematics error.
-        source: kinematics::Error,
+        source: Box<kinematics::Error>,
     },
     /// A targeted row index is not below the task dimension, or is repeated.
-    #[error("point '{point}': rows {rows:?} must be distinct indices below the task dimension {dim}")]
+    #[error(
+        "point '{point}': rows {rows:?} must be distinct indices below the task dimension {dim}"
+    )]
     Rows {
         /// The point.
         point: String,

@@ -4,6 +4,6 @@ pub mod arms;
 pub mod error;
 pub mod point;
 
-pub use arms::{compute_virtual_arms, VirtualArms};
+pub use arms::{VirtualArms, compute_virtual_arms};
 pub use error::Error;
 pub use point::{Points, VirtualPoint};

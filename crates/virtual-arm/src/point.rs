@@ -44,7 +44,7 @@ impl VirtualPoint {
     ) -> Result<Self, Error> {
         let link = chain.link_id(link).map_err(|source| Error::Kinematics {
             point: name.to_owned(),
-            source,
+            source: Box::new(source),
         })?;
         let n = compliance_diagonal.len();
         Ok(VirtualPoint {
@@ -86,16 +86,22 @@ impl Points {
                 });
             }
             names.push(&p.name);
-            chain.link(p.point.link).map_err(|source| Error::Kinematics {
-                point: p.name.clone(),
-                source,
-            })?;
+            chain
+                .link(p.point.link)
+                .map_err(|source| Error::Kinematics {
+                    point: p.name.clone(),
+                    source: Box::new(source),
+                })?;
             if p.rows.is_empty() {
                 return Err(Error::NoRows {
                     point: p.name.clone(),
                 });
             }
-            let distinct = p.rows.iter().enumerate().all(|(i, r)| !p.rows[..i].contains(r));
+            let distinct = p
+                .rows
+                .iter()
+                .enumerate()
+                .all(|(i, r)| !p.rows[..i].contains(r));
             if !distinct || p.rows.iter().any(|&r| r >= l) {
                 return Err(Error::Rows {
                     point: p.name.clone(),
@@ -134,7 +140,9 @@ impl Points {
 
     /// All points in stacking order: the virtual end-points, then the contact.
     pub fn iter(&self) -> impl Iterator<Item = &VirtualPoint> {
-        self.virtual_points.iter().chain(std::iter::once(&self.contact))
+        self.virtual_points
+            .iter()
+            .chain(std::iter::once(&self.contact))
     }
 
     /// Number of points n (contact included).
