@@ -3,6 +3,7 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::chain::Chain;
+use crate::error::{Error, Result};
 use crate::model::LinkId;
 
 /// A point fixed on a link: model data, not a loose vector.
@@ -49,6 +50,25 @@ impl Poses {
         self.links[point.link.0] * Point3::from(point.offset)
     }
 
+    /// Checks that the poses were sized for a chain of this shape (same segments, same
+    /// robot links), so a mix-up of chains is an error instead of an index panic.
+    pub(crate) fn check(&self, chain: &Chain, what: &'static str) -> Result<()> {
+        let (expected, got) = if self.segments.len() != chain.segments.len() {
+            (chain.segments.len(), self.segments.len())
+        } else {
+            (chain.links.len(), self.links.len())
+        };
+        if expected == got {
+            Ok(())
+        } else {
+            Err(Error::Dimension {
+                what,
+                expected,
+                got,
+            })
+        }
+    }
+
     /// Joint position of segment `s` [rad or m] (mimic relations applied).
     pub fn segment_position(&self, s: usize) -> f64 {
         self.segment_q[s]
@@ -72,6 +92,11 @@ impl Data {
                 segment_q: vec![0.0; chain.segments.len()],
             },
         }
+    }
+
+    /// Checks that the data was made for a chain of this shape.
+    pub(crate) fn check(&self, chain: &Chain) -> Result<()> {
+        self.poses.check(chain, "data")
     }
 
     /// The poses of the last [`crate::fk`] call.

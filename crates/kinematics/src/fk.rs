@@ -16,7 +16,8 @@ use crate::error::Result;
 ///
 /// # Errors
 /// [`crate::Error::Dimension`] if `q` has the wrong length,
-/// [`crate::Error::NonFiniteInput`] for a NaN or infinite entry.
+/// [`crate::Error::NonFiniteInput`] for a NaN or infinite entry,
+/// [`crate::Error::Dimension`] (`what: "data"`) if `data` was made for another chain.
 ///
 /// # Examples
 /// ```
@@ -32,11 +33,7 @@ use crate::error::Result;
 /// ```
 pub fn fk<'d>(chain: &Chain, data: &'d mut Data, q: &[f64]) -> Result<&'d Poses> {
     chain.check_vector("q", q)?;
-    debug_assert_eq!(
-        data.poses.segments.len(),
-        chain.segments.len(),
-        "Data was made for another chain"
-    );
+    data.check(chain)?;
     let poses = &mut data.poses;
     for (s, seg) in chain.segments.iter().enumerate() {
         let value = seg.multiplier * q[seg.variable] + seg.offset;

@@ -53,7 +53,8 @@ pub fn segment_twist(
 /// Needs the [`Poses`] from [`crate::fk`] at the same `q`.
 ///
 /// # Errors
-/// [`Error::LinkNotOnChain`] if the chain does not carry the point's link.
+/// [`Error::LinkNotOnChain`] if the chain does not carry the point's link,
+/// [`Error::Dimension`] if `poses` come from another chain.
 ///
 /// # Examples
 /// ```
@@ -84,7 +85,8 @@ pub fn jacobian(
 /// [`jacobian`] into a caller-owned 6 × nq matrix, without allocating.
 ///
 /// # Errors
-/// [`Error::LinkNotOnChain`], or [`Error::Dimension`] if `out` does not have nq columns.
+/// [`Error::LinkNotOnChain`], or [`Error::Dimension`] if `out` does not have nq columns
+/// or `poses` come from another chain.
 pub fn jacobian_into(
     chain: &Chain,
     poses: &Poses,
@@ -99,6 +101,7 @@ pub fn jacobian_into(
             got: out.ncols(),
         });
     }
+    poses.check(chain, "poses")?;
     let link = chain.link(point.link)?;
     out.fill(0.0);
     let p = poses.point(point);

@@ -608,10 +608,20 @@ fn parse(text: &str, file: &str, options: &LoadOptions) -> Result<Robot> {
     let root = match roots.as_slice() {
         [root] => *root,
         [] => {
+            // Every link has exactly one parent, so walking up from any link must come
+            // back to a link already seen, and that one lies on a cycle (the first link
+            // may only hang below one).
+            let mut seen = vec![false; links.len()];
+            let mut cur = 0;
+            while !seen[cur] {
+                seen[cur] = true;
+                let parent = links[cur].parent_joint.expect("no link is a root here");
+                cur = joints[parent.0].parent.0;
+            }
             return Err(Error::Cycle {
                 file: file.to_owned(),
-                link: links[0].name.clone(),
-                line: links[0].line,
+                link: links[cur].name.clone(),
+                line: links[cur].line,
             });
         }
         _ => {

@@ -1,0 +1,671 @@
+//! Every error the crate returns, checked by kind and by what its message names, and the
+//! load warnings. Nothing here may panic: a mutated-URDF property test makes sure.
+
+mod common;
+
+use kinematics::{
+    Data, Error, Frame, LinkId, LinkPoint, LoadOptions, Robot, fk, jacobian, jacobian_into,
+};
+use nalgebra::{Matrix6xX, Vector3};
+use proptest::prelude::*;
+
+fn load(text: &str) -> Result<Robot, Error> {
+    Robot::from_urdf_str(text, &LoadOptions::default())
+}
+
+fn load_err(text: &str) -> (Error, String) {
+    let e = load(text).expect_err("this URDF must be rejected");
+    let msg = e.to_string();
+    (e, msg)
+}
+
+/// `lines` of joints and links, one element per line starting at line 2.
+fn robot(body: &[&str]) -> String {
+    format!("<robot name=\"r\">\n{}\n</robot>\n", body.join("\n"))
+}
+
+const LIMIT: &str = r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#;
+
+fn joint(name: &str, kind: &str, parent: &str, child: &str, extra: &str) -> String {
+    format!(
+        r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>{extra}</joint>"#
+    )
+}
+
+fn rev(name: &str, parent: &str, child: &str) -> String {
+    joint(
+        name,
+        "revolute",
+        parent,
+        child,
+        &format!(r#"<axis xyz="0 0 1"/>{LIMIT}"#),
+    )
+}
+
+fn link(name: &str) -> String {
+    format!(
+        r#"<link name="{name}"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#
+    )
+}
+
+#[test]
+fn malformed_xml_names_line() {
+    let text = "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\">\n</robot>\n";
+    let (e, msg) = load_err(text);
+    assert!(matches!(e, Error::Xml { line: 4, .. }), "{e:?}");
+    assert!(msg.starts_with("<string>:4:"), "{msg}");
+}
+
+#[test]
+fn non_robot_root_and_no_links() {
+    let (e, msg) = load_err("<model name=\"r\"/>");
+    assert!(matches!(e, Error::Urdf { .. }), "{e:?}");
+    assert!(msg.contains("<model>"), "{msg}");
+    let (e, _) = load_err("<robot name=\"r\"></robot>");
+    assert!(matches!(e, Error::NoLinks { .. }), "{e:?}");
+}
+
+#[test]
+fn unknown_joint_type_is_invalid_urdf() {
+    let text = robot(&[&link("a"), &link("b"), &joint("j", "hinge", "a", "b", "")]);
+    let (e, msg) = load_err(&text);
+    assert!(matches!(e, Error::Urdf { .. }), "{e:?}");
+    assert!(msg.contains("<string>"), "{msg}");
+}
+
+#[test]
+fn missing_file_is_io() {
+    let e = Robot::from_urdf_file("/nonexistent/robot.urdf", &LoadOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::Io { .. }), "{e:?}");
+    assert!(e.to_string().contains("/nonexistent/robot.urdf"));
+}
+
+#[test]
+fn joint_with_missing_parent_or_child() {
+    let text = robot(&[&link("a"), &link("b"), &rev("j", "nope", "b")]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::MissingLink { role: "parent", link, joint, line: 4, .. } if link == "nope" && joint == "j"),
+        "{e:?}"
+    );
+    assert!(
+        msg.contains(":4:") && msg.contains("'j'") && msg.contains("'nope'"),
+        "{msg}"
+    );
+    let text = robot(&[&link("a"), &link("b"), &rev("j", "a", "nope")]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::MissingLink { role: "child", link, .. } if link == "nope"),
+        "{e:?}"
+    );
+    assert!(msg.contains("child link 'nope'"), "{msg}");
+}
+
+#[test]
+fn link_with_two_parents() {
+    let text = robot(&[
+        &link("a"),
+        &link("b"),
+        &link("c"),
+        &rev("j1", "a", "c"),
+        &rev("j2", "b", "c"),
+    ]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::MultipleParents { link, joint, other_joint, line: 6, .. }
+        if link == "c" && joint == "j2" && other_joint == "j1"),
+        "{e:?}"
+    );
+    assert!(msg.contains("'c'") && msg.contains(":6:"), "{msg}");
+}
+
+#[test]
+fn cycle_beside_a_root() {
+    // r is the root; a and b hang from each other and from nothing else.
+    let text = robot(&[
+        &link("r"),
+        &link("a"),
+        &link("b"),
+        &rev("j1", "a", "b"),
+        &rev("j2", "b", "a"),
+    ]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::Cycle { link, .. } if link == "a" || link == "b"),
+        "{e:?}"
+    );
+    assert!(msg.contains("cycle"), "{msg}");
+}
+
+#[test]
+fn cycle_without_a_root_names_a_link_on_the_cycle() {
+    // Every link has a parent: c (first in the file) hangs off the cycle a <-> b but is
+    // not on it, so the error must not name c.
+    let text = robot(&[
+        &link("c"),
+        &link("a"),
+        &link("b"),
+        &rev("j1", "a", "b"),
+        &rev("j2", "b", "a"),
+        &rev("j3", "a", "c"),
+    ]);
+    let (e, msg) = load_err(&text);
+    match &e {
+        Error::Cycle { link, line, .. } => {
+            assert!(link == "a" || link == "b", "{msg}");
+            let expected = if link == "a" { 3 } else { 4 };
+            assert_eq!(*line, expected, "{msg}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn several_roots() {
+    let text = robot(&[&link("a"), &link("b"), &link("c"), &rev("j", "a", "b")]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::MultipleRoots { roots, .. } if roots == &["a", "c"]),
+        "{e:?}"
+    );
+    assert!(msg.contains("\"a\"") && msg.contains("\"c\""), "{msg}");
+}
+
+#[test]
+fn duplicate_link_and_joint_names() {
+    let text = robot(&[&link("a"), &link("b"), &link("a")]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::DuplicateName { element: "link", name, line: 4, first_line: 2, .. } if name == "a"),
+        "{e:?}"
+    );
+    assert!(
+        msg.contains("'a'") && msg.contains(":4:") && msg.contains("line 2"),
+        "{msg}"
+    );
+    let text = robot(&[
+        &link("a"),
+        &link("b"),
+        &link("c"),
+        &rev("j", "a", "b"),
+        &rev("j", "b", "c"),
+    ]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::DuplicateName { element: "joint", name, line: 6, first_line: 5, .. } if name == "j"),
+        "{e:?}"
+    );
+    assert!(msg.contains("joint name 'j'"), "{msg}");
+}
+
+#[test]
+fn zero_axis() {
+    let text = robot(&[
+        &link("a"),
+        &link("b"),
+        &joint(
+            "j",
+            "prismatic",
+            "a",
+            "b",
+            &format!(r#"<axis xyz="0 0 0"/>{LIMIT}"#),
+        ),
+    ]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::ZeroAxis { joint, line: 4, .. } if joint == "j"),
+        "{e:?}"
+    );
+    assert!(msg.contains(":4:") && msg.contains("'j'"), "{msg}");
+    // A fixed joint never uses its axis, so a zero one is harmless.
+    let text = robot(&[
+        &link("a"),
+        &link("b"),
+        &joint("j", "fixed", "a", "b", r#"<axis xyz="0 0 0"/>"#),
+    ]);
+    load(&text).unwrap();
+}
+
+/// One NaN or infinity per place a number appears; each must name the element, field
+/// and line.
+#[test]
+fn non_finite_numbers() {
+    let joint_cases = [
+        (r#"<origin xyz="0 nan 0"/>"#, "origin xyz"),
+        (r#"<origin rpy="0 0 inf"/>"#, "origin rpy"),
+        (r#"<axis xyz="NaN 0 1"/>"#, "axis xyz"),
+        (r#"<axis xyz="0 -inf 1"/>"#, "axis xyz"),
+        (
+            r#"<limit lower="nan" upper="1" effort="1" velocity="1"/>"#,
+            "limit lower/upper",
+        ),
+        (
+            r#"<limit lower="-1" upper="1" effort="inf" velocity="1"/>"#,
+            "limit effort/velocity",
+        ),
+        (
+            r#"<limit lower="-1" upper="1" effort="1" velocity="nan"/>"#,
+            "limit effort/velocity",
+        ),
+        (r#"<dynamics damping="nan"/>"#, "dynamics"),
+    ];
+    for (extra, field) in joint_cases {
+        let has_limit = extra.starts_with("<limit");
+        let extra = if has_limit {
+            extra.to_owned()
+        } else {
+            format!("{extra}{LIMIT}")
+        };
+        let text = robot(&[
+            &link("a"),
+            &link("b"),
+            &joint("j", "revolute", "a", "b", &extra),
+        ]);
+        let (e, msg) = load_err(&text);
+        assert!(
+            matches!(&e, Error::NonFinite { element: "joint", name, field: f, line: 4, .. } if name == "j" && f == field),
+            "{extra}: {e:?}"
+        );
+        assert!(
+            msg.contains(":4:") && msg.contains("joint 'j'") && msg.contains(field),
+            "{msg}"
+        );
+    }
+    let inertial = |mass: &str, ixx: &str, origin: &str| {
+        format!(
+            r#"<link name="b"><inertial>{origin}<mass value="{mass}"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#
+        )
+    };
+    let link_cases = [
+        (inertial("1", "nan", ""), "inertia"),
+        (inertial("1", "-inf", ""), "inertia"),
+        (inertial("inf", "1", ""), "inertial mass"),
+        (inertial("1", "1", r#"<origin xyz="nan 0 0"/>"#), "inertial origin xyz"),
+        (r#"<link name="b"><collision><origin xyz="0 0 inf"/><geometry><sphere radius="1"/></geometry></collision></link>"#.to_owned(), "collision origin xyz"),
+        (r#"<link name="b"><visual><geometry><box size="1 nan 1"/></geometry></visual></link>"#.to_owned(), "visual box size"),
+    ];
+    for (body, field) in link_cases {
+        let text = robot(&[&link("a"), &body, &rev("j", "a", "b")]);
+        let (e, msg) = load_err(&text);
+        assert!(
+            matches!(&e, Error::NonFinite { element: "link", name, field: f, line: 3, .. } if name == "b" && f == field),
+            "{body}: {e:?}"
+        );
+        assert!(
+            msg.contains(":3:") && msg.contains("link 'b'") && msg.contains(field),
+            "{msg}"
+        );
+    }
+}
+
+#[test]
+fn bad_mimic() {
+    let mimic = |leader: &str| format!(r#"<axis xyz="0 0 1"/>{LIMIT}<mimic joint="{leader}"/>"#);
+    // Missing leader.
+    let text = robot(&[
+        &link("a"),
+        &link("b"),
+        &joint("j", "revolute", "a", "b", &mimic("ghost")),
+    ]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::BadMimic { joint, leader, line: 4, .. } if joint == "j" && leader == "ghost"),
+        "{e:?}"
+    );
+    assert!(
+        msg.contains(":4:") && msg.contains("'j'") && msg.contains("'ghost'"),
+        "{msg}"
+    );
+    // Two joints following each other.
+    let text = robot(&[
+        &link("a"),
+        &link("b"),
+        &link("c"),
+        &joint("j1", "revolute", "a", "b", &mimic("j2")),
+        &joint("j2", "revolute", "b", "c", &mimic("j1")),
+    ]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::BadMimic { joint, leader, .. } if joint == "j1" && leader == "j2"),
+        "{e:?}"
+    );
+    assert!(msg.contains("circle"), "{msg}");
+    // A joint following itself.
+    let text = robot(&[
+        &link("a"),
+        &link("b"),
+        &joint("j", "revolute", "a", "b", &mimic("j")),
+    ]);
+    let (e, _) = load_err(&text);
+    assert!(
+        matches!(&e, Error::BadMimic { joint, .. } if joint == "j"),
+        "{e:?}"
+    );
+    // Following a fixed joint.
+    let text = robot(&[
+        &link("a"),
+        &link("b"),
+        &link("c"),
+        &joint("f", "fixed", "a", "b", ""),
+        &joint("j", "revolute", "b", "c", &mimic("f")),
+    ]);
+    let (e, msg) = load_err(&text);
+    assert!(
+        matches!(&e, Error::BadMimic { joint, leader, line: 6, .. } if joint == "j" && leader == "f"),
+        "{e:?}"
+    );
+    assert!(msg.contains("revolute, continuous or prismatic"), "{msg}");
+}
+
+fn three_link_tree() -> Robot {
+    // a -> b -> c, and a branch a -> d; f hangs below c on a floating joint.
+    let text = robot(&[
+        &link("a"),
+        &link("b"),
+        &link("c"),
+        &link("d"),
+        &link("f"),
+        &rev("j1", "a", "b"),
+        &rev("j2", "b", "c"),
+        &rev("jd", "a", "d"),
+        &joint("jf", "floating", "c", "f", ""),
+    ]);
+    load(&text).unwrap()
+}
+
+#[test]
+fn chain_errors() {
+    let robot = three_link_tree();
+    let e = robot.chain("nope", "c").unwrap_err();
+    assert!(
+        matches!(&e, Error::UnknownLink { name, .. } if name == "nope"),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("'nope'"));
+    let e = robot.chain("a", "nope").unwrap_err();
+    assert!(
+        matches!(&e, Error::UnknownLink { name, .. } if name == "nope"),
+        "{e:?}"
+    );
+    // d is on another branch; c is below a but not an ancestor of it.
+    for (base, tip) in [("d", "c"), ("c", "b"), ("b", "d")] {
+        let e = robot.chain(base, tip).unwrap_err();
+        assert!(
+            matches!(&e, Error::NotAncestor { base: b, tip: t, .. } if b == base && t == tip),
+            "{e:?}"
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.contains(&format!("'{base}'")) && msg.contains(&format!("'{tip}'")),
+            "{msg}"
+        );
+    }
+    let e = robot.chain("a", "f").unwrap_err();
+    assert!(
+        matches!(&e, Error::UnsupportedJoint { joint, kind: "floating", line: 10, .. } if joint == "jf"),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains(":10:") && e.to_string().contains("'jf'"));
+    // The floating joint off the path is fine: it is carried, locked.
+    robot.chain("a", "c").unwrap();
+
+    let planar = robot_with_joint("planar");
+    let e = planar.chain("a", "b").unwrap_err();
+    assert!(
+        matches!(&e, Error::UnsupportedJoint { kind: "planar", .. }),
+        "{e:?}"
+    );
+    let e = robot_with_joint("spherical").chain("a", "b").unwrap_err();
+    assert!(
+        matches!(
+            &e,
+            Error::UnsupportedJoint {
+                kind: "spherical",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+fn robot_with_joint(kind: &str) -> Robot {
+    load(&robot(&[
+        &link("a"),
+        &link("b"),
+        &joint("j", kind, "a", "b", r#"<axis xyz="0 0 1"/>"#),
+    ]))
+    .unwrap_or_else(|e| panic!("{kind}: {e}"))
+}
+
+#[test]
+fn chain_at_and_locked_errors() {
+    let robot = three_link_tree();
+    let e = robot
+        .chain_at("a", "c", &[("j1".into(), 0.1), ("ghost".into(), 0.2)])
+        .unwrap_err();
+    assert!(
+        matches!(&e, Error::UnknownJoint { name, .. } if name == "ghost"),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("'ghost'"));
+    let e = robot
+        .chain_at("a", "c", &[("j1".into(), f64::NAN)])
+        .unwrap_err();
+    assert!(matches!(e, Error::NonFiniteInput { index: 0, .. }), "{e:?}");
+    let e = robot
+        .chain_with_locked("a", "c", &[("jd".into(), 0.0), ("x".into(), f64::INFINITY)])
+        .unwrap_err();
+    assert!(matches!(e, Error::NonFiniteInput { index: 1, .. }), "{e:?}");
+}
+
+#[test]
+fn evaluation_errors() {
+    let robot = three_link_tree();
+    let chain = robot.chain("b", "c").unwrap();
+    let mut data = Data::new(&chain);
+    let e = fk(&chain, &mut data, &[0.1, 0.2]).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::Dimension {
+                what: "q",
+                expected: 1,
+                got: 2
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("q: expected length 1, got 2"));
+    let e = fk(&chain, &mut data, &[f64::NAN]).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::NonFiniteInput {
+                what: "q",
+                index: 0
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("q[0]"));
+    let e = fk(&chain, &mut data, &[f64::NEG_INFINITY]).unwrap_err();
+    assert!(matches!(e, Error::NonFiniteInput { .. }), "{e:?}");
+
+    let poses = fk(&chain, &mut data, &[0.3]).unwrap();
+    // a is above the base b, d on another branch: neither is carried.
+    for name in ["a", "d"] {
+        let id = robot.link_id(name).unwrap();
+        let e = jacobian(
+            &chain,
+            poses,
+            &LinkPoint::new(id, Vector3::zeros()),
+            Frame::Local,
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, Error::LinkNotOnChain { link, base, tip } if link == name && base == "b" && tip == "c"),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains(&format!("'{name}'")));
+        let e = chain.link_id(name).unwrap_err();
+        assert!(matches!(e, Error::LinkNotOnChain { .. }), "{e:?}");
+    }
+    // A link id from no robot at all.
+    let e = jacobian(
+        &chain,
+        poses,
+        &LinkPoint::new(LinkId(99), Vector3::zeros()),
+        Frame::World,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, Error::LinkNotOnChain { link, .. } if link == "#99"),
+        "{e:?}"
+    );
+    let mut out = Matrix6xX::zeros(3);
+    let tip = LinkPoint::new(chain.tip(), Vector3::zeros());
+    let e = jacobian_into(&chain, poses, &tip, Frame::World, &mut out).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::Dimension {
+                expected: 1,
+                got: 3,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+/// Data (or poses) made for one chain and handed with another: an error, not a panic.
+#[test]
+fn data_from_another_chain() {
+    let robot = three_link_tree();
+    let short = robot.chain("a", "b").unwrap();
+    let long = robot.chain("a", "c").unwrap();
+    let mut data = Data::new(&short);
+    let e = fk(&long, &mut data, &[0.1, 0.2]).unwrap_err();
+    assert!(matches!(e, Error::Dimension { .. }), "{e:?}");
+    let other = load(&common::planar_urdf(3, 0.2)).unwrap();
+    let other_chain = other.chain("base_link", "link3").unwrap();
+    let mut other_data = Data::new(&other_chain);
+    let poses = fk(&other_chain, &mut other_data, &[0.0; 3]).unwrap();
+    let tip = LinkPoint::new(long.tip(), Vector3::zeros());
+    let e = jacobian(&long, poses, &tip, Frame::World).unwrap_err();
+    assert!(matches!(e, Error::Dimension { .. }), "{e:?}");
+}
+
+fn warnings_of(text: &str) -> Vec<String> {
+    load(text)
+        .unwrap()
+        .warnings
+        .iter()
+        .map(ToString::to_string)
+        .collect()
+}
+
+#[test]
+fn warnings_name_the_element() {
+    // Principal moments 1, 1, 3: 1 + 1 < 3.
+    let bad = r#"<link name="b"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/></inertial></link>"#;
+    let w = warnings_of(&robot(&[&link("a"), bad, &rev("j", "a", "b")]));
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("<string>:3: link 'b'") && w[0].contains("triangle inequality"),
+        "{w:?}"
+    );
+
+    let massless = r#"<link name="b"><inertial><mass value="0"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#;
+    let w = warnings_of(&robot(&[&link("a"), massless, &rev("j", "a", "b")]));
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("<string>:3: link 'b'")
+            && w[0].contains("joint 'j'")
+            && w[0].contains("no mass"),
+        "{w:?}"
+    );
+    // No inertial at all on a moving link: also massless.
+    let w = warnings_of(&robot(&[
+        &link("a"),
+        r#"<link name="b"/>"#,
+        &rev("j", "a", "b"),
+    ]));
+    assert!(w.len() == 1 && w[0].contains("link 'b'"), "{w:?}");
+    // But a link behind a fixed joint needs no mass.
+    let w = warnings_of(&robot(&[
+        &link("a"),
+        r#"<link name="b"/>"#,
+        &joint("j", "fixed", "a", "b", ""),
+    ]));
+    assert!(w.is_empty(), "{w:?}");
+
+    let inverted = joint(
+        "j",
+        "revolute",
+        "a",
+        "b",
+        r#"<axis xyz="0 0 1"/><limit lower="1" upper="-1" effort="1" velocity="1"/>"#,
+    );
+    let robot_ = load(&robot(&[&link("a"), &link("b"), &inverted])).unwrap();
+    assert_eq!(robot_.warnings.len(), 1);
+    let w = robot_.warnings[0].to_string();
+    assert!(
+        w.starts_with("<string>:4: joint 'j'") && w.contains("lower 1 > upper -1"),
+        "{w}"
+    );
+    // The limit is still loaded as written.
+    let limit = robot_.joints[0].limit.unwrap();
+    assert!(limit.lower > limit.upper);
+}
+
+/// A valid URDF, then cut or corrupted at random places: loading returns Ok or Err, and
+/// any chain between two of its links returns Ok or Err too, never a panic.
+fn fuzz_source() -> String {
+    let mut text = robot(&[
+        &link("a"),
+        &link("b"),
+        &link("c"),
+        &link("d"),
+        &rev("j1", "a", "b"),
+        &joint(
+            "j2",
+            "prismatic",
+            "b",
+            "c",
+            &format!(
+                r#"<origin xyz="0.1 0 0" rpy="0 1 0"/><axis xyz="1 0 0"/>{LIMIT}<mimic joint="j1" multiplier="2"/>"#
+            ),
+        ),
+        &joint("j3", "continuous", "a", "d", r#"<axis xyz="0 1 0"/>"#),
+    ]);
+    text.push('\n');
+    text
+}
+
+proptest! {
+    #[test]
+    fn corrupted_urdf_never_panics(cut in 0usize..1000, edits in prop::collection::vec((0usize..1000, prop::sample::select(vec![' ', '<', '>', '"', '/', '0', 'x', '-', 'e', 'n'])), 0..4)) {
+        let mut bytes: Vec<char> = fuzz_source().chars().collect();
+        for (at, c) in edits {
+            let at = at % bytes.len();
+            bytes[at] = c;
+        }
+        bytes.truncate(cut.max(1).min(bytes.len()));
+        let text: String = bytes.into_iter().collect();
+        if let Ok(robot) = load(&text) {
+            for base in &robot.links {
+                for tip in &robot.links {
+                    if let Ok(chain) = robot.chain(&base.name, &tip.name) {
+                        let mut data = Data::new(&chain);
+                        let q = vec![0.3; chain.nq()];
+                        let poses = fk(&chain, &mut data, &q).unwrap();
+                        for l in 0..robot.links.len() {
+                            let _ = jacobian(&chain, poses, &LinkPoint::new(LinkId(l), Vector3::x()), Frame::Local);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
