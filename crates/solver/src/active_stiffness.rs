@@ -1,7 +1,7 @@
 //! Salisbury's active stiffness control, the paper's baseline.
 
 use crate::linalg::TruncatedSvd;
-use crate::model::{finish, Fitted, ModelMap};
+use crate::model::{Fitted, ModelMap, finish};
 use crate::problem::symmetrized;
 use crate::{Error, Method, Problem, Solution, Workspace};
 

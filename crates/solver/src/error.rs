@@ -74,7 +74,9 @@ pub enum Error {
         rows: Range<usize>,
     },
     /// The target compliance couples the contact's rows with another point's rows.
-    #[error("{what} couples rows {rows:?} with the other rows: it must be block diagonal over points")]
+    #[error(
+        "{what} couples rows {rows:?} with the other rows: it must be block diagonal over points"
+    )]
     NotBlockDiagonal {
         /// The input at fault.
         what: &'static str,
@@ -88,7 +90,9 @@ pub enum Error {
         index: usize,
     },
     /// `contact_rows` is not the last block of rows.
-    #[error("contact_rows {rows:?} must be a nonempty range ending at the number of target rows {total}")]
+    #[error(
+        "contact_rows {rows:?} must be a nonempty range ending at the number of target rows {total}"
+    )]
     ContactRows {
         /// The range given.
         rows: Range<usize>,

@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::linalg::{SymmetricDecomposition, TruncatedSvd};
-use crate::problem::{is_symmetric, symmetrized, Prepared};
+use crate::problem::{Prepared, is_symmetric, symmetrized};
 use crate::{Axis, Error, Evaluation, Problem};
 
 /// `bounded` threshold [-]: `||(I - K_theta K_theta^+) A^T||_F / ||A||_F` above this means a
@@ -66,7 +66,8 @@ pub fn evaluate(problem: &Problem, joint_stiffness: &DMatrix<f64>) -> Result<Eva
             what: "joint_stiffness",
         });
     }
-    let kj_eig = SymmetricDecomposition::new(&symmetrized(joint_stiffness.clone()), "joint_stiffness")?;
+    let kj_eig =
+        SymmetricDecomposition::new(&symmetrized(joint_stiffness.clone()), "joint_stiffness")?;
     evaluate_prepared(problem, &prepared, joint_stiffness, &kj_eig)
 }
 
@@ -104,8 +105,13 @@ pub(crate) fn evaluate_prepared(
         let svd = TruncatedSvd::new(&k_theta, tol, "closed_chain_stiffness")?;
         let pinv = svd.pseudo_inverse();
         let leak = (a.transpose() - &svd.u * svd.u.tr_mul(&a.transpose())).norm();
-        let sym = SymmetricDecomposition::new(&symmetrized(k_theta.clone()), "closed_chain_stiffness")?;
-        (sym.is_positive_semidefinite(tol), leak, a * pinv * a.transpose())
+        let sym =
+            SymmetricDecomposition::new(&symmetrized(k_theta.clone()), "closed_chain_stiffness")?;
+        (
+            sym.is_positive_semidefinite(tol),
+            leak,
+            a * pinv * a.transpose(),
+        )
     };
     let bounded = leak <= BOUNDED_TOLERANCE * a_norm;
     let (true_compliance, compliance_error) = if bounded {

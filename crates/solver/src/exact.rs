@@ -4,7 +4,7 @@ use nalgebra::DMatrix;
 
 use crate::fit::fit_core;
 use crate::linalg::{SymmetricDecomposition, TruncatedSvd};
-use crate::model::{finish, Fitted, ModelMap};
+use crate::model::{Fitted, ModelMap, finish};
 use crate::problem::symmetrized;
 use crate::{Error, Method, Problem, Solution, Workspace};
 

@@ -2,9 +2,9 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector};
 
+use crate::Error;
 use crate::linalg::TruncatedSvd;
 use crate::problem::symmetrized;
-use crate::Error;
 
 /// `K = P X P^T` with `X = (W V)^# W D W^T ((W V)^#)^T` and `(W V)^#` of eq. (28); this is
 /// eq. (27) for the factorisation `J_j = T U` with `P = (T^T)^+` and `V = U^T` (V must have

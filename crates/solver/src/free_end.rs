@@ -2,7 +2,7 @@
 
 use crate::fit::fit_core;
 use crate::linalg::TruncatedSvd;
-use crate::model::{finish, Fitted, ModelMap};
+use crate::model::{Fitted, ModelMap, finish};
 use crate::problem::Prepared;
 use crate::{Error, Method, Problem, Solution, Workspace};
 

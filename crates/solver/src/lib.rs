@@ -16,13 +16,13 @@ mod workspace;
 
 pub use active_stiffness::active_stiffness;
 pub use error::{Axis, Error};
-pub use evaluate::{evaluate, BOUNDED_TOLERANCE};
+pub use evaluate::{BOUNDED_TOLERANCE, evaluate};
 pub use exact::exact;
 pub use fit::{fit_factored, fit_realizable};
 pub use free_end::free_end;
 pub use linalg::{full_rank_factorization, pseudo_inverse};
 pub use paper::paper;
-pub use problem::{Method, Options, Problem, DEFAULT_RANK_TOLERANCE, SYMMETRY_TOLERANCE};
+pub use problem::{DEFAULT_RANK_TOLERANCE, Method, Options, Problem, SYMMETRY_TOLERANCE};
 pub use solution::{Evaluation, Solution};
 pub use solve::{solve, solve_with};
 pub use workspace::Workspace;

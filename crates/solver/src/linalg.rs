@@ -2,17 +2,78 @@
 //! ("`rank_tolerance` is relative to the largest singular value and serves every
 //! pseudo-inverse, rank and full-rank factorisation").
 
-use nalgebra::{DMatrix, DVector, SVD, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 use crate::Error;
 
-/// Convergence threshold handed to nalgebra's iterative SVD / symmetric eigen solvers
-/// (its own default is 5 machine epsilons for the SVD and 1 for the eigen solver).
+/// Convergence threshold handed to nalgebra's symmetric eigen solver (5 machine epsilons,
+/// nalgebra's own default for its SVD).
 const CONVERGENCE_EPS: f64 = 5.0 * f64::EPSILON;
 
-/// Iteration cap for those solvers: they converge in a few sweeps per singular value on
-/// finite input, so hitting this many iterations means something is wrong.
+/// Iteration cap for nalgebra's symmetric eigen solver: it converges in a few iterations per
+/// eigenvalue on finite input, so hitting this many means something is wrong.
 const MAX_ITERATIONS: usize = 10_000;
+
+/// One-sided Jacobi: a pair of columns of length p counts as orthogonal once
+/// `|x_i . x_j| <= p * JACOBI_TOLERANCE * |x_i| |x_j|`: the rounding error of a dot product
+/// of length p is up to p machine epsilons relative, so a tighter test may never be met.
+const JACOBI_TOLERANCE: f64 = f64::EPSILON;
+
+/// One-sided Jacobi sweeps allowed; convergence is quadratic and takes 5 to 10 sweeps for
+/// the sizes here, so more than this means something is wrong.
+const MAX_SWEEPS: usize = 60;
+
+/// Hestenes' one-sided Jacobi: rotates the columns of `x` (p x q, column-major) pairwise
+/// until they are mutually orthogonal, applying the same rotations to `v` (q x q), so that
+/// on return `x_in V = x_out` with orthogonal columns. `None` if it does not converge.
+fn hestenes(x: &mut [f64], p: usize, q: usize, v: &mut [f64]) -> Option<()> {
+    let tol = p as f64 * JACOBI_TOLERANCE;
+    // Columns below rounding level of the whole matrix (squared norm < (eps |x|_F)^2) are
+    // zero for any rank tolerance; rotating them only churns rounding noise.
+    let negligible = (f64::EPSILON * f64::EPSILON) * x.iter().map(|e| e * e).sum::<f64>();
+    for _ in 0..MAX_SWEEPS {
+        let mut rotated = false;
+        for i in 0..q {
+            for j in i + 1..q {
+                let (head, tail) = x.split_at_mut(j * p);
+                let xi = &mut head[i * p..(i + 1) * p];
+                let xj = &mut tail[..p];
+                let (mut a, mut b, mut g) = (0.0, 0.0, 0.0);
+                for (s, t) in xi.iter().zip(xj.iter()) {
+                    a += s * s;
+                    b += t * t;
+                    g += s * t;
+                }
+                if a <= negligible || b <= negligible || g.abs() <= tol * (a * b).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                // Rotation angle zeroing x_i . x_j: t = tan, the smaller root of
+                // t^2 + 2 zeta t - 1 = 0.
+                let zeta = (b - a) / (2.0 * g);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                rotate(xi, xj, c, s);
+                let (head, tail) = v.split_at_mut(j * q);
+                rotate(&mut head[i * q..(i + 1) * q], &mut tail[..q], c, s);
+            }
+        }
+        if !rotated {
+            return Some(());
+        }
+    }
+    None
+}
+
+/// `(x, y) <- (c x - s y, s x + c y)`.
+fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
+    for (xk, yk) in x.iter_mut().zip(y.iter_mut()) {
+        let (a, b) = (*xk, *yk);
+        *xk = c * a - s * b;
+        *yk = s * a + c * b;
+    }
+}
 
 /// A thin SVD `M = U diag(sigma) V^T` truncated to the numerical rank, singular values
 /// in descending order.
@@ -28,6 +89,11 @@ pub(crate) struct TruncatedSvd {
 
 impl TruncatedSvd {
     /// Decomposes `m`, keeping singular values `> rank_tolerance * sigma_max`.
+    ///
+    /// One-sided Jacobi (Hestenes) rather than nalgebra's Golub-Kahan SVD: nalgebra 0.35
+    /// returns factors that do not multiply back to the matrix for some rank-deficient input
+    /// (dimforge/nalgebra#1172; e.g. a random 9 x 5 matrix of rank 3 recomposes with a 10 %
+    /// error), and rank-deficient input is the rule here (`J_0 = [A | 0]`).
     pub fn new(m: &DMatrix<f64>, rank_tolerance: f64, what: &'static str) -> Result<Self, Error> {
         let (rows, cols) = m.shape();
         if rows == 0 || cols == 0 {
@@ -36,23 +102,35 @@ impl TruncatedSvd {
         if m.iter().any(|x| !x.is_finite()) {
             return Err(Error::NonFinite { what });
         }
-        let svd = SVD::try_new(m.clone(), true, true, CONVERGENCE_EPS, MAX_ITERATIONS)
-            .ok_or(Error::NoConvergence { what })?;
-        let sigma_max = svd.singular_values.max();
-        let threshold = rank_tolerance * sigma_max;
-        let rank = svd
-            .singular_values
+        // Orthogonalise the fewer columns: work on m (rows >= cols) or on m^T.
+        let transposed = cols > rows;
+        let mut x = if transposed { m.transpose() } else { m.clone() };
+        let (p, q) = x.shape();
+        let mut v = DMatrix::identity(q, q);
+        hestenes(x.as_mut_slice(), p, q, v.as_mut_slice()).ok_or(Error::NoConvergence { what })?;
+        // Singular values are the column norms of x; sort them descending.
+        let norms: Vec<f64> = x.column_iter().map(|c| c.norm()).collect();
+        let mut order: Vec<usize> = (0..q).collect();
+        order.sort_by(|&i, &j| norms[j].total_cmp(&norms[i]));
+        let threshold = rank_tolerance * norms[order[0]];
+        let rank = order
             .iter()
-            .take_while(|&&s| s > threshold && s > 0.0)
+            .take_while(|&&i| norms[i] > threshold && norms[i] > 0.0)
             .count();
-        let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-            panic!("nalgebra SVD asked for U and V^T returned none");
+        let kept = &order[..rank];
+        let sigma = DVector::from_iterator(rank, kept.iter().map(|&i| norms[i]));
+        let mut left = x.select_columns(kept.iter());
+        for (mut col, s) in left.column_iter_mut().zip(sigma.iter()) {
+            col /= *s;
+        }
+        let right = v.select_columns(kept.iter());
+        // x = m V = U S (or m^T V = U S, i.e. m = V S U^T).
+        let (u, v) = if transposed {
+            (right, left)
+        } else {
+            (left, right)
         };
-        Ok(Self {
-            u: u.columns(0, rank).into_owned(),
-            sigma: svd.singular_values.rows(0, rank).into_owned(),
-            v: v_t.rows(0, rank).transpose(),
-        })
+        Ok(Self { u, sigma, v })
     }
 
     fn empty(rows: usize, cols: usize) -> Self {

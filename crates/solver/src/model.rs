@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::evaluate::evaluate_prepared;
 use crate::linalg::{SymmetricDecomposition, TruncatedSvd};
-use crate::problem::{symmetrized, Prepared};
+use crate::problem::{Prepared, symmetrized};
 use crate::{Error, Method, Problem, Solution};
 
 /// The map `K_j -> K = J_j^T K_j J_j + J_o^T K_o J_o` of eq. (25).
@@ -111,7 +111,11 @@ pub(crate) fn finish(
     let kj_eig = SymmetricDecomposition::new(&kj, "joint_stiffness")?;
     let joint_compliance = kj_eig.pseudo_inverse(tol);
     let model_stiffness = map.stiffness(&kj);
-    let residual = residual(&problem.weights, &prepared.target_stiffness, &model_stiffness);
+    let residual = residual(
+        &problem.weights,
+        &prepared.target_stiffness,
+        &model_stiffness,
+    );
     let evaluation = evaluate_prepared(problem, &prepared, &kj, &kj_eig)?;
     Ok(Solution {
         method: fitted.method,

@@ -3,7 +3,7 @@
 use crate::fit::fit_core;
 use crate::free_end::free_end_as;
 use crate::linalg::TruncatedSvd;
-use crate::model::{finish, Fitted, ModelMap};
+use crate::model::{Fitted, ModelMap, finish};
 use crate::{Error, Method, Problem, Solution, Workspace};
 
 /// The paper's joint stiffness (eq. 22-31): `J = J_0^+ + J_1^+` (23) split into `J_j` (first m

@@ -169,7 +169,10 @@ impl Problem {
     ///     Error::NotSymmetricPositiveDefinite { what: "target_compliance", rows: 0..1 },
     /// );
     /// ```
-    #[allow(clippy::too_many_arguments, reason = "one argument per field, named as the fields")]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "one argument per field, named as the fields"
+    )]
     pub fn new(
         j0: DMatrix<f64>,
         j1: DMatrix<f64>,
@@ -323,7 +326,11 @@ impl Problem {
         }
         // Only an exact zero is singular: W enters as W ... W^T and any nonzero scale is
         // a legitimate priority.
-        if let Some(index) = self.weights.iter().position(|w| w.abs() < f64::MIN_POSITIVE) {
+        if let Some(index) = self
+            .weights
+            .iter()
+            .position(|w| w.abs() < f64::MIN_POSITIVE)
+        {
             return Err(Error::SingularWeight { index });
         }
         let tol = self.options.rank_tolerance;
@@ -434,7 +441,12 @@ fn diagonal_blocks(c: &DMatrix<f64>) -> Vec<Range<usize>> {
     blocks
 }
 
-fn check_shape(what: &'static str, m: &DMatrix<f64>, rows: usize, cols: usize) -> Result<(), Error> {
+fn check_shape(
+    what: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), Error> {
     if m.nrows() != rows {
         return Err(Error::Dimension {
             what,

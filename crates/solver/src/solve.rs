@@ -1,6 +1,8 @@
 //! [`solve`] and [`solve_with`]: pick a method by name.
 
-use crate::{active_stiffness, exact, free_end, paper, Error, Method, Problem, Solution, Workspace};
+use crate::{
+    Error, Method, Problem, Solution, Workspace, active_stiffness, exact, free_end, paper,
+};
 
 /// Solves `problem` with `method` ([`paper`], [`active_stiffness`], [`free_end`] or
 /// [`exact`]) and evaluates the result; makes a fresh [`Workspace`] (use [`solve_with`] in

@@ -1,0 +1,106 @@
+//! `evaluate`: the true closed-chain compliance and the stability flags.
+
+mod common;
+
+use approx::assert_relative_eq;
+use common::Rng;
+use nalgebra::{DMatrix, DVector};
+use solver::{Options, Problem};
+
+/// One joint on one task axis, J_m = [1], optional object.
+fn one_joint(object: Option<f64>) -> Problem {
+    Problem::new(
+        DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+        DMatrix::from_row_slice(1, 2, &[0.0, 1.0]),
+        DMatrix::from_element(1, 1, 1.0),
+        DMatrix::from_element(1, 1, 1.0),
+        object.map(|k| DMatrix::from_element(1, 1, k)),
+        DMatrix::from_element(1, 1, 0.01),
+        DVector::from_element(1, 1.0),
+        0..1,
+        vec![0],
+        Options::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn object_can_hold_an_arm_that_alone_is_unstable() {
+    // K_j = -50 with a 100 N/m object: K_theta = 50 (closed chain stable), K_j alone not.
+    let p = one_joint(Some(100.0));
+    let e = solver::evaluate(&p, &DMatrix::from_element(1, 1, -50.0)).unwrap();
+    assert_relative_eq!(e.closed_chain_stiffness[(0, 0)], 50.0, epsilon = 1e-12);
+    assert!(e.bounded && e.stable && !e.free_arm_stable);
+    assert_relative_eq!(e.true_compliance.unwrap()[(0, 0)], 0.02, epsilon = 1e-15);
+    assert_relative_eq!(e.compliance_error.unwrap(), 1.0, epsilon = 1e-12);
+}
+
+#[test]
+fn zero_stiffness_without_object_is_unbounded() {
+    let p = one_joint(None);
+    let e = solver::evaluate(&p, &DMatrix::zeros(1, 1)).unwrap();
+    assert!(!e.bounded && e.true_compliance.is_none() && e.compliance_error.is_none());
+    // Zero is positive semidefinite.
+    assert!(e.stable && e.free_arm_stable);
+}
+
+#[test]
+fn negative_closed_chain_is_unstable() {
+    let p = one_joint(Some(100.0));
+    let e = solver::evaluate(&p, &DMatrix::from_element(1, 1, -150.0)).unwrap();
+    assert!(e.bounded && !e.stable && !e.free_arm_stable);
+}
+
+#[test]
+fn unsymmetric_stiffness_takes_the_general_path() {
+    // C_true = A K_theta^-1 A^T for an invertible, unsymmetric K_theta.
+    let mut rng = Rng::new(3);
+    let arms = common::random_planar(&mut rng, 6, 1, false);
+    let targets = common::random_targets(&mut rng, &arms, true);
+    let p = common::problem(&arms, &targets);
+    let kj = DMatrix::from_fn(
+        6,
+        6,
+        |i, j| if i == j { 50.0 } else { rng.uniform(-5.0, 5.0) },
+    );
+    let e = solver::evaluate(&p, &kj).unwrap();
+    let k_theta = &kj + arms.jm.transpose() * p.object_stiffness.as_ref().unwrap() * &arms.jm;
+    assert_relative_eq!(e.closed_chain_stiffness, k_theta, epsilon = 1e-9);
+    let expected = &arms.a * k_theta.clone().try_inverse().unwrap() * arms.a.transpose();
+    assert!(e.bounded);
+    assert_relative_eq!(
+        e.true_compliance.unwrap(),
+        expected,
+        epsilon = 1e-12,
+        max_relative = 1e-9
+    );
+    let sym_min = ((&k_theta + k_theta.transpose()) * 0.5)
+        .symmetric_eigen()
+        .eigenvalues
+        .min();
+    assert_eq!(e.stable, sym_min >= 0.0);
+}
+
+#[test]
+fn solve_evaluates_its_own_result() {
+    let mut rng = Rng::new(5);
+    let arms = common::random_spatial(&mut rng, 9, 1, true);
+    let targets = common::random_targets(&mut rng, &arms, true);
+    let p = common::problem(&arms, &targets);
+    for method in solver::Method::ALL {
+        let s = solver::solve(&p, method).unwrap();
+        let e = solver::evaluate(&p, &s.joint_stiffness).unwrap();
+        assert_eq!(e.bounded, s.evaluation.bounded);
+        assert_eq!(e.stable, s.evaluation.stable);
+        assert_eq!(e.free_arm_stable, s.evaluation.free_arm_stable);
+        assert_relative_eq!(
+            e.closed_chain_stiffness,
+            s.evaluation.closed_chain_stiffness,
+            epsilon = 1e-9
+        );
+        // C_j = K_j^+ (31): Penrose identity K C K = K.
+        let k = &s.joint_stiffness;
+        let kck = k * &s.joint_compliance * k;
+        assert_relative_eq!(kck, k.clone(), epsilon = 1e-7 * k.norm());
+    }
+}

@@ -1,0 +1,44 @@
+//! The free-end multi-point variant (`J_j = A^+`).
+
+mod common;
+
+use common::Rng;
+use proptest::prelude::*;
+use solver::Workspace;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn full_row_rank_a_gives_salisbury_over_all_points(seed: u64, spatial: bool, extra in 0usize..=1) {
+        // A^+ = V S^-1 U^T of full column rank r, so K_j = (A^+)^{T+} K* (A^+)^+ = A^T K* A.
+        let mut rng = Rng::new(seed);
+        let n = if spatial { 6 * (extra + 1) + 1 } else { 3 * (extra + 1) + 2 };
+        let arms = if spatial {
+            common::random_spatial(&mut rng, n, extra, true)
+        } else {
+            common::random_planar(&mut rng, n, extra, true)
+        };
+        prop_assume!(solver::pseudo_inverse(&arms.a, 1e-6).1 == arms.r());
+        let targets = common::random_targets(&mut rng, &arms, false);
+        let p = common::problem(&arms, &targets);
+        let s = solver::free_end(&p, &mut Workspace::new()).unwrap();
+        prop_assert!(s.realizable);
+        let expected = arms.a.transpose() * &s.target_stiffness * &arms.a;
+        prop_assert!((&s.joint_stiffness - &expected).norm() <= 1e-7 * expected.norm());
+        // Model K = A^{+T} K_j A^+ = K*.
+        prop_assert!((&s.model_stiffness - &s.target_stiffness).norm() <= 1e-7 * s.target_stiffness.norm());
+    }
+
+    #[test]
+    fn rank_is_that_of_a(seed: u64, extra in 0usize..=2) {
+        let mut rng = Rng::new(seed);
+        let n = rng.index(3, 10);
+        let arms = common::random_planar(&mut rng, n, extra, true);
+        let targets = common::random_targets(&mut rng, &arms, true);
+        let p = common::problem(&arms, &targets);
+        let s = solver::free_end(&p, &mut Workspace::new()).unwrap();
+        prop_assert_eq!(s.rank, solver::pseudo_inverse(&arms.a, 1e-9).1);
+        prop_assert_eq!(s.realizable, s.rank == arms.r());
+    }
+}
