@@ -1,1 +1,20 @@
-//! Link and obstacle shapes on parry3d, distances, and the rule that turns nearest points into virtual end-points
+#![doc = include_str!("../README.md")]
+
+mod convert;
+pub mod distance;
+pub mod error;
+mod mesh;
+pub mod obstacle;
+pub mod scene;
+pub mod select;
+pub mod shape;
+
+pub use distance::{Distances, FAR, PairDistance, TOUCH, distances};
+pub use error::{Error, Result};
+pub use mesh::DEGENERATE_TRIANGLE_RATIO;
+pub use obstacle::{Obstacle, ObstacleShape};
+pub use scene::{Scene, Warning};
+pub use select::{
+    DEFAULT_MARGIN, ObstaclePolicy, SelectedPoint, Selection, TIE_TOLERANCE, point_frame, select,
+};
+pub use shape::{LinkShape, PartKind};

@@ -1,0 +1,303 @@
+//! Signed distances, witness points and normals between every link and every obstacle.
+//!
+//! Per (link part, obstacle) pair, with parts convex (see [`crate::shape`]):
+//! - convex obstacle: one `parry3d::query::contact` with a far prediction
+//!   ([`FAR`]): GJK for the separated case, EPA for the penetrating one;
+//! - mesh obstacle: `parry3d::query::closest_points` (a best-first walk of the mesh's
+//!   BVH); when the shapes touch or overlap (gap under [`TOUCH`]), a `contact` with
+//!   prediction [`TOUCH`] gives the deepest per-triangle penetration and a normal.
+//!
+//! Both are defined for every pair this crate builds (support map against support map or
+//! against a triangle mesh), so no query returns `Unsupported`. The link's distance is
+//! the smallest over its parts.
+//!
+//! A mesh obstacle is a surface: a link part wholly inside a closed mesh, touching no
+//! triangle, is reported at its (positive) distance to the surface. Penetration depth
+//! against a mesh is the deepest of the per-triangle depths (exact for shallow
+//! penetration of one face).
+//!
+//! Allocation: none per call in the separated case (GJK and the BVH walk use stack
+//! storage); parry's EPA allocates when a pair penetrates.
+
+use nalgebra::{Point3, Vector3};
+use parry3d::math::{Pose, Real, Vector};
+use parry3d::query::{self, ClosestPoints};
+use parry3d::shape::Shape;
+
+use kinematics::{LinkId, Poses};
+
+use crate::convert;
+use crate::error::{Error, Result};
+use crate::scene::Scene;
+
+/// Prediction distance of the convex queries [m]: larger than any scene (robots and
+/// obstacles a few metres across), so every pair gets its witness points.
+pub const FAR: f32 = 1.0e3;
+
+/// Gap under which a mesh pair counts as touching [m]: the closest-points direction is
+/// then too short to normalise in f32, so the normal comes from `contact` instead.
+pub const TOUCH: f32 = 1.0e-5;
+
+/// The distance between one link and one obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairDistance {
+    /// The link.
+    pub link: LinkId,
+    /// Index of the obstacle in the scene.
+    pub obstacle: usize,
+    /// Signed distance [m]: positive when apart, negative when penetrating (minus the
+    /// penetration depth).
+    pub distance: f64,
+    /// Witness point on the link, in the LINK frame [m].
+    pub point_link: Point3<f64>,
+    /// Witness point on the obstacle, in the base frame [m].
+    pub point_obstacle: Point3<f64>,
+    /// Unit normal from the link toward the obstacle, in the base frame: moving the link
+    /// along it shrinks the distance (also when penetrating).
+    pub normal: Vector3<f64>,
+}
+
+/// The distances of every (link, obstacle) pair of a scene, sized once by
+/// [`Distances::new`] and overwritten by each [`distances`] call.
+#[derive(Debug, Clone)]
+pub struct Distances {
+    pairs: Vec<PairDistance>,
+    obstacles: usize,
+}
+
+impl Distances {
+    /// Storage for `scene`'s pairs.
+    pub fn new(scene: &Scene) -> Self {
+        let obstacles = scene.obstacles.len();
+        let mut pairs = Vec::with_capacity(scene.links.len() * obstacles);
+        for link in &scene.links {
+            for obstacle in 0..obstacles {
+                pairs.push(PairDistance {
+                    link: link.link,
+                    obstacle,
+                    distance: f64::INFINITY,
+                    point_link: Point3::origin(),
+                    point_obstacle: Point3::origin(),
+                    normal: Vector3::x(),
+                });
+            }
+        }
+        Distances { pairs, obstacles }
+    }
+
+    /// All pairs, link-major: link `i` of [`Scene::links`] with obstacle `o` is
+    /// `pairs()[i * obstacle_count + o]`.
+    pub fn pairs(&self) -> &[PairDistance] {
+        &self.pairs
+    }
+
+    /// The pair of the scene's `link_index`-th link and obstacle `obstacle`.
+    pub fn pair(&self, link_index: usize, obstacle: usize) -> &PairDistance {
+        &self.pairs[link_index * self.obstacles + obstacle]
+    }
+
+    /// The pairs of one obstacle, in link order.
+    pub fn for_obstacle(&self, obstacle: usize) -> impl Iterator<Item = &PairDistance> + '_ {
+        self.pairs.iter().skip(obstacle).step_by(self.obstacles.max(1))
+    }
+
+    /// The smallest signed distance of any pair [m] (`None` without pairs).
+    pub fn min_distance(&self) -> Option<f64> {
+        self.pairs.iter().map(|p| p.distance).reduce(f64::min)
+    }
+}
+
+/// Witness of one shape pair, in world (base) coordinates, parry f32.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Witness {
+    pub dist: Real,
+    pub point1: Vector,
+    pub point2: Vector,
+    /// From shape 1 toward shape 2.
+    pub normal: Vector,
+}
+
+fn from_contact(c: query::Contact) -> Witness {
+    Witness {
+        dist: c.dist,
+        point1: c.point1,
+        point2: c.point2,
+        normal: c.normal1,
+    }
+}
+
+/// Signed distance, witness points and normal between two shapes placed at `pos1`,
+/// `pos2`. At least one must be convex (a support map); the other may be a triangle mesh.
+/// `None` only if parry finds nothing, which the pairs this crate builds never give.
+pub(crate) fn closest(pos1: &Pose, g1: &dyn Shape, pos2: &Pose, g2: &dyn Shape) -> Option<Witness> {
+    let composite = g1.as_composite_shape().is_some() || g2.as_composite_shape().is_some();
+    if !composite {
+        return query::contact(pos1, g1, pos2, g2, FAR)
+            .ok()
+            .flatten()
+            .map(from_contact);
+    }
+    let mut touching = None;
+    match query::closest_points(pos1, g1, pos2, g2, FAR) {
+        Ok(ClosestPoints::WithinMargin(p1, p2)) => {
+            let d = (p2 - p1).length();
+            if d > TOUCH {
+                return Some(Witness {
+                    dist: d,
+                    point1: p1,
+                    point2: p2,
+                    normal: (p2 - p1) / d,
+                });
+            }
+            touching = Some((d, p1, p2));
+        }
+        Ok(ClosestPoints::Intersecting) => {}
+        Ok(ClosestPoints::Disjoint) | Err(_) => return None,
+    }
+    match query::contact(pos1, g1, pos2, g2, TOUCH) {
+        Ok(Some(c)) => Some(from_contact(c)),
+        // EPA found no face: report contact at the closest points (or the shapes' origins)
+        // with the normal along the line between the shapes' frames.
+        _ => {
+            let (dist, p1, p2) = touching.unwrap_or((0.0, pos1.translation, pos2.translation));
+            let normal = (pos2.translation - pos1.translation)
+                .try_normalize()
+                .unwrap_or(Vector::X);
+            Some(Witness {
+                dist,
+                point1: p1,
+                point2: p2,
+                normal,
+            })
+        }
+    }
+}
+
+/// For every (link, obstacle) pair of `scene`, at the link poses of `poses` (from
+/// [`kinematics::fk`] on the chain the scene was built for): the signed distance
+/// (negative when penetrating, minus the depth), the witness points (on the link in the
+/// link frame, on the obstacle in the base frame) and the unit normal from link toward
+/// obstacle in the base frame. Writes into `out` (made by [`Distances::new`] for this
+/// scene) and returns it. Queries run in f32 (parry3d): distances are good to about 1e-5 m
+/// at metre scale (f32 GJK). No heap allocation unless a pair penetrates (parry's EPA).
+///
+/// # Errors
+/// [`Error::Dimension`] if `out` was made for another scene.
+///
+/// # Examples
+/// ```
+/// use geometry::{distances, Distances, Obstacle, ObstacleShape, Scene};
+/// use kinematics::{fk, Data, LoadOptions, Robot};
+/// use nalgebra::Vector3;
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar8.urdf");
+/// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default())?;
+/// let chain = robot.chain("base_link", "link8")?;
+/// // A ball 0.2 m above link1's middle (link boxes are 0.2 x 0.02 x 0.02, along x).
+/// let ball = Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.05 })
+///     .at(Vector3::new(0.1, 0.2, 0.0), Vector3::zeros());
+/// let scene = Scene::new(&robot, &chain, &[ball])?;
+/// let mut data = Data::new(&chain);
+/// let poses = fk(&chain, &mut data, &[0.0; 8])?;
+/// let mut out = Distances::new(&scene);
+/// let d = distances(&scene, poses, &mut out)?.pair(0, 0);
+/// // Gap = 0.2 - 0.01 (half the box) - 0.05 (radius).
+/// assert!((d.distance - 0.14).abs() < 1e-6);
+/// assert!((d.normal.y - 1.0).abs() < 1e-6);
+/// assert!((d.point_link.y - 0.01).abs() < 1e-6); // on link1's top face, link frame
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn distances<'d>(
+    scene: &Scene,
+    poses: &Poses,
+    out: &'d mut Distances,
+) -> Result<&'d Distances> {
+    let expected = scene.links.len() * scene.obstacles.len();
+    if out.pairs.len() != expected || out.obstacles != scene.obstacles.len() {
+        return Err(Error::Dimension {
+            what: "distances buffer pairs (made for another scene?)",
+            expected,
+            got: out.pairs.len(),
+        });
+    }
+    for (i, link) in scene.links.iter().enumerate() {
+        let pose_base_link = poses.link(link.link);
+        let pose_link = convert::pose_to_glam(pose_base_link);
+        for (o, obstacle) in scene.obstacles.iter().enumerate() {
+            let mut best: Option<Witness> = None;
+            for part in &link.parts {
+                let pos1 = pose_link * part.pose_link_part;
+                let w = closest(&pos1, part.shape.as_ref(), &obstacle.pose, obstacle.shape.as_ref());
+                if let Some(w) = w
+                    && best.is_none_or(|b| w.dist < b.dist)
+                {
+                    best = Some(w);
+                }
+            }
+            let pair = &mut out.pairs[i * scene.obstacles.len() + o];
+            debug_assert_eq!(pair.link, link.link, "Distances made for this scene");
+            match best {
+                Some(w) => {
+                    pair.distance = convert::length_from_f32(w.dist);
+                    pair.point_link =
+                        pose_base_link.inverse_transform_point(&convert::point_from_glam(w.point1));
+                    pair.point_obstacle = convert::point_from_glam(w.point2);
+                    pair.normal = convert::vector_from_glam(w.normal)
+                        .try_normalize(f64::MIN_POSITIVE)
+                        .unwrap_or_else(Vector3::x);
+                }
+                None => {
+                    // Unreachable for the shapes this crate builds; keep the pair far
+                    // away so it is never selected rather than inventing a distance.
+                    pair.distance = f64::INFINITY;
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use parry3d::shape::{Ball, Capsule, Cuboid, TriMesh};
+
+    /// Tolerance on f32 distances at metre scale [m]: parry's GJK stops when an iteration
+    /// gains less than about 100 f32 epsilons relative to the distance, i.e. ~1e-5 m at 0.1 m.
+    const EPS: f32 = 1e-5;
+
+    fn check_symmetric(pos1: Pose, g1: &dyn Shape, pos2: Pose, g2: &dyn Shape) -> Witness {
+        let a = closest(&pos1, g1, &pos2, g2).unwrap();
+        let b = closest(&pos2, g2, &pos1, g1).unwrap();
+        assert_relative_eq!(a.dist, b.dist, epsilon = EPS);
+        assert_relative_eq!(a.point1, b.point2, epsilon = EPS);
+        assert_relative_eq!(a.point2, b.point1, epsilon = EPS);
+        assert_relative_eq!(a.normal, -b.normal, epsilon = 1e-4);
+        a
+    }
+
+    /// d(a, b) = d(b, a), with swapped witnesses and opposite normals, for convex pairs
+    /// and mesh pairs, apart and penetrating.
+    #[test]
+    fn symmetry() {
+        let cuboid = Cuboid::new(Vector::new(0.1, 0.2, 0.3));
+        let ball = Ball::new(0.1);
+        let capsule = Capsule::new_z(0.2, 0.05);
+        let rot = parry3d::math::Rotation::from_euler(glam::EulerRot::ZYX, 0.3, -0.2, 0.5);
+        let near = Pose::from_parts(Vector::new(0.35, 0.1, -0.05), rot);
+        let deep = Pose::from_parts(Vector::new(0.12, 0.05, 0.0), rot);
+        for pos2 in [near, deep] {
+            check_symmetric(Pose::IDENTITY, &cuboid, pos2, &ball);
+            check_symmetric(Pose::IDENTITY, &cuboid, pos2, &capsule);
+        }
+        let w = check_symmetric(Pose::IDENTITY, &cuboid, deep, &ball);
+        assert!(w.dist < 0.0, "deep pose penetrates: {}", w.dist);
+
+        // A mesh of the same cuboid against a capsule beside it.
+        let (v, i) = cuboid.to_trimesh();
+        let mesh = TriMesh::new(v, i).unwrap();
+        let w = check_symmetric(Pose::IDENTITY, &mesh, near, &capsule);
+        let exact = closest(&Pose::IDENTITY, &cuboid, &near, &capsule).unwrap();
+        assert_relative_eq!(w.dist, exact.dist, epsilon = EPS);
+    }
+}
