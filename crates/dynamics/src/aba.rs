@@ -1,0 +1,225 @@
+//! Forward dynamics: the articulated-body algorithm, or CRBA and a Cholesky solve.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+
+use crate::crba::crba_unchecked;
+use crate::data::{Data, compute_transforms, project, subspace};
+use crate::error::{Error, Result, check_vector};
+use crate::model::Model;
+use crate::rnea::rnea_unchecked;
+use crate::spatial::{BlockInertia, Spatial};
+
+/// Smallest accepted pivot of the mass matrix (ABA's `D_i`, Cholesky's diagonal),
+/// relative to the model's inertia scale (the sum over segments of mass plus inertia
+/// trace, in mixed units [kg + kg m^2]): a pivot this small means a joint moves no mass,
+/// and its acceleration is undefined.
+pub const PIVOT_TOLERANCE: f64 = 1e-12;
+
+/// Forward dynamics `a = M(q)^-1 (tau - C(q, v) v - g(q))` [rad/s^2 or m/s^2] for joint
+/// torques `tau` [N m or N] at state (`q`, `v`) under `gravity` [m/s^2, base frame].
+///
+/// When every variable drives exactly one segment ([`Model::one_segment_per_variable`])
+/// this is Featherstone's articulated-body algorithm, O(n); with mimic joints it is
+/// [`crate::crba`] plus the bias from [`crate::rnea`] and an in-place Cholesky solve.
+/// Joint damping is not included (as in Pinocchio). Allocates nothing.
+///
+/// # Errors
+/// [`Error::Dimension`] / [`Error::NonFiniteInput`] for the inputs;
+/// [`Error::SingularMassMatrix`] when a joint moves no mass (e.g. a massless chain).
+///
+/// # Examples
+/// ```
+/// use kinematics::{LoadOptions, Robot};
+/// use nalgebra::Vector3;
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
+/// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).unwrap();
+/// let model = dynamics::Model::new(&robot.chain("base_link", "link3").unwrap());
+/// let mut data = dynamics::Data::new(&model);
+/// let q = [0.3, -0.2, 0.5];
+/// let a = dynamics::aba(&model, &mut data, &q, &[0.0; 3], &[1.0, 0.0, 0.0], &Vector3::zeros())
+///     .unwrap()
+///     .clone();
+/// // Consistent with the mass matrix: M a = tau.
+/// let m = dynamics::crba(&model, &mut data, &q).unwrap();
+/// let tau = m * a;
+/// assert!((tau[0] - 1.0).abs() < 1e-12 && tau[1].abs() < 1e-12 && tau[2].abs() < 1e-12);
+/// ```
+pub fn aba<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    gravity: &Vector3<f64>,
+) -> Result<&'d DVector<f64>> {
+    let nv = model.nv();
+    check_vector("q", q, nv)?;
+    check_vector("v", v, nv)?;
+    check_vector("tau", tau, nv)?;
+    check_vector("gravity", gravity.as_slice(), 3)?;
+    aba_unchecked(model, data, q, v, tau, gravity)?;
+    Ok(&data.ddq)
+}
+
+/// Forward dynamics on checked input.
+pub(crate) fn aba_unchecked(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    gravity: &Vector3<f64>,
+) -> Result<()> {
+    if model.one_segment_per_variable {
+        articulated_body(model, data, q, v, tau, gravity)
+    } else {
+        crba_cholesky(model, data, q, v, tau, gravity)
+    }
+}
+
+fn articulated_body(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    gravity: &Vector3<f64>,
+) -> Result<()> {
+    data.check(model);
+    compute_transforms(model, data, q);
+    let segs = &model.segments;
+    // Pass 1, outwards: velocities, velocity-product accelerations c_i, rigid inertias
+    // and bias forces pA_i = v ×* I v.
+    for (i, seg) in segs.iter().enumerate() {
+        let s = subspace(seg);
+        let vj = s.scale(v[seg.variable]);
+        let vi = match seg.parent {
+            Some(p) => data.x[i].motion_to_child(&data.v[p]).add(&vj),
+            None => vj,
+        };
+        data.v[i] = vi;
+        data.a[i] = vi.cross_motion(&vj);
+        data.articulated[i] = BlockInertia::from_rigid(&seg.inertia);
+        data.f[i] = vi.cross_force(&seg.inertia.mul_motion(&vi));
+    }
+    // Pass 2, inwards: articulated inertias IA_i and bias forces pA_i.
+    let tolerance = PIVOT_TOLERANCE * model.inertia_scale;
+    for i in (0..segs.len()).rev() {
+        let seg = &segs[i];
+        let ia = data.articulated[i];
+        let u = ia.mul_motion(&subspace(seg));
+        let d = project(seg, &u);
+        if d.partial_cmp(&tolerance) != Some(std::cmp::Ordering::Greater) {
+            return Err(Error::SingularMassMatrix {
+                joint: seg.name.clone(),
+                pivot: d,
+                tolerance,
+            });
+        }
+        let d_inv = 1.0 / d;
+        let us = tau[seg.variable] - project(seg, &data.f[i]);
+        data.u[i] = u;
+        data.d_inv[i] = d_inv;
+        data.u_scalar[i] = us;
+        if let Some(p) = seg.parent {
+            let ia_a = ia.sub_outer(&u, d_inv);
+            let pa = data.f[i]
+                .add(&ia_a.mul_motion(&data.a[i]))
+                .add(&u.scale(us * d_inv));
+            let x = &data.x[i];
+            let moved = ia_a.to_parent(x);
+            data.articulated[p].add_assign(&moved);
+            data.f[p] = data.f[p].add(&x.force_to_parent(&pa));
+        }
+    }
+    // Pass 3, outwards: accelerations (gravity enters as the base acceleration -g).
+    let base_acc = Spatial::new(-gravity, Vector3::zeros());
+    for (i, seg) in segs.iter().enumerate() {
+        let ap = match seg.parent {
+            Some(p) => data.a[p],
+            None => base_acc,
+        };
+        let a_prime = data.x[i].motion_to_child(&ap).add(&data.a[i]);
+        let qdd = (data.u_scalar[i] - data.u[i].dot(&a_prime)) * data.d_inv[i];
+        data.ddq[seg.variable] = qdd;
+        data.a[i] = a_prime.add(&subspace(seg).scale(qdd));
+    }
+    Ok(())
+}
+
+fn crba_cholesky(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    gravity: &Vector3<f64>,
+) -> Result<()> {
+    rnea_unchecked(model, data, q, Some(v), None, gravity);
+    for ((out, t), b) in data.ddq.iter_mut().zip(tau).zip(data.tau.iter()) {
+        *out = t - b;
+    }
+    crba_unchecked(model, data, q);
+    data.chol.copy_from(&data.mass);
+    let tolerance = PIVOT_TOLERANCE * model.inertia_scale;
+    if let Err(k) = cholesky_in_place(&mut data.chol, tolerance) {
+        let segment = model.chain.variables()[k].segment;
+        return Err(Error::SingularMassMatrix {
+            joint: model.segments[segment].name.clone(),
+            pivot: data.chol[(k, k)],
+            tolerance,
+        });
+    }
+    cholesky_solve_in_place(&data.chol, &mut data.ddq);
+    Ok(())
+}
+
+/// Overwrites the lower triangle of the symmetric `m` with its Cholesky factor L
+/// (`m = L L^T`); on a pivot `<= tolerance` returns its index, leaving the pivot value
+/// (before the square root) on the diagonal.
+pub(crate) fn cholesky_in_place(
+    m: &mut DMatrix<f64>,
+    tolerance: f64,
+) -> std::result::Result<(), usize> {
+    let n = m.nrows();
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= m[(j, k)] * m[(j, k)];
+        }
+        if d.partial_cmp(&tolerance) != Some(std::cmp::Ordering::Greater) {
+            m[(j, j)] = d;
+            return Err(j);
+        }
+        let l = d.sqrt();
+        m[(j, j)] = l;
+        for i in j + 1..n {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= m[(i, k)] * m[(j, k)];
+            }
+            m[(i, j)] = s / l;
+        }
+    }
+    Ok(())
+}
+
+/// Solves `L L^T x = b` in place (`b` becomes `x`) with the factor of
+/// [`cholesky_in_place`].
+pub(crate) fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}

@@ -1,0 +1,67 @@
+//! The joint-space mass matrix: the composite rigid-body algorithm.
+
+use nalgebra::DMatrix;
+
+use crate::data::{Data, compute_transforms, project};
+use crate::error::{Result, check_vector};
+use crate::model::Model;
+
+/// The joint-space mass matrix `M(q)` (nv × nv, symmetric) [kg m^2, kg m or kg].
+///
+/// Featherstone's CRBA on the segment tree: composite inertias inwards, and for each
+/// segment its column `Ic_i S_i` carried to every ancestor. With mimic joints the segment
+/// matrix is folded onto the variables, `M = G^T M_seg G` with `G[s, var(s)] =
+/// multiplier_s`. Writes the full matrix (both triangles). Allocates nothing.
+///
+/// # Errors
+/// [`crate::Error::Dimension`] or [`crate::Error::NonFiniteInput`] for `q`.
+///
+/// # Examples
+/// ```
+/// use kinematics::{LoadOptions, Robot};
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
+/// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).unwrap();
+/// let model = dynamics::Model::new(&robot.chain("base_link", "link3").unwrap());
+/// let mut data = dynamics::Data::new(&model);
+/// let m = dynamics::crba(&model, &mut data, &[0.0; 3]).unwrap();
+/// // M[2][2]: link3 about joint 3, izz + m d^2 = 0.0016833 + 0.5 * 0.1^2 (robots/README.md).
+/// assert!((m[(2, 2)] - (0.00168333333333333 + 0.5 * 0.01)).abs() < 1e-12);
+/// assert!((m[(0, 2)] - m[(2, 0)]).abs() < 1e-15); // symmetric by construction
+/// ```
+pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
+    check_vector("q", q, model.nv())?;
+    crba_unchecked(model, data, q);
+    Ok(&data.mass)
+}
+
+/// CRBA on checked input.
+pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
+    data.check(model);
+    compute_transforms(model, data, q);
+    for (i, seg) in model.segments.iter().enumerate() {
+        data.composite[i] = seg.inertia;
+    }
+    data.mass.fill(0.0);
+    let segs = &model.segments;
+    for i in (0..segs.len()).rev() {
+        let si = &segs[i];
+        let ic = data.composite[i];
+        // F = Ic_i S_i, the force that a unit acceleration of joint i needs.
+        let mut f = ic.mul_motion(&crate::data::subspace(si));
+        let (vi, mi) = (si.variable, si.multiplier);
+        data.mass[(vi, vi)] += mi * mi * project(si, &f);
+        let mut j = i;
+        while let Some(p) = segs[j].parent {
+            f = data.x[j].force_to_parent(&f);
+            j = p;
+            let sj = &segs[j];
+            let value = mi * sj.multiplier * project(sj, &f);
+            data.mass[(vi, sj.variable)] += value;
+            data.mass[(sj.variable, vi)] += value;
+        }
+        if let Some(p) = si.parent {
+            let moved = ic.to_parent(&data.x[i]);
+            data.composite[p] = data.composite[p].add(&moved);
+        }
+    }
+}

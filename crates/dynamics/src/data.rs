@@ -1,0 +1,141 @@
+//! Reusable scratch and results of the dynamics algorithms, sized once from a model.
+
+use kinematics::Motion;
+use nalgebra::{DMatrix, DVector, Vector3};
+
+use crate::model::{Model, SegmentModel};
+use crate::spatial::{BlockInertia, RigidInertia, Spatial, Transform, axis_angle};
+
+/// Scratch and results for one [`Model`]: made once with [`Data::new`], reused by every
+/// algorithm call without allocating. Outputs are read through the algorithms' return
+/// values or the accessors below.
+#[derive(Debug, Clone)]
+pub struct Data {
+    /// Pose of each segment frame in its parent segment's frame (after the joint motion).
+    pub(crate) x: Vec<Transform>,
+    /// Pose of each segment frame in the base frame.
+    pub(crate) pose: Vec<Transform>,
+    /// Spatial velocity of each segment, in its frame.
+    pub(crate) v: Vec<Spatial>,
+    /// Spatial acceleration (ABA: velocity-product bias `c`).
+    pub(crate) a: Vec<Spatial>,
+    /// Spatial force (ABA: bias force `pA`).
+    pub(crate) f: Vec<Spatial>,
+    /// Composite rigid-body inertias (CRBA).
+    pub(crate) composite: Vec<RigidInertia>,
+    /// Articulated-body inertias (ABA).
+    pub(crate) articulated: Vec<BlockInertia>,
+    /// `U = IA S` (ABA).
+    pub(crate) u: Vec<Spatial>,
+    /// `1 / D` (ABA).
+    pub(crate) d_inv: Vec<f64>,
+    /// `u = tau - S^T pA` (ABA).
+    pub(crate) u_scalar: Vec<f64>,
+    /// Joint torques per variable (RNEA output) [N m or N].
+    pub(crate) tau: DVector<f64>,
+    /// Joint-space mass matrix (CRBA output).
+    pub(crate) mass: DMatrix<f64>,
+    /// Cholesky factor scratch.
+    pub(crate) chol: DMatrix<f64>,
+    /// Joint accelerations (ABA output) [rad/s^2 or m/s^2].
+    pub(crate) ddq: DVector<f64>,
+}
+
+impl Data {
+    /// Data sized for `model`.
+    pub fn new(model: &Model) -> Self {
+        let ns = model.segments.len();
+        let nv = model.nv();
+        Data {
+            x: vec![Transform::identity(); ns],
+            pose: vec![Transform::identity(); ns],
+            v: vec![Spatial::zero(); ns],
+            a: vec![Spatial::zero(); ns],
+            f: vec![Spatial::zero(); ns],
+            composite: vec![RigidInertia::zero(); ns],
+            articulated: vec![BlockInertia::zero(); ns],
+            u: vec![Spatial::zero(); ns],
+            d_inv: vec![0.0; ns],
+            u_scalar: vec![0.0; ns],
+            tau: DVector::zeros(nv),
+            mass: DMatrix::zeros(nv, nv),
+            chol: DMatrix::zeros(nv, nv),
+            ddq: DVector::zeros(nv),
+        }
+    }
+
+    /// The torques of the last [`crate::rnea`] (or `bias`, `gravity_torque`) call.
+    pub fn tau(&self) -> &DVector<f64> {
+        &self.tau
+    }
+
+    /// The mass matrix of the last [`crate::crba`] call.
+    pub fn mass_matrix(&self) -> &DMatrix<f64> {
+        &self.mass
+    }
+
+    /// The accelerations of the last [`crate::aba`] call.
+    pub fn ddq(&self) -> &DVector<f64> {
+        &self.ddq
+    }
+
+    pub(crate) fn check(&self, model: &Model) {
+        debug_assert_eq!(
+            self.x.len(),
+            model.segments.len(),
+            "dynamics::Data was made for another model"
+        );
+    }
+}
+
+/// The motion subspace `S` of a segment in its frame: `[0; a]` revolute, `[a; 0]` prismatic.
+#[inline]
+pub(crate) fn subspace(seg: &SegmentModel) -> Spatial {
+    match seg.motion {
+        Motion::Revolute => Spatial::new(Vector3::zeros(), seg.axis),
+        Motion::Prismatic => Spatial::new(seg.axis, Vector3::zeros()),
+    }
+}
+
+/// `S · f` without the zero half.
+#[inline]
+pub(crate) fn project(seg: &SegmentModel, f: &Spatial) -> f64 {
+    match seg.motion {
+        Motion::Revolute => seg.axis.dot(&f.ang),
+        Motion::Prismatic => seg.axis.dot(&f.lin),
+    }
+}
+
+/// The pose of segment `seg` in its parent frame at joint position `value`.
+#[inline]
+pub(crate) fn joint_transform(seg: &SegmentModel, value: f64) -> Transform {
+    let pj = &seg.pose_parent_joint;
+    match seg.motion {
+        Motion::Revolute => Transform {
+            rot: pj.rot * axis_angle(&seg.axis, value),
+            trans: pj.trans,
+        },
+        Motion::Prismatic => Transform {
+            rot: pj.rot,
+            trans: pj.trans + pj.rot * (seg.axis * value),
+        },
+    }
+}
+
+/// Fills `data.x` at `q` (checked by the caller).
+pub(crate) fn compute_transforms(model: &Model, data: &mut Data, q: &[f64]) {
+    for (i, seg) in model.segments.iter().enumerate() {
+        data.x[i] = joint_transform(seg, seg.multiplier * q[seg.variable] + seg.offset);
+    }
+}
+
+/// Fills `data.x` and `data.pose` (base-frame poses) at `q`.
+pub(crate) fn compute_poses(model: &Model, data: &mut Data, q: &[f64]) {
+    compute_transforms(model, data, q);
+    for (i, seg) in model.segments.iter().enumerate() {
+        data.pose[i] = match seg.parent {
+            Some(p) => data.pose[p].compose(&data.x[i]),
+            None => data.x[i],
+        };
+    }
+}

@@ -1,0 +1,382 @@
+//! Spatial algebra with fixed-size nalgebra types, `[linear; angular]` order.
+//!
+//! A motion (twist) is the velocity of the body point at the frame origin plus the
+//! angular velocity; a force (wrench) is the force plus the moment about the frame
+//! origin. Transforms are rotation matrices and translations (no quaternions in the hot
+//! loops). Derivations follow Featherstone, *Rigid Body Dynamics Algorithms* (2008),
+//! ch. 2, rewritten for the `[linear; angular]` order.
+
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+/// A spatial vector as two 3-vectors: `lin` first, then `ang`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spatial {
+    /// Linear part (velocity of the origin point [m/s], or force [N]).
+    pub lin: Vector3<f64>,
+    /// Angular part (angular velocity [rad/s], or moment about the origin [N m]).
+    pub ang: Vector3<f64>,
+}
+
+impl Spatial {
+    /// The zero vector.
+    pub fn zero() -> Self {
+        Spatial {
+            lin: Vector3::zeros(),
+            ang: Vector3::zeros(),
+        }
+    }
+
+    /// From parts.
+    pub fn new(lin: Vector3<f64>, ang: Vector3<f64>) -> Self {
+        Spatial { lin, ang }
+    }
+
+    /// As a `[linear; angular]` 6-vector.
+    pub fn to_vector6(&self) -> Vector6<f64> {
+        Vector6::new(
+            self.lin.x, self.lin.y, self.lin.z, self.ang.x, self.ang.y, self.ang.z,
+        )
+    }
+
+    /// Scaled by `s`.
+    #[inline]
+    pub fn scale(&self, s: f64) -> Self {
+        Spatial::new(self.lin * s, self.ang * s)
+    }
+
+    /// Sum.
+    #[inline]
+    pub fn add(&self, o: &Spatial) -> Self {
+        Spatial::new(self.lin + o.lin, self.ang + o.ang)
+    }
+
+    /// Scalar product of a motion with a force (power [W]).
+    #[inline]
+    pub fn dot(&self, o: &Spatial) -> f64 {
+        self.lin.dot(&o.lin) + self.ang.dot(&o.ang)
+    }
+
+    /// Motion cross product `self × m` (self and m motions): `[w × v2 + v × w2; w × w2]`.
+    #[inline]
+    pub fn cross_motion(&self, m: &Spatial) -> Spatial {
+        Spatial::new(
+            self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
+            self.ang.cross(&m.ang),
+        )
+    }
+
+    /// Force cross product `self ×* f` (self a motion, f a force): `[w × f; w × n + v × f]`.
+    #[inline]
+    pub fn cross_force(&self, f: &Spatial) -> Spatial {
+        Spatial::new(
+            self.ang.cross(&f.lin),
+            self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
+        )
+    }
+}
+
+/// `[v]×`, the matrix of `v × ·`.
+#[inline]
+pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// The rotation by `angle` about the unit `axis` (Rodrigues' formula).
+#[inline]
+pub fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = angle.sin_cos();
+    let t = 1.0 - c;
+    let (x, y, z) = (axis.x, axis.y, axis.z);
+    Matrix3::new(
+        t * x * x + c,
+        t * x * y - s * z,
+        t * x * z + s * y,
+        t * x * y + s * z,
+        t * y * y + c,
+        t * y * z - s * x,
+        t * x * z - s * y,
+        t * y * z + s * x,
+        t * z * z + c,
+    )
+}
+
+/// The pose of a child frame in its parent: `rot` = `R_parent_child`, `trans` = the
+/// child origin in parent coordinates [m].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    /// `R_parent_child`.
+    pub rot: Matrix3<f64>,
+    /// Child origin in the parent frame [m].
+    pub trans: Vector3<f64>,
+}
+
+impl Transform {
+    /// The identity.
+    pub fn identity() -> Self {
+        Transform {
+            rot: Matrix3::identity(),
+            trans: Vector3::zeros(),
+        }
+    }
+
+    /// Composition `self * o` (o's frame expressed through self's).
+    #[inline]
+    pub fn compose(&self, o: &Transform) -> Transform {
+        Transform {
+            rot: self.rot * o.rot,
+            trans: self.trans + self.rot * o.trans,
+        }
+    }
+
+    /// A parent-frame motion expressed in the child frame:
+    /// `w_c = R^T w`, `v_c = R^T (v - p × w)`.
+    #[inline]
+    pub fn motion_to_child(&self, m: &Spatial) -> Spatial {
+        Spatial::new(
+            self.rot.tr_mul(&(m.lin - self.trans.cross(&m.ang))),
+            self.rot.tr_mul(&m.ang),
+        )
+    }
+
+    /// A child-frame force expressed in the parent frame: `f_p = R f`, `n_p = R n + p × f_p`.
+    #[inline]
+    pub fn force_to_parent(&self, f: &Spatial) -> Spatial {
+        let lin = self.rot * f.lin;
+        Spatial::new(lin, self.rot * f.ang + self.trans.cross(&lin))
+    }
+}
+
+/// A rigid body's inertia about a frame origin: mass, first moment `h = m c` and the
+/// rotational inertia about the origin, all in that frame's axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidInertia {
+    /// Mass [kg].
+    pub mass: f64,
+    /// First moment of mass `m c` [kg m].
+    pub h: Vector3<f64>,
+    /// Rotational inertia about the frame origin [kg m^2].
+    pub rot: Matrix3<f64>,
+}
+
+impl RigidInertia {
+    /// No mass.
+    pub fn zero() -> Self {
+        RigidInertia {
+            mass: 0.0,
+            h: Vector3::zeros(),
+            rot: Matrix3::zeros(),
+        }
+    }
+
+    /// From URDF-style data: mass [kg], centre of mass [m] and inertia about it [kg m^2],
+    /// all in this frame. Parallel axis theorem: `I_o = I_c + m ([c]×)^T [c]×`.
+    pub fn from_com(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> Self {
+        let c = skew(com);
+        RigidInertia {
+            mass,
+            h: com * mass,
+            rot: inertia_com + c.tr_mul(&c) * mass,
+        }
+    }
+
+    /// Sum of two bodies in the same frame.
+    pub fn add(&self, o: &RigidInertia) -> Self {
+        RigidInertia {
+            mass: self.mass + o.mass,
+            h: self.h + o.h,
+            rot: self.rot + o.rot,
+        }
+    }
+
+    /// The body's inertia about the parent's origin in parent axes, given the pose of the
+    /// body's frame in the parent: `h_p = R h + m p`,
+    /// `I_p = R I R^T - ([R h]×[p]× + [p]×[R h]×) - m [p]×²`.
+    #[inline]
+    pub fn to_parent(&self, x: &Transform) -> RigidInertia {
+        let hr = x.rot * self.h;
+        let sh = skew(&hr);
+        let sp = skew(&x.trans);
+        let ss = sh * sp;
+        RigidInertia {
+            mass: self.mass,
+            h: hr + x.trans * self.mass,
+            rot: x.rot * self.rot * x.rot.transpose() - ss - ss.transpose() - sp * sp * self.mass,
+        }
+    }
+
+    /// Momentum of a motion: `[m v - h × w; I w + h × v]`.
+    #[inline]
+    pub fn mul_motion(&self, m: &Spatial) -> Spatial {
+        Spatial::new(
+            m.lin * self.mass - self.h.cross(&m.ang),
+            self.rot * m.ang + self.h.cross(&m.lin),
+        )
+    }
+}
+
+/// A general symmetric spatial inertia (articulated-body inertia) in 3 × 3 blocks:
+/// `f = A v + B w`, `n = B^T v + C w`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlockInertia {
+    /// Linear–linear block (symmetric) [kg].
+    pub a: Matrix3<f64>,
+    /// Linear–angular block [kg m].
+    pub b: Matrix3<f64>,
+    /// Angular–angular block (symmetric) [kg m^2].
+    pub c: Matrix3<f64>,
+}
+
+impl BlockInertia {
+    /// Zero.
+    pub fn zero() -> Self {
+        BlockInertia {
+            a: Matrix3::zeros(),
+            b: Matrix3::zeros(),
+            c: Matrix3::zeros(),
+        }
+    }
+
+    /// From a rigid body: `A = m 1`, `B = -[h]×`, `C = I`.
+    #[inline]
+    pub fn from_rigid(r: &RigidInertia) -> Self {
+        BlockInertia {
+            a: Matrix3::from_diagonal_element(r.mass),
+            b: -skew(&r.h),
+            c: r.rot,
+        }
+    }
+
+    /// Force for a motion.
+    #[inline]
+    pub fn mul_motion(&self, m: &Spatial) -> Spatial {
+        Spatial::new(
+            self.a * m.lin + self.b * m.ang,
+            self.b.tr_mul(&m.lin) + self.c * m.ang,
+        )
+    }
+
+    /// In-place sum.
+    #[inline]
+    pub fn add_assign(&mut self, o: &BlockInertia) {
+        self.a += o.a;
+        self.b += o.b;
+        self.c += o.c;
+    }
+
+    /// `self - u u^T / d` for the force `u` (the articulated-body update).
+    #[inline]
+    pub fn sub_outer(&self, u: &Spatial, d_inv: f64) -> BlockInertia {
+        let ul = u.lin * d_inv;
+        let ua = u.ang * d_inv;
+        BlockInertia {
+            a: self.a - ul * u.lin.transpose(),
+            b: self.b - ul * u.ang.transpose(),
+            c: self.c - ua * u.ang.transpose(),
+        }
+    }
+
+    /// `X^T I X`: this child-frame inertia about the parent origin in parent axes.
+    /// Rotated `A' = R A R^T` (same for B, C), then shifted by p:
+    /// `B_p = B' - A' [p]×`, `C_p = C' + [p]× B' + ([p]× B')^T - [p]× A' [p]×`.
+    #[inline]
+    pub fn to_parent(&self, x: &Transform) -> BlockInertia {
+        let r = &x.rot;
+        let rt = r.transpose();
+        let a = r * self.a * rt;
+        let b = r * self.b * rt;
+        let c = r * self.c * rt;
+        let sp = skew(&x.trans);
+        let asp = a * sp;
+        let psb = sp * b;
+        BlockInertia {
+            a,
+            b: b - asp,
+            c: c + psb + psb.transpose() - sp * asp,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use nalgebra::{Matrix6, Rotation3};
+
+    fn motion_matrix(x: &Transform) -> Matrix6<f64> {
+        // Columns: images of the unit motions.
+        Matrix6::from_fn(|r, c| {
+            let mut e = Vector6::zeros();
+            e[c] = 1.0;
+            let m = x.motion_to_child(&Spatial::new(
+                e.fixed_rows::<3>(0).into(),
+                e.fixed_rows::<3>(3).into(),
+            ));
+            m.to_vector6()[r]
+        })
+    }
+
+    fn sample() -> (Transform, RigidInertia) {
+        let x = Transform {
+            rot: *Rotation3::from_euler_angles(0.3, -0.7, 1.1).matrix(),
+            trans: Vector3::new(0.2, -0.4, 0.9),
+        };
+        let i = RigidInertia::from_com(
+            2.5,
+            &Vector3::new(0.1, 0.05, -0.2),
+            &Matrix3::new(0.3, 0.01, 0.02, 0.01, 0.2, 0.03, 0.02, 0.03, 0.25),
+        );
+        (x, i)
+    }
+
+    #[test]
+    fn inertia_transforms_agree_with_the_6x6_product() {
+        // X^T I X with X the 6x6 motion transform parent -> child (Featherstone eq. 2.66).
+        let (x, i) = sample();
+        let xm = motion_matrix(&x);
+        let b = BlockInertia::from_rigid(&i);
+        let i6 = Matrix6::from_fn(|r, c| {
+            let mut e = Vector6::zeros();
+            e[c] = 1.0;
+            b.mul_motion(&Spatial::new(
+                e.fixed_rows::<3>(0).into(),
+                e.fixed_rows::<3>(3).into(),
+            ))
+            .to_vector6()[r]
+        });
+        let expected = xm.transpose() * i6 * xm;
+        let rigid = BlockInertia::from_rigid(&i.to_parent(&x));
+        let block = b.to_parent(&x);
+        for (got, name) in [(rigid, "rigid"), (block, "block")] {
+            let m = Matrix6::from_fn(|r, c| {
+                let mut e = Vector6::zeros();
+                e[c] = 1.0;
+                got.mul_motion(&Spatial::new(
+                    e.fixed_rows::<3>(0).into(),
+                    e.fixed_rows::<3>(3).into(),
+                ))
+                .to_vector6()[r]
+            });
+            assert_relative_eq!(m, expected, epsilon = 1e-12, max_relative = 1e-12);
+            let _ = name;
+        }
+    }
+
+    #[test]
+    fn force_transform_is_the_dual_of_the_motion_transform() {
+        // Power is frame-independent: f_p · m_p = f_c · (X m_p) for f_p = X^T f_c.
+        let (x, _) = sample();
+        let m = Spatial::new(Vector3::new(0.3, -1.0, 0.2), Vector3::new(0.5, 0.1, -0.7));
+        let f = Spatial::new(Vector3::new(2.0, 0.4, -1.0), Vector3::new(-0.3, 0.8, 0.6));
+        let lhs = x.force_to_parent(&f).dot(&m);
+        let rhs = f.dot(&x.motion_to_child(&m));
+        assert_relative_eq!(lhs, rhs, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn rodrigues_matches_nalgebra() {
+        let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
+        let r = axis_angle(&axis, 0.77);
+        let expected = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 0.77);
+        assert_relative_eq!(r, *expected.matrix(), epsilon = 1e-14);
+    }
+}
