@@ -3,9 +3,9 @@
 //! Per (link part, obstacle) pair, with parts convex (see [`crate::shape`]):
 //! - convex obstacle: one `parry3d::query::contact` with a far prediction
 //!   ([`FAR`]): GJK for the separated case, EPA for the penetrating one;
-//! - mesh obstacle: `parry3d::query::closest_points` (a best-first walk of the mesh's
-//!   BVH); when the shapes touch or overlap (gap under [`TOUCH`]), a `contact` with
-//!   prediction [`TOUCH`] gives the deepest per-triangle penetration and a normal.
+//! - mesh obstacle: a best-first walk of the mesh's BVH with a `contact` per reached
+//!   triangle; when the shapes touch or overlap (gap under [`TOUCH`]), parry's composite
+//!   `contact` with prediction [`TOUCH`] gives the deepest per-triangle penetration.
 //!
 //! Both are defined for every pair this crate builds (support map against support map or
 //! against a triangle mesh), so no query returns `Unsupported`. The link's distance is
@@ -20,9 +20,11 @@
 //! storage); parry's EPA allocates when a pair penetrates.
 
 use nalgebra::{Point3, Vector3};
+use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose, Real, Vector};
-use parry3d::query::{self, ClosestPoints};
-use parry3d::shape::Shape;
+use parry3d::partitioning::{BvhLeafCost, BvhNode};
+use parry3d::query;
+use parry3d::shape::{Shape, TriMesh};
 
 use kinematics::{LinkId, Poses};
 
@@ -34,8 +36,8 @@ use crate::scene::Scene;
 /// obstacles a few metres across), so every pair gets its witness points.
 pub const FAR: f32 = 1.0e3;
 
-/// Gap under which a mesh pair counts as touching [m]: the closest-points direction is
-/// then too short to normalise in f32, so the normal comes from `contact` instead.
+/// Gap under which a mesh pair counts as touching [m]: below it a triangle may be
+/// crossed, and the deepest penetration needs every overlapping triangle, not the first.
 pub const TOUCH: f32 = 1.0e-5;
 
 /// The distance between one link and one obstacle.
@@ -130,46 +132,80 @@ fn from_contact(c: query::Contact) -> Witness {
 /// `pos2`. At least one must be convex (a support map); the other may be a triangle mesh.
 /// `None` only if parry finds nothing, which the pairs this crate builds never give.
 pub(crate) fn closest(pos1: &Pose, g1: &dyn Shape, pos2: &Pose, g2: &dyn Shape) -> Option<Witness> {
-    let composite = g1.as_composite_shape().is_some() || g2.as_composite_shape().is_some();
-    if !composite {
-        return query::contact(pos1, g1, pos2, g2, FAR)
-            .ok()
-            .flatten()
-            .map(from_contact);
+    if let Some(mesh) = g2.as_shape::<TriMesh>() {
+        return closest_convex_mesh(pos1, g1, pos2, mesh);
     }
-    let mut touching = None;
-    match query::closest_points(pos1, g1, pos2, g2, FAR) {
-        Ok(ClosestPoints::WithinMargin(p1, p2)) => {
-            let d = (p2 - p1).length();
-            if d > TOUCH {
-                return Some(Witness {
-                    dist: d,
-                    point1: p1,
-                    point2: p2,
-                    normal: (p2 - p1) / d,
-                });
-            }
-            touching = Some((d, p1, p2));
-        }
-        Ok(ClosestPoints::Intersecting) => {}
-        Ok(ClosestPoints::Disjoint) | Err(_) => return None,
+    if let Some(mesh) = g1.as_shape::<TriMesh>() {
+        return closest_convex_mesh(pos2, g2, pos1, mesh).map(|w| Witness {
+            dist: w.dist,
+            point1: w.point2,
+            point2: w.point1,
+            normal: -w.normal,
+        });
     }
-    match query::contact(pos1, g1, pos2, g2, TOUCH) {
-        Ok(Some(c)) => Some(from_contact(c)),
-        // EPA found no face: report contact at the closest points (or the shapes' origins)
-        // with the normal along the line between the shapes' frames.
-        _ => {
-            let (dist, p1, p2) = touching.unwrap_or((0.0, pos1.translation, pos2.translation));
-            let normal = (pos2.translation - pos1.translation)
-                .try_normalize()
-                .unwrap_or(Vector::X);
-            Some(Witness {
-                dist,
-                point1: p1,
-                point2: p2,
-                normal,
-            })
-        }
+    query::contact(pos1, g1, pos2, g2, FAR)
+        .ok()
+        .flatten()
+        .map(from_contact)
+}
+
+/// One triangle's contact, as a best-first search leaf (cost: signed distance).
+struct Leaf(query::Contact);
+
+impl BvhLeafCost for Leaf {
+    fn cost(&self) -> Real {
+        self.0.dist
+    }
+}
+
+/// A convex shape against a triangle mesh.
+///
+/// Separated: a best-first walk of the mesh's BVH (nodes ordered by the distance between
+/// their box and the shape's box), each reached triangle queried with `contact` (GJK on
+/// triangle and shape). parry's own `closest_points` is not used here: for a cuboid
+/// against a triangle it answers from separating-axis bounds, which are centimetres off
+/// the Euclidean distance at some orientations (found by this crate's tests).
+/// Touching or overlapping (best gap under [`TOUCH`]): parry's composite `contact` over
+/// the triangles whose boxes overlap, which keeps the deepest per-triangle penetration.
+fn closest_convex_mesh(
+    pos1: &Pose,
+    g1: &dyn Shape,
+    pos_mesh: &Pose,
+    mesh: &TriMesh,
+) -> Option<Witness> {
+    // Everything below in the mesh frame.
+    let pos1_mesh = pos_mesh.inv_mul(pos1);
+    let aabb = g1.compute_aabb(&pos1_mesh);
+    let shift = -aabb.center();
+    let half = aabb.half_extents();
+    let best = mesh.bvh().find_best(
+        FAR,
+        |node: &BvhNode, _| {
+            // Distance between the node's box and the shape's box: the origin's distance
+            // to their Minkowski difference.
+            Aabb::new(node.mins() + shift - half, node.maxs() + shift + half).distance_to_origin()
+        },
+        |triangle, _| {
+            let tri = mesh.triangle(triangle);
+            query::contact(&pos1_mesh, g1, &Pose::IDENTITY, &tri, FAR)
+                .ok()
+                .flatten()
+                .map(Leaf)
+        },
+    );
+    let to_world = |c: query::Contact| Witness {
+        dist: c.dist,
+        point1: pos_mesh * c.point1,
+        point2: pos_mesh * c.point2,
+        normal: pos_mesh.rotation * c.normal1,
+    };
+    match best {
+        Some((_, Leaf(c))) if c.dist > TOUCH => Some(to_world(c)),
+        best => match query::contact(pos1, g1, pos_mesh, mesh, TOUCH) {
+            Ok(Some(c)) => Some(from_contact(c)),
+            // EPA found no face although a triangle touches: keep that triangle's answer.
+            _ => best.map(|(_, Leaf(c))| to_world(c)),
+        },
     }
 }
 
@@ -178,8 +214,10 @@ pub(crate) fn closest(pos1: &Pose, g1: &dyn Shape, pos2: &Pose, g2: &dyn Shape) 
 /// (negative when penetrating, minus the depth), the witness points (on the link in the
 /// link frame, on the obstacle in the base frame) and the unit normal from link toward
 /// obstacle in the base frame. Writes into `out` (made by [`Distances::new`] for this
-/// scene) and returns it. Queries run in f32 (parry3d): distances are good to about 1e-5 m
-/// at metre scale (f32 GJK). No heap allocation unless a pair penetrates (parry's EPA).
+/// scene) and returns it. Queries run in f32 (parry3d): distances are typically good to
+/// 1e-5 m at metre scale, and to 1.1e-3 relative in the worst case (nearly parallel
+/// faces, where parry's f32 GJK stops at its sqrt(10 f32::EPSILON) relative tolerance);
+/// witness points on curved parts move by about sqrt(2 r e) for a distance error e. No heap allocation unless a pair penetrates (parry's EPA).
 ///
 /// # Errors
 /// [`Error::Dimension`] if `out` was made for another scene.

@@ -1,0 +1,328 @@
+//! Distances, witness points and normals against closed forms and a brute-force search.
+
+mod common;
+
+use approx::assert_abs_diff_eq;
+use common::*;
+use geometry::{Distances, Obstacle, ObstacleShape, PairDistance, Scene, distances};
+use kinematics::{Chain, Robot};
+use nalgebra::{Point3, Vector3};
+
+/// f32 queries: distances and points agree with f64 closed forms to this [m] (parry's
+/// f32 GJK, see `geometry::distances`).
+const TOL: f64 = 2e-5;
+
+/// Relative tolerance of f32 GJK distances [-]: parry stops GJK when its bounds agree to
+/// sqrt(10 f32::EPSILON) ~ 1.1e-3 relative. Reached for nearly parallel faces: a planar8
+/// box link 0.006 rad off parallel to the pillar box gave 0.365320 against the exact
+/// 0.364982 (planar polygon distance); see `geometry::distances`.
+const REL: f64 = 1.2e-3;
+
+/// Witness points on curved surfaces (capsules, cylinders): a distance error e moves the
+/// point by about sqrt(2 r e) along the surface, 2.5e-4 m for r = 0.03 m, e = 1e-6 m.
+const CURVED_POINT_TOL: f64 = 5e-4;
+
+fn one_pair(robot: &Robot, chain: &Chain, obstacle: Obstacle, q: &[f64]) -> PairDistance {
+    let scene = Scene::new(robot, chain, &[obstacle]).unwrap();
+    let data = poses_at(chain, q);
+    let mut out = Distances::new(&scene);
+    *distances(&scene, data.poses(), &mut out).unwrap().pair(0, 0)
+}
+
+fn unit_box(centre: [f64; 3], size: f64) -> Obstacle {
+    Obstacle::new(
+        "box",
+        ObstacleShape::Box {
+            size: Vector3::repeat(size),
+        },
+    )
+    .at(Vector3::from(centre), Vector3::zeros())
+}
+
+/// Sphere link of radius r against an axis-aligned box: distance = |c - clamp(c)| - r,
+/// witness on the sphere along that line, normal toward the box (closed form), for
+/// face, edge and corner regions and for penetration (centre outside the box, sphere
+/// overlapping: distance = gap - r < 0).
+#[test]
+fn sphere_link_box_obstacle() {
+    let r = 0.05;
+    let (robot, chain) = probe(&format!(
+        r#"<collision><geometry><sphere radius="{r}"/></geometry></collision>"#
+    ));
+    let centre = Point3::new(0.4, -0.1, 0.2);
+    let half = Vector3::repeat(0.1);
+    for q in [
+        [0.7, -0.1, 0.2],   // face region
+        [0.65, 0.15, 0.2],  // edge region
+        [0.6, 0.1, 0.45],   // corner region
+        [0.53, -0.12, 0.2], // penetrating by 0.02
+    ] {
+        let pair = one_pair(&robot, &chain, unit_box([0.4, -0.1, 0.2], 0.2), &q);
+        let c = Point3::from(q);
+        let on_box = clamp_to_box(&c, &centre, &half);
+        let gap = (on_box - c).norm();
+        let n = (on_box - c) / gap;
+        assert_abs_diff_eq!(pair.distance, gap - r, epsilon = TOL);
+        assert_abs_diff_eq!(pair.normal, n, epsilon = 1e-4);
+        assert_abs_diff_eq!(pair.point_obstacle, on_box, epsilon = TOL);
+        // The link frame is the probe frame, translated by q: the witness is r along n.
+        assert_abs_diff_eq!(pair.point_link.coords, n * r, epsilon = TOL);
+    }
+    let deep = one_pair(&robot, &chain, unit_box([0.4, -0.1, 0.2], 0.2), &[0.53, -0.12, 0.2]);
+    assert!(deep.distance < 0.0);
+}
+
+/// A capsule link (axis z, radius r, cylinder length L) tilted by pitch theta above the
+/// top face of a large box: distance = h - (L/2) cos(theta) - r (its lower end sphere is
+/// lowest), witness on the link at the lower end cap, normal -z (closed form).
+#[test]
+fn capsule_link_above_box() {
+    let (r, l, theta) = (0.03, 0.2, 0.4_f64);
+    let (robot, chain) = probe(&format!(
+        r#"<collision><origin rpy="0 {theta} 0"/>
+           <geometry><capsule radius="{r}" length="{l}"/></geometry></collision>"#
+    ));
+    // Box top face at z = 0, 2 m wide: the capsule's shadow lies well inside it.
+    let floor = unit_box([0.0, 0.0, -1.0], 2.0);
+    for h in [0.3, 0.15] {
+        let pair = one_pair(&robot, &chain, floor.clone(), &[0.1, 0.05, h]);
+        assert_abs_diff_eq!(pair.distance, h - 0.5 * l * theta.cos() - r, epsilon = TOL);
+        assert_abs_diff_eq!(pair.normal, -Vector3::z(), epsilon = 1e-4);
+        // Lower end: -(L/2) (sin theta, 0, cos theta) in the probe frame, then r down.
+        let expected = Vector3::new(-0.5 * l * theta.sin(), 0.0, -0.5 * l * theta.cos() - r);
+        assert_abs_diff_eq!(pair.point_link.coords, expected, epsilon = CURVED_POINT_TOL);
+        assert_abs_diff_eq!(pair.point_obstacle.z, 0.0, epsilon = TOL);
+    }
+    // Lowered through the face: negative, with the same closed form.
+    let pair = one_pair(&robot, &chain, floor, &[0.1, 0.05, 0.1]);
+    assert_abs_diff_eq!(pair.distance, 0.1 - 0.5 * l * theta.cos() - r, epsilon = TOL);
+    assert!(pair.distance < 0.0);
+}
+
+/// Whether two convex quadrilaterals in the XY plane overlap: no edge normal of either
+/// separates them (separating axis theorem).
+fn polygons_overlap(a: &[Point3<f64>; 4], b: &[Point3<f64>; 4]) -> bool {
+    let separated_by = |poly: &[Point3<f64>; 4]| {
+        (0..4).any(|k| {
+            let e = poly[(k + 1) % 4] - poly[k];
+            let n = Vector3::new(-e.y, e.x, 0.0);
+            let range = |p: &[Point3<f64>; 4]| {
+                let d: Vec<f64> = p.iter().map(|v| n.dot(&v.coords)).collect();
+                (d.iter().copied().fold(f64::INFINITY, f64::min), d.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+            };
+            let (a0, a1) = range(a);
+            let (b0, b1) = range(b);
+            a1 < b0 || b1 < a0
+        })
+    };
+    !separated_by(a) && !separated_by(b)
+}
+
+/// 2-D distance between disjoint convex polygons (vertex-to-edge minimum both ways), for
+/// box prisms that overlap in z so the 3-D distance is the planar one.
+fn polygon_distance(a: &[Point3<f64>; 4], b: &[Point3<f64>; 4]) -> f64 {
+    let seg = |p: &Point3<f64>, s0: &Point3<f64>, s1: &Point3<f64>| {
+        let d = s1 - s0;
+        let t = ((p - s0).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+        (p - (s0 + d * t)).norm()
+    };
+    let mut best = f64::INFINITY;
+    for (p, poly) in a.iter().map(|p| (p, b)).chain(b.iter().map(|p| (p, a))) {
+        for k in 0..4 {
+            best = best.min(seg(p, &poly[k], &poly[(k + 1) % 4]));
+        }
+    }
+    best
+}
+
+/// planar8's box links (0.2 x 0.02 x 0.02) beside a 0.1 m box obstacle: parallel at a
+/// known offset (distance 0.2 - 0.01 - 0.05), and turned, where the planar polygon
+/// distance is the closed form.
+#[test]
+fn box_link_beside_box_obstacle() {
+    let robot = robot("planar8.urdf");
+    let chain = robot.chain("base_link", "link8").unwrap();
+    let obstacle = unit_box([0.1, 0.2, 0.0], 0.1);
+    let pair = one_pair(&robot, &chain, obstacle.clone(), &[0.0; 8]);
+    assert_abs_diff_eq!(pair.distance, 0.14, epsilon = TOL);
+    assert_abs_diff_eq!(pair.normal, Vector3::y(), epsilon = 1e-4);
+    assert_abs_diff_eq!(pair.point_link.y, 0.01, epsilon = TOL);
+    assert_abs_diff_eq!(pair.point_obstacle.y, 0.15, epsilon = TOL);
+
+    let mut rng = Lcg(7);
+    for _ in 0..20 {
+        let angle = rng.uniform(-1.2, 1.2);
+        let mut q = [0.0; 8];
+        q[0] = angle;
+        let pair = one_pair(&robot, &chain, obstacle.clone(), &q);
+        let (s, c) = angle.sin_cos();
+        let corner = |x: f64, y: f64| Point3::new(c * x - s * y, s * x + c * y, 0.0);
+        let link = [corner(0.0, -0.01), corner(0.2, -0.01), corner(0.2, 0.01), corner(0.0, 0.01)];
+        let o = |x: f64, y: f64| Point3::new(0.1 + x, 0.2 + y, 0.0);
+        let obs = [o(-0.05, -0.05), o(0.05, -0.05), o(0.05, 0.05), o(-0.05, 0.05)];
+        if polygons_overlap(&link, &obs) {
+            assert!(pair.distance < 0.0, "angle {angle}: overlapping, {}", pair.distance);
+            continue;
+        }
+        let expected = polygon_distance(&link, &obs);
+        if expected > 1e-3 {
+            assert_abs_diff_eq!(pair.distance, expected, epsilon = TOL);
+            // The witness points are `distance` apart along the normal.
+            let data = poses_at(&chain, &q);
+            let on_link = data.poses().link(pair.link) * pair.point_link;
+            assert_abs_diff_eq!(
+                on_link + pair.normal * pair.distance,
+                pair.point_obstacle,
+                epsilon = 1e-4
+            );
+        }
+    }
+}
+
+/// Brute force: a sphere link's distance to a mesh is min over triangles of the
+/// point-triangle distance from its centre, minus the radius. Checked on the shipped
+/// pillar (convex, 432 triangles) and on a UV sphere mesh, at seeded random centres.
+#[test]
+fn mesh_obstacle_matches_brute_force() {
+    let r = 0.02;
+    let (robot, chain) = probe(&format!(
+        r#"<collision><geometry><sphere radius="{r}"/></geometry></collision>"#
+    ));
+    let pillar_path = repo().join("robots/meshes/pillar.stl");
+    let pillar_triangles = read_binary_stl(&pillar_path);
+    assert_eq!(pillar_triangles.len(), 432);
+    let pillar_xyz = Vector3::new(0.5, 0.6, 0.0);
+    let pillar = Obstacle::new(
+        "pillar",
+        ObstacleShape::Mesh {
+            path: pillar_path,
+            scale: Vector3::repeat(1.0),
+        },
+    )
+    .at(pillar_xyz, Vector3::zeros());
+
+    let ObstacleShape::Triangles {
+        vertices,
+        triangles,
+    } = ObstacleShape::uv_sphere(0.15, 12, 24)
+    else {
+        unreachable!("uv_sphere makes triangles")
+    };
+    let ball_xyz = Vector3::new(-0.3, 0.2, 0.1);
+    let ball_triangles: Vec<[Point3<f64>; 3]> = triangles
+        .iter()
+        .map(|t| t.map(|i| vertices[i as usize] + ball_xyz))
+        .collect();
+    let ball = Obstacle::new(
+        "ball mesh",
+        ObstacleShape::Triangles {
+            vertices,
+            triangles,
+        },
+    )
+    .at(ball_xyz, Vector3::zeros());
+
+    let scene = Scene::new(&robot, &chain, &[pillar, ball]).unwrap();
+    assert_eq!(scene.obstacle_triangles(0), 432);
+    let mut out = Distances::new(&scene);
+    let mut rng = Lcg(42);
+    for k in 0..60 {
+        let (world, obstacle, around) = if k % 2 == 0 {
+            (&pillar_triangles, 0, pillar_xyz)
+        } else {
+            (&ball_triangles, 1, ball_xyz)
+        };
+        let q = [
+            around.x + rng.uniform(-0.3, 0.3),
+            around.y + rng.uniform(-0.3, 0.3),
+            around.z + rng.uniform(-0.3, 0.3),
+        ];
+        let data = poses_at(&chain, &q);
+        let pair = *distances(&scene, data.poses(), &mut out).unwrap().pair(0, obstacle);
+        let c = Point3::from(q);
+        let (best, on_mesh) = world
+            .iter()
+            .map(|t| {
+                let shift = if obstacle == 0 { pillar_xyz } else { Vector3::zeros() };
+                let p = closest_on_triangle(&c, &(t[0] + shift), &(t[1] + shift), &(t[2] + shift));
+                ((p - c).norm(), p)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap();
+        if best > r + 1e-3 {
+            assert_abs_diff_eq!(pair.distance, best - r, epsilon = TOL);
+            assert_abs_diff_eq!(pair.point_obstacle, on_mesh, epsilon = 1e-4);
+        } else if best < r - 1e-3 {
+            assert!(pair.distance < 0.0, "centre {c}: {}", pair.distance);
+        }
+    }
+}
+
+/// The same pillar as a mesh and as a box primitive gives the same distances for the
+/// planar8 box links (mesh path against the convex path), and a link pushed into it
+/// gets a negative distance on both.
+#[test]
+fn pillar_mesh_agrees_with_box_primitive() {
+    let robot = robot("planar8.urdf");
+    let chain = robot.chain("base_link", "link8").unwrap();
+    let xyz = Vector3::new(0.5, 0.35, 0.0);
+    let mesh = Obstacle::new(
+        "pillar",
+        ObstacleShape::Mesh {
+            path: repo().join("robots/meshes/pillar.stl"),
+            scale: Vector3::repeat(1.0),
+        },
+    )
+    .at(xyz, Vector3::new(0.0, 0.0, 0.3));
+    let prim = Obstacle::new(
+        "pillar box",
+        ObstacleShape::Box {
+            size: Vector3::new(0.1, 0.1, 0.3),
+        },
+    )
+    .at(xyz, Vector3::new(0.0, 0.0, 0.3));
+    let scene = Scene::new(&robot, &chain, &[mesh, prim]).unwrap();
+    let mut out = Distances::new(&scene);
+    let mut rng = Lcg(3);
+    let mut penetrations = 0;
+    for _ in 0..30 {
+        let q: Vec<f64> = (0..8).map(|_| rng.uniform(-0.6, 0.6)).collect();
+        let data = poses_at(&chain, &q);
+        distances(&scene, data.poses(), &mut out).unwrap();
+        for i in 0..scene.links().len() {
+            let (a, b) = (out.pair(i, 0), out.pair(i, 1));
+            if a.distance > 1e-3 {
+                approx::assert_relative_eq!(a.distance, b.distance, epsilon = TOL, max_relative = REL);
+            } else if b.distance < -1e-3 {
+                assert!(a.distance < 0.0);
+                penetrations += 1;
+            }
+        }
+    }
+    assert!(penetrations > 0, "the random poses should push some link into the pillar");
+}
+
+/// A link mesh (tree_mimic's finger.stl box, scale 0.5: [-0.005, 0.005]^2 x [0, 0.04]
+/// in the finger frame) becomes its convex hull: a sphere beside it sees the box.
+#[test]
+fn link_mesh_becomes_hull() {
+    let robot = robot("tree_mimic.urdf");
+    let chain = robot.chain("base_link", "finger_left").unwrap();
+    let finger = robot.link_id("finger_left").unwrap();
+    let data = poses_at(&chain, &vec![0.0; chain.nq()]);
+    let pose = *data.poses().link(finger);
+    // 0.1 m beyond the finger's +x face, at half its height, as a 0.01 m ball.
+    let centre = pose * Point3::new(0.005 + 0.1 + 0.01, 0.0, 0.02);
+    let ball = Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.01 })
+        .at(centre.coords, Vector3::zeros());
+    let scene = Scene::new(&robot, &chain, &[ball]).unwrap();
+    let index = scene.links().iter().position(|l| l.link() == finger).unwrap();
+    assert_eq!(
+        scene.links()[index].part_kinds().collect::<Vec<_>>(),
+        [geometry::PartKind::MeshHull]
+    );
+    let mut out = Distances::new(&scene);
+    let pair = distances(&scene, data.poses(), &mut out).unwrap().pair(index, 0);
+    assert_abs_diff_eq!(pair.distance, 0.1, epsilon = TOL);
+    assert_abs_diff_eq!(pair.point_link.x, 0.005, epsilon = TOL);
+}
