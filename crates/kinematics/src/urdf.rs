@@ -128,13 +128,16 @@ fn xml_pass(text: &str, file: &str) -> Result<XmlInfo> {
     }
     let mut links: HashMap<String, ElementInfo> = HashMap::new();
     let mut joints: HashMap<String, ElementInfo> = HashMap::new();
+    // Lines are counted incrementally: `Document::text_pos_at` scans from the start of
+    // the text on every call, which made loading quadratic in the number of elements.
+    let mut lines = LineCounter::new(text);
     for node in root.children().filter(|n| n.is_element()) {
         let (map, element) = match node.tag_name().name() {
             "link" => (&mut links, "link"),
             "joint" => (&mut joints, "joint"),
             _ => continue,
         };
-        let line = doc.text_pos_at(node.range().start).row;
+        let line = lines.line_at(node.range().start);
         let name = node.attribute("name").unwrap_or_default().to_owned();
         if let Some(first) = map.get(&name) {
             return Err(Error::DuplicateName {
@@ -175,6 +178,35 @@ fn xml_pass(text: &str, file: &str) -> Result<XmlInfo> {
         joints,
         text: fixed,
     })
+}
+
+/// 1-based line numbers of increasing byte offsets, in one pass over the text.
+struct LineCounter<'a> {
+    text: &'a [u8],
+    offset: usize,
+    line: u32,
+}
+
+impl<'a> LineCounter<'a> {
+    fn new(text: &'a str) -> Self {
+        LineCounter {
+            text: text.as_bytes(),
+            offset: 0,
+            line: 1,
+        }
+    }
+
+    /// The line of byte `offset`; offsets must not decrease between calls.
+    fn line_at(&mut self, offset: usize) -> u32 {
+        debug_assert!(offset >= self.offset, "offsets must increase");
+        let newlines = self.text[self.offset..offset]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        self.line += u32::try_from(newlines).unwrap_or(u32::MAX);
+        self.offset = offset;
+        self.line
+    }
 }
 
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
