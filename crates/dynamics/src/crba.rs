@@ -1,15 +1,18 @@
 //! The joint-space mass matrix: the composite rigid-body algorithm.
 
-use nalgebra::DMatrix;
+use kinematics::Motion;
+use nalgebra::{DMatrix, Vector3};
 
-use crate::data::{Data, compute_transforms, project};
+use crate::data::{Data, compute_poses};
 use crate::error::{Result, check_vector};
 use crate::model::Model;
+use crate::spatial::Spatial;
 
 /// The joint-space mass matrix `M(q)` (nv × nv, symmetric) [kg m^2, kg m or kg].
 ///
 /// Featherstone's CRBA on the segment tree: composite inertias inwards, and for each
-/// segment its column `Ic_i S_i` carried to every ancestor. With mimic joints the segment
+/// segment its column `Ic_i S_i` projected on every ancestor's motion subspace (all in
+/// base-frame coordinates). With mimic joints the segment
 /// matrix is folded onto the variables, `M = G^T M_seg G` with `G[s, var(s)] =
 /// multiplier_s`. Writes the full matrix (both triangles). Allocates nothing.
 ///
@@ -34,12 +37,22 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
     Ok(&data.mass)
 }
 
-/// CRBA on checked input.
+/// CRBA on checked input, in base-frame coordinates: every body's inertia is moved to
+/// the base origin once, so composites are plain sums and each entry
+/// `M_ij = S_j · (Ic_i S_i)` is a dot product of base-frame spatial vectors (no
+/// transform in the O(n²) loop).
 pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
     data.check(model);
-    compute_transforms(model, data, q);
+    compute_poses(model, data, q);
     for (i, seg) in model.segments.iter().enumerate() {
-        data.composite[i] = seg.inertia;
+        let pose = &data.pose[i];
+        data.composite[i] = seg.inertia.to_parent(pose);
+        // S in base coordinates at the base origin: revolute [o × a; a], prismatic [a; 0].
+        let a = pose.rot * seg.axis;
+        data.u[i] = match seg.motion {
+            Motion::Revolute => Spatial::new(pose.trans.cross(&a), a),
+            Motion::Prismatic => Spatial::new(a, Vector3::zeros()),
+        };
     }
     data.mass.fill(0.0);
     let segs = &model.segments;
@@ -47,21 +60,19 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
         let si = &segs[i];
         let ic = data.composite[i];
         // F = Ic_i S_i, the force that a unit acceleration of joint i needs.
-        let mut f = ic.mul_motion(&crate::data::subspace(si));
+        let f = ic.mul_motion(&data.u[i]);
         let (vi, mi) = (si.variable, si.multiplier);
-        data.mass[(vi, vi)] += mi * mi * project(si, &f);
+        data.mass[(vi, vi)] += mi * mi * data.u[i].dot(&f);
         let mut j = i;
         while let Some(p) = segs[j].parent {
-            f = data.x[j].force_to_parent(&f);
             j = p;
             let sj = &segs[j];
-            let value = mi * sj.multiplier * project(sj, &f);
+            let value = mi * sj.multiplier * data.u[j].dot(&f);
             data.mass[(vi, sj.variable)] += value;
             data.mass[(sj.variable, vi)] += value;
         }
         if let Some(p) = si.parent {
-            let moved = ic.to_parent(&data.x[i]);
-            data.composite[p] = data.composite[p].add(&moved);
+            data.composite[p] = data.composite[p].add(&ic);
         }
     }
 }

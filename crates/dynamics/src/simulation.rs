@@ -1,0 +1,561 @@
+//! Fixed-step simulation of the arm, closed by the task object, under the stiffness
+//! controller and external forces.
+
+use kinematics::{Frame, LinkPoint, Poses, TaskSpace, fk, jacobian_into};
+use nalgebra::{DVector, Isometry3, Matrix6xX, Rotation3, Translation3, Vector3};
+
+use crate::aba::aba_unchecked;
+use crate::controller::Controller;
+use crate::data::Data;
+use crate::energy::energy;
+use crate::error::{Error, Result, check_vector};
+use crate::force::ExternalForce;
+use crate::model::Model;
+use crate::object::{Object, SpringScratch, rotation_log};
+use crate::rnea::rnea_unchecked;
+use crate::trace::Trace;
+
+/// The fixed-step integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrator {
+    /// Classical 4th-order Runge–Kutta (four dynamics evaluations per step).
+    Rk4,
+    /// Semi-implicit (symplectic) Euler: `v += h a(q, v)`, then `q += h v`.
+    SemiImplicitEuler,
+}
+
+/// A point whose displacement the trace records.
+#[derive(Debug, Clone)]
+pub struct TrackedPoint {
+    /// Its name (CSV columns `d_<name>_<row>`).
+    pub name: String,
+    /// Where it is.
+    pub point: LinkPoint,
+    /// Orientation of its frame relative to the base; displacements are in these axes.
+    pub rotation: Rotation3<f64>,
+}
+
+/// Energies of the simulated system [J].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SystemEnergy {
+    /// `½ v^T M v` (object mass included).
+    pub kinetic: f64,
+    /// Gravity potential `-Σ m g · c`.
+    pub gravity: f64,
+    /// The object spring's `½ e^T K_o e`.
+    pub spring: f64,
+}
+
+impl SystemEnergy {
+    /// The sum [J]: conserved without damping, control and external forces.
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.gravity + self.spring
+    }
+}
+
+/// Everything fixed during a run.
+#[derive(Debug)]
+struct Setup {
+    model: Model,
+    gravity: Vector3<f64>,
+    space: TaskSpace,
+    object: Option<Object>,
+    forces: Vec<ExternalForce>,
+    wrenches: Vec<nalgebra::Vector6<f64>>,
+    tracked: Vec<TrackedPoint>,
+    /// Rest pose of the contact frame (set from the initial state).
+    object_rest: Isometry3<f64>,
+    /// Initial pose of each tracked point (position and link orientation).
+    tracked_rest: Vec<Isometry3<f64>>,
+}
+
+/// Scratch of one dynamics evaluation.
+#[derive(Debug)]
+struct Work {
+    data: Data,
+    kin: kinematics::Data,
+    jac: Matrix6xX<f64>,
+    tau: DVector<f64>,
+    dq: DVector<f64>,
+    spring: SpringScratch,
+}
+
+/// A fixed-step simulation: the chain's rigid-body dynamics with URDF joint damping, the
+/// task object closing the chain at the contact point ([`Object`]), external wrenches,
+/// and the controller (32). Built with [`Simulation::new`] and the `with_*` methods,
+/// then [`Simulation::run`].
+///
+/// Per step: the schedule (if any) updates `K_j` once from the state at the step start
+/// (zero-order hold), then the integrator evaluates
+/// `a = ABA(q, v, tau_ctrl(q, v) - damping v + tau_object(q, v) + Σ J_p^T w_p)` at each
+/// stage (a force acts from its `start` time on, judged at the stage time).
+#[derive(Debug)]
+pub struct Simulation {
+    setup: Setup,
+    controller: Option<Controller>,
+    integrator: Integrator,
+    record_every: usize,
+    work: Work,
+}
+
+fn frame_pose(poses: &Poses, point: &LinkPoint) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::from(poses.point(point).coords),
+        poses.link(point.link).rotation,
+    )
+}
+
+impl Simulation {
+    /// A simulation of `model` whose forces, displacements and object use the task space
+    /// `space`; gravity 0, RK4, recording every step, no object, forces or controller.
+    pub fn new(model: Model, space: TaskSpace) -> Self {
+        let nv = model.nv();
+        let l = space.dim();
+        let work = Work {
+            data: Data::new(&model),
+            kin: kinematics::Data::new(model.chain()),
+            jac: Matrix6xX::zeros(nv),
+            tau: DVector::zeros(nv),
+            dq: DVector::zeros(nv),
+            spring: SpringScratch::new(l, nv),
+        };
+        Simulation {
+            setup: Setup {
+                model,
+                gravity: Vector3::zeros(),
+                space,
+                object: None,
+                forces: Vec::new(),
+                wrenches: Vec::new(),
+                tracked: Vec::new(),
+                object_rest: Isometry3::identity(),
+                tracked_rest: Vec::new(),
+            },
+            controller: None,
+            integrator: Integrator::Rk4,
+            record_every: 1,
+            work,
+        }
+    }
+
+    /// With gravity [m/s^2, base frame].
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteInput`].
+    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
+        check_vector("gravity", gravity.as_slice(), 3)?;
+        self.setup.gravity = gravity;
+        Ok(self)
+    }
+
+    /// With the task object; its mass (if any) is added to the contact link's body.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] if its task space is not the simulation's,
+    /// [`Error::Kinematics`] if the chain does not carry the contact link.
+    pub fn with_object(mut self, object: Object) -> Result<Self> {
+        if object.space != self.setup.space {
+            return Err(Error::InvalidSetting {
+                what: "object task space",
+                reason: format!(
+                    "the object is {} but the simulation is {}",
+                    object.space.name(),
+                    self.setup.space.name()
+                ),
+            });
+        }
+        self.setup.model.chain().link(object.contact.link)?;
+        if let Some(body) = &object.mass {
+            self.setup.model.add_body(&object.contact, body)?;
+            self.work.data = Data::new(&self.setup.model);
+        }
+        self.setup.object = Some(object);
+        Ok(self)
+    }
+
+    /// With an external wrench.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] / [`Error::NonFiniteInput`] for its value,
+    /// [`Error::Kinematics`] for a link the chain does not carry.
+    pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
+        check_vector(
+            "external force value",
+            force.value.as_slice(),
+            self.setup.space.dim(),
+        )?;
+        check_vector("external force start", &[force.start], 1)?;
+        self.setup.model.chain().link(force.point.link)?;
+        self.setup
+            .wrenches
+            .push(force.base_wrench(self.setup.space));
+        self.setup.forces.push(force);
+        Ok(self)
+    }
+
+    /// With the controller (32).
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] if `K_j`, `B_j` or `q_d` do not match the chain.
+    pub fn with_controller(mut self, controller: Controller) -> Result<Self> {
+        let nv = self.setup.model.nv();
+        for (what, m) in [("K_j", &controller.k_j), ("B_j", &controller.b_j)] {
+            for got in [m.nrows(), m.ncols()] {
+                if got != nv {
+                    return Err(Error::Dimension {
+                        what,
+                        expected: nv,
+                        got,
+                    });
+                }
+            }
+        }
+        check_vector("q_d", controller.q_d.as_slice(), nv)?;
+        self.controller = Some(controller);
+        Ok(self)
+    }
+
+    /// Tracks a point's displacement in the trace.
+    ///
+    /// # Errors
+    /// [`Error::Kinematics`] for a link the chain does not carry.
+    pub fn with_tracked(mut self, point: TrackedPoint) -> Result<Self> {
+        self.setup.model.chain().link(point.point.link)?;
+        self.setup.tracked.push(point);
+        Ok(self)
+    }
+
+    /// With another integrator.
+    pub fn with_integrator(mut self, integrator: Integrator) -> Self {
+        self.integrator = integrator;
+        self
+    }
+
+    /// Records every `n`-th step only (n ≥ 1; the first and last states are always
+    /// recorded).
+    pub fn with_record_every(mut self, n: usize) -> Self {
+        self.record_every = n.max(1);
+        self
+    }
+
+    /// The model (with the object's mass, if any).
+    pub fn model(&self) -> &Model {
+        &self.setup.model
+    }
+
+    /// The controller, if any (its `k_j` is the last one used).
+    pub fn controller(&self) -> Option<&Controller> {
+        self.controller.as_ref()
+    }
+
+    /// Sets the rest pose of the object and the initial poses of the tracked points from
+    /// `q0` ([`Simulation::run`] does this itself).
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] / [`Error::NonFiniteInput`].
+    pub fn set_rest(&mut self, q0: &[f64]) -> Result<()> {
+        let poses = fk(self.setup.model.chain(), &mut self.work.kin, q0)?;
+        if let Some(o) = &self.setup.object {
+            self.setup.object_rest = frame_pose(poses, &o.contact);
+        }
+        self.setup.tracked_rest = self
+            .setup
+            .tracked
+            .iter()
+            .map(|t| frame_pose(poses, &t.point))
+            .collect();
+        Ok(())
+    }
+
+    /// Kinetic, gravity and spring energy at (`q`, `v`), the spring measured from the rest
+    /// pose of the last [`Simulation::set_rest`] or [`Simulation::run`].
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] / [`Error::NonFiniteInput`].
+    pub fn energy(&mut self, q: &[f64], v: &[f64]) -> Result<SystemEnergy> {
+        let s = &self.setup;
+        let e = energy(&s.model, &mut self.work.data, q, v, &s.gravity)?;
+        let spring = match &s.object {
+            Some(o) => {
+                let poses = fk(s.model.chain(), &mut self.work.kin, q)?;
+                o.potential(&s.object_rest, &frame_pose(poses, &o.contact))
+            }
+            None => 0.0,
+        };
+        Ok(SystemEnergy {
+            kinetic: e.kinetic,
+            gravity: e.potential,
+            spring,
+        })
+    }
+
+    /// Runs from (`q0`, `v0`) for `duration` [s] in steps of `dt` [s] (the step count is
+    /// `round(duration / dt)`), calling `progress` with the fraction done (about 100
+    /// times). The object's rest pose and the tracked points' initial poses are taken at
+    /// `q0`.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] / [`Error::NonFiniteInput`] for `q0`, `v0`;
+    /// [`Error::InvalidSetting`] for a non-positive `dt` or negative `duration`;
+    /// [`Error::Diverged`] if the state stops being finite; [`Error::Schedule`] if the
+    /// stiffness schedule fails; [`Error::SingularMassMatrix`].
+    pub fn run(
+        &mut self,
+        q0: &[f64],
+        v0: &[f64],
+        duration: f64,
+        dt: f64,
+        mut progress: impl FnMut(f64),
+    ) -> Result<Trace> {
+        let nv = self.setup.model.nv();
+        check_vector("q0", q0, nv)?;
+        check_vector("v0", v0, nv)?;
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(Error::InvalidSetting {
+                what: "time step",
+                reason: format!("dt = {dt} s must be positive and finite"),
+            });
+        }
+        if !(duration >= 0.0 && duration.is_finite()) {
+            return Err(Error::InvalidSetting {
+                what: "duration",
+                reason: format!("{duration} s must be non-negative and finite"),
+            });
+        }
+        self.set_rest(q0)?;
+        let steps = (duration / dt).round() as usize;
+        let mut trace = Trace {
+            space: self.setup.space,
+            joint_names: self
+                .setup
+                .model
+                .chain()
+                .joint_names()
+                .iter()
+                .map(|s| (*s).to_owned())
+                .collect(),
+            point_names: self.setup.tracked.iter().map(|t| t.name.clone()).collect(),
+            time: Vec::new(),
+            q: Vec::new(),
+            v: Vec::new(),
+            displacement: Vec::new(),
+            contact_force: Vec::new(),
+        };
+        let mut q = DVector::from_column_slice(q0);
+        let mut v = DVector::from_column_slice(v0);
+        let mut stages = Stages::new(nv);
+        self.record(0.0, &q, &v, &mut trace)?;
+        let report_every = (steps / 100).max(1);
+        for step in 0..steps {
+            let t = step as f64 * dt;
+            if let Some(c) = &mut self.controller
+                && let Some(schedule) = &mut c.schedule
+            {
+                schedule
+                    .update(t, q.as_slice(), &mut c.k_j)
+                    .map_err(|source| Error::Schedule { time: t, source })?;
+            }
+            let ctrl = self.controller.as_ref();
+            match self.integrator {
+                Integrator::Rk4 => {
+                    stages.rk4(&self.setup, ctrl, &mut self.work, t, dt, &mut q, &mut v)?
+                }
+                Integrator::SemiImplicitEuler => {
+                    acceleration(
+                        &self.setup,
+                        ctrl,
+                        &mut self.work,
+                        t,
+                        q.as_slice(),
+                        v.as_slice(),
+                    )?;
+                    v.axpy(dt, &self.work.data.ddq, 1.0);
+                    q.axpy(dt, &v, 1.0);
+                }
+            }
+            if q.iter().chain(v.iter()).any(|x| !x.is_finite()) {
+                return Err(Error::Diverged { time: t + dt });
+            }
+            let done = step + 1;
+            if done % self.record_every == 0 || done == steps {
+                self.record(done as f64 * dt, &q, &v, &mut trace)?;
+            }
+            if done % report_every == 0 || done == steps {
+                progress(done as f64 / steps as f64);
+            }
+        }
+        Ok(trace)
+    }
+
+    fn record(
+        &mut self,
+        t: f64,
+        q: &DVector<f64>,
+        v: &DVector<f64>,
+        trace: &mut Trace,
+    ) -> Result<()> {
+        let s = &self.setup;
+        let w = &mut self.work;
+        let poses = fk(s.model.chain(), &mut w.kin, q.as_slice())?;
+        let rows = s.space.rows();
+        let mut disp = Vec::with_capacity(s.tracked.len());
+        for (tp, rest) in s.tracked.iter().zip(&s.tracked_rest) {
+            let now = frame_pose(poses, &tp.point);
+            let lin = tp
+                .rotation
+                .inverse_transform_vector(&(now.translation.vector - rest.translation.vector));
+            let ang = tp
+                .rotation
+                .inverse_transform_vector(&rotation_log(&(now.rotation * rest.rotation.inverse())));
+            disp.push(DVector::from_iterator(
+                rows.len(),
+                rows.iter()
+                    .map(|&r| if r < 3 { lin[r] } else { ang[r - 3] }),
+            ));
+        }
+        if let Some(o) = &s.object {
+            jacobian_into(
+                s.model.chain(),
+                poses,
+                &o.contact,
+                Frame::LocalWorldAligned,
+                &mut w.jac,
+            )?;
+            w.tau.fill(0.0);
+            o.add_torque(
+                &s.object_rest,
+                &frame_pose(poses, &o.contact),
+                &w.jac,
+                v.as_slice(),
+                &mut w.spring,
+                &mut w.tau,
+            );
+            trace.contact_force.push(w.spring.force.clone());
+        }
+        trace.time.push(t);
+        trace.q.push(q.clone());
+        trace.v.push(v.clone());
+        trace.displacement.push(disp);
+        Ok(())
+    }
+}
+
+/// One dynamics evaluation: leaves the accelerations in `work.data.ddq`.
+fn acceleration(
+    s: &Setup,
+    controller: Option<&Controller>,
+    w: &mut Work,
+    t: f64,
+    q: &[f64],
+    v: &[f64],
+) -> Result<()> {
+    let model = &s.model;
+    w.tau.fill(0.0);
+    if let Some(c) = controller {
+        c.add_torque(q, v, &mut w.dq, &mut w.tau);
+        if c.gravity_compensation {
+            rnea_unchecked(model, &mut w.data, q, None, None, &s.gravity);
+            w.tau += &w.data.tau;
+        }
+    }
+    for (k, d) in model.damping().iter().enumerate() {
+        w.tau[k] -= d * v[k];
+    }
+    let active = s.forces.iter().any(|f| t >= f.start);
+    if s.object.is_some() || active {
+        let poses = fk(model.chain(), &mut w.kin, q)?;
+        if let Some(o) = &s.object {
+            jacobian_into(
+                model.chain(),
+                poses,
+                &o.contact,
+                Frame::LocalWorldAligned,
+                &mut w.jac,
+            )?;
+            o.add_torque(
+                &s.object_rest,
+                &frame_pose(poses, &o.contact),
+                &w.jac,
+                v,
+                &mut w.spring,
+                &mut w.tau,
+            );
+        }
+        for (f, wrench) in s.forces.iter().zip(&s.wrenches) {
+            if t >= f.start {
+                jacobian_into(
+                    model.chain(),
+                    poses,
+                    &f.point,
+                    Frame::LocalWorldAligned,
+                    &mut w.jac,
+                )?;
+                ExternalForce::add_torque(&w.jac, wrench, &mut w.tau);
+            }
+        }
+    }
+    aba_unchecked(model, &mut w.data, q, v, w.tau.as_slice(), &s.gravity)
+}
+
+/// RK4 stage storage, sized once per run.
+struct Stages {
+    q: DVector<f64>,
+    v: DVector<f64>,
+    kq: [DVector<f64>; 4],
+    kv: [DVector<f64>; 4],
+}
+
+impl Stages {
+    fn new(nv: usize) -> Self {
+        let z = DVector::zeros(nv);
+        Stages {
+            q: z.clone(),
+            v: z.clone(),
+            kq: [z.clone(), z.clone(), z.clone(), z.clone()],
+            kv: [z.clone(), z.clone(), z.clone(), z],
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn rk4(
+        &mut self,
+        s: &Setup,
+        ctrl: Option<&Controller>,
+        w: &mut Work,
+        t: f64,
+        h: f64,
+        q: &mut DVector<f64>,
+        v: &mut DVector<f64>,
+    ) -> Result<()> {
+        const NODES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+        for (stage, node) in NODES.iter().enumerate() {
+            if stage == 0 {
+                self.q.copy_from(q);
+                self.v.copy_from(v);
+            } else {
+                let c = node * h;
+                self.q.copy_from(q);
+                self.q.axpy(c, &self.kq[stage - 1], 1.0);
+                self.v.copy_from(v);
+                self.v.axpy(c, &self.kv[stage - 1], 1.0);
+            }
+            acceleration(
+                s,
+                ctrl,
+                w,
+                t + node * h,
+                self.q.as_slice(),
+                self.v.as_slice(),
+            )?;
+            self.kq[stage].copy_from(&self.v);
+            self.kv[stage].copy_from(&w.data.ddq);
+        }
+        for (x, k) in [(q, &self.kq), (v, &self.kv)] {
+            x.axpy(h / 6.0, &k[0], 1.0);
+            x.axpy(h / 3.0, &k[1], 1.0);
+            x.axpy(h / 3.0, &k[2], 1.0);
+            x.axpy(h / 6.0, &k[3], 1.0);
+        }
+        Ok(())
+    }
+}
