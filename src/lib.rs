@@ -1,1 +1,17 @@
-//! Facade of `multipoint`: re-exports the crates and runs scenario files end to end.
+#![doc = include_str!("../README.md")]
+
+pub use dynamics;
+pub use geometry;
+pub use kinematics;
+pub use solver;
+pub use virtual_arm;
+
+pub mod error;
+pub mod file;
+pub mod report;
+pub mod scenario;
+
+pub use error::{Error, Result};
+pub use file::ScenarioFile;
+pub use report::{ChosenPoint, SolveReport};
+pub use scenario::{Scenario, Step, solve_points};

@@ -1,3 +1,62 @@
-//! The `multipoint` command line.
+//! The `multipoint` command line: it parses arguments, calls the crates through the
+//! facade, and prints; the algorithms live in the library crates.
 
-fn main() {}
+mod inspect;
+mod kinematics_cmd;
+mod solve_cmd;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Multi-point compliance control of manipulators constrained by task objects.
+#[derive(Debug, Parser)]
+#[command(name = "multipoint", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print a URDF's tree, chains, joints, masses and load warnings.
+    Inspect {
+        /// The URDF file.
+        urdf: PathBuf,
+        /// Roots for package:// URIs (repeatable).
+        #[arg(long = "package-path")]
+        package_paths: Vec<PathBuf>,
+    },
+    /// Forward kinematics and the Jacobian of a point on the tip link.
+    Kinematics(kinematics_cmd::Args),
+    /// Solve a scenario's joint stiffness.
+    Solve(solve_cmd::Args),
+}
+
+fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
+    match cli.command {
+        Command::Inspect {
+            urdf,
+            package_paths,
+        } => inspect::run(&urdf, package_paths),
+        Command::Kinematics(args) => kinematics_cmd::run(&args),
+        Command::Solve(args) => solve_cmd::run(&args),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            let mut source = e.source();
+            while let Some(s) = source {
+                eprintln!("  caused by: {s}");
+                source = s.source();
+            }
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,86 @@
+//! `multipoint kinematics`: the pose and Jacobian of a point on the tip link.
+
+use std::path::PathBuf;
+
+use multipoint::kinematics::{Data, Frame, LinkPoint, LoadOptions, Robot, fk, jacobian};
+use nalgebra::Vector3;
+use serde::Serialize;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The URDF file.
+    urdf: PathBuf,
+    /// The chain's base link.
+    #[arg(long)]
+    base: String,
+    /// The chain's tip link.
+    #[arg(long)]
+    tip: String,
+    /// Joint positions, comma-separated, base to tip [rad or m]: --q=-0.5,0.1,...
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    q: Vec<f64>,
+    /// The point in the tip link's frame [m] (default its origin): --point=x,y,z
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    point: Option<Vec<f64>>,
+    /// Roots for package:// URIs (repeatable).
+    #[arg(long = "package-path")]
+    package_paths: Vec<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Pose {
+    translation: [f64; 3],
+    rotation: [[f64; 3]; 3],
+}
+
+#[derive(Serialize)]
+struct Output {
+    joints: Vec<String>,
+    pose: Pose,
+    jacobian: Vec<Vec<f64>>,
+}
+
+pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let robot = Robot::from_urdf_file(
+        &args.urdf,
+        &LoadOptions::with_package_paths(args.package_paths.clone()),
+    )?;
+    let chain = robot.chain(&args.base, &args.tip)?;
+    let offset = match &args.point {
+        None => Vector3::zeros(),
+        Some(p) if p.len() == 3 => Vector3::new(p[0], p[1], p[2]),
+        Some(p) => return Err(format!("--point needs 3 values x,y,z, got {}", p.len()).into()),
+    };
+    let mut data = Data::new(&chain);
+    let poses = fk(&chain, &mut data, &args.q)?;
+    let point = LinkPoint::new(chain.tip(), offset);
+    let j = jacobian(&chain, poses, &point, Frame::LocalWorldAligned)?;
+    let p = poses.point(&point);
+    let r = poses.link(chain.tip()).rotation.to_rotation_matrix();
+    let out = Output {
+        joints: chain.joint_names().iter().map(|s| s.to_string()).collect(),
+        pose: Pose {
+            translation: [p.x, p.y, p.z],
+            rotation: std::array::from_fn(|i| std::array::from_fn(|k| r[(i, k)])),
+        },
+        jacobian: j
+            .row_iter()
+            .map(|row| row.iter().copied().collect())
+            .collect(),
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("joints: {}", out.joints.join(", "));
+        println!("point (base frame): [{:.6}, {:.6}, {:.6}]", p.x, p.y, p.z);
+        println!("tip rotation:{r:.6}");
+        println!(
+            "jacobian (6 x {}, [linear; angular], base-aligned at the point):{j:.6}",
+            chain.nq()
+        );
+    }
+    Ok(())
+}

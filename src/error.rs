@@ -1,0 +1,65 @@
+//! The facade's error type: every failure names the scenario file and the field.
+
+use std::path::PathBuf;
+
+/// What can go wrong while loading or running a scenario.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The reason.
+        source: std::io::Error,
+    },
+    /// The scenario is not valid TOML or does not fit the schema (the message gives the
+    /// line, column and key).
+    #[error("{file}: {message}")]
+    Toml {
+        /// The scenario file.
+        file: String,
+        /// The TOML parser's message.
+        message: String,
+    },
+    /// A field has a bad value.
+    #[error("{file}: {field}: {message}")]
+    Field {
+        /// The scenario file.
+        file: String,
+        /// The field, e.g. `[[point]] 'elbow' compliance`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The robot or chain could not be built.
+    #[error("{file}: {source}")]
+    Kinematics {
+        /// The scenario file.
+        file: String,
+        /// The kinematics error (it names the URDF and element).
+        source: Box<kinematics::Error>,
+    },
+    /// The points could not be set up.
+    #[error("{file}: {source}")]
+    VirtualArm {
+        /// The scenario file.
+        file: String,
+        /// The error (it names the point).
+        source: Box<virtual_arm::Error>,
+    },
+    /// The solver rejected the problem or failed.
+    #[error("{file}: {field}: {source}")]
+    Solver {
+        /// The scenario file.
+        file: String,
+        /// The field the solver's input came from.
+        field: String,
+        /// The solver's error.
+        source: solver::Error,
+    },
+}
+
+/// Shorthand for results of the facade.
+pub type Result<T> = std::result::Result<T, Error>;
