@@ -31,8 +31,7 @@ pub(crate) fn pose_to_glam(pose: &Isometry3<f64>) -> Pose {
     let q = pose.rotation.quaternion();
     // glam's `from_xyzw` takes the components as given; the f32 rounding leaves the
     // quaternion unit to about 1e-7, which glam renormalises on use where it matters.
-    let rotation =
-        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize();
+    let rotation = Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize();
     Pose::from_parts(vector_to_glam(&pose.translation.vector), rotation)
 }
 

@@ -100,7 +100,10 @@ impl Distances {
 
     /// The pairs of one obstacle, in link order.
     pub fn for_obstacle(&self, obstacle: usize) -> impl Iterator<Item = &PairDistance> + '_ {
-        self.pairs.iter().skip(obstacle).step_by(self.obstacles.max(1))
+        self.pairs
+            .iter()
+            .skip(obstacle)
+            .step_by(self.obstacles.max(1))
     }
 
     /// The smallest signed distance of any pair [m] (`None` without pairs).
@@ -131,12 +134,25 @@ fn from_contact(c: query::Contact) -> Witness {
 /// Signed distance, witness points and normal between two shapes placed at `pos1`,
 /// `pos2`. At least one must be convex (a support map); the other may be a triangle mesh.
 /// `None` only if parry finds nothing, which the pairs this crate builds never give.
+#[cfg(test)]
 pub(crate) fn closest(pos1: &Pose, g1: &dyn Shape, pos2: &Pose, g2: &dyn Shape) -> Option<Witness> {
+    closest_below(pos1, g1, pos2, g2, FAR)
+}
+
+/// [`closest`], allowed to return `None` for a mesh pair farther apart than `bound` [m]
+/// (so a link's later parts skip the mesh walk when an earlier part is nearer).
+fn closest_below(
+    pos1: &Pose,
+    g1: &dyn Shape,
+    pos2: &Pose,
+    g2: &dyn Shape,
+    bound: Real,
+) -> Option<Witness> {
     if let Some(mesh) = g2.as_shape::<TriMesh>() {
-        return closest_convex_mesh(pos1, g1, pos2, mesh);
+        return closest_convex_mesh(pos1, g1, pos2, mesh, bound);
     }
     if let Some(mesh) = g1.as_shape::<TriMesh>() {
-        return closest_convex_mesh(pos2, g2, pos1, mesh).map(|w| Witness {
+        return closest_convex_mesh(pos2, g2, pos1, mesh, bound).map(|w| Witness {
             dist: w.dist,
             point1: w.point2,
             point2: w.point1,
@@ -172,21 +188,46 @@ fn closest_convex_mesh(
     g1: &dyn Shape,
     pos_mesh: &Pose,
     mesh: &TriMesh,
+    bound: Real,
 ) -> Option<Witness> {
     // Everything below in the mesh frame.
     let pos1_mesh = pos_mesh.inv_mul(pos1);
     let aabb = g1.compute_aabb(&pos1_mesh);
     let shift = -aabb.center();
     let half = aabb.half_extents();
+    let support = g1.as_support_map();
+    let centre = pos1_mesh.translation;
+    // Lower bounds of the distance from the shape to a set (a BVH box, a triangle): the
+    // gap between their boxes, and the gap along the unit direction u from the shape's
+    // centre to the set's (a separating-axis projection: min over the set of u.x minus
+    // the shape's support value along u). The second is much tighter when the shape's
+    // box is large against the triangles (a 0.2 m link beside 1 cm triangles), which is
+    // what keeps the walk to a few dozen triangles.
+    let gap_along = |u: Vector, set_min: Real| match support {
+        Some(sm) => set_min - u.dot(sm.support_point(&pos1_mesh, u)),
+        None => 0.0,
+    };
+    // Under TOUCH the deepest penetration is wanted, which the walk does not find.
+    let bound = if bound > TOUCH { bound } else { FAR };
     let best = mesh.bvh().find_best(
-        FAR,
+        bound,
         |node: &BvhNode, _| {
-            // Distance between the node's box and the shape's box: the origin's distance
-            // to their Minkowski difference.
-            Aabb::new(node.mins() + shift - half, node.maxs() + shift + half).distance_to_origin()
+            let (mins, maxs) = (node.mins(), node.maxs());
+            let boxes = Aabb::new(mins + shift - half, maxs + shift + half).distance_to_origin();
+            let c = 0.5 * (mins + maxs);
+            match (c - centre).try_normalize() {
+                Some(u) => boxes.max(gap_along(u, u.dot(c) - u.abs().dot(0.5 * (maxs - mins)))),
+                None => boxes,
+            }
         },
-        |triangle, _| {
+        |triangle, best_cost| {
             let tri = mesh.triangle(triangle);
+            if let Some(u) = (tri.center() - centre).try_normalize() {
+                let set_min = u.dot(tri.a).min(u.dot(tri.b)).min(u.dot(tri.c));
+                if gap_along(u, set_min) >= best_cost {
+                    return None;
+                }
+            }
             query::contact(&pos1_mesh, g1, &Pose::IDENTITY, &tri, FAR)
                 .ok()
                 .flatten()
@@ -201,6 +242,7 @@ fn closest_convex_mesh(
     };
     match best {
         Some((_, Leaf(c))) if c.dist > TOUCH => Some(to_world(c)),
+        None if bound < FAR => None,
         best => match query::contact(pos1, g1, pos_mesh, mesh, TOUCH) {
             Ok(Some(c)) => Some(from_contact(c)),
             // EPA found no face although a triangle touches: keep that triangle's answer.
@@ -264,7 +306,14 @@ pub fn distances<'d>(
             let mut best: Option<Witness> = None;
             for part in &link.parts {
                 let pos1 = pose_link * part.pose_link_part;
-                let w = closest(&pos1, part.shape.as_ref(), &obstacle.pose, obstacle.shape.as_ref());
+                let bound = best.map_or(FAR, |b| b.dist);
+                let w = closest_below(
+                    &pos1,
+                    part.shape.as_ref(),
+                    &obstacle.pose,
+                    obstacle.shape.as_ref(),
+                    bound,
+                );
                 if let Some(w) = w
                     && best.is_none_or(|b| w.dist < b.dist)
                 {

@@ -145,11 +145,21 @@ mod tests {
     /// Out-of-range indices and NaN vertices are typed errors.
     #[test]
     fn rejects_bad_input() {
-        let err = clean(vec![v(0.0, 0.0, 0.0)], vec![[0, 1, 2]], Path::new("m.stl"), "o");
+        let err = clean(
+            vec![v(0.0, 0.0, 0.0)],
+            vec![[0, 1, 2]],
+            Path::new("m.stl"),
+            "o",
+        );
         assert!(matches!(err, Err(Error::BadTriangle { triangle: 0, .. })));
         let err = clean(vec![v(f32::NAN, 0.0, 0.0)], vec![], Path::new("m.stl"), "o");
         assert!(matches!(err, Err(Error::NonFiniteVertex { index: 0, .. })));
-        let err = clean(vec![v(0.0, 0.0, 0.0)], vec![[0, 0, 0]], Path::new("m.stl"), "o");
+        let err = clean(
+            vec![v(0.0, 0.0, 0.0)],
+            vec![[0, 0, 0]],
+            Path::new("m.stl"),
+            "o",
+        );
         assert!(matches!(err, Err(Error::EmptyMesh { .. })));
     }
 }

@@ -26,7 +26,9 @@ fn one_pair(robot: &Robot, chain: &Chain, obstacle: Obstacle, q: &[f64]) -> Pair
     let scene = Scene::new(robot, chain, &[obstacle]).unwrap();
     let data = poses_at(chain, q);
     let mut out = Distances::new(&scene);
-    *distances(&scene, data.poses(), &mut out).unwrap().pair(0, 0)
+    *distances(&scene, data.poses(), &mut out)
+        .unwrap()
+        .pair(0, 0)
 }
 
 fn unit_box(centre: [f64; 3], size: f64) -> Obstacle {
@@ -68,7 +70,12 @@ fn sphere_link_box_obstacle() {
         // The link frame is the probe frame, translated by q: the witness is r along n.
         assert_abs_diff_eq!(pair.point_link.coords, n * r, epsilon = TOL);
     }
-    let deep = one_pair(&robot, &chain, unit_box([0.4, -0.1, 0.2], 0.2), &[0.53, -0.12, 0.2]);
+    let deep = one_pair(
+        &robot,
+        &chain,
+        unit_box([0.4, -0.1, 0.2], 0.2),
+        &[0.53, -0.12, 0.2],
+    );
     assert!(deep.distance < 0.0);
 }
 
@@ -95,7 +102,11 @@ fn capsule_link_above_box() {
     }
     // Lowered through the face: negative, with the same closed form.
     let pair = one_pair(&robot, &chain, floor, &[0.1, 0.05, 0.1]);
-    assert_abs_diff_eq!(pair.distance, 0.1 - 0.5 * l * theta.cos() - r, epsilon = TOL);
+    assert_abs_diff_eq!(
+        pair.distance,
+        0.1 - 0.5 * l * theta.cos() - r,
+        epsilon = TOL
+    );
     assert!(pair.distance < 0.0);
 }
 
@@ -108,7 +119,10 @@ fn polygons_overlap(a: &[Point3<f64>; 4], b: &[Point3<f64>; 4]) -> bool {
             let n = Vector3::new(-e.y, e.x, 0.0);
             let range = |p: &[Point3<f64>; 4]| {
                 let d: Vec<f64> = p.iter().map(|v| n.dot(&v.coords)).collect();
-                (d.iter().copied().fold(f64::INFINITY, f64::min), d.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+                (
+                    d.iter().copied().fold(f64::INFINITY, f64::min),
+                    d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                )
             };
             let (a0, a1) = range(a);
             let (b0, b1) = range(b);
@@ -157,11 +171,25 @@ fn box_link_beside_box_obstacle() {
         let pair = one_pair(&robot, &chain, obstacle.clone(), &q);
         let (s, c) = angle.sin_cos();
         let corner = |x: f64, y: f64| Point3::new(c * x - s * y, s * x + c * y, 0.0);
-        let link = [corner(0.0, -0.01), corner(0.2, -0.01), corner(0.2, 0.01), corner(0.0, 0.01)];
+        let link = [
+            corner(0.0, -0.01),
+            corner(0.2, -0.01),
+            corner(0.2, 0.01),
+            corner(0.0, 0.01),
+        ];
         let o = |x: f64, y: f64| Point3::new(0.1 + x, 0.2 + y, 0.0);
-        let obs = [o(-0.05, -0.05), o(0.05, -0.05), o(0.05, 0.05), o(-0.05, 0.05)];
+        let obs = [
+            o(-0.05, -0.05),
+            o(0.05, -0.05),
+            o(0.05, 0.05),
+            o(-0.05, 0.05),
+        ];
         if polygons_overlap(&link, &obs) {
-            assert!(pair.distance < 0.0, "angle {angle}: overlapping, {}", pair.distance);
+            assert!(
+                pair.distance < 0.0,
+                "angle {angle}: overlapping, {}",
+                pair.distance
+            );
             continue;
         }
         let expected = polygon_distance(&link, &obs);
@@ -238,12 +266,18 @@ fn mesh_obstacle_matches_brute_force() {
             around.z + rng.uniform(-0.3, 0.3),
         ];
         let data = poses_at(&chain, &q);
-        let pair = *distances(&scene, data.poses(), &mut out).unwrap().pair(0, obstacle);
+        let pair = *distances(&scene, data.poses(), &mut out)
+            .unwrap()
+            .pair(0, obstacle);
         let c = Point3::from(q);
         let (best, on_mesh) = world
             .iter()
             .map(|t| {
-                let shift = if obstacle == 0 { pillar_xyz } else { Vector3::zeros() };
+                let shift = if obstacle == 0 {
+                    pillar_xyz
+                } else {
+                    Vector3::zeros()
+                };
                 let p = closest_on_triangle(&c, &(t[0] + shift), &(t[1] + shift), &(t[2] + shift));
                 ((p - c).norm(), p)
             })
@@ -292,14 +326,22 @@ fn pillar_mesh_agrees_with_box_primitive() {
         for i in 0..scene.links().len() {
             let (a, b) = (out.pair(i, 0), out.pair(i, 1));
             if a.distance > 1e-3 {
-                approx::assert_relative_eq!(a.distance, b.distance, epsilon = TOL, max_relative = REL);
+                approx::assert_relative_eq!(
+                    a.distance,
+                    b.distance,
+                    epsilon = TOL,
+                    max_relative = REL
+                );
             } else if b.distance < -1e-3 {
                 assert!(a.distance < 0.0);
                 penetrations += 1;
             }
         }
     }
-    assert!(penetrations > 0, "the random poses should push some link into the pillar");
+    assert!(
+        penetrations > 0,
+        "the random poses should push some link into the pillar"
+    );
 }
 
 /// A link mesh (tree_mimic's finger.stl box, scale 0.5: [-0.005, 0.005]^2 x [0, 0.04]
@@ -316,13 +358,19 @@ fn link_mesh_becomes_hull() {
     let ball = Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.01 })
         .at(centre.coords, Vector3::zeros());
     let scene = Scene::new(&robot, &chain, &[ball]).unwrap();
-    let index = scene.links().iter().position(|l| l.link() == finger).unwrap();
+    let index = scene
+        .links()
+        .iter()
+        .position(|l| l.link() == finger)
+        .unwrap();
     assert_eq!(
         scene.links()[index].part_kinds().collect::<Vec<_>>(),
         [geometry::PartKind::MeshHull]
     );
     let mut out = Distances::new(&scene);
-    let pair = distances(&scene, data.poses(), &mut out).unwrap().pair(index, 0);
+    let pair = distances(&scene, data.poses(), &mut out)
+        .unwrap()
+        .pair(index, 0);
     assert_abs_diff_eq!(pair.distance, 0.1, epsilon = TOL);
     assert_abs_diff_eq!(pair.point_link.x, 0.005, epsilon = TOL);
 }

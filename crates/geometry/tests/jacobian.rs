@@ -18,7 +18,14 @@ use nalgebra::{DVector, Vector3};
 
 const H: f64 = 1e-3;
 
-fn check(robot: &Robot, chain: &Chain, obstacle: Obstacle, space: TaskSpace, q0: &[f64], seed: u64) {
+fn check(
+    robot: &Robot,
+    chain: &Chain,
+    obstacle: Obstacle,
+    space: TaskSpace,
+    q0: &[f64],
+    seed: u64,
+) {
     let scene = Scene::new(robot, chain, &[obstacle]).unwrap();
     let mut out = Distances::new(&scene);
     let policy = ObstaclePolicy::new(0.3, vec![0.001; space.dim()], space);
@@ -32,23 +39,39 @@ fn check(robot: &Robot, chain: &Chain, obstacle: Obstacle, space: TaskSpace, q0:
     distances(&scene, data.poses(), &mut out).unwrap();
     let selection = select(&scene, &out, &policy, None).unwrap();
     let point = &selection.points[0];
-    assert!(point.distance > 0.01, "check a separated pair: {}", point.distance);
-    let j = jacobian(chain, data.poses(), &point.link_point(), Frame::Oriented(point.rotation)).unwrap();
+    assert!(
+        point.distance > 0.01,
+        "check a separated pair: {}",
+        point.distance
+    );
+    let j = jacobian(
+        chain,
+        data.poses(),
+        &point.link_point(),
+        Frame::Oriented(point.rotation),
+    )
+    .unwrap();
     // In the planar case the frame's first axis is the normal's XY projection; the
     // normal is in the plane here (the pillar stands through it), so row 0 is n . v.
     // The steepest direction (along J_0^T, rate -|J_0|) and seeded random ones.
     let mut rng = Lcg(seed);
     let steepest = j.row(0).transpose().normalize();
-    let random = DVector::from_iterator(q0.len(), (0..q0.len()).map(|_| rng.uniform(-1.0, 1.0))).normalize();
+    let random =
+        DVector::from_iterator(q0.len(), (0..q0.len()).map(|_| rng.uniform(-1.0, 1.0))).normalize();
     for dir in [steepest, random] {
         let predicted_rate = -(j.row(0) * &dir)[(0, 0)];
         let plus: Vec<f64> = q0.iter().zip(dir.iter()).map(|(q, d)| q + H * d).collect();
         let minus: Vec<f64> = q0.iter().zip(dir.iter()).map(|(q, d)| q - H * d).collect();
-        let fd_rate = (distance_of(&plus, point.link, &mut out) - distance_of(&minus, point.link, &mut out))
+        let fd_rate = (distance_of(&plus, point.link, &mut out)
+            - distance_of(&minus, point.link, &mut out))
             / (2.0 * H);
         approx::assert_relative_eq!(fd_rate, predicted_rate, max_relative = 2e-2, epsilon = 2e-3);
     }
-    assert!(j.row(0).norm() > 0.1, "the point moves: |J_0| = {}", j.row(0).norm());
+    assert!(
+        j.row(0).norm() > 0.1,
+        "the point moves: |J_0| = {}",
+        j.row(0).norm()
+    );
 }
 
 /// planar8 bent toward the shipped pillar (a mesh obstacle): several seeded directions.
@@ -59,12 +82,17 @@ fn planar8_pillar_distance_rate() {
     let q0 = [0.3, 0.2, -0.15, 0.1, 0.25, -0.3, 0.2, 0.1];
     // Beside link5's middle, 0.12 m off its axis, turned 0.2 rad against it (so a pillar
     // edge faces the link: a unique nearest feature pair).
-    let link5 = poses_at(&chain, &q0).poses().link(robot.link_id("link5").unwrap()).clone();
+    let link5 = *poses_at(&chain, &q0)
+        .poses()
+        .link(robot.link_id("link5").unwrap());
     let centre = link5 * nalgebra::Point3::new(0.1, 0.12, 0.0);
     let yaw = link5.rotation.euler_angles().2 + 0.2;
     let pillar = Obstacle::new(
         "pillar",
-        ObstacleShape::Mesh { path: repo().join("robots/meshes/pillar.stl"), scale: Vector3::repeat(1.0) },
+        ObstacleShape::Mesh {
+            path: repo().join("robots/meshes/pillar.stl"),
+            scale: Vector3::repeat(1.0),
+        },
     )
     .at(centre.coords, Vector3::new(0.0, 0.0, yaw));
     for seed in 1..6 {
@@ -79,7 +107,9 @@ fn iiwa_sphere_mesh_distance_rate() {
     let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").unwrap();
     let q0 = [0.2, 0.5, -0.3, -0.8, 0.4, 0.6, 0.1];
     // 0.27 m off link4's axis (radius 0.065) at its middle: a 0.15 m ball 5.5 cm away.
-    let link4 = poses_at(&chain, &q0).poses().link(robot.link_id("iiwa_link_4").unwrap()).clone();
+    let link4 = *poses_at(&chain, &q0)
+        .poses()
+        .link(robot.link_id("iiwa_link_4").unwrap());
     let centre = link4 * nalgebra::Point3::new(0.27, 0.0, 0.09);
     let ball = Obstacle::new("ball", ObstacleShape::uv_sphere(0.15, 24, 48))
         .at(centre.coords, Vector3::zeros());

@@ -16,7 +16,13 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 fn mesh_obstacle(path: PathBuf) -> Obstacle {
-    Obstacle::new("wall", ObstacleShape::Mesh { path, scale: Vector3::repeat(1.0) })
+    Obstacle::new(
+        "wall",
+        ObstacleShape::Mesh {
+            path,
+            scale: Vector3::repeat(1.0),
+        },
+    )
 }
 
 /// Missing and empty mesh files are errors naming the file; a NaN pose names the obstacle.
@@ -27,7 +33,9 @@ fn obstacle_errors_name_the_culprit() {
     let missing = repo().join("robots/meshes/no_such_file.stl");
     match Scene::new(&robot, &chain, &[mesh_obstacle(missing.clone())]) {
         Err(e @ Error::MeshRead { .. }) => {
-            let Error::MeshRead { path, element, .. } = &e else { unreachable!() };
+            let Error::MeshRead { path, element, .. } = &e else {
+                unreachable!()
+            };
             assert_eq!(path, &missing);
             assert_eq!(element, "obstacle 'wall'");
             assert!(e.to_string().contains("no_such_file.stl"));
@@ -41,7 +49,9 @@ fn obstacle_errors_name_the_culprit() {
     bytes.extend_from_slice(&0u32.to_le_bytes());
     std::fs::write(&empty, bytes).unwrap();
     match Scene::new(&robot, &chain, &[mesh_obstacle(empty.clone())]) {
-        Err(Error::EmptyMesh { path, .. }) | Err(Error::MeshRead { path, .. }) => assert_eq!(path, empty),
+        Err(Error::EmptyMesh { path, .. }) | Err(Error::MeshRead { path, .. }) => {
+            assert_eq!(path, empty)
+        }
         other => panic!("expected EmptyMesh, got {other:?}"),
     }
 
@@ -55,10 +65,18 @@ fn obstacle_errors_name_the_culprit() {
         other => panic!("expected NonFinitePose, got {other:?}"),
     }
 
-    let flat = Obstacle::new("flat", ObstacleShape::Box { size: Vector3::new(0.1, 0.0, 0.1) });
+    let flat = Obstacle::new(
+        "flat",
+        ObstacleShape::Box {
+            size: Vector3::new(0.1, 0.0, 0.1),
+        },
+    );
     assert!(matches!(
         Scene::new(&robot, &chain, &[flat]),
-        Err(Error::InvalidSize { what: "box size y", .. })
+        Err(Error::InvalidSize {
+            what: "box size y",
+            ..
+        })
     ));
 }
 
@@ -75,7 +93,10 @@ fn degenerate_triangles_warn() {
     ];
     let obstacle = Obstacle::new(
         "sheet",
-        ObstacleShape::Triangles { vertices, triangles: vec![[0, 1, 2], [0, 1, 3], [2, 2, 1]] },
+        ObstacleShape::Triangles {
+            vertices,
+            triangles: vec![[0, 1, 2], [0, 1, 3], [2, 2, 1]],
+        },
     );
     let scene = Scene::new(&robot, &chain, &[obstacle]).unwrap();
     assert_eq!(scene.obstacle_triangles(0), 1);
@@ -103,7 +124,8 @@ fn link_geometry_errors() {
                </robot>"#
         )
     };
-    let robot = Robot::from_urdf_str(&urdf("package://nowhere/m.stl"), &LoadOptions::default()).unwrap();
+    let robot =
+        Robot::from_urdf_str(&urdf("package://nowhere/m.stl"), &LoadOptions::default()).unwrap();
     let chain = robot.chain("a", "b").unwrap();
     match Scene::new(&robot, &chain, &[]) {
         Err(Error::UnresolvedMesh { link, uri }) => {
@@ -113,7 +135,11 @@ fn link_geometry_errors() {
         other => panic!("expected UnresolvedMesh, got {other:?}"),
     }
     let missing = temp_dir("link").join("gone.stl");
-    let robot = Robot::from_urdf_str(&urdf(&missing.display().to_string()), &LoadOptions::default()).unwrap();
+    let robot = Robot::from_urdf_str(
+        &urdf(&missing.display().to_string()),
+        &LoadOptions::default(),
+    )
+    .unwrap();
     let chain = robot.chain("a", "b").unwrap();
     match Scene::new(&robot, &chain, &[]) {
         Err(Error::MeshRead { path, element, .. }) => {
@@ -136,6 +162,10 @@ fn buffer_for_another_scene() {
     let mut out = geometry::Distances::new(&one);
     assert!(matches!(
         geometry::distances(&two, data.poses(), &mut out),
-        Err(Error::Dimension { expected: 16, got: 8, .. })
+        Err(Error::Dimension {
+            expected: 16,
+            got: 8,
+            ..
+        })
     ));
 }

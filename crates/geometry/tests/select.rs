@@ -6,14 +6,14 @@ mod common;
 use approx::assert_abs_diff_eq;
 use common::*;
 use geometry::{
-    Distances, Error, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances,
-    select,
+    Distances, Error, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances, select,
 };
 use kinematics::{Chain, Robot, TaskSpace};
 use nalgebra::Vector3;
 
 fn ball(x: f64, y: f64) -> Obstacle {
-    Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.05 }).at(Vector3::new(x, y, 0.0), Vector3::zeros())
+    Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.05 })
+        .at(Vector3::new(x, y, 0.0), Vector3::zeros())
 }
 
 fn planar8() -> (Robot, Chain) {
@@ -75,7 +75,10 @@ fn hysteresis_keeps_the_previous_link() {
     let near = run(&robot, &chain, &[ball(0.401, 0.2)], &q, Some(&first));
     assert_eq!(near.points[0].link, link2);
     // Without history the nearest link wins.
-    assert_eq!(run(&robot, &chain, &[ball(0.401, 0.2)], &q, None).points[0].link, link3);
+    assert_eq!(
+        run(&robot, &chain, &[ball(0.401, 0.2)], &q, None).points[0].link,
+        link3
+    );
     let far = run(&robot, &chain, &[ball(0.45, 0.2)], &q, Some(&first));
     assert_eq!(far.points[0].link, link3);
 }
@@ -87,24 +90,56 @@ fn within_threshold_with_hysteresis() {
     let (robot, chain) = planar8();
     let q = [0.0; 8];
     // Gap = y - 0.01 - 0.05.
-    assert_eq!(run(&robot, &chain, &[ball(0.5, 0.209)], &q, None).points.len(), 1);
-    assert!(run(&robot, &chain, &[ball(0.5, 0.211)], &q, None).points.is_empty());
+    assert_eq!(
+        run(&robot, &chain, &[ball(0.5, 0.209)], &q, None)
+            .points
+            .len(),
+        1
+    );
+    assert!(
+        run(&robot, &chain, &[ball(0.5, 0.211)], &q, None)
+            .points
+            .is_empty()
+    );
     let before = run(&robot, &chain, &[ball(0.5, 0.2)], &q, None);
-    assert_eq!(run(&robot, &chain, &[ball(0.5, 0.211)], &q, Some(&before)).points.len(), 1);
-    assert!(run(&robot, &chain, &[ball(0.5, 0.22)], &q, Some(&before)).points.is_empty());
+    assert_eq!(
+        run(&robot, &chain, &[ball(0.5, 0.211)], &q, Some(&before))
+            .points
+            .len(),
+        1
+    );
+    assert!(
+        run(&robot, &chain, &[ball(0.5, 0.22)], &q, Some(&before))
+            .points
+            .is_empty()
+    );
 }
 
 /// One point per obstacle, in obstacle order; the frame's first axis points at each.
 #[test]
 fn one_point_per_obstacle_with_frames() {
     let (robot, chain) = planar8();
-    let s = run(&robot, &chain, &[ball(0.5, 0.15), ball(1.1, -0.12)], &[0.0; 8], None);
+    let s = run(
+        &robot,
+        &chain,
+        &[ball(0.5, 0.15), ball(1.1, -0.12)],
+        &[0.0; 8],
+        None,
+    );
     assert_eq!(s.points.len(), 2);
     assert_eq!(s.points[0].obstacle, 0);
     assert_eq!(s.points[1].obstacle, 1);
     assert_eq!(s.points[1].link, robot.link_id("link6").unwrap());
-    assert_abs_diff_eq!(s.points[0].rotation * Vector3::x(), Vector3::y(), epsilon = 1e-5);
-    assert_abs_diff_eq!(s.points[1].rotation * Vector3::x(), -Vector3::y(), epsilon = 1e-5);
+    assert_abs_diff_eq!(
+        s.points[0].rotation * Vector3::x(),
+        Vector3::y(),
+        epsilon = 1e-5
+    );
+    assert_abs_diff_eq!(
+        s.points[1].rotation * Vector3::x(),
+        -Vector3::y(),
+        epsilon = 1e-5
+    );
     // Planar frames turn about z only.
     for p in &s.points {
         assert_abs_diff_eq!(p.rotation * Vector3::z(), Vector3::z(), epsilon = 1e-12);
@@ -128,7 +163,10 @@ fn rigid_links_are_ignored() {
     distances(&scene, data.poses(), &mut out).unwrap();
     // The base is nearest (0.2 - 0.1 - 0.02 = 0.08) ...
     assert_abs_diff_eq!(out.pair(0, 0).distance, 0.08, epsilon = 2e-5);
-    let nearest = out.for_obstacle(0).min_by(|a, b| a.distance.total_cmp(&b.distance)).unwrap();
+    let nearest = out
+        .for_obstacle(0)
+        .min_by(|a, b| a.distance.total_cmp(&b.distance))
+        .unwrap();
     assert_eq!(nearest.link, base);
     // ... but the point goes to a moving link.
     let s = select(&scene, &out, &policy(), None).unwrap();
@@ -149,7 +187,11 @@ fn spatial_frames() {
         let r = geometry::point_frame(&n, TaskSpace::Spatial).unwrap();
         assert_abs_diff_eq!(r * Vector3::x(), n, epsilon = 1e-12);
         assert_abs_diff_eq!(r.matrix().determinant(), 1.0, epsilon = 1e-12);
-        assert_abs_diff_eq!(r.matrix().transpose() * r.matrix(), nalgebra::Matrix3::identity(), epsilon = 1e-12);
+        assert_abs_diff_eq!(
+            r.matrix().transpose() * r.matrix(),
+            nalgebra::Matrix3::identity(),
+            epsilon = 1e-12
+        );
     }
     // A normal along z has no planar direction.
     assert!(geometry::point_frame(&Vector3::z(), TaskSpace::Planar).is_none());
@@ -163,13 +205,23 @@ fn policy_errors() {
     let out = Distances::new(&scene);
     let mut p = policy();
     p.within = f64::NAN;
-    assert!(matches!(select(&scene, &out, &p, None), Err(Error::InvalidPolicy { what: "within", .. })));
+    assert!(matches!(
+        select(&scene, &out, &p, None),
+        Err(Error::InvalidPolicy { what: "within", .. })
+    ));
     let mut p = policy();
     p.weight.pop();
     assert!(matches!(
         select(&scene, &out, &p, None),
-        Err(Error::Dimension { expected: 3, got: 2, .. })
+        Err(Error::Dimension {
+            expected: 3,
+            got: 2,
+            ..
+        })
     ));
     let other = Scene::new(&robot, &chain, &[ball(0.5, 0.2), ball(0.0, 0.5)]).unwrap();
-    assert!(matches!(select(&other, &out, &policy(), None), Err(Error::Dimension { .. })));
+    assert!(matches!(
+        select(&other, &out, &policy(), None),
+        Err(Error::Dimension { .. })
+    ));
 }

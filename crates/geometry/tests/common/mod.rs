@@ -47,11 +47,12 @@ pub fn poses_at(chain: &Chain, q: &[f64]) -> Data {
 /// Closest point of the axis-aligned box [-half, half] (centred at `centre`) to `p`.
 pub fn clamp_to_box(p: &Point3<f64>, centre: &Point3<f64>, half: &Vector3<f64>) -> Point3<f64> {
     let local = p - centre;
-    centre + Vector3::new(
-        local.x.clamp(-half.x, half.x),
-        local.y.clamp(-half.y, half.y),
-        local.z.clamp(-half.z, half.z),
-    )
+    centre
+        + Vector3::new(
+            local.x.clamp(-half.x, half.x),
+            local.y.clamp(-half.y, half.y),
+            local.z.clamp(-half.z, half.z),
+        )
 }
 
 /// Closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision Detection,
@@ -106,7 +107,9 @@ pub fn read_binary_stl(path: &std::path::Path) -> Vec<[Point3<f64>; 3]> {
     (0..n)
         .map(|k| {
             let base = 84 + 50 * k + 12; // skip the normal
-            let v = |i: usize| Point3::new(f(base + 12 * i), f(base + 12 * i + 4), f(base + 12 * i + 8));
+            let v = |i: usize| {
+                Point3::new(f(base + 12 * i), f(base + 12 * i + 4), f(base + 12 * i + 8))
+            };
             [v(0), v(1), v(2)]
         })
         .collect()
