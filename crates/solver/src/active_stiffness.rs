@@ -1,6 +1,6 @@
 //! Salisbury's active stiffness control, the paper's baseline.
 
-use crate::linalg::TruncatedSvd;
+use crate::linalg::{Factors, mul, tr_mul};
 use crate::model::{Fitted, ModelMap, finish};
 use crate::problem::symmetrized;
 use crate::{Error, Method, Problem, Solution, Workspace};
@@ -43,13 +43,14 @@ pub fn active_stiffness(problem: &Problem, _ws: &mut Workspace) -> Result<Soluti
     let jc = problem.jm.select_rows(problem.contact_task_rows.iter());
     let kc = prepared
         .target_stiffness
-        .view((rows.start, rows.start), (rows.len(), rows.len()));
-    let joint_stiffness = symmetrized(jc.tr_mul(&(kc * &jc)));
-    let rank = TruncatedSvd::new(&jc, tol, "jm")?.rank();
+        .view((rows.start, rows.start), (rows.len(), rows.len()))
+        .into_owned();
+    let joint_stiffness = symmetrized(tr_mul(&jc, &mul(&kc, &jc)));
+    let rank = Factors::new(&jc, tol, "jm")?.rank();
     let map = if problem.object_stiffness.is_some() {
         ModelMap::paper(problem, &prepared)?
     } else {
-        ModelMap::free_end(&TruncatedSvd::new(&problem.a, tol, "a")?)
+        ModelMap::free_end(&Factors::new(&problem.a, tol, "a")?)
     };
     let fitted = Fitted {
         method: Method::ActiveStiffness,

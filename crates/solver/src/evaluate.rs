@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::linalg::{SymmetricDecomposition, TruncatedSvd};
+use crate::linalg::{Symmetric, SymmetricDecomposition, TruncatedSvd, mul, mul_tr, tr_mul};
 use crate::problem::{Prepared, is_symmetric, symmetrized};
 use crate::{Axis, Error, Evaluation, Problem};
 
@@ -66,8 +66,11 @@ pub fn evaluate(problem: &Problem, joint_stiffness: &DMatrix<f64>) -> Result<Eva
             what: "joint_stiffness",
         });
     }
-    let kj_eig =
-        SymmetricDecomposition::new(&symmetrized(joint_stiffness.clone()), "joint_stiffness")?;
+    let kj_eig = Symmetric::new(
+        &symmetrized(joint_stiffness.clone()),
+        problem.options.rank_tolerance,
+        "joint_stiffness",
+    )?;
     evaluate_prepared(problem, &prepared, joint_stiffness, &kj_eig)
 }
 
@@ -76,21 +79,31 @@ pub(crate) fn evaluate_prepared(
     problem: &Problem,
     prepared: &Prepared,
     joint_stiffness: &DMatrix<f64>,
-    kj_eig: &SymmetricDecomposition,
+    kj_eig: &Symmetric,
 ) -> Result<Evaluation, Error> {
     let tol = problem.options.rank_tolerance;
     let a = &problem.a;
     let jm = &problem.jm;
     let mut k_theta = joint_stiffness.clone();
     if problem.object_stiffness.is_some() {
-        k_theta += jm.tr_mul(&(&prepared.object_stiffness * jm));
+        k_theta += tr_mul(jm, &mul(&prepared.object_stiffness, jm));
     }
     let a_norm = a.norm();
-    let (stable, leak, c_true) = if is_symmetric(&k_theta) {
-        let eig = SymmetricDecomposition::new(&k_theta, "closed_chain_stiffness")?;
+    let symmetric = is_symmetric(&k_theta);
+    let decomposition = if symmetric {
+        Some(Symmetric::new(&k_theta, tol, "closed_chain_stiffness")?)
+    } else {
+        None
+    };
+    let (stable, leak, c_true) = if let Some(Symmetric::PositiveDefinite { inverse }) =
+        &decomposition
+    {
+        // Full rank: every force is resisted.
+        (true, 0.0, symmetrized(mul_tr(&mul(a, inverse), a)))
+    } else if let Some(Symmetric::General(eig)) = &decomposition {
         let (q, inv) = eig.range_and_inverse_values(tol);
         // (I - Q_s Q_s^T) A^T, and A K^+ A^T = (A Q_s) diag(1/lambda) (A Q_s)^T.
-        let aq = a * &q;
+        let aq = mul(a, &q);
         let leak = (a.transpose() - &q * aq.transpose()).norm();
         let mut aq_scaled = aq.clone();
         for (mut col, s) in aq_scaled.column_iter_mut().zip(inv.iter()) {
@@ -99,7 +112,7 @@ pub(crate) fn evaluate_prepared(
         (
             eig.is_positive_semidefinite(tol),
             leak,
-            symmetrized(aq_scaled * aq.transpose()),
+            symmetrized(mul_tr(&aq_scaled, &aq)),
         )
     } else {
         let svd = TruncatedSvd::new(&k_theta, tol, "closed_chain_stiffness")?;

@@ -2,8 +2,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::fit::fit_core;
-use crate::linalg::{SymmetricDecomposition, TruncatedSvd};
+use crate::fit::{congruence, fit_x};
+use crate::linalg::{Factors, Symmetric, mul, tr_mul};
 use crate::model::{Fitted, ModelMap, finish};
 use crate::problem::symmetrized;
 use crate::{Error, Method, Problem, Solution, Workspace};
@@ -45,27 +45,32 @@ pub fn exact(problem: &Problem, _ws: &mut Workspace) -> Result<Solution, Error> 
     let prepared = problem.prepare()?;
     let tol = problem.options.rank_tolerance;
     let m = problem.dof();
-    let a = TruncatedSvd::new(&problem.a, tol, "a")?;
-    // A^T = V S U^T: T = V S, U = U^T, so (T^T)^+ = V S^-1.
-    let mut p = a.v.clone();
-    for (mut col, s) in p.column_iter_mut().zip(a.sigma.iter()) {
-        col /= *s;
-    }
-    let c_theta = fit_core(&p, &a.u, &problem.weights, &problem.target_compliance)?;
+    let a = Factors::new(&problem.a, tol, "a")?;
+    // A = T U, so J_j = A^T = U^T T^T factors as T' = U^T, U' = T^T:
+    // P = (T'^T)^+ = U^+, V = U'^T = T.
+    let x = fit_x(&a.t, &problem.weights, &problem.target_compliance)?;
     let k_null = match problem.options.null_space_stiffness {
         Some(k) => k,
         None => {
-            let akt = problem.a.tr_mul(&(&prepared.target_stiffness * &problem.a));
+            let akt = tr_mul(&problem.a, &mul(&prepared.target_stiffness, &problem.a));
             akt.trace() / m as f64
         }
     };
-    let c_eig = SymmetricDecomposition::new(&c_theta, "closed_chain_compliance")?;
-    let null_projector = DMatrix::identity(m, m) - &a.v * a.v.transpose();
-    let k_theta = c_eig.pseudo_inverse(tol) + null_projector * k_null;
+    // Null space of A: I - A^+ A = I - U^+ U.
+    let mut k_theta = (DMatrix::identity(m, m) - mul(&a.u_pinv, &a.u)) * k_null;
+    if a.u_orthonormal {
+        // C_theta = U^T X U with orthonormal rows U: C_theta^+ = U^T X^+ U, and the singular
+        // values of C_theta are those of X (same tolerance).
+        let x_pinv = Symmetric::new(&x, tol, "closed_chain_compliance")?.pseudo_inverse(tol);
+        k_theta += congruence(&a.u.transpose(), &x_pinv);
+    } else {
+        let c_theta = congruence(&a.u_pinv, &x);
+        k_theta += Symmetric::new(&c_theta, tol, "closed_chain_compliance")?.pseudo_inverse(tol);
+    }
     let mut joint_stiffness = k_theta;
     if problem.object_stiffness.is_some() {
         let jm = &problem.jm;
-        joint_stiffness -= jm.tr_mul(&(&prepared.object_stiffness * jm));
+        joint_stiffness -= tr_mul(jm, &mul(&prepared.object_stiffness, jm));
     }
     let joint_stiffness = symmetrized(joint_stiffness);
     let map = ModelMap::for_problem(problem, &prepared, &a)?;

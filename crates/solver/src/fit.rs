@@ -3,12 +3,11 @@
 use nalgebra::{Cholesky, DMatrix, DVector};
 
 use crate::Error;
-use crate::linalg::TruncatedSvd;
+use crate::linalg::{TruncatedSvd, mul, mul_tr, tr_mul};
 use crate::problem::symmetrized;
 
-/// `K = P X P^T` with `X = (W V)^# W D W^T ((W V)^#)^T` and `(W V)^#` of eq. (28); this is
-/// eq. (27) for the factorisation `J_j = T U` with `P = (T^T)^+` and `V = U^T` (V must have
-/// full column rank s; `(W V)^T (W V)` is then positive definite).
+/// `K = P X P^T` with `X` from [`fit_x`]; this is eq. (27) for the factorisation
+/// `J_j = T U` with `P = (T^T)^+` and `V = U^T`.
 ///
 /// `X` minimises `||W (D - V X V^T) W^T||_F` over all s x s matrices, and since `T^T K T`
 /// ranges over all of them as `K` does, `K` minimises `||W (D - J_j^T K J_j) W^T||_F`.
@@ -18,10 +17,24 @@ pub(crate) fn fit_core(
     weights: &DVector<f64>,
     d: &DMatrix<f64>,
 ) -> Result<DMatrix<f64>, Error> {
+    Ok(congruence(p, &fit_x(v, weights, d)?))
+}
+
+/// `P X P^T`, symmetrised (exact result symmetric; only rounding is not).
+pub(crate) fn congruence(p: &DMatrix<f64>, x: &DMatrix<f64>) -> DMatrix<f64> {
+    symmetrized(mul_tr(&mul(p, x), p))
+}
+
+/// `X = (W V)^# W D W^T ((W V)^#)^T` with `(W V)^#` of eq. (28) (V: r x s of full column
+/// rank s, so `(W V)^T (W V)` is positive definite).
+pub(crate) fn fit_x(
+    v: &DMatrix<f64>,
+    weights: &DVector<f64>,
+    d: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, Error> {
     let s = v.ncols();
-    let m = p.nrows();
     if s == 0 {
-        return Ok(DMatrix::zeros(m, m));
+        return Ok(DMatrix::zeros(0, 0));
     }
     // W V and W D W^T (W diagonal).
     let mut wv = v.clone();
@@ -29,21 +42,20 @@ pub(crate) fn fit_core(
         row *= *w;
     }
     let mut wdw = d.clone();
-    for (i, wi) in weights.iter().enumerate() {
-        for (j, wj) in weights.iter().enumerate() {
+    for (j, wj) in weights.iter().enumerate() {
+        for (i, wi) in weights.iter().enumerate() {
             wdw[(i, j)] *= wi * wj;
         }
     }
-    let gram = wv.tr_mul(&wv);
+    let gram = tr_mul(&wv, &wv);
     let chol = Cholesky::new(gram).ok_or(Error::NotFullRank {
         what: "u",
         expected: s,
     })?;
     // X = M^-1 B M^-1 with M = (WV)^T WV, B = (WV)^T WDW (WV), both symmetric.
-    let b = wv.tr_mul(&(wdw * &wv));
+    let b = tr_mul(&wv, &mul(&wdw, &wv));
     let mb = chol.solve(&b);
-    let x = chol.solve(&mb.transpose());
-    Ok(symmetrized(p * x * p.transpose()))
+    Ok(symmetrized(chol.solve(&mb.transpose())))
 }
 
 /// Eq. (27)-(28) for a caller-chosen full-rank factorisation `J_j = T U` (`T`: m x s with

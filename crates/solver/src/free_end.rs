@@ -1,7 +1,7 @@
 //! The free-end multi-point variant: the paper's least squares with `J_j = A^+`.
 
 use crate::fit::fit_core;
-use crate::linalg::TruncatedSvd;
+use crate::linalg::Factors;
 use crate::model::{Fitted, ModelMap, finish};
 use crate::problem::Prepared;
 use crate::{Error, Method, Problem, Solution, Workspace};
@@ -47,13 +47,15 @@ pub(crate) fn free_end_as(
     _ws: &mut Workspace,
 ) -> Result<Solution, Error> {
     let tol = problem.options.rank_tolerance;
-    let a = TruncatedSvd::new(&problem.a, tol, "a")?;
-    // A = U S V^T, A^+ = V S^-1 U^T: T = V S^-1, U = U^T, so (T^T)^+ = V S.
-    let mut p = a.v.clone();
-    for (mut col, s) in p.column_iter_mut().zip(a.sigma.iter()) {
-        col *= *s;
-    }
-    let joint_stiffness = fit_core(&p, &a.u, &problem.weights, &prepared.target_stiffness)?;
+    let a = Factors::new(&problem.a, tol, "a")?;
+    // A = T U, so J_j = A^+ = U^+ T^+ factors as T' = U^+, U' = T^+:
+    // P = (T'^T)^+ = U^T (U has full row rank), V = U'^T = (T^+)^T.
+    let joint_stiffness = fit_core(
+        &a.u.transpose(),
+        &a.t_pinv.transpose(),
+        &problem.weights,
+        &prepared.target_stiffness,
+    )?;
     let map = ModelMap::free_end(&a);
     let fitted = Fitted {
         method,

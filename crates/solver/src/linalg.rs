@@ -2,7 +2,7 @@
 //! ("`rank_tolerance` is relative to the largest singular value and serves every
 //! pseudo-inverse, rank and full-rank factorisation").
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{Cholesky, DMatrix, DVector, SymmetricEigen};
 
 use crate::Error;
 
@@ -19,9 +19,14 @@ const MAX_ITERATIONS: usize = 10_000;
 /// of length p is up to p machine epsilons relative, so a tighter test may never be met.
 const JACOBI_TOLERANCE: f64 = f64::EPSILON;
 
-/// One-sided Jacobi sweeps allowed; convergence is quadratic and takes 5 to 10 sweeps for
+/// One-sided Jacobi sweeps allowed; after a pivoted QR convergence takes 2 to 6 sweeps for
 /// the sizes here, so more than this means something is wrong.
 const MAX_SWEEPS: usize = 60;
+
+/// Rows of a pivoted-QR `R` whose diagonal is below `DROP_TOLERANCE * |X|_F` are dropped
+/// before the Jacobi sweeps: column pivoting makes every entry of those rows at most that
+/// diagonal, so dropping them perturbs X at rounding level only.
+const DROP_TOLERANCE: f64 = f64::EPSILON;
 
 /// Hestenes' one-sided Jacobi: rotates the columns of `x` (p x q, column-major) pairwise
 /// until they are mutually orthogonal, applying the same rotations to `v` (q x q), so that
@@ -31,20 +36,25 @@ fn hestenes(x: &mut [f64], p: usize, q: usize, v: &mut [f64]) -> Option<()> {
     // Columns below rounding level of the whole matrix (squared norm < (eps |x|_F)^2) are
     // zero for any rank tolerance; rotating them only churns rounding noise.
     let negligible = (f64::EPSILON * f64::EPSILON) * x.iter().map(|e| e * e).sum::<f64>();
+    let mut norms = vec![0.0; q];
     for _ in 0..MAX_SWEEPS {
+        // Squared column norms, exact at the start of each sweep and updated by the
+        // rotations within it (a' = a - t g, b' = b + t g).
+        for (k, n) in norms.iter_mut().enumerate() {
+            *n = x[k * p..(k + 1) * p].iter().map(|e| e * e).sum();
+        }
         let mut rotated = false;
         for i in 0..q {
             for j in i + 1..q {
+                let (a, b) = (norms[i], norms[j]);
+                if a <= negligible || b <= negligible {
+                    continue;
+                }
                 let (head, tail) = x.split_at_mut(j * p);
                 let xi = &mut head[i * p..(i + 1) * p];
                 let xj = &mut tail[..p];
-                let (mut a, mut b, mut g) = (0.0, 0.0, 0.0);
-                for (s, t) in xi.iter().zip(xj.iter()) {
-                    a += s * s;
-                    b += t * t;
-                    g += s * t;
-                }
-                if a <= negligible || b <= negligible || g.abs() <= tol * (a * b).sqrt() {
+                let g: f64 = xi.iter().zip(xj.iter()).map(|(s, t)| s * t).sum();
+                if g.abs() <= tol * (a * b).sqrt() {
                     continue;
                 }
                 rotated = true;
@@ -55,6 +65,8 @@ fn hestenes(x: &mut [f64], p: usize, q: usize, v: &mut [f64]) -> Option<()> {
                 let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = c * t;
                 rotate(xi, xj, c, s);
+                norms[i] = a - t * g;
+                norms[j] = b + t * g;
                 let (head, tail) = v.split_at_mut(j * q);
                 rotate(&mut head[i * q..(i + 1) * q], &mut tail[..q], c, s);
             }
@@ -66,12 +78,101 @@ fn hestenes(x: &mut [f64], p: usize, q: usize, v: &mut [f64]) -> Option<()> {
     None
 }
 
+/// `x <- (I - beta v v^T) x`.
+fn reflect(x: &mut [f64], v: &[f64], beta: f64) {
+    let dot: f64 = x.iter().zip(v).map(|(a, b)| a * b).sum();
+    let f = beta * dot;
+    for (xi, vi) in x.iter_mut().zip(v) {
+        *xi -= f * vi;
+    }
+}
+
 /// `(x, y) <- (c x - s y, s x + c y)`.
 fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
     for (xk, yk) in x.iter_mut().zip(y.iter_mut()) {
         let (a, b) = (*xk, *yk);
         *xk = c * a - s * b;
         *yk = s * a + c * b;
+    }
+}
+
+/// Householder QR with column pivoting (largest remaining column norm first) of a p x q
+/// matrix, p >= q: `X[:, perm[j]] = (Q R)[:, j]`, Q p x q with orthonormal columns, R q x q
+/// upper triangular with non-increasing |diagonal|.
+#[derive(Debug, Clone)]
+pub(crate) struct PivotedQr {
+    q: DMatrix<f64>,
+    r: DMatrix<f64>,
+    perm: Vec<usize>,
+    /// `|X|_F`.
+    norm: f64,
+}
+
+impl PivotedQr {
+    fn new(mut x: DMatrix<f64>) -> Self {
+        let (p, q) = x.shape();
+        debug_assert!(p >= q, "PivotedQr takes a tall matrix");
+        let norm = x.norm();
+        let mut perm: Vec<usize> = (0..q).collect();
+        // Householder vectors v_k (length p - k, stored full length) and their 2 / |v|^2.
+        let mut vs = vec![0.0; p * q];
+        let mut betas = vec![0.0; q];
+        for k in 0..q {
+            // Pivot: the remaining column of largest norm (recomputed, not downdated: exact
+            // and cheap at these sizes).
+            let (mut best, mut best_norm2) = (k, -1.0);
+            let data = x.as_slice();
+            for j in k..q {
+                let n2: f64 = data[j * p + k..(j + 1) * p].iter().map(|e| e * e).sum();
+                if n2 > best_norm2 {
+                    (best, best_norm2) = (j, n2);
+                }
+            }
+            if best != k {
+                x.swap_columns(k, best);
+                perm.swap(k, best);
+            }
+            let col_norm = best_norm2.sqrt();
+            if col_norm == 0.0 {
+                continue; // all remaining columns are zero: R's trailing block is zero
+            }
+            let alpha = if x[(k, k)] >= 0.0 {
+                -col_norm
+            } else {
+                col_norm
+            };
+            let data = x.as_mut_slice();
+            let mut v = data[k * p + k..(k + 1) * p].to_vec();
+            v[0] -= alpha;
+            let beta = 2.0 / v.iter().map(|e| e * e).sum::<f64>();
+            // Apply H = I - beta v v^T to the remaining columns.
+            for j in k + 1..q {
+                reflect(&mut data[j * p + k..(j + 1) * p], &v, beta);
+            }
+            data[k * p + k] = alpha;
+            data[k * p + k + 1..(k + 1) * p].fill(0.0);
+            vs[k * p + k..(k + 1) * p].copy_from_slice(&v);
+            betas[k] = beta;
+        }
+        // Q = H_0 ... H_{q-1} [I; 0], accumulated backwards.
+        let mut qm = DMatrix::identity(p, q);
+        let qd = qm.as_mut_slice();
+        for k in (0..q).rev() {
+            if betas[k] == 0.0 {
+                continue;
+            }
+            let v = &vs[k * p + k..(k + 1) * p];
+            for j in k..q {
+                reflect(&mut qd[j * p + k..(j + 1) * p], v, betas[k]);
+            }
+        }
+        let r = x.rows(0, q).upper_triangle();
+        Self {
+            q: qm,
+            r,
+            perm,
+            norm,
+        }
     }
 }
 
@@ -87,13 +188,22 @@ pub(crate) struct TruncatedSvd {
     pub v: DMatrix<f64>,
 }
 
+/// `m` or `m^T`, whichever is tall, and its pivoted QR.
+fn tall_qr(m: &DMatrix<f64>) -> (PivotedQr, bool) {
+    let transposed = m.ncols() > m.nrows();
+    let x = if transposed { m.transpose() } else { m.clone() };
+    (PivotedQr::new(x), transposed)
+}
+
 impl TruncatedSvd {
     /// Decomposes `m`, keeping singular values `> rank_tolerance * sigma_max`.
     ///
-    /// One-sided Jacobi (Hestenes) rather than nalgebra's Golub-Kahan SVD: nalgebra 0.35
-    /// returns factors that do not multiply back to the matrix for some rank-deficient input
-    /// (dimforge/nalgebra#1172; e.g. a random 9 x 5 matrix of rank 3 recomposes with a 10 %
-    /// error), and rank-deficient input is the rule here (`J_0 = [A | 0]`).
+    /// A pivoted Householder QR followed by one-sided Jacobi (Hestenes) on `R^T`, rather than
+    /// nalgebra's Golub-Kahan SVD: nalgebra 0.35 returns factors that do not multiply back to
+    /// the matrix for some rank-deficient input (dimforge/nalgebra#1172; e.g. a random 9 x 5
+    /// matrix of rank 3 recomposes with a 10 % error), and rank-deficient input is the rule
+    /// here (`J_0 = [A | 0]`, `J_1` with few distal joints). The QR makes the Jacobi sweeps
+    /// few and short (Drmac and Veselic's preconditioning).
     pub fn new(m: &DMatrix<f64>, rank_tolerance: f64, what: &'static str) -> Result<Self, Error> {
         let (rows, cols) = m.shape();
         if rows == 0 || cols == 0 {
@@ -102,15 +212,32 @@ impl TruncatedSvd {
         if m.iter().any(|x| !x.is_finite()) {
             return Err(Error::NonFinite { what });
         }
-        // Orthogonalise the fewer columns: work on m (rows >= cols) or on m^T.
-        let transposed = cols > rows;
-        let mut x = if transposed { m.transpose() } else { m.clone() };
-        let (p, q) = x.shape();
-        let mut v = DMatrix::identity(q, q);
-        hestenes(x.as_mut_slice(), p, q, v.as_mut_slice()).ok_or(Error::NoConvergence { what })?;
-        // Singular values are the column norms of x; sort them descending.
-        let norms: Vec<f64> = x.column_iter().map(|c| c.norm()).collect();
-        let mut order: Vec<usize> = (0..q).collect();
+        let (qr, transposed) = tall_qr(m);
+        Self::from_qr(&qr, transposed, rank_tolerance, what)
+    }
+
+    /// The SVD of `X` (= m, or m^T when `transposed`) from its pivoted QR `X P = Q R`.
+    fn from_qr(
+        qr: &PivotedQr,
+        transposed: bool,
+        rank_tolerance: f64,
+        what: &'static str,
+    ) -> Result<Self, Error> {
+        let (p, q) = qr.q.shape();
+        let drop = DROP_TOLERANCE * qr.norm;
+        let k = (0..q).take_while(|&i| qr.r[(i, i)].abs() > drop).count();
+        if k == 0 {
+            let (rows, cols) = if transposed { (q, p) } else { (p, q) };
+            return Ok(Self::empty(rows, cols));
+        }
+        // Y = R_k^T (q x k); Jacobi: Y V_y = W, W = U_y S. Then R_k = V_y S U_y^T and
+        // X P = Q_k R_k, so X = (Q_k V_y) S (P U_y)^T.
+        let mut y = qr.r.rows(0, k).transpose();
+        let mut v_y = DMatrix::identity(k, k);
+        hestenes(y.as_mut_slice(), q, k, v_y.as_mut_slice())
+            .ok_or(Error::NoConvergence { what })?;
+        let norms: Vec<f64> = y.column_iter().map(|c| c.norm()).collect();
+        let mut order: Vec<usize> = (0..k).collect();
         order.sort_by(|&i, &j| norms[j].total_cmp(&norms[i]));
         let threshold = rank_tolerance * norms[order[0]];
         let rank = order
@@ -119,12 +246,18 @@ impl TruncatedSvd {
             .count();
         let kept = &order[..rank];
         let sigma = DVector::from_iterator(rank, kept.iter().map(|&i| norms[i]));
-        let mut left = x.select_columns(kept.iter());
-        for (mut col, s) in left.column_iter_mut().zip(sigma.iter()) {
-            col /= *s;
+        // Right singular vectors of X: P U_y, row perm[j] of it = row j of U_y.
+        let mut right = DMatrix::zeros(q, rank);
+        for (c, &i) in kept.iter().enumerate() {
+            let s = norms[i];
+            for j in 0..q {
+                right[(qr.perm[j], c)] = y[(j, i)] / s;
+            }
         }
-        let right = v.select_columns(kept.iter());
-        // x = m V = U S (or m^T V = U S, i.e. m = V S U^T).
+        let left = mul(
+            &qr.q.columns(0, k).into_owned(),
+            &v_y.select_columns(kept.iter()),
+        );
         let (u, v) = if transposed {
             (right, left)
         } else {
@@ -152,7 +285,166 @@ impl TruncatedSvd {
         for (mut col, s) in v_scaled.column_iter_mut().zip(self.sigma.iter()) {
             col /= *s;
         }
-        v_scaled * self.u.transpose()
+        mul_tr(&v_scaled, &self.u)
+    }
+}
+
+/// A full-rank factorisation `M = T U` (T: rows x s, U: s x cols, s = rank M under the
+/// relative tolerance) with both pseudo-inverses, so that `M^+ = U^+ T^+`.
+///
+/// Fast path: a Householder QR of `M` (tall) or `M^T` (wide), used only when it *certifies*
+/// full rank: `sigma_min / sigma_max >= 1 / (|R|_F |R^-1|_F) > rank_tolerance`, so the rank
+/// decision is exactly the SVD's. Anything else (rank deficient, or too ill-conditioned for
+/// the bound) goes through the one-sided Jacobi SVD.
+#[derive(Debug, Clone)]
+pub(crate) struct Factors {
+    /// `T` (rows x s).
+    pub t: DMatrix<f64>,
+    /// `U` (s x cols).
+    pub u: DMatrix<f64>,
+    /// `T^+` (s x rows).
+    pub t_pinv: DMatrix<f64>,
+    /// `U^+` (cols x s).
+    pub u_pinv: DMatrix<f64>,
+    /// `U` has orthonormal rows (`U^+ = U^T`).
+    pub u_orthonormal: bool,
+}
+
+impl Factors {
+    /// Factors `m` under `rank_tolerance`.
+    pub fn new(m: &DMatrix<f64>, rank_tolerance: f64, what: &'static str) -> Result<Self, Error> {
+        let (rows, cols) = m.shape();
+        if rows == 0 || cols == 0 {
+            return Ok(Self::from_svd(TruncatedSvd::empty(rows, cols)));
+        }
+        if m.iter().any(|x| !x.is_finite()) {
+            return Err(Error::NonFinite { what });
+        }
+        let (qr, transposed) = tall_qr(m);
+        if let Some(f) = Self::certified(&qr, transposed, rank_tolerance) {
+            return Ok(f);
+        }
+        Ok(Self::from_svd(TruncatedSvd::from_qr(
+            &qr,
+            transposed,
+            rank_tolerance,
+            what,
+        )?))
+    }
+
+    /// The factors straight from `X P = Q R` when R certifies full rank.
+    fn certified(qr: &PivotedQr, transposed: bool, rank_tolerance: f64) -> Option<Self> {
+        let n = qr.r.ncols();
+        let r_inv = qr.r.solve_upper_triangular(&DMatrix::identity(n, n))?;
+        let bound = qr.r.norm() * r_inv.norm() * rank_tolerance;
+        // `is_finite` also rejects a NaN or infinity from a near-singular R.
+        if !bound.is_finite() || bound >= 1.0 {
+            return None;
+        }
+        let perm = &qr.perm;
+        Some(if transposed {
+            // M^T P = Q R, so M = P R^T Q^T: T = P R^T, U = Q^T.
+            let mut t = DMatrix::zeros(n, n);
+            let mut t_pinv = DMatrix::zeros(n, n);
+            for (j, &pj) in perm.iter().enumerate() {
+                t.row_mut(pj).copy_from(&qr.r.column(j).transpose());
+                t_pinv.column_mut(pj).copy_from(&r_inv.row(j).transpose());
+            }
+            Self {
+                t,
+                t_pinv,
+                u: qr.q.transpose(),
+                u_pinv: qr.q.clone(),
+                u_orthonormal: true,
+            }
+        } else {
+            // M P = Q R, so M = Q (R P^T): T = Q, U = R P^T.
+            let mut u = DMatrix::zeros(n, n);
+            let mut u_pinv = DMatrix::zeros(n, n);
+            for (j, &pj) in perm.iter().enumerate() {
+                u.column_mut(pj).copy_from(&qr.r.column(j));
+                u_pinv.row_mut(pj).copy_from(&r_inv.row(j));
+            }
+            Self {
+                t_pinv: qr.q.transpose(),
+                t: qr.q.clone(),
+                u,
+                u_pinv,
+                u_orthonormal: false,
+            }
+        })
+    }
+
+    fn from_svd(svd: TruncatedSvd) -> Self {
+        let mut t = svd.u.clone();
+        let mut t_pinv = svd.u.transpose();
+        for (k, s) in svd.sigma.iter().enumerate() {
+            t.column_mut(k).scale_mut(*s);
+            t_pinv.row_mut(k).unscale_mut(*s);
+        }
+        Self {
+            t,
+            u: svd.v.transpose(),
+            t_pinv,
+            u_pinv: svd.v,
+            u_orthonormal: true,
+        }
+    }
+
+    /// The rank s.
+    pub fn rank(&self) -> usize {
+        self.t.ncols()
+    }
+
+    /// `M^+ = U^+ T^+`.
+    pub fn pseudo_inverse(&self) -> DMatrix<f64> {
+        mul(&self.u_pinv, &self.t_pinv)
+    }
+}
+
+/// A symmetric matrix, either certified positive definite (Cholesky, with its inverse) or
+/// eigen-decomposed.
+#[derive(Debug, Clone)]
+pub(crate) enum Symmetric {
+    /// Positive definite with `sigma_min / sigma_max >= 1 / (tr K tr K^-1) > rank_tolerance`:
+    /// full rank under the tolerance, and `K^+ = K^-1`.
+    PositiveDefinite {
+        /// `K^-1`.
+        inverse: DMatrix<f64>,
+    },
+    /// Anything else.
+    General(SymmetricDecomposition),
+}
+
+impl Symmetric {
+    /// Decomposes the symmetric matrix `m` (its lower triangle is read).
+    pub fn new(m: &DMatrix<f64>, rank_tolerance: f64, what: &'static str) -> Result<Self, Error> {
+        if m.nrows() > 0
+            && let Some(chol) = Cholesky::new(m.clone())
+        {
+            let inverse = chol.inverse();
+            // For K positive definite sigma_max <= tr K and 1 / sigma_min <= tr K^-1.
+            if m.trace() * inverse.trace() * rank_tolerance < 1.0 {
+                return Ok(Self::PositiveDefinite { inverse });
+            }
+        }
+        Ok(Self::General(SymmetricDecomposition::new(m, what)?))
+    }
+
+    /// Positive semidefinite in the sense of [`SymmetricDecomposition::is_positive_semidefinite`].
+    pub fn is_positive_semidefinite(&self, rank_tolerance: f64) -> bool {
+        match self {
+            Self::PositiveDefinite { .. } => true,
+            Self::General(eig) => eig.is_positive_semidefinite(rank_tolerance),
+        }
+    }
+
+    /// `K^+` with the relative tolerance.
+    pub fn pseudo_inverse(&self, rank_tolerance: f64) -> DMatrix<f64> {
+        match self {
+            Self::PositiveDefinite { inverse } => inverse.clone(),
+            Self::General(eig) => eig.pseudo_inverse(rank_tolerance),
+        }
     }
 }
 
@@ -229,7 +521,7 @@ impl SymmetricDecomposition {
         for (mut col, s) in q_scaled.column_iter_mut().zip(inv.iter()) {
             col *= *s;
         }
-        q_scaled * q.transpose()
+        mul_tr(&q_scaled, &q)
     }
 }
 
@@ -252,8 +544,8 @@ impl SymmetricDecomposition {
 /// approx::assert_relative_eq!(p, DMatrix::from_row_slice(2, 2, &[0.5, 0.0, 0.0, 0.0]), epsilon = 1e-15);
 /// ```
 pub fn pseudo_inverse(m: &DMatrix<f64>, rank_tolerance: f64) -> (DMatrix<f64>, usize) {
-    match TruncatedSvd::new(m, rank_tolerance, "matrix") {
-        Ok(svd) => (svd.pseudo_inverse(), svd.rank()),
+    match Factors::new(m, rank_tolerance, "matrix") {
+        Ok(f) => (f.pseudo_inverse(), f.rank()),
         Err(_) => (DMatrix::from_element(m.ncols(), m.nrows(), f64::NAN), 0),
     }
 }
@@ -289,5 +581,40 @@ pub fn full_rank_factorization(
             (t, svd.v.transpose())
         }
         Err(_) => (DMatrix::zeros(m.nrows(), 0), DMatrix::zeros(0, m.ncols())),
+    }
+}
+
+/// `a * b`. The product helpers are one place to tune small products (nalgebra's `*` on
+/// dynamic matrices goes through matrixmultiply above 5 x 5; hand-written kernels measured
+/// no faster for the 7..30-sized matrices of a solve).
+pub(crate) fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    a * b
+}
+
+/// `a^T * b`.
+pub(crate) fn tr_mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    a.tr_mul(b)
+}
+
+/// `a * b^T`.
+pub(crate) fn mul_tr(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    a * b.transpose()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn small_products_match_nalgebra() {
+        let a = DMatrix::from_fn(5, 3, |i, j| (i * 3 + j) as f64 - 4.0);
+        let b = DMatrix::from_fn(3, 4, |i, j| (i + 2 * j) as f64 * 0.5);
+        let c = DMatrix::from_fn(5, 4, |i, j| (i as f64 - j as f64) * 0.25);
+        approx::assert_relative_eq!(mul(&a, &b), &a * &b, epsilon = 1e-12);
+        approx::assert_relative_eq!(tr_mul(&a, &c), a.transpose() * &c, epsilon = 1e-12);
+        let d = DMatrix::from_fn(6, 3, |i, j| (i * j) as f64 - 1.5);
+        approx::assert_relative_eq!(mul_tr(&a, &d), &a * d.transpose(), epsilon = 1e-12);
+        let empty = DMatrix::<f64>::zeros(0, 3);
+        assert_eq!(mul(&empty, &b).shape(), (0, 4));
     }
 }

@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::evaluate::evaluate_prepared;
-use crate::linalg::{SymmetricDecomposition, TruncatedSvd};
+use crate::linalg::{Factors, Symmetric, mul, tr_mul};
 use crate::problem::{Prepared, symmetrized};
 use crate::{Error, Method, Problem, Solution};
 
@@ -22,12 +22,11 @@ impl ModelMap {
         let tol = problem.options.rank_tolerance;
         let m = problem.dof();
         let l = problem.task_dim();
-        let j0 = TruncatedSvd::new(&problem.j0, tol, "j0")?;
-        let j1 = TruncatedSvd::new(&problem.j1, tol, "j1")?;
-        let j = j0.pseudo_inverse() + j1.pseudo_inverse();
+        let j = pseudo_inverse_j0(problem, tol)?
+            + Factors::new(&problem.j1, tol, "j1")?.pseudo_inverse();
         let jj = j.rows(0, m).into_owned();
-        let jo = j.rows(m, l);
-        let object_term = symmetrized(jo.tr_mul(&(&prepared.object_stiffness * jo)));
+        let jo = j.rows(m, l).into_owned();
+        let object_term = symmetrized(tr_mul(&jo, &mul(&prepared.object_stiffness, &jo)));
         Ok(Self {
             jj,
             object_term: Some(object_term),
@@ -35,7 +34,7 @@ impl ModelMap {
     }
 
     /// Without an object (`paper` is `free-end`): `J_j = A^+`, no object term.
-    pub fn free_end(a: &TruncatedSvd) -> Self {
+    pub fn free_end(a: &Factors) -> Self {
         Self {
             jj: a.pseudo_inverse(),
             object_term: None,
@@ -44,11 +43,7 @@ impl ModelMap {
 
     /// The model a method reports at its own `K_j`: the paper's with an object, the
     /// free end's without.
-    pub fn for_problem(
-        problem: &Problem,
-        prepared: &Prepared,
-        a: &TruncatedSvd,
-    ) -> Result<Self, Error> {
+    pub fn for_problem(problem: &Problem, prepared: &Prepared, a: &Factors) -> Result<Self, Error> {
         if problem.object_stiffness.is_some() {
             Self::paper(problem, prepared)
         } else {
@@ -66,11 +61,28 @@ impl ModelMap {
 
     /// Eq. (25) at `K_j`.
     pub fn stiffness(&self, joint_stiffness: &DMatrix<f64>) -> DMatrix<f64> {
-        let k = symmetrized(self.jj.tr_mul(&(joint_stiffness * &self.jj)));
+        let k = symmetrized(tr_mul(&self.jj, &mul(joint_stiffness, &self.jj)));
         match &self.object_term {
             Some(t) => k + t,
             None => k,
         }
+    }
+}
+
+/// `J_0^+`. METHOD.md's `J_0 = [A' | 0]` (no object-arm columns) has
+/// `J_0^+ = [A'^+; 0]`, a smaller decomposition; any other `J_0` is taken as it is.
+fn pseudo_inverse_j0(problem: &Problem, tol: f64) -> Result<DMatrix<f64>, Error> {
+    let j0 = &problem.j0;
+    let m = problem.dof();
+    let (r, n) = j0.shape();
+    // Exact zeros of the input, not a computed value.
+    if j0.columns(m, n - m).iter().all(|x| *x == 0.0) {
+        let left = Factors::new(&j0.columns(0, m).into_owned(), tol, "j0")?;
+        let mut p = DMatrix::zeros(n, r);
+        p.rows_mut(0, m).copy_from(&left.pseudo_inverse());
+        Ok(p)
+    } else {
+        Ok(Factors::new(j0, tol, "j0")?.pseudo_inverse())
     }
 }
 
@@ -108,7 +120,7 @@ pub(crate) fn finish(
 ) -> Result<Solution, Error> {
     let tol = problem.options.rank_tolerance;
     let kj = fitted.joint_stiffness;
-    let kj_eig = SymmetricDecomposition::new(&kj, "joint_stiffness")?;
+    let kj_eig = Symmetric::new(&kj, tol, "joint_stiffness")?;
     let joint_compliance = kj_eig.pseudo_inverse(tol);
     let model_stiffness = map.stiffness(&kj);
     let residual = residual(

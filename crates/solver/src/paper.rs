@@ -2,14 +2,15 @@
 
 use crate::fit::fit_core;
 use crate::free_end::free_end_as;
-use crate::linalg::TruncatedSvd;
+use crate::linalg::Factors;
 use crate::model::{Fitted, ModelMap, finish};
 use crate::{Error, Method, Problem, Solution, Workspace};
 
 /// The paper's joint stiffness (eq. 22-31): `J = J_0^+ + J_1^+` (23) split into `J_j` (first m
 /// rows) and `J_o` (last l) (24), then the weighted least squares (27)-(28) of
 /// `G = ||W (K* - J_o^T K_o J_o - J_j^T K_j J_j) W^T||_F` (26) through the rank-revealing
-/// full-rank factorisation `J_j = T U` from its SVD, with `rank_tolerance`. When
+/// full-rank factorisation `J_j = T U` (a QR when it certifies full rank, else the SVD),
+/// with `rank_tolerance`. When
 /// `rank J_j = r` this is eq. (30) and `G = 0` (`realizable`). `C_j = K_j^+` (31).
 ///
 /// Reports `rank = rank J_j`. Without an object (`object_stiffness: None`) this is
@@ -46,17 +47,19 @@ pub fn paper(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
     let tol = problem.options.rank_tolerance;
     let map = ModelMap::paper(problem, &prepared)?;
     // J_j = U S V^T: T = U S, U = V^T, so (T^T)^+ = U S^-1.
-    let svd = TruncatedSvd::new(&map.jj, tol, "j_j")?;
-    let mut p = svd.u.clone();
-    for (mut col, s) in p.column_iter_mut().zip(svd.sigma.iter()) {
-        col /= *s;
-    }
+    // J_j = T U: P = (T^T)^+ = (T^+)^T, V = U^T.
+    let f = Factors::new(&map.jj, tol, "j_j")?;
     let d = map.arm_target(&prepared.target_stiffness);
-    let joint_stiffness = fit_core(&p, &svd.v, &problem.weights, &d)?;
+    let joint_stiffness = fit_core(
+        &f.t_pinv.transpose(),
+        &f.u.transpose(),
+        &problem.weights,
+        &d,
+    )?;
     let fitted = Fitted {
         method: Method::Paper,
         joint_stiffness,
-        rank: svd.rank(),
+        rank: f.rank(),
         fitted_rows: problem.target_rows(),
     };
     finish(problem, prepared, &map, fitted)

@@ -6,7 +6,6 @@ use std::str::FromStr;
 
 use nalgebra::{Cholesky, DMatrix, DVector};
 
-use crate::linalg::SymmetricDecomposition;
 use crate::{Axis, Error};
 
 /// Asymmetry allowed in a matrix that must be symmetric, relative to its largest entry:
@@ -232,8 +231,7 @@ impl Problem {
         let l = self.task_dim();
         let object_stiffness = match &self.object_stiffness {
             Some(k_o) => {
-                let eig = SymmetricDecomposition::new(k_o, "object_stiffness")?;
-                if !is_symmetric(k_o) || !eig.is_positive_semidefinite(self.options.rank_tolerance)
+                if !is_symmetric(k_o) || !is_positive_semidefinite(k_o, self.options.rank_tolerance)
                 {
                     return Err(Error::NotSymmetricPositiveSemidefinite {
                         what: "object_stiffness",
@@ -408,6 +406,21 @@ pub(crate) fn symmetrized(m: DMatrix<f64>) -> DMatrix<f64> {
     m.symmetrize()
 }
 
+/// Positive semidefinite to the relative tolerance: `K + tol |K|_F I` has a Cholesky
+/// factorisation, i.e. the smallest eigenvalue is above `-tol |K|_F` (`|K|_F` bounds the
+/// largest |eigenvalue| within a factor sqrt(l); a Cholesky is much cheaper than an eigen
+/// decomposition and this check runs on every solve).
+fn is_positive_semidefinite(k: &DMatrix<f64>, rank_tolerance: f64) -> bool {
+    let n = k.nrows();
+    // At least one ulp of the scale, so a rank-deficient K passes with tolerance 0.
+    let shift = (rank_tolerance.max(f64::EPSILON)) * k.norm();
+    let norm = k.norm();
+    if norm == 0.0 {
+        return true;
+    }
+    Cholesky::new(k + DMatrix::identity(n, n) * shift).is_some()
+}
+
 /// Symmetric to [`SYMMETRY_TOLERANCE`] relative to the largest entry.
 pub(crate) fn is_symmetric(m: &DMatrix<f64>) -> bool {
     if !m.is_square() {
@@ -426,12 +439,12 @@ fn diagonal_blocks(c: &DMatrix<f64>) -> Vec<Range<usize>> {
     let mut start = 0;
     // reach = last row/column coupled (nonzero entry) to any row of the current block.
     let mut reach = 0;
+    let data = c.as_slice();
     for i in 0..n {
-        for j in 0..n {
-            if c[(i, j)] != 0.0 || c[(j, i)] != 0.0 {
-                reach = reach.max(j);
-            }
-        }
+        // Column i (contiguous) and row i (stride n); `rposition` finds the farthest nonzero.
+        let col = data[i * n..(i + 1) * n].iter().rposition(|x| *x != 0.0);
+        let row = (0..n).rev().find(|&j| data[j * n + i] != 0.0);
+        reach = reach.max(col.unwrap_or(0)).max(row.unwrap_or(0));
         if reach <= i {
             blocks.push(start..i + 1);
             start = i + 1;

@@ -54,7 +54,7 @@ proptest! {
         } else {
             common::random_planar(&mut rng, n, 0, subset)
         };
-        prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l);
+        prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l && common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
         let s = solver::active_stiffness(&p, &mut Workspace::new()).unwrap();

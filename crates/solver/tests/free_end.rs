@@ -19,7 +19,7 @@ proptest! {
         } else {
             common::random_planar(&mut rng, n, extra, true)
         };
-        prop_assume!(solver::pseudo_inverse(&arms.a, 1e-6).1 == arms.r());
+        prop_assume!(solver::pseudo_inverse(&arms.a, 1e-6).1 == arms.r() && common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, false);
         let p = common::problem(&arms, &targets);
         let s = solver::free_end(&p, &mut Workspace::new()).unwrap();

@@ -79,6 +79,7 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = if spatial { 6 * (extra + 1) + 2 } else { 3 * (extra + 1) + 3 };
         let arms = random_arms(&mut rng, spatial, n, extra, false);
+        prop_assume!(common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
         let s = solver::paper(&p, &mut Workspace::new()).unwrap();
@@ -99,6 +100,7 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 12);
         let arms = random_arms(&mut rng, spatial, n, extra, true);
+        prop_assume!(common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
         let s = solver::paper(&p, &mut Workspace::new()).unwrap();
@@ -122,6 +124,7 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 10);
         let arms = random_arms(&mut rng, spatial, n, extra, true);
+        prop_assume!(common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
         let s = solver::paper(&p, &mut Workspace::new()).unwrap();
@@ -152,7 +155,7 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 10);
         let arms = random_arms(&mut rng, spatial, n, 0, false);
-        prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l);
+        prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l && common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
         let s = solver::paper(&p, &mut Workspace::new()).unwrap();

@@ -407,3 +407,18 @@ pub const PAPER_Q: [f64; 8] = [
 pub fn paper_arm(points: &[PlanarPoint]) -> Arms {
     planar_arms(&[0.2; 8], &PAPER_Q, points, 0.0, &[0, 1, 2])
 }
+
+/// `|M|_F |M^+|_F`, an upper bound on the condition number of M on its range (rank
+/// decided at 1e-9).
+pub fn condition(m: &DMatrix<f64>) -> f64 {
+    m.norm() * solver::pseudo_inverse(m, 1e-9).0.norm()
+}
+
+/// Random configurations can sit close to a singularity, where a pseudo-inverse is only
+/// accurate to `eps * condition` and tests comparing two routes to it would test rounding:
+/// keep those with `A`, `J_1` and `J_m` conditioned better than 1e4.
+pub fn well_conditioned(arms: &Arms) -> bool {
+    [&arms.a, &arms.j1, &arms.jm]
+        .iter()
+        .all(|m| condition(m) < 1e4)
+}

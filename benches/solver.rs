@@ -1,0 +1,69 @@
+//! criterion benchmarks of `solver::solve` (solution + closed-chain evaluation) on
+//! synthetic virtual arms of random planar and spatial chains (the solver's test helper,
+//! METHOD.md sec. 2), ids `solve_<method>/<space>_m<joints>_p<points>`.
+//!
+//! Each id cycles through a few problems generated from a fixed seed; problem generation and
+//! the `Workspace` stay outside the timed closure.
+
+#[path = "../crates/solver/tests/common/mod.rs"]
+mod common;
+
+use std::hint::black_box;
+
+use common::Rng;
+use criterion::{Criterion, criterion_group, criterion_main};
+use solver::{Method, Problem, Workspace};
+
+/// Problems per id, cycled.
+const SET: usize = 8;
+
+fn problems(spatial: bool, m: usize, points: usize) -> Vec<Problem> {
+    let mut rng = Rng::new(0x5EED ^ (m as u64) << 8 ^ points as u64 ^ (spatial as u64) << 20);
+    (0..SET)
+        .map(|_| {
+            // points - 1 virtual end-points on intermediate links, plus the contact.
+            let arms = if spatial {
+                common::random_spatial(&mut rng, m, points - 1, false)
+            } else {
+                common::random_planar(&mut rng, m, points - 1, false)
+            };
+            let targets = common::random_targets(&mut rng, &arms, true);
+            common::problem(&arms, &targets)
+        })
+        .collect()
+}
+
+fn bench_case(c: &mut Criterion, method: Method, spatial: bool, m: usize, points: usize) {
+    let set = problems(spatial, m, points);
+    let mut ws = Workspace::new();
+    let mut i = 0;
+    let space = if spatial { "spatial" } else { "planar" };
+    let id = format!(
+        "solve_{}/{space}_m{m}_p{points}",
+        method.name().replace('-', "_")
+    );
+    c.bench_function(&id, |b| {
+        b.iter(|| {
+            i = (i + 1) % SET;
+            black_box(solver::solve_with(black_box(&set[i]), method, &mut ws).unwrap())
+        })
+    });
+}
+
+fn solve(c: &mut Criterion) {
+    // The 7-DoF arm case: contact + one virtual end-point, every method.
+    for method in Method::ALL {
+        bench_case(c, method, true, 7, 2);
+    }
+    bench_case(c, Method::Paper, true, 7, 1);
+    for spatial in [false, true] {
+        for m in [8, 32, 128] {
+            for points in [1, 2, 4] {
+                bench_case(c, Method::Paper, spatial, m, points);
+            }
+        }
+    }
+}
+
+criterion_group!(benches, solve);
+criterion_main!(benches);
