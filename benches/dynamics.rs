@@ -95,6 +95,59 @@ fn algorithms(c: &mut Criterion) {
     }
 }
 
+/// The paper's Section 4 setting on planar8: object `C_o = diag(0.001, 0.005, 0.006)` at
+/// the tip, the active-stiffness `K_j = J^T K* J` with `C* = diag(0.001, 0.005, 0.005)`
+/// (fixed), `B_j = 0.05 I`, the force `[10, -10, 0]` N at the contact from t = 0, no
+/// gravity (the arm lies in a horizontal plane); 2 s at dt = 1e-4 with RK4.
+fn simulate(c: &mut Criterion) {
+    use dynamics::{Controller, ExternalForce, Object, Simulation, TrackedPoint};
+    use kinematics::{Frame, LinkPoint, TaskSpace, fk, jacobian};
+    use nalgebra::{DMatrix, DVector, Rotation3, dvector};
+
+    let chain = load("robots/planar8.urdf", "base_link", "link8");
+    let q0 = [0.6, -0.3, -0.4, 0.5, 0.3, -0.5, -0.4, 0.6];
+    let tip = LinkPoint::new(chain.tip(), Vector3::new(0.2, 0.0, 0.0));
+    let mut kd = kinematics::Data::new(&chain);
+    let poses = fk(&chain, &mut kd, &q0).unwrap();
+    let j = TaskSpace::Planar.project(&jacobian(&chain, poses, &tip, Frame::LocalWorldAligned).unwrap());
+    let k_target = DMatrix::from_diagonal(&dvector![1000.0, 200.0, 200.0]);
+    let k_j = j.transpose() * k_target * &j;
+    let k_o = DMatrix::from_diagonal(&dvector![1.0 / 0.001, 1.0 / 0.005, 1.0 / 0.006]);
+    let make = || {
+        let object = Object::new(tip, Rotation3::identity(), TaskSpace::Planar, k_o.clone()).unwrap();
+        let controller = Controller::new(
+            k_j.clone(),
+            DMatrix::identity(8, 8) * 0.05,
+            DVector::from_column_slice(&q0),
+        );
+        Simulation::new(dynamics::Model::new(&chain), TaskSpace::Planar)
+            .with_object(object)
+            .unwrap()
+            .with_controller(controller)
+            .unwrap()
+            .with_force(ExternalForce {
+                point: tip,
+                rotation: Rotation3::identity(),
+                value: dvector![10.0, -10.0, 0.0],
+                start: 0.0,
+            })
+            .unwrap()
+            .with_tracked(TrackedPoint {
+                name: "contact".into(),
+                point: tip,
+                rotation: Rotation3::identity(),
+            })
+            .unwrap()
+    };
+    let mut sim = make();
+    c.bench_function("simulate/planar8_2s", |b| {
+        b.iter(|| {
+            let trace = sim.run(&q0, &[0.0; 8], 2.0, 1e-4, |_| {}).unwrap();
+            black_box(trace.len());
+        })
+    });
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
@@ -103,4 +156,12 @@ criterion_group! {
         .sample_size(50);
     targets = algorithms
 }
-criterion_main!(benches);
+criterion_group! {
+    name = simulation;
+    config = Criterion::default()
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_secs(5))
+        .sample_size(10);
+    targets = simulate
+}
+criterion_main!(benches, simulation);

@@ -1,5 +1,6 @@
 //! Forward dynamics: the articulated-body algorithm, or CRBA and a Cholesky solve.
 
+use kinematics::Motion;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::crba::crba_unchecked;
@@ -107,7 +108,13 @@ fn articulated_body(
     for i in (0..segs.len()).rev() {
         let seg = &segs[i];
         let ia = data.articulated[i];
-        let u = ia.mul_motion(&subspace(seg));
+        // U = IA S for S = [0; z] or [z; 0]: third columns of the blocks.
+        let u = match seg.motion {
+            Motion::Revolute => {
+                Spatial::new(ia.b.column(2).into_owned(), ia.c.column(2).into_owned())
+            }
+            Motion::Prismatic => Spatial::new(ia.a.column(2).into_owned(), ia.b.row(2).transpose()),
+        };
         let d = project(seg, &u);
         if d.partial_cmp(&tolerance) != Some(std::cmp::Ordering::Greater) {
             return Err(Error::SingularMassMatrix {

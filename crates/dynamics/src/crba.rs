@@ -1,12 +1,12 @@
 //! The joint-space mass matrix: the composite rigid-body algorithm.
 
 use kinematics::Motion;
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
 use crate::data::{Data, compute_poses};
 use crate::error::{Result, check_vector};
 use crate::model::Model;
-use crate::spatial::Spatial;
+use crate::spatial::{RigidInertia, Spatial};
 
 /// The joint-space mass matrix `M(q)` (nv × nv, symmetric) [kg m^2, kg m or kg].
 ///
@@ -46,9 +46,18 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
     compute_poses(model, data, q);
     for (i, seg) in model.segments.iter().enumerate() {
         let pose = &data.pose[i];
-        data.composite[i] = seg.inertia.to_parent(pose);
+        // Moved to the base origin about the centre of mass (cheaper than the general
+        // shift): I = R Ic R^T + m (|c|² 1 - c c^T), c the base-frame centre of mass.
+        let c = pose.rot * seg.com + pose.trans;
+        let m = seg.inertia.mass;
+        data.composite[i] = RigidInertia {
+            mass: m,
+            h: c * m,
+            rot: pose.rot * seg.inertia_com * pose.rot.transpose()
+                + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m,
+        };
         // S in base coordinates at the base origin: revolute [o × a; a], prismatic [a; 0].
-        let a = pose.rot * seg.axis;
+        let a: Vector3<f64> = pose.rot.column(2).into_owned();
         data.u[i] = match seg.motion {
             Motion::Revolute => Spatial::new(pose.trans.cross(&a), a),
             Motion::Prismatic => Spatial::new(a, Vector3::zeros()),
@@ -56,20 +65,22 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
     }
     data.mass.fill(0.0);
     let segs = &model.segments;
+    let nv = model.nv();
+    let mass = data.mass.as_mut_slice(); // column-major: (r, c) at r + c nv
     for i in (0..segs.len()).rev() {
         let si = &segs[i];
         let ic = data.composite[i];
         // F = Ic_i S_i, the force that a unit acceleration of joint i needs.
         let f = ic.mul_motion(&data.u[i]);
         let (vi, mi) = (si.variable, si.multiplier);
-        data.mass[(vi, vi)] += mi * mi * data.u[i].dot(&f);
+        mass[vi + vi * nv] += mi * mi * data.u[i].dot(&f);
         let mut j = i;
         while let Some(p) = segs[j].parent {
             j = p;
             let sj = &segs[j];
             let value = mi * sj.multiplier * data.u[j].dot(&f);
-            data.mass[(vi, sj.variable)] += value;
-            data.mass[(sj.variable, vi)] += value;
+            mass[vi + sj.variable * nv] += value;
+            mass[sj.variable + vi * nv] += value;
         }
         if let Some(p) = si.parent {
             data.composite[p] = data.composite[p].add(&ic);

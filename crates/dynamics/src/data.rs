@@ -4,7 +4,7 @@ use kinematics::Motion;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::model::{Model, SegmentModel};
-use crate::spatial::{BlockInertia, RigidInertia, Spatial, Transform, axis_angle};
+use crate::spatial::{BlockInertia, RigidInertia, Spatial, Transform};
 
 /// Scratch and results for one [`Model`]: made once with [`Data::new`], reused by every
 /// algorithm call without allocating. Outputs are read through the algorithms' return
@@ -88,36 +88,45 @@ impl Data {
     }
 }
 
-/// The motion subspace `S` of a segment in its frame: `[0; a]` revolute, `[a; 0]` prismatic.
+/// The motion subspace `S` of a segment in its frame (axis z): `[0; z]` revolute,
+/// `[z; 0]` prismatic.
 #[inline]
 pub(crate) fn subspace(seg: &SegmentModel) -> Spatial {
     match seg.motion {
-        Motion::Revolute => Spatial::new(Vector3::zeros(), seg.axis),
-        Motion::Prismatic => Spatial::new(seg.axis, Vector3::zeros()),
+        Motion::Revolute => Spatial::new(Vector3::zeros(), Vector3::z()),
+        Motion::Prismatic => Spatial::new(Vector3::z(), Vector3::zeros()),
     }
 }
 
-/// `S · f` without the zero half.
+/// `S · f`: the z component of the moment or of the force.
 #[inline]
 pub(crate) fn project(seg: &SegmentModel, f: &Spatial) -> f64 {
     match seg.motion {
-        Motion::Revolute => seg.axis.dot(&f.ang),
-        Motion::Prismatic => seg.axis.dot(&f.lin),
+        Motion::Revolute => f.ang.z,
+        Motion::Prismatic => f.lin.z,
     }
 }
 
-/// The pose of segment `seg` in its parent frame at joint position `value`.
+/// The pose of segment `seg` in its parent frame at joint position `value`:
+/// `X_parent_joint * Rz(value)` or `* Tz(value)`.
 #[inline]
 pub(crate) fn joint_transform(seg: &SegmentModel, value: f64) -> Transform {
     let pj = &seg.pose_parent_joint;
     match seg.motion {
-        Motion::Revolute => Transform {
-            rot: pj.rot * axis_angle(&seg.axis, value),
-            trans: pj.trans,
-        },
+        Motion::Revolute => {
+            let (s, c) = value.sin_cos();
+            let (c0, c1) = (pj.rot.column(0), pj.rot.column(1));
+            let mut rot = pj.rot;
+            rot.set_column(0, &(c0 * c + c1 * s));
+            rot.set_column(1, &(c1 * c - c0 * s));
+            Transform {
+                rot,
+                trans: pj.trans,
+            }
+        }
         Motion::Prismatic => Transform {
             rot: pj.rot,
-            trans: pj.trans + pj.rot * (seg.axis * value),
+            trans: pj.trans + pj.rot.column(2) * value,
         },
     }
 }

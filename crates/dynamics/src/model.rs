@@ -1,22 +1,27 @@
 //! The dynamics model of a chain: its segment tree with the inertia each segment carries.
 
 use kinematics::{Chain, Inertial, LinkPoint, Motion};
-use nalgebra::{DVector, Isometry3, Vector3};
+use nalgebra::{DVector, Isometry3, Matrix3, Rotation3, Unit, Vector3};
 
 use crate::error::Result;
 use crate::spatial::{RigidInertia, Transform};
 
 /// One moving segment as the algorithms see it.
+///
+/// Its frame is the URDF joint frame turned (about its origin) so that the joint axis is
+/// the frame's z axis: joint motions are then rotations about, or translations along, z,
+/// which the algorithms exploit (as Pinocchio does for its axis-aligned joint types).
 #[derive(Debug, Clone)]
 pub struct SegmentModel {
     /// The joint name.
     pub name: String,
     /// Parent segment (`None`: the fixed base).
     pub parent: Option<usize>,
-    /// The joint frame at zero position in the parent segment's frame.
+    /// The segment frame at zero joint position in the parent segment's frame.
     pub pose_parent_joint: Transform,
-    /// Unit joint axis in the joint frame.
-    pub axis: Vector3<f64>,
+    /// `R_joint_segment`: the turn from the URDF joint frame to the segment frame
+    /// (maps z to the URDF axis).
+    pub align: Matrix3<f64>,
     /// Revolute or prismatic.
     pub motion: Motion,
     /// The chain variable that drives it.
@@ -28,6 +33,10 @@ pub struct SegmentModel {
     /// The inertia of everything riding on this segment, about the segment (joint) frame
     /// origin, in its axes.
     pub inertia: RigidInertia,
+    /// Centre of mass of `inertia` [m] (zero without mass).
+    pub(crate) com: Vector3<f64>,
+    /// Rotational inertia of `inertia` about its centre of mass [kg m^2].
+    pub(crate) inertia_com: Matrix3<f64>,
 }
 
 /// Rigid-body model of a [`Chain`]: built once with [`Model::new`], never changed by an
@@ -51,8 +60,30 @@ fn isometry_to_transform(iso: &Isometry3<f64>) -> Transform {
     }
 }
 
-fn inertial_in_segment(pose_segment_link: &Isometry3<f64>, i: &Inertial) -> RigidInertia {
-    let x = isometry_to_transform(pose_segment_link);
+/// A rotation taking z to `axis` (unit).
+fn align_z_to(axis: &Vector3<f64>) -> Matrix3<f64> {
+    match Rotation3::rotation_between(&Vector3::z(), axis) {
+        Some(r) => *r.matrix(),
+        // Antiparallel: half a turn about x.
+        None => {
+            *Rotation3::from_axis_angle(&Unit::new_unchecked(Vector3::x()), std::f64::consts::PI)
+                .matrix()
+        }
+    }
+}
+
+/// A link's inertial in the segment frame, given the link's pose in the URDF joint frame
+/// and the segment frame's turn `align` from it.
+fn inertial_in_segment(
+    align: &Matrix3<f64>,
+    pose_joint_link: &Isometry3<f64>,
+    i: &Inertial,
+) -> RigidInertia {
+    let x = isometry_to_transform(pose_joint_link);
+    let x = Transform {
+        rot: align.tr_mul(&x.rot),
+        trans: align.tr_mul(&x.trans),
+    };
     RigidInertia::from_com(i.mass, &i.com, &i.inertia).to_parent(&x)
 }
 
@@ -73,22 +104,40 @@ impl Model {
         let mut segments: Vec<SegmentModel> = chain
             .segments()
             .iter()
-            .map(|s| SegmentModel {
-                name: s.name.clone(),
-                parent: s.parent,
-                pose_parent_joint: isometry_to_transform(&s.pose_parent_joint),
-                axis: s.axis.into_inner(),
-                motion: s.motion,
-                variable: s.variable,
-                multiplier: s.multiplier,
-                offset: s.offset,
-                inertia: RigidInertia::zero(),
+            .map(|s| {
+                let align = align_z_to(&s.axis.into_inner());
+                let x = isometry_to_transform(&s.pose_parent_joint);
+                // The parent's segment frame is turned by its own `align`: fixed below.
+                SegmentModel {
+                    name: s.name.clone(),
+                    parent: s.parent,
+                    pose_parent_joint: Transform {
+                        rot: x.rot * align,
+                        trans: x.trans,
+                    },
+                    align,
+                    motion: s.motion,
+                    variable: s.variable,
+                    multiplier: s.multiplier,
+                    offset: s.offset,
+                    inertia: RigidInertia::zero(),
+                    com: Vector3::zeros(),
+                    inertia_com: Matrix3::zeros(),
+                }
             })
             .collect();
+        for i in 0..segments.len() {
+            if let Some(p) = segments[i].parent {
+                let ap = segments[p].align;
+                let x = &mut segments[i].pose_parent_joint;
+                x.rot = ap.tr_mul(&x.rot);
+                x.trans = ap.tr_mul(&x.trans);
+            }
+        }
         for &lid in chain.carried_links() {
             let Ok(link) = chain.link(lid) else { continue };
             if let (Some(s), Some(i)) = (link.segment, link.inertial.as_ref()) {
-                let body = inertial_in_segment(&link.pose_segment_link, i);
+                let body = inertial_in_segment(&segments[s].align, &link.pose_segment_link, i);
                 segments[s].inertia = segments[s].inertia.add(&body);
             }
         }
@@ -112,6 +161,21 @@ impl Model {
     }
 
     fn update_scale(&mut self) {
+        for seg in &mut self.segments {
+            let i = &seg.inertia;
+            // Below this mass [kg] the centre of mass is undefined; the body is then
+            // treated as a pure rotational inertia at the origin.
+            const MIN_MASS: f64 = 1e-300;
+            if i.mass > MIN_MASS {
+                let c = i.h / i.mass;
+                seg.com = c;
+                seg.inertia_com =
+                    i.rot - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * i.mass;
+            } else {
+                seg.com = Vector3::zeros();
+                seg.inertia_com = i.rot;
+            }
+        }
         self.inertia_scale = self
             .segments
             .iter()
@@ -133,7 +197,7 @@ impl Model {
                 com: body.com + point.offset,
                 ..*body
             };
-            let b = inertial_in_segment(&link.pose_segment_link, &shifted);
+            let b = inertial_in_segment(&self.segments[s].align, &link.pose_segment_link, &shifted);
             self.segments[s].inertia = self.segments[s].inertia.add(&b);
             self.update_scale();
         }
