@@ -8,7 +8,7 @@
 //! into its leader's Jacobian column. Fixed joints, and movable joints off the path, are
 //! folded into constant transforms at their locked values.
 
-use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
 use crate::model::{Inertial, Joint, JointId, JointKind, Limit, LinkId, Robot};
@@ -91,6 +91,38 @@ pub struct Chain {
     pub(crate) carried: Vec<LinkId>,
     /// Links on the path base → tip.
     pub(crate) path: Vec<LinkId>,
+    /// Per segment, the constants [`crate::fk`] needs (same order as `segments`).
+    pub(crate) fk_segments: Vec<FkSegment>,
+    /// Per carried link (same order as `carried`), how [`crate::fk`] places it.
+    pub(crate) fk_links: Vec<FkLink>,
+}
+
+/// A segment's constants for forward kinematics, precomputed once so that each fk step
+/// is one quaternion product and one rotated vector.
+///
+/// With `pose_parent_joint = (t, r)` and unit axis `a` (joint frame), the segment's pose
+/// in its parent's frame is `(t, r ⊗ (cos(θ/2), sin(θ/2) a))` for a revolute joint, i.e.
+/// the rotation `cos(θ/2) r + sin(θ/2) (r ⊗ (0, a))`; for a prismatic joint it is
+/// `(t + θ r a, r)`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FkSegment {
+    /// Translation `t` of `pose_parent_joint` [m].
+    pub(crate) translation: Vector3<f64>,
+    /// Rotation `r` of `pose_parent_joint`.
+    pub(crate) rotation: Quaternion<f64>,
+    /// Revolute: `r ⊗ (0, a)`; prismatic: `(0, r a)`, the axis in the parent frame.
+    pub(crate) axis_term: Quaternion<f64>,
+}
+
+/// How fk places a carried link.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum FkLink {
+    /// The link frame is the segment's frame (the usual case: the joint's child link).
+    Segment(LinkId, usize),
+    /// `pose_base_segment * pose_segment_link`.
+    Offset(LinkId, usize, Isometry3<f64>),
+    /// Rigid with the base.
+    Fixed(LinkId, Isometry3<f64>),
 }
 
 fn joint_motion(joint: &Joint, value: f64) -> Isometry3<f64> {
@@ -302,6 +334,38 @@ impl Robot {
             }
         }
         debug_assert!(variables.iter().all(|v| v.segment != usize::MAX));
+        let fk_segments = segments
+            .iter()
+            .map(|seg| {
+                let r = *seg.pose_parent_joint.rotation.quaternion();
+                let a = seg.axis.into_inner();
+                let axis_term = match seg.motion {
+                    Motion::Revolute => r * Quaternion::from_imag(a),
+                    Motion::Prismatic => Quaternion::from_imag(seg.pose_parent_joint.rotation * a),
+                };
+                FkSegment {
+                    translation: seg.pose_parent_joint.translation.vector,
+                    rotation: r,
+                    axis_term,
+                }
+            })
+            .collect();
+        let fk_links = carried
+            .iter()
+            .map(|&lid: &LinkId| {
+                let link = links[lid.0]
+                    .as_ref()
+                    .expect("carried links are on the chain");
+                // Exact comparison on purpose: a segment's own child link gets exactly
+                // `Isometry3::identity()` above; anything else takes the general product.
+                let identity = link.pose_segment_link == Isometry3::identity();
+                match link.segment {
+                    Some(s) if identity => FkLink::Segment(lid, s),
+                    Some(s) => FkLink::Offset(lid, s, link.pose_segment_link),
+                    None => FkLink::Fixed(lid, link.pose_segment_link),
+                }
+            })
+            .collect();
         Ok(Chain {
             source: self.source.clone(),
             base: base_id,
@@ -312,6 +376,8 @@ impl Robot {
             links,
             carried,
             path,
+            fk_segments,
+            fk_links,
         })
     }
 

@@ -2,7 +2,7 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
-use crate::chain::{Chain, Motion};
+use crate::chain::{Chain, FkLink, Motion};
 use crate::data::{Data, Poses};
 use crate::error::Result;
 
@@ -35,33 +35,35 @@ pub fn fk<'d>(chain: &Chain, data: &'d mut Data, q: &[f64]) -> Result<&'d Poses>
     chain.check_vector("q", q)?;
     data.check(chain)?;
     let poses = &mut data.poses;
-    for (s, seg) in chain.segments.iter().enumerate() {
+    for (s, (seg, c)) in chain.segments.iter().zip(&chain.fk_segments).enumerate() {
         let value = seg.multiplier * q[seg.variable] + seg.offset;
-        let motion = match seg.motion {
-            Motion::Revolute => Isometry3::from_parts(
-                Translation3::identity(),
-                UnitQuaternion::from_axis_angle(&seg.axis, value),
-            ),
-            Motion::Prismatic => Isometry3::from_parts(
-                Translation3::from(seg.axis.into_inner() * value),
-                UnitQuaternion::identity(),
-            ),
+        // pose_parent_segment from the precomputed constants (see `FkSegment`).
+        let (rotation, translation) = match seg.motion {
+            Motion::Revolute => {
+                let (sin, cos) = (0.5 * value).sin_cos();
+                (c.rotation * cos + c.axis_term * sin, c.translation)
+            }
+            Motion::Prismatic => (c.rotation, c.translation + c.axis_term.imag() * value),
         };
-        let parent = match seg.parent {
-            Some(p) => poses.segments[p] * seg.pose_parent_joint,
-            None => seg.pose_parent_joint,
+        let rotation = UnitQuaternion::new_unchecked(rotation);
+        poses.segments[s] = match seg.parent {
+            Some(p) => {
+                let parent = &poses.segments[p];
+                Isometry3::from_parts(
+                    Translation3::from(parent.translation.vector + parent.rotation * translation),
+                    parent.rotation * rotation,
+                )
+            }
+            None => Isometry3::from_parts(Translation3::from(translation), rotation),
         };
-        poses.segments[s] = parent * motion;
         poses.segment_q[s] = value;
     }
-    for &lid in &chain.carried {
-        let link = chain.links[lid.0]
-            .as_ref()
-            .expect("carried links are on the chain");
-        poses.links[lid.0] = match link.segment {
-            Some(s) => poses.segments[s] * link.pose_segment_link,
-            None => link.pose_segment_link,
-        };
+    for link in &chain.fk_links {
+        match *link {
+            FkLink::Segment(lid, s) => poses.links[lid.0] = poses.segments[s],
+            FkLink::Offset(lid, s, pose) => poses.links[lid.0] = poses.segments[s] * pose,
+            FkLink::Fixed(lid, pose) => poses.links[lid.0] = pose,
+        }
     }
     Ok(&data.poses)
 }
