@@ -97,7 +97,7 @@ fn algorithms(c: &mut Criterion) {
 
 /// The paper's Section 4 setting on planar8: object `C_o = diag(0.001, 0.005, 0.006)` at
 /// the tip, the active-stiffness `K_j = J^T K* J` with `C* = diag(0.001, 0.005, 0.005)`
-/// (fixed), `B_j = 0.05 I`, the force `[10, -10, 0]` N at the contact from t = 0, no
+/// (fixed), `B_j = 1 I` [N m s/rad], the force `[10, -10, 0]` N at the contact from t = 0, no
 /// gravity (the arm lies in a horizontal plane); 2 s at dt = 1e-4 with RK4.
 fn simulate(c: &mut Criterion) {
     use dynamics::{Controller, ExternalForce, Object, Simulation, TrackedPoint};
@@ -117,7 +117,7 @@ fn simulate(c: &mut Criterion) {
         let object = Object::new(tip, Rotation3::identity(), TaskSpace::Planar, k_o.clone()).unwrap();
         let controller = Controller::new(
             k_j.clone(),
-            DMatrix::identity(8, 8) * 0.05,
+            DMatrix::identity(8, 8) * 1.0,
             DVector::from_column_slice(&q0),
         );
         Simulation::new(dynamics::Model::new(&chain), TaskSpace::Planar)

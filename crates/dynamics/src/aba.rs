@@ -21,7 +21,7 @@ pub const PIVOT_TOLERANCE: f64 = 1e-12;
 ///
 /// When every variable drives exactly one segment ([`Model::one_segment_per_variable`])
 /// this is Featherstone's articulated-body algorithm, O(n); with mimic joints it is
-/// [`crate::crba`] plus the bias from [`crate::rnea`] and an in-place Cholesky solve.
+/// [`crate::crba()`] plus the bias from [`crate::rnea()`] and an in-place Cholesky solve.
 /// Joint damping is not included (as in Pinocchio). Allocates nothing.
 ///
 /// # Errors

@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector};
 /// Re-solves the joint stiffness `K_j` from the current state once per control step (the
 /// simulation holds it constant over the step: zero-order hold across RK4 stages).
 pub trait StiffnessSchedule: std::fmt::Debug {
-    /// Writes `K_j` (m × m) for time `t` [s] and joint positions `q` [rad or m] into
+    /// Writes `K_j` (m × m) for time `t` \[s\] and joint positions `q` [rad or m] into
     /// `k_j`, which holds the previous value.
     ///
     /// # Errors

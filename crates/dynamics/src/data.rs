@@ -64,17 +64,17 @@ impl Data {
         }
     }
 
-    /// The torques of the last [`crate::rnea`] (or `bias`, `gravity_torque`) call.
+    /// The torques of the last [`crate::rnea()`] (or `bias`, `gravity_torque`) call.
     pub fn tau(&self) -> &DVector<f64> {
         &self.tau
     }
 
-    /// The mass matrix of the last [`crate::crba`] call.
+    /// The mass matrix of the last [`crate::crba()`] call.
     pub fn mass_matrix(&self) -> &DMatrix<f64> {
         &self.mass
     }
 
-    /// The accelerations of the last [`crate::aba`] call.
+    /// The accelerations of the last [`crate::aba()`] call.
     pub fn ddq(&self) -> &DVector<f64> {
         &self.ddq
     }

@@ -6,17 +6,17 @@ use crate::data::{Data, compute_poses, subspace};
 use crate::error::{Result, check_vector};
 use crate::model::Model;
 
-/// Mechanical energy of the chain's bodies [J].
+/// Mechanical energy of the chain's bodies \[J\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Energy {
-    /// `½ v^T M(q) v` [J].
+    /// `½ v^T M(q) v` \[J\].
     pub kinetic: f64,
-    /// `-Σ m_i g · c_i` [J], zero with every centre of mass at the base origin.
+    /// `-Σ m_i g · c_i` \[J\], zero with every centre of mass at the base origin.
     pub potential: f64,
 }
 
 impl Energy {
-    /// Kinetic plus potential [J].
+    /// Kinetic plus potential \[J\].
     pub fn total(&self) -> f64 {
         self.kinetic + self.potential
     }
@@ -24,7 +24,7 @@ impl Energy {
 
 /// The kinetic energy `½ v^T M(q) v` and the gravity potential `-Σ m_i g · c_i` (centres
 /// of mass in the base frame) at state (`q`, `v`) under `gravity` [m/s^2, base frame].
-/// Their sum is conserved by the unforced, undamped dynamics of [`crate::aba`].
+/// Their sum is conserved by the unforced, undamped dynamics of [`crate::aba()`].
 ///
 /// # Errors
 /// [`crate::Error::Dimension`] or [`crate::Error::NonFiniteInput`].

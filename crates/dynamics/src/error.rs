@@ -47,13 +47,13 @@ pub enum Error {
     /// large for them).
     #[error("the simulation diverged at t = {time} s (state not finite)")]
     Diverged {
-        /// Simulated time of the failed step [s].
+        /// Simulated time of the failed step \[s\].
         time: f64,
     },
     /// A stiffness schedule failed to produce `K_j`.
     #[error("the stiffness schedule failed at t = {time} s")]
     Schedule {
-        /// Simulated time of the update [s].
+        /// Simulated time of the update \[s\].
         time: f64,
         /// The schedule's own error.
         source: Box<dyn std::error::Error + Send + Sync>,

@@ -16,7 +16,7 @@ pub struct ExternalForce {
     /// The wrench, l entries in the simulation's task space rows (planar: fx, fy, mz;
     /// spatial: fx, fy, fz, mx, my, mz) [N, N m].
     pub value: DVector<f64>,
-    /// When it switches on [s].
+    /// When it switches on \[s\].
     pub start: f64,
 }
 

@@ -33,7 +33,7 @@ pub struct SegmentModel {
     /// The inertia of everything riding on this segment, about the segment (joint) frame
     /// origin, in its axes.
     pub inertia: RigidInertia,
-    /// Centre of mass of `inertia` [m] (zero without mass).
+    /// Centre of mass of `inertia` \[m\] (zero without mass).
     pub(crate) com: Vector3<f64>,
     /// Rotational inertia of `inertia` about its centre of mass [kg m^2].
     pub(crate) inertia_com: Matrix3<f64>,
@@ -231,12 +231,12 @@ impl Model {
     }
 
     /// Whether every variable drives exactly one segment (no mimic joints), in which case
-    /// [`crate::aba`] runs the articulated-body algorithm; otherwise CRBA and Cholesky.
+    /// [`crate::aba()`] runs the articulated-body algorithm; otherwise CRBA and Cholesky.
     pub fn one_segment_per_variable(&self) -> bool {
         self.one_segment_per_variable
     }
 
-    /// Total mass of the moving bodies [kg].
+    /// Total mass of the moving bodies \[kg\].
     pub fn moving_mass(&self) -> f64 {
         self.segments.iter().map(|s| s.inertia.mass).sum()
     }

@@ -9,7 +9,7 @@ use nalgebra::{
 use crate::error::{Error, Result};
 use crate::spatial::skew;
 
-/// Below this rotation angle [rad] the logarithm and its Jacobian use their Taylor series
+/// Below this rotation angle \[rad\] the logarithm and its Jacobian use their Taylor series
 /// (the closed forms divide by the angle); the series' first dropped terms are
 /// O(angle^4) relative, below 1e-16 there.
 const SMALL_ANGLE: f64 = 1e-4;
@@ -109,8 +109,8 @@ pub struct Object {
     pub stiffness: DMatrix<f64>,
     /// Viscous damping on `ė` (l × l, task frame) [N s/m, N m s/rad], if any.
     pub damping: Option<DMatrix<f64>>,
-    /// A body rigidly attached to the contact link: mass [kg], centre of mass relative to
-    /// the contact point in the link frame [m], inertia about it in link axes [kg m^2].
+    /// A body rigidly attached to the contact link: mass \[kg\], centre of mass relative to
+    /// the contact point in the link frame \[m\], inertia about it in link axes [kg m^2].
     pub mass: Option<Inertial>,
 }
 
@@ -177,7 +177,7 @@ impl Object {
         -(&self.stiffness * self.error(rest, current))
     }
 
-    /// The spring's potential energy `½ e^T K_o e` [J].
+    /// The spring's potential energy `½ e^T K_o e` \[J\].
     pub fn potential(&self, rest: &Isometry3<f64>, current: &Isometry3<f64>) -> f64 {
         let e = self.error(rest, current);
         0.5 * e.dot(&(&self.stiffness * &e))

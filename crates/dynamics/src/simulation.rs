@@ -35,7 +35,7 @@ pub struct TrackedPoint {
     pub rotation: Rotation3<f64>,
 }
 
-/// Energies of the simulated system [J].
+/// Energies of the simulated system \[J\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SystemEnergy {
     /// `½ v^T M v` (object mass included).
@@ -47,7 +47,7 @@ pub struct SystemEnergy {
 }
 
 impl SystemEnergy {
-    /// The sum [J]: conserved without damping, control and external forces.
+    /// The sum \[J\]: conserved without damping, control and external forces.
     pub fn total(&self) -> f64 {
         self.kinetic + self.gravity + self.spring
     }
@@ -289,7 +289,7 @@ impl Simulation {
         })
     }
 
-    /// Runs from (`q0`, `v0`) for `duration` [s] in steps of `dt` [s] (the step count is
+    /// Runs from (`q0`, `v0`) for `duration` \[s\] in steps of `dt` \[s\] (the step count is
     /// `round(duration / dt)`), calling `progress` with the fraction done (about 100
     /// times). The object's rest pose and the tracked points' initial poses are taken at
     /// `q0`.

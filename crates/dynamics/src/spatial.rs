@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 /// A spatial vector as two 3-vectors: `lin` first, then `ang`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Spatial {
-    /// Linear part (velocity of the origin point [m/s], or force [N]).
+    /// Linear part (velocity of the origin point [m/s], or force \[N\]).
     pub lin: Vector3<f64>,
     /// Angular part (angular velocity [rad/s], or moment about the origin [N m]).
     pub ang: Vector3<f64>,
@@ -50,7 +50,7 @@ impl Spatial {
         Spatial::new(self.lin + o.lin, self.ang + o.ang)
     }
 
-    /// Scalar product of a motion with a force (power [W]).
+    /// Scalar product of a motion with a force (power \[W\]).
     #[inline]
     pub fn dot(&self, o: &Spatial) -> f64 {
         self.lin.dot(&o.lin) + self.ang.dot(&o.ang)
@@ -101,12 +101,12 @@ pub fn axis_angle(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
 }
 
 /// The pose of a child frame in its parent: `rot` = `R_parent_child`, `trans` = the
-/// child origin in parent coordinates [m].
+/// child origin in parent coordinates \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transform {
     /// `R_parent_child`.
     pub rot: Matrix3<f64>,
-    /// Child origin in the parent frame [m].
+    /// Child origin in the parent frame \[m\].
     pub trans: Vector3<f64>,
 }
 
@@ -150,7 +150,7 @@ impl Transform {
 /// rotational inertia about the origin, all in that frame's axes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigidInertia {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
     /// First moment of mass `m c` [kg m].
     pub h: Vector3<f64>,
@@ -168,7 +168,7 @@ impl RigidInertia {
         }
     }
 
-    /// From URDF-style data: mass [kg], centre of mass [m] and inertia about it [kg m^2],
+    /// From URDF-style data: mass \[kg\], centre of mass \[m\] and inertia about it [kg m^2],
     /// all in this frame. Parallel axis theorem: `I_o = I_c + m ([c]×)^T [c]×`.
     pub fn from_com(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> Self {
         let c = skew(com);
@@ -218,7 +218,7 @@ impl RigidInertia {
 /// `f = A v + B w`, `n = B^T v + C w`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BlockInertia {
-    /// Linear–linear block (symmetric) [kg].
+    /// Linear–linear block (symmetric) \[kg\].
     pub a: Matrix3<f64>,
     /// Linear–angular block [kg m].
     pub b: Matrix3<f64>,

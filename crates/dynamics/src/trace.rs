@@ -23,15 +23,15 @@ pub struct Trace {
     pub joint_names: Vec<String>,
     /// Tracked point names, in the order of `displacement[k]`.
     pub point_names: Vec<String>,
-    /// Time of each sample [s].
+    /// Time of each sample \[s\].
     pub time: Vec<f64>,
     /// Joint positions [rad or m].
     pub q: Vec<DVector<f64>>,
     /// Joint velocities [rad/s or m/s].
     pub v: Vec<DVector<f64>>,
     /// Per sample, per tracked point: its displacement from its initial pose in its own
-    /// frame, l rows (position change [m] rotated into the point frame, then the rotation
-    /// error [rad]).
+    /// frame, l rows (position change \[m\] rotated into the point frame, then the rotation
+    /// error \[rad\]).
     pub displacement: Vec<Vec<DVector<f64>>>,
     /// Per sample: the object's force on the contact point in the task frame,
     /// `-K_o e - D ė` (l rows) [N, N m]; empty without an object.
