@@ -61,7 +61,7 @@ pub fn evaluate(problem: &Problem, joint_stiffness: &DMatrix<f64>) -> Result<Eva
             got: joint_stiffness.ncols(),
         });
     }
-    if joint_stiffness.iter().any(|x| !x.is_finite()) {
+    if joint_stiffness.as_slice().iter().any(|x| !x.is_finite()) {
         return Err(Error::NonFinite {
             what: "joint_stiffness",
         });

@@ -96,6 +96,11 @@ fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
     }
 }
 
+/// A downdated partial column norm below this fraction of its last exact value has lost
+/// most of its digits to cancellation and is recomputed (squared-norm form of LAPACK's
+/// `sqrt(eps)` test in xLAQP2).
+const NORM_RECOMPUTE: f64 = 1e-6;
+
 /// Householder QR with column pivoting (largest remaining column norm first) of a p x q
 /// matrix, p >= q: `X[:, perm[j]] = (Q R)[:, j]`, Q p x q with orthonormal columns, R q x q
 /// upper triangular with non-increasing |diagonal|.
@@ -114,16 +119,16 @@ impl PivotedQr {
         debug_assert!(p >= q, "PivotedQr takes a tall matrix");
         let norm = x.norm();
         let mut perm: Vec<usize> = (0..q).collect();
+        // Squared norms of each column's remaining rows, and their value when last exact.
+        let mut partial: Vec<f64> = x.column_iter().map(|c| c.norm_squared()).collect();
+        let mut full = partial.clone();
         // Householder vectors v_k (length p - k, stored full length) and their 2 / |v|^2.
         let mut vs = vec![0.0; p * q];
         let mut betas = vec![0.0; q];
         for k in 0..q {
-            // Pivot: the remaining column of largest norm (recomputed, not downdated: exact
-            // and cheap at these sizes).
+            // Pivot: the remaining column of largest (partial) norm.
             let (mut best, mut best_norm2) = (k, -1.0);
-            let data = x.as_slice();
-            for j in k..q {
-                let n2: f64 = data[j * p + k..(j + 1) * p].iter().map(|e| e * e).sum();
+            for (j, &n2) in partial.iter().enumerate().skip(k) {
                 if n2 > best_norm2 {
                     (best, best_norm2) = (j, n2);
                 }
@@ -131,6 +136,8 @@ impl PivotedQr {
             if best != k {
                 x.swap_columns(k, best);
                 perm.swap(k, best);
+                partial.swap(k, best);
+                full.swap(k, best);
             }
             let col_norm = best_norm2.sqrt();
             if col_norm == 0.0 {
@@ -151,6 +158,17 @@ impl PivotedQr {
             }
             data[k * p + k] = alpha;
             data[k * p + k + 1..(k + 1) * p].fill(0.0);
+            // Downdate the partial norms of rows k+1.. (LAPACK's xGEQP3 recipe): exact after
+            // removing row k's entry, recomputed when cancellation has eaten the digits.
+            for j in k + 1..q {
+                let col = &data[j * p + k + 1..(j + 1) * p];
+                let e = data[j * p + k];
+                partial[j] -= e * e;
+                if partial[j] <= NORM_RECOMPUTE * full[j] {
+                    partial[j] = col.iter().map(|v| v * v).sum();
+                    full[j] = partial[j];
+                }
+            }
             vs[k * p + k..(k + 1) * p].copy_from_slice(&v);
             betas[k] = beta;
         }
@@ -209,7 +227,7 @@ impl TruncatedSvd {
         if rows == 0 || cols == 0 {
             return Ok(Self::empty(rows, cols));
         }
-        if m.iter().any(|x| !x.is_finite()) {
+        if m.as_slice().iter().any(|x| !x.is_finite()) {
             return Err(Error::NonFinite { what });
         }
         let (qr, transposed) = tall_qr(m);
@@ -317,11 +335,14 @@ impl Factors {
         if rows == 0 || cols == 0 {
             return Ok(Self::from_svd(TruncatedSvd::empty(rows, cols)));
         }
-        if m.iter().any(|x| !x.is_finite()) {
+        if m.as_slice().iter().any(|x| !x.is_finite()) {
             return Err(Error::NonFinite { what });
         }
         let (qr, transposed) = tall_qr(m);
         if let Some(f) = Self::certified(&qr, transposed, rank_tolerance) {
+            return Ok(f);
+        }
+        if let Some(f) = Self::certified_deficient(&qr, transposed, rank_tolerance) {
             return Ok(f);
         }
         Ok(Self::from_svd(TruncatedSvd::from_qr(
@@ -371,6 +392,61 @@ impl Factors {
                 u,
                 u_pinv,
                 u_orthonormal: false,
+            }
+        })
+    }
+
+    /// Rank k < q certified from `X P = Q [R11 R12; 0 R22]`: with
+    /// `|R22|_F <= tol |R_00|` (so `sigma_{k+1} <= tol sigma_max`) and, from the complete
+    /// orthogonal decomposition `[R11 R12]^T P2 = Z L`, `1 / (|R|_F |L^-1|_F) > tol` (so
+    /// `sigma_k > tol sigma_max`): the rank is the SVD's, and `X P = Q_k P2 L^T Z^T` up to
+    /// the rounding-level `R22`.
+    fn certified_deficient(qr: &PivotedQr, transposed: bool, rank_tolerance: f64) -> Option<Self> {
+        let q = qr.r.ncols();
+        let r00 = qr.r[(0, 0)].abs();
+        if r00 == 0.0 {
+            return None;
+        }
+        let k = (0..q)
+            .take_while(|&i| qr.r[(i, i)].abs() > rank_tolerance * r00)
+            .count();
+        if k == q || qr.r.view((k, k), (q - k, q - k)).norm() > rank_tolerance * r00 {
+            return None;
+        }
+        let cod = PivotedQr::new(qr.r.rows(0, k).transpose());
+        let l_inv = cod.r.solve_upper_triangular(&DMatrix::identity(k, k))?;
+        let bound = qr.r.norm() * l_inv.norm() * rank_tolerance;
+        if !bound.is_finite() || bound >= 1.0 {
+            return None;
+        }
+        // Q_k P2 (columns permuted) and P Z (rows permuted).
+        let p = qr.q.nrows();
+        let mut qk_p2 = DMatrix::zeros(p, k);
+        for (j, &pj) in cod.perm.iter().enumerate() {
+            qk_p2.column_mut(j).copy_from(&qr.q.column(pj));
+        }
+        let mut p_z = DMatrix::zeros(q, k);
+        for (j, &pj) in qr.perm.iter().enumerate() {
+            p_z.row_mut(pj).copy_from(&cod.q.row(j));
+        }
+        let l = &cod.r;
+        Some(if transposed {
+            // M = (P Z) L (Q_k P2)^T.
+            Self {
+                t: mul(&p_z, l),
+                t_pinv: l_inv * p_z.transpose(),
+                u: qk_p2.transpose(),
+                u_pinv: qk_p2,
+                u_orthonormal: true,
+            }
+        } else {
+            // M = (Q_k P2 L^T) (P Z)^T.
+            Self {
+                t: mul_tr(&qk_p2, l),
+                t_pinv: l_inv.transpose() * qk_p2.transpose(),
+                u: p_z.transpose(),
+                u_pinv: p_z,
+                u_orthonormal: true,
             }
         })
     }
@@ -467,7 +543,7 @@ impl SymmetricDecomposition {
                 vectors: DMatrix::zeros(0, 0),
             });
         }
-        if m.iter().any(|x| !x.is_finite()) {
+        if m.as_slice().iter().any(|x| !x.is_finite()) {
             return Err(Error::NonFinite { what });
         }
         let eig = SymmetricEigen::try_new(m.clone(), CONVERGENCE_EPS, MAX_ITERATIONS)

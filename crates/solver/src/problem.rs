@@ -380,7 +380,7 @@ impl Problem {
             let chol = Cholesky::new(sub).ok_or_else(fail)?;
             let inv = chol.inverse();
             // Cholesky of a nearly singular block can succeed yet overflow its inverse.
-            if inv.iter().any(|x| !x.is_finite()) {
+            if inv.as_slice().iter().any(|x| !x.is_finite()) {
                 return Err(fail());
             }
             k.view_mut((block.start, block.start), (n, n))
@@ -480,7 +480,7 @@ fn check_shape(
 }
 
 fn check_finite(what: &'static str, m: &DMatrix<f64>) -> Result<(), Error> {
-    if m.iter().all(|x| x.is_finite()) {
+    if m.as_slice().iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
         Err(Error::NonFinite { what })

@@ -130,9 +130,12 @@ proptest! {
         let s = solver::paper(&p, &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
         let g = residual(&p, &s.target_stiffness, &jj, &jo, &s.joint_stiffness);
-        // G is a difference of stiffnesses of size |W K* W|: rounding is relative to that.
+        // G is a difference of stiffnesses of the size of K* and of the object term
+        // J_o^T K_o J_o (which can dwarf K*): rounding is relative to those.
         let w = DMatrix::from_diagonal(&p.weights);
-        let slack = 1e-9 * (&w * &s.target_stiffness * &w).norm();
+        let object_term = jo.transpose() * p.object_stiffness.as_ref().unwrap() * &jo;
+        // 1e-7: J_j comes from pseudo-inverses of matrices conditioned up to 1e4.
+        let slack = 1e-7 * ((&w * &s.target_stiffness * &w).norm() + (&w * object_term * &w).norm() + g);
         prop_assert!((g - s.residual).abs() <= slack, "{} vs {}", g, s.residual);
         let scale = s.joint_stiffness.amax().max(1.0);
         for k in 0..12 {
