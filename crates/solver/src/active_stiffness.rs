@@ -57,6 +57,7 @@ pub fn active_stiffness(problem: &Problem, _ws: &mut Workspace) -> Result<Soluti
         joint_stiffness,
         rank,
         fitted_rows: rows.len(),
+        low_rank: Some((jc.transpose(), kc)),
     };
     finish(problem, prepared, &map, fitted)
 }

@@ -71,7 +71,7 @@ pub fn evaluate(problem: &Problem, joint_stiffness: &DMatrix<f64>) -> Result<Eva
         problem.options.rank_tolerance,
         "joint_stiffness",
     )?;
-    evaluate_prepared(problem, &prepared, joint_stiffness, &kj_eig)
+    evaluate_prepared(problem, &prepared, joint_stiffness, &kj_eig, None)
 }
 
 /// [`evaluate`] on a validated problem, reusing the eigen-decomposition of `sym(K_j)`.
@@ -80,6 +80,7 @@ pub(crate) fn evaluate_prepared(
     prepared: &Prepared,
     joint_stiffness: &DMatrix<f64>,
     kj_eig: &Symmetric,
+    kj_low_rank: Option<&(DMatrix<f64>, DMatrix<f64>)>,
 ) -> Result<Evaluation, Error> {
     let tol = problem.options.rank_tolerance;
     let a = &problem.a;
@@ -89,11 +90,31 @@ pub(crate) fn evaluate_prepared(
         k_theta += tr_mul(jm, &mul(&prepared.object_stiffness, jm));
     }
     let a_norm = a.norm();
-    let symmetric = is_symmetric(&k_theta);
-    let decomposition = if symmetric {
-        Some(Symmetric::new(&k_theta, tol, "closed_chain_stiffness")?)
-    } else {
-        None
+    let m = k_theta.nrows();
+    // K_theta = [B | J_m^T] blockdiag(D, K_o) [B | J_m^T]^T when K_j = B D B^T is known.
+    let low_rank = kj_low_rank.map(|(b, d)| {
+        if problem.object_stiffness.is_some() {
+            let (k, l) = (b.ncols(), jm.nrows());
+            let mut bb = DMatrix::zeros(m, k + l);
+            bb.columns_mut(0, k).copy_from(b);
+            bb.columns_mut(k, l).copy_from(&jm.transpose());
+            let mut dd = DMatrix::zeros(k + l, k + l);
+            dd.view_mut((0, 0), (k, k)).copy_from(d);
+            dd.view_mut((k, k), (l, l))
+                .copy_from(&prepared.object_stiffness);
+            (bb, dd)
+        } else {
+            (b.clone(), d.clone())
+        }
+    });
+    let decomposition = match low_rank {
+        Some((b, d)) if b.ncols() < m => {
+            Some(Symmetric::low_rank(&b, &d, tol, "closed_chain_stiffness")?)
+        }
+        _ if is_symmetric(&k_theta) => {
+            Some(Symmetric::new(&k_theta, tol, "closed_chain_stiffness")?)
+        }
+        _ => None,
     };
     let (stable, leak, c_true) = if let Some(Symmetric::PositiveDefinite { inverse }) =
         &decomposition

@@ -79,6 +79,7 @@ pub fn exact(problem: &Problem, _ws: &mut Workspace) -> Result<Solution, Error> 
         joint_stiffness,
         rank: a.rank(),
         fitted_rows: problem.target_rows(),
+        low_rank: None,
     };
     finish(problem, prepared, &map, fitted)
 }

@@ -1,6 +1,6 @@
 //! The free-end multi-point variant: the paper's least squares with `J_j = A^+`.
 
-use crate::fit::fit_core;
+use crate::fit::{congruence, fit_x};
 use crate::linalg::Factors;
 use crate::model::{Fitted, ModelMap, finish};
 use crate::problem::Prepared;
@@ -50,18 +50,20 @@ pub(crate) fn free_end_as(
     let a = Factors::new(&problem.a, tol, "a")?;
     // A = T U, so J_j = A^+ = U^+ T^+ factors as T' = U^+, U' = T^+:
     // P = (T'^T)^+ = U^T (U has full row rank), V = U'^T = (T^+)^T.
-    let joint_stiffness = fit_core(
-        &a.u.transpose(),
+    let p = a.u.transpose();
+    let x = fit_x(
         &a.t_pinv.transpose(),
         &problem.weights,
         &prepared.target_stiffness,
     )?;
+    let joint_stiffness = congruence(&p, &x);
     let map = ModelMap::free_end(&a);
     let fitted = Fitted {
         method,
         joint_stiffness,
         rank: a.rank(),
         fitted_rows: problem.target_rows(),
+        low_rank: Some((p, x)),
     };
     finish(problem, prepared, &map, fitted)
 }

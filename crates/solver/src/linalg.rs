@@ -507,6 +507,22 @@ impl Symmetric {
         Ok(Self::General(SymmetricDecomposition::new(m, what)?))
     }
 
+    /// `K = B D B^T` (B: n x k, D: k x k symmetric), through the thin decomposition when
+    /// k < n.
+    pub fn low_rank(
+        b: &DMatrix<f64>,
+        d: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+    ) -> Result<Self, Error> {
+        if b.ncols() < b.nrows() {
+            Ok(Self::General(SymmetricDecomposition::low_rank(b, d, what)?))
+        } else {
+            let k = mul_tr(&mul(b, d), b);
+            Self::new(&((&k + k.transpose()) * 0.5), rank_tolerance, what)
+        }
+    }
+
     /// Positive semidefinite in the sense of [`SymmetricDecomposition::is_positive_semidefinite`].
     pub fn is_positive_semidefinite(&self, rank_tolerance: f64) -> bool {
         match self {
@@ -559,9 +575,32 @@ impl SymmetricDecomposition {
         self.values.iter().fold(0.0_f64, |a, v| a.max(v.abs()))
     }
 
-    /// Smallest eigenvalue (`+inf` for an empty matrix).
+    /// Smallest eigenvalue (`+inf` for an empty matrix); a thin decomposition (fewer
+    /// eigenvectors than rows) has zero for the unlisted eigenvalues.
     pub fn min(&self) -> f64 {
-        self.values.iter().fold(f64::INFINITY, |a, v| a.min(*v))
+        let listed = self.values.iter().fold(f64::INFINITY, |a, v| a.min(*v));
+        if self.vectors.ncols() < self.vectors.nrows() {
+            listed.min(0.0)
+        } else {
+            listed
+        }
+    }
+
+    /// The thin decomposition of `K = B D B^T` (B: n x k with k < n, D: k x k symmetric):
+    /// with `B P = Q R`, `K = Q (R P^T D P R^T) Q^T`, so the k x k eigenproblem gives every
+    /// nonzero eigenpair and the other n - k eigenvalues are zero. O(n k^2) instead of O(n^3).
+    pub fn low_rank(b: &DMatrix<f64>, d: &DMatrix<f64>, what: &'static str) -> Result<Self, Error> {
+        debug_assert!(b.ncols() < b.nrows(), "low_rank takes a tall B");
+        let qr = PivotedQr::new(b.clone());
+        let k = b.ncols();
+        let d_p = DMatrix::from_fn(k, k, |i, j| d[(qr.perm[i], qr.perm[j])]);
+        let small = mul_tr(&mul(&qr.r, &d_p), &qr.r);
+        let small = (&small + small.transpose()) * 0.5;
+        let eig = Self::new(&small, what)?;
+        Ok(Self {
+            values: eig.values,
+            vectors: mul(&qr.q, &eig.vectors),
+        })
     }
 
     /// Positive semidefinite in the sense of DESIGN.md: smallest eigenvalue

@@ -109,6 +109,9 @@ pub(crate) struct Fitted {
     pub joint_stiffness: DMatrix<f64>,
     pub rank: usize,
     pub fitted_rows: usize,
+    /// `(B, D)` with `K_j = B D B^T` when the method knows it (B: m x k): lets the
+    /// decompositions of `K_j` and `K_theta` work in k dimensions.
+    pub low_rank: Option<(DMatrix<f64>, DMatrix<f64>)>,
 }
 
 /// `C_j` (31), the model (25), `G` (26) and the evaluation, for any method's `K_j`.
@@ -120,7 +123,10 @@ pub(crate) fn finish(
 ) -> Result<Solution, Error> {
     let tol = problem.options.rank_tolerance;
     let kj = fitted.joint_stiffness;
-    let kj_eig = Symmetric::new(&kj, tol, "joint_stiffness")?;
+    let kj_eig = match &fitted.low_rank {
+        Some((b, d)) => Symmetric::low_rank(b, d, tol, "joint_stiffness")?,
+        None => Symmetric::new(&kj, tol, "joint_stiffness")?,
+    };
     let joint_compliance = kj_eig.pseudo_inverse(tol);
     let model_stiffness = map.stiffness(&kj);
     let residual = residual(
@@ -128,7 +134,7 @@ pub(crate) fn finish(
         &prepared.target_stiffness,
         &model_stiffness,
     );
-    let evaluation = evaluate_prepared(problem, &prepared, &kj, &kj_eig)?;
+    let evaluation = evaluate_prepared(problem, &prepared, &kj, &kj_eig, fitted.low_rank.as_ref())?;
     Ok(Solution {
         method: fitted.method,
         joint_stiffness: kj,

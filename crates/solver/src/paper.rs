@@ -1,6 +1,6 @@
 //! The paper's method, eq. (22)-(31).
 
-use crate::fit::fit_core;
+use crate::fit::{congruence, fit_x};
 use crate::free_end::free_end_as;
 use crate::linalg::Factors;
 use crate::model::{Fitted, ModelMap, finish};
@@ -46,21 +46,18 @@ pub fn paper(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
     }
     let tol = problem.options.rank_tolerance;
     let map = ModelMap::paper(problem, &prepared)?;
-    // J_j = U S V^T: T = U S, U = V^T, so (T^T)^+ = U S^-1.
     // J_j = T U: P = (T^T)^+ = (T^+)^T, V = U^T.
     let f = Factors::new(&map.jj, tol, "j_j")?;
     let d = map.arm_target(&prepared.target_stiffness);
-    let joint_stiffness = fit_core(
-        &f.t_pinv.transpose(),
-        &f.u.transpose(),
-        &problem.weights,
-        &d,
-    )?;
+    let p = f.t_pinv.transpose();
+    let x = fit_x(&f.u.transpose(), &problem.weights, &d)?;
+    let joint_stiffness = congruence(&p, &x);
     let fitted = Fitted {
         method: Method::Paper,
         joint_stiffness,
         rank: f.rank(),
         fitted_rows: problem.target_rows(),
+        low_rank: Some((p, x)),
     };
     finish(problem, prepared, &map, fitted)
 }

@@ -83,24 +83,39 @@ fn unsymmetric_stiffness_takes_the_general_path() {
 
 #[test]
 fn solve_evaluates_its_own_result() {
+    // solve() decomposes K_j and K_theta through their low-rank forms when m is large;
+    // evaluate() takes the dense route: they must agree. Sizes cover both.
     let mut rng = Rng::new(5);
-    let arms = common::random_spatial(&mut rng, 9, 1, true);
-    let targets = common::random_targets(&mut rng, &arms, true);
-    let p = common::problem(&arms, &targets);
-    for method in solver::Method::ALL {
-        let s = solver::solve(&p, method).unwrap();
-        let e = solver::evaluate(&p, &s.joint_stiffness).unwrap();
-        assert_eq!(e.bounded, s.evaluation.bounded);
-        assert_eq!(e.stable, s.evaluation.stable);
-        assert_eq!(e.free_arm_stable, s.evaluation.free_arm_stable);
-        assert_relative_eq!(
-            e.closed_chain_stiffness,
-            s.evaluation.closed_chain_stiffness,
-            epsilon = 1e-9
-        );
-        // C_j = K_j^+ (31): Penrose identity K C K = K.
-        let k = &s.joint_stiffness;
-        let kck = k * &s.joint_compliance * k;
-        assert_relative_eq!(kck, k.clone(), epsilon = 1e-7 * k.norm());
+    for (spatial, m, extra) in [(true, 9, 1), (false, 20, 2), (true, 30, 1), (false, 6, 0)] {
+        let arms = if spatial {
+            common::random_spatial(&mut rng, m, extra, true)
+        } else {
+            common::random_planar(&mut rng, m, extra, true)
+        };
+        for object in [true, false] {
+            let targets = common::random_targets(&mut rng, &arms, object);
+            let p = common::problem(&arms, &targets);
+            for method in solver::Method::ALL {
+                let s = solver::solve(&p, method).unwrap();
+                let e = solver::evaluate(&p, &s.joint_stiffness).unwrap();
+                let what = format!("{method} m={m} object={object}");
+                assert_eq!(e.bounded, s.evaluation.bounded, "{what}");
+                assert_eq!(e.stable, s.evaluation.stable, "{what}");
+                assert_eq!(e.free_arm_stable, s.evaluation.free_arm_stable, "{what}");
+                assert_relative_eq!(
+                    e.closed_chain_stiffness,
+                    s.evaluation.closed_chain_stiffness,
+                    epsilon = 1e-9 * s.evaluation.closed_chain_stiffness.norm()
+                );
+                if let (Some(a), Some(b)) = (&e.true_compliance, &s.evaluation.true_compliance) {
+                    assert_relative_eq!(a, b, epsilon = 1e-7 * b.norm());
+                }
+                // C_j = K_j^+ (31): Penrose identities K C K = K, C K C = C.
+                let k = &s.joint_stiffness;
+                let c = &s.joint_compliance;
+                assert_relative_eq!(k * c * k, k.clone(), epsilon = 1e-7 * k.norm());
+                assert_relative_eq!(c * k * c, c.clone(), epsilon = 1e-7 * c.norm().max(1e-300));
+            }
+        }
     }
 }
