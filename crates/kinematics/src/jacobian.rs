@@ -109,12 +109,29 @@ pub fn jacobian_into(
         Frame::World => Point3::origin(),
         _ => p,
     };
+    // Column-major 6 × nq: column k is the slice [6k, 6k + 6). Each supporting segment
+    // adds multiplier × its twist (`segment_twist`, written out to skip the 6-vector).
+    let columns = out.as_mut_slice();
     let mut cur = link.segment;
     while let Some(s) = cur {
         let seg = &chain.segments[s];
-        let twist = segment_twist(chain, poses, s, &reference);
-        let mut col = out.column_mut(seg.variable);
-        col.axpy(seg.multiplier, &twist, 1.0);
+        let pose = &poses.segments[s];
+        let a = pose.rotation * seg.axis.into_inner();
+        let m = seg.multiplier;
+        let col = &mut columns[6 * seg.variable..6 * seg.variable + 6];
+        match seg.motion {
+            Motion::Revolute => {
+                let v = a.cross(&(reference.coords - pose.translation.vector));
+                for (c, x) in col.iter_mut().zip([v.x, v.y, v.z, a.x, a.y, a.z]) {
+                    *c += m * x;
+                }
+            }
+            Motion::Prismatic => {
+                for (c, x) in col.iter_mut().zip([a.x, a.y, a.z]) {
+                    *c += m * x;
+                }
+            }
+        }
         cur = seg.parent;
     }
     let rotation = match frame {
