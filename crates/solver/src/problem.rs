@@ -412,12 +412,14 @@ pub(crate) fn symmetrized(m: DMatrix<f64>) -> DMatrix<f64> {
 /// decomposition and this check runs on every solve).
 fn is_positive_semidefinite(k: &DMatrix<f64>, rank_tolerance: f64) -> bool {
     let n = k.nrows();
-    // At least one ulp of the scale, so a rank-deficient K passes with tolerance 0.
-    let shift = (rank_tolerance.max(f64::EPSILON)) * k.norm();
-    let norm = k.norm();
-    if norm == 0.0 {
+    // The test is scale invariant: normalise first so |K|_F cannot overflow.
+    let scale = k.amax();
+    if scale == 0.0 {
         return true;
     }
+    let k = k / scale;
+    // At least one ulp of the scale, so a rank-deficient K passes with tolerance 0.
+    let shift = rank_tolerance.max(f64::EPSILON) * k.norm();
     Cholesky::new(k + DMatrix::identity(n, n) * shift).is_some()
 }
 

@@ -288,3 +288,58 @@ fn unknown_method_names_it() {
     );
     assert!(err.to_string().contains("salisbury"));
 }
+
+mod no_panic {
+    use super::{DMatrix, DVector, Method, Options, Problem};
+    use proptest::prelude::{ProptestConfig, prop_assert, prop_assert_eq, proptest};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        #[test]
+        fn arbitrary_matrices_give_a_result_or_an_error(seed: u64, scale in -300i32..300, m in 1usize..6, l in 1usize..4) {
+            // Unstructured matrices of consistent shapes, entries spanning 1e-300..1e300:
+            // every entry point returns (Ok or a typed Err) instead of panicking.
+            let mut rng = super::Rng::new(seed);
+            let r = l + rng.index(0, 3);
+            let s = 10f64.powi(scale);
+            let mut random = |rows, cols| DMatrix::from_fn(rows, cols, |_, _| rng.uniform(-1.0, 1.0) * s);
+            let j0 = random(r, m + l);
+            let j1 = random(r, m + l);
+            let a = random(r, m);
+            let jm = random(l, m);
+            let k_o = random(l, l);
+            let c = random(r, r);
+            let mut c = &c * c.transpose() + DMatrix::identity(r, r) * s;
+            // Block diagonal over (other points, contact), so most cases reach the solvers.
+            for i in 0..r - l {
+                for j in r - l..r {
+                    c[(i, j)] = 0.0;
+                    c[(j, i)] = 0.0;
+                }
+            }
+            let p = Problem {
+                j0, j1, a, jm,
+                object_stiffness: Some(&k_o * k_o.transpose()),
+                target_compliance: c,
+                weights: DVector::from_element(r, 1.0),
+                contact_rows: r - l..r,
+                contact_task_rows: (0..l).collect(),
+                options: Options::default(),
+            };
+            let validated = p.validate();
+            if scale.abs() < 100 {
+                // Moderate scales are valid problems.
+                prop_assert!(validated.is_ok(), "{:?}", validated);
+            }
+            for method in Method::ALL {
+                let result = solver::solve(&p, method);
+                // Anything Problem::validate rejects, solve rejects the same way.
+                if let Err(e) = &validated {
+                    prop_assert_eq!(result.unwrap_err(), e.clone());
+                }
+            }
+            let _ = solver::evaluate(&p, &DMatrix::identity(m, m));
+        }
+    }
+}
