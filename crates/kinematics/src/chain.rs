@@ -91,9 +91,9 @@ pub struct Chain {
     pub(crate) carried: Vec<LinkId>,
     /// Links on the path base → tip.
     pub(crate) path: Vec<LinkId>,
-    /// Per segment, the constants [`crate::fk`] needs (same order as `segments`).
+    /// Per segment, the constants [`crate::fk()`] needs (same order as `segments`).
     pub(crate) fk_segments: Vec<FkSegment>,
-    /// Per carried link (same order as `carried`), how [`crate::fk`] places it.
+    /// Per carried link (same order as `carried`), how [`crate::fk()`] places it.
     pub(crate) fk_links: Vec<FkLink>,
 }
 

@@ -11,19 +11,19 @@ use crate::model::LinkId;
 pub struct LinkPoint {
     /// The link.
     pub link: LinkId,
-    /// The point in the link's frame [m].
+    /// The point in the link's frame \[m\].
     pub offset: Vector3<f64>,
 }
 
 impl LinkPoint {
-    /// A point on `link` at `offset` in its frame [m].
+    /// A point on `link` at `offset` in its frame \[m\].
     pub fn new(link: LinkId, offset: Vector3<f64>) -> Self {
         LinkPoint { link, offset }
     }
 }
 
 /// Poses of every segment and carried link in the chain's base frame, as written by
-/// [`crate::fk`]. Algorithms that need forward kinematics take `&Poses`.
+/// [`crate::fk()`]. Algorithms that need forward kinematics take `&Poses`.
 #[derive(Debug, Clone)]
 pub struct Poses {
     /// `pose_base_segment` after the joint's motion, per segment.
@@ -45,7 +45,7 @@ impl Poses {
         &self.links[link.0]
     }
 
-    /// A link point in the base frame [m].
+    /// A link point in the base frame \[m\].
     pub fn point(&self, point: &LinkPoint) -> Point3<f64> {
         self.links[point.link.0] * Point3::from(point.offset)
     }
@@ -99,7 +99,7 @@ impl Data {
         self.poses.check(chain, "data")
     }
 
-    /// The poses of the last [`crate::fk`] call.
+    /// The poses of the last [`crate::fk()`] call.
     pub fn poses(&self) -> &Poses {
         &self.poses
     }

@@ -12,7 +12,7 @@ use crate::error::Result;
 /// `pose_base_segment = pose_base_parent * pose_parent_joint * motion(q_joint)`, with
 /// `q_joint = multiplier * q[variable] + offset`; `pose_base_link = pose_base_segment *
 /// pose_segment_link`. Writes into `data`, allocates nothing, and returns the poses that
-/// [`crate::jacobian`] needs.
+/// [`crate::jacobian()`] needs.
 ///
 /// # Errors
 /// [`crate::Error::Dimension`] if `q` has the wrong length,

@@ -26,6 +26,10 @@ pub enum Frame {
 /// (`x_j` of METHOD.md section 2): revolute `[a × (p − o); a]`, prismatic `[a; 0]`, with
 /// `a` the joint axis and `o` the joint origin in the base frame. Mimic multipliers are
 /// not applied.
+///
+/// # Panics
+/// If `segment` is not below [`Chain::segments`]`().len()` (an index, not user input),
+/// or `poses` come from another chain.
 pub fn segment_twist(
     chain: &Chain,
     poses: &Poses,
@@ -50,7 +54,7 @@ pub fn segment_twist(
 /// other branches) are zero; a mimic joint adds `multiplier ×` its twist to its leader's
 /// column.
 ///
-/// Needs the [`Poses`] from [`crate::fk`] at the same `q`.
+/// Needs the [`Poses`] from [`crate::fk()`] at the same `q`.
 ///
 /// # Errors
 /// [`Error::LinkNotOnChain`] if the chain does not carry the point's link,

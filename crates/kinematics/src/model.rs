@@ -121,9 +121,9 @@ pub struct Joint {
 /// Mass properties of a link, in the link's frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertial {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass in the link frame [m].
+    /// Centre of mass in the link frame \[m\].
     pub com: Vector3<f64>,
     /// Rotational inertia about the centre of mass, in link-frame axes [kg m^2] (the
     /// URDF tensor rotated by the inertial origin's `rpy`).
@@ -143,28 +143,28 @@ pub struct MeshSource {
 /// into collision shapes).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
-    /// A box with full side lengths [m], centred on its origin.
+    /// A box with full side lengths \[m\], centred on its origin.
     Box {
-        /// Side lengths x, y, z [m].
+        /// Side lengths x, y, z \[m\].
         size: Vector3<f64>,
     },
     /// A cylinder along the origin's z axis, centred on its origin.
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length [m].
+        /// Length \[m\].
         length: f64,
     },
     /// A capsule along the origin's z axis (URDF extension some files use).
     Capsule {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length of the cylindrical part [m].
+        /// Length of the cylindrical part \[m\].
         length: f64,
     },
     /// A sphere centred on its origin.
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// A mesh file with a per-axis scale.
@@ -303,7 +303,7 @@ impl Robot {
         }
     }
 
-    /// Total mass of all links [kg].
+    /// Total mass of all links \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.links
             .iter()
