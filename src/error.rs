@@ -59,6 +59,14 @@ pub enum Error {
         /// The solver's error.
         source: solver::Error,
     },
+    /// The dynamics simulation failed.
+    #[error("{file}: {source}")]
+    Dynamics {
+        /// The scenario file.
+        file: String,
+        /// The dynamics error.
+        source: Box<dynamics::Error>,
+    },
 }
 
 /// Shorthand for results of the facade.

@@ -10,8 +10,10 @@ pub mod error;
 pub mod file;
 pub mod report;
 pub mod scenario;
+pub mod simulate;
 
 pub use error::{Error, Result};
 pub use file::ScenarioFile;
 pub use report::{ChosenPoint, SolveReport};
 pub use scenario::{Scenario, Step, solve_points};
+pub use simulate::{Outcome, PointSummary, Summary};

@@ -1,0 +1,258 @@
+//! Closed-chain simulation of a scenario: the controller (32) with `K_j` re-solved every
+//! control step, the object spring at the contact, the scenario's external forces.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use serde::Serialize;
+
+use dynamics::{Controller, ExternalForce, Integrator, Model, Object, Simulation, StiffnessSchedule, Trace, TrackedPoint};
+use kinematics::Chain;
+use solver::{Method, Options, Solution};
+use virtual_arm::Points;
+
+use crate::error::{Error, Result};
+use crate::scenario::{solve_points, square, Scenario, Step};
+
+/// Default integration step [s] (DESIGN.md's scenario example).
+pub const DEFAULT_DT: f64 = 1e-4;
+
+/// One point's line in `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct PointSummary {
+    /// The point's name.
+    pub name: String,
+    /// Displacement at the end of the run, in the point's frame (l values) [m, rad].
+    pub final_displacement: Vec<f64>,
+    /// Largest approach toward the nearest obstacle over the run [m] (null without obstacles).
+    pub max_toward_obstacle: Option<f64>,
+    /// Smallest distance of the point's link to any obstacle over the run [m] (null without
+    /// obstacles).
+    pub min_distance: Option<f64>,
+}
+
+/// `summary.json` of `multipoint simulate`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// The method.
+    pub method: String,
+    /// Each point, the contact last.
+    pub points: Vec<PointSummary>,
+    /// Whether any link touched an obstacle.
+    pub collided: bool,
+}
+
+/// What a simulation run returns.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The method.
+    pub method: Method,
+    /// The solution at the initial configuration.
+    pub initial: Solution,
+    /// The time series.
+    pub trace: Trace,
+    /// The summary.
+    pub summary: Summary,
+    /// The forces applied (point name, value, start).
+    pub forces: Vec<(String, Vec<f64>, f64)>,
+}
+
+/// Re-solves `K_j` from the current configuration every control step.
+#[derive(Debug)]
+struct Resolve {
+    file: String,
+    chain: Chain,
+    points: Points,
+    object_stiffness: Option<DMatrix<f64>>,
+    options: Options,
+    method: Method,
+    step: Step,
+}
+
+impl StiffnessSchedule for Resolve {
+    fn update(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        k_j: &mut DMatrix<f64>,
+    ) -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let solution = solve_points(
+            &self.file,
+            &self.chain,
+            &self.points,
+            self.object_stiffness.as_ref(),
+            self.options,
+            self.method,
+            q,
+            &mut self.step,
+        )
+        .map_err(|e| e.to_string())?;
+        k_j.copy_from(&solution.joint_stiffness);
+        Ok(())
+    }
+}
+
+impl Scenario {
+    /// Simulates the scenario with `method` (default: the file's), calling `progress`
+    /// with the fraction done.
+    ///
+    /// # Errors
+    /// A missing `[simulation]`, bad simulation fields (naming them), solver and
+    /// dynamics errors.
+    pub fn simulate(&self, method: Option<Method>, progress: impl FnMut(f64)) -> Result<Outcome> {
+        self.simulate_scaled(method, 1.0, progress)
+    }
+
+    /// As [`Scenario::simulate`], with every external force scaled by `scale` (the
+    /// small-force checks of the linear statics).
+    ///
+    /// # Errors
+    /// As [`Scenario::simulate`].
+    pub fn simulate_scaled(&self, method: Option<Method>, scale: f64, progress: impl FnMut(f64)) -> Result<Outcome> {
+        let name = self.name();
+        let field = |field: &str, message: String| Error::Field {
+            file: name.clone(),
+            field: field.to_owned(),
+            message,
+        };
+        let dyn_err = |source| Error::Dynamics {
+            file: name.clone(),
+            source: Box::new(source),
+        };
+        let sim = self
+            .file
+            .simulation
+            .as_ref()
+            .ok_or_else(|| field("[simulation]", "is missing: nothing to simulate".into()))?;
+        let method = method.unwrap_or(self.method);
+        let m = self.chain.nq();
+        let l = self.space().dim();
+        let dt = sim.dt.unwrap_or(DEFAULT_DT);
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(field("[simulation] dt", format!("must be positive, got {dt}")));
+        }
+        if !(sim.duration.is_finite() && sim.duration >= 0.0) {
+            return Err(field("[simulation] duration", format!("must be non-negative, got {}", sim.duration)));
+        }
+        let damping = match &sim.damping {
+            Some(spec) => square(spec, m, &name, "[simulation] damping")?,
+            None => DMatrix::zeros(m, m),
+        };
+        let integrator = match sim.integrator.as_deref() {
+            None | Some("rk4") => Integrator::Rk4,
+            Some("symplectic") => Integrator::SemiImplicitEuler,
+            Some(other) => {
+                return Err(field("[simulation] integrator", format!("must be \"rk4\" or \"symplectic\", got \"{other}\"")));
+            }
+        };
+        let mut step = Step::new(&self.chain, &self.points);
+        let initial = solve_points(
+            &name,
+            &self.chain,
+            &self.points,
+            self.object_stiffness.as_ref(),
+            self.options,
+            method,
+            &self.q,
+            &mut step,
+        )?;
+
+        let model = Model::new(&self.chain);
+        let mut simulation = Simulation::new(model, self.space()).with_integrator(integrator);
+        if let Some(g) = sim.gravity {
+            simulation = simulation.with_gravity(Vector3::from(g)).map_err(dyn_err)?;
+        }
+        if let Some(k_o) = &self.object_stiffness {
+            let mut object = Object::new(
+                self.points.contact.point,
+                self.points.contact.rotation,
+                self.space(),
+                k_o.clone(),
+            )
+            .map_err(dyn_err)?;
+            if let Some(d) = self.file.object.as_ref().and_then(|o| o.damping.as_ref()) {
+                object = object
+                    .with_damping(square(d, l, &name, "[object] damping")?)
+                    .map_err(dyn_err)?;
+            }
+            simulation = simulation.with_object(object).map_err(dyn_err)?;
+        }
+        let mut forces = Vec::new();
+        for (i, f) in sim.forces.iter().enumerate() {
+            let label = format!("[[simulation.force]] #{} ({})", i + 1, f.at);
+            let point = self
+                .points
+                .iter()
+                .find(|p| p.name == f.at)
+                .ok_or_else(|| field(&format!("{label} at"), format!("no point is named '{}'", f.at)))?;
+            if f.value.len() != l || f.value.iter().any(|v| !v.is_finite()) {
+                return Err(field(&format!("{label} value"), format!("must be {l} finite values (the task dimension)")));
+            }
+            let value: Vec<f64> = f.value.iter().map(|v| v * scale).collect();
+            simulation = simulation
+                .with_force(ExternalForce {
+                    point: point.point,
+                    rotation: point.rotation,
+                    value: DVector::from_column_slice(&value),
+                    start: f.start,
+                })
+                .map_err(dyn_err)?;
+            forces.push((f.at.clone(), value, f.start));
+        }
+        let mut controller = Controller::new(
+            initial.joint_stiffness.clone(),
+            damping,
+            DVector::from_column_slice(&self.q),
+        )
+        .with_gravity_compensation(sim.gravity_compensation);
+        if sim.resolve.unwrap_or(true) {
+            controller = controller.with_schedule(Box::new(Resolve {
+                file: name.clone(),
+                chain: self.chain.clone(),
+                points: self.points.clone(),
+                object_stiffness: self.object_stiffness.clone(),
+                options: self.options,
+                method,
+                step,
+            }));
+        }
+        simulation = simulation.with_controller(controller).map_err(dyn_err)?;
+        for p in self.points.iter() {
+            simulation = simulation
+                .with_tracked(TrackedPoint {
+                    name: p.name.clone(),
+                    point: p.point,
+                    rotation: p.rotation,
+                })
+                .map_err(dyn_err)?;
+        }
+        let v0 = vec![0.0; m];
+        let trace = simulation
+            .run(&self.q, &v0, sim.duration, dt, progress)
+            .map_err(dyn_err)?;
+        let summary = Summary {
+            method: method.name().to_owned(),
+            points: self
+                .points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| PointSummary {
+                    name: p.name.clone(),
+                    final_displacement: trace
+                        .displacement
+                        .last()
+                        .map(|d| d[i].iter().copied().collect())
+                        .unwrap_or_default(),
+                    max_toward_obstacle: None,
+                    min_distance: None,
+                })
+                .collect(),
+            collided: false,
+        };
+        Ok(Outcome {
+            method,
+            initial,
+            trace,
+            summary,
+            forces,
+        })
+    }
+}
