@@ -59,6 +59,14 @@ pub enum Error {
         /// The solver's error.
         source: solver::Error,
     },
+    /// Obstacles or link shapes failed.
+    #[error("{file}: {source}")]
+    Geometry {
+        /// The scenario file.
+        file: String,
+        /// The geometry error (it names the mesh file, link or obstacle).
+        source: Box<geometry::Error>,
+    },
     /// The dynamics simulation failed.
     #[error("{file}: {source}")]
     Dynamics {

@@ -456,28 +456,42 @@ impl Scenario {
     /// As [`solve_points`].
     pub fn solve(&self, method: Option<Method>) -> Result<crate::SolveReport> {
         let method = method.unwrap_or(self.method);
+        let mut warnings: Vec<String> = self
+            .robot
+            .warnings
+            .iter()
+            .map(ToString::to_string)
+            .collect();
         let mut step = Step::new(&self.chain, &self.points);
+        let (points, chosen) = match self.obstacles()? {
+            None => (self.points.clone(), Vec::new()),
+            Some(mut obstacles) => {
+                let poses = fk(&self.chain, &mut step.data, &self.q).map_err(|source| {
+                    Error::Kinematics {
+                        file: self.name(),
+                        source: Box::new(source),
+                    }
+                })?;
+                obstacles.update(&self.name(), poses)?;
+                warnings.extend(obstacles.warnings(&self.chain));
+                (
+                    obstacles.points(&self.points),
+                    obstacles.chosen(&self.chain),
+                )
+            }
+        };
         let solution = solve_points(
             &self.name(),
             &self.chain,
-            &self.points,
+            &points,
             self.object_stiffness.as_ref(),
             self.options,
             method,
             &self.q,
             &mut step,
         )?;
-        let warnings = self
-            .robot
-            .warnings
-            .iter()
-            .map(ToString::to_string)
-            .collect();
         Ok(crate::SolveReport::new(
-            &solution,
-            &self.points,
-            Vec::new(),
-            warnings,
+            &solution, &points, chosen, warnings,
         ))
     }
 }

@@ -4,13 +4,18 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 
-use dynamics::{Controller, ExternalForce, Integrator, Model, Object, Simulation, StiffnessSchedule, Trace, TrackedPoint};
+use dynamics::{
+    Controller, ExternalForce, Integrator, Model, Object, Simulation, StiffnessSchedule, Trace,
+    TrackedPoint,
+};
 use kinematics::Chain;
 use solver::{Method, Options, Solution};
 use virtual_arm::Points;
 
 use crate::error::{Error, Result};
-use crate::scenario::{solve_points, square, Scenario, Step};
+use crate::obstacles::Obstacles;
+use crate::scenario::{Scenario, Step, solve_points, square};
+use kinematics::fk;
 
 /// Default integration step [s] (DESIGN.md's scenario example).
 pub const DEFAULT_DT: f64 = 1e-4;
@@ -53,14 +58,39 @@ pub struct Outcome {
     pub summary: Summary,
     /// The forces applied (point name, value, start).
     pub forces: Vec<(String, Vec<f64>, f64)>,
+    /// The points simulated (with the obstacle points chosen at the start).
+    pub points: Points,
+    /// Distances to the obstacles over the run (`None` without obstacles).
+    pub clearance: Option<Clearance>,
 }
+
+/// Distances to the obstacles at every recorded time of a run.
+#[derive(Debug, Clone)]
+pub struct Clearance {
+    /// Obstacle names.
+    pub obstacles: Vec<String>,
+    /// Per record, per obstacle: the smallest distance of any link [m].
+    pub per_obstacle: Vec<Vec<f64>>,
+    /// Per point: the smallest distance of its link to any obstacle over the run [m].
+    pub min_point: Vec<f64>,
+    /// Per point: how much its link approached its nearest obstacle (the one nearest at
+    /// the start) at most [m].
+    pub approach: Vec<f64>,
+    /// Whether any link touched or entered an obstacle.
+    pub collided: bool,
+}
+
+/// Time between trace records [s]: 1 ms, the paper's plots' resolution.
+pub const RECORD_PERIOD: f64 = 1e-3;
 
 /// Re-solves `K_j` from the current configuration every control step.
 #[derive(Debug)]
 struct Resolve {
     file: String,
     chain: Chain,
+    /// The explicit points and the contact; chosen obstacle points are added per step.
     points: Points,
+    obstacles: Option<Obstacles>,
     object_stiffness: Option<DMatrix<f64>>,
     options: Options,
     method: Method,
@@ -74,10 +104,18 @@ impl StiffnessSchedule for Resolve {
         q: &[f64],
         k_j: &mut DMatrix<f64>,
     ) -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let points = match &mut self.obstacles {
+            None => None,
+            Some(obstacles) => {
+                let poses = fk(&self.chain, &mut self.step.data, q)?;
+                obstacles.update(&self.file, poses)?;
+                Some(obstacles.points(&self.points))
+            }
+        };
         let solution = solve_points(
             &self.file,
             &self.chain,
-            &self.points,
+            points.as_ref().unwrap_or(&self.points),
             self.object_stiffness.as_ref(),
             self.options,
             self.method,
@@ -91,6 +129,70 @@ impl StiffnessSchedule for Resolve {
 }
 
 impl Scenario {
+    /// Distances to the obstacles along a trace.
+    fn clearance(
+        &self,
+        obstacles: &mut Obstacles,
+        points: &Points,
+        trace: &Trace,
+    ) -> Result<Clearance> {
+        let name = self.name();
+        let mut data = kinematics::Data::new(&self.chain);
+        let n = obstacles.scene.obstacle_count();
+        let mut per_obstacle = Vec::with_capacity(trace.len());
+        let mut min_point = vec![f64::INFINITY; points.len()];
+        let mut approach = vec![0.0f64; points.len()];
+        let mut start: Vec<Option<(usize, f64)>> = Vec::new();
+        let mut collided = false;
+        for q in &trace.q {
+            let poses =
+                fk(&self.chain, &mut data, q.as_slice()).map_err(|source| Error::Kinematics {
+                    file: name.clone(),
+                    source: Box::new(source),
+                })?;
+            let geo = |source| Error::Geometry {
+                file: name.clone(),
+                source: Box::new(source),
+            };
+            geometry::distances(&obstacles.scene, poses, &mut obstacles.distances).map_err(geo)?;
+            let mut row = vec![f64::INFINITY; n];
+            for p in obstacles.distances.pairs() {
+                row[p.obstacle] = row[p.obstacle].min(p.distance);
+                collided |= p.distance <= 0.0;
+            }
+            per_obstacle.push(row);
+            if start.is_empty() {
+                start = points
+                    .iter()
+                    .map(|p| obstacles.nearest(p.point.link))
+                    .collect();
+            }
+            for (i, p) in points.iter().enumerate() {
+                if let Some((_, d)) = obstacles.nearest(p.point.link) {
+                    min_point[i] = min_point[i].min(d);
+                }
+                if let Some((o, d0)) = start[i] {
+                    let d = obstacles
+                        .distances
+                        .pairs()
+                        .iter()
+                        .find(|x| x.link == p.point.link && x.obstacle == o)
+                        .map_or(d0, |x| x.distance);
+                    approach[i] = approach[i].max(d0 - d);
+                }
+            }
+        }
+        Ok(Clearance {
+            obstacles: (0..n)
+                .map(|i| obstacles.scene.obstacle_name(i).to_owned())
+                .collect(),
+            per_obstacle,
+            min_point,
+            approach,
+            collided,
+        })
+    }
+
     /// Simulates the scenario with `method` (default: the file's), calling `progress`
     /// with the fraction done.
     ///
@@ -106,7 +208,12 @@ impl Scenario {
     ///
     /// # Errors
     /// As [`Scenario::simulate`].
-    pub fn simulate_scaled(&self, method: Option<Method>, scale: f64, progress: impl FnMut(f64)) -> Result<Outcome> {
+    pub fn simulate_scaled(
+        &self,
+        method: Option<Method>,
+        scale: f64,
+        progress: impl FnMut(f64),
+    ) -> Result<Outcome> {
         let name = self.name();
         let field = |field: &str, message: String| Error::Field {
             file: name.clone(),
@@ -127,10 +234,16 @@ impl Scenario {
         let l = self.space().dim();
         let dt = sim.dt.unwrap_or(DEFAULT_DT);
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(field("[simulation] dt", format!("must be positive, got {dt}")));
+            return Err(field(
+                "[simulation] dt",
+                format!("must be positive, got {dt}"),
+            ));
         }
         if !(sim.duration.is_finite() && sim.duration >= 0.0) {
-            return Err(field("[simulation] duration", format!("must be non-negative, got {}", sim.duration)));
+            return Err(field(
+                "[simulation] duration",
+                format!("must be non-negative, got {}", sim.duration),
+            ));
         }
         let damping = match &sim.damping {
             Some(spec) => square(spec, m, &name, "[simulation] damping")?,
@@ -140,14 +253,31 @@ impl Scenario {
             None | Some("rk4") => Integrator::Rk4,
             Some("symplectic") => Integrator::SemiImplicitEuler,
             Some(other) => {
-                return Err(field("[simulation] integrator", format!("must be \"rk4\" or \"symplectic\", got \"{other}\"")));
+                return Err(field(
+                    "[simulation] integrator",
+                    format!("must be \"rk4\" or \"symplectic\", got \"{other}\""),
+                ));
             }
         };
         let mut step = Step::new(&self.chain, &self.points);
+        let mut obstacles = self.obstacles()?;
+        let points = match &mut obstacles {
+            None => self.points.clone(),
+            Some(o) => {
+                let poses = fk(&self.chain, &mut step.data, &self.q).map_err(|source| {
+                    Error::Kinematics {
+                        file: name.clone(),
+                        source: Box::new(source),
+                    }
+                })?;
+                o.update(&name, poses)?;
+                o.points(&self.points)
+            }
+        };
         let initial = solve_points(
             &name,
             &self.chain,
-            &self.points,
+            &points,
             self.object_stiffness.as_ref(),
             self.options,
             method,
@@ -178,13 +308,17 @@ impl Scenario {
         let mut forces = Vec::new();
         for (i, f) in sim.forces.iter().enumerate() {
             let label = format!("[[simulation.force]] #{} ({})", i + 1, f.at);
-            let point = self
-                .points
-                .iter()
-                .find(|p| p.name == f.at)
-                .ok_or_else(|| field(&format!("{label} at"), format!("no point is named '{}'", f.at)))?;
+            let point = points.iter().find(|p| p.name == f.at).ok_or_else(|| {
+                field(
+                    &format!("{label} at"),
+                    format!("no point is named '{}'", f.at),
+                )
+            })?;
             if f.value.len() != l || f.value.iter().any(|v| !v.is_finite()) {
-                return Err(field(&format!("{label} value"), format!("must be {l} finite values (the task dimension)")));
+                return Err(field(
+                    &format!("{label} value"),
+                    format!("must be {l} finite values (the task dimension)"),
+                ));
             }
             let value: Vec<f64> = f.value.iter().map(|v| v * scale).collect();
             simulation = simulation
@@ -208,6 +342,7 @@ impl Scenario {
                 file: name.clone(),
                 chain: self.chain.clone(),
                 points: self.points.clone(),
+                obstacles: obstacles.clone(),
                 object_stiffness: self.object_stiffness.clone(),
                 options: self.options,
                 method,
@@ -215,7 +350,8 @@ impl Scenario {
             }));
         }
         simulation = simulation.with_controller(controller).map_err(dyn_err)?;
-        for p in self.points.iter() {
+        simulation = simulation.with_record_every(((RECORD_PERIOD / dt).round() as usize).max(1));
+        for p in points.iter() {
             simulation = simulation
                 .with_tracked(TrackedPoint {
                     name: p.name.clone(),
@@ -228,10 +364,13 @@ impl Scenario {
         let trace = simulation
             .run(&self.q, &v0, sim.duration, dt, progress)
             .map_err(dyn_err)?;
+        let clearance = match &mut obstacles {
+            Some(o) => Some(self.clearance(o, &points, &trace)?),
+            None => None,
+        };
         let summary = Summary {
             method: method.name().to_owned(),
-            points: self
-                .points
+            points: points
                 .iter()
                 .enumerate()
                 .map(|(i, p)| PointSummary {
@@ -241,11 +380,11 @@ impl Scenario {
                         .last()
                         .map(|d| d[i].iter().copied().collect())
                         .unwrap_or_default(),
-                    max_toward_obstacle: None,
-                    min_distance: None,
+                    max_toward_obstacle: clearance.as_ref().map(|c| c.approach[i]),
+                    min_distance: clearance.as_ref().map(|c| c.min_point[i]),
                 })
                 .collect(),
-            collided: false,
+            collided: clearance.as_ref().is_some_and(|c| c.collided),
         };
         Ok(Outcome {
             method,
@@ -253,6 +392,8 @@ impl Scenario {
             trace,
             summary,
             forces,
+            points,
+            clearance,
         })
     }
 }

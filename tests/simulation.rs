@@ -6,17 +6,29 @@ use multipoint::{Outcome, Scenario};
 use nalgebra::DVector;
 
 fn scenario(name: &str) -> Scenario {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/scenarios").join(name);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("robots/scenarios")
+        .join(name);
     Scenario::load(path).unwrap()
 }
 
 /// `C_true f` over all targeted rows, for the forces the run applied.
 fn statics(s: &Scenario, out: &Outcome) -> DVector<f64> {
-    let c = out.initial.evaluation.true_compliance.clone().expect("bounded");
+    let c = out
+        .initial
+        .evaluation
+        .true_compliance
+        .clone()
+        .expect("bounded");
     let blocks = s.points.row_blocks();
     let mut f = DVector::zeros(c.nrows());
     for (name, value, _) in &out.forces {
-        let (i, p) = s.points.iter().enumerate().find(|(_, p)| &p.name == name).unwrap();
+        let (i, p) = s
+            .points
+            .iter()
+            .enumerate()
+            .find(|(_, p)| &p.name == name)
+            .unwrap();
         for (k, &row) in p.rows.iter().enumerate() {
             f[blocks[i].start + k] += value[row];
         }
@@ -27,7 +39,11 @@ fn statics(s: &Scenario, out: &Outcome) -> DVector<f64> {
 /// The simulated final displacement over the same rows.
 fn simulated(s: &Scenario, out: &Outcome) -> DVector<f64> {
     let last = out.trace.displacement.last().unwrap();
-    let rows = s.points.iter().enumerate().flat_map(|(i, p)| p.rows.iter().map(move |&r| last[i][r]));
+    let rows = s
+        .points
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| p.rows.iter().map(move |&r| last[i][r]));
     DVector::from_iterator(s.points.target_rows(), rows)
 }
 
@@ -62,10 +78,21 @@ fn link_point_force_matches_linear_statics_up_to_second_order() {
     for method in [Method::Paper, Method::Exact] {
         let small = deviation(&s, method, 0.1);
         let large = deviation(&s, method, 1.0);
-        println!("{}: deviation {small:.3e} at 0.1 N, {large:.3e} at 1 N", method.name());
-        assert!(small < 0.01, "{}: deviation {small} at 0.1 N", method.name());
+        println!(
+            "{}: deviation {small:.3e} at 0.1 N, {large:.3e} at 1 N",
+            method.name()
+        );
+        assert!(
+            small < 0.01,
+            "{}: deviation {small} at 0.1 N",
+            method.name()
+        );
         let ratio = large / small;
-        assert!((6.0..16.0).contains(&ratio), "{}: deviation does not scale like a second-order term: ratio {ratio}", method.name());
+        assert!(
+            (6.0..16.0).contains(&ratio),
+            "{}: deviation does not scale like a second-order term: ratio {ratio}",
+            method.name()
+        );
     }
 }
 
@@ -76,15 +103,26 @@ fn paper_contact_point_results() {
     let s = scenario("planar8_contact.toml");
     let d = |m| {
         let out = s.simulate(Some(m), |_| {}).unwrap();
-        out.summary.points.last().unwrap().final_displacement.clone()
+        out.summary
+            .points
+            .last()
+            .unwrap()
+            .final_displacement
+            .clone()
     };
     let paper = d(Method::Paper);
     let active = d(Method::ActiveStiffness);
     // 10 N is past the linear range: the nonlinear deviation is a few per cent (the
     // `reproduce` table states it), so "holds" means within 5 %.
     let close = |got: f64, want: f64| (got - want).abs() <= 0.05 * want.abs();
-    assert!(close(paper[0], 0.010) && close(paper[1], -0.050), "method: {paper:?}");
-    assert!(close(active[0], 0.005) && close(active[1], -0.025), "active stiffness: {active:?}");
+    assert!(
+        close(paper[0], 0.010) && close(paper[1], -0.050),
+        "method: {paper:?}"
+    );
+    assert!(
+        close(active[0], 0.005) && close(active[1], -0.025),
+        "active stiffness: {active:?}"
+    );
 }
 
 /// Figs. 6 and 7: f = [-10, -10, 0] N at the link-4 point (its frame; its -y points at the
@@ -101,5 +139,8 @@ fn paper_link_point_results() {
     let active = toward(Method::ActiveStiffness);
     println!("toward the obstacle: method {paper:.4} m, active stiffness {active:.4} m");
     assert!(paper > 0.0 && paper < 0.012, "method: {paper}");
-    assert!(paper <= active / 5.0, "method {paper} vs active stiffness {active}");
+    assert!(
+        paper <= active / 5.0,
+        "method {paper} vs active stiffness {active}"
+    );
 }

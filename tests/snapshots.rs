@@ -92,4 +92,6 @@ snapshot_all_methods! {
     planar8_free_end => "planar8_free_end.toml",
     planar3_overdetermined => "planar3_overdetermined.toml",
     iiwa14_elbow => "iiwa14_elbow.toml",
+    planar8_obstacle => "planar8_obstacle.toml",
+    iiwa14_obstacle => "iiwa14_obstacle.toml",
 }
