@@ -54,6 +54,12 @@ fn text(report: &SolveReport) -> String {
         let e = if e < 1e-9 { 0.0 } else { e };
         s += &format!("compliance_error {e:.5e}\n");
     }
+    for c in &report.chosen_points {
+        s += &format!(
+            "chosen {} on {} at [{:.4}, {:.4}, {:.4}] distance {:.4} normal [{:.4}, {:.4}, {:.4}]\n",
+            c.name, c.link, c.point[0], c.point[1], c.point[2], c.distance, c.normal[0], c.normal[1], c.normal[2]
+        );
+    }
     s += &format!(
         "K_j\n{}\nK\n{}\n",
         matrix(&report.joint_stiffness),
