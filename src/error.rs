@@ -59,6 +59,22 @@ pub enum Error {
         /// The solver's error.
         source: solver::Error,
     },
+    /// Obstacles or link shapes failed.
+    #[error("{file}: {source}")]
+    Geometry {
+        /// The scenario file.
+        file: String,
+        /// The geometry error (it names the mesh file, link or obstacle).
+        source: Box<geometry::Error>,
+    },
+    /// The dynamics simulation failed.
+    #[error("{file}: {source}")]
+    Dynamics {
+        /// The scenario file.
+        file: String,
+        /// The dynamics error.
+        source: Box<dynamics::Error>,
+    },
 }
 
 /// Shorthand for results of the facade.
