@@ -78,6 +78,29 @@ fn hestenes(x: &mut [f64], p: usize, q: usize, v: &mut [f64]) -> Option<()> {
     None
 }
 
+/// `R^-1` of an upper-triangular R by back substitution (n^3 / 6 multiplications; nalgebra's
+/// general triangular solve against the identity costs several times more at these sizes).
+/// `None` if a diagonal entry is zero.
+fn upper_triangular_inverse(r: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = r.nrows();
+    let rd = r.as_slice();
+    if (0..n).any(|i| rd[i * n + i] == 0.0) {
+        return None;
+    }
+    let mut inv = DMatrix::zeros(n, n);
+    let id = inv.as_mut_slice();
+    // Column j of R^-1 solves R x = e_j; x is zero below row j.
+    for j in 0..n {
+        let col = &mut id[j * n..(j + 1) * n];
+        col[j] = 1.0 / rd[j * n + j];
+        for i in (0..j).rev() {
+            let s: f64 = (i + 1..=j).map(|k| rd[k * n + i] * col[k]).sum();
+            col[i] = -s / rd[i * n + i];
+        }
+    }
+    Some(inv)
+}
+
 /// `x <- (I - beta v v^T) x`.
 fn reflect(x: &mut [f64], v: &[f64], beta: f64) {
     let dot: f64 = x.iter().zip(v).map(|(a, b)| a * b).sum();
@@ -356,7 +379,7 @@ impl Factors {
     /// The factors straight from `X P = Q R` when R certifies full rank.
     fn certified(qr: &PivotedQr, transposed: bool, rank_tolerance: f64) -> Option<Self> {
         let n = qr.r.ncols();
-        let r_inv = qr.r.solve_upper_triangular(&DMatrix::identity(n, n))?;
+        let r_inv = upper_triangular_inverse(&qr.r)?;
         let bound = qr.r.norm() * r_inv.norm() * rank_tolerance;
         // `is_finite` also rejects a NaN or infinity from a near-singular R.
         if !bound.is_finite() || bound >= 1.0 {
@@ -414,7 +437,7 @@ impl Factors {
             return None;
         }
         let cod = PivotedQr::new(qr.r.rows(0, k).transpose());
-        let l_inv = cod.r.solve_upper_triangular(&DMatrix::identity(k, k))?;
+        let l_inv = upper_triangular_inverse(&cod.r)?;
         let bound = qr.r.norm() * l_inv.norm() * rank_tolerance;
         if !bound.is_finite() || bound >= 1.0 {
             return None;
@@ -719,6 +742,22 @@ pub(crate) fn mul_tr(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn upper_triangular_inverse_inverts() {
+        let r = DMatrix::from_fn(5, 5, |i, j| {
+            if j >= i {
+                1.0 + (i * 5 + j) as f64 * 0.1
+            } else {
+                0.0
+            }
+        });
+        let inv = upper_triangular_inverse(&r).unwrap();
+        approx::assert_relative_eq!(&r * &inv, DMatrix::identity(5, 5), epsilon = 1e-12);
+        let mut singular = r.clone();
+        singular[(3, 3)] = 0.0;
+        assert!(upper_triangular_inverse(&singular).is_none());
+    }
 
     #[test]
     fn small_products_match_nalgebra() {
