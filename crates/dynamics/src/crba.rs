@@ -64,26 +64,64 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
         };
     }
     data.mass.fill(0.0);
-    let segs = &model.segments;
     let nv = model.nv();
-    let mass = data.mass.as_mut_slice(); // column-major: (r, c) at r + c nv
-    for i in (0..segs.len()).rev() {
-        let si = &segs[i];
-        let ic = data.composite[i];
-        // F = Ic_i S_i, the force that a unit acceleration of joint i needs.
-        let f = ic.mul_motion(&data.u[i]);
-        let (vi, mi) = (si.variable, si.multiplier);
-        mass[vi + vi * nv] += mi * mi * data.u[i].dot(&f);
-        let mut j = i;
-        while let Some(p) = segs[j].parent {
-            j = p;
-            let sj = &segs[j];
-            let value = mi * sj.multiplier * data.u[j].dot(&f);
-            mass[vi + sj.variable * nv] += value;
-            mass[sj.variable + vi * nv] += value;
-        }
-        if let Some(p) = si.parent {
+    let (parents, vars, mults) = (&model.parents, &model.variables, &model.multipliers);
+    let n = parents.len();
+    // Composites inwards (children have larger indices), then F_k = Ic_k S_k.
+    for i in (0..n).rev() {
+        if let Some(p) = parents[i] {
+            let ic = data.composite[i];
             data.composite[p] = data.composite[p].add(&ic);
+        }
+    }
+    for k in 0..n {
+        data.f[k] = data.composite[k].mul_motion(&data.u[k]);
+    }
+    let mass = data.mass.as_mut_slice(); // column-major: (r, c) at r + c nv
+    match &model.subtree_end {
+        // Segment i is variable i: M[k, i] = S_i · F_k for k in i's subtree, a contiguous
+        // range below the diagonal of column i.
+        Some(ends) => {
+            for i in 0..n {
+                let si = &data.u[i];
+                let column = &mut mass[i * nv..(i + 1) * nv];
+                for (m, f) in column[i..ends[i]].iter_mut().zip(&data.f[i..ends[i]]) {
+                    *m = si.dot(f);
+                }
+            }
+            // Mirror tile by tile (strided writes in the loop above cost more than the
+            // products).
+            mirror_lower_to_upper(mass, nv);
+        }
+        // Otherwise walk each segment's ancestors.
+        None => {
+            for i in 0..n {
+                let (f, vi, mi) = (&data.f[i], vars[i], mults[i]);
+                mass[vi + vi * nv] += mi * mi * data.u[i].dot(f);
+                let mut j = i;
+                while let Some(p) = parents[j] {
+                    j = p;
+                    let value = mi * mults[j] * data.u[j].dot(f);
+                    let vj = vars[j];
+                    mass[vi + vj * nv] += value;
+                    mass[vj + vi * nv] += value;
+                }
+            }
+        }
+    }
+}
+
+/// Copies the strict lower triangle of the column-major `nv × nv` matrix onto the upper
+/// one, in square tiles.
+fn mirror_lower_to_upper(m: &mut [f64], nv: usize) {
+    const TILE: usize = 8;
+    for c0 in (0..nv).step_by(TILE) {
+        for r0 in (c0..nv).step_by(TILE) {
+            for c in c0..(c0 + TILE).min(nv) {
+                for r in r0.max(c + 1)..(r0 + TILE).min(nv) {
+                    m[c + r * nv] = m[r + c * nv];
+                }
+            }
         }
     }
 }

@@ -46,6 +46,16 @@ pub struct SegmentModel {
 pub struct Model {
     pub(crate) chain: Chain,
     pub(crate) segments: Vec<SegmentModel>,
+    /// `segments[i].parent`, compact for the O(n²) CRBA walk.
+    pub(crate) parents: Vec<Option<usize>>,
+    /// `segments[i].variable`, compact.
+    pub(crate) variables: Vec<usize>,
+    /// `segments[i].multiplier`, compact.
+    pub(crate) multipliers: Vec<f64>,
+    /// When segment i drives variable i alone (no mimic) and every subtree occupies a
+    /// contiguous index range (a preorder numbering, as a serial chain has): one past the
+    /// last segment of the subtree rooted at each segment.
+    pub(crate) subtree_end: Option<Vec<usize>>,
     pub(crate) damping: DVector<f64>,
     /// Every variable drives exactly one segment (no mimic joints): ABA applies.
     pub(crate) one_segment_per_variable: bool,
@@ -85,6 +95,24 @@ fn inertial_in_segment(
         trans: align.tr_mul(&x.trans),
     };
     RigidInertia::from_com(i.mass, &i.com, &i.inertia).to_parent(&x)
+}
+
+/// The subtree ranges `[i, end_i)` if the numbering is a preorder. Every segment lying
+/// inside its parent's range (of the subtree's size) suffices: by induction it then lies
+/// in every ancestor's, and a range of size n holding n descendants holds nothing else.
+fn preorder_subtree_ends(segments: &[SegmentModel]) -> Option<Vec<usize>> {
+    let n = segments.len();
+    let mut size = vec![1usize; n];
+    for i in (0..n).rev() {
+        if let Some(p) = segments[i].parent {
+            size[p] += size[i];
+        }
+    }
+    let inside = segments
+        .iter()
+        .enumerate()
+        .all(|(k, s)| s.parent.is_none_or(|p| p < k && k < p + size[p]));
+    inside.then(|| (0..n).map(|i| i + size[i]).collect())
 }
 
 impl Model {
@@ -149,8 +177,17 @@ impl Model {
                 .iter()
                 .enumerate()
                 .all(|(k, v)| segments[v.segment].variable == k);
+        // As many segments as variables means no mimic segments, so every multiplier is
+        // the own joint's 1.
+        let identity = segments.len() == chain.nv()
+            && segments.iter().enumerate().all(|(i, s)| s.variable == i);
+        let subtree_end = preorder_subtree_ends(&segments).filter(|_| identity);
         let mut model = Model {
             chain: chain.clone(),
+            subtree_end,
+            parents: segments.iter().map(|s| s.parent).collect(),
+            variables: segments.iter().map(|s| s.variable).collect(),
+            multipliers: segments.iter().map(|s| s.multiplier).collect(),
             segments,
             damping,
             one_segment_per_variable,
