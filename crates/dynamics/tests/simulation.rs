@@ -7,8 +7,8 @@ use common::chain;
 use dynamics::{
     Controller, Error, Integrator, Model, Object, Simulation, StiffnessSchedule, TrackedPoint,
 };
-use kinematics::{LinkPoint, TaskSpace};
-use nalgebra::{DMatrix, DVector, Rotation3, Vector3, dvector};
+use kinematics::{Inertial, LinkPoint, TaskSpace};
+use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3, dvector};
 
 /// The brief's bar: total energy within 1e-6 of the energy exchanged (the largest kinetic
 /// energy seen), RK4 at dt = 1e-4 over 1 s.
@@ -73,12 +73,19 @@ fn energy_is_conserved_with_the_object_spring() {
         TaskSpace::Planar,
         k,
     )
-    .unwrap();
+    .unwrap()
+    // With a 0.2 kg body hanging 5 cm beyond the contact point.
+    .with_mass(Inertial {
+        mass: 0.2,
+        com: Vector3::new(0.05, 0.0, 0.0),
+        inertia: Matrix3::from_diagonal(&Vector3::new(1e-4, 2e-4, 2e-4)),
+    });
     let sim = Simulation::new(Model::new(&planar), TaskSpace::Planar)
         .with_gravity(Vector3::new(0.0, -9.81, 0.0))
         .unwrap()
         .with_object(object)
         .unwrap();
+    approx::assert_relative_eq!(sim.model().moving_mass(), 2.3 + 0.2, epsilon = 1e-12);
     let (drift, scale) = energy_drift(sim, &[0.3, -0.4, 0.9], &[1.0, -0.5, 2.0]);
     assert!(
         scale > 0.1 && drift <= ENERGY_TOL * scale,
