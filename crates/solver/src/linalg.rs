@@ -143,7 +143,11 @@ impl PivotedQr {
         let norm = x.norm();
         let mut perm: Vec<usize> = (0..q).collect();
         // Squared norms of each column's remaining rows, and their value when last exact.
-        let mut partial: Vec<f64> = x.column_iter().map(|c| c.norm_squared()).collect();
+        let mut partial: Vec<f64> = x
+            .as_slice()
+            .chunks_exact(p)
+            .map(|c| c.iter().map(|e| e * e).sum())
+            .collect();
         let mut full = partial.clone();
         // Householder vectors v_k (length p - k, stored full length) and their 2 / |v|^2.
         let mut vs = vec![0.0; p * q];
@@ -162,7 +166,13 @@ impl PivotedQr {
                 partial.swap(k, best);
                 full.swap(k, best);
             }
-            let col_norm = best_norm2.sqrt();
+            // The pivot's norm exactly (the downdated value only chose it): the reflection
+            // must map this column onto alpha e_k.
+            let col_norm = x.as_slice()[k * p + k..(k + 1) * p]
+                .iter()
+                .map(|e| e * e)
+                .sum::<f64>()
+                .sqrt();
             if col_norm == 0.0 {
                 continue; // all remaining columns are zero: R's trailing block is zero
             }
@@ -172,15 +182,18 @@ impl PivotedQr {
                 col_norm
             };
             let data = x.as_mut_slice();
-            let mut v = data[k * p + k..(k + 1) * p].to_vec();
-            v[0] -= alpha;
-            let beta = 2.0 / v.iter().map(|e| e * e).sum::<f64>();
+            let vk = &mut vs[k * p + k..(k + 1) * p];
+            vk.copy_from_slice(&data[k * p + k..(k + 1) * p]);
+            vk[0] -= alpha;
+            let beta = 2.0 / vk.iter().map(|e| e * e).sum::<f64>();
+            let vk = &vs[k * p + k..(k + 1) * p];
             // Apply H = I - beta v v^T to the remaining columns.
             for j in k + 1..q {
-                reflect(&mut data[j * p + k..(j + 1) * p], &v, beta);
+                reflect(&mut data[j * p + k..(j + 1) * p], vk, beta);
             }
             data[k * p + k] = alpha;
             data[k * p + k + 1..(k + 1) * p].fill(0.0);
+            betas[k] = beta;
             // Downdate the partial norms of rows k+1.. (LAPACK's xGEQP3 recipe): exact after
             // removing row k's entry, recomputed when cancellation has eaten the digits.
             for j in k + 1..q {
@@ -192,8 +205,6 @@ impl PivotedQr {
                     full[j] = partial[j];
                 }
             }
-            vs[k * p + k..(k + 1) * p].copy_from_slice(&v);
-            betas[k] = beta;
         }
         // Q = H_0 ... H_{q-1} [I; 0], accumulated backwards.
         let mut qm = DMatrix::identity(p, q);

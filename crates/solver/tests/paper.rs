@@ -84,6 +84,9 @@ proptest! {
         let p = common::problem(&arms, &targets);
         let s = solver::paper(&p, &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
+        // J_j itself can be ill-conditioned when A and J_1 are not (the fit then amplifies
+        // rounding by cond(J_j)^2): compare routes only where that stays small.
+        prop_assume!(common::condition(&jj) < 1e4);
         prop_assume!(s.realizable);
         let d = arm_target(&p, &s.target_stiffness, &jo);
         let eq30 = solver::fit_realizable(&jj, &d, TOL);
@@ -105,6 +108,9 @@ proptest! {
         let p = common::problem(&arms, &targets);
         let s = solver::paper(&p, &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
+        // J_j itself can be ill-conditioned when A and J_1 are not (the fit then amplifies
+        // rounding by cond(J_j)^2): compare routes only where that stays small.
+        prop_assume!(common::condition(&jj) < 1e4);
         let d = arm_target(&p, &s.target_stiffness, &jo);
         let (t, u) = solver::full_rank_factorization(&jj, TOL);
         prop_assert_eq!(t.ncols(), s.rank);
@@ -129,6 +135,9 @@ proptest! {
         let p = common::problem(&arms, &targets);
         let s = solver::paper(&p, &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
+        // J_j itself can be ill-conditioned when A and J_1 are not (the fit then amplifies
+        // rounding by cond(J_j)^2): compare routes only where that stays small.
+        prop_assume!(common::condition(&jj) < 1e4);
         let g = residual(&p, &s.target_stiffness, &jj, &jo, &s.joint_stiffness);
         // G is a difference of stiffnesses of the size of K* and of the object term
         // J_o^T K_o J_o (which can dwarf K*): rounding is relative to those.
