@@ -1,0 +1,317 @@
+//! criterion benchmarks of whole control steps through the facade, ids `<what>/<model>`:
+//!
+//! - `kinematics/iiwa14_2pt`: `fk` and the two point Jacobians of
+//!   `robots/scenarios/iiwa14_elbow.toml` (contact in the task frame, elbow in its frame),
+//!   the floor under (2);
+//! - `solve_paper/iiwa14_2pt`: `multipoint::solve_points` on the same scenario (fk, virtual
+//!   arms, the paper's solve, evaluation) with a reused `Step`;
+//! - `control_step/iiwa14_obstacle`, `control_step/planar8_obstacle`: fk,
+//!   `Obstacles::update` (distances + selection), `Obstacles::points`, `solve_points`;
+//! - `solve_points/<space>_m<M>_p<P>`: `solve_points` on generated chains of M joints with
+//!   P points (the contact, then points on the links at 1/4, 1/2, 3/4 of the chain):
+//!   spatial `robots/generated/chain<M>.urdf`, planar chains written to a temporary
+//!   directory by this bench. (Not `solve_paper/...`: benches/solver.rs owns those ids for
+//!   synthetic arms, and criterion would mix the two in `target/criterion`.)
+//!
+//! Inputs: a few configurations near each scenario's `q` from a fixed-seed LCG, cycled;
+//! scenarios, `Step`s, obstacles and inputs are built outside the timed closures, and every
+//! input is solved once before timing so that a failing case stops the bench.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use kinematics::{Frame, fk, jacobian_into};
+use multipoint::{Scenario, Step, solve_points};
+use nalgebra::Matrix6xX;
+
+/// Configurations per case, cycled.
+const CONFIGURATIONS: usize = 16;
+
+/// Half-width of the perturbation of each joint around the scenario's `q` [rad].
+const SPREAD: f64 = 0.02;
+
+/// Generated chain sizes for the growth cases.
+const SIZES: [usize; 5] = [8, 16, 32, 64, 128];
+
+/// Knuth's MMIX linear congruential generator, mapped to [0, 1).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [-half, half).
+    fn symmetric(&mut self, half: f64) -> f64 {
+        half * (2.0 * self.next() - 1.0)
+    }
+}
+
+fn robots() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("robots")
+}
+
+/// Configurations within `SPREAD` of `q`.
+fn near(q: &[f64], seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = Lcg(seed);
+    (0..CONFIGURATIONS)
+        .map(|_| q.iter().map(|v| v + rng.symmetric(SPREAD)).collect())
+        .collect()
+}
+
+fn load(name: &str) -> Scenario {
+    let path = robots().join("scenarios").join(name);
+    Scenario::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// One solve of `scenario`'s own points at `q`.
+fn solve_at(s: &Scenario, name: &str, q: &[f64], step: &mut Step) -> solver::Solution {
+    solve_points(
+        name,
+        &s.chain,
+        &s.points,
+        s.object_stiffness.as_ref(),
+        s.options,
+        s.method,
+        q,
+        step,
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// (1) and (2): the 7-joint arm with the contact and the elbow point.
+fn iiwa14_two_points(c: &mut Criterion) {
+    let s = load("iiwa14_elbow.toml");
+    let name = s.name();
+    let qs = near(&s.q, 0x6969_7761_3134);
+    let mut step = Step::new(&s.chain, &s.points);
+    for q in &qs {
+        solve_at(&s, &name, q, &mut step);
+    }
+    assert_eq!(
+        s.points.len(),
+        2,
+        "iiwa14_elbow has the contact and one point"
+    );
+
+    let mut data = kinematics::Data::new(&s.chain);
+    let mut jacobians = [
+        Matrix6xX::zeros(s.chain.nq()),
+        Matrix6xX::zeros(s.chain.nq()),
+    ];
+    let mut i = 0;
+    c.bench_function("kinematics/iiwa14_2pt", |b| {
+        b.iter(|| {
+            i = (i + 1) % qs.len();
+            let poses = fk(&s.chain, &mut data, black_box(&qs[i])).unwrap();
+            for (p, out) in s.points.iter().zip(&mut jacobians) {
+                jacobian_into(&s.chain, poses, &p.point, Frame::Oriented(p.rotation), out).unwrap();
+            }
+            black_box(&jacobians);
+        })
+    });
+
+    let mut i = 0;
+    c.bench_function("solve_paper/iiwa14_2pt", |b| {
+        b.iter(|| {
+            i = (i + 1) % qs.len();
+            black_box(solve_at(&s, &name, black_box(&qs[i]), &mut step))
+        })
+    });
+}
+
+/// (3) and (4): a whole control step with obstacles.
+fn obstacle_step(c: &mut Criterion, id: &str, file: &str, seed: u64) {
+    let s = load(file);
+    let name = s.name();
+    let mut obstacles = s
+        .obstacles()
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
+        .expect("the scenario has obstacles");
+    let qs = near(&s.q, seed);
+    let mut step = Step::new(&s.chain, &s.points);
+    let control_step = |q: &[f64], obstacles: &mut multipoint::Obstacles, step: &mut Step| {
+        let poses = fk(&s.chain, &mut step.data, q).unwrap();
+        obstacles.update(&name, poses).unwrap();
+        let points = obstacles.points(&s.points);
+        let solution = solve_points(
+            &name,
+            &s.chain,
+            &points,
+            s.object_stiffness.as_ref(),
+            s.options,
+            s.method,
+            q,
+            step,
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        (solution, points.len())
+    };
+    // Every input picks the obstacle point, so each timed step solves the same sizes.
+    for q in &qs {
+        let (_, n) = control_step(q, &mut obstacles, &mut step);
+        assert_eq!(n, s.points.len() + 1, "{name}: the policy picks one point");
+    }
+    let mut i = 0;
+    c.bench_function(id, |b| {
+        b.iter(|| {
+            i = (i + 1) % qs.len();
+            black_box(control_step(black_box(&qs[i]), &mut obstacles, &mut step))
+        })
+    });
+}
+
+fn iiwa14_obstacle(c: &mut Criterion) {
+    obstacle_step(
+        c,
+        "control_step/iiwa14_obstacle",
+        "iiwa14_obstacle.toml",
+        0x6f62_7374_3134,
+    );
+}
+
+fn planar8_obstacle(c: &mut Criterion) {
+    obstacle_step(
+        c,
+        "control_step/planar8_obstacle",
+        "planar8_obstacle.toml",
+        0x6f62_7374_0008,
+    );
+}
+
+/// A planar chain of `n` revolute links (about z) of length `1.6 / n` m, named as
+/// robots/planar8.urdf (`base_link`, `link1`.., `joint1`..); no inertials or collisions
+/// (the solve needs neither).
+fn planar_urdf(n: usize) -> String {
+    let length = 1.6 / n as f64;
+    let mut s = format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"planar{n}\">\n  <link name=\"base_link\"/>\n"
+    );
+    for i in 1..=n {
+        s += &format!("  <link name=\"link{i}\"/>\n");
+    }
+    for i in 1..=n {
+        let (parent, x) = if i == 1 {
+            ("base_link".to_owned(), 0.0)
+        } else {
+            (format!("link{}", i - 1), length)
+        };
+        s += &format!(
+            "  <joint name=\"joint{i}\" type=\"revolute\">\n    <parent link=\"{parent}\"/>\n    \
+             <child link=\"link{i}\"/>\n    <origin xyz=\"{x} 0 0\"/>\n    <axis xyz=\"0 0 1\"/>\n    \
+             <limit lower=\"-3.1416\" upper=\"3.1416\" effort=\"100\" velocity=\"10\"/>\n  </joint>\n"
+        );
+    }
+    s + "</robot>\n"
+}
+
+/// The scenario text of a generated chain of `n` joints with `points` points: the
+/// contact, then the first `points - 1` of the links at 1/4, 1/2, 3/4 of the chain, each
+/// targeting every task row.
+fn chain_scenario(spatial: bool, n: usize, points: usize, urdf: &Path, tip_point: f64) -> String {
+    // Base configuration: spatial chains bent at random (±0.8 rad per joint), planar
+    // chains curled as planar8_contact.toml (joint1 up, then the same total turn spread).
+    let mut rng = Lcg(0x6368_6169_6e00 ^ n as u64);
+    let q: Vec<String> = (1..=n)
+        .map(|i| {
+            let v = if spatial {
+                rng.symmetric(0.8)
+            } else if i == 1 {
+                1.0472
+            } else {
+                -0.3491 * 7.0 / (n - 1) as f64
+            };
+            format!("joint{i} = {v}")
+        })
+        .collect();
+    let (space, object, contact, point) = if spatial {
+        (
+            "spatial",
+            "[0.004, 0.004, 0.002, 0.2, 0.2, 0.2]",
+            "[0.002, 0.002, 0.001, 0.1, 0.1, 0.1]",
+            "[0.001, 0.001, 0.001, 0.05, 0.05, 0.05]",
+        )
+    } else {
+        (
+            "planar",
+            "[0.001, 0.005, 0.006]",
+            "[0.001, 0.005, 0.005]",
+            "[0.001, 0.005, 0.001]",
+        )
+    };
+    let mut s = format!(
+        "[robot]\nurdf = {urdf:?}\nbase = \"base_link\"\ntip = \"link{n}\"\n\
+         tip_point = [{tip_point}, 0.0, 0.0]\n\n[state]\nq = {{ {} }}\n\n\
+         [task]\nspace = \"{space}\"\n\n[object]\ncompliance = {object}\n\n\
+         [contact]\ncompliance = {contact}\n",
+        q.join(", ")
+    );
+    for (k, quarter) in [1, 2, 3].into_iter().take(points - 1).enumerate() {
+        s += &format!(
+            "\n[[point]]\nname = \"p{k}\"\nlink = \"link{}\"\ncompliance = {point}\n",
+            n * quarter / 4
+        );
+    }
+    s + "\n[solver]\nmethod = \"paper\"\n"
+}
+
+/// (5): growth over chain size and point count.
+fn growth(c: &mut Criterion) {
+    let dir = std::env::temp_dir().join(format!("multipoint-control-step-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temporary directory");
+    for spatial in [true, false] {
+        let space = if spatial { "spatial" } else { "planar" };
+        for n in SIZES {
+            let (urdf, tip_point) = if spatial {
+                (robots().join(format!("generated/chain{n}.urdf")), 0.0)
+            } else {
+                let path = dir.join(format!("planar{n}.urdf"));
+                std::fs::write(&path, planar_urdf(n)).expect("write the planar URDF");
+                (path, 1.6 / n as f64)
+            };
+            for points in 1..=4 {
+                let text = chain_scenario(spatial, n, points, &urdf, tip_point);
+                let path = dir.join(format!("{space}{n}_p{points}.toml"));
+                let s = Scenario::from_toml(&text, &path)
+                    .unwrap_or_else(|e| panic!("{}: {e}\n{text}", path.display()));
+                let name = s.name();
+                assert_eq!(s.points.len(), points);
+                let qs = near(&s.q, 0x6772_6f77 ^ (n as u64) << 8 ^ points as u64);
+                let mut step = Step::new(&s.chain, &s.points);
+                for q in &qs {
+                    solve_at(&s, &name, q, &mut step);
+                }
+                let mut i = 0;
+                c.bench_function(&format!("solve_points/{space}_m{n}_p{points}"), |b| {
+                    b.iter(|| {
+                        i = (i + 1) % qs.len();
+                        black_box(solve_at(&s, &name, black_box(&qs[i]), &mut step))
+                    })
+                });
+            }
+        }
+    }
+    // Best effort: a leftover directory in the temporary directory is harmless.
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn config() -> Criterion {
+    // Two cores shared with other work: short runs (the command line may override).
+    Criterion::default()
+        .sample_size(20)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3))
+}
+
+criterion_group!(
+    name = benches;
+    config = config();
+    targets = iiwa14_two_points, iiwa14_obstacle, planar8_obstacle, growth
+);
+criterion_main!(benches);
