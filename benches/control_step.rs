@@ -216,16 +216,17 @@ fn planar_urdf(n: usize) -> String {
 /// targeting every task row.
 fn chain_scenario(spatial: bool, n: usize, points: usize, urdf: &Path, tip_point: f64) -> String {
     // Base configuration: spatial chains bent at random (±0.8 rad per joint), planar
-    // chains curled as planar8_contact.toml (joint1 up, then the same total turn spread).
+    // chains curled as planar8_contact.toml (joint1 at 60 deg, then its total turn of
+    // 7 x -20 deg spread over the other joints).
     let mut rng = Lcg(0x6368_6169_6e00 ^ n as u64);
     let q: Vec<String> = (1..=n)
         .map(|i| {
             let v = if spatial {
                 rng.symmetric(0.8)
             } else if i == 1 {
-                1.0472
+                std::f64::consts::FRAC_PI_3
             } else {
-                -0.3491 * 7.0 / (n - 1) as f64
+                -std::f64::consts::PI / 9.0 * 7.0 / (n - 1) as f64
             };
             format!("joint{i} = {v}")
         })
