@@ -12,6 +12,10 @@
 //!   spatial `robots/generated/chain<M>.urdf`, planar chains written to a temporary
 //!   directory by this bench. (Not `solve_paper/...`: benches/solver.rs owns those ids for
 //!   synthetic arms, and criterion would mix the two in `target/criterion`.)
+//! - `parts/<model>_<part>`: the sub-steps of the above on their own (fk + virtual arms,
+//!   `Problem::new`, validation, the solver, the evaluation, `Obstacles::update`,
+//!   `Obstacles::points`, the obstacle cases' `solve_points`), for the breakdown in
+//!   benches/README.md.
 //!
 //! Inputs: a few configurations near each scenario's `q` from a fixed-seed LCG, cycled;
 //! scenarios, `Step`s, obstacles and inputs are built outside the timed closures, and every
@@ -25,6 +29,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use kinematics::{Frame, fk, jacobian_into};
 use multipoint::{Scenario, Step, solve_points};
 use nalgebra::Matrix6xX;
+use solver::Problem;
+use virtual_arm::{Points, VirtualArms, compute_virtual_arms};
 
 /// Configurations per case, cycled.
 const CONFIGURATIONS: usize = 16;
@@ -302,6 +308,138 @@ fn growth(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `Problem::new` exactly as `solve_points` calls it, from arms already computed.
+fn problem_from_arms(s: &Scenario, points: &Points, arms: &VirtualArms) -> Problem {
+    let (c_star, w) = points.targets();
+    let contact_rows = points.row_blocks().last().cloned().unwrap_or(0..0);
+    Problem::new(
+        arms.j0.clone(),
+        arms.j1.clone(),
+        arms.a.clone(),
+        arms.jm.clone(),
+        s.object_stiffness.clone(),
+        c_star,
+        w,
+        contact_rows,
+        points.contact.rows.clone(),
+        s.options,
+    )
+    .expect("a valid problem")
+}
+
+/// Where the time of (2)-(4) goes: their sub-steps timed on their own, ids
+/// `parts/<model>_<part>`.
+fn parts(c: &mut Criterion) {
+    let s = load("iiwa14_elbow.toml");
+    let qs = near(&s.q, 0x6969_7761_3134);
+    let mut step = Step::new(&s.chain, &s.points);
+    let problems: Vec<Problem> = qs
+        .iter()
+        .map(|q| {
+            let poses = fk(&s.chain, &mut step.data, q).unwrap();
+            compute_virtual_arms(&s.chain, poses, &s.points, &mut step.arms).unwrap();
+            problem_from_arms(&s, &s.points, &step.arms)
+        })
+        .collect();
+    let stiffnesses: Vec<_> = problems
+        .iter()
+        .map(|p| {
+            solver::solve_with(p, s.method, &mut step.workspace)
+                .unwrap()
+                .joint_stiffness
+        })
+        .collect();
+
+    // fk and the virtual arms (J_0, J_1, A, J_m).
+    let mut i = 0;
+    c.bench_function("parts/iiwa14_2pt_arms", |b| {
+        b.iter(|| {
+            i = (i + 1) % qs.len();
+            let poses = fk(&s.chain, &mut step.data, black_box(&qs[i])).unwrap();
+            compute_virtual_arms(&s.chain, poses, &s.points, &mut step.arms).unwrap();
+            black_box(&step.arms);
+        })
+    });
+    // Problem::new: the clones of the arms and of K_o, C* and W, and the validation.
+    c.bench_function("parts/iiwa14_2pt_problem_new", |b| {
+        b.iter(|| black_box(problem_from_arms(&s, &s.points, black_box(&step.arms))))
+    });
+    // The validation alone (Problem::new runs it, and each solver entry runs it again).
+    let mut i = 0;
+    c.bench_function("parts/iiwa14_2pt_validate", |b| {
+        b.iter(|| {
+            i = (i + 1) % problems.len();
+            problems[i].validate().unwrap();
+        })
+    });
+    // The solver on a built problem: the paper's fit, then the evaluation.
+    let mut i = 0;
+    c.bench_function("parts/iiwa14_2pt_solve", |b| {
+        b.iter(|| {
+            i = (i + 1) % problems.len();
+            black_box(solver::solve_with(&problems[i], s.method, &mut step.workspace).unwrap())
+        })
+    });
+    // The evaluation alone (with its own validation and eigen-decomposition of K_j).
+    let mut i = 0;
+    c.bench_function("parts/iiwa14_2pt_evaluate", |b| {
+        b.iter(|| {
+            i = (i + 1) % problems.len();
+            black_box(solver::evaluate(&problems[i], &stiffnesses[i]).unwrap())
+        })
+    });
+
+    // The obstacle steps: fk + Obstacles::update, and solve_points on the chosen points.
+    for (model, file, seed) in [
+        ("iiwa14_obstacle", "iiwa14_obstacle.toml", 0x6f62_7374_3134),
+        (
+            "planar8_obstacle",
+            "planar8_obstacle.toml",
+            0x6f62_7374_0008,
+        ),
+    ] {
+        let s = load(file);
+        let name = s.name();
+        let mut obstacles = s.obstacles().unwrap().expect("the scenario has obstacles");
+        let qs = near(&s.q, seed);
+        let mut step = Step::new(&s.chain, &s.points);
+        let mut i = 0;
+        c.bench_function(&format!("parts/{model}_update"), |b| {
+            b.iter(|| {
+                i = (i + 1) % qs.len();
+                let poses = fk(&s.chain, &mut step.data, black_box(&qs[i])).unwrap();
+                obstacles.update(&name, poses).unwrap();
+                black_box(&obstacles.selection);
+            })
+        });
+        let poses = fk(&s.chain, &mut step.data, &s.q).unwrap();
+        obstacles.update(&name, poses).unwrap();
+        let points = obstacles.points(&s.points);
+        c.bench_function(&format!("parts/{model}_points"), |b| {
+            b.iter(|| black_box(obstacles.points(black_box(&s.points))))
+        });
+        let mut i = 0;
+        c.bench_function(&format!("parts/{model}_solve"), |b| {
+            b.iter(|| {
+                i = (i + 1) % qs.len();
+                black_box(
+                    solve_points(
+                        &name,
+                        &s.chain,
+                        &points,
+                        s.object_stiffness.as_ref(),
+                        s.options,
+                        s.method,
+                        black_box(&qs[i]),
+                        &mut step,
+                    )
+                    .unwrap(),
+                )
+            })
+        });
+    }
+}
+
 fn config() -> Criterion {
     // Two cores shared with other work: short runs (the command line may override).
     Criterion::default()
@@ -313,6 +451,6 @@ fn config() -> Criterion {
 criterion_group!(
     name = benches;
     config = config();
-    targets = iiwa14_two_points, iiwa14_obstacle, planar8_obstacle, growth
+    targets = iiwa14_two_points, iiwa14_obstacle, planar8_obstacle, parts, growth
 );
 criterion_main!(benches);
