@@ -1,6 +1,8 @@
 //! criterion benchmarks of `solver::solve` (solution + closed-chain evaluation) on
 //! synthetic virtual arms of random planar and spatial chains (the solver's test helper,
-//! METHOD.md sec. 2), ids `solve_<method>/<space>_m<joints>_p<points>`.
+//! METHOD.md sec. 2), ids `solve_<method>/<space>_m<joints>_p<points>`, and of the
+//! control-loop entry `solver::joint_stiffness_with` (`K_j` only, no evaluation), ids
+//! `joint_stiffness_<method>/<space>_m<joints>_p<points>`.
 //!
 //! Each id cycles through a few problems generated from a fixed seed; problem generation and
 //! the `Workspace` stay outside the timed closure.
@@ -33,6 +35,33 @@ fn problems(spatial: bool, m: usize, points: usize) -> Vec<Problem> {
         .collect()
 }
 
+fn bench_joint_stiffness(
+    c: &mut Criterion,
+    method: Method,
+    spatial: bool,
+    m: usize,
+    points: usize,
+) {
+    let set = problems(spatial, m, points);
+    let mut ws = Workspace::new();
+    let mut i = 0;
+    let space = if spatial { "spatial" } else { "planar" };
+    let id = format!(
+        "joint_stiffness_{}/{space}_m{m}_p{points}",
+        method.name().replace('-', "_")
+    );
+    c.bench_function(&id, |b| {
+        b.iter(|| {
+            i = (i + 1) % SET;
+            black_box(
+                solver::joint_stiffness_with(black_box(&set[i]), method, &mut ws)
+                    .unwrap()
+                    .trace(),
+            )
+        })
+    });
+}
+
 fn bench_case(c: &mut Criterion, method: Method, spatial: bool, m: usize, points: usize) {
     let set = problems(spatial, m, points);
     let mut ws = Workspace::new();
@@ -54,6 +83,10 @@ fn solve(c: &mut Criterion) {
     // The 7-DoF arm case: contact + one virtual end-point, every method.
     for method in Method::ALL {
         bench_case(c, method, true, 7, 2);
+    }
+    // The control loop's per-step K_j.
+    for method in Method::ALL {
+        bench_joint_stiffness(c, method, true, 7, 2);
     }
     bench_case(c, Method::Paper, true, 7, 1);
     for spatial in [false, true] {

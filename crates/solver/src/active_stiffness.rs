@@ -2,7 +2,7 @@
 
 use crate::linalg::{Factors, mul, tr_mul};
 use crate::model::{Fitted, ModelMap, finish};
-use crate::problem::symmetrized;
+use crate::problem::{Prepared, symmetrized};
 use crate::{Error, Method, Problem, Solution, Workspace};
 
 /// Active stiffness control (Salisbury): `K_j = J_c^T K*_c J_c`, with `K*_c` the contact
@@ -36,8 +36,26 @@ use crate::{Error, Method, Problem, Solution, Workspace};
 /// // Springs in parallel: 300 + 100 N/m.
 /// approx::assert_relative_eq!(s.evaluation.true_compliance.unwrap()[(0, 0)], 1.0 / 400.0, epsilon = 1e-12);
 /// ```
-pub fn active_stiffness(problem: &Problem, _ws: &mut Workspace) -> Result<Solution, Error> {
-    let prepared = problem.prepare()?;
+pub fn active_stiffness(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
+    let prepared = ws.prepare(problem)?;
+    let solution = fit_active_stiffness(problem, &prepared).and_then(|fitted| {
+        let map = if problem.object_stiffness.is_some() {
+            ModelMap::paper(problem, &prepared)?
+        } else {
+            let tol = problem.options.rank_tolerance;
+            ModelMap::free_end(&Factors::new(&problem.a, tol, "a")?)
+        };
+        finish(problem, &prepared, &map, fitted)
+    });
+    ws.restore(prepared);
+    solution
+}
+
+/// The `K_j` of [`active_stiffness`] (no model).
+pub(crate) fn fit_active_stiffness(
+    problem: &Problem,
+    prepared: &Prepared,
+) -> Result<Fitted, Error> {
     let tol = problem.options.rank_tolerance;
     let rows = problem.contact_rows.clone();
     let jc = problem.jm.select_rows(problem.contact_task_rows.iter());
@@ -47,17 +65,11 @@ pub fn active_stiffness(problem: &Problem, _ws: &mut Workspace) -> Result<Soluti
         .into_owned();
     let joint_stiffness = symmetrized(tr_mul(&jc, &mul(&kc, &jc)));
     let rank = Factors::new(&jc, tol, "jm")?.rank();
-    let map = if problem.object_stiffness.is_some() {
-        ModelMap::paper(problem, &prepared)?
-    } else {
-        ModelMap::free_end(&Factors::new(&problem.a, tol, "a")?)
-    };
-    let fitted = Fitted {
+    Ok(Fitted {
         method: Method::ActiveStiffness,
         joint_stiffness,
         rank,
         fitted_rows: rows.len(),
         low_rank: Some((jc.transpose(), kc)),
-    };
-    finish(problem, prepared, &map, fitted)
+    })
 }

@@ -5,7 +5,7 @@ use nalgebra::DMatrix;
 use crate::fit::{congruence, fit_x};
 use crate::linalg::{Factors, Symmetric, mul, tr_mul};
 use crate::model::{Fitted, ModelMap, finish};
-use crate::problem::symmetrized;
+use crate::problem::{Prepared, symmetrized};
 use crate::{Error, Method, Problem, Solution, Workspace};
 
 /// Joint stiffness that makes the *true* closed-chain compliance meet the target
@@ -41,8 +41,21 @@ use crate::{Error, Method, Problem, Solution, Workspace};
 /// approx::assert_relative_eq!(s.evaluation.true_compliance.unwrap()[(0, 0)], 1.0 / 300.0, epsilon = 1e-12);
 /// assert!(s.evaluation.stable);
 /// ```
-pub fn exact(problem: &Problem, _ws: &mut Workspace) -> Result<Solution, Error> {
-    let prepared = problem.prepare()?;
+pub fn exact(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
+    let prepared = ws.prepare(problem)?;
+    let solution = fit_exact(problem, &prepared).and_then(|(fitted, a)| {
+        let map = ModelMap::for_problem(problem, &prepared, &a)?;
+        finish(problem, &prepared, &map, fitted)
+    });
+    ws.restore(prepared);
+    solution
+}
+
+/// The `K_j` of [`exact`] (no model) and the factors of `A` it used.
+pub(crate) fn fit_exact(
+    problem: &Problem,
+    prepared: &Prepared,
+) -> Result<(Fitted, Factors), Error> {
     let tol = problem.options.rank_tolerance;
     let m = problem.dof();
     let a = Factors::new(&problem.a, tol, "a")?;
@@ -73,7 +86,6 @@ pub fn exact(problem: &Problem, _ws: &mut Workspace) -> Result<Solution, Error> 
         joint_stiffness -= tr_mul(jm, &mul(&prepared.object_stiffness, jm));
     }
     let joint_stiffness = symmetrized(joint_stiffness);
-    let map = ModelMap::for_problem(problem, &prepared, &a)?;
     let fitted = Fitted {
         method: Method::Exact,
         joint_stiffness,
@@ -81,5 +93,5 @@ pub fn exact(problem: &Problem, _ws: &mut Workspace) -> Result<Solution, Error> 
         fitted_rows: problem.target_rows(),
         low_rank: None,
     };
-    finish(problem, prepared, &map, fitted)
+    Ok((fitted, a))
 }

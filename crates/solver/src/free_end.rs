@@ -35,17 +35,20 @@ use crate::{Error, Method, Problem, Solution, Workspace};
 /// assert!(s.realizable && s.residual < 1e-12);
 /// ```
 pub fn free_end(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
-    let prepared = problem.prepare()?;
-    free_end_as(problem, prepared, Method::FreeEnd, ws)
+    let prepared = ws.prepare(problem)?;
+    let (fitted, map) = fit_free_end(problem, &prepared, Method::FreeEnd, ws)?;
+    let solution = finish(problem, &prepared, &map, fitted);
+    ws.restore(prepared);
+    solution
 }
 
-/// [`free_end`], reported under `method`.
-pub(crate) fn free_end_as(
+/// The fit of [`free_end`], reported under `method`, and its model map.
+pub(crate) fn fit_free_end(
     problem: &Problem,
-    prepared: Prepared,
+    prepared: &Prepared,
     method: Method,
     _ws: &mut Workspace,
-) -> Result<Solution, Error> {
+) -> Result<(Fitted, ModelMap), Error> {
     let tol = problem.options.rank_tolerance;
     let a = Factors::new(&problem.a, tol, "a")?;
     // A = T U, so J_j = A^+ = U^+ T^+ factors as T' = U^+, U' = T^+:
@@ -65,5 +68,5 @@ pub(crate) fn free_end_as(
         fitted_rows: problem.target_rows(),
         low_rank: Some((p, x)),
     };
-    finish(problem, prepared, &map, fitted)
+    Ok((fitted, map))
 }

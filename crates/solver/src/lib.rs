@@ -24,5 +24,5 @@ pub use linalg::{full_rank_factorization, pseudo_inverse};
 pub use paper::paper;
 pub use problem::{DEFAULT_RANK_TOLERANCE, Method, Options, Problem, SYMMETRY_TOLERANCE};
 pub use solution::{Evaluation, Solution};
-pub use solve::{solve, solve_with};
+pub use solve::{joint_stiffness_with, solve, solve_with};
 pub use workspace::Workspace;

@@ -117,7 +117,7 @@ pub(crate) struct Fitted {
 /// `C_j` (31), the model (25), `G` (26) and the evaluation, for any method's `K_j`.
 pub(crate) fn finish(
     problem: &Problem,
-    prepared: Prepared,
+    prepared: &Prepared,
     map: &ModelMap,
     fitted: Fitted,
 ) -> Result<Solution, Error> {
@@ -134,12 +134,12 @@ pub(crate) fn finish(
         &prepared.target_stiffness,
         &model_stiffness,
     );
-    let evaluation = evaluate_prepared(problem, &prepared, &kj, &kj_eig, fitted.low_rank.as_ref())?;
+    let evaluation = evaluate_prepared(problem, prepared, &kj, &kj_eig, fitted.low_rank.as_ref())?;
     Ok(Solution {
         method: fitted.method,
         joint_stiffness: kj,
         joint_compliance,
-        target_stiffness: prepared.target_stiffness,
+        target_stiffness: prepared.target_stiffness.clone(),
         model_stiffness,
         residual,
         rank: fitted.rank,

@@ -1,9 +1,10 @@
 //! The paper's method, eq. (22)-(31).
 
 use crate::fit::{congruence, fit_x};
-use crate::free_end::free_end_as;
+use crate::free_end::fit_free_end;
 use crate::linalg::Factors;
 use crate::model::{Fitted, ModelMap, finish};
+use crate::problem::Prepared;
 use crate::{Error, Method, Problem, Solution, Workspace};
 
 /// The paper's joint stiffness (eq. 22-31): `J = J_0^+ + J_1^+` (23) split into `J_j` (first m
@@ -40,12 +41,24 @@ use crate::{Error, Method, Problem, Solution, Workspace};
 /// approx::assert_relative_eq!(s.evaluation.true_compliance.unwrap()[(0, 0)], 1.0 / 300.0, epsilon = 1e-12);
 /// ```
 pub fn paper(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
-    let prepared = problem.prepare()?;
+    let prepared = ws.prepare(problem)?;
+    let (fitted, map) = fit_paper(problem, &prepared, ws)?;
+    let solution = finish(problem, &prepared, &map, fitted);
+    ws.restore(prepared);
+    solution
+}
+
+/// The fit of [`paper`] and the model map it used.
+pub(crate) fn fit_paper(
+    problem: &Problem,
+    prepared: &Prepared,
+    ws: &mut Workspace,
+) -> Result<(Fitted, ModelMap), Error> {
     if problem.object_stiffness.is_none() {
-        return free_end_as(problem, prepared, Method::Paper, ws);
+        return fit_free_end(problem, prepared, Method::Paper, ws);
     }
     let tol = problem.options.rank_tolerance;
-    let map = ModelMap::paper(problem, &prepared)?;
+    let map = ModelMap::paper(problem, prepared)?;
     // J_j = T U: P = (T^T)^+ = (T^+)^T, V = U^T.
     let f = Factors::new(&map.jj, tol, "j_j")?;
     let d = map.arm_target(&prepared.target_stiffness);
@@ -59,5 +72,5 @@ pub fn paper(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
         fitted_rows: problem.target_rows(),
         low_rank: Some((p, x)),
     };
-    finish(problem, prepared, &map, fitted)
+    Ok((fitted, map))
 }

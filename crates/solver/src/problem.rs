@@ -226,8 +226,21 @@ impl Problem {
 
     /// Validates and computes `K*` and `K_o`.
     pub(crate) fn prepare(&self) -> Result<Prepared, Error> {
+        self.check_cheap()?;
+        self.prepare_checked()
+    }
+
+    /// The rules of [`Problem::validate`] that cost O(size) comparisons: sizes, contact
+    /// rows, finiteness, weights, options.
+    pub(crate) fn check_cheap(&self) -> Result<(), Error> {
         self.check_sizes()?;
-        self.check_values()?;
+        self.check_values()
+    }
+
+    /// The rest of [`Problem::prepare`] after [`Problem::check_cheap`] passed: `K_o`
+    /// symmetric positive semidefinite, `C*` block diagonal with symmetric positive definite
+    /// blocks, and `K*`.
+    pub(crate) fn prepare_checked(&self) -> Result<Prepared, Error> {
         let l = self.task_dim();
         let object_stiffness = match &self.object_stiffness {
             Some(k_o) => {
