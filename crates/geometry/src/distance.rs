@@ -3,9 +3,17 @@
 //! Per (link part, obstacle) pair, with parts convex (see [`crate::shape`]):
 //! - convex obstacle: one `parry3d::query::contact` with a far prediction
 //!   ([`FAR`]): GJK for the separated case, EPA for the penetrating one;
-//! - mesh obstacle: a best-first walk of the mesh's BVH with a `contact` per reached
-//!   triangle; when the shapes touch or overlap (gap under [`TOUCH`]), parry's composite
-//!   `contact` with prediction [`TOUCH`] gives the deepest per-triangle penetration.
+//! - mesh obstacle, round part (sphere, capsule, cylinder): a walk of the crate's own
+//!   f64 hierarchy of the mesh (`bvh.rs`) with closed-form distances from the part's
+//!   core point or segment (`closest.rs`), alternating projections for a cylinder
+//!   whose rim is nearest a triangle. The walk starts from the triangle that was nearest at the
+//!   previous call with the same [`Distances`] (temporal coherence: only a tighter
+//!   start, the answer does not depend on it);
+//! - mesh obstacle, other part (box, hull): a best-first walk of parry's BVH of the
+//!   mesh with a `contact` per reached triangle;
+//! - either mesh walk, when the shapes touch or overlap (gap under [`TOUCH`]): parry's
+//!   composite `contact` with prediction [`TOUCH`] gives the deepest per-triangle
+//!   penetration.
 //!
 //! Both are defined for every pair this crate builds (support map against support map or
 //! against a triangle mesh), so no query returns `Unsupported`. The link's distance is
@@ -16,10 +24,10 @@
 //! against a mesh is the deepest of the per-triangle depths (exact for shallow
 //! penetration of one face).
 //!
-//! Allocation: none per call in the separated case (GJK and the BVH walk use stack
+//! Allocation: none per call in the separated case (GJK and the BVH walks use stack
 //! storage); parry's EPA allocates when a pair penetrates.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose, Real, Vector};
 use parry3d::partitioning::{BvhLeafCost, BvhNode};
@@ -28,9 +36,12 @@ use parry3d::shape::{Shape, TriMesh};
 
 use kinematics::{LinkId, Poses};
 
+use crate::bvh::{CoreKind, MeshBvh, Query};
 use crate::convert;
 use crate::error::{Error, Result};
+use crate::obstacle::ObstacleEntry;
 use crate::scene::Scene;
+use crate::shape::{Core, Part};
 
 /// Prediction distance of the convex queries [m]: larger than any scene (robots and
 /// obstacles a few metres across), so every pair gets its witness points.
@@ -65,6 +76,9 @@ pub struct PairDistance {
 pub struct Distances {
     pairs: Vec<PairDistance>,
     obstacles: usize,
+    /// Per (link part, obstacle), part-major: the mesh triangle nearest at the last
+    /// call (`u32::MAX`: none yet), the walk's first guess at the next.
+    seeds: Vec<u32>,
 }
 
 impl Distances {
@@ -84,7 +98,12 @@ impl Distances {
                 });
             }
         }
-        Distances { pairs, obstacles }
+        let parts: usize = scene.links.iter().map(|l| l.parts.len()).sum();
+        Distances {
+            pairs,
+            obstacles,
+            seeds: vec![u32::MAX; parts * obstacles],
+        }
     }
 
     /// All pairs, link-major: link `i` of [`Scene::links`] with obstacle `o` is
@@ -120,6 +139,29 @@ pub(crate) struct Witness {
     pub point2: Vector,
     /// From shape 1 toward shape 2.
     pub normal: Vector,
+}
+
+/// Witness of one part and obstacle in the base frame, f64.
+#[derive(Debug, Clone, Copy)]
+struct Closest {
+    dist: f64,
+    /// On the part.
+    point1: Point3<f64>,
+    /// On the obstacle.
+    point2: Point3<f64>,
+    /// From the part toward the obstacle.
+    normal: Vector3<f64>,
+}
+
+impl From<Witness> for Closest {
+    fn from(w: Witness) -> Closest {
+        Closest {
+            dist: convert::length_from_f32(w.dist),
+            point1: convert::point_from_glam(w.point1),
+            point2: convert::point_from_glam(w.point2),
+            normal: convert::vector_from_glam(w.normal),
+        }
+    }
 }
 
 fn from_contact(c: query::Contact) -> Witness {
@@ -251,6 +293,50 @@ fn closest_convex_mesh(
     }
 }
 
+/// A round part (its `core`) against a mesh obstacle, through the crate's own f64
+/// hierarchy (`bvh.rs`); the penetrating case (best gap under [`TOUCH`]) goes to
+/// parry's walk and composite contact. `pose_obstacle_link` places the link in the
+/// mesh frame, `pos1` the part in the base frame (f32, for parry). `seed` (a triangle of `bvh`) starts the walk and is set to the triangle
+/// found. `None` if the part is farther than `bound` [m].
+#[allow(clippy::too_many_arguments)]
+fn closest_round_mesh(
+    part: &Part,
+    core: &Core,
+    pose_obstacle_link: &Isometry3<f64>,
+    pos1: &Pose,
+    obstacle: &ObstacleEntry,
+    bvh: &MeshBvh,
+    bound: f64,
+    seed: &mut u32,
+) -> Option<Closest> {
+    let query = Query {
+        p: (pose_obstacle_link * core.a).coords,
+        q: (pose_obstacle_link * core.b).coords,
+        radius: core.radius,
+        kind: core.kind,
+    };
+    let touch = convert::length_from_f32(TOUCH);
+    let hit = bvh.nearest(&query, bound.max(touch), Some(*seed))?;
+    *seed = hit.triangle;
+    if hit.dist > touch {
+        let pose = &obstacle.pose_base_obstacle;
+        return Some(Closest {
+            dist: hit.dist,
+            point1: pose * Point3::from(hit.on_part),
+            point2: pose * Point3::from(hit.on_mesh),
+            normal: pose * hit.normal,
+        });
+    }
+    closest_below(
+        pos1,
+        part.shape.as_ref(),
+        &obstacle.pose,
+        obstacle.shape.as_ref(),
+        convert::length_to_f32(bound),
+    )
+    .map(Closest::from)
+}
+
 /// For every (link, obstacle) pair of `scene`, at the link poses of `poses` (from
 /// [`kinematics::fk`] on the chain the scene was built for): the signed distance
 /// (negative when penetrating, minus the depth), the witness points (on the link in the
@@ -299,36 +385,64 @@ pub fn distances<'d>(
             got: out.pairs.len(),
         });
     }
+    let parts: usize = scene.links.iter().map(|l| l.parts.len()).sum();
+    if out.seeds.len() != parts * scene.obstacles.len() {
+        return Err(Error::Dimension {
+            what: "distances buffer part slots (made for another scene?)",
+            expected: parts * scene.obstacles.len(),
+            got: out.seeds.len(),
+        });
+    }
+    let nobs = scene.obstacles.len();
+    let mut first_part = 0;
     for (i, link) in scene.links.iter().enumerate() {
         let pose_base_link = poses.link(link.link);
         let pose_link = convert::pose_to_glam(pose_base_link);
         for (o, obstacle) in scene.obstacles.iter().enumerate() {
-            let mut best: Option<Witness> = None;
-            for part in &link.parts {
+            let pose_obstacle_link = obstacle.pose_base_obstacle.inv_mul(pose_base_link);
+            let mut best: Option<Closest> = None;
+            // Spheres first: cheapest, and their distance bounds the other parts' walks.
+            let is_ball = |p: &Part| p.core.is_some_and(|c| c.kind == CoreKind::Ball);
+            let order = (link.parts.iter().enumerate().filter(|(_, p)| is_ball(p)))
+                .chain(link.parts.iter().enumerate().filter(|(_, p)| !is_ball(p)));
+            for (k, part) in order {
                 let pos1 = pose_link * part.pose_link_part;
-                let bound = best.map_or(FAR, |b| b.dist);
-                let w = closest_below(
-                    &pos1,
-                    part.shape.as_ref(),
-                    &obstacle.pose,
-                    obstacle.shape.as_ref(),
-                    bound,
-                );
+                let bound = best.map_or(convert::length_from_f32(FAR), |b| b.dist);
+                let w = match (&part.core, &obstacle.bvh) {
+                    (Some(core), Some(bvh)) => closest_round_mesh(
+                        part,
+                        core,
+                        &pose_obstacle_link,
+                        &pos1,
+                        obstacle,
+                        bvh,
+                        bound,
+                        &mut out.seeds[(first_part + k) * nobs + o],
+                    ),
+                    _ => closest_below(
+                        &pos1,
+                        part.shape.as_ref(),
+                        &obstacle.pose,
+                        obstacle.shape.as_ref(),
+                        convert::length_to_f32(bound),
+                    )
+                    .map(Closest::from),
+                };
                 if let Some(w) = w
                     && best.is_none_or(|b| w.dist < b.dist)
                 {
                     best = Some(w);
                 }
             }
-            let pair = &mut out.pairs[i * scene.obstacles.len() + o];
+            let pair = &mut out.pairs[i * nobs + o];
             debug_assert_eq!(pair.link, link.link, "Distances made for this scene");
             match best {
                 Some(w) => {
-                    pair.distance = convert::length_from_f32(w.dist);
-                    pair.point_link =
-                        pose_base_link.inverse_transform_point(&convert::point_from_glam(w.point1));
-                    pair.point_obstacle = convert::point_from_glam(w.point2);
-                    pair.normal = convert::vector_from_glam(w.normal)
+                    pair.distance = w.dist;
+                    pair.point_link = pose_base_link.inverse_transform_point(&w.point1);
+                    pair.point_obstacle = w.point2;
+                    pair.normal = w
+                        .normal
                         .try_normalize(f64::MIN_POSITIVE)
                         .unwrap_or_else(Vector3::x);
                 }
@@ -339,6 +453,7 @@ pub fn distances<'d>(
                 }
             }
         }
+        first_part += link.parts.len();
     }
     Ok(out)
 }

@@ -1,5 +1,7 @@
 #![doc = include_str!("../README.md")]
 
+mod bvh;
+mod closest;
 mod convert;
 pub mod distance;
 pub mod error;

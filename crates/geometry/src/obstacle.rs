@@ -7,6 +7,7 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d::math::Pose;
 use parry3d::shape::{Ball, Capsule, Cuboid, Cylinder, SharedShape, TriMesh};
 
+use crate::bvh::MeshBvh;
 use crate::convert;
 use crate::error::{Error, Result};
 use crate::mesh;
@@ -176,6 +177,8 @@ pub(crate) struct ObstacleEntry {
     pub shape: SharedShape,
     /// Triangles of a mesh obstacle (0 for primitives).
     pub triangles: usize,
+    /// The crate's own hierarchy of a mesh obstacle's triangles (f64, mesh frame).
+    pub bvh: Option<MeshBvh>,
 }
 
 impl std::fmt::Debug for ObstacleEntry {
@@ -188,15 +191,26 @@ impl std::fmt::Debug for ObstacleEntry {
     }
 }
 
-fn trimesh(soup: mesh::TriangleSoup, path: PathBuf, element: &str) -> Result<SharedShape> {
-    // `TriMesh::new` builds the BVH once; it only fails on an empty index list, which
-    // `mesh::clean` already turned into `EmptyMesh`.
-    TriMesh::new(soup.vertices, soup.triangles)
+fn trimesh(
+    soup: mesh::TriangleSoup,
+    path: PathBuf,
+    element: &str,
+) -> Result<(SharedShape, MeshBvh)> {
+    let vertices: Vec<_> = soup
+        .vertices
+        .iter()
+        .map(|&v| convert::vector_from_glam(v))
+        .collect();
+    let bvh = MeshBvh::new(&vertices, &soup.triangles);
+    // `TriMesh::new` builds parry's BVH once; it only fails on an empty index list,
+    // which `mesh::clean` already turned into `EmptyMesh`.
+    let shape = TriMesh::new(soup.vertices, soup.triangles)
         .map(SharedShape::new)
         .map_err(|_| Error::EmptyMesh {
             path,
             element: element.to_owned(),
-        })
+        })?;
+    Ok((shape, bvh))
 }
 
 /// Builds the parry shape of an obstacle.
@@ -205,6 +219,7 @@ pub(crate) fn build(obstacle: &Obstacle, warnings: &mut Vec<Warning>) -> Result<
     let pose_base_obstacle = obstacle.pose()?;
     let mut pose = pose_base_obstacle;
     let mut triangles = 0;
+    let mut bvh = None;
     let mut note_dropped = |path: &std::path::Path, dropped: usize| {
         if dropped > 0 {
             warnings.push(Warning {
@@ -244,7 +259,9 @@ pub(crate) fn build(obstacle: &Obstacle, warnings: &mut Vec<Warning>) -> Result<
             let soup = mesh::load(path, scale, &element)?;
             note_dropped(path, soup.dropped);
             triangles = soup.triangles.len();
-            trimesh(soup, path.clone(), &element)?
+            let (shape, tree) = trimesh(soup, path.clone(), &element)?;
+            bvh = Some(tree);
+            shape
         }
         ObstacleShape::Triangles {
             vertices,
@@ -255,7 +272,9 @@ pub(crate) fn build(obstacle: &Obstacle, warnings: &mut Vec<Warning>) -> Result<
             let soup = mesh::clean(vertices, tris.clone(), &path, &element)?;
             note_dropped(&path, soup.dropped);
             triangles = soup.triangles.len();
-            trimesh(soup, path, &element)?
+            let (shape, tree) = trimesh(soup, path, &element)?;
+            bvh = Some(tree);
+            shape
         }
     };
     Ok(ObstacleEntry {
@@ -264,5 +283,6 @@ pub(crate) fn build(obstacle: &Obstacle, warnings: &mut Vec<Warning>) -> Result<
         pose: convert::pose_to_glam(&pose),
         shape,
         triangles,
+        bvh,
     })
 }

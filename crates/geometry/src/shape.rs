@@ -8,12 +8,13 @@
 //! convex). Non-convex link meshes are therefore never queried against non-convex
 //! obstacle meshes, a pair parry does not support for signed contacts.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d::math::Pose;
 use parry3d::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SharedShape};
 
 use kinematics::{Geometry, LinkId, Shape};
 
+use crate::bvh::CoreKind;
 use crate::convert;
 use crate::error::{Error, Result};
 use crate::mesh;
@@ -42,6 +43,23 @@ pub(crate) struct Part {
     pub pose_link_part: Pose,
     pub shape: SharedShape,
     pub kind: PartKind,
+    /// The core of a round part (sphere, capsule, cylinder), for the mesh walk.
+    pub core: Option<Core>,
+}
+
+/// The core of a round part: a segment (a point for a sphere) in the LINK frame, and a
+/// radius. The part is the set of points within the radius of the segment (sphere,
+/// capsule), or that set cut by the planes through the segment's ends normal to it
+/// (cylinder).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Core {
+    /// Segment start, link frame [m].
+    pub a: Point3<f64>,
+    /// Segment end, link frame [m] (equal to `a` for a sphere).
+    pub b: Point3<f64>,
+    /// Radius [m].
+    pub radius: f64,
+    pub kind: CoreKind,
 }
 
 impl std::fmt::Debug for Part {
@@ -110,6 +128,13 @@ pub(crate) fn y_to_z() -> Isometry3<f64> {
 fn part(link_name: &str, geometry: &Geometry, warnings: &mut Vec<Warning>) -> Result<Part> {
     let element = format!("link '{link_name}'");
     let mut origin = geometry.origin;
+    let segment = |half: f64| {
+        (
+            geometry.origin * Point3::new(0.0, 0.0, -half),
+            geometry.origin * Point3::new(0.0, 0.0, half),
+        )
+    };
+    let mut core = None;
     let (shape, kind) = match &geometry.shape {
         Shape::Box { size } => {
             let half = convert::vector_to_glam(&(size * 0.5));
@@ -118,14 +143,28 @@ fn part(link_name: &str, geometry: &Geometry, warnings: &mut Vec<Warning>) -> Re
             }
             (SharedShape::new(Cuboid::new(half)), PartKind::Box)
         }
-        Shape::Sphere { radius } => (
-            SharedShape::new(Ball::new(positive(&element, "sphere radius", *radius)?)),
-            PartKind::Sphere,
-        ),
+        Shape::Sphere { radius } => {
+            let r = positive(&element, "sphere radius", *radius)?;
+            let (a, b) = segment(0.0);
+            core = Some(Core {
+                a,
+                b,
+                radius: *radius,
+                kind: CoreKind::Ball,
+            });
+            (SharedShape::new(Ball::new(r)), PartKind::Sphere)
+        }
         Shape::Cylinder { radius, length } => {
             let r = positive(&element, "cylinder radius", *radius)?;
             let l = positive(&element, "cylinder length", *length)?;
             origin *= y_to_z();
+            let (a, b) = segment(0.5 * length);
+            core = Some(Core {
+                a,
+                b,
+                radius: *radius,
+                kind: CoreKind::Cylinder,
+            });
             (
                 SharedShape::new(Cylinder::new(0.5 * l, r)),
                 PartKind::Cylinder,
@@ -134,6 +173,13 @@ fn part(link_name: &str, geometry: &Geometry, warnings: &mut Vec<Warning>) -> Re
         Shape::Capsule { radius, length } => {
             let r = positive(&element, "capsule radius", *radius)?;
             let l = positive(&element, "capsule length", *length)?;
+            let (a, b) = segment(0.5 * length);
+            core = Some(Core {
+                a,
+                b,
+                radius: *radius,
+                kind: CoreKind::Capsule,
+            });
             (
                 SharedShape::new(Capsule::new_z(0.5 * l, r)),
                 PartKind::Capsule,
@@ -184,6 +230,7 @@ fn part(link_name: &str, geometry: &Geometry, warnings: &mut Vec<Warning>) -> Re
         pose_link_part: convert::pose_to_glam(&origin),
         shape,
         kind,
+        core,
     })
 }
 

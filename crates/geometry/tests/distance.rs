@@ -374,3 +374,204 @@ fn link_mesh_becomes_hull() {
     assert_abs_diff_eq!(pair.distance, 0.1, epsilon = TOL);
     assert_abs_diff_eq!(pair.point_link.x, 0.005, epsilon = TOL);
 }
+
+/// Distance from a point `local` (in the part's URDF frame) to a solid round part along
+/// z: a cylinder (`flat`) or capsule of radius r and half length h, or a sphere (h = 0).
+fn outside_round_part(local: &Point3<f64>, r: f64, h: f64, flat: bool) -> f64 {
+    let radial = local.x.hypot(local.y);
+    if flat {
+        let out = Vector3::new((radial - r).max(0.0), (local.z.abs() - h).max(0.0), 0.0);
+        out.norm()
+    } else {
+        let z = local.z.clamp(-h, h);
+        (radial.hypot(local.z - z) - r).max(0.0)
+    }
+}
+
+/// The round parts' mesh walk (closed forms, alternating projections at cylinder
+/// rims) on a cylinder, a flat cylinder (a disc: mostly rims and caps), a capsule and a
+/// sphere link, tilted, at seeded random places around a UV-sphere mesh and the
+/// pillar mesh:
+/// - the witnesses are real: the link point lies in the part, the obstacle point on a
+///   triangle, and they are `distance` apart (so `distance` is at least the true one);
+/// - it is no larger than the minimum over every triangle of parry's GJK distance for
+///   the same shape (itself at least the true distance);
+/// - on the pillar it is no larger than the distance to the pillar's box primitive
+///   (parry's convex–convex query).
+///
+/// Parry's f32 queries are no exact reference here: for the cylinder against the box
+/// `contact` gave 0.072048 where sampling the cylinder's surface gives 0.0717133 (this
+/// walk: 0.0717131), per-triangle GJK was seen 5e-4 m too far, and for the capsule at
+/// (-0.00154, -0.10802, 0.22071) `contact` with the box gave 0.00701 where sampling
+/// the capsule's axis gives 0.0032361 (this walk: 0.0032361).
+#[test]
+fn round_parts_against_meshes() {
+    use parry3d::math::{Pose, Rotation, Vector};
+    use parry3d::shape::{Ball, Capsule, Cylinder, Shape, Triangle};
+    let ObstacleShape::Triangles {
+        vertices,
+        triangles,
+    } = ObstacleShape::uv_sphere(0.15, 10, 20)
+    else {
+        unreachable!("uv_sphere makes triangles")
+    };
+    let ball_triangles: Vec<[Point3<f64>; 3]> = triangles
+        .iter()
+        .map(|t| t.map(|i| vertices[i as usize]))
+        .collect();
+    let ball_mesh = Obstacle::new(
+        "ball mesh",
+        ObstacleShape::Triangles {
+            vertices,
+            triangles,
+        },
+    );
+    let pillar_path = repo().join("robots/meshes/pillar.stl");
+    let pillar_triangles = read_binary_stl(&pillar_path);
+    let pillar = Obstacle::new(
+        "pillar",
+        ObstacleShape::Mesh {
+            path: pillar_path,
+            scale: Vector3::repeat(1.0),
+        },
+    );
+    // The pillar mesh is the box [-0.05, 0.05]^2 x [-0.15, 0.15] (as in
+    // `pillar_mesh_agrees_with_box_primitive`).
+    let pillar_box = Obstacle::new(
+        "pillar box",
+        ObstacleShape::Box {
+            size: Vector3::new(0.1, 0.1, 0.3),
+        },
+    );
+    let f32v = |p: &Point3<f64>| Vector::new(p.x as f32, p.y as f32, p.z as f32);
+    let (roll, pitch) = (0.5_f64, -0.8_f64);
+    let rotation = Rotation::from_euler(glam::EulerRot::ZYX, 0.0, pitch as f32, roll as f32);
+    // Parry cylinders run along y: turned onto the URDF's z.
+    let y_to_z = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    // (URDF geometry, radius, half length, flat ends, parry shape and its rotation)
+    type Case = (&'static str, f64, f64, bool, Box<dyn Shape>, Rotation);
+    let cases: Vec<Case> = vec![
+        (
+            r#"<cylinder radius="0.04" length="0.2"/>"#,
+            0.04,
+            0.1,
+            true,
+            Box::new(Cylinder::new(0.1, 0.04)),
+            rotation * y_to_z,
+        ),
+        (
+            r#"<cylinder radius="0.05" length="0.02"/>"#,
+            0.05,
+            0.01,
+            true,
+            Box::new(Cylinder::new(0.01, 0.05)),
+            rotation * y_to_z,
+        ),
+        (
+            r#"<capsule radius="0.03" length="0.15"/>"#,
+            0.03,
+            0.075,
+            false,
+            Box::new(Capsule::new_z(0.075, 0.03)),
+            rotation,
+        ),
+        (
+            r#"<sphere radius="0.03"/>"#,
+            0.03,
+            0.0,
+            false,
+            Box::new(Ball::new(0.03)),
+            rotation,
+        ),
+    ];
+    let part_rotation = nalgebra::Rotation3::from_euler_angles(roll, pitch, 0.0);
+    let mut rng = Lcg(17);
+    let mut checked = 0;
+    for (geometry, r, h, flat, shape, parry_rotation) in &cases {
+        let (robot, chain) = probe(&format!(
+            r#"<collision><origin rpy="{roll} {pitch} 0"/><geometry>{geometry}</geometry></collision>"#
+        ));
+        let obstacles = [ball_mesh.clone(), pillar.clone(), pillar_box.clone()];
+        let scene = Scene::new(&robot, &chain, &obstacles).unwrap();
+        let mut out = Distances::new(&scene);
+        for k in 0..60 {
+            let (obstacle, world) = if k % 2 == 0 {
+                (0, &ball_triangles)
+            } else {
+                (1, &pillar_triangles)
+            };
+            let q = [
+                rng.uniform(-0.35, 0.35),
+                rng.uniform(-0.35, 0.35),
+                rng.uniform(-0.35, 0.35),
+            ];
+            let data = poses_at(&chain, &q);
+            distances(&scene, data.poses(), &mut out).unwrap();
+            let pair = *out.pair(0, obstacle);
+            let pose = Pose::from_parts(
+                Vector::new(q[0] as f32, q[1] as f32, q[2] as f32),
+                *parry_rotation,
+            );
+            let gjk = world
+                .iter()
+                .map(|t| {
+                    let tri = Triangle::new(f32v(&t[0]), f32v(&t[1]), f32v(&t[2]));
+                    parry3d::query::distance(&pose, shape.as_ref(), &Pose::IDENTITY, &tri)
+                        .unwrap()
+                        .distance
+                })
+                .fold(f32::INFINITY, |a: f32, b: f32| a.min(b));
+            let gjk = f64::from(gjk);
+            if gjk <= 1e-3 {
+                if gjk <= 0.0 {
+                    assert!(
+                        pair.distance <= 1e-5,
+                        "{geometry} at {q:?}: {}",
+                        pair.distance
+                    );
+                }
+                continue;
+            }
+            assert!(
+                pair.distance <= gjk + TOL,
+                "{geometry} at {q:?}: {} > {gjk}",
+                pair.distance
+            );
+            let local = part_rotation.inverse() * pair.point_link;
+            assert!(
+                outside_round_part(&local, *r, *h, *flat) < 1e-6,
+                "{geometry}: link witness {local} not in the part"
+            );
+            let on_mesh = world
+                .iter()
+                .map(|t| {
+                    (closest_on_triangle(&pair.point_obstacle, &t[0], &t[1], &t[2])
+                        - pair.point_obstacle)
+                        .norm()
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                on_mesh < 1e-6,
+                "{geometry}: obstacle witness {on_mesh} off the mesh"
+            );
+            let on_link = data.poses().link(pair.link) * pair.point_link;
+            // 1e-6: the rare GJK fallback (a stalled rim solve) answers in f32.
+            assert_abs_diff_eq!(
+                (pair.point_obstacle - on_link).norm(),
+                pair.distance,
+                epsilon = 1e-6
+            );
+            assert_abs_diff_eq!(
+                on_link + pair.normal * pair.distance,
+                pair.point_obstacle,
+                epsilon = 1e-6
+            );
+            if obstacle == 1 {
+                let primitive = out.pair(0, 2).distance;
+                assert!(pair.distance <= primitive + TOL, "{geometry} at {q:?}");
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 150, "most random places are separated: {checked}");
+}

@@ -1,0 +1,304 @@
+//! Closest points between points, segments and triangles, in f64, by Voronoi regions.
+//!
+//! These are the exact distances of the round link parts (a sphere is a point plus a
+//! radius, a capsule a segment plus a radius) to one mesh triangle, so the mesh walk
+//! in [`crate::bvh`] needs no iterative (GJK) query for them. Formulas after Ericson,
+//! *Real-Time Collision Detection* (2005), sections 5.1.5 (point–triangle) and 5.1.9
+//! (segment–segment); the segment–triangle case is the minimum over the five feature
+//! pairs that can hold the closest points of a segment and a triangle that do not
+//! cross (both end points against the triangle, the segment against each edge).
+
+use nalgebra::Vector3;
+
+/// Below this squared length [m²] a segment counts as a point, and two segments as
+/// parallel when the squared sine of their angle times their squared lengths is below
+/// it: far under the f32 resolution of the meshes (1e-7 m at metre scale), far above
+/// f64 round-off.
+const DEGENERATE: f64 = 1.0e-24;
+
+/// A triangle with its corners [m].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Triangle {
+    pub a: Vector3<f64>,
+    pub b: Vector3<f64>,
+    pub c: Vector3<f64>,
+}
+
+/// Closest point of triangle `t` to point `p`.
+pub(crate) fn closest_point_triangle(p: &Vector3<f64>, t: &Triangle) -> Vector3<f64> {
+    let (a, b, c) = (&t.a, &t.b, &t.c);
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(&ap);
+    let d2 = ac.dot(&ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return *a;
+    }
+    let bp = p - b;
+    let d3 = ab.dot(&bp);
+    let d4 = ac.dot(&bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return *b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let d5 = ab.dot(&cp);
+    let d6 = ac.dot(&cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return *c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+/// Parameter in [0, 1] of the point of segment `p + t d` closest to `x`.
+pub(crate) fn segment_parameter(p: &Vector3<f64>, d: &Vector3<f64>, x: &Vector3<f64>) -> f64 {
+    let dd = d.norm_squared();
+    if dd <= DEGENERATE {
+        0.0
+    } else {
+        ((x - p).dot(d) / dd).clamp(0.0, 1.0)
+    }
+}
+
+/// Closest points of segments `p1 + s d1` and `p2 + t d2` (s, t in [0, 1]): `(s, t)`.
+/// Parallel segments get one of their closest pairs.
+pub(crate) fn closest_segment_segment(
+    p1: &Vector3<f64>,
+    d1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    d2: &Vector3<f64>,
+) -> (f64, f64) {
+    let r = p1 - p2;
+    let a = d1.norm_squared();
+    let e = d2.norm_squared();
+    let f = d2.dot(&r);
+    if a <= DEGENERATE && e <= DEGENERATE {
+        return (0.0, 0.0);
+    }
+    if a <= DEGENERATE {
+        return (0.0, (f / e).clamp(0.0, 1.0));
+    }
+    let c = d1.dot(&r);
+    if e <= DEGENERATE {
+        return ((-c / a).clamp(0.0, 1.0), 0.0);
+    }
+    let b = d1.dot(d2);
+    let denom = a * e - b * b;
+    let mut s = if denom > DEGENERATE * (a + e) {
+        ((b * f - c * e) / denom).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let mut t = (b * s + f) / e;
+    if t < 0.0 {
+        t = 0.0;
+        s = (-c / a).clamp(0.0, 1.0);
+    } else if t > 1.0 {
+        t = 1.0;
+        s = ((b - c) / a).clamp(0.0, 1.0);
+    }
+    (s, t)
+}
+
+/// Closest points of the segment `p + s d` (s in [0, 1]) and triangle `tri`:
+/// `(s, point on the segment, point on the triangle)`. A segment crossing the triangle
+/// gets its crossing point twice (distance 0).
+pub(crate) fn closest_segment_triangle(
+    p: &Vector3<f64>,
+    d: &Vector3<f64>,
+    tri: &Triangle,
+) -> (f64, Vector3<f64>, Vector3<f64>) {
+    let q = p + d;
+    let normal = (tri.b - tri.a).cross(&(tri.c - tri.a));
+    let hp = normal.dot(&(p - tri.a));
+    let hq = normal.dot(&(q - tri.a));
+    if (hp <= 0.0 && hq >= 0.0) || (hp >= 0.0 && hq <= 0.0) {
+        // Through the triangle's plane: a crossing inside the triangle is the answer.
+        let dh = hp - hq;
+        if dh != 0.0 {
+            let s = hp / dh;
+            let x = p + d * s;
+            let on = closest_point_triangle(&x, tri);
+            if (on - x).norm_squared() <= DEGENERATE {
+                return (s, x, x);
+            }
+        }
+    }
+    let on_p = closest_point_triangle(p, tri);
+    let mut best = (0.0, *p, on_p, (on_p - p).norm_squared());
+    let on_q = closest_point_triangle(&q, tri);
+    let dq = (on_q - q).norm_squared();
+    if dq < best.3 {
+        best = (1.0, q, on_q, dq);
+    }
+    for (e0, e1) in [(&tri.a, &tri.b), (&tri.b, &tri.c), (&tri.c, &tri.a)] {
+        let de = e1 - e0;
+        let (s, t) = closest_segment_segment(p, d, e0, &de);
+        let x = p + d * s;
+        let y = e0 + de * t;
+        let dd = (y - x).norm_squared();
+        if dd < best.3 {
+            best = (s, x, y, dd);
+        }
+    }
+    (best.0, best.1, best.2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// A small deterministic generator (64-bit LCG, Knuth's MMIX constants).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+        }
+
+        fn vector(&mut self, half: f64) -> Vector3<f64> {
+            Vector3::new(
+                self.uniform(-half, half),
+                self.uniform(-half, half),
+                self.uniform(-half, half),
+            )
+        }
+    }
+
+    /// Sample grid resolution of the brute-force minimum (per parameter).
+    const GRID: usize = 60;
+
+    /// Brute force: minimum distance over a barycentric grid of the triangle and a grid
+    /// of the segment, refined around the best sample by the closed-form point–triangle
+    /// distance of segment samples (an upper bound of the true distance).
+    fn brute_segment_triangle(p: &Vector3<f64>, d: &Vector3<f64>, t: &Triangle) -> f64 {
+        let mut best = f64::INFINITY;
+        for i in 0..=GRID * 20 {
+            let x = p + d * (i as f64 / (GRID * 20) as f64);
+            best = best.min((closest_point_triangle(&x, t) - x).norm());
+        }
+        best
+    }
+
+    /// Point–triangle: the closed form is no farther than any of a grid of triangle
+    /// points (it is the minimum), and equal to the minimum over a fine grid up to the
+    /// grid's spacing.
+    #[test]
+    fn point_triangle_is_the_minimum() {
+        let mut rng = Lcg(11);
+        for _ in 0..200 {
+            let t = Triangle {
+                a: rng.vector(1.0),
+                b: rng.vector(1.0),
+                c: rng.vector(1.0),
+            };
+            let p = rng.vector(2.0);
+            let x = closest_point_triangle(&p, &t);
+            let dist = (x - p).norm();
+            let mut grid_best = f64::INFINITY;
+            for i in 0..=GRID {
+                for j in 0..=GRID - i {
+                    let (u, v) = (i as f64 / GRID as f64, j as f64 / GRID as f64);
+                    let y = t.a + (t.b - t.a) * u + (t.c - t.a) * v;
+                    grid_best = grid_best.min((y - p).norm());
+                }
+            }
+            assert!(dist <= grid_best + 1e-12, "{dist} > {grid_best}");
+            // Grid spacing: longest edge / GRID.
+            let h = [(t.b - t.a).norm(), (t.c - t.b).norm(), (t.a - t.c).norm()]
+                .into_iter()
+                .fold(0.0, f64::max)
+                / GRID as f64;
+            assert!(grid_best - dist <= h, "{grid_best} vs {dist}, h {h}");
+        }
+    }
+
+    /// Segment–triangle against a dense sampling of the segment (each sample's exact
+    /// point–triangle distance): never farther than the samples, and within the
+    /// sampling step of their minimum; the points returned are `distance` apart and on
+    /// their features. Includes crossing segments (distance 0) and segments parallel to
+    /// the triangle's plane and to an edge.
+    #[test]
+    fn segment_triangle_matches_brute_force() {
+        let mut rng = Lcg(5);
+        let mut cases = Vec::new();
+        for _ in 0..300 {
+            let t = Triangle {
+                a: rng.vector(1.0),
+                b: rng.vector(1.0),
+                c: rng.vector(1.0),
+            };
+            cases.push((rng.vector(1.5), rng.vector(1.0), t));
+        }
+        // Parallel to the plane z = 0.3 above a triangle in z = 0, and along an edge.
+        let flat = Triangle {
+            a: Vector3::new(0.0, 0.0, 0.0),
+            b: Vector3::new(1.0, 0.0, 0.0),
+            c: Vector3::new(0.0, 1.0, 0.0),
+        };
+        cases.push((
+            Vector3::new(-0.5, 0.2, 0.3),
+            Vector3::new(2.0, 0.0, 0.0),
+            flat,
+        ));
+        cases.push((
+            Vector3::new(-0.5, -0.2, 0.1),
+            Vector3::new(2.0, 0.0, 0.0),
+            flat,
+        ));
+        // Through the triangle.
+        cases.push((
+            Vector3::new(0.2, 0.2, -0.5),
+            Vector3::new(0.1, 0.0, 1.0),
+            flat,
+        ));
+        for (p, d, t) in cases {
+            let (s, x, y) = closest_segment_triangle(&p, &d, &t);
+            assert!((0.0..=1.0).contains(&s));
+            assert_relative_eq!(x, p + d * s, epsilon = 1e-12);
+            let dist = (y - x).norm();
+            // y lies on the triangle: its own closest point.
+            assert_relative_eq!(closest_point_triangle(&y, &t), y, epsilon = 1e-9);
+            let brute = brute_segment_triangle(&p, &d, &t);
+            assert!(dist <= brute + 1e-12, "{dist} > {brute}");
+            // Sampling step along the segment bounds the brute force's excess.
+            let step = d.norm() / (GRID * 20) as f64;
+            assert!(brute - dist <= step, "{brute} vs {dist}");
+        }
+    }
+
+    /// Segment–segment: closed form on crossing perpendicular segments (distance = the
+    /// offset between them) and parallel overlapping ones (distance = the gap).
+    #[test]
+    fn segment_segment_closed_forms() {
+        let p1 = Vector3::new(-1.0, 0.0, 0.0);
+        let d1 = Vector3::new(2.0, 0.0, 0.0);
+        let p2 = Vector3::new(0.3, -1.0, 0.25);
+        let d2 = Vector3::new(0.0, 2.0, 0.0);
+        let (s, t) = closest_segment_segment(&p1, &d1, &p2, &d2);
+        assert_relative_eq!(s, 0.65, epsilon = 1e-12);
+        assert_relative_eq!(t, 0.5, epsilon = 1e-12);
+        let p3 = Vector3::new(0.5, 0.4, 0.0);
+        let (s, t) = closest_segment_segment(&p1, &d1, &p3, &d1);
+        let gap = ((p1 + d1 * s) - (p3 + d1 * t)).norm();
+        assert_relative_eq!(gap, 0.4, epsilon = 1e-12);
+    }
+}
