@@ -87,6 +87,20 @@ fn obstacle(
 }
 
 impl Scenario {
+    /// The `[[obstacle]]`s as geometry obstacles (empty without any).
+    ///
+    /// # Errors
+    /// Bad obstacle fields, naming the obstacle.
+    pub fn obstacle_list(&self) -> Result<Vec<Obstacle>> {
+        let name = self.name();
+        self.file
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| obstacle(&name, &self.path, i, o))
+            .collect()
+    }
+
     /// The scenario's obstacles with its policy, or `None` without `[[obstacle]]`.
     ///
     /// # Errors
@@ -104,13 +118,7 @@ impl Scenario {
             return Ok(None);
         }
         let name = self.name();
-        let list = self
-            .file
-            .obstacles
-            .iter()
-            .enumerate()
-            .map(|(i, o)| obstacle(&name, &self.path, i, o))
-            .collect::<Result<Vec<_>>>()?;
+        let list = self.obstacle_list()?;
         let geo = |source| Error::Geometry {
             file: name.clone(),
             source: Box::new(source),

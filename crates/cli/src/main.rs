@@ -3,6 +3,9 @@
 
 mod inspect;
 mod kinematics_cmd;
+mod plot;
+mod reproduce_cmd;
+mod simulate_cmd;
 mod solve_cmd;
 
 use std::path::PathBuf;
@@ -32,6 +35,10 @@ enum Command {
     Kinematics(kinematics_cmd::Args),
     /// Solve a scenario's joint stiffness.
     Solve(solve_cmd::Args),
+    /// Simulate a scenario's closed chain: trace.csv, summary.json and SVG plots.
+    Simulate(simulate_cmd::Args),
+    /// Reproduce the paper's Figs. 4-7 from the shipped scenarios, with a table.
+    Reproduce(reproduce_cmd::Args),
 }
 
 fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
@@ -42,6 +49,8 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         } => inspect::run(&urdf, package_paths),
         Command::Kinematics(args) => kinematics_cmd::run(&args),
         Command::Solve(args) => solve_cmd::run(&args),
+        Command::Simulate(args) => simulate_cmd::run(&args),
+        Command::Reproduce(args) => reproduce_cmd::run(&args),
     }
 }
 

@@ -5,6 +5,7 @@ pub mod distance;
 pub mod error;
 mod mesh;
 pub mod obstacle;
+pub mod outline;
 pub mod scene;
 pub mod select;
 pub mod shape;
@@ -13,6 +14,7 @@ pub use distance::{Distances, FAR, PairDistance, TOUCH, distances};
 pub use error::{Error, Result};
 pub use mesh::DEGENERATE_TRIANGLE_RATIO;
 pub use obstacle::{Obstacle, ObstacleShape};
+pub use outline::obstacle_vertices;
 pub use scene::{Scene, Warning};
 pub use select::{
     DEFAULT_MARGIN, ObstaclePolicy, SelectedPoint, Selection, TIE_TOLERANCE, point_frame, select,

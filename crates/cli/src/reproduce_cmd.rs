@@ -1,0 +1,192 @@
+//! `multipoint reproduce`: the paper's Figs. 4-7 from the shipped scenarios, with a table
+//! of steady-state displacements next to the paper's values and the linear statics.
+
+use std::path::PathBuf;
+
+use multipoint::solver::Method;
+use multipoint::{Outcome, Scenario};
+use nalgebra::DVector;
+use serde::Serialize;
+
+use crate::simulate_cmd::{progress, write_outputs};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Output directory (created): one folder per figure, table.md, table.json.
+    #[arg(long)]
+    out: PathBuf,
+    /// Where the shipped scenarios are (default: the repository's robots/scenarios).
+    #[arg(long)]
+    scenarios: Option<PathBuf>,
+}
+
+/// One figure of the paper.
+struct Figure {
+    id: &'static str,
+    what: &'static str,
+    scenario: &'static str,
+    method: Method,
+    /// The point the paper reports on, and what it reports (METHOD.md section 4).
+    point: &'static str,
+    paper: &'static str,
+    paper_values: Option<[f64; 2]>,
+}
+
+const FIGURES: [Figure; 4] = [
+    Figure {
+        id: "fig4",
+        what: "contact force [10, -10, 0] N, the method (eq. 30)",
+        scenario: "planar8_contact.toml",
+        method: Method::Paper,
+        point: "contact",
+        paper: "+1 cm, -5 cm (= C* f)",
+        paper_values: Some([0.010, -0.050]),
+    },
+    Figure {
+        id: "fig5",
+        what: "contact force [10, -10, 0] N, active stiffness control",
+        scenario: "planar8_contact.toml",
+        method: Method::ActiveStiffness,
+        point: "contact",
+        paper: "+0.5 cm, -2.5 cm (stiffer: object in parallel)",
+        paper_values: Some([0.005, -0.025]),
+    },
+    Figure {
+        id: "fig6",
+        what: "force [-10, -10, 0] N at the link-4 point, the method",
+        scenario: "planar8_two_point.toml",
+        method: Method::Paper,
+        point: "link4_mid",
+        paper: "barely moves toward the obstacle (-y)",
+        paper_values: None,
+    },
+    Figure {
+        id: "fig7",
+        what: "force [-10, -10, 0] N at the link-4 point, active stiffness control",
+        scenario: "planar8_two_point.toml",
+        method: Method::ActiveStiffness,
+        point: "link4_mid",
+        paper: "moves far and hits the obstacle",
+        paper_values: None,
+    },
+];
+
+#[derive(Serialize)]
+struct Row {
+    figure: String,
+    scenario: String,
+    method: String,
+    point: String,
+    /// Simulated steady-state displacement (x, y, rot z) in the point's frame.
+    simulated: Vec<f64>,
+    /// The linear statics `C_true f` of the solver's evaluation (null: unbounded).
+    statics: Option<Vec<f64>>,
+    /// ||simulated - statics|| / ||statics||: the nonlinear deviation at 10 N.
+    nonlinear_deviation: Option<f64>,
+    paper: String,
+    paper_values: Option<[f64; 2]>,
+    collided: bool,
+    min_distance: Option<f64>,
+}
+
+/// `C_true f` at the given point for the run's forces (`None` when unbounded).
+fn statics(s: &Scenario, out: &Outcome, point: usize) -> Option<Vec<f64>> {
+    let c = out.initial.evaluation.true_compliance.as_ref()?;
+    let blocks = out.points.row_blocks();
+    let mut f = DVector::zeros(c.nrows());
+    for (name, value, _) in &out.forces {
+        let (i, p) = out
+            .points
+            .iter()
+            .enumerate()
+            .find(|(_, p)| &p.name == name)?;
+        for (k, &row) in p.rows.iter().enumerate() {
+            f[blocks[i].start + k] += value[row];
+        }
+    }
+    let d = c * f;
+    let p = out.points.iter().nth(point)?;
+    let mut full = vec![0.0; s.space().dim()];
+    for (k, &row) in p.rows.iter().enumerate() {
+        full[row] = d[blocks[point].start + k];
+    }
+    Some(full)
+}
+
+pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let dir = args.scenarios.clone().unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots/scenarios")
+    });
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let mut rows = Vec::new();
+    for fig in &FIGURES {
+        let s = Scenario::load(dir.join(fig.scenario))?;
+        let label = format!("{} ({}, {})", fig.id, fig.scenario, fig.method.name());
+        let out = s.simulate(Some(fig.method), progress(label))?;
+        let title = format!("{}: {}", fig.id, fig.what);
+        write_outputs(&s, &out, &args.out.join(fig.id), &title)?;
+        let index = out
+            .points
+            .iter()
+            .position(|p| p.name == fig.point)
+            .ok_or("figure point missing")?;
+        let simulated = out.summary.points[index].final_displacement.clone();
+        let statics = statics(&s, &out, index);
+        let nonlinear_deviation = statics.as_ref().map(|st| {
+            let a = DVector::from_column_slice(&simulated);
+            let b = DVector::from_column_slice(st);
+            (a - &b).norm() / b.norm()
+        });
+        eprintln!("{}: {} {:?}", fig.id, fig.point, simulated);
+        rows.push(Row {
+            figure: fig.id.into(),
+            scenario: fig.scenario.into(),
+            method: fig.method.name().into(),
+            point: fig.point.into(),
+            simulated,
+            statics,
+            nonlinear_deviation,
+            paper: fig.paper.into(),
+            paper_values: fig.paper_values,
+            collided: out.summary.collided,
+            min_distance: out.summary.points[index].min_distance,
+        });
+    }
+    std::fs::write(
+        args.out.join("table.json"),
+        serde_json::to_string_pretty(&rows)?,
+    )?;
+    std::fs::write(args.out.join("table.md"), markdown(&rows))?;
+    print!("{}", markdown(&rows));
+    println!("\nwrote {}", args.out.display());
+    Ok(())
+}
+
+fn cm(v: &[f64]) -> String {
+    format!("{:+.2}, {:+.2}", 100.0 * v[0], 100.0 * v[1])
+}
+
+fn markdown(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "# The paper's Figs. 4-7, reproduced\n\nSteady-state displacement of the reported point in its own frame (x, y) [cm] after 2 s.\n\
+         `statics` is the linear prediction `C_true f` of the solver's evaluation; the deviation is the\n\
+         nonlinear (large-motion) part at the paper's 10 N.\n\n\
+         | figure | method | point | simulated [cm] | statics C_true f [cm] | nonlinear deviation | paper | collided |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            r.figure,
+            r.method,
+            r.point,
+            cm(&r.simulated),
+            r.statics.as_deref().map_or("unbounded".into(), cm),
+            r.nonlinear_deviation
+                .map_or("-".into(), |d| format!("{:.1} %", 100.0 * d)),
+            r.paper,
+            if r.collided { "yes" } else { "no" }
+        );
+    }
+    s
+}

@@ -1,0 +1,214 @@
+//! `multipoint simulate` and the output it writes (also used by `reproduce`).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use multipoint::kinematics::{Data, Frame, TaskSpace, fk, jacobian};
+use multipoint::solver::{Method, pseudo_inverse};
+use multipoint::{Outcome, Scenario};
+use nalgebra::{Matrix3, Point3};
+use plotters::style::RGBColor;
+
+use crate::plot::{self, ArmShape, Configuration, PointMark};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file (TOML).
+    scenario: PathBuf,
+    /// paper | active-stiffness | free-end | exact (default: the scenario's [solver] method).
+    #[arg(long)]
+    method: Option<String>,
+    /// Output directory (created): trace.csv, summary.json, configuration.svg, response.svg.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// A progress bar that appears only once a run has taken more than a second.
+pub fn progress(label: String) -> impl FnMut(f64) {
+    let start = Instant::now();
+    let bar = indicatif::ProgressBar::hidden();
+    bar.set_length(1000);
+    let mut shown = false;
+    move |fraction: f64| {
+        if !shown && start.elapsed() > Duration::from_secs(1) {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({elapsed})")
+                    .expect("static template")
+                    .progress_chars("=> "),
+            );
+            bar.set_message(label.clone());
+            shown = true;
+        }
+        bar.set_position((fraction * 1000.0) as u64);
+        if fraction >= 1.0 {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let scenario = Scenario::load(&args.scenario)?;
+    let method: Option<Method> = args.method.as_deref().map(str::parse).transpose()?;
+    let label = format!("simulating {}", args.scenario.display());
+    let outcome = scenario.simulate(method, progress(label))?;
+    write_outputs(
+        &scenario,
+        &outcome,
+        &args.out,
+        &format!("{} ({})", scenario.name(), outcome.method.name()),
+    )?;
+    println!("{}", serde_json::to_string_pretty(&outcome.summary)?);
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+fn io_err(path: &Path, e: std::io::Error) -> String {
+    format!("{}: {e}", path.display())
+}
+
+/// trace.csv, summary.json and the two plots.
+pub fn write_outputs(
+    s: &Scenario,
+    out: &Outcome,
+    dir: &Path,
+    title: &str,
+) -> Result<(), Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+    let csv_path = dir.join("trace.csv");
+    let mut csv = std::io::BufWriter::new(
+        std::fs::File::create(&csv_path).map_err(|e| io_err(&csv_path, e))?,
+    );
+    write_trace(&mut csv, out).map_err(|e| io_err(&csv_path, e))?;
+    let summary = dir.join("summary.json");
+    std::fs::write(&summary, serde_json::to_string_pretty(&out.summary)?)
+        .map_err(|e| io_err(&summary, e))?;
+    plot::configuration(
+        &dir.join("configuration.svg"),
+        s.space(),
+        &configuration(s, out, title)?,
+    )?;
+    let clearance = out
+        .clearance
+        .as_ref()
+        .map(|c| (c.obstacles.as_slice(), c.per_obstacle.as_slice()));
+    plot::responses(&dir.join("response.svg"), title, &out.trace, clearance)?;
+    Ok(())
+}
+
+/// The dynamics trace's columns, then one `dist_<obstacle>` column per obstacle.
+fn write_trace(w: &mut impl Write, out: &Outcome) -> std::io::Result<()> {
+    let mut text = Vec::new();
+    out.trace.write_csv(&mut text)?;
+    let text = String::from_utf8(text).map_err(std::io::Error::other)?;
+    for (i, line) in text.lines().enumerate() {
+        w.write_all(line.as_bytes())?;
+        if let Some(c) = &out.clearance {
+            if i == 0 {
+                for name in &c.obstacles {
+                    write!(w, ",dist_{name}")?;
+                }
+            } else if let Some(row) = c.per_obstacle.get(i - 1) {
+                for d in row {
+                    write!(w, ",{d}")?;
+                }
+            }
+        }
+        writeln!(w)?;
+    }
+    Ok(())
+}
+
+fn configuration(
+    s: &Scenario,
+    out: &Outcome,
+    title: &str,
+) -> Result<Configuration, Box<dyn std::error::Error>> {
+    let chain = &s.chain;
+    let mut data = Data::new(chain);
+    let arm =
+        |q: &[f64], data: &mut Data| -> Result<Vec<Point3<f64>>, Box<dyn std::error::Error>> {
+            let poses = fk(chain, data, q)?;
+            let mut line: Vec<Point3<f64>> = chain
+                .path()
+                .iter()
+                .map(|l| Point3::from(poses.link(*l).translation.vector))
+                .collect();
+            line.push(poses.point(&s.points.contact.point));
+            line.dedup_by(|a, b| (*a - *b).norm() < 1e-9);
+            Ok(line)
+        };
+    let q_end: Vec<f64> = out
+        .trace
+        .q
+        .last()
+        .map_or_else(|| s.q.clone(), |q| q.iter().copied().collect());
+    let initial = arm(&s.q, &mut data)?;
+    let last = arm(&q_end, &mut data)?;
+    let poses = fk(chain, &mut data, &s.q)?;
+    let (k_plus, _) = pseudo_inverse(
+        &out.initial.evaluation.closed_chain_stiffness,
+        s.options.rank_tolerance,
+    );
+    let k = &out.initial.evaluation.closed_chain_stiffness;
+    let points = out
+        .points
+        .iter()
+        .map(|p| {
+            let j = jacobian(chain, poses, &p.point, Frame::LocalWorldAligned)?;
+            let jt = j.fixed_rows::<3>(0).into_owned();
+            let jt = if s.space() == TaskSpace::Planar {
+                let mut planar = jt.clone();
+                planar.row_mut(2).fill(0.0);
+                planar
+            } else {
+                jt
+            };
+            // Bounded: every translational row of the point lies in the range of K_theta.
+            let residual = (jt.transpose() - k * &k_plus * jt.transpose()).norm();
+            let bounded = residual <= 1e-6 * jt.norm().max(f64::MIN_POSITIVE);
+            let full = &jt * &k_plus * jt.transpose();
+            let c = Matrix3::from_fn(|r, col| full[(r, col)]);
+            Ok(PointMark {
+                name: p.name.clone(),
+                position: poses.point(&p.point),
+                compliance: bounded.then_some(c),
+            })
+        })
+        .collect::<Result<Vec<_>, Box<dyn std::error::Error>>>()?;
+    let mut obstacles = Vec::new();
+    for o in s.obstacle_list()? {
+        obstacles.push((o.name.clone(), multipoint::geometry::obstacle_vertices(&o)?));
+    }
+    let force = s
+        .file
+        .simulation
+        .as_ref()
+        .and_then(|sim| sim.forces.first())
+        .map_or(10.0, |f| {
+            f.value.iter().take(3).map(|v| v * v).sum::<f64>().sqrt()
+        });
+    Ok(Configuration {
+        title: title.to_owned(),
+        arms: vec![
+            ArmShape {
+                label: "initial".into(),
+                color: RGBColor(150, 150, 150),
+                polyline: initial,
+            },
+            ArmShape {
+                label: "final".into(),
+                color: RGBColor(31, 90, 200),
+                polyline: last,
+            },
+        ],
+        points,
+        obstacles,
+        object: s
+            .object_stiffness
+            .as_ref()
+            .map(|_| poses.point(&s.points.contact.point)),
+        ellipse_force: force,
+    })
+}
