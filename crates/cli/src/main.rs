@@ -1,6 +1,7 @@
 //! The `multipoint` command line: it parses arguments, calls the crates through the
 //! facade, and prints; the algorithms live in the library crates.
 
+mod dynamics_cmd;
 mod inspect;
 mod kinematics_cmd;
 mod plot;
@@ -33,6 +34,8 @@ enum Command {
     },
     /// Forward kinematics and the Jacobian of a point on the tip link.
     Kinematics(kinematics_cmd::Args),
+    /// Mass matrix, bias torques and forward dynamics of a chain at one state.
+    Dynamics(dynamics_cmd::Args),
     /// Solve a scenario's joint stiffness.
     Solve(solve_cmd::Args),
     /// Simulate a scenario's closed chain: trace.csv, summary.json and SVG plots.
@@ -48,6 +51,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             package_paths,
         } => inspect::run(&urdf, package_paths),
         Command::Kinematics(args) => kinematics_cmd::run(&args),
+        Command::Dynamics(args) => dynamics_cmd::run(&args),
         Command::Solve(args) => solve_cmd::run(&args),
         Command::Simulate(args) => simulate_cmd::run(&args),
         Command::Reproduce(args) => reproduce_cmd::run(&args),

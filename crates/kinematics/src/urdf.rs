@@ -544,9 +544,15 @@ fn parse(text: &str, file: &str, options: &LoadOptions) -> Result<Robot> {
                     message: format!("limit lower {} > upper {}", l.lower, l.upper),
                 });
             }
+            // A continuous joint has no position limits, whatever <limit> says.
+            let (lower, upper) = if kind == JointKind::Continuous {
+                (f64::NEG_INFINITY, f64::INFINITY)
+            } else {
+                (l.lower, l.upper)
+            };
             Some(Limit {
-                lower: l.lower,
-                upper: l.upper,
+                lower,
+                upper,
                 effort: l.effort,
                 velocity: l.velocity,
             })

@@ -1,0 +1,235 @@
+//! The `multipoint` binary: its JSON keys (an interface users script against), its exit
+//! codes and error messages, and the files `simulate` writes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_multipoint"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the binary runs")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+#[test]
+fn kinematics_json_has_the_design_keys_and_the_right_numbers() {
+    let v = json(&[
+        "kinematics",
+        "robots/planar3.urdf",
+        "--base",
+        "base_link",
+        "--tip",
+        "link3",
+        "--q=0,0,0",
+        "--point=0.2,0,0",
+        "--json",
+    ]);
+    assert_eq!(
+        v["joints"],
+        serde_json::json!(["joint1", "joint2", "joint3"])
+    );
+    // Stretched out: the point is at the sum of the lengths 0.3 + 0.25 + 0.2.
+    let x = v["pose"]["translation"][0].as_f64().unwrap();
+    assert!((x - 0.75).abs() < 1e-12, "{x}");
+    assert_eq!(v["pose"]["rotation"].as_array().unwrap().len(), 3);
+    let j = v["jacobian"].as_array().unwrap();
+    assert_eq!(j.len(), 6);
+    assert!((j[1][0].as_f64().unwrap() - 0.75).abs() < 1e-12);
+}
+
+#[test]
+fn solve_json_has_every_design_key() {
+    let v = json(&["solve", "robots/scenarios/planar8_contact.toml", "--json"]);
+    for key in [
+        "method",
+        "dof",
+        "task_dim",
+        "points",
+        "joint_stiffness",
+        "joint_compliance",
+        "target_stiffness",
+        "model_stiffness",
+        "residual",
+        "rank",
+        "realizable",
+        "true_compliance",
+        "bounded",
+        "stable",
+        "compliance_error",
+        "free_arm_stable",
+    ] {
+        assert!(v.get(key).is_some(), "missing key {key}");
+    }
+    assert_eq!(v["method"], "paper");
+    assert_eq!(v["dof"], 8);
+    assert_eq!(v["points"], serde_json::json!(["contact"]));
+    let active = json(&[
+        "solve",
+        "robots/scenarios/planar8_two_point.toml",
+        "--method",
+        "active-stiffness",
+        "--json",
+    ]);
+    assert_eq!(active["bounded"], false);
+    assert!(active["true_compliance"].is_null() && active["compliance_error"].is_null());
+}
+
+#[test]
+fn dynamics_json_has_the_design_keys() {
+    let v = json(&[
+        "dynamics",
+        "robots/planar3.urdf",
+        "--base",
+        "base_link",
+        "--tip",
+        "link3",
+        "--q=0.1,0.2,0.3",
+        "--v=0,0,0",
+        "--gravity=0,-9.81,0",
+        "--json",
+    ]);
+    let m = v["mass_matrix"].as_array().unwrap();
+    assert_eq!(m.len(), 3);
+    assert!(
+        (m[0][1].as_f64().unwrap() - m[1][0].as_f64().unwrap()).abs() < 1e-12,
+        "symmetric"
+    );
+    assert_eq!(v["bias"].as_array().unwrap().len(), 3);
+    // At rest with no torque the arm falls: joint 1 accelerates.
+    assert!(v["acceleration"][0].as_f64().unwrap().abs() > 1e-3);
+}
+
+#[test]
+fn errors_exit_nonzero_and_name_the_culprit() {
+    let out = run(&[
+        "kinematics",
+        "robots/planar3.urdf",
+        "--base",
+        "base_link",
+        "--tip",
+        "link9",
+        "--q=0,0,0",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("planar3.urdf") && err.contains("link9"),
+        "{err}"
+    );
+    let out = run(&[
+        "kinematics",
+        "robots/planar3.urdf",
+        "--base",
+        "base_link",
+        "--tip",
+        "link3",
+        "--q=0,0",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("expected length 3"));
+    let out = run(&[
+        "solve",
+        "robots/scenarios/planar8_contact.toml",
+        "--method",
+        "magic",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("magic"));
+    let out = run(&["solve", "robots/scenarios/nowhere.toml"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nowhere.toml"));
+}
+
+#[test]
+fn inspect_prints_the_tree_chains_and_warnings() {
+    let out = run(&["inspect", "robots/tree_mimic.urdf"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("mimics"), "{text}");
+    assert!(text.contains("warnings: none"), "{text}");
+    insta::assert_snapshot!("inspect_tree_mimic", text);
+    // A loadable but suspicious URDF: its warnings are printed, naming the element.
+    let dir = std::env::temp_dir().join(format!("multipoint-inspect-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("odd.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="odd"><link name="a"/><link name="b"/>
+           <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+           <limit lower="1" upper="-1" effort="1" velocity="1"/></joint></robot>"#,
+    )
+    .unwrap();
+    let out = run(&["inspect", urdf.to_str().unwrap()]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("warning:")
+            && text.contains("joint 'j'")
+            && text.contains("lower 1 > upper -1"),
+        "{text}"
+    );
+    assert!(
+        text.contains("link 'b'") && text.contains("no mass"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn simulate_writes_trace_summary_and_plots() {
+    let dir = std::env::temp_dir().join(format!("multipoint-cli-test-{}", std::process::id()));
+    let out = run(&[
+        "simulate",
+        "robots/scenarios/planar3_overdetermined.toml",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["points"].as_array().unwrap().len(), 2);
+    assert_eq!(summary["points"][1]["name"], "contact");
+    assert_eq!(
+        summary["points"][1]["final_displacement"]
+            .as_array()
+            .unwrap()
+            .len(),
+        3
+    );
+    assert_eq!(summary["collided"], false);
+    let csv = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("t,q_joint1"), "{header}");
+    assert!(csv.lines().count() > 100);
+    for svg in ["configuration.svg", "response.svg"] {
+        let text = std::fs::read_to_string(dir.join(svg)).unwrap();
+        assert!(
+            text.starts_with("<svg") && text.contains("polyline"),
+            "{svg}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
