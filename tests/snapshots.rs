@@ -57,7 +57,15 @@ fn text(report: &SolveReport) -> String {
     for c in &report.chosen_points {
         s += &format!(
             "chosen {} on {} at [{:.4}, {:.4}, {:.4}] distance {:.4} normal [{:.4}, {:.4}, {:.4}]\n",
-            c.name, c.link, c.point[0], c.point[1], c.point[2], c.distance, c.normal[0], c.normal[1], c.normal[2]
+            c.name,
+            c.link,
+            c.point[0],
+            c.point[1],
+            c.point[2],
+            c.distance,
+            c.normal[0],
+            c.normal[1],
+            c.normal[2]
         );
     }
     s += &format!(
