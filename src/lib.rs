@@ -1,4 +1,20 @@
-#![doc = include_str!("../README.md")]
+//! `multipoint`: multi-point compliance control of manipulators constrained by task
+//! objects (Tsuji, Takahashi and Ito). This facade re-exports the crates
+//! ([`kinematics`], [`virtual_arm`], [`solver`], [`dynamics`], [`geometry`]) and runs
+//! scenario files end to end: [`Scenario::load`], [`Scenario::solve`] (the `solve --json`
+//! report), [`Scenario::simulate`] (the closed-chain simulation). See the repository's
+//! README for the command line and the results.
+//!
+//! ```
+//! use multipoint::{solver::Method, Scenario};
+//! let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/scenarios/planar8_contact.toml");
+//! let scenario = Scenario::load(path)?;
+//! let report = scenario.solve(Some(Method::Paper))?;
+//! // One point: the true contact compliance is the target C* = diag(0.001, 0.005, 0.005).
+//! let c = report.true_compliance.unwrap();
+//! assert!((c[0][0] - 0.001).abs() < 1e-12 && (c[1][1] - 0.005).abs() < 1e-12);
+//! # Ok::<(), multipoint::Error>(())
+//! ```
 
 pub use dynamics;
 pub use geometry;
