@@ -109,12 +109,14 @@ fn simulate(c: &mut Criterion) {
     let tip = LinkPoint::new(chain.tip(), Vector3::new(0.2, 0.0, 0.0));
     let mut kd = kinematics::Data::new(&chain);
     let poses = fk(&chain, &mut kd, &q0).unwrap();
-    let j = TaskSpace::Planar.project(&jacobian(&chain, poses, &tip, Frame::LocalWorldAligned).unwrap());
+    let j = TaskSpace::Planar
+        .project(&jacobian(&chain, poses, &tip, Frame::LocalWorldAligned).unwrap());
     let k_target = DMatrix::from_diagonal(&dvector![1000.0, 200.0, 200.0]);
     let k_j = j.transpose() * k_target * &j;
     let k_o = DMatrix::from_diagonal(&dvector![1.0 / 0.001, 1.0 / 0.005, 1.0 / 0.006]);
     let make = || {
-        let object = Object::new(tip, Rotation3::identity(), TaskSpace::Planar, k_o.clone()).unwrap();
+        let object =
+            Object::new(tip, Rotation3::identity(), TaskSpace::Planar, k_o.clone()).unwrap();
         let controller = Controller::new(
             k_j.clone(),
             DMatrix::identity(8, 8) * 1.0,
