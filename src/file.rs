@@ -28,7 +28,7 @@ pub struct RobotSection {
     pub base: String,
     /// The chain's tip link (the contact is on it).
     pub tip: String,
-    /// Contact point in the tip link's frame [m].
+    /// Contact point in the tip link's frame \[m\].
     #[serde(default)]
     pub tip_point: [f64; 3],
     /// Roots for `package://` URIs, relative to the scenario file.
@@ -40,7 +40,7 @@ pub struct RobotSection {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StateSection {
-    /// Joint positions by name [rad or m]; chain joints not named are 0, joints off the
+    /// Joint positions by name \[rad or m\]; chain joints not named are 0, joints off the
     /// chain lock at the value given.
     #[serde(default)]
     pub q: BTreeMap<String, f64>,
@@ -52,7 +52,7 @@ pub struct StateSection {
 pub struct TaskSection {
     /// `planar` or `spatial` (no default).
     pub space: String,
-    /// Task frame orientation at the contact point, relative to the base (URDF rpy) [rad].
+    /// Task frame orientation at the contact point, relative to the base (URDF rpy) \[rad\].
     #[serde(default)]
     pub rpy: [f64; 3],
 }
@@ -61,9 +61,9 @@ pub struct TaskSection {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSection {
-    /// `C_o` in the task frame (l × l) [m/N, rad/(N m)].
+    /// `C_o` in the task frame (l × l) \[m/N, rad/(N m)\].
     pub compliance: MatrixSpec,
-    /// Optional viscous damping of the object (l × l) [N s/m, N m s/rad].
+    /// Optional viscous damping of the object (l × l) \[N s/m, N m s/rad\].
     pub damping: Option<MatrixSpec>,
 }
 
@@ -87,10 +87,10 @@ pub struct PointSection {
     pub name: String,
     /// The link it is on.
     pub link: String,
-    /// Position in the link's frame [m].
+    /// Position in the link's frame \[m\].
     #[serde(default)]
     pub offset: [f64; 3],
-    /// Frame orientation relative to the base (URDF rpy) [rad].
+    /// Frame orientation relative to the base (URDF rpy) \[rad\].
     #[serde(default)]
     pub rpy: [f64; 3],
     /// Target compliance over the targeted rows.
@@ -111,17 +111,17 @@ pub struct ObstacleSection {
     pub mesh: Option<PathBuf>,
     /// Mesh scale (default 1).
     pub scale: Option<[f64; 3]>,
-    /// A box: full side lengths [m].
+    /// A box: full side lengths \[m\].
     #[serde(rename = "box")]
     pub cuboid: Option<[f64; 3]>,
-    /// A sphere: radius [m].
+    /// A sphere: radius \[m\].
     pub sphere: Option<f64>,
-    /// A cylinder along its z: [radius, height] [m].
+    /// A cylinder along its z: \[radius, height\] \[m\].
     pub cylinder: Option<[f64; 2]>,
-    /// Position [m].
+    /// Position \[m\].
     #[serde(default)]
     pub xyz: [f64; 3],
-    /// Orientation (URDF rpy) [rad].
+    /// Orientation (URDF rpy) \[rad\].
     #[serde(default)]
     pub rpy: [f64; 3],
 }
@@ -130,7 +130,7 @@ pub struct ObstacleSection {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PolicySection {
-    /// A link closer than this to an obstacle gets a virtual end-point [m].
+    /// A link closer than this to an obstacle gets a virtual end-point \[m\].
     pub within: f64,
     /// Target compliance in the point's frame (first axis toward the obstacle), over the
     /// targeted rows.
@@ -159,9 +159,9 @@ pub struct SolverSection {
 pub struct ForceSection {
     /// `contact` or a point's name.
     pub at: String,
-    /// Force (and moment) in the point's frame, l values [N, N m].
+    /// Force (and moment) in the point's frame, l values \[N, N m\].
     pub value: Vec<f64>,
-    /// Start time [s].
+    /// Start time \[s\].
     #[serde(default)]
     pub start: f64,
 }
@@ -170,13 +170,13 @@ pub struct ForceSection {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSection {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration: f64,
-    /// Integration step [s] (default 1e-4).
+    /// Integration step \[s\] (default 1e-4).
     pub dt: Option<f64>,
-    /// Joint damping `B_j`: a scalar (times identity), diagonal or matrix [N m s/rad].
+    /// Joint damping `B_j`: a scalar (times identity), diagonal or matrix \[N m s/rad\].
     pub damping: Option<MatrixSpec>,
-    /// Gravity in the base frame [m/s^2] (default none).
+    /// Gravity in the base frame \[m/s^2\] (default none).
     pub gravity: Option<[f64; 3]>,
     /// Add gravity compensation to the controller (default false).
     #[serde(default)]

@@ -20,9 +20,9 @@ pub struct ChosenPoint {
     pub obstacle: String,
     /// The link the point is on.
     pub link: String,
-    /// The point in the link's frame [m].
+    /// The point in the link's frame \[m\].
     pub point: [f64; 3],
-    /// Distance to the obstacle [m] (negative: penetration depth).
+    /// Distance to the obstacle \[m\] (negative: penetration depth).
     pub distance: f64,
     /// Unit normal from the link toward the obstacle, base frame.
     pub normal: [f64; 3],

@@ -24,7 +24,7 @@ pub struct Scenario {
     pub robot: Robot,
     /// The chain base → tip.
     pub chain: Chain,
-    /// The configuration `q` of the chain [rad or m].
+    /// The configuration `q` of the chain \[rad or m\].
     pub q: Vec<f64>,
     /// The explicit virtual end-points and the contact.
     pub points: Points,
@@ -80,7 +80,7 @@ pub(crate) fn square(spec: &MatrixSpec, n: usize, file: &str, field: &str) -> Re
     Ok(m)
 }
 
-/// Relative tolerance of the symmetry check on matrices read from a scenario [-].
+/// Relative tolerance of the symmetry check on matrices read from a scenario \[-\].
 const SYMMETRY_TOLERANCE: f64 = 1e-12;
 
 /// Checks that a matrix read from a file is symmetric positive definite.

@@ -17,7 +17,7 @@ use crate::obstacles::Obstacles;
 use crate::scenario::{Scenario, Step, solve_points, square};
 use kinematics::fk;
 
-/// Default integration step [s] (DESIGN.md's scenario example).
+/// Default integration step \[s\] (DESIGN.md's scenario example).
 pub const DEFAULT_DT: f64 = 1e-4;
 
 /// One point's line in `summary.json`.
@@ -25,11 +25,11 @@ pub const DEFAULT_DT: f64 = 1e-4;
 pub struct PointSummary {
     /// The point's name.
     pub name: String,
-    /// Displacement at the end of the run, in the point's frame (l values) [m, rad].
+    /// Displacement at the end of the run, in the point's frame (l values) \[m, rad\].
     pub final_displacement: Vec<f64>,
-    /// Largest approach toward the nearest obstacle over the run [m] (null without obstacles).
+    /// Largest approach toward the nearest obstacle over the run \[m\] (null without obstacles).
     pub max_toward_obstacle: Option<f64>,
-    /// Smallest distance of the point's link to any obstacle over the run [m] (null without
+    /// Smallest distance of the point's link to any obstacle over the run \[m\] (null without
     /// obstacles).
     pub min_distance: Option<f64>,
 }
@@ -69,18 +69,18 @@ pub struct Outcome {
 pub struct Clearance {
     /// Obstacle names.
     pub obstacles: Vec<String>,
-    /// Per record, per obstacle: the smallest distance of any link [m].
+    /// Per record, per obstacle: the smallest distance of any link \[m\].
     pub per_obstacle: Vec<Vec<f64>>,
-    /// Per point: the smallest distance of its link to any obstacle over the run [m].
+    /// Per point: the smallest distance of its link to any obstacle over the run \[m\].
     pub min_point: Vec<f64>,
     /// Per point: how much its link approached its nearest obstacle (the one nearest at
-    /// the start) at most [m].
+    /// the start) at most \[m\].
     pub approach: Vec<f64>,
     /// Whether any link touched or entered an obstacle.
     pub collided: bool,
 }
 
-/// Time between trace records [s]: 1 ms, the paper's plots' resolution.
+/// Time between trace records \[s\]: 1 ms, the paper's plots' resolution.
 pub const RECORD_PERIOD: f64 = 1e-3;
 
 /// Re-solves `K_j` from the current configuration every control step.

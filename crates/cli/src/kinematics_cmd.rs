@@ -19,7 +19,7 @@ pub struct Args {
     /// Joint positions, comma-separated, base to tip [rad or m]: --q=-0.5,0.1,...
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     q: Vec<f64>,
-    /// The point in the tip link's frame [m] (default its origin): --point=x,y,z
+    /// The point in the tip link's frame, in m (default its origin): --point=x,y,z
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     point: Option<Vec<f64>>,
     /// Roots for package:// URIs (repeatable).

@@ -58,7 +58,7 @@ pub struct Configuration {
     pub obstacles: Vec<(String, Vec<Point3<f64>>)>,
     /// The contact point, where the object sits.
     pub object: Option<Point3<f64>>,
-    /// Ellipses show the displacement under a force of this magnitude [N].
+    /// Ellipses show the displacement under a force of this magnitude (N).
     pub ellipse_force: f64,
 }
 

@@ -16,7 +16,7 @@ use crate::plot::{self, ArmShape, Configuration, PointMark};
 pub struct Args {
     /// The scenario file (TOML).
     scenario: PathBuf,
-    /// paper | active-stiffness | free-end | exact (default: the scenario's [solver] method).
+    /// paper | active-stiffness | free-end | exact (default: the scenario's `[solver]` method).
     #[arg(long)]
     method: Option<String>,
     /// Output directory (created): trace.csv, summary.json, configuration.svg, response.svg.

@@ -9,7 +9,7 @@ use multipoint::solver::Method;
 pub struct Args {
     /// The scenario file (TOML).
     scenario: PathBuf,
-    /// paper | active-stiffness | free-end | exact (default: the scenario's [solver] method).
+    /// paper | active-stiffness | free-end | exact (default: the scenario's `[solver]` method).
     #[arg(long)]
     method: Option<String>,
     /// Print JSON.

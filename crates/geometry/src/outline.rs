@@ -9,10 +9,10 @@ use crate::error::Result;
 use crate::mesh;
 use crate::obstacle::{Obstacle, ObstacleShape};
 
-/// Samples around a circle of a sampled primitive [-].
+/// Samples around a circle of a sampled primitive \[-\].
 const RING: usize = 32;
 
-/// Points on the obstacle's surface in the base frame [m] (see the module docs).
+/// Points on the obstacle's surface in the base frame \[m\] (see the module docs).
 ///
 /// # Errors
 /// As [`Obstacle::pose`], and mesh loading errors naming the file.

@@ -6,7 +6,7 @@ use kinematics::{Chain, LinkPoint, TaskSpace};
 
 use crate::error::Error;
 
-/// Tolerance for "this planar frame rotates only about z" [-]: the z axis of the frame
+/// Tolerance for "this planar frame rotates only about z" \[-\]: the z axis of the frame
 /// may tilt by at most this much (components of unit vectors).
 const PLANAR_FRAME_TOLERANCE: f64 = 1e-9;
 
@@ -15,15 +15,15 @@ const PLANAR_FRAME_TOLERANCE: f64 = 1e-9;
 pub struct VirtualPoint {
     /// Name (the contact is named `contact`).
     pub name: String,
-    /// Where it is: a link of the chain and an offset in the link's frame [m].
+    /// Where it is: a link of the chain and an offset in the link's frame \[m\].
     pub point: LinkPoint,
     /// Orientation of the point's frame relative to the base (`R_h`).
     pub rotation: Rotation3<f64>,
     /// Which rows of the point frame (of the task dimension l) are targeted.
     pub rows: Vec<usize>,
-    /// Target compliance over those rows (`C*_h`, rows × rows) [m/N, rad/(N m)].
+    /// Target compliance over those rows (`C*_h`, rows × rows) \[m/N, rad/(N m)\].
     pub compliance: DMatrix<f64>,
-    /// Weights over those rows (the diagonal of `W`) [-].
+    /// Weights over those rows (the diagonal of `W`) \[-\].
     pub weight: DVector<f64>,
 }
 
