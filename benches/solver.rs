@@ -19,6 +19,20 @@ use solver::{Method, Problem, Workspace};
 /// Problems per id, cycled.
 const SET: usize = 8;
 
+/// [`problems`] with the first problem's `C*`, `K_o` and weights everywhere: a control loop,
+/// where only the Jacobians change between steps (so the workspace's validated `K*` is
+/// reused).
+fn problems_fixed_targets(spatial: bool, m: usize, points: usize) -> Vec<Problem> {
+    let mut set = problems(spatial, m, points);
+    let first = set[0].clone();
+    for p in &mut set {
+        p.target_compliance = first.target_compliance.clone();
+        p.object_stiffness = first.object_stiffness.clone();
+        p.weights = first.weights.clone();
+    }
+    set
+}
+
 fn problems(spatial: bool, m: usize, points: usize) -> Vec<Problem> {
     let mut rng = Rng::new(0x5EED ^ (m as u64) << 8 ^ points as u64 ^ (spatial as u64) << 20);
     (0..SET)
@@ -41,13 +55,19 @@ fn bench_joint_stiffness(
     spatial: bool,
     m: usize,
     points: usize,
+    fixed_targets: bool,
 ) {
-    let set = problems(spatial, m, points);
+    let set = if fixed_targets {
+        problems_fixed_targets(spatial, m, points)
+    } else {
+        problems(spatial, m, points)
+    };
+    let suffix = if fixed_targets { "_fixed_targets" } else { "" };
     let mut ws = Workspace::new();
     let mut i = 0;
     let space = if spatial { "spatial" } else { "planar" };
     let id = format!(
-        "joint_stiffness_{}/{space}_m{m}_p{points}",
+        "joint_stiffness_{}/{space}_m{m}_p{points}{suffix}",
         method.name().replace('-', "_")
     );
     c.bench_function(&id, |b| {
@@ -86,8 +106,9 @@ fn solve(c: &mut Criterion) {
     }
     // The control loop's per-step K_j.
     for method in Method::ALL {
-        bench_joint_stiffness(c, method, true, 7, 2);
+        bench_joint_stiffness(c, method, true, 7, 2, false);
     }
+    bench_joint_stiffness(c, Method::Paper, true, 7, 2, true);
     bench_case(c, Method::Paper, true, 7, 1);
     for spatial in [false, true] {
         for m in [8, 32, 128] {

@@ -7,8 +7,9 @@
 //!
 //! Arguments: method (`paper`, `active-stiffness`, `free-end`, `exact`, or `kj-<method>` for
 //! [`solver::joint_stiffness_with`]), repetitions (default 1000). The problems are the bench's
-//! `spatial_m7_p2` set (7 joints, contact + one virtual end-point). Subtract a run with 0
-//! repetitions to remove the set-up.
+//! `spatial_m7_p2` set (7 joints, contact + one virtual end-point); with `FIXED_TARGETS` set
+//! in the environment all of them share the first one's targets and object (a control
+//! loop). Subtract a run with 0 repetitions to remove the set-up.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -30,13 +31,22 @@ fn main() {
     };
     let (m, points) = (7, 2);
     let mut rng = Rng::new(0x5EED ^ (m as u64) << 8 ^ points as u64 ^ 1 << 20);
-    let set: Vec<Problem> = (0..8)
+    let mut set: Vec<Problem> = (0..8)
         .map(|_| {
             let arms = common::random_spatial(&mut rng, m, points - 1, false);
             let targets = common::random_targets(&mut rng, &arms, true);
             common::problem(&arms, &targets)
         })
         .collect();
+    if std::env::var_os("FIXED_TARGETS").is_some() {
+        // A control loop: only the Jacobians change between steps.
+        let first = set[0].clone();
+        for p in &mut set {
+            p.target_compliance = first.target_compliance.clone();
+            p.object_stiffness = first.object_stiffness.clone();
+            p.weights = first.weights.clone();
+        }
+    }
     let mut ws = Workspace::new();
     let mut sum = 0.0;
     for i in 0..reps {

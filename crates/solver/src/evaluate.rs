@@ -92,21 +92,29 @@ pub(crate) fn evaluate_prepared(
     let a_norm = a.norm();
     let m = k_theta.nrows();
     // K_theta = [B | J_m^T] blockdiag(D, K_o) [B | J_m^T]^T when K_j = B D B^T is known.
-    let low_rank = kj_low_rank.map(|(b, d)| {
-        if problem.object_stiffness.is_some() {
-            let (k, l) = (b.ncols(), jm.nrows());
-            let mut bb = DMatrix::zeros(m, k + l);
-            bb.columns_mut(0, k).copy_from(b);
-            bb.columns_mut(k, l).copy_from(&jm.transpose());
-            let mut dd = DMatrix::zeros(k + l, k + l);
-            dd.view_mut((0, 0), (k, k)).copy_from(d);
-            dd.view_mut((k, k), (l, l))
-                .copy_from(&prepared.object_stiffness);
-            (bb, dd)
-        } else {
-            (b.clone(), d.clone())
-        }
-    });
+    // Only worth building when it is thin (fewer columns than joints).
+    let extra = if problem.object_stiffness.is_some() {
+        jm.nrows()
+    } else {
+        0
+    };
+    let low_rank = kj_low_rank
+        .filter(|(b, _)| b.ncols() + extra < m)
+        .map(|(b, d)| {
+            if problem.object_stiffness.is_some() {
+                let (k, l) = (b.ncols(), jm.nrows());
+                let mut bb = DMatrix::zeros(m, k + l);
+                bb.columns_mut(0, k).copy_from(b);
+                bb.columns_mut(k, l).copy_from(&jm.transpose());
+                let mut dd = DMatrix::zeros(k + l, k + l);
+                dd.view_mut((0, 0), (k, k)).copy_from(d);
+                dd.view_mut((k, k), (l, l))
+                    .copy_from(&prepared.object_stiffness);
+                (bb, dd)
+            } else {
+                (b.clone(), d.clone())
+            }
+        });
     let decomposition = match low_rank {
         Some((b, d)) if b.ncols() < m => {
             Some(Symmetric::low_rank(&b, &d, tol, "closed_chain_stiffness")?)

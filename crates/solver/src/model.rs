@@ -123,9 +123,11 @@ pub(crate) fn finish(
 ) -> Result<Solution, Error> {
     let tol = problem.options.rank_tolerance;
     let kj = fitted.joint_stiffness;
+    // The thin decomposition only pays when B has fewer columns than rows; otherwise
+    // decompose the (already symmetrised) K_j itself rather than rebuilding B D B^T.
     let kj_eig = match &fitted.low_rank {
-        Some((b, d)) => Symmetric::low_rank(b, d, tol, "joint_stiffness")?,
-        None => Symmetric::new(&kj, tol, "joint_stiffness")?,
+        Some((b, d)) if b.ncols() < b.nrows() => Symmetric::low_rank(b, d, tol, "joint_stiffness")?,
+        _ => Symmetric::new(&kj, tol, "joint_stiffness")?,
     };
     let joint_compliance = kj_eig.pseudo_inverse(tol);
     let model_stiffness = map.stiffness(&kj);
