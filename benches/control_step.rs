@@ -17,6 +17,9 @@
 //!   `Obstacles::points`, the obstacle cases' `solve_points`), for the breakdown in
 //!   benches/README.md.
 //!
+//! With `CONTROL_STEP_PER_CALL=1` in the environment the bench skips criterion and prints
+//! percentiles of single-call times of (1)-(4) instead (see [`per_call`]).
+//!
 //! Inputs: a few configurations near each scenario's `q` from a fixed-seed LCG, cycled;
 //! scenarios, `Step`s, obstacles and inputs are built outside the timed closures, and every
 //! input is solved once before timing so that a failing case stops the bench.
@@ -25,7 +28,7 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use kinematics::{Frame, fk, jacobian_into};
 use multipoint::{Scenario, Step, solve_points};
 use nalgebra::Matrix6xX;
@@ -91,8 +94,14 @@ fn solve_at(s: &Scenario, name: &str, q: &[f64], step: &mut Step) -> solver::Sol
     .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// (1) and (2): the 7-joint arm with the contact and the elbow point.
-fn iiwa14_two_points(c: &mut Criterion) {
+/// A benchmark: its id and one call of the timed work (state owned by the closure).
+type Case = (&'static str, Box<dyn FnMut()>);
+
+/// (1) to (4), the headline cases.
+fn headline() -> Vec<Case> {
+    let mut cases: Vec<Case> = Vec::new();
+
+    // (1) and (2): the 7-joint arm with the contact and the elbow point.
     let s = load("iiwa14_elbow.toml");
     let name = s.name();
     let qs = near(&s.q, 0x6969_7761_3134);
@@ -105,90 +114,122 @@ fn iiwa14_two_points(c: &mut Criterion) {
         2,
         "iiwa14_elbow has the contact and one point"
     );
-
-    let mut data = kinematics::Data::new(&s.chain);
-    let mut jacobians = [
-        Matrix6xX::zeros(s.chain.nq()),
-        Matrix6xX::zeros(s.chain.nq()),
-    ];
-    let mut i = 0;
-    c.bench_function("kinematics/iiwa14_2pt", |b| {
-        b.iter(|| {
-            i = (i + 1) % qs.len();
-            let poses = fk(&s.chain, &mut data, black_box(&qs[i])).unwrap();
-            for (p, out) in s.points.iter().zip(&mut jacobians) {
-                jacobian_into(&s.chain, poses, &p.point, Frame::Oriented(p.rotation), out).unwrap();
-            }
-            black_box(&jacobians);
-        })
-    });
-
-    let mut i = 0;
-    c.bench_function("solve_paper/iiwa14_2pt", |b| {
-        b.iter(|| {
-            i = (i + 1) % qs.len();
-            black_box(solve_at(&s, &name, black_box(&qs[i]), &mut step))
-        })
-    });
-}
-
-/// (3) and (4): a whole control step with obstacles.
-fn obstacle_step(c: &mut Criterion, id: &str, file: &str, seed: u64) {
-    let s = load(file);
-    let name = s.name();
-    let mut obstacles = s
-        .obstacles()
-        .unwrap_or_else(|e| panic!("{name}: {e}"))
-        .expect("the scenario has obstacles");
-    let qs = near(&s.q, seed);
-    let mut step = Step::new(&s.chain, &s.points);
-    let control_step = |q: &[f64], obstacles: &mut multipoint::Obstacles, step: &mut Step| {
-        let poses = fk(&s.chain, &mut step.data, q).unwrap();
-        obstacles.update(&name, poses).unwrap();
-        let points = obstacles.points(&s.points);
-        let solution = solve_points(
-            &name,
-            &s.chain,
-            &points,
-            s.object_stiffness.as_ref(),
-            s.options,
-            s.method,
-            q,
-            step,
-        )
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
-        (solution, points.len())
-    };
-    // Every input picks the obstacle point, so each timed step solves the same sizes.
-    for q in &qs {
-        let (_, n) = control_step(q, &mut obstacles, &mut step);
-        assert_eq!(n, s.points.len() + 1, "{name}: the policy picks one point");
+    {
+        let (s, qs) = (s.clone(), qs.clone());
+        let mut data = kinematics::Data::new(&s.chain);
+        let mut jacobians = [
+            Matrix6xX::zeros(s.chain.nq()),
+            Matrix6xX::zeros(s.chain.nq()),
+        ];
+        let mut i = 0;
+        cases.push((
+            "kinematics/iiwa14_2pt",
+            Box::new(move || {
+                i = (i + 1) % qs.len();
+                let poses = fk(&s.chain, &mut data, black_box(&qs[i])).unwrap();
+                for (p, out) in s.points.iter().zip(&mut jacobians) {
+                    jacobian_into(&s.chain, poses, &p.point, Frame::Oriented(p.rotation), out)
+                        .unwrap();
+                }
+                black_box(&jacobians);
+            }),
+        ));
     }
     let mut i = 0;
-    c.bench_function(id, |b| {
-        b.iter(|| {
+    cases.push((
+        "solve_paper/iiwa14_2pt",
+        Box::new(move || {
             i = (i + 1) % qs.len();
-            black_box(control_step(black_box(&qs[i]), &mut obstacles, &mut step))
-        })
-    });
+            black_box(solve_at(&s, &name, black_box(&qs[i]), &mut step));
+        }),
+    ));
+
+    // (3) and (4): a whole control step with obstacles.
+    for (id, file, seed) in [
+        (
+            "control_step/iiwa14_obstacle",
+            "iiwa14_obstacle.toml",
+            0x6f62_7374_3134,
+        ),
+        (
+            "control_step/planar8_obstacle",
+            "planar8_obstacle.toml",
+            0x6f62_7374_0008,
+        ),
+    ] {
+        let s = load(file);
+        let name = s.name();
+        let mut obstacles = s
+            .obstacles()
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
+            .expect("the scenario has obstacles");
+        let qs = near(&s.q, seed);
+        let mut step = Step::new(&s.chain, &s.points);
+        let base = s.points.len();
+        let mut control_step = move |q: &[f64]| {
+            let poses = fk(&s.chain, &mut step.data, q).unwrap();
+            obstacles.update(&name, poses).unwrap();
+            let points = obstacles.points(&s.points);
+            let solution = solve_points(
+                &name,
+                &s.chain,
+                &points,
+                s.object_stiffness.as_ref(),
+                s.options,
+                s.method,
+                q,
+                &mut step,
+            )
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+            (solution, points.len())
+        };
+        // Every input picks the obstacle point, so each timed step solves the same sizes.
+        for q in &qs {
+            let (_, n) = control_step(q);
+            assert_eq!(n, base + 1, "{file}: the policy picks one point");
+        }
+        let mut i = 0;
+        cases.push((
+            id,
+            Box::new(move || {
+                i = (i + 1) % qs.len();
+                black_box(control_step(black_box(&qs[i])));
+            }),
+        ));
+    }
+    cases
 }
 
-fn iiwa14_obstacle(c: &mut Criterion) {
-    obstacle_step(
-        c,
-        "control_step/iiwa14_obstacle",
-        "iiwa14_obstacle.toml",
-        0x6f62_7374_3134,
-    );
+fn headline_benches(c: &mut Criterion) {
+    for (id, mut f) in headline() {
+        c.bench_function(id, |b| b.iter(&mut f));
+    }
 }
 
-fn planar8_obstacle(c: &mut Criterion) {
-    obstacle_step(
-        c,
-        "control_step/planar8_obstacle",
-        "planar8_obstacle.toml",
-        0x6f62_7374_0008,
-    );
+/// `CONTROL_STEP_PER_CALL=1`: instead of criterion, times each call of the headline cases
+/// on its own and prints percentiles. On a loaded machine most single calls (tens of µs)
+/// run within one scheduler time slice, so the median call is close to the quiet-machine
+/// time, while criterion's batch means also count the time the thread waits for a core.
+fn per_call() {
+    const WARM_UP: usize = 2_000;
+    const CALLS: usize = 20_000;
+    println!("per-call times (Instant around each call), {CALLS} calls after {WARM_UP}:");
+    println!("id | p10 | median | p90");
+    for (id, mut f) in headline() {
+        for _ in 0..WARM_UP {
+            f();
+        }
+        let mut t: Vec<Duration> = (0..CALLS)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                f();
+                start.elapsed()
+            })
+            .collect();
+        t.sort();
+        let at = |p: usize| t[CALLS * p / 100];
+        println!("{id} | {:?} | {:?} | {:?}", at(10), at(50), at(90));
+    }
 }
 
 /// A planar chain of `n` revolute links (about z) of length `1.6 / n` m, named as
@@ -451,6 +492,14 @@ fn config() -> Criterion {
 criterion_group!(
     name = benches;
     config = config();
-    targets = iiwa14_two_points, iiwa14_obstacle, planar8_obstacle, parts, growth
+    targets = headline_benches, parts, growth
 );
-criterion_main!(benches);
+
+fn main() {
+    if std::env::var_os("CONTROL_STEP_PER_CALL").is_some() {
+        per_call();
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
