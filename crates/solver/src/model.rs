@@ -22,8 +22,8 @@ impl ModelMap {
         let tol = problem.options.rank_tolerance;
         let m = problem.dof();
         let l = problem.task_dim();
-        let j = pseudo_inverse_j0(problem, tol)?
-            + Factors::new(&problem.j1, tol, "j1")?.pseudo_inverse();
+        let j = pseudo_inverse_nonzero_columns(&problem.j0, tol, "j0")?
+            + pseudo_inverse_nonzero_columns(&problem.j1, tol, "j1")?;
         let jj = j.rows(0, m).into_owned();
         let jo = j.rows(m, l).into_owned();
         let object_term = symmetrized(tr_mul(&jo, &mul(&prepared.object_stiffness, &jo)));
@@ -69,21 +69,30 @@ impl ModelMap {
     }
 }
 
-/// `J_0^+`. METHOD.md's `J_0 = [A' | 0]` (no object-arm columns) has
-/// `J_0^+ = [A'^+; 0]`, a smaller decomposition; any other `J_0` is taken as it is.
-fn pseudo_inverse_j0(problem: &Problem, tol: f64) -> Result<DMatrix<f64>, Error> {
-    let j0 = &problem.j0;
-    let m = problem.dof();
-    let (r, n) = j0.shape();
-    // Exact zeros of the input, not a computed value.
-    if j0.columns(m, n - m).iter().all(|x| *x == 0.0) {
-        let left = Factors::new(&j0.columns(0, m).into_owned(), tol, "j0")?;
-        let mut p = DMatrix::zeros(n, r);
-        p.rows_mut(0, m).copy_from(&left.pseudo_inverse());
-        Ok(p)
-    } else {
-        Ok(Factors::new(j0, tol, "j0")?.pseudo_inverse())
+/// `M^+` through the columns of `M` that are not exactly zero: with `M = N S^T` (S selects
+/// the nonzero columns, orthonormally) `M^+ = S N^+`, and N has the same singular values,
+/// so the rank decision is the same, for a smaller decomposition. METHOD.md's virtual arms
+/// are full of such columns: `J_0 = [A' | 0]` has none in the object arm, `J_1` none for
+/// the joints proximal to every virtual point. (Exact zeros of the input, not computed
+/// values; a NaN counts as nonzero and is reported by the factorisation.)
+fn pseudo_inverse_nonzero_columns(
+    m: &DMatrix<f64>,
+    tol: f64,
+    what: &'static str,
+) -> Result<DMatrix<f64>, Error> {
+    let (r, n) = m.shape();
+    let nonzero: Vec<usize> = (0..n)
+        .filter(|&j| m.column(j).iter().any(|x| *x != 0.0))
+        .collect();
+    if nonzero.len() == n {
+        return Ok(Factors::new(m, tol, what)?.pseudo_inverse());
     }
+    let reduced = Factors::new(&m.select_columns(nonzero.iter()), tol, what)?.pseudo_inverse();
+    let mut p = DMatrix::zeros(n, r);
+    for (i, &j) in nonzero.iter().enumerate() {
+        p.row_mut(j).copy_from(&reduced.row(i));
+    }
+    Ok(p)
 }
 
 /// Eq. (26): `G = ||W (K* - K) W^T||_F`, `W = diag(weights)`.
@@ -148,4 +157,41 @@ pub(crate) fn finish(
         realizable: fitted.rank == fitted.fitted_rows,
         evaluation,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dropping_zero_columns_keeps_the_pseudo_inverse() {
+        // 4 x 6, rank 2, columns 0, 3 and 5 exactly zero.
+        let u = DMatrix::from_row_slice(4, 2, &[1.0, 0.5, -2.0, 1.0, 0.3, 0.0, 1.0, -1.0]);
+        let v = DMatrix::from_row_slice(
+            2,
+            6,
+            &[0.0, 1.0, 2.0, 0.0, -1.0, 0.0, 0.0, 0.5, -1.0, 0.0, 3.0, 0.0],
+        );
+        let m = &u * &v;
+        let tol = 1e-9;
+        let reduced = pseudo_inverse_nonzero_columns(&m, tol, "m").unwrap();
+        let full = Factors::new(&m, tol, "m").unwrap();
+        assert_eq!(full.rank(), 2);
+        approx::assert_relative_eq!(reduced, full.pseudo_inverse(), epsilon = 1e-12);
+        for j in [0, 3, 5] {
+            assert!(reduced.row(j).iter().all(|x| *x == 0.0));
+        }
+        // Moore-Penrose: M M^+ M = M.
+        approx::assert_relative_eq!(&m * &reduced * &m, m, epsilon = 1e-12);
+        // All columns zero: the zero pseudo-inverse.
+        let zero = pseudo_inverse_nonzero_columns(&DMatrix::zeros(3, 2), tol, "m").unwrap();
+        assert_eq!(zero, DMatrix::zeros(2, 3));
+        // A NaN is not a zero: reported.
+        let mut nan = m.clone();
+        nan[(1, 3)] = f64::NAN;
+        assert_eq!(
+            pseudo_inverse_nonzero_columns(&nan, tol, "m").unwrap_err(),
+            Error::NonFinite { what: "m" }
+        );
+    }
 }
