@@ -54,6 +54,17 @@ const RIM_TOLERANCE: f64 = 1.0e-7;
 /// upper bound already 4e-9 m from the limit after 40).
 const RIM_ROUNDS: usize = 100;
 
+/// Candidate-list margin: this many times the last motion per call [-], so a list
+/// serves several calls.
+const MARGIN_STEPS: f64 = 8.0;
+
+/// Smallest candidate-list margin [m].
+const MIN_MARGIN: f64 = 1.0e-3;
+
+/// Largest candidate-list margin [m]: a part moving more than `MAX_MARGIN /
+/// MARGIN_STEPS` per call gets plain walks (no list).
+const MAX_MARGIN: f64 = 0.02;
+
 /// Below this length [m] a direction is not normalised (its bound is skipped).
 const TINY: f64 = 1.0e-12;
 
@@ -357,32 +368,128 @@ impl MeshBvh {
 
     /// The triangle nearest the part of `query` if nearer than `bound` [m] (closed
     /// forms for balls, capsules and cylinder sides and caps, alternating projections
-    /// for cylinder rims). `seed`, a triangle index from an earlier walk (out of
-    /// range: ignored), is tried first: its distance bounds the walk from the start.
-    pub(crate) fn nearest(&self, query: &Query, bound: f64, seed: Option<u32>) -> Option<Hit> {
+    /// for cylinder rims), using and updating what `track` kept from the previous call
+    /// for the same part (see [`Track`]; the answer does not depend on it).
+    pub(crate) fn nearest(&self, query: &Query, bound: f64, track: &mut Track) -> Option<Hit> {
         if self.nodes.is_empty() {
             return None;
         }
         let prep = Prepared::new(query);
+        let step = track.last.map(|last| motion(&last, query));
+        track.last = Some(*query);
+        if let Some(cache) = &track.cache {
+            let moved = motion(&cache.query, query);
+            if moved < cache.margin {
+                // Every triangle off the list was at least `d0 + margin` away when the
+                // list was made, so it is at least `floor` away now.
+                let floor = cache.d0 + cache.margin - moved;
+                let mut best = bound;
+                let mut hit = None;
+                // Sorted by their bound then: the rest can only be farther.
+                for &(i, lower) in &cache.candidates {
+                    if lower - moved >= best {
+                        break;
+                    }
+                    self.consider(&prep, i, &mut best, &mut hit, false);
+                }
+                if best <= floor {
+                    if let Some(h) = hit {
+                        track.seed = h.triangle;
+                    }
+                    return hit;
+                }
+            }
+        }
+        if let Some(old) = track.cache.take() {
+            track.spare = Some(old.candidates);
+        }
+        let seed = Some(track.seed).filter(|&s| (s as usize) < self.triangles.len());
+        let hit = match step {
+            Some(step) if step <= MAX_MARGIN / MARGIN_STEPS => {
+                let margin = (MARGIN_STEPS * step).max(MIN_MARGIN);
+                let mut candidates = track.spare.take().unwrap_or_default();
+                candidates.clear();
+                let own = self.walk(&prep, f64::INFINITY, seed, Some((margin, &mut candidates)));
+                let d0 = own.map_or(f64::INFINITY, |h| h.dist);
+                candidates.retain(|&(_, lb)| lb < d0 + margin);
+                candidates.sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
+                if d0.is_finite() {
+                    track.cache = Some(Cache {
+                        query: *query,
+                        d0,
+                        margin,
+                        candidates,
+                    });
+                }
+                own.filter(|h| h.dist < bound)
+            }
+            _ => self.walk(&prep, bound, seed, None),
+        };
+        if let Some(h) = hit {
+            track.seed = h.triangle;
+        }
+        hit
+    }
+
+    /// Exact distance of triangle `i` if its lower bound is under `best` (or `exact_only`):
+    /// updates `best` and `hit` when nearer. Returns the lower bound used (the exact
+    /// distance for a ball).
+    fn consider(
+        &self,
+        prep: &Prepared,
+        i: u32,
+        best: &mut f64,
+        hit: &mut Option<Hit>,
+        exact_only: bool,
+    ) -> f64 {
+        let t = &self.triangles[i as usize];
+        let lower = if exact_only || prep.is_point() {
+            f64::NEG_INFINITY
+        } else {
+            prep.triangle_bound(t)
+        };
+        if lower >= *best {
+            return lower;
+        }
+        match exact(prep, t, i, *best) {
+            Some(h) => {
+                if h.dist < *best {
+                    *best = h.dist;
+                    *hit = Some(h);
+                }
+                if lower.is_finite() { lower } else { h.dist }
+            }
+            None => lower,
+        }
+    }
+
+    /// The depth-first walk: the nearest triangle under `bound`, trying `seed` first.
+    /// With `collect = (margin, list)`, nodes are pruned only `margin` [m] beyond the
+    /// best so far and every triangle reached whose lower bound is under that goes
+    /// into the list with its bound (a superset of those within `margin` of the
+    /// answer).
+    fn walk(
+        &self,
+        prep: &Prepared,
+        bound: f64,
+        seed: Option<u32>,
+        mut collect: Option<(f64, &mut Vec<(u32, f64)>)>,
+    ) -> Option<Hit> {
+        let margin = collect.as_ref().map_or(0.0, |c| c.0);
         let mut best = bound;
         let mut hit: Option<Hit> = None;
-        let consider = |i: u32, best: &mut f64, hit: &mut Option<Hit>, exact_only: bool| {
-            let t = &self.triangles[i as usize];
-            if !exact_only && !prep.is_point() && prep.triangle_bound(t) >= *best {
-                return;
-            }
-            if let Some(h) = exact(&prep, t, i, *best)
-                && h.dist < *best
+        let mut visit = |i: u32, best: &mut f64, hit: &mut Option<Hit>, exact_only: bool| {
+            let lower = self.consider(prep, i, best, hit, exact_only);
+            if let Some((_, list)) = collect.as_mut()
+                && lower < *best + margin
             {
-                *best = h.dist;
-                *hit = Some(h);
+                list.push((i, lower));
             }
         };
-        let seed = seed.filter(|&s| (s as usize) < self.triangles.len());
         if let Some(s) = seed {
-            consider(s, &mut best, &mut hit, true);
+            visit(s, &mut best, &mut hit, true);
         }
-        if prep.node_bound(&self.nodes[0], best) >= best {
+        if prep.node_bound(&self.nodes[0], best + margin) >= best + margin {
             return hit;
         }
         let mut stack = [(0u32, 0.0f64); STACK];
@@ -394,20 +501,21 @@ impl MeshBvh {
             if n.count > 0 {
                 for i in n.index..n.index + n.count {
                     if Some(i) != seed {
-                        consider(i, &mut best, &mut hit, false);
+                        visit(i, &mut best, &mut hit, false);
                     }
                 }
             } else {
+                let cut = best + margin;
                 let (left, right) = (node + 1, n.index as usize);
-                let bl = prep.node_bound(&self.nodes[left], best);
-                let br = prep.node_bound(&self.nodes[right], best);
+                let bl = prep.node_bound(&self.nodes[left], cut);
+                let br = prep.node_bound(&self.nodes[right], cut);
                 let ((near, bn), (far, bf)) = if bl <= br {
                     ((left, bl), (right, br))
                 } else {
                     ((right, br), (left, bl))
                 };
-                if bn < best {
-                    if bf < best {
+                if bn < cut {
+                    if bf < cut {
                         stack[len] = (far as u32, bf);
                         len += 1;
                     }
@@ -418,7 +526,7 @@ impl MeshBvh {
                 while len > 0 {
                     len -= 1;
                     let (id, b) = stack[len];
-                    if b < best {
+                    if b < best + margin {
                         next = Some(id as usize);
                         break;
                     }
@@ -430,6 +538,62 @@ impl MeshBvh {
             }
         }
     }
+}
+
+/// Bound on how far any point of the part moved between two placements [m] (a
+/// Hausdorff distance bound): the core's end points' motion, plus for a cylinder the
+/// rim's turn with its axis (a ball and a capsule are their core's Minkowski sum with
+/// a fixed ball).
+fn motion(a: &Query, b: &Query) -> f64 {
+    let ends = (a.p - b.p).norm().max((a.q - b.q).norm());
+    if a.kind != b.kind || a.radius != b.radius {
+        return f64::INFINITY;
+    }
+    match a.kind {
+        CoreKind::Cylinder => {
+            let axis = |q: &Query| (q.q - q.p).try_normalize(TINY).unwrap_or_else(Vector3::z);
+            ends + a.radius * (axis(a) - axis(b)).norm()
+        }
+        _ => ends,
+    }
+}
+
+/// What a mesh walk keeps for the same part's next call (one per part and mesh
+/// obstacle, in [`crate::Distances`]): the last nearest triangle (tried first), the
+/// last placement (to measure the motion per call), and, when the part moved little
+/// per call, a candidate list: every triangle within a margin of the distance at the
+/// time. While the part has since moved (Hausdorff bound) less than the margin, the
+/// nearest triangle is among the list's if the list's best is under the distance then
+/// plus the margin minus the motion: then only the list is searched, else the full
+/// walk runs again. Temporal coherence in a control loop; correct for any motion.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Track {
+    seed: u32,
+    last: Option<Query>,
+    cache: Option<Cache>,
+    /// A list's storage kept for reuse (no allocation per call once warm).
+    spare: Option<Vec<(u32, f64)>>,
+}
+
+impl Track {
+    /// Nothing kept yet.
+    pub(crate) fn new() -> Track {
+        Track {
+            seed: u32::MAX,
+            ..Track::default()
+        }
+    }
+}
+
+/// A candidate list: triangles with their lower bounds at placement `query` (where
+/// the part's distance was `d0`) under `d0 + margin`, sorted by bound. A triangle's
+/// distance now is at least its bound minus the motion since.
+#[derive(Debug, Clone)]
+struct Cache {
+    query: Query,
+    d0: f64,
+    margin: f64,
+    candidates: Vec<(u32, f64)>,
 }
 
 /// The part's exact distance to one triangle if it may be under `best` [m] (`None`:

@@ -36,7 +36,7 @@ use parry3d::shape::{Shape, TriMesh};
 
 use kinematics::{LinkId, Poses};
 
-use crate::bvh::{CoreKind, MeshBvh, Query};
+use crate::bvh::{CoreKind, MeshBvh, Query, Track};
 use crate::convert;
 use crate::error::{Error, Result};
 use crate::obstacle::ObstacleEntry;
@@ -76,9 +76,9 @@ pub struct PairDistance {
 pub struct Distances {
     pairs: Vec<PairDistance>,
     obstacles: usize,
-    /// Per (link part, obstacle), part-major: the mesh triangle nearest at the last
-    /// call (`u32::MAX`: none yet), the walk's first guess at the next.
-    seeds: Vec<u32>,
+    /// Per (link part, obstacle), part-major: what the mesh walk keeps between calls
+    /// (temporal coherence, see `bvh::Track`).
+    tracks: Vec<Track>,
 }
 
 impl Distances {
@@ -102,7 +102,7 @@ impl Distances {
         Distances {
             pairs,
             obstacles,
-            seeds: vec![u32::MAX; parts * obstacles],
+            tracks: vec![Track::new(); parts * obstacles],
         }
     }
 
@@ -296,8 +296,8 @@ fn closest_convex_mesh(
 /// A round part (its `core`) against a mesh obstacle, through the crate's own f64
 /// hierarchy (`bvh.rs`); the penetrating case (best gap under [`TOUCH`]) goes to
 /// parry's walk and composite contact. `pose_obstacle_link` places the link in the
-/// mesh frame, `pos1` the part in the base frame (f32, for parry). `seed` (a triangle of `bvh`) starts the walk and is set to the triangle
-/// found. `None` if the part is farther than `bound` [m].
+/// mesh frame, `pos1` the part in the base frame (f32, for parry); `track` is this
+/// part's and obstacle's memory of earlier calls. `None` if the part is farther than `bound` [m].
 #[allow(clippy::too_many_arguments)]
 fn closest_round_mesh(
     part: &Part,
@@ -307,7 +307,7 @@ fn closest_round_mesh(
     obstacle: &ObstacleEntry,
     bvh: &MeshBvh,
     bound: f64,
-    seed: &mut u32,
+    track: &mut Track,
 ) -> Option<Closest> {
     let query = Query {
         p: (pose_obstacle_link * core.a).coords,
@@ -316,8 +316,7 @@ fn closest_round_mesh(
         kind: core.kind,
     };
     let touch = convert::length_from_f32(TOUCH);
-    let hit = bvh.nearest(&query, bound.max(touch), Some(*seed))?;
-    *seed = hit.triangle;
+    let hit = bvh.nearest(&query, bound.max(touch), track)?;
     if hit.dist > touch {
         let pose = &obstacle.pose_base_obstacle;
         return Some(Closest {
@@ -386,11 +385,11 @@ pub fn distances<'d>(
         });
     }
     let parts: usize = scene.links.iter().map(|l| l.parts.len()).sum();
-    if out.seeds.len() != parts * scene.obstacles.len() {
+    if out.tracks.len() != parts * scene.obstacles.len() {
         return Err(Error::Dimension {
             what: "distances buffer part slots (made for another scene?)",
             expected: parts * scene.obstacles.len(),
-            got: out.seeds.len(),
+            got: out.tracks.len(),
         });
     }
     let nobs = scene.obstacles.len();
@@ -417,7 +416,7 @@ pub fn distances<'d>(
                         obstacle,
                         bvh,
                         bound,
-                        &mut out.seeds[(first_part + k) * nobs + o],
+                        &mut out.tracks[(first_part + k) * nobs + o],
                     ),
                     _ => closest_below(
                         &pos1,

@@ -575,3 +575,40 @@ fn round_parts_against_meshes() {
     }
     assert!(checked > 150, "most random places are separated: {checked}");
 }
+
+/// Temporal coherence changes no answer: along a smooth iiwa14 trajectory (1 kHz
+/// steps, joint speeds up to 0.4 rad/s, plus a few jumps) beside a UV-sphere mesh, the
+/// `Distances` reused from step to step (which keeps nearest triangles and candidate
+/// lists) reports the same distances and witnesses as a fresh one at every step.
+#[test]
+fn reused_distances_match_fresh_ones_along_a_trajectory() {
+    let robot = robot("iiwa14.urdf");
+    let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").unwrap();
+    let mesh = Obstacle::new("ball mesh", ObstacleShape::uv_sphere(0.2, 24, 48))
+        .at(Vector3::new(0.6, 0.1, 0.7), Vector3::new(0.0, 0.0, 0.4));
+    let scene = Scene::new(&robot, &chain, &[mesh]).unwrap();
+    let mut reused = Distances::new(&scene);
+    let centre = [0.6, 0.5, 0.3, -0.9, 0.2, 0.6, 0.0];
+    let mut near = f64::INFINITY;
+    for k in 0..600 {
+        // Jumps at steps 200 and 400 (the lists must notice the motion).
+        let jump = if (200..400).contains(&k) { 0.3 } else { 0.0 };
+        let t = k as f64 * 1e-3;
+        let q: Vec<f64> = (0..7)
+            .map(|j| centre[j] + jump + 0.4 * (std::f64::consts::TAU * t + j as f64).sin())
+            .collect();
+        let data = poses_at(&chain, &q);
+        distances(&scene, data.poses(), &mut reused).unwrap();
+        let mut fresh = Distances::new(&scene);
+        distances(&scene, data.poses(), &mut fresh).unwrap();
+        for (a, b) in reused.pairs().iter().zip(fresh.pairs()) {
+            assert_abs_diff_eq!(a.distance, b.distance, epsilon = 1e-12);
+            // Ties between triangles may pick another witness at the same distance.
+            if (a.point_obstacle - b.point_obstacle).norm() > 1e-9 {
+                assert_abs_diff_eq!(a.distance, b.distance, epsilon = 1e-15);
+            }
+        }
+        near = near.min(reused.min_distance().unwrap());
+    }
+    assert!(near < 0.1, "the trajectory passes near the mesh: {near}");
+}
