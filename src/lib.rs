@@ -33,5 +33,5 @@ pub use error::{Error, Result};
 pub use file::ScenarioFile;
 pub use obstacles::{Obstacles, Policy};
 pub use report::{ChosenPoint, SolveReport};
-pub use scenario::{Scenario, Step, solve_points};
+pub use scenario::{Scenario, Step, joint_stiffness_at, problem_at, solve_points};
 pub use simulate::{Outcome, PointSummary, Summary};

@@ -396,25 +396,20 @@ impl Step {
     }
 }
 
-/// Builds the solver problem for `points` at `q` and solves it with `method`
-/// (kinematics, virtual arms, eqs. 22-31 or the chosen method, evaluation).
+/// Builds the solver problem for `points` at `q`: kinematics, the virtual arms
+/// (METHOD.md section 2), the stacked targets and the object.
 ///
 /// # Errors
 /// Kinematics errors (wrong q), point errors, and solver errors mapped to their fields.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "one control step's inputs, each distinct"
-)]
-pub fn solve_points(
+pub fn problem_at(
     file: &str,
     chain: &Chain,
     points: &Points,
     object_stiffness: Option<&DMatrix<f64>>,
     options: Options,
-    method: Method,
     q: &[f64],
     step: &mut Step,
-) -> Result<Solution> {
+) -> Result<Problem> {
     let poses = fk(chain, &mut step.data, q).map_err(|source| Error::Kinematics {
         file: file.to_owned(),
         source: Box::new(source),
@@ -431,7 +426,7 @@ pub fn solve_points(
     let (c_star, w) = points.targets();
     let blocks = points.row_blocks();
     let contact_rows = blocks.last().cloned().unwrap_or(0..0);
-    let problem = Problem::new(
+    Problem::new(
         step.arms.j0.clone(),
         step.arms.j1.clone(),
         step.arms.a.clone(),
@@ -443,8 +438,54 @@ pub fn solve_points(
         points.contact.rows.clone(),
         options,
     )
-    .map_err(|e| solver_error(file, points, e))?;
+    .map_err(|e| solver_error(file, points, e))
+}
+
+/// Builds the solver problem for `points` at `q` ([`problem_at`]) and solves it with
+/// `method` (eqs. 22-31 or the chosen method, and the evaluation).
+///
+/// # Errors
+/// As [`problem_at`], and solver errors mapped to their fields.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one control step's inputs, each distinct"
+)]
+pub fn solve_points(
+    file: &str,
+    chain: &Chain,
+    points: &Points,
+    object_stiffness: Option<&DMatrix<f64>>,
+    options: Options,
+    method: Method,
+    q: &[f64],
+    step: &mut Step,
+) -> Result<Solution> {
+    let problem = problem_at(file, chain, points, object_stiffness, options, q, step)?;
     solver::solve_with(&problem, method, &mut step.workspace)
+        .map_err(|e| solver_error(file, points, e))
+}
+
+/// As [`solve_points`], but only `K_j` ([`solver::joint_stiffness_with`]: no evaluation,
+/// no model quantities): the per-step re-solve of a control loop.
+///
+/// # Errors
+/// As [`solve_points`].
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one control step's inputs, each distinct"
+)]
+pub fn joint_stiffness_at<'s>(
+    file: &str,
+    chain: &Chain,
+    points: &Points,
+    object_stiffness: Option<&DMatrix<f64>>,
+    options: Options,
+    method: Method,
+    q: &[f64],
+    step: &'s mut Step,
+) -> Result<&'s DMatrix<f64>> {
+    let problem = problem_at(file, chain, points, object_stiffness, options, q, step)?;
+    solver::joint_stiffness_with(&problem, method, &mut step.workspace)
         .map_err(|e| solver_error(file, points, e))
 }
 

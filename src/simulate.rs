@@ -14,7 +14,7 @@ use virtual_arm::Points;
 
 use crate::error::{Error, Result};
 use crate::obstacles::Obstacles;
-use crate::scenario::{Scenario, Step, solve_points, square};
+use crate::scenario::{Scenario, Step, joint_stiffness_at, solve_points, square};
 use kinematics::fk;
 
 /// Default integration step \[s\] (DESIGN.md's scenario example).
@@ -112,7 +112,7 @@ impl StiffnessSchedule for Resolve {
                 Some(obstacles.points(&self.points))
             }
         };
-        let solution = solve_points(
+        let solved = joint_stiffness_at(
             &self.file,
             &self.chain,
             points.as_ref().unwrap_or(&self.points),
@@ -121,9 +121,8 @@ impl StiffnessSchedule for Resolve {
             self.method,
             q,
             &mut self.step,
-        )
-        .map_err(|e| e.to_string())?;
-        k_j.copy_from(&solution.joint_stiffness);
+        )?;
+        k_j.copy_from(solved);
         Ok(())
     }
 }
