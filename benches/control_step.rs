@@ -18,7 +18,7 @@
 //!   benches/README.md.
 //!
 //! With `CONTROL_STEP_PER_CALL=1` in the environment the bench skips criterion and prints
-//! percentiles of single-call times of (1)-(4) instead (see [`per_call`]).
+//! percentiles of single-call times of (1)-(5) instead (see [`per_call`]).
 //!
 //! Inputs: a few configurations near each scenario's `q` from a fixed-seed LCG, cycled;
 //! scenarios, `Step`s, obstacles and inputs are built outside the timed closures, and every
@@ -95,7 +95,7 @@ fn solve_at(s: &Scenario, name: &str, q: &[f64], step: &mut Step) -> solver::Sol
 }
 
 /// A benchmark: its id and one call of the timed work (state owned by the closure).
-type Case = (&'static str, Box<dyn FnMut()>);
+type Case = (String, Box<dyn FnMut()>);
 
 /// (1) to (4), the headline cases.
 fn headline() -> Vec<Case> {
@@ -123,7 +123,7 @@ fn headline() -> Vec<Case> {
         ];
         let mut i = 0;
         cases.push((
-            "kinematics/iiwa14_2pt",
+            "kinematics/iiwa14_2pt".to_owned(),
             Box::new(move || {
                 i = (i + 1) % qs.len();
                 let poses = fk(&s.chain, &mut data, black_box(&qs[i])).unwrap();
@@ -137,7 +137,7 @@ fn headline() -> Vec<Case> {
     }
     let mut i = 0;
     cases.push((
-        "solve_paper/iiwa14_2pt",
+        "solve_paper/iiwa14_2pt".to_owned(),
         Box::new(move || {
             i = (i + 1) % qs.len();
             black_box(solve_at(&s, &name, black_box(&qs[i]), &mut step));
@@ -190,7 +190,7 @@ fn headline() -> Vec<Case> {
         }
         let mut i = 0;
         cases.push((
-            id,
+            id.to_owned(),
             Box::new(move || {
                 i = (i + 1) % qs.len();
                 black_box(control_step(black_box(&qs[i])));
@@ -202,24 +202,29 @@ fn headline() -> Vec<Case> {
 
 fn headline_benches(c: &mut Criterion) {
     for (id, mut f) in headline() {
-        c.bench_function(id, |b| b.iter(&mut f));
+        c.bench_function(&id, |b| b.iter(&mut f));
     }
 }
 
-/// `CONTROL_STEP_PER_CALL=1`: instead of criterion, times each call of the headline cases
-/// on its own and prints percentiles. On a loaded machine most single calls (tens of µs)
-/// run within one scheduler time slice, so the median call is close to the quiet-machine
-/// time, while criterion's batch means also count the time the thread waits for a core.
+/// `CONTROL_STEP_PER_CALL=1`: instead of criterion, times each call of (1)-(5) on its own
+/// (`Instant` around one call, about 1 s of calls per case, at most 20 000) and prints
+/// percentiles. On a loaded machine most single calls (tens of µs) run within one
+/// scheduler time slice, so the low percentiles stay close to the quiet-machine time,
+/// while criterion's batch means also count the time the thread waits for a core.
 fn per_call() {
-    const WARM_UP: usize = 2_000;
-    const CALLS: usize = 20_000;
-    println!("per-call times (Instant around each call), {CALLS} calls after {WARM_UP}:");
-    println!("id | p10 | median | p90");
-    for (id, mut f) in headline() {
-        for _ in 0..WARM_UP {
+    const BUDGET: Duration = Duration::from_secs(1);
+    println!("per-call times: id | calls | p10 | median | p90");
+    for (id, mut f) in headline().into_iter().chain(growth_cases()) {
+        // Warm-up, and a first estimate of one call.
+        let start = std::time::Instant::now();
+        let mut warm = 0u32;
+        while warm < 10 || start.elapsed() < BUDGET / 5 {
             f();
+            warm += 1;
         }
-        let mut t: Vec<Duration> = (0..CALLS)
+        let one = start.elapsed() / warm;
+        let calls = ((BUDGET.as_nanos() / one.as_nanos().max(1)) as usize).clamp(200, 20_000);
+        let mut t: Vec<Duration> = (0..calls)
             .map(|_| {
                 let start = std::time::Instant::now();
                 f();
@@ -227,8 +232,13 @@ fn per_call() {
             })
             .collect();
         t.sort();
-        let at = |p: usize| t[CALLS * p / 100];
-        println!("{id} | {:?} | {:?} | {:?}", at(10), at(50), at(90));
+        let at = |p: usize| t[calls * p / 100];
+        println!(
+            "{id} | {calls} | {:?} | {:?} | {:?}",
+            at(10),
+            at(50),
+            at(90)
+        );
     }
 }
 
@@ -310,9 +320,10 @@ fn chain_scenario(spatial: bool, n: usize, points: usize, urdf: &Path, tip_point
 }
 
 /// (5): growth over chain size and point count.
-fn growth(c: &mut Criterion) {
+fn growth_cases() -> Vec<Case> {
     let dir = std::env::temp_dir().join(format!("multipoint-control-step-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temporary directory");
+    let mut cases: Vec<Case> = Vec::new();
     for spatial in [true, false] {
         let space = if spatial { "spatial" } else { "planar" };
         for n in SIZES {
@@ -336,17 +347,25 @@ fn growth(c: &mut Criterion) {
                     solve_at(&s, &name, q, &mut step);
                 }
                 let mut i = 0;
-                c.bench_function(&format!("solve_points/{space}_m{n}_p{points}"), |b| {
-                    b.iter(|| {
+                cases.push((
+                    format!("solve_points/{space}_m{n}_p{points}"),
+                    Box::new(move || {
                         i = (i + 1) % qs.len();
-                        black_box(solve_at(&s, &name, black_box(&qs[i]), &mut step))
-                    })
-                });
+                        black_box(solve_at(&s, &name, black_box(&qs[i]), &mut step));
+                    }),
+                ));
             }
         }
     }
-    // Best effort: a leftover directory in the temporary directory is harmless.
+    // The scenarios are loaded. Best effort: a leftover temporary directory is harmless.
     let _ = std::fs::remove_dir_all(&dir);
+    cases
+}
+
+fn growth(c: &mut Criterion) {
+    for (id, mut f) in growth_cases() {
+        c.bench_function(&id, |b| b.iter(&mut f));
+    }
 }
 
 /// `Problem::new` exactly as `solve_points` calls it, from arms already computed.
