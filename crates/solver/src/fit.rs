@@ -37,14 +37,18 @@ pub(crate) fn fit_x(
         return Ok(DMatrix::zeros(0, 0));
     }
     // W V and W D W^T (W diagonal).
+    let w = weights.as_slice();
+    let r = w.len().max(1); // chunk length (an empty V has no chunks)
     let mut wv = v.clone();
-    for (mut row, w) in wv.row_iter_mut().zip(weights.iter()) {
-        row *= *w;
+    for col in wv.as_mut_slice().chunks_exact_mut(r) {
+        for (x, wi) in col.iter_mut().zip(w) {
+            *x *= wi;
+        }
     }
     let mut wdw = d.clone();
-    for (j, wj) in weights.iter().enumerate() {
-        for (i, wi) in weights.iter().enumerate() {
-            wdw[(i, j)] *= wi * wj;
+    for (col, wj) in wdw.as_mut_slice().chunks_exact_mut(r).zip(w) {
+        for (x, wi) in col.iter_mut().zip(w) {
+            *x *= wi * wj;
         }
     }
     let gram = tr_mul(&wv, &wv);

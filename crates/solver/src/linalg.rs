@@ -197,10 +197,10 @@ impl PivotedQr {
             // Downdate the partial norms of rows k+1.. (LAPACK's xGEQP3 recipe): exact after
             // removing row k's entry, recomputed when cancellation has eaten the digits.
             for j in k + 1..q {
-                let col = &data[j * p + k + 1..(j + 1) * p];
                 let e = data[j * p + k];
                 partial[j] -= e * e;
                 if partial[j] <= NORM_RECOMPUTE * full[j] {
+                    let col = &data[j * p + k + 1..(j + 1) * p];
                     partial[j] = col.iter().map(|v| v * v).sum();
                     full[j] = partial[j];
                 }
