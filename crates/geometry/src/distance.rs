@@ -24,7 +24,8 @@
 //! against a mesh is the deepest of the per-triangle depths (exact for shallow
 //! penetration of one face).
 //!
-//! Allocation: none per call in the separated case (GJK and the BVH walks use stack
+//! Allocation: none per call in the separated case once the candidate lists kept in
+//! [`Distances`] have reached their working size (GJK and the BVH walks use stack
 //! storage); parry's EPA allocates when a pair penetrates.
 
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -71,7 +72,8 @@ pub struct PairDistance {
 }
 
 /// The distances of every (link, obstacle) pair of a scene, sized once by
-/// [`Distances::new`] and overwritten by each [`distances`] call.
+/// [`Distances::new`] and overwritten by each [`distances`] call; also the mesh walks'
+/// memory of the previous call (temporal coherence, see [`distances`]).
 #[derive(Debug, Clone)]
 pub struct Distances {
     pairs: Vec<PairDistance>,
@@ -341,10 +343,20 @@ fn closest_round_mesh(
 /// (negative when penetrating, minus the depth), the witness points (on the link in the
 /// link frame, on the obstacle in the base frame) and the unit normal from link toward
 /// obstacle in the base frame. Writes into `out` (made by [`Distances::new`] for this
-/// scene) and returns it. Queries run in f32 (parry3d): distances are typically good to
-/// 1e-5 m at metre scale, and to 1.1e-3 relative in the worst case (nearly parallel
-/// faces, where parry's f32 GJK stops at its sqrt(10 f32::EPSILON) relative tolerance);
-/// witness points on curved parts move by about sqrt(2 r e) for a distance error e. No heap allocation unless a pair penetrates (parry's EPA).
+/// scene) and returns it. Round parts (spheres, capsules, cylinders) against mesh
+/// obstacles are solved in f64 by closed forms (cylinder rims: within 1e-7 m above the
+/// exact distance, certified); every other pair runs in f32 (parry3d): distances are
+/// typically good to 1e-5 m at metre scale, and to 1.1e-3 relative for nearly parallel
+/// faces (parry's f32 GJK stops at its sqrt(10 f32::EPSILON) relative tolerance), worse
+/// for some cylinder and capsule pairs (see the crate README); witness points on
+/// curved parts move by about sqrt(2 r e) for a distance error e.
+///
+/// `out` also keeps, per link part and mesh obstacle, what the walk learnt at the
+/// previous call (the nearest triangle; a candidate list while the part moves a few
+/// millimetres per call): reusing one `Distances` along a trajectory, as a control loop
+/// does, makes later calls cheaper and changes no answer. No heap allocation once the
+/// candidate lists have grown to their working size, unless a pair penetrates
+/// (parry's EPA).
 ///
 /// # Errors
 /// [`Error::Dimension`] if `out` was made for another scene.
