@@ -4,16 +4,25 @@
 //! against one obstacle: UV-sphere meshes of ~1k, 10k and 100k triangles generated here
 //! (`ObstacleShape::uv_sphere`, radius 0.2 m) and, for reference, a box primitive.
 //! Ids `distances/iiwa14_<obstacle>`, plus `select/iiwa14_mesh10k` for the selection rule.
+//! Each iteration takes the next of 8 configurations drawn from a fixed seed: every call
+//! jumps far (the walks' temporal coherence cannot help), the worst case.
 //!
-//! Scene building (mesh BVH), FK and the input set stay outside the timed closure; each
-//! iteration takes the next of 8 configurations drawn from a fixed seed.
+//! `distances/iiwa14_<mesh>_track`: the same meshes along a control loop, a smooth
+//! 1 kHz trajectory (each joint `c_j + 0.4 sin(2 pi 0.2 t + j)` rad, period 5 s, peak
+//! joint speed 0.5 rad/s, passing 7 mm from the mesh, never touching), one
+//! `Distances` reused as in a controller. `step/iiwa14_mesh10k_track`: the geometry
+//! side of a whole control step on that trajectory: `fk`, `distances`, `select` (with
+//! the previous selection) and the Jacobian of each selected point (`jacobian_into`).
+//!
+//! Scene building (mesh BVH) and the input sets stay outside the timed closures (FK
+//! too, except in `step/`).
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use geometry::{Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, distances, select};
-use kinematics::{Chain, Data, LoadOptions, Robot, TaskSpace, fk};
-use nalgebra::Vector3;
+use kinematics::{Chain, Data, Frame, LoadOptions, Robot, TaskSpace, fk, jacobian_into};
+use nalgebra::{Matrix6xX, Vector3};
 
 /// Configurations per id, cycled.
 const SET: usize = 8;
@@ -41,6 +50,18 @@ fn states(chain: &Chain) -> Vec<Data> {
             fk(chain, &mut data, &q).unwrap();
             data
         })
+        .collect()
+}
+
+/// Steps of the control-loop trajectory (one period at 1 kHz).
+const TRACK: usize = 5000;
+
+/// Joint positions along the control-loop trajectory, step `k` at `t = k` ms.
+fn track_q(chain: &Chain, k: usize) -> Vec<f64> {
+    let centre = [0.6, 0.5, 0.3, -0.9, 0.2, 0.6, 0.0];
+    let t = k as f64 * 1e-3;
+    (0..chain.nq())
+        .map(|j| centre[j % 7] + 0.4 * (std::f64::consts::TAU * 0.2 * t + j as f64).sin())
         .collect()
 }
 
@@ -90,6 +111,47 @@ fn bench(c: &mut Criterion) {
                 black_box(out.min_distance())
             })
         });
+        if name != "box" {
+            let track: Vec<Data> = (0..TRACK)
+                .map(|k| {
+                    let mut data = Data::new(&chain);
+                    fk(&chain, &mut data, &track_q(&chain, k)).unwrap();
+                    data
+                })
+                .collect();
+            let mut out = Distances::new(&scene);
+            let mut k = 0;
+            c.bench_function(&format!("distances/iiwa14_{name}_track"), |b| {
+                b.iter(|| {
+                    k = (k + 1) % TRACK;
+                    distances(&scene, black_box(track[k].poses()), &mut out).unwrap();
+                    black_box(out.min_distance())
+                })
+            });
+        }
+        if name == "mesh10k" {
+            let qs: Vec<Vec<f64>> = (0..TRACK).map(|k| track_q(&chain, k)).collect();
+            let policy = ObstaclePolicy::new(0.3, vec![0.001; 6], TaskSpace::Spatial);
+            let mut data = Data::new(&chain);
+            let mut out = Distances::new(&scene);
+            let mut previous = None;
+            let mut jacobians = vec![Matrix6xX::zeros(chain.nq()); scene.obstacle_count()];
+            let mut k = 0;
+            c.bench_function("step/iiwa14_mesh10k_track", |b| {
+                b.iter(|| {
+                    k = (k + 1) % TRACK;
+                    let poses = fk(&chain, &mut data, black_box(&qs[k])).unwrap();
+                    distances(&scene, poses, &mut out).unwrap();
+                    let selection = select(&scene, &out, &policy, previous.as_ref()).unwrap();
+                    for (point, j) in selection.points.iter().zip(&mut jacobians) {
+                        let frame = Frame::Oriented(point.rotation);
+                        jacobian_into(&chain, poses, &point.link_point(), frame, j).unwrap();
+                    }
+                    previous = Some(selection);
+                    black_box(&jacobians);
+                })
+            });
+        }
         if name == "mesh10k" {
             let policy = ObstaclePolicy::new(0.3, vec![0.001; 6], TaskSpace::Spatial);
             let all: Vec<Distances> = set
