@@ -93,7 +93,13 @@ pub(crate) struct MeshTriangle {
 pub(crate) struct MeshBvh {
     nodes: Vec<Node>,
     triangles: Vec<MeshTriangle>,
+    /// Unique per build (clones share it: same triangles), so a [`Track`] filled
+    /// against another mesh is never trusted.
+    id: u64,
 }
+
+/// Source of [`MeshBvh::id`].
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// How a core's distance relates to its part's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -350,7 +356,12 @@ impl MeshBvh {
         let depth = build(&mut nodes, &tris, &mut order, 0);
         assert!(depth < STACK, "median splits keep the depth logarithmic");
         let triangles = order.iter().map(|&i| tris[i as usize]).collect();
-        MeshBvh { nodes, triangles }
+        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        MeshBvh {
+            nodes,
+            triangles,
+            id,
+        }
     }
 
     /// The triangle nearest the part of `query` if nearer than `bound` [m] (closed
@@ -364,7 +375,7 @@ impl MeshBvh {
         let prep = Prepared::new(query);
         let step = track.last.map(|last| motion(&last, query));
         track.last = Some(*query);
-        if let Some(cache) = &track.cache {
+        if let Some(cache) = track.cache.as_ref().filter(|c| c.mesh == self.id) {
             let moved = motion(&cache.query, query);
             if moved < cache.margin {
                 // Every triangle off the list was at least `d0 + margin` away when the
@@ -402,6 +413,7 @@ impl MeshBvh {
                 candidates.sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
                 if d0.is_finite() {
                     track.cache = Some(Cache {
+                        mesh: self.id,
                         query: *query,
                         d0,
                         margin,
@@ -577,6 +589,8 @@ impl Track {
 /// distance now is at least its bound minus the motion since.
 #[derive(Debug, Clone)]
 struct Cache {
+    /// [`MeshBvh::id`] of the mesh the list indexes.
+    mesh: u64,
     query: Query,
     d0: f64,
     margin: f64,

@@ -579,7 +579,9 @@ fn round_parts_against_meshes() {
 /// Temporal coherence changes no answer: along a smooth iiwa14 trajectory (1 kHz
 /// steps, joint speeds up to 0.4 rad/s, plus a few jumps) beside a UV-sphere mesh, the
 /// `Distances` reused from step to step (which keeps nearest triangles and candidate
-/// lists) reports the same distances and witnesses as a fresh one at every step.
+/// lists) reports the same distances and witnesses as a fresh one at every step, also
+/// when every tenth step it is lent to another scene of the same layout (a finer mesh
+/// at the same place, whose triangles its lists do not index).
 #[test]
 fn reused_distances_match_fresh_ones_along_a_trajectory() {
     let robot = robot("iiwa14.urdf");
@@ -587,6 +589,9 @@ fn reused_distances_match_fresh_ones_along_a_trajectory() {
     let mesh = Obstacle::new("ball mesh", ObstacleShape::uv_sphere(0.2, 24, 48))
         .at(Vector3::new(0.6, 0.1, 0.7), Vector3::new(0.0, 0.0, 0.4));
     let scene = Scene::new(&robot, &chain, &[mesh]).unwrap();
+    let finer = Obstacle::new("ball mesh", ObstacleShape::uv_sphere(0.2, 30, 60))
+        .at(Vector3::new(0.6, 0.1, 0.7), Vector3::new(0.0, 0.0, 0.4));
+    let other = Scene::new(&robot, &chain, &[finer]).unwrap();
     let mut reused = Distances::new(&scene);
     let centre = [0.6, 0.5, 0.3, -0.9, 0.2, 0.6, 0.0];
     let mut near = f64::INFINITY;
@@ -598,9 +603,10 @@ fn reused_distances_match_fresh_ones_along_a_trajectory() {
             .map(|j| centre[j] + jump + 0.4 * (std::f64::consts::TAU * t + j as f64).sin())
             .collect();
         let data = poses_at(&chain, &q);
-        distances(&scene, data.poses(), &mut reused).unwrap();
-        let mut fresh = Distances::new(&scene);
-        distances(&scene, data.poses(), &mut fresh).unwrap();
+        let scene = if k % 10 == 5 { &other } else { &scene };
+        distances(scene, data.poses(), &mut reused).unwrap();
+        let mut fresh = Distances::new(scene);
+        distances(scene, data.poses(), &mut fresh).unwrap();
         for (a, b) in reused.pairs().iter().zip(fresh.pairs()) {
             assert_abs_diff_eq!(a.distance, b.distance, epsilon = 1e-12);
             // Ties between triangles may pick another witness at the same distance.
