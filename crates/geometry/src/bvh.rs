@@ -45,7 +45,7 @@ const LEAF: usize = 4;
 const STACK: usize = 64;
 
 /// Cylinder rims by alternating projections: stop when the certified gap between the
-/// upper and lower bounds is below this [m] (far under the f32 mesh resolution; the
+/// upper and lower bounds is below this \[m\] (far under the f32 mesh resolution; the
 /// upper bound reported converges faster than the gap, typically to 1e-11 m by then).
 const RIM_TOLERANCE: f64 = 1.0e-7;
 
@@ -54,18 +54,18 @@ const RIM_TOLERANCE: f64 = 1.0e-7;
 /// upper bound already 4e-9 m from the limit after 40).
 const RIM_ROUNDS: usize = 100;
 
-/// Candidate-list margin: this many times the last motion per call [-], so a list
+/// Candidate-list margin: this many times the last motion per call \[-\], so a list
 /// serves several calls.
 const MARGIN_STEPS: f64 = 8.0;
 
-/// Smallest candidate-list margin [m].
+/// Smallest candidate-list margin \[m\].
 const MIN_MARGIN: f64 = 1.0e-3;
 
-/// Largest candidate-list margin [m]: a part moving more than `MAX_MARGIN /
+/// Largest candidate-list margin \[m\]: a part moving more than `MAX_MARGIN /
 /// MARGIN_STEPS` per call gets plain walks (no list).
 const MAX_MARGIN: f64 = 0.02;
 
-/// Below this length [m] a direction is not normalised (its bound is skipped).
+/// Below this length \[m\] a direction is not normalised (its bound is skipped).
 const TINY: f64 = 1.0e-12;
 
 #[derive(Debug, Clone, Copy)]
@@ -81,7 +81,7 @@ struct Node {
     count: u32,
 }
 
-/// A mesh triangle with its centroid, in the mesh frame [m].
+/// A mesh triangle with its centroid, in the mesh frame \[m\].
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct MeshTriangle {
     pub tri: Triangle,
@@ -115,11 +115,11 @@ pub(crate) enum CoreKind {
 /// A round part placed in the mesh frame.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Query {
-    /// Core segment start [m].
+    /// Core segment start \[m\].
     pub p: Vector3<f64>,
-    /// Core segment end [m] (equal to `p` for a ball).
+    /// Core segment end \[m\] (equal to `p` for a ball).
     pub q: Vector3<f64>,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
     pub kind: CoreKind,
 }
@@ -128,7 +128,7 @@ pub(crate) struct Query {
 /// normal in the mesh frame.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Hit {
-    /// Signed distance [m] (values under the caller's touch tolerance are not depths).
+    /// Signed distance \[m\] (values under the caller's touch tolerance are not depths).
     pub dist: f64,
     pub on_part: Vector3<f64>,
     pub on_mesh: Vector3<f64>,
@@ -364,7 +364,7 @@ impl MeshBvh {
         }
     }
 
-    /// The triangle nearest the part of `query` if nearer than `bound` [m] (closed
+    /// The triangle nearest the part of `query` if nearer than `bound` \[m\] (closed
     /// forms for balls, capsules and cylinder sides and caps, alternating projections
     /// for cylinder rims), using and updating what `track` kept from the previous call
     /// for the same part (see [`Track`]; the answer does not depend on it).
@@ -463,7 +463,7 @@ impl MeshBvh {
     }
 
     /// The depth-first walk: the nearest triangle under `bound`, trying `seed` first.
-    /// With `collect = (margin, list)`, nodes are pruned only `margin` [m] beyond the
+    /// With `collect = (margin, list)`, nodes are pruned only `margin` \[m\] beyond the
     /// best so far and every triangle reached whose lower bound is under that goes
     /// into the list with its bound (a superset of those within `margin` of the
     /// answer).
@@ -539,7 +539,7 @@ impl MeshBvh {
     }
 }
 
-/// Bound on how far any point of the part moved between two placements [m] (a
+/// Bound on how far any point of the part moved between two placements \[m\] (a
 /// Hausdorff distance bound): the core's end points' motion, plus for a cylinder the
 /// rim's turn with its axis (a ball and a capsule are their core's Minkowski sum with
 /// a fixed ball).
@@ -597,7 +597,7 @@ struct Cache {
     candidates: Vec<(u32, f64)>,
 }
 
-/// The part's exact distance to one triangle if it may be under `best` [m] (`None`:
+/// The part's exact distance to one triangle if it may be under `best` \[m\] (`None`:
 /// it is not).
 fn exact(prep: &Prepared, t: &MeshTriangle, index: u32, best: f64) -> Option<Hit> {
     if prep.is_point() {

@@ -16,7 +16,7 @@ use nalgebra::Vector3;
 /// f64 round-off.
 const DEGENERATE: f64 = 1.0e-24;
 
-/// A triangle with its corners [m].
+/// A triangle with its corners \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Triangle {
     pub a: Vector3<f64>,

@@ -57,12 +57,12 @@ pub(crate) fn mesh_vertex_to_glam(v: [f32; 3], scale: &Vector3<f64>) -> Vector {
     )
 }
 
-/// f64 length [m] → f32 (sizes of primitives).
+/// f64 length \[m\] → f32 (sizes of primitives).
 pub(crate) fn length_to_f32(x: f64) -> f32 {
     x as f32
 }
 
-/// f32 length [m] → f64.
+/// f32 length \[m\] → f64.
 pub(crate) fn length_from_f32(x: f32) -> f64 {
     f64::from(x)
 }

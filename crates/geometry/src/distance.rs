@@ -44,11 +44,11 @@ use crate::obstacle::ObstacleEntry;
 use crate::scene::Scene;
 use crate::shape::{Core, Part};
 
-/// Prediction distance of the convex queries [m]: larger than any scene (robots and
+/// Prediction distance of the convex queries \[m\]: larger than any scene (robots and
 /// obstacles a few metres across), so every pair gets its witness points.
 pub const FAR: f32 = 1.0e3;
 
-/// Gap under which a mesh pair counts as touching [m]: below it a triangle may be
+/// Gap under which a mesh pair counts as touching \[m\]: below it a triangle may be
 /// crossed, and the deepest penetration needs every overlapping triangle, not the first.
 pub const TOUCH: f32 = 1.0e-5;
 
@@ -59,12 +59,12 @@ pub struct PairDistance {
     pub link: LinkId,
     /// Index of the obstacle in the scene.
     pub obstacle: usize,
-    /// Signed distance [m]: positive when apart, negative when penetrating (minus the
+    /// Signed distance \[m\]: positive when apart, negative when penetrating (minus the
     /// penetration depth).
     pub distance: f64,
-    /// Witness point on the link, in the LINK frame [m].
+    /// Witness point on the link, in the LINK frame \[m\].
     pub point_link: Point3<f64>,
-    /// Witness point on the obstacle, in the base frame [m].
+    /// Witness point on the obstacle, in the base frame \[m\].
     pub point_obstacle: Point3<f64>,
     /// Unit normal from the link toward the obstacle, in the base frame: moving the link
     /// along it shrinks the distance (also when penetrating).
@@ -127,7 +127,7 @@ impl Distances {
             .step_by(self.obstacles.max(1))
     }
 
-    /// The smallest signed distance of any pair [m] (`None` without pairs).
+    /// The smallest signed distance of any pair \[m\] (`None` without pairs).
     pub fn min_distance(&self) -> Option<f64> {
         self.pairs.iter().map(|p| p.distance).reduce(f64::min)
     }
@@ -183,7 +183,7 @@ pub(crate) fn closest(pos1: &Pose, g1: &dyn Shape, pos2: &Pose, g2: &dyn Shape) 
     closest_below(pos1, g1, pos2, g2, FAR)
 }
 
-/// [`closest`], allowed to return `None` for a mesh pair farther apart than `bound` [m]
+/// [`closest`], allowed to return `None` for a mesh pair farther apart than `bound` \[m\]
 /// (so a link's later parts skip the mesh walk when an earlier part is nearer).
 fn closest_below(
     pos1: &Pose,
@@ -299,7 +299,7 @@ fn closest_convex_mesh(
 /// hierarchy (`bvh.rs`); the penetrating case (best gap under [`TOUCH`]) goes to
 /// parry's walk and composite contact. `pose_obstacle_link` places the link in the
 /// mesh frame, `pos1` the part in the base frame (f32, for parry); `track` is this
-/// part's and obstacle's memory of earlier calls. `None` if the part is farther than `bound` [m].
+/// part's and obstacle's memory of earlier calls. `None` if the part is farther than `bound` \[m\].
 #[allow(clippy::too_many_arguments)]
 fn closest_round_mesh(
     part: &Part,
@@ -339,7 +339,7 @@ fn closest_round_mesh(
 }
 
 /// For every (link, obstacle) pair of `scene`, at the link poses of `poses` (from
-/// [`kinematics::fk`] on the chain the scene was built for): the signed distance
+/// [`kinematics::fk()`] on the chain the scene was built for): the signed distance
 /// (negative when penetrating, minus the depth), the witness points (on the link in the
 /// link frame, on the obstacle in the base frame) and the unit normal from link toward
 /// obstacle in the base frame. Writes into `out` (made by [`Distances::new`] for this
@@ -475,7 +475,7 @@ mod tests {
     use approx::assert_relative_eq;
     use parry3d::shape::{Ball, Capsule, Cuboid, TriMesh};
 
-    /// Tolerance on f32 distances at metre scale [m]: parry's GJK stops when an iteration
+    /// Tolerance on f32 distances at metre scale \[m\]: parry's GJK stops when an iteration
     /// gains less than about 100 f32 epsilons relative to the distance, i.e. ~1e-5 m at 0.1 m.
     const EPS: f32 = 1e-5;
 

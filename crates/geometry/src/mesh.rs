@@ -10,7 +10,7 @@ use crate::convert;
 use crate::error::{Error, Result};
 
 /// A triangle is degenerate when twice its area is below this fraction of its longest
-/// edge squared, i.e. its height is under a millionth of its longest edge [-]. Such
+/// edge squared, i.e. its height is under a millionth of its longest edge \[-\]. Such
 /// slivers carry no surface f32 can resolve, and they give undefined normals.
 pub const DEGENERATE_TRIANGLE_RATIO: f32 = 1e-6;
 

@@ -17,40 +17,40 @@ use crate::shape::{positive, y_to_z};
 /// The shape of an obstacle, in its own frame.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ObstacleShape {
-    /// A box with full side lengths [m], centred on the obstacle frame.
+    /// A box with full side lengths \[m\], centred on the obstacle frame.
     Box {
-        /// Side lengths x, y, z [m].
+        /// Side lengths x, y, z \[m\].
         size: Vector3<f64>,
     },
     /// A sphere centred on the obstacle frame.
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// A cylinder along the obstacle frame's z axis, centred on it.
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length [m].
+        /// Length \[m\].
         length: f64,
     },
     /// A capsule along the obstacle frame's z axis, centred on it.
     Capsule {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length of the cylindrical part [m].
+        /// Length of the cylindrical part \[m\].
         length: f64,
     },
     /// A mesh file (STL, OBJ, DAE), scaled per axis; need not be convex or closed.
     Mesh {
         /// The file.
         path: PathBuf,
-        /// Scale per axis [-].
+        /// Scale per axis \[-\].
         scale: Vector3<f64>,
     },
     /// An in-memory triangle mesh; need not be convex or closed.
     Triangles {
-        /// Vertices in the obstacle frame [m].
+        /// Vertices in the obstacle frame \[m\].
         vertices: Vec<Point3<f64>>,
         /// Vertex indices of each triangle.
         triangles: Vec<[u32; 3]>,
@@ -58,7 +58,7 @@ pub enum ObstacleShape {
 }
 
 impl ObstacleShape {
-    /// A UV sphere mesh of `radius` [m] with `stacks` ≥ 2 latitude bands and `slices` ≥ 3
+    /// A UV sphere mesh of `radius` \[m\] with `stacks` ≥ 2 latitude bands and `slices` ≥ 3
     /// longitude segments: `2 slices (stacks - 1)` triangles, outward-facing, every
     /// vertex on the sphere. Used for benchmarks and tests (a mesh whose exact distance
     /// is known to within its chord error `radius (1 - cos(pi / stacks))`).
@@ -120,10 +120,10 @@ pub struct Obstacle {
     pub name: String,
     /// Its shape.
     pub shape: ObstacleShape,
-    /// Position of its frame in the base frame [m].
+    /// Position of its frame in the base frame \[m\].
     pub xyz: Vector3<f64>,
     /// Orientation of its frame relative to the base, URDF roll-pitch-yaw
-    /// (R = Rz(yaw) Ry(pitch) Rx(roll)) [rad].
+    /// (R = Rz(yaw) Ry(pitch) Rx(roll)) \[rad\].
     pub rpy: Vector3<f64>,
 }
 
@@ -138,7 +138,7 @@ impl Obstacle {
         }
     }
 
-    /// The same obstacle placed at `xyz` [m] with URDF `rpy` [rad].
+    /// The same obstacle placed at `xyz` \[m\] with URDF `rpy` \[rad\].
     pub fn at(mut self, xyz: Vector3<f64>, rpy: Vector3<f64>) -> Self {
         self.xyz = xyz;
         self.rpy = rpy;

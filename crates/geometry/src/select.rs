@@ -10,32 +10,32 @@ use crate::distance::Distances;
 use crate::error::{Error, Result};
 use crate::scene::Scene;
 
-/// Default hysteresis margin [m]: a link keeps its point until another link is nearer
+/// Default hysteresis margin \[m\]: a link keeps its point until another link is nearer
 /// by more than this, and a selected obstacle stays selected until it is farther than
 /// `within + margin`. 5 mm is well above the f32 noise of distances (about 1e-6 m) and
 /// well below the link sizes of the sample robots (2 cm and more).
 pub const DEFAULT_MARGIN: f64 = 0.005;
 
-/// Distances closer than this count as a tie [m] (the f32 resolution of parry's
+/// Distances closer than this count as a tie \[m\] (the f32 resolution of parry's
 /// distances at metre scale); ties go to the link listed first in [`Scene::links`]
 /// (base to tip, parents first).
 pub const TIE_TOLERANCE: f64 = 1e-6;
 
-/// Shortest XY projection of a normal that still gives a planar first axis [-]; below
+/// Shortest XY projection of a normal that still gives a planar first axis \[-\]; below
 /// it (a normal along z) the planar frame keeps the previous step's rotation.
 const PLANAR_MIN_PROJECTION: f64 = 1e-6;
 
 /// How obstacles become virtual end-points (the scenario's `[obstacle_policy]`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObstaclePolicy {
-    /// A link closer than this to an obstacle gets a virtual end-point [m].
+    /// A link closer than this to an obstacle gets a virtual end-point \[m\].
     pub within: f64,
-    /// Hysteresis margin [m] (see [`DEFAULT_MARGIN`]).
+    /// Hysteresis margin \[m\] (see [`DEFAULT_MARGIN`]).
     pub margin: f64,
     /// Target compliance of each point, per row of its frame (first axis toward the
-    /// obstacle) [m/N or rad/(N m)].
+    /// obstacle) \[m/N or rad/(N m)\].
     pub compliance: Vec<f64>,
-    /// Weight of each row [-] (same length as `compliance`).
+    /// Weight of each row \[-\] (same length as `compliance`).
     pub weight: Vec<f64>,
     /// Planar frames rotate about z only; spatial frames are fully 3-D.
     pub space: TaskSpace,
@@ -89,23 +89,23 @@ pub struct SelectedPoint {
     pub obstacle: usize,
     /// The link it sits on.
     pub link: LinkId,
-    /// The nearest link point, in the link frame [m].
+    /// The nearest link point, in the link frame \[m\].
     pub offset: Vector3<f64>,
-    /// Signed distance to the obstacle [m] (negative when penetrating).
+    /// Signed distance to the obstacle \[m\] (negative when penetrating).
     pub distance: f64,
     /// Unit normal from the link toward the obstacle, base frame.
     pub normal: Vector3<f64>,
     /// The point frame's orientation relative to the base: first axis toward the
     /// obstacle (see [`point_frame`]).
     pub rotation: Rotation3<f64>,
-    /// The policy's compliance, per row of the point frame [m/N or rad/(N m)].
+    /// The policy's compliance, per row of the point frame \[m/N or rad/(N m)\].
     pub compliance: Vec<f64>,
-    /// The policy's weights [-].
+    /// The policy's weights \[-\].
     pub weight: Vec<f64>,
 }
 
 impl SelectedPoint {
-    /// The point as a [`LinkPoint`] (for [`kinematics::jacobian`] with
+    /// The point as a [`LinkPoint`] (for [`kinematics::jacobian()`] with
     /// `Frame::Oriented(self.rotation)`: row 0 is the velocity toward the obstacle).
     pub fn link_point(&self) -> LinkPoint {
         LinkPoint::new(self.link, self.offset)

@@ -53,11 +53,11 @@ pub(crate) struct Part {
 /// (cylinder).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Core {
-    /// Segment start, link frame [m].
+    /// Segment start, link frame \[m\].
     pub a: Point3<f64>,
-    /// Segment end, link frame [m] (equal to `a` for a sphere).
+    /// Segment end, link frame \[m\] (equal to `a` for a sphere).
     pub b: Point3<f64>,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
     pub kind: CoreKind,
 }
