@@ -55,48 +55,40 @@ pub fn clamp_to_box(p: &Point3<f64>, centre: &Point3<f64>, half: &Vector3<f64>) 
         )
 }
 
-/// Closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision Detection,
-/// section 5.1.5, by Voronoi regions), in f64.
+/// Closest point of triangle (a, b, c) to `p`, computed independently of the crate's
+/// region-by-region closed form: project onto the triangle's plane and keep the projection
+/// if its barycentric coordinates are all non-negative; otherwise the answer lies on an
+/// edge, so take the nearest of the three clamped segment projections.
 pub fn closest_on_triangle(
     p: &Point3<f64>,
     a: &Point3<f64>,
     b: &Point3<f64>,
     c: &Point3<f64>,
 ) -> Point3<f64> {
-    let ab = b - a;
-    let ac = c - a;
-    let ap = p - a;
-    let d1 = ab.dot(&ap);
-    let d2 = ac.dot(&ap);
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return *a;
+    let n = (b - a).cross(&(c - a));
+    let area2 = n.norm_squared();
+    if area2 > 0.0 {
+        let q = p - n * ((p - a).dot(&n) / area2);
+        let u = (c - b).cross(&(q - b)).dot(&n) / area2;
+        let v = (a - c).cross(&(q - c)).dot(&n) / area2;
+        let w = 1.0 - u - v;
+        if u >= 0.0 && v >= 0.0 && w >= 0.0 {
+            return q;
+        }
     }
-    let bp = p - b;
-    let d3 = ab.dot(&bp);
-    let d4 = ac.dot(&bp);
-    if d3 >= 0.0 && d4 <= d3 {
-        return *b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return a + ab * (d1 / (d1 - d3));
-    }
-    let cp = p - c;
-    let d5 = ab.dot(&cp);
-    let d6 = ac.dot(&cp);
-    if d6 >= 0.0 && d5 <= d6 {
-        return *c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return a + ac * (d2 / (d2 - d6));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-    }
-    let denom = 1.0 / (va + vb + vc);
-    a + ab * (vb * denom) + ac * (vc * denom)
+    let on_segment = |s: &Point3<f64>, e: &Point3<f64>| {
+        let d = e - s;
+        let t = if d.norm_squared() > 0.0 {
+            ((p - s).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        s + d * t
+    };
+    [on_segment(a, b), on_segment(b, c), on_segment(c, a)]
+        .into_iter()
+        .min_by(|x, y| (x - p).norm_squared().total_cmp(&(y - p).norm_squared()))
+        .expect("three edges")
 }
 
 /// Reads a binary STL (80-byte header, u32 count, 50 bytes per triangle) into triangles.
