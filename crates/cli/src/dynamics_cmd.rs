@@ -1,25 +1,15 @@
 //! `multipoint dynamics`: mass matrix, bias torques and forward dynamics at one state.
 
-use std::path::PathBuf;
-
 use multipoint::dynamics::{Data, Model, aba, bias, crba};
-use multipoint::kinematics::{LoadOptions, Robot};
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use crate::chain_args::ChainArgs;
+
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The URDF file.
-    urdf: PathBuf,
-    /// The chain's base link.
-    #[arg(long)]
-    base: String,
-    /// The chain's tip link.
-    #[arg(long)]
-    tip: String,
-    /// Joint positions, comma-separated, base to tip [rad or m].
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-    q: Vec<f64>,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// Joint velocities [rad/s or m/s] (default zero).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     v: Option<Vec<f64>>,
@@ -34,9 +24,6 @@ pub struct Args {
         default_value = "0,0,-9.81"
     )]
     gravity: Vec<f64>,
-    /// Roots for package:// URIs (repeatable).
-    #[arg(long = "package-path")]
-    package_paths: Vec<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -51,11 +38,7 @@ struct Output {
 }
 
 pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let robot = Robot::from_urdf_file(
-        &args.urdf,
-        &LoadOptions::with_package_paths(args.package_paths.clone()),
-    )?;
-    let chain = robot.chain(&args.base, &args.tip)?;
+    let chain = args.chain.chain()?;
     let nv = chain.nv();
     if args.gravity.len() != 3 {
         return Err(format!("--gravity needs 3 values x,y,z, got {}", args.gravity.len()).into());
@@ -66,9 +49,9 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let tau = args.tau.as_deref().unwrap_or(&zeros);
     let model = Model::new(&chain);
     let mut data = Data::new(&model);
-    let mass = crba(&model, &mut data, &args.q)?.clone();
-    let b = bias(&model, &mut data, &args.q, v, &g)?.clone();
-    let a = aba(&model, &mut data, &args.q, v, tau, &g)?.clone();
+    let mass = crba(&model, &mut data, &args.chain.q)?.clone();
+    let b = bias(&model, &mut data, &args.chain.q, v, &g)?.clone();
+    let a = aba(&model, &mut data, &args.chain.q, v, tau, &g)?.clone();
     let out = Output {
         joints: chain.joint_names().iter().map(|s| s.to_string()).collect(),
         mass_matrix: mass

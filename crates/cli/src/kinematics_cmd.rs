@@ -1,30 +1,18 @@
 //! `multipoint kinematics`: the pose and Jacobian of a point on the tip link.
 
-use std::path::PathBuf;
-
-use multipoint::kinematics::{Data, Frame, LinkPoint, LoadOptions, Robot, fk, jacobian};
+use multipoint::kinematics::{Data, Frame, LinkPoint, fk, jacobian};
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use crate::chain_args::ChainArgs;
+
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The URDF file.
-    urdf: PathBuf,
-    /// The chain's base link.
-    #[arg(long)]
-    base: String,
-    /// The chain's tip link.
-    #[arg(long)]
-    tip: String,
-    /// Joint positions, comma-separated, base to tip [rad or m]: --q=-0.5,0.1,...
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-    q: Vec<f64>,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// The point in the tip link's frame, in m (default its origin): --point=x,y,z
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     point: Option<Vec<f64>>,
-    /// Roots for package:// URIs (repeatable).
-    #[arg(long = "package-path")]
-    package_paths: Vec<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -44,18 +32,14 @@ struct Output {
 }
 
 pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let robot = Robot::from_urdf_file(
-        &args.urdf,
-        &LoadOptions::with_package_paths(args.package_paths.clone()),
-    )?;
-    let chain = robot.chain(&args.base, &args.tip)?;
+    let chain = args.chain.chain()?;
     let offset = match &args.point {
         None => Vector3::zeros(),
         Some(p) if p.len() == 3 => Vector3::new(p[0], p[1], p[2]),
         Some(p) => return Err(format!("--point needs 3 values x,y,z, got {}", p.len()).into()),
     };
     let mut data = Data::new(&chain);
-    let poses = fk(&chain, &mut data, &args.q)?;
+    let poses = fk(&chain, &mut data, &args.chain.q)?;
     let point = LinkPoint::new(chain.tip(), offset);
     let j = jacobian(&chain, poses, &point, Frame::LocalWorldAligned)?;
     let p = poses.point(&point);

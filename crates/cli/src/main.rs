@@ -1,6 +1,7 @@
 //! The `multipoint` command line: it parses arguments, calls the crates through the
 //! facade, and prints; the algorithms live in the library crates.
 
+mod chain_args;
 mod dynamics_cmd;
 mod inspect;
 mod kinematics_cmd;
