@@ -504,35 +504,58 @@ impl Scenario {
             .map(ToString::to_string)
             .collect();
         let mut step = Step::new(&self.chain, &self.points);
-        let (points, chosen) = match self.obstacles()? {
+        let obstacles = self.initial_selection(&mut step)?;
+        let (points, chosen) = match &obstacles {
             None => (self.points.clone(), Vec::new()),
-            Some(mut obstacles) => {
-                let poses = fk(&self.chain, &mut step.data, &self.q).map_err(|source| {
-                    Error::Kinematics {
-                        file: self.name(),
-                        source: Box::new(source),
-                    }
-                })?;
-                obstacles.update(&self.name(), poses)?;
-                warnings.extend(obstacles.warnings(&self.chain));
-                (
-                    obstacles.points(&self.points),
-                    obstacles.chosen(&self.chain),
-                )
+            Some(o) => {
+                warnings.extend(o.warnings(&self.chain));
+                (o.points(&self.points), o.chosen(&self.chain))
             }
         };
-        let solution = solve_points(
+        let solution = self.solve_initial(&points, method, &mut step)?;
+        Ok(crate::SolveReport::new(
+            &solution, &points, chosen, warnings,
+        ))
+    }
+
+    /// The obstacles with their distances and selection at the scenario's configuration
+    /// (`None` without obstacles).
+    ///
+    /// # Errors
+    /// As [`Scenario::obstacles`], and kinematics errors.
+    pub fn initial_selection(&self, step: &mut Step) -> Result<Option<crate::Obstacles>> {
+        let Some(mut obstacles) = self.obstacles()? else {
+            return Ok(None);
+        };
+        let poses =
+            fk(&self.chain, &mut step.data, &self.q).map_err(|source| Error::Kinematics {
+                file: self.name(),
+                source: Box::new(source),
+            })?;
+        obstacles.update(&self.name(), poses)?;
+        Ok(Some(obstacles))
+    }
+
+    /// Solves `points` (the scenario's, plus any chosen from obstacles) at the scenario's
+    /// configuration with `method`.
+    ///
+    /// # Errors
+    /// As [`solve_points`].
+    pub fn solve_initial(
+        &self,
+        points: &Points,
+        method: Method,
+        step: &mut Step,
+    ) -> Result<Solution> {
+        solve_points(
             &self.name(),
             &self.chain,
-            &points,
+            points,
             self.object_stiffness.as_ref(),
             self.options,
             method,
             &self.q,
-            &mut step,
-        )?;
-        Ok(crate::SolveReport::new(
-            &solution, &points, chosen, warnings,
-        ))
+            step,
+        )
     }
 }

@@ -14,7 +14,7 @@ use virtual_arm::Points;
 
 use crate::error::{Error, Result};
 use crate::obstacles::Obstacles;
-use crate::scenario::{Scenario, Step, joint_stiffness_at, solve_points, square};
+use crate::scenario::{Scenario, Step, joint_stiffness_at, square};
 use kinematics::fk;
 
 /// Default integration step \[s\] (DESIGN.md's scenario example).
@@ -82,6 +82,27 @@ pub struct Clearance {
 
 /// Time between trace records \[s\]: 1 ms, the paper's plots' resolution.
 pub const RECORD_PERIOD: f64 = 1e-3;
+
+impl Outcome {
+    /// The linear statics of the run: `C_true f` stacked over every targeted row of
+    /// [`Outcome::points`], for the forces applied (`None` when some point is unbounded).
+    pub fn statics(&self) -> Option<DVector<f64>> {
+        let c = self.initial.evaluation.true_compliance.as_ref()?;
+        let blocks = self.points.row_blocks();
+        let mut f = DVector::zeros(c.nrows());
+        for (name, value, _) in &self.forces {
+            let (i, p) = self
+                .points
+                .iter()
+                .enumerate()
+                .find(|(_, p)| &p.name == name)?;
+            for (k, &row) in p.rows.iter().enumerate() {
+                f[blocks[i].start + k] += value[row];
+            }
+        }
+        Some(c * f)
+    }
+}
 
 /// Re-solves `K_j` from the current configuration every control step.
 #[derive(Debug)]
@@ -259,30 +280,12 @@ impl Scenario {
             }
         };
         let mut step = Step::new(&self.chain, &self.points);
-        let mut obstacles = self.obstacles()?;
-        let points = match &mut obstacles {
+        let mut obstacles = self.initial_selection(&mut step)?;
+        let points = match &obstacles {
             None => self.points.clone(),
-            Some(o) => {
-                let poses = fk(&self.chain, &mut step.data, &self.q).map_err(|source| {
-                    Error::Kinematics {
-                        file: name.clone(),
-                        source: Box::new(source),
-                    }
-                })?;
-                o.update(&name, poses)?;
-                o.points(&self.points)
-            }
+            Some(o) => o.points(&self.points),
         };
-        let initial = solve_points(
-            &name,
-            &self.chain,
-            &points,
-            self.object_stiffness.as_ref(),
-            self.options,
-            method,
-            &self.q,
-            &mut step,
-        )?;
+        let initial = self.solve_initial(&points, method, &mut step)?;
 
         let model = Model::new(&self.chain);
         let mut simulation = Simulation::new(model, self.space()).with_integrator(integrator);

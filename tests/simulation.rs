@@ -12,30 +12,6 @@ fn scenario(name: &str) -> Scenario {
     Scenario::load(path).unwrap()
 }
 
-/// `C_true f` over all targeted rows, for the forces the run applied.
-fn statics(s: &Scenario, out: &Outcome) -> DVector<f64> {
-    let c = out
-        .initial
-        .evaluation
-        .true_compliance
-        .clone()
-        .expect("bounded");
-    let blocks = s.points.row_blocks();
-    let mut f = DVector::zeros(c.nrows());
-    for (name, value, _) in &out.forces {
-        let (i, p) = s
-            .points
-            .iter()
-            .enumerate()
-            .find(|(_, p)| &p.name == name)
-            .unwrap();
-        for (k, &row) in p.rows.iter().enumerate() {
-            f[blocks[i].start + k] += value[row];
-        }
-    }
-    c * f
-}
-
 /// The simulated final displacement over the same rows.
 fn simulated(s: &Scenario, out: &Outcome) -> DVector<f64> {
     let last = out.trace.displacement.last().unwrap();
@@ -53,7 +29,7 @@ fn deviation(s: &Scenario, method: Method, newtons: f64) -> f64 {
     let f = &s.file.simulation.as_ref().unwrap().forces[0].value;
     let scale = newtons / DVector::from_column_slice(f).norm();
     let out = s.simulate_scaled(Some(method), scale, |_| {}).unwrap();
-    let predicted = statics(s, &out);
+    let predicted = out.statics().expect("bounded");
     let got = simulated(s, &out);
     (&got - &predicted).norm() / predicted.norm()
 }

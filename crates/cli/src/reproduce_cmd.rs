@@ -89,26 +89,14 @@ struct Row {
     min_distance: Option<f64>,
 }
 
-/// `C_true f` at the given point for the run's forces (`None` when unbounded).
+/// `C_true f` at the given point (all l rows; untargeted rows 0), `None` when unbounded.
 fn statics(s: &Scenario, out: &Outcome, point: usize) -> Option<Vec<f64>> {
-    let c = out.initial.evaluation.true_compliance.as_ref()?;
-    let blocks = out.points.row_blocks();
-    let mut f = DVector::zeros(c.nrows());
-    for (name, value, _) in &out.forces {
-        let (i, p) = out
-            .points
-            .iter()
-            .enumerate()
-            .find(|(_, p)| &p.name == name)?;
-        for (k, &row) in p.rows.iter().enumerate() {
-            f[blocks[i].start + k] += value[row];
-        }
-    }
-    let d = c * f;
+    let d = out.statics()?;
+    let block = out.points.row_blocks()[point].clone();
     let p = out.points.iter().nth(point)?;
     let mut full = vec![0.0; s.space().dim()];
     for (k, &row) in p.rows.iter().enumerate() {
-        full[row] = d[blocks[point].start + k];
+        full[row] = d[block.start + k];
     }
     Some(full)
 }
