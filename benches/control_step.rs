@@ -24,11 +24,15 @@
 //! scenarios, `Step`s, obstacles and inputs are built outside the timed closures, and every
 //! input is solved once before timing so that a failing case stops the bench.
 
+mod common;
+
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group};
+
+use common::Lcg;
 use kinematics::{Frame, fk, jacobian_into};
 use multipoint::{Scenario, Step, solve_points};
 use nalgebra::Matrix6xX;
@@ -43,24 +47,6 @@ const SPREAD: f64 = 0.02;
 
 /// Generated chain sizes for the growth cases.
 const SIZES: [usize; 5] = [8, 16, 32, 64, 128];
-
-/// Knuth's MMIX linear congruential generator, mapped to [0, 1).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in [-half, half).
-    fn symmetric(&mut self, half: f64) -> f64 {
-        half * (2.0 * self.next() - 1.0)
-    }
-}
 
 fn robots() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("robots")

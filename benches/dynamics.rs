@@ -5,12 +5,16 @@
 //! Models, Data and inputs are made outside the timed closures; inputs are 16 states from
 //! a fixed seed, cycled.
 
+mod common;
+
 use std::hint::black_box;
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use kinematics::{Chain, LoadOptions, Robot};
 use nalgebra::Vector3;
+
+use common::Lcg;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -22,24 +26,11 @@ fn load(path: &str, base: &str, tip: &str) -> Chain {
     robot.chain(base, tip).unwrap()
 }
 
-/// SplitMix64 in [-1, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-
-    fn states(&mut self, n: usize, count: usize) -> Vec<Vec<f64>> {
-        (0..count)
-            .map(|_| (0..n).map(|_| 2.0 * self.next()).collect())
-            .collect()
-    }
+/// `count` states of `n` entries, each uniform in ±2.
+fn states(rng: &mut Lcg, n: usize, count: usize) -> Vec<Vec<f64>> {
+    (0..count)
+        .map(|_| (0..n).map(|_| rng.symmetric(2.0)).collect())
+        .collect()
 }
 
 fn models() -> Vec<(String, Chain)> {
@@ -66,10 +57,10 @@ fn algorithms(c: &mut Criterion) {
         let model = dynamics::Model::new(&chain);
         let mut data = dynamics::Data::new(&model);
         let nv = model.nv();
-        let mut rng = Rng(2024);
-        let qs = rng.states(nv, 16);
-        let vs = rng.states(nv, 16);
-        let xs = rng.states(nv, 16);
+        let mut rng = Lcg(2024);
+        let qs = states(&mut rng, nv, 16);
+        let vs = states(&mut rng, nv, 16);
+        let xs = states(&mut rng, nv, 16);
         let mut k = 0usize;
         c.bench_function(&format!("rnea/{name}"), |b| {
             b.iter(|| {

@@ -17,12 +17,16 @@
 //! Scene building (mesh BVH) and the input sets stay outside the timed closures (FK
 //! too, except in `step/`).
 
+mod common;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use geometry::{Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, distances, select};
 use kinematics::{Chain, Data, Frame, LoadOptions, Robot, TaskSpace, fk, jacobian_into};
 use nalgebra::{Matrix6xX, Vector3};
+
+use common::Lcg;
 
 /// Configurations per id, cycled.
 const SET: usize = 8;
@@ -36,13 +40,8 @@ fn iiwa() -> (Robot, Chain) {
 
 /// FK data at 8 seeded configurations (each joint uniform in ±0.8 rad).
 fn states(chain: &Chain) -> Vec<Data> {
-    let mut seed: u64 = 0x6E0_4E7;
-    let mut uniform = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 * 1.6 - 0.8
-    };
+    let mut rng = Lcg(0x6E0_4E7);
+    let mut uniform = || rng.symmetric(0.8);
     (0..SET)
         .map(|_| {
             let q: Vec<f64> = (0..chain.nq()).map(|_| uniform()).collect();

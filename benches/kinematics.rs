@@ -6,12 +6,16 @@
 //! generation stay outside the timed closures; inputs are 64 configurations within the
 //! limits from a fixed-seed LCG, cycled.
 
+mod common;
+
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use kinematics::{Chain, Data, Frame, LinkPoint, LoadOptions, Robot, fk, jacobian_into};
 use nalgebra::{Matrix6xX, Vector3};
+
+use common::Lcg;
 
 /// Configurations per model, cycled (as many as the Pinocchio baseline draws).
 const CONFIGURATIONS: usize = 64;
@@ -33,19 +37,6 @@ fn models() -> Vec<(String, PathBuf, String)> {
     m
 }
 
-/// Knuth's MMIX linear congruential generator, mapped to [0, 1).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// Configurations uniform within each variable's limits (±pi without limits).
 fn configurations(chain: &Chain) -> Vec<Vec<f64>> {
     let mut rng = Lcg(0x6d75_6c74_6970_6f69);
@@ -60,7 +51,7 @@ fn configurations(chain: &Chain) -> Vec<Vec<f64>> {
                         .map_or((-std::f64::consts::PI, std::f64::consts::PI), |l| {
                             (l.lower, l.upper)
                         });
-                    lo + (hi - lo) * rng.next()
+                    rng.uniform(lo, hi)
                 })
                 .collect()
         })
