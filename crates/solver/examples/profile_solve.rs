@@ -6,10 +6,10 @@
 //! ```
 //!
 //! Arguments: method (`paper`, `active-stiffness`, `free-end`, `exact`, or `kj-<method>` for
-//! [`solver::joint_stiffness_with`]), repetitions (default 1000). The problems are the bench's
-//! `spatial_m7_p2` set (7 joints, contact + one virtual end-point); with `FIXED_TARGETS` set
-//! in the environment all of them share the first one's targets and object (a control
-//! loop). Subtract a run with 0 repetitions to remove the set-up.
+//! [`solver::joint_stiffness_with`]), repetitions (default 1000). The arms are the bench's
+//! `spatial_m7_p2` set (7 joints, contact + one virtual end-point), all with the first
+//! set's targets and object (a control loop: only the Jacobians change between steps).
+//! Subtract a run with 0 repetitions to remove the set-up.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -17,7 +17,7 @@ mod common;
 use std::hint::black_box;
 
 use common::Rng;
-use solver::{Method, Problem, Workspace};
+use solver::{Method, Workspace};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -31,30 +31,21 @@ fn main() {
     };
     let (m, points) = (7, 2);
     let mut rng = Rng::new(0x5EED ^ (m as u64) << 8 ^ points as u64 ^ 1 << 20);
-    let mut set: Vec<Problem> = (0..8)
-        .map(|_| {
-            let arms = common::random_spatial(&mut rng, m, points - 1, false);
-            let targets = common::random_targets(&mut rng, &arms, true);
-            common::problem(&arms, &targets)
-        })
+    let set: Vec<common::Arms> = (0..8)
+        .map(|_| common::random_spatial(&mut rng, m, points - 1, false))
         .collect();
-    if std::env::var_os("FIXED_TARGETS").is_some() {
-        // A control loop: only the Jacobians change between steps.
-        let first = set[0].clone();
-        for p in &mut set {
-            p.target_compliance = first.target_compliance.clone();
-            p.object_stiffness = first.object_stiffness.clone();
-            p.weights = first.weights.clone();
-        }
-    }
+    let targets = common::random_targets(&mut rng, &set[0], true);
+    let problem = common::problem(&set[0], &targets);
     let mut ws = Workspace::new();
     let mut sum = 0.0;
     for i in 0..reps {
-        let p = black_box(&set[i % set.len()]);
+        let arms = black_box(&set[i % set.len()]).view();
         if k_only {
-            sum += solver::joint_stiffness_with(p, method, &mut ws).unwrap()[(0, 0)];
+            sum += solver::joint_stiffness_with(&problem, &arms, method, &mut ws)
+                .unwrap()
+                .joint_stiffness[(0, 0)];
         } else {
-            sum += solver::solve_with(p, method, &mut ws)
+            sum += solver::solve_with(&problem, &arms, method, &mut ws)
                 .unwrap()
                 .joint_stiffness[(0, 0)];
         }

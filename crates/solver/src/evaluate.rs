@@ -1,173 +1,163 @@
-//! [`evaluate`]: what the closed chain really does with a joint stiffness (METHOD.md sec. 5).
+//! [`evaluate_into`]: what the closed chain really does with a joint stiffness (METHOD.md
+//! sec. 5).
 
 use nalgebra::DMatrix;
 
-use crate::linalg::{Symmetric, SymmetricDecomposition, TruncatedSvd, mul, mul_tr, tr_mul};
-use crate::problem::{Prepared, is_symmetric, symmetrized};
-use crate::{Axis, Error, Evaluation, Problem};
+use crate::dense::{
+    axpy, copy_into, mul_into, mul_tr_into, norm, reshape, reshape_zeros, symmetrize,
+    transpose_into,
+};
+use crate::problem::is_symmetric;
+use crate::workspace::Scratch;
+use crate::{Arms, Error, Evaluation, Problem};
 
 /// `bounded` threshold [-]: `||(I - K_theta K_theta^+) A^T||_F / ||A||_F` above this means a
 /// point's force has a component `K_theta` cannot resist (DESIGN.md "Conventions"). Rounding
 /// in a well-posed `K_theta^+` leaves ~1e-12; a genuinely unrestrained direction leaves O(1).
 pub const BOUNDED_TOLERANCE: f64 = 1e-6;
 
-/// Evaluates a joint stiffness `K_j` (m x m) on the true closed chain: the closed-chain
-/// stiffness `K_theta = K_j + J_m^T K_o J_m`, the true point compliance
-/// `C_true = A K_theta^+ A^T` (r x r, each point in its own frame) when it is bounded, its
-/// relative error against `C*`, and the stability of the closed chain and of the free arm
-/// (see [`Evaluation`] for the exact tests).
-///
-/// `K_j` need not be symmetric; stability looks at its symmetric part.
-///
-/// # Errors
-///
-/// Everything [`Problem::validate`] reports; [`Error::Dimension`] / [`Error::NonFinite`]
-/// for a `joint_stiffness` of the wrong size or with a NaN.
-///
-/// # Examples
-///
-/// ```
-/// use nalgebra::{DMatrix, DVector};
-/// use solver::{Options, Problem};
-/// // Two unit joints in series along one task axis; contact at the tip, no object.
-/// let jm = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
-/// let p = Problem::new(
-///     DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 0.0]), DMatrix::from_row_slice(1, 3, &[0.0, 0.0, 1.0]),
-///     jm.clone(), jm, None, DMatrix::from_element(1, 1, 0.5), DVector::from_element(1, 1.0),
-///     0..1, vec![0], Options::default(),
-/// ).unwrap();
-/// // Two springs of 1 N/m in series: compliance 2 m/N.
-/// let e = solver::evaluate(&p, &DMatrix::identity(2, 2)).unwrap();
-/// assert!(e.bounded && e.stable && e.free_arm_stable);
-/// approx::assert_relative_eq!(e.true_compliance.unwrap()[(0, 0)], 2.0, epsilon = 1e-12);
-/// approx::assert_relative_eq!(e.compliance_error.unwrap(), 3.0, epsilon = 1e-12);
-/// ```
-pub fn evaluate(problem: &Problem, joint_stiffness: &DMatrix<f64>) -> Result<Evaluation, Error> {
-    let prepared = problem.prepare()?;
-    let m = problem.dof();
-    if joint_stiffness.nrows() != m {
-        return Err(Error::Dimension {
-            what: "joint_stiffness",
-            axis: Axis::Rows,
-            expected: m,
-            got: joint_stiffness.nrows(),
-        });
-    }
-    if joint_stiffness.ncols() != m {
-        return Err(Error::Dimension {
-            what: "joint_stiffness",
-            axis: Axis::Columns,
-            expected: m,
-            got: joint_stiffness.ncols(),
-        });
-    }
-    if joint_stiffness.as_slice().iter().any(|x| !x.is_finite()) {
-        return Err(Error::NonFinite {
-            what: "joint_stiffness",
-        });
-    }
-    let kj_eig = Symmetric::new(
-        &symmetrized(joint_stiffness.clone()),
-        problem.options.rank_tolerance,
-        "joint_stiffness",
-    )?;
-    evaluate_prepared(problem, &prepared, joint_stiffness, &kj_eig, None)
-}
-
-/// [`evaluate`] on a validated problem, reusing the eigen-decomposition of `sym(K_j)`.
-pub(crate) fn evaluate_prepared(
+/// Evaluates `k_j` (m x m, checked by the caller) on the true closed chain into `out`:
+/// `K_theta = K_j + J_m^T K_o J_m`, `bounded` and `stable`; with `full` also
+/// `C_true = A K_theta^+ A^T` (when bounded), its relative error against `C*` and
+/// `free_arm_stable` (without `full` those three are left `None` / false). With
+/// `low_rank`, `k_j = P X P^T` for the fit's `P` (`s.p`, m x k) and `X` (`s.xfit.x`), so
+/// the decompositions of `K_theta` and `K_j` work in k dimensions.
+pub(crate) fn evaluate_into(
     problem: &Problem,
-    prepared: &Prepared,
-    joint_stiffness: &DMatrix<f64>,
-    kj_eig: &Symmetric,
-    kj_low_rank: Option<&(DMatrix<f64>, DMatrix<f64>)>,
-) -> Result<Evaluation, Error> {
-    let tol = problem.options.rank_tolerance;
-    let a = &problem.a;
-    let jm = &problem.jm;
-    let mut k_theta = joint_stiffness.clone();
-    if problem.object_stiffness.is_some() {
-        k_theta += tr_mul(jm, &mul(&prepared.object_stiffness, jm));
-    }
-    let a_norm = a.norm();
-    let m = k_theta.nrows();
-    // K_theta = [B | J_m^T] blockdiag(D, K_o) [B | J_m^T]^T when K_j = B D B^T is known.
-    // Only worth building when it is thin (fewer columns than joints).
-    let extra = if problem.object_stiffness.is_some() {
-        jm.nrows()
-    } else {
-        0
-    };
-    let low_rank = kj_low_rank
-        .filter(|(b, _)| b.ncols() + extra < m)
-        .map(|(b, d)| {
-            if problem.object_stiffness.is_some() {
-                let (k, l) = (b.ncols(), jm.nrows());
-                let mut bb = DMatrix::zeros(m, k + l);
-                bb.columns_mut(0, k).copy_from(b);
-                bb.columns_mut(k, l).copy_from(&jm.transpose());
-                let mut dd = DMatrix::zeros(k + l, k + l);
-                dd.view_mut((0, 0), (k, k)).copy_from(d);
-                dd.view_mut((k, k), (l, l))
-                    .copy_from(&prepared.object_stiffness);
-                (bb, dd)
-            } else {
-                (b.clone(), d.clone())
+    arms: &Arms<'_>,
+    k_j: &DMatrix<f64>,
+    low_rank: bool,
+    full: bool,
+    s: &mut Scratch,
+    out: &mut Evaluation,
+) -> Result<(), Error> {
+    let tol = problem.options().rank_tolerance;
+    let (m, r) = (problem.dof(), problem.target_rows());
+    let a = arms.a;
+    problem.object_joint_stiffness_into(arms.jm, &mut s.object_joint, &mut s.tmp);
+    copy_into(&mut out.closed_chain_stiffness, k_j);
+    out.closed_chain_stiffness += &s.object_joint;
+    let k_theta = &out.closed_chain_stiffness;
+    let what = "closed_chain_stiffness";
+    // K_theta = [P | J_m^T] blockdiag(X, K_o) [P | J_m^T]^T when K_j = P X P^T is known:
+    // only worth it when thin (fewer columns than joints).
+    let k = if low_rank { s.p.ncols() } else { m };
+    let extra = problem.object_stiffness().map_or(0, |_| problem.task_dim());
+    let symmetric = if low_rank && k + extra < m {
+        reshape(&mut s.low_b, m, k + extra);
+        reshape_zeros(&mut s.low_d, k + extra, k + extra);
+        s.low_b.columns_mut(0, k).copy_from(&s.p);
+        s.low_d.view_mut((0, 0), (k, k)).copy_from(&s.xfit.x);
+        if let Some(k_o) = problem.object_stiffness() {
+            for c in 0..extra {
+                for j in 0..m {
+                    s.low_b[(j, k + c)] = arms.jm[(c, j)];
+                }
             }
-        });
-    let decomposition = match low_rank {
-        Some((b, d)) if b.ncols() < m => {
-            Some(Symmetric::low_rank(&b, &d, tol, "closed_chain_stiffness")?)
+            s.low_d.view_mut((k, k), (extra, extra)).copy_from(k_o);
         }
-        _ if is_symmetric(&k_theta) => {
-            Some(Symmetric::new(&k_theta, tol, "closed_chain_stiffness")?)
-        }
-        _ => None,
+        s.sym.compute_low_rank(&s.low_b, &s.low_d, tol, what)?;
+        true
+    } else if is_symmetric(k_theta) {
+        s.sym.compute(k_theta, tol, what)?;
+        true
+    } else {
+        false
     };
-    let (stable, leak, c_true) = if let Some(Symmetric::PositiveDefinite { inverse }) =
-        &decomposition
-    {
+    let mut c_true = out
+        .true_compliance
+        .take()
+        .unwrap_or_else(|| std::mem::take(&mut s.spare_compliance));
+    let (stable, leak) = if symmetric && s.sym.positive_definite {
         // Full rank: every force is resisted.
-        (true, 0.0, symmetrized(mul_tr(&mul(a, inverse), a)))
-    } else if let Some(Symmetric::General(eig)) = &decomposition {
-        let (q, inv) = eig.range_and_inverse_values(tol);
-        // (I - Q_s Q_s^T) A^T, and A K^+ A^T = (A Q_s) diag(1/lambda) (A Q_s)^T.
-        let aq = mul(a, &q);
-        let leak = (a.transpose() - &q * aq.transpose()).norm();
-        let mut aq_scaled = aq.clone();
-        for (mut col, s) in aq_scaled.column_iter_mut().zip(inv.iter()) {
-            col *= *s;
+        if full {
+            mul_into(&mut s.tmp, a, &s.sym.inverse);
+            mul_tr_into(&mut c_true, &s.tmp, a);
+            symmetrize(&mut c_true);
         }
-        (
-            eig.is_positive_semidefinite(tol),
-            leak,
-            symmetrized(mul_tr(&aq_scaled, &aq)),
-        )
+        (true, 0.0)
+    } else if symmetric {
+        // Range Q_s of the kept eigenvalues: (I - Q_s Q_s^T) A^T, and
+        // A K^+ A^T = (A Q_s) diag(1/lambda) (A Q_s)^T.
+        s.sym.keep(tol);
+        let kept = s.sym.kept.len();
+        reshape(&mut s.aq, r, kept);
+        for (c, &i) in s.sym.kept.iter().enumerate() {
+            let v = s.sym.vectors.column(i);
+            for row in 0..r {
+                s.aq[(row, c)] = (0..m).map(|j| a[(row, j)] * v[j]).sum();
+            }
+        }
+        transpose_into(&mut s.tmp2, a);
+        for (c, &i) in s.sym.kept.iter().enumerate() {
+            for row in 0..r {
+                let f = s.aq[(row, c)];
+                if f != 0.0 {
+                    let col = &mut s.tmp2.as_mut_slice()[row * m..(row + 1) * m];
+                    axpy(col, -f, s.sym.vectors.column(i).as_slice());
+                }
+            }
+        }
+        let leak = norm(&s.tmp2);
+        if full {
+            copy_into(&mut s.aq_scaled, &s.aq);
+            for (c, &i) in s.sym.kept.iter().enumerate() {
+                s.aq_scaled.column_mut(c).unscale_mut(s.sym.values[i]);
+            }
+            mul_tr_into(&mut c_true, &s.aq_scaled, &s.aq);
+            symmetrize(&mut c_true);
+        }
+        (s.sym.is_positive_semidefinite(tol), leak)
     } else {
-        let svd = TruncatedSvd::new(&k_theta, tol, "closed_chain_stiffness")?;
-        let pinv = svd.pseudo_inverse();
-        let leak = (a.transpose() - &svd.u * svd.u.tr_mul(&a.transpose())).norm();
-        let sym =
-            SymmetricDecomposition::new(&symmetrized(k_theta.clone()), "closed_chain_stiffness")?;
-        (
-            sym.is_positive_semidefinite(tol),
-            leak,
-            a * pinv * a.transpose(),
-        )
+        // A non-symmetric K_theta (only from a caller's K_j: every fit's is symmetric; this
+        // branch allocates): the SVD for its range and pseudo-inverse, the symmetric part
+        // for stability.
+        s.fa.compute_with(k_theta, tol, what, false)?;
+        // T = U_s diag(sigma): T T^+ is the projector on the range.
+        mul_into(&mut s.tmp, &s.fa.t_pinv, &a.transpose());
+        transpose_into(&mut s.tmp2, a);
+        let proj = &s.fa.t * &s.tmp;
+        s.tmp2 -= proj;
+        let leak = norm(&s.tmp2);
+        if full {
+            s.fa.pseudo_inverse_into(&mut s.c_theta_pinv);
+            mul_into(&mut s.tmp, a, &s.c_theta_pinv);
+            mul_tr_into(&mut c_true, &s.tmp, a);
+        }
+        copy_into(&mut s.tmp2, k_theta);
+        symmetrize(&mut s.tmp2);
+        s.sym.compute(&s.tmp2, tol, what)?;
+        (s.sym.is_positive_semidefinite(tol), leak)
     };
-    let bounded = leak <= BOUNDED_TOLERANCE * a_norm;
-    let (true_compliance, compliance_error) = if bounded {
-        let err = (&c_true - &problem.target_compliance).norm() / problem.target_compliance.norm();
-        (Some(c_true), Some(err))
+    let bounded = leak <= BOUNDED_TOLERANCE * norm(a);
+    out.bounded = bounded;
+    out.stable = stable;
+    out.compliance_error = None;
+    if full && bounded {
+        let c_star = problem.target_compliance();
+        let difference: f64 = c_true
+            .as_slice()
+            .iter()
+            .zip(c_star.as_slice())
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum();
+        let error = difference.sqrt() / norm(c_star);
+        out.compliance_error = Some(error);
+        out.true_compliance = Some(c_true);
     } else {
-        (None, None)
-    };
-    Ok(Evaluation {
-        closed_chain_stiffness: k_theta,
-        true_compliance,
-        bounded,
-        stable,
-        free_arm_stable: kj_eig.is_positive_semidefinite(tol),
-        compliance_error,
-    })
+        s.spare_compliance = c_true;
+    }
+    out.free_arm_stable = false;
+    if full {
+        // sym(K_j) alone.
+        if low_rank && k < m {
+            s.sym_j.compute_low_rank(&s.p, &s.xfit.x, tol, "joint_stiffness")?;
+        } else {
+            copy_into(&mut s.tmp2, k_j);
+            symmetrize(&mut s.tmp2);
+            s.sym_j.compute(&s.tmp2, tol, "joint_stiffness")?;
+        }
+        out.free_arm_stable = s.sym_j.is_positive_semidefinite(tol);
+    }
+    Ok(())
 }

@@ -2,11 +2,12 @@
 
 use nalgebra::DMatrix;
 
-use crate::fit::{congruence, fit_x};
-use crate::linalg::{Factors, Symmetric, mul, tr_mul};
-use crate::model::{Fitted, ModelMap, finish};
-use crate::problem::{Prepared, symmetrized};
-use crate::{Error, Method, Problem, Solution, Workspace};
+use crate::dense::{congruence_into, mul_into, symmetrize, tr_congruence_into};
+use crate::fit::fit_x;
+use crate::model::finish;
+use crate::problem::mean_target_joint_stiffness;
+use crate::workspace::{FitInfo, Scratch};
+use crate::{Arms, Error, Method, Problem, Solution, Workspace};
 
 /// Joint stiffness that makes the *true* closed-chain compliance meet the target
 /// (METHOD.md sec. 5): `C_theta` minimises `||W (C* - A C_theta A^T) W^T||_F` by the
@@ -21,77 +22,74 @@ use crate::{Error, Method, Problem, Solution, Workspace};
 ///
 /// # Errors
 ///
-/// Everything [`Problem::validate`] reports; [`Error::NoConvergence`] if a decomposition
-/// fails.
+/// [`Arms::check`]'s errors; [`Error::NoConvergence`] if a decomposition fails.
 ///
 /// # Examples
 ///
 /// ```
 /// use nalgebra::{DMatrix, DVector};
-/// use solver::{Options, Problem, Workspace};
+/// use solver::{Arms, Options, Problem, Target, Workspace};
 /// // Two joints, one 1-D contact with a 100 N/m object, target 1/300 m/N.
+/// let contact = Target::with_unit_weights(DMatrix::from_element(1, 1, 1.0 / 300.0))?;
+/// let k_o = DMatrix::from_element(1, 1, 100.0);
+/// let p = Problem::new(2, 1, &[contact], &[0], Some(&k_o), Options::default())?;
 /// let jm = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
-/// let p = Problem::new(
-///     DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 0.0]), DMatrix::from_row_slice(1, 3, &[0.0, 0.0, 1.0]),
-///     jm.clone(), jm, Some(DMatrix::from_element(1, 1, 100.0)),
-///     DMatrix::from_element(1, 1, 1.0 / 300.0), DVector::from_element(1, 1.0),
-///     0..1, vec![0], Options::default(),
-/// ).unwrap();
-/// let s = solver::exact(&p, &mut Workspace::new()).unwrap();
+/// let (j0, j1) = (DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 0.0]), DMatrix::from_row_slice(1, 3, &[0.0, 0.0, 1.0]));
+/// let s = solver::exact(&p, &Arms { j0: &j0, j1: &j1, a: &jm, jm: &jm }, &mut Workspace::new())?;
 /// approx::assert_relative_eq!(s.evaluation.true_compliance.unwrap()[(0, 0)], 1.0 / 300.0, epsilon = 1e-12);
 /// assert!(s.evaluation.stable);
+/// # Ok::<(), solver::Error>(())
 /// ```
-pub fn exact(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
-    let prepared = ws.prepare(problem)?;
-    let solution = fit_exact(problem, &prepared).and_then(|(fitted, a)| {
-        let map = ModelMap::for_problem(problem, &prepared, &a)?;
-        finish(problem, &prepared, &map, fitted)
-    });
-    ws.restore(prepared);
-    solution
+pub fn exact(problem: &Problem, arms: &Arms<'_>, ws: &mut Workspace) -> Result<Solution, Error> {
+    arms.check(problem)?;
+    let info = fit_exact(problem, arms, &mut ws.s, &mut ws.joint_stiffness)?;
+    finish(problem, arms, info, ws)
 }
 
-/// The `K_j` of [`exact`] (no model) and the factors of `A` it used.
+/// The `K_j` of [`exact`] into `k_j`.
 pub(crate) fn fit_exact(
     problem: &Problem,
-    prepared: &Prepared,
-) -> Result<(Fitted, Factors), Error> {
-    let tol = problem.options.rank_tolerance;
+    arms: &Arms<'_>,
+    s: &mut Scratch,
+    k_j: &mut DMatrix<f64>,
+) -> Result<FitInfo, Error> {
+    let tol = problem.options().rank_tolerance;
     let m = problem.dof();
-    let a = Factors::new(&problem.a, tol, "a")?;
+    s.fa.compute(arms.a, tol, "a")?;
     // A = T U, so J_j = A^T = U^T T^T factors as T' = U^T, U' = T^T:
     // P = (T'^T)^+ = U^+, V = U'^T = T.
-    let x = fit_x(&a.t, &problem.weights, &problem.target_compliance)?;
-    let k_null = match problem.options.null_space_stiffness {
+    fit_x(&s.fa.t, problem.weights(), problem.target_compliance(), &mut s.xfit)?;
+    let k_null = match problem.options().null_space_stiffness {
         Some(k) => k,
-        None => {
-            let akt = tr_mul(&problem.a, &mul(&prepared.target_stiffness, &problem.a));
-            akt.trace() / m as f64
-        }
+        None => mean_target_joint_stiffness(problem, arms.a, &mut s.tmp, &mut s.tmp2),
     };
-    // Null space of A: I - A^+ A = I - U^+ U.
-    let mut k_theta = (DMatrix::identity(m, m) - mul(&a.u_pinv, &a.u)) * k_null;
-    if a.u_orthonormal {
+    // Null space of A: k_null (I - A^+ A) = k_null (I - U^+ U).
+    mul_into(k_j, &s.fa.u_pinv, &s.fa.u);
+    for (i, x) in k_j.as_mut_slice().iter_mut().enumerate() {
+        let diagonal = if i % (m + 1) == 0 { 1.0 } else { 0.0 };
+        *x = k_null * (diagonal - *x);
+    }
+    if s.fa.u_orthonormal {
         // C_theta = U^T X U with orthonormal rows U: C_theta^+ = U^T X^+ U, and the singular
         // values of C_theta are those of X (same tolerance).
-        let x_pinv = Symmetric::new(&x, tol, "closed_chain_compliance")?.pseudo_inverse(tol);
-        k_theta += congruence(&a.u.transpose(), &x_pinv);
+        s.sym.compute(&s.xfit.x, tol, "closed_chain_compliance")?;
+        s.sym.pseudo_inverse_into(&mut s.tmp2, tol);
+        tr_congruence_into(&mut s.c_theta_pinv, &s.fa.u, &s.tmp2, &mut s.tmp);
     } else {
-        let c_theta = congruence(&a.u_pinv, &x);
-        k_theta += Symmetric::new(&c_theta, tol, "closed_chain_compliance")?.pseudo_inverse(tol);
+        congruence_into(&mut s.tmp2, &s.fa.u_pinv, &s.xfit.x, &mut s.tmp);
+        s.sym.compute(&s.tmp2, tol, "closed_chain_compliance")?;
+        s.sym.pseudo_inverse_into(&mut s.c_theta_pinv, tol);
     }
-    let mut joint_stiffness = k_theta;
-    if problem.object_stiffness.is_some() {
-        let jm = &problem.jm;
-        joint_stiffness -= tr_mul(jm, &mul(&prepared.object_stiffness, jm));
+    *k_j += &s.c_theta_pinv;
+    if problem.object_stiffness().is_some() {
+        problem.object_joint_stiffness_into(arms.jm, &mut s.object_joint, &mut s.tmp);
+        *k_j -= &s.object_joint;
     }
-    let joint_stiffness = symmetrized(joint_stiffness);
-    let fitted = Fitted {
+    symmetrize(k_j);
+    Ok(FitInfo {
         method: Method::Exact,
-        joint_stiffness,
-        rank: a.rank(),
+        rank: s.fa.rank(),
         fitted_rows: problem.target_rows(),
-        low_rank: None,
-    };
-    Ok((fitted, a))
+        low_rank: false,
+    })
 }

@@ -1,65 +1,61 @@
 //! The weighted least-squares fit at the heart of every method, eq. (27), (28), (30).
 
-use nalgebra::{Cholesky, DMatrix, DVector};
+use nalgebra::{DMatrix, DVector};
 
 use crate::Error;
-use crate::linalg::{TruncatedSvd, mul, mul_tr, tr_mul};
-use crate::problem::symmetrized;
+use crate::dense::{copy_into, mul_into, reshape, symmetrize, tr_mul_into, transpose_into};
+use crate::linalg::{Factors, cholesky_in_place, cholesky_solve_in_place};
+use crate::workspace::XFit;
 
-/// `K = P X P^T` with `X` from [`fit_x`]; this is eq. (27) for the factorisation
-/// `J_j = T U` with `P = (T^T)^+` and `V = U^T`.
+/// `X = (W V)^# W D W^T ((W V)^#)^T` with `(W V)^#` of eq. (28), into `xf.x` (V: r x s of
+/// full column rank s, so `(W V)^T (W V)` is positive definite; D: r x r).
 ///
 /// `X` minimises `||W (D - V X V^T) W^T||_F` over all s x s matrices, and since `T^T K T`
-/// ranges over all of them as `K` does, `K` minimises `||W (D - J_j^T K J_j) W^T||_F`.
-pub(crate) fn fit_core(
-    p: &DMatrix<f64>,
-    v: &DMatrix<f64>,
-    weights: &DVector<f64>,
-    d: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, Error> {
-    Ok(congruence(p, &fit_x(v, weights, d)?))
-}
-
-/// `P X P^T`, symmetrised (exact result symmetric; only rounding is not).
-pub(crate) fn congruence(p: &DMatrix<f64>, x: &DMatrix<f64>) -> DMatrix<f64> {
-    symmetrized(mul_tr(&mul(p, x), p))
-}
-
-/// `X = (W V)^# W D W^T ((W V)^#)^T` with `(W V)^#` of eq. (28) (V: r x s of full column
-/// rank s, so `(W V)^T (W V)` is positive definite).
+/// ranges over all of them as `K` does, `K = P X P^T` with `P = (T^T)^+` minimises
+/// `||W (D - J_j^T K J_j) W^T||_F` for the factorisation `J_j = T U`, `V = U^T` (eq. 27).
+///
+/// # Errors
+/// [`Error::NotFullRank`] (`"u"`) when `(W V)^T (W V)` has no Cholesky factorisation.
 pub(crate) fn fit_x(
     v: &DMatrix<f64>,
     weights: &DVector<f64>,
     d: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, Error> {
-    let s = v.ncols();
+    xf: &mut XFit,
+) -> Result<(), Error> {
+    let (r, s) = v.shape();
     if s == 0 {
-        return Ok(DMatrix::zeros(0, 0));
+        reshape(&mut xf.x, 0, 0);
+        return Ok(());
     }
     // W V and W D W^T (W diagonal).
     let w = weights.as_slice();
-    let r = w.len().max(1); // chunk length (an empty V has no chunks)
-    let mut wv = v.clone();
-    for col in wv.as_mut_slice().chunks_exact_mut(r) {
+    copy_into(&mut xf.wv, v);
+    for col in xf.wv.as_mut_slice().chunks_exact_mut(r) {
         for (x, wi) in col.iter_mut().zip(w) {
             *x *= wi;
         }
     }
-    let mut wdw = d.clone();
-    for (col, wj) in wdw.as_mut_slice().chunks_exact_mut(r).zip(w) {
+    copy_into(&mut xf.wdw, d);
+    for (col, wj) in xf.wdw.as_mut_slice().chunks_exact_mut(r).zip(w) {
         for (x, wi) in col.iter_mut().zip(w) {
             *x *= wi * wj;
         }
     }
-    let gram = tr_mul(&wv, &wv);
-    let chol = Cholesky::new(gram).ok_or(Error::NotFullRank {
-        what: "u",
-        expected: s,
-    })?;
-    // X = M^-1 B M^-1 with M = (WV)^T WV, B = (WV)^T WDW (WV), both symmetric.
-    let b = tr_mul(&wv, &mul(&wdw, &wv));
-    let mb = chol.solve(&b);
-    Ok(symmetrized(chol.solve(&mb.transpose())))
+    // M = (WV)^T WV; B = (WV)^T WDW (WV); X = M^-1 B M^-1 (both symmetric).
+    tr_mul_into(&mut xf.gram, &xf.wv, &xf.wv);
+    if !cholesky_in_place(&mut xf.gram) {
+        return Err(Error::NotFullRank {
+            what: "u",
+            expected: s,
+        });
+    }
+    mul_into(&mut xf.tmp, &xf.wdw, &xf.wv);
+    tr_mul_into(&mut xf.b, &xf.wv, &xf.tmp);
+    cholesky_solve_in_place(&xf.gram, &mut xf.b);
+    transpose_into(&mut xf.x, &xf.b);
+    cholesky_solve_in_place(&xf.gram, &mut xf.x);
+    symmetrize(&mut xf.x);
+    Ok(())
 }
 
 /// Eq. (27)-(28) for a caller-chosen full-rank factorisation `J_j = T U` (`T`: m x s with
@@ -68,7 +64,8 @@ pub(crate) fn fit_x(
 /// `D = K* - J_o^T K_o J_o` is the stiffness left for the arm.
 ///
 /// The result does not depend on the factorisation chosen (METHOD.md sec. 3); the solver
-/// itself uses the SVD one, [`full_rank_factorization`](crate::full_rank_factorization).
+/// itself uses a rank-revealing one ([`full_rank_factorization`](crate::full_rank_factorization)
+/// gives the SVD form).
 ///
 /// # Errors
 ///
@@ -93,7 +90,7 @@ pub fn fit_factored(
     d: &DMatrix<f64>,
     rank_tolerance: f64,
 ) -> Result<DMatrix<f64>, Error> {
-    let (m, s) = t.shape();
+    let s = t.ncols();
     let r = u.ncols();
     let dim = |what, axis, expected, got| Error::Dimension {
         what,
@@ -118,23 +115,30 @@ pub fn fit_factored(
     if d.iter().chain(weights.iter()).any(|x| !x.is_finite()) {
         return Err(Error::NonFinite { what: "d" });
     }
-    let svd_t = TruncatedSvd::new(t, rank_tolerance, "t")?;
-    if svd_t.rank() != s {
+    let mut ft = Factors::default();
+    ft.compute_with(t, rank_tolerance, "t", false)?;
+    if ft.rank() != s {
         return Err(Error::NotFullRank {
             what: "t",
             expected: s,
         });
     }
-    let svd_u = TruncatedSvd::new(u, rank_tolerance, "u")?;
-    if svd_u.rank() != s {
+    let mut fu = Factors::default();
+    fu.compute_with(u, rank_tolerance, "u", false)?;
+    if fu.rank() != s {
         return Err(Error::NotFullRank {
             what: "u",
             expected: s,
         });
     }
-    let p = svd_t.pseudo_inverse().transpose();
-    let k = fit_core(&p, &u.transpose(), weights, d)?;
-    debug_assert_eq!(k.shape(), (m, m), "fit_core returns m x m");
+    // P = (T^T)^+ = (T^+)^T, V = U^T.
+    let mut t_pinv = DMatrix::zeros(0, 0);
+    ft.pseudo_inverse_into(&mut t_pinv);
+    let p = t_pinv.transpose();
+    let mut xf = XFit::default();
+    fit_x(&u.transpose(), weights, d, &mut xf)?;
+    let mut k = DMatrix::zeros(0, 0);
+    crate::dense::congruence_into(&mut k, &p, &xf.x, &mut xf.tmp);
     Ok(k)
 }
 

@@ -1,10 +1,12 @@
 //! The free-end multi-point variant: the paper's least squares with `J_j = A^+`.
 
-use crate::fit::{congruence, fit_x};
-use crate::linalg::Factors;
-use crate::model::{Fitted, ModelMap, finish};
-use crate::problem::Prepared;
-use crate::{Error, Method, Problem, Solution, Workspace};
+use nalgebra::DMatrix;
+
+use crate::dense::transpose_into;
+use crate::fit::fit_x;
+use crate::model::{finish, joint_stiffness_from_fit};
+use crate::workspace::{FitInfo, Scratch};
+use crate::{Arms, Error, Method, Problem, Solution, Workspace};
 
 /// Multi-point stiffness with no object arm: `J_j = A^+` (m x r), model
 /// `K = J_j^T K_j J_j`, and `K_j` from the weighted least squares (27)-(28) of
@@ -15,58 +17,50 @@ use crate::{Error, Method, Problem, Solution, Workspace};
 ///
 /// # Errors
 ///
-/// Everything [`Problem::validate`] reports; [`Error::NoConvergence`] if a decomposition
-/// fails.
+/// [`Arms::check`]'s errors; [`Error::NoConvergence`] if a decomposition fails.
 ///
 /// # Examples
 ///
 /// ```
 /// use nalgebra::{DMatrix, DVector};
-/// use solver::{Options, Problem, Workspace};
+/// use solver::{Arms, Options, Problem, Target, Workspace};
 /// // Contact only, J_m = [1, 1]: K_j = A^T K* A = 4 [[1, 1], [1, 1]].
+/// let contact = Target::with_unit_weights(DMatrix::from_element(1, 1, 0.25))?;
+/// let p = Problem::new(2, 1, &[contact], &[0], None, Options::default())?;
 /// let jm = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
-/// let p = Problem::new(
-///     DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 0.0]), DMatrix::from_row_slice(1, 3, &[0.0, 0.0, 1.0]),
-///     jm.clone(), jm, None, DMatrix::from_element(1, 1, 0.25), DVector::from_element(1, 1.0),
-///     0..1, vec![0], Options::default(),
-/// ).unwrap();
-/// let s = solver::free_end(&p, &mut Workspace::new()).unwrap();
+/// let (j0, j1) = (DMatrix::from_row_slice(1, 3, &[1.0, 1.0, 0.0]), DMatrix::from_row_slice(1, 3, &[0.0, 0.0, 1.0]));
+/// let s = solver::free_end(&p, &Arms { j0: &j0, j1: &j1, a: &jm, jm: &jm }, &mut Workspace::new())?;
 /// approx::assert_relative_eq!(s.joint_stiffness, DMatrix::from_element(2, 2, 4.0), epsilon = 1e-12);
 /// assert!(s.realizable && s.residual < 1e-12);
+/// # Ok::<(), solver::Error>(())
 /// ```
-pub fn free_end(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
-    let prepared = ws.prepare(problem)?;
-    let (fitted, map) = fit_free_end(problem, &prepared, Method::FreeEnd, ws)?;
-    let solution = finish(problem, &prepared, &map, fitted);
-    ws.restore(prepared);
-    solution
+pub fn free_end(problem: &Problem, arms: &Arms<'_>, ws: &mut Workspace) -> Result<Solution, Error> {
+    arms.check(problem)?;
+    let info = fit_free_end(problem, arms, &mut ws.s, &mut ws.joint_stiffness, Method::FreeEnd)?;
+    finish(problem, arms, info, ws)
 }
 
-/// The fit of [`free_end`], reported under `method`, and its model map.
+/// The fit of [`free_end`], reported under `method`: `K_j` into `k_j`, `P`, `X` left in
+/// `s`.
 pub(crate) fn fit_free_end(
     problem: &Problem,
-    prepared: &Prepared,
+    arms: &Arms<'_>,
+    s: &mut Scratch,
+    k_j: &mut DMatrix<f64>,
     method: Method,
-    _ws: &mut Workspace,
-) -> Result<(Fitted, ModelMap), Error> {
-    let tol = problem.options.rank_tolerance;
-    let a = Factors::new(&problem.a, tol, "a")?;
+) -> Result<FitInfo, Error> {
+    let tol = problem.options().rank_tolerance;
     // A = T U, so J_j = A^+ = U^+ T^+ factors as T' = U^+, U' = T^+:
     // P = (T'^T)^+ = U^T (U has full row rank), V = U'^T = (T^+)^T.
-    let p = a.u.transpose();
-    let x = fit_x(
-        &a.t_pinv.transpose(),
-        &problem.weights,
-        &prepared.target_stiffness,
-    )?;
-    let joint_stiffness = congruence(&p, &x);
-    let map = ModelMap::free_end(&a);
-    let fitted = Fitted {
+    s.fa.compute(arms.a, tol, "a")?;
+    transpose_into(&mut s.p, &s.fa.u);
+    transpose_into(&mut s.v, &s.fa.t_pinv);
+    fit_x(&s.v, problem.weights(), problem.target_stiffness(), &mut s.xfit)?;
+    joint_stiffness_from_fit(s, k_j);
+    Ok(FitInfo {
         method,
-        joint_stiffness,
-        rank: a.rank(),
+        rank: s.fa.rank(),
         fitted_rows: problem.target_rows(),
-        low_rank: Some((p, x)),
-    };
-    Ok((fitted, map))
+        low_rank: true,
+    })
 }

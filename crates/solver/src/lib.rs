@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod active_stiffness;
+mod dense;
 mod error;
 mod evaluate;
 mod exact;
@@ -16,13 +17,18 @@ mod workspace;
 
 pub use active_stiffness::active_stiffness;
 pub use error::{Axis, Error};
-pub use evaluate::{BOUNDED_TOLERANCE, evaluate};
+pub use evaluate::BOUNDED_TOLERANCE;
 pub use exact::exact;
 pub use fit::{fit_factored, fit_realizable};
 pub use free_end::free_end;
 pub use linalg::{full_rank_factorization, pseudo_inverse};
 pub use paper::paper;
-pub use problem::{DEFAULT_RANK_TOLERANCE, Method, Options, Problem, SYMMETRY_TOLERANCE};
+pub use problem::{
+    Arms, DEFAULT_RANK_TOLERANCE, Method, Options, Problem, SYMMETRY_TOLERANCE, Target,
+    object_stiffness, spd_inverse,
+};
 pub use solution::{Evaluation, Solution};
-pub use solve::{joint_stiffness_with, solve, solve_with};
+pub use solve::{
+    Fit, bounded_with, evaluate, evaluate_with, joint_stiffness_with, solve, solve_with,
+};
 pub use workspace::Workspace;

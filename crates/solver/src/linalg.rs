@@ -1,26 +1,26 @@
 //! Rank-revealing decompositions with the explicit relative tolerance of DESIGN.md
 //! ("`rank_tolerance` is relative to the largest singular value and serves every
 //! pseudo-inverse, rank and full-rank factorisation").
+//!
+//! Every decomposition is a reusable value: its buffers are sized by the first call and
+//! reused by later ones, so a control loop that keeps them decomposes without allocating.
 
-use nalgebra::{Cholesky, DMatrix, DVector, SymmetricEigen};
+use nalgebra::DMatrix;
 
 use crate::Error;
-
-/// Convergence threshold handed to nalgebra's symmetric eigen solver (5 machine epsilons,
-/// nalgebra's own default for its SVD).
-const CONVERGENCE_EPS: f64 = 5.0 * f64::EPSILON;
-
-/// Iteration cap for nalgebra's symmetric eigen solver: it converges in a few iterations per
-/// eigenvalue on finite input, so hitting this many means something is wrong.
-const MAX_ITERATIONS: usize = 10_000;
+use crate::dense::{
+    axpy, copy_into, dot, is_finite, mul_into, norm, reshape, reshape_zeros, symmetrize,
+    transpose_into, grow,
+};
 
 /// One-sided Jacobi: a pair of columns of length p counts as orthogonal once
 /// `|x_i . x_j| <= p * JACOBI_TOLERANCE * |x_i| |x_j|`: the rounding error of a dot product
 /// of length p is up to p machine epsilons relative, so a tighter test may never be met.
 const JACOBI_TOLERANCE: f64 = f64::EPSILON;
 
-/// One-sided Jacobi sweeps allowed; after a pivoted QR convergence takes 2 to 6 sweeps for
-/// the sizes here, so more than this means something is wrong.
+/// Jacobi sweeps allowed (one-sided for the SVD, two-sided for symmetric eigenproblems):
+/// both converge quadratically, in 2 to 10 sweeps at the sizes here, so more than this
+/// means the input is not what it should be (it is finite: that is checked first).
 const MAX_SWEEPS: usize = 60;
 
 /// Rows of a pivoted-QR `R` whose diagonal is below `DROP_TOLERANCE * |X|_F` are dropped
@@ -28,15 +28,22 @@ const MAX_SWEEPS: usize = 60;
 /// diagonal, so dropping them perturbs X at rounding level only.
 const DROP_TOLERANCE: f64 = f64::EPSILON;
 
+/// A downdated partial column norm below this fraction of its last exact value has lost
+/// most of its digits to cancellation and is recomputed (squared-norm form of LAPACK's
+/// `sqrt(eps)` test in xLAQP2).
+const NORM_RECOMPUTE: f64 = 1e-6;
+
 /// Hestenes' one-sided Jacobi: rotates the columns of `x` (p x q, column-major) pairwise
 /// until they are mutually orthogonal, applying the same rotations to `v` (q x q), so that
-/// on return `x_in V = x_out` with orthogonal columns. `None` if it does not converge.
-fn hestenes(x: &mut [f64], p: usize, q: usize, v: &mut [f64]) -> Option<()> {
+/// on return `x_in V = x_out` with orthogonal columns. `norms` is scratch. `None` if it
+/// does not converge.
+fn hestenes(x: &mut [f64], p: usize, q: usize, v: &mut [f64], norms: &mut Vec<f64>) -> Option<()> {
     let tol = p as f64 * JACOBI_TOLERANCE;
     // Columns below rounding level of the whole matrix (squared norm < (eps |x|_F)^2) are
     // zero for any rank tolerance; rotating them only churns rounding noise.
     let negligible = (f64::EPSILON * f64::EPSILON) * x.iter().map(|e| e * e).sum::<f64>();
-    let mut norms = vec![0.0; q];
+    norms.clear();
+    norms.resize(q, 0.0);
     for _ in 0..MAX_SWEEPS {
         // Squared column norms, exact at the start of each sweep and updated by the
         // rotations within it (a' = a - t g, b' = b + t g).
@@ -53,7 +60,7 @@ fn hestenes(x: &mut [f64], p: usize, q: usize, v: &mut [f64]) -> Option<()> {
                 let (head, tail) = x.split_at_mut(j * p);
                 let xi = &mut head[i * p..(i + 1) * p];
                 let xj = &mut tail[..p];
-                let g: f64 = xi.iter().zip(xj.iter()).map(|(s, t)| s * t).sum();
+                let g = dot(xi, xj);
                 if g.abs() <= tol * (a * b).sqrt() {
                     continue;
                 }
@@ -78,17 +85,26 @@ fn hestenes(x: &mut [f64], p: usize, q: usize, v: &mut [f64]) -> Option<()> {
     None
 }
 
-/// `R^-1` of an upper-triangular R by back substitution (n^3 / 6 multiplications; nalgebra's
-/// general triangular solve against the identity costs several times more at these sizes).
-/// `None` if a diagonal entry is zero.
-fn upper_triangular_inverse(r: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+/// `(x, y) <- (c x - s y, s x + c y)`.
+#[inline]
+fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
+    for (xk, yk) in x.iter_mut().zip(y.iter_mut()) {
+        let (a, b) = (*xk, *yk);
+        *xk = c * a - s * b;
+        *yk = s * a + c * b;
+    }
+}
+
+/// `out = R^-1` of an upper-triangular `r` by back substitution, column by column
+/// (n^3 / 6 multiplications). `false` if a diagonal entry is zero.
+pub(crate) fn upper_triangular_inverse_into(r: &DMatrix<f64>, out: &mut DMatrix<f64>) -> bool {
     let n = r.nrows();
     let rd = r.as_slice();
     if (0..n).any(|i| rd[i * n + i] == 0.0) {
-        return None;
+        return false;
     }
-    let mut inv = DMatrix::zeros(n, n);
-    let id = inv.as_mut_slice();
+    reshape_zeros(out, n, n);
+    let id = out.as_mut_slice();
     // Column j of R^-1 solves R x = e_j; x is zero below row j.
     for j in 0..n {
         let col = &mut id[j * n..(j + 1) * n];
@@ -98,77 +114,95 @@ fn upper_triangular_inverse(r: &DMatrix<f64>) -> Option<DMatrix<f64>> {
             col[i] = -s / rd[i * n + i];
         }
     }
-    Some(inv)
+    true
 }
-
-/// `x <- (I - beta v v^T) x`.
-fn reflect(x: &mut [f64], v: &[f64], beta: f64) {
-    let dot: f64 = x.iter().zip(v).map(|(a, b)| a * b).sum();
-    let f = beta * dot;
-    for (xi, vi) in x.iter_mut().zip(v) {
-        *xi -= f * vi;
-    }
-}
-
-/// `(x, y) <- (c x - s y, s x + c y)`.
-fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
-    for (xk, yk) in x.iter_mut().zip(y.iter_mut()) {
-        let (a, b) = (*xk, *yk);
-        *xk = c * a - s * b;
-        *yk = s * a + c * b;
-    }
-}
-
-/// A downdated partial column norm below this fraction of its last exact value has lost
-/// most of its digits to cancellation and is recomputed (squared-norm form of LAPACK's
-/// `sqrt(eps)` test in xLAQP2).
-const NORM_RECOMPUTE: f64 = 1e-6;
 
 /// Householder QR with column pivoting (largest remaining column norm first) of a p x q
-/// matrix, p >= q: `X[:, perm[j]] = (Q R)[:, j]`, Q p x q with orthonormal columns, R q x q
+/// matrix X, p >= q: `X[:, perm[j]] = (Q R)[:, j]`, Q p x q with orthonormal columns, R q x q
 /// upper triangular with non-increasing |diagonal|.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct PivotedQr {
-    q: DMatrix<f64>,
-    r: DMatrix<f64>,
-    perm: Vec<usize>,
+    /// X, overwritten: R in the upper triangle, the Householder vectors' tails below it.
+    work: DMatrix<f64>,
+    /// Leading entries of the Householder vectors.
+    heads: Vec<f64>,
+    /// `2 / |v_k|^2` (0: no reflection).
+    betas: Vec<f64>,
+    /// Squared norms of each column's remaining rows, and their value when last exact.
+    partial: Vec<f64>,
+    full: Vec<f64>,
+    /// `Q` (p x q).
+    pub q: DMatrix<f64>,
+    /// `R` (q x q).
+    pub r: DMatrix<f64>,
+    /// The column permutation.
+    pub perm: Vec<usize>,
     /// `|X|_F`.
-    norm: f64,
+    pub norm: f64,
 }
 
 impl PivotedQr {
-    fn new(mut x: DMatrix<f64>) -> Self {
-        let (p, q) = x.shape();
+    /// Room for a d x d input without allocating.
+    pub fn reserve(&mut self, d: usize) {
+        for m in [&mut self.work, &mut self.q, &mut self.r] {
+            grow(m, d * d);
+        }
+        for v in [
+            &mut self.heads,
+            &mut self.betas,
+            &mut self.partial,
+            &mut self.full,
+        ] {
+            v.reserve(d);
+        }
+        self.perm.reserve(d);
+    }
+
+    /// Decomposes `src` (tall), or `src^T` when `transposed`.
+    pub fn compute(&mut self, src: &DMatrix<f64>, transposed: bool) {
+        if transposed {
+            transpose_into(&mut self.work, src);
+        } else {
+            copy_into(&mut self.work, src);
+        }
+        let (p, q) = self.work.shape();
         debug_assert!(p >= q, "PivotedQr takes a tall matrix");
-        let norm = x.norm();
-        let mut perm: Vec<usize> = (0..q).collect();
-        // Squared norms of each column's remaining rows, and their value when last exact.
-        let mut partial: Vec<f64> = x
-            .as_slice()
-            .chunks_exact(p)
-            .map(|c| c.iter().map(|e| e * e).sum())
-            .collect();
-        let mut full = partial.clone();
-        // Householder vectors v_k (length p - k, stored full length) and their 2 / |v|^2.
-        let mut vs = vec![0.0; p * q];
-        let mut betas = vec![0.0; q];
+        self.norm = norm(&self.work);
+        self.perm.clear();
+        self.perm.extend(0..q);
+        self.partial.clear();
+        self.partial.extend(
+            self.work
+                .as_slice()
+                .chunks_exact(p.max(1))
+                .take(q)
+                .map(|c| c.iter().map(|e| e * e).sum::<f64>()),
+        );
+        self.full.clear();
+        self.full.extend_from_slice(&self.partial);
+        self.heads.clear();
+        self.heads.resize(q, 0.0);
+        self.betas.clear();
+        self.betas.resize(q, 0.0);
+        let data = self.work.as_mut_slice();
         for k in 0..q {
             // Pivot: the remaining column of largest (partial) norm.
             let (mut best, mut best_norm2) = (k, -1.0);
-            for (j, &n2) in partial.iter().enumerate().skip(k) {
+            for (j, &n2) in self.partial.iter().enumerate().skip(k) {
                 if n2 > best_norm2 {
                     (best, best_norm2) = (j, n2);
                 }
             }
             if best != k {
-                x.swap_columns(k, best);
-                perm.swap(k, best);
-                partial.swap(k, best);
-                full.swap(k, best);
+                let (head, tail) = data.split_at_mut(best * p);
+                head[k * p..(k + 1) * p].swap_with_slice(&mut tail[..p]);
+                self.perm.swap(k, best);
+                self.partial.swap(k, best);
+                self.full.swap(k, best);
             }
             // The pivot's norm exactly (the downdated value only chose it): the reflection
             // must map this column onto alpha e_k.
-            let col_norm = x.as_slice()[k * p + k..(k + 1) * p]
+            let col_norm = data[k * p + k..(k + 1) * p]
                 .iter()
                 .map(|e| e * e)
                 .sum::<f64>()
@@ -176,168 +210,60 @@ impl PivotedQr {
             if col_norm == 0.0 {
                 continue; // all remaining columns are zero: R's trailing block is zero
             }
-            let alpha = if x[(k, k)] >= 0.0 {
-                -col_norm
-            } else {
-                col_norm
-            };
-            let data = x.as_mut_slice();
-            let vk = &mut vs[k * p + k..(k + 1) * p];
-            vk.copy_from_slice(&data[k * p + k..(k + 1) * p]);
-            vk[0] -= alpha;
-            let beta = 2.0 / vk.iter().map(|e| e * e).sum::<f64>();
-            let vk = &vs[k * p + k..(k + 1) * p];
+            let xkk = data[k * p + k];
+            let alpha = if xkk >= 0.0 { -col_norm } else { col_norm };
+            let head = xkk - alpha;
+            let (before, after) = data.split_at_mut((k + 1) * p);
+            let tail = &before[k * p + k + 1..];
+            let beta = 2.0 / (head * head + tail.iter().map(|e| e * e).sum::<f64>());
             // Apply H = I - beta v v^T to the remaining columns.
-            for j in k + 1..q {
-                reflect(&mut data[j * p + k..(j + 1) * p], vk, beta);
+            for col in after.chunks_exact_mut(p) {
+                let x = &mut col[k..];
+                let f = beta * (head * x[0] + dot(tail, &x[1..]));
+                x[0] -= f * head;
+                axpy(&mut x[1..], -f, tail);
             }
-            data[k * p + k] = alpha;
-            data[k * p + k + 1..(k + 1) * p].fill(0.0);
-            betas[k] = beta;
+            before[k * p + k] = alpha;
+            self.heads[k] = head;
+            self.betas[k] = beta;
             // Downdate the partial norms of rows k+1.. (LAPACK's xGEQP3 recipe): exact after
             // removing row k's entry, recomputed when cancellation has eaten the digits.
             for j in k + 1..q {
                 let e = data[j * p + k];
-                partial[j] -= e * e;
-                if partial[j] <= NORM_RECOMPUTE * full[j] {
+                self.partial[j] -= e * e;
+                if self.partial[j] <= NORM_RECOMPUTE * self.full[j] {
                     let col = &data[j * p + k + 1..(j + 1) * p];
-                    partial[j] = col.iter().map(|v| v * v).sum();
-                    full[j] = partial[j];
+                    self.partial[j] = col.iter().map(|v| v * v).sum();
+                    self.full[j] = self.partial[j];
                 }
             }
         }
         // Q = H_0 ... H_{q-1} [I; 0], accumulated backwards.
-        let mut qm = DMatrix::identity(p, q);
-        let qd = qm.as_mut_slice();
+        reshape_zeros(&mut self.q, p, q);
+        let qd = self.q.as_mut_slice();
+        for k in 0..q {
+            qd[k * p + k] = 1.0;
+        }
+        let data = self.work.as_slice();
         for k in (0..q).rev() {
-            if betas[k] == 0.0 {
+            let beta = self.betas[k];
+            if beta == 0.0 {
                 continue;
             }
-            let v = &vs[k * p + k..(k + 1) * p];
-            for j in k..q {
-                reflect(&mut qd[j * p + k..(j + 1) * p], v, betas[k]);
+            let head = self.heads[k];
+            let tail = &data[k * p + k + 1..(k + 1) * p];
+            for col in qd.chunks_exact_mut(p).skip(k) {
+                let x = &mut col[k..];
+                let f = beta * (head * x[0] + dot(tail, &x[1..]));
+                x[0] -= f * head;
+                axpy(&mut x[1..], -f, tail);
             }
         }
-        let r = x.rows(0, q).upper_triangle();
-        Self {
-            q: qm,
-            r,
-            perm,
-            norm,
+        reshape_zeros(&mut self.r, q, q);
+        let rd = self.r.as_mut_slice();
+        for j in 0..q {
+            rd[j * q..j * q + j + 1].copy_from_slice(&data[j * p..j * p + j + 1]);
         }
-    }
-}
-
-/// A thin SVD `M = U diag(sigma) V^T` truncated to the numerical rank, singular values
-/// in descending order.
-#[derive(Debug, Clone)]
-pub(crate) struct TruncatedSvd {
-    /// Left singular vectors, `rows x rank`.
-    pub u: DMatrix<f64>,
-    /// Retained singular values, descending.
-    pub sigma: DVector<f64>,
-    /// Right singular vectors, `cols x rank`.
-    pub v: DMatrix<f64>,
-}
-
-/// `m` or `m^T`, whichever is tall, and its pivoted QR.
-fn tall_qr(m: &DMatrix<f64>) -> (PivotedQr, bool) {
-    let transposed = m.ncols() > m.nrows();
-    let x = if transposed { m.transpose() } else { m.clone() };
-    (PivotedQr::new(x), transposed)
-}
-
-impl TruncatedSvd {
-    /// Decomposes `m`, keeping singular values `> rank_tolerance * sigma_max`.
-    ///
-    /// A pivoted Householder QR followed by one-sided Jacobi (Hestenes) on `R^T`, rather than
-    /// nalgebra's Golub-Kahan SVD: nalgebra 0.35 returns factors that do not multiply back to
-    /// the matrix for some rank-deficient input (dimforge/nalgebra#1172; e.g. a random 9 x 5
-    /// matrix of rank 3 recomposes with a 10 % error), and rank-deficient input is the rule
-    /// here (`J_0 = [A | 0]`, `J_1` with few distal joints). The QR makes the Jacobi sweeps
-    /// few and short (Drmac and Veselic's preconditioning).
-    pub fn new(m: &DMatrix<f64>, rank_tolerance: f64, what: &'static str) -> Result<Self, Error> {
-        let (rows, cols) = m.shape();
-        if rows == 0 || cols == 0 {
-            return Ok(Self::empty(rows, cols));
-        }
-        if m.as_slice().iter().any(|x| !x.is_finite()) {
-            return Err(Error::NonFinite { what });
-        }
-        let (qr, transposed) = tall_qr(m);
-        Self::from_qr(&qr, transposed, rank_tolerance, what)
-    }
-
-    /// The SVD of `X` (= m, or m^T when `transposed`) from its pivoted QR `X P = Q R`.
-    fn from_qr(
-        qr: &PivotedQr,
-        transposed: bool,
-        rank_tolerance: f64,
-        what: &'static str,
-    ) -> Result<Self, Error> {
-        let (p, q) = qr.q.shape();
-        let drop = DROP_TOLERANCE * qr.norm;
-        let k = (0..q).take_while(|&i| qr.r[(i, i)].abs() > drop).count();
-        if k == 0 {
-            let (rows, cols) = if transposed { (q, p) } else { (p, q) };
-            return Ok(Self::empty(rows, cols));
-        }
-        // Y = R_k^T (q x k); Jacobi: Y V_y = W, W = U_y S. Then R_k = V_y S U_y^T and
-        // X P = Q_k R_k, so X = (Q_k V_y) S (P U_y)^T.
-        let mut y = qr.r.rows(0, k).transpose();
-        let mut v_y = DMatrix::identity(k, k);
-        hestenes(y.as_mut_slice(), q, k, v_y.as_mut_slice())
-            .ok_or(Error::NoConvergence { what })?;
-        let norms: Vec<f64> = y.column_iter().map(|c| c.norm()).collect();
-        let mut order: Vec<usize> = (0..k).collect();
-        order.sort_by(|&i, &j| norms[j].total_cmp(&norms[i]));
-        let threshold = rank_tolerance * norms[order[0]];
-        let rank = order
-            .iter()
-            .take_while(|&&i| norms[i] > threshold && norms[i] > 0.0)
-            .count();
-        let kept = &order[..rank];
-        let sigma = DVector::from_iterator(rank, kept.iter().map(|&i| norms[i]));
-        // Right singular vectors of X: P U_y, row perm[j] of it = row j of U_y.
-        let mut right = DMatrix::zeros(q, rank);
-        for (c, &i) in kept.iter().enumerate() {
-            let s = norms[i];
-            for j in 0..q {
-                right[(qr.perm[j], c)] = y[(j, i)] / s;
-            }
-        }
-        let left = mul(
-            &qr.q.columns(0, k).into_owned(),
-            &v_y.select_columns(kept.iter()),
-        );
-        let (u, v) = if transposed {
-            (right, left)
-        } else {
-            (left, right)
-        };
-        Ok(Self { u, sigma, v })
-    }
-
-    fn empty(rows: usize, cols: usize) -> Self {
-        Self {
-            u: DMatrix::zeros(rows, 0),
-            sigma: DVector::zeros(0),
-            v: DMatrix::zeros(cols, 0),
-        }
-    }
-
-    /// Numerical rank.
-    pub fn rank(&self) -> usize {
-        self.sigma.len()
-    }
-
-    /// `M^+ = V diag(1/sigma) U^T`.
-    pub fn pseudo_inverse(&self) -> DMatrix<f64> {
-        let mut v_scaled = self.v.clone();
-        for (mut col, s) in v_scaled.column_iter_mut().zip(self.sigma.iter()) {
-            col /= *s;
-        }
-        mul_tr(&v_scaled, &self.u)
     }
 }
 
@@ -346,9 +272,10 @@ impl TruncatedSvd {
 ///
 /// Fast path: a Householder QR of `M` (tall) or `M^T` (wide), used only when it *certifies*
 /// full rank: `sigma_min / sigma_max >= 1 / (|R|_F |R^-1|_F) > rank_tolerance`, so the rank
-/// decision is exactly the SVD's. Anything else (rank deficient, or too ill-conditioned for
-/// the bound) goes through the one-sided Jacobi SVD.
-#[derive(Debug, Clone)]
+/// decision is exactly the SVD's. A rank-deficient `M` whose trailing `R22` is below the
+/// tolerance is certified the same way through a complete orthogonal decomposition.
+/// Anything else goes through the one-sided Jacobi SVD.
+#[derive(Debug, Clone, Default)]
 pub(crate) struct Factors {
     /// `T` (rows x s).
     pub t: DMatrix<f64>,
@@ -360,74 +287,147 @@ pub(crate) struct Factors {
     pub u_pinv: DMatrix<f64>,
     /// `U` has orthonormal rows (`U^+ = U^T`).
     pub u_orthonormal: bool,
+    scratch: FactorScratch,
+}
+
+/// The buffers of [`Factors::compute`].
+#[derive(Debug, Clone, Default)]
+struct FactorScratch {
+    qr: PivotedQr,
+    cod: PivotedQr,
+    r_inv: DMatrix<f64>,
+    r_top: DMatrix<f64>,
+    qk_p2: DMatrix<f64>,
+    p_z: DMatrix<f64>,
+    y: DMatrix<f64>,
+    v_y: DMatrix<f64>,
+    norms: Vec<f64>,
+    order: Vec<usize>,
+    left: DMatrix<f64>,
+    right: DMatrix<f64>,
 }
 
 impl Factors {
+    /// Room for a d x d input without allocating.
+    pub fn reserve(&mut self, d: usize) {
+        let s = &mut self.scratch;
+        for m in [
+            &mut self.t,
+            &mut self.u,
+            &mut self.t_pinv,
+            &mut self.u_pinv,
+            &mut s.r_inv,
+            &mut s.r_top,
+            &mut s.qk_p2,
+            &mut s.p_z,
+            &mut s.y,
+            &mut s.v_y,
+            &mut s.left,
+            &mut s.right,
+        ] {
+            grow(m, d * d);
+        }
+        s.qr.reserve(d);
+        s.cod.reserve(d);
+        s.norms.reserve(d);
+        s.order.reserve(d);
+    }
+
     /// Factors `m` under `rank_tolerance`.
-    pub fn new(m: &DMatrix<f64>, rank_tolerance: f64, what: &'static str) -> Result<Self, Error> {
+    ///
+    /// A pivoted Householder QR first; when it does not certify the rank, one-sided Jacobi
+    /// (Hestenes) on `R^T` rather than nalgebra's Golub-Kahan SVD: nalgebra 0.35 returns
+    /// factors that do not multiply back to the matrix for some rank-deficient input
+    /// (dimforge/nalgebra#1172; pinned by `tests/nalgebra_svd.rs`), and rank-deficient
+    /// input is the rule here (`J_0 = [A | 0]`, `J_1` with few distal joints). The QR makes
+    /// the Jacobi sweeps few and short (Drmac and Veselic's preconditioning).
+    pub fn compute(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+    ) -> Result<(), Error> {
+        self.compute_with(m, rank_tolerance, what, true)
+    }
+
+    /// As [`Factors::compute`], always through the SVD when `shortcuts` is false:
+    /// `T = U_s diag(sigma)`, `U = V_s^T` with orthonormal rows.
+    pub fn compute_with(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+        shortcuts: bool,
+    ) -> Result<(), Error> {
         let (rows, cols) = m.shape();
         if rows == 0 || cols == 0 {
-            return Ok(Self::from_svd(TruncatedSvd::empty(rows, cols)));
+            self.set_empty(rows, cols);
+            return Ok(());
         }
-        if m.as_slice().iter().any(|x| !x.is_finite()) {
+        if !is_finite(m) {
             return Err(Error::NonFinite { what });
         }
-        let (qr, transposed) = tall_qr(m);
-        if let Some(f) = Self::certified(&qr, transposed, rank_tolerance) {
-            return Ok(f);
+        let transposed = cols > rows;
+        self.scratch.qr.compute(m, transposed);
+        if shortcuts
+            && (self.certified(transposed, rank_tolerance)
+                || self.certified_deficient(transposed, rank_tolerance))
+        {
+            return Ok(());
         }
-        if let Some(f) = Self::certified_deficient(&qr, transposed, rank_tolerance) {
-            return Ok(f);
-        }
-        Ok(Self::from_svd(TruncatedSvd::from_qr(
-            &qr,
-            transposed,
-            rank_tolerance,
-            what,
-        )?))
+        self.from_svd(rows, cols, transposed, rank_tolerance, what)
+    }
+
+    fn set_empty(&mut self, rows: usize, cols: usize) {
+        reshape(&mut self.t, rows, 0);
+        reshape(&mut self.u, 0, cols);
+        reshape(&mut self.t_pinv, 0, rows);
+        reshape(&mut self.u_pinv, cols, 0);
+        self.u_orthonormal = true;
     }
 
     /// The factors straight from `X P = Q R` when R certifies full rank.
-    fn certified(qr: &PivotedQr, transposed: bool, rank_tolerance: f64) -> Option<Self> {
+    fn certified(&mut self, transposed: bool, rank_tolerance: f64) -> bool {
+        let s = &mut self.scratch;
+        let qr = &s.qr;
         let n = qr.r.ncols();
-        let r_inv = upper_triangular_inverse(&qr.r)?;
-        let bound = qr.r.norm() * r_inv.norm() * rank_tolerance;
+        if !upper_triangular_inverse_into(&qr.r, &mut s.r_inv) {
+            return false;
+        }
+        let bound = norm(&qr.r) * norm(&s.r_inv) * rank_tolerance;
         // `is_finite` also rejects a NaN or infinity from a near-singular R.
         if !bound.is_finite() || bound >= 1.0 {
-            return None;
+            return false;
         }
-        let perm = &qr.perm;
-        Some(if transposed {
+        let (r, r_inv, perm) = (&qr.r, &s.r_inv, &qr.perm);
+        if transposed {
             // M^T P = Q R, so M = P R^T Q^T: T = P R^T, U = Q^T.
-            let mut t = DMatrix::zeros(n, n);
-            let mut t_pinv = DMatrix::zeros(n, n);
+            reshape(&mut self.t, n, n);
+            reshape(&mut self.t_pinv, n, n);
             for (j, &pj) in perm.iter().enumerate() {
-                t.row_mut(pj).copy_from(&qr.r.column(j).transpose());
-                t_pinv.column_mut(pj).copy_from(&r_inv.row(j).transpose());
+                for c in 0..n {
+                    self.t[(pj, c)] = r[(c, j)];
+                    self.t_pinv[(c, pj)] = r_inv[(j, c)];
+                }
             }
-            Self {
-                t,
-                t_pinv,
-                u: qr.q.transpose(),
-                u_pinv: qr.q.clone(),
-                u_orthonormal: true,
-            }
+            transpose_into(&mut self.u, &qr.q);
+            copy_into(&mut self.u_pinv, &qr.q);
+            self.u_orthonormal = true;
         } else {
             // M P = Q R, so M = Q (R P^T): T = Q, U = R P^T.
-            let mut u = DMatrix::zeros(n, n);
-            let mut u_pinv = DMatrix::zeros(n, n);
+            reshape(&mut self.u, n, n);
+            reshape(&mut self.u_pinv, n, n);
             for (j, &pj) in perm.iter().enumerate() {
-                u.column_mut(pj).copy_from(&qr.r.column(j));
-                u_pinv.row_mut(pj).copy_from(&r_inv.row(j));
+                for c in 0..n {
+                    self.u[(c, pj)] = r[(c, j)];
+                    self.u_pinv[(pj, c)] = r_inv[(j, c)];
+                }
             }
-            Self {
-                t_pinv: qr.q.transpose(),
-                t: qr.q.clone(),
-                u,
-                u_pinv,
-                u_orthonormal: false,
-            }
-        })
+            copy_into(&mut self.t, &qr.q);
+            transpose_into(&mut self.t_pinv, &qr.q);
+            self.u_orthonormal = false;
+        }
+        true
     }
 
     /// Rank k < q certified from `X P = Q [R11 R12; 0 R22]`: with
@@ -435,70 +435,163 @@ impl Factors {
     /// orthogonal decomposition `[R11 R12]^T P2 = Z L`, `1 / (|R|_F |L^-1|_F) > tol` (so
     /// `sigma_k > tol sigma_max`): the rank is the SVD's, and `X P = Q_k P2 L^T Z^T` up to
     /// the rounding-level `R22`.
-    fn certified_deficient(qr: &PivotedQr, transposed: bool, rank_tolerance: f64) -> Option<Self> {
+    fn certified_deficient(&mut self, transposed: bool, rank_tolerance: f64) -> bool {
+        let s = &mut self.scratch;
+        let qr = &s.qr;
         let q = qr.r.ncols();
         let r00 = qr.r[(0, 0)].abs();
         if r00 == 0.0 {
-            return None;
+            return false;
         }
         let k = (0..q)
             .take_while(|&i| qr.r[(i, i)].abs() > rank_tolerance * r00)
             .count();
         if k == q || qr.r.view((k, k), (q - k, q - k)).norm() > rank_tolerance * r00 {
-            return None;
+            return false;
         }
-        let cod = PivotedQr::new(qr.r.rows(0, k).transpose());
-        let l_inv = upper_triangular_inverse(&cod.r)?;
-        let bound = qr.r.norm() * l_inv.norm() * rank_tolerance;
+        // [R11 R12]^T, q x k.
+        reshape(&mut s.r_top, q, k);
+        for i in 0..k {
+            for j in 0..q {
+                s.r_top[(j, i)] = qr.r[(i, j)];
+            }
+        }
+        s.cod.compute(&s.r_top, false);
+        if !upper_triangular_inverse_into(&s.cod.r, &mut s.r_inv) {
+            return false;
+        }
+        let bound = norm(&qr.r) * norm(&s.r_inv) * rank_tolerance;
         if !bound.is_finite() || bound >= 1.0 {
-            return None;
+            return false;
         }
         // Q_k P2 (columns permuted) and P Z (rows permuted).
         let p = qr.q.nrows();
-        let mut qk_p2 = DMatrix::zeros(p, k);
-        for (j, &pj) in cod.perm.iter().enumerate() {
-            qk_p2.column_mut(j).copy_from(&qr.q.column(pj));
+        reshape(&mut s.qk_p2, p, k);
+        for (j, &pj) in s.cod.perm.iter().enumerate() {
+            s.qk_p2.column_mut(j).copy_from(&qr.q.column(pj));
         }
-        let mut p_z = DMatrix::zeros(q, k);
+        reshape(&mut s.p_z, q, k);
         for (j, &pj) in qr.perm.iter().enumerate() {
-            p_z.row_mut(pj).copy_from(&cod.q.row(j));
+            s.p_z.row_mut(pj).copy_from(&s.cod.q.row(j));
         }
-        let l = &cod.r;
-        Some(if transposed {
-            // M = (P Z) L (Q_k P2)^T.
-            Self {
-                t: mul(&p_z, l),
-                t_pinv: l_inv * p_z.transpose(),
-                u: qk_p2.transpose(),
-                u_pinv: qk_p2,
-                u_orthonormal: true,
-            }
+        let (l, l_inv) = (&s.cod.r, &s.r_inv);
+        // The products below are of triangular L with orthonormal-column factors.
+        let (a, b) = if transposed {
+            // M = (P Z) L (Q_k P2)^T: T = (P Z) L, U = (Q_k P2)^T.
+            (&s.p_z, &s.qk_p2)
         } else {
-            // M = (Q_k P2 L^T) (P Z)^T.
-            Self {
-                t: mul_tr(&qk_p2, l),
-                t_pinv: l_inv.transpose() * qk_p2.transpose(),
-                u: p_z.transpose(),
-                u_pinv: p_z,
-                u_orthonormal: true,
+            // M = (Q_k P2) L^T (P Z)^T: T = (Q_k P2) L^T, U = (P Z)^T.
+            (&s.qk_p2, &s.p_z)
+        };
+        let rows = a.nrows();
+        reshape_zeros(&mut self.t, rows, k);
+        reshape_zeros(&mut self.t_pinv, k, rows);
+        for c in 0..k {
+            for i in 0..k {
+                // T[:, c] = sum_i a[:, i] L'(i, c) with L' = L (transposed) or L^T.
+                let lic = if transposed { l[(i, c)] } else { l[(c, i)] };
+                if lic != 0.0 {
+                    for rr in 0..rows {
+                        self.t[(rr, c)] += a[(rr, i)] * lic;
+                    }
+                }
+                // T^+ = L'^-1 a^T: T^+[c, :] = sum_i L'^-1(c, i) a[:, i]^T.
+                let inv_ci = if transposed {
+                    l_inv[(c, i)]
+                } else {
+                    l_inv[(i, c)]
+                };
+                if inv_ci != 0.0 {
+                    for rr in 0..rows {
+                        self.t_pinv[(c, rr)] += inv_ci * a[(rr, i)];
+                    }
+                }
             }
-        })
+        }
+        transpose_into(&mut self.u, b);
+        copy_into(&mut self.u_pinv, b);
+        self.u_orthonormal = true;
+        true
     }
 
-    fn from_svd(svd: TruncatedSvd) -> Self {
-        let mut t = svd.u.clone();
-        let mut t_pinv = svd.u.transpose();
-        for (k, s) in svd.sigma.iter().enumerate() {
-            t.column_mut(k).scale_mut(*s);
-            t_pinv.row_mut(k).unscale_mut(*s);
+    /// The SVD of `X` (= M, or M^T when `transposed`) from its pivoted QR `X P = Q R`.
+    fn from_svd(
+        &mut self,
+        rows: usize,
+        cols: usize,
+        transposed: bool,
+        rank_tolerance: f64,
+        what: &'static str,
+    ) -> Result<(), Error> {
+        let s = &mut self.scratch;
+        let qr = &s.qr;
+        let (p, q) = qr.q.shape();
+        let drop = DROP_TOLERANCE * qr.norm;
+        let k = (0..q).take_while(|&i| qr.r[(i, i)].abs() > drop).count();
+        if k == 0 {
+            self.set_empty(rows, cols);
+            return Ok(());
         }
-        Self {
-            t,
-            u: svd.v.transpose(),
-            t_pinv,
-            u_pinv: svd.v,
-            u_orthonormal: true,
+        // Y = R_k^T (q x k); Jacobi: Y V_y = W, W = U_y S. Then R_k = V_y S U_y^T and
+        // X P = Q_k R_k, so X = (Q_k V_y) S (P U_y)^T.
+        reshape(&mut s.y, q, k);
+        for i in 0..k {
+            for j in 0..q {
+                s.y[(j, i)] = qr.r[(i, j)];
+            }
         }
+        reshape_zeros(&mut s.v_y, k, k);
+        s.v_y.fill_with_identity();
+        hestenes(s.y.as_mut_slice(), q, k, s.v_y.as_mut_slice(), &mut s.norms)
+            .ok_or(Error::NoConvergence { what })?;
+        s.norms.clear();
+        s.norms
+            .extend(s.y.as_slice().chunks_exact(q).map(|c| dot(c, c).sqrt()));
+        s.order.clear();
+        s.order.extend(0..k);
+        let norms = &s.norms;
+        s.order.sort_unstable_by(|&i, &j| norms[j].total_cmp(&norms[i]).then(i.cmp(&j)));
+        let threshold = rank_tolerance * norms[s.order[0]];
+        let rank = s
+            .order
+            .iter()
+            .take_while(|&&i| norms[i] > threshold && norms[i] > 0.0)
+            .count();
+        // Right singular vectors of X: P U_y, row perm[j] of it = row j of U_y; left ones:
+        // Q_k V_y.
+        reshape(&mut s.right, q, rank);
+        reshape_zeros(&mut s.left, p, rank);
+        for (c, &i) in s.order[..rank].iter().enumerate() {
+            let sigma = norms[i];
+            for j in 0..q {
+                s.right[(qr.perm[j], c)] = s.y[(j, i)] / sigma;
+            }
+            let qd = qr.q.as_slice();
+            let left = &mut s.left.as_mut_slice()[c * p..(c + 1) * p];
+            for kk in 0..k {
+                let vki = s.v_y[(kk, i)];
+                if vki != 0.0 {
+                    axpy(left, vki, &qd[kk * p..(kk + 1) * p]);
+                }
+            }
+        }
+        let (u_m, v_m) = if transposed {
+            (&s.right, &s.left)
+        } else {
+            (&s.left, &s.right)
+        };
+        // T = U_s diag(sigma), T^+ = diag(1/sigma) U_s^T, U = V_s^T, U^+ = V_s.
+        copy_into(&mut self.t, u_m);
+        transpose_into(&mut self.t_pinv, u_m);
+        for (c, &i) in s.order[..rank].iter().enumerate() {
+            let sigma = norms[i];
+            self.t.column_mut(c).scale_mut(sigma);
+            self.t_pinv.row_mut(c).unscale_mut(sigma);
+        }
+        transpose_into(&mut self.u, v_m);
+        copy_into(&mut self.u_pinv, v_m);
+        self.u_orthonormal = true;
+        Ok(())
     }
 
     /// The rank s.
@@ -506,176 +599,345 @@ impl Factors {
         self.t.ncols()
     }
 
-    /// `M^+ = U^+ T^+`.
-    pub fn pseudo_inverse(&self) -> DMatrix<f64> {
-        mul(&self.u_pinv, &self.t_pinv)
+    /// `out = M^+ = U^+ T^+`.
+    pub fn pseudo_inverse_into(&self, out: &mut DMatrix<f64>) {
+        mul_into(out, &self.u_pinv, &self.t_pinv);
     }
 }
 
-/// A symmetric matrix, either certified positive definite (Cholesky, with its inverse) or
-/// eigen-decomposed.
-#[derive(Debug, Clone)]
-pub(crate) enum Symmetric {
+/// In-place Cholesky `A = L L^T` of the symmetric `a` (its lower triangle is read); on
+/// success `a` holds L (upper triangle zeroed). `false` when `a` is not numerically
+/// positive definite (a pivot `<= 0` or not finite).
+pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
+    let n = a.nrows();
+    let d = a.as_mut_slice();
+    for j in 0..n {
+        // Column j, rows j.., minus the contributions of columns 0..j (left-looking).
+        let (done, rest) = d.split_at_mut(j * n);
+        let col = &mut rest[j..n];
+        for k in 0..j {
+            let ljk = done[k * n + j];
+            if ljk != 0.0 {
+                axpy(col, -ljk, &done[k * n + j..(k + 1) * n]);
+            }
+        }
+        let pivot = col[0];
+        if !(pivot > 0.0 && pivot.is_finite()) {
+            return false;
+        }
+        let s = pivot.sqrt();
+        for x in col.iter_mut() {
+            *x /= s;
+        }
+    }
+    for j in 1..n {
+        d[j * n..j * n + j].fill(0.0);
+    }
+    true
+}
+
+/// Solves `L L^T X = B` in place (`b` holds B on entry, X on return; `l` from
+/// [`cholesky_in_place`]).
+pub(crate) fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+    let n = l.nrows();
+    let ld = l.as_slice();
+    for col in b.as_mut_slice().chunks_exact_mut(n.max(1)) {
+        // L y = b (column-oriented forward substitution).
+        for k in 0..n {
+            col[k] /= ld[k * n + k];
+            let yk = col[k];
+            if yk != 0.0 {
+                axpy(&mut col[k + 1..], -yk, &ld[k * n + k + 1..(k + 1) * n]);
+            }
+        }
+        // L^T x = y (backward, dots with the columns of L below the diagonal).
+        for i in (0..n).rev() {
+            let s = dot(&ld[i * n + i + 1..(i + 1) * n], &col[i + 1..]);
+            col[i] = (col[i] - s) / ld[i * n + i];
+        }
+    }
+}
+
+/// `out = L^-1` of a lower-triangular L with a nonzero diagonal.
+fn lower_triangular_inverse_into(l: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let n = l.nrows();
+    reshape_zeros(out, n, n);
+    let ld = l.as_slice();
+    for (j, col) in out.as_mut_slice().chunks_exact_mut(n.max(1)).enumerate() {
+        col[j] = 1.0;
+        for k in j..n {
+            col[k] /= ld[k * n + k];
+            let xk = col[k];
+            if xk != 0.0 {
+                axpy(&mut col[k + 1..], -xk, &ld[k * n + k + 1..(k + 1) * n]);
+            }
+        }
+    }
+}
+
+/// Cyclic two-sided Jacobi for the symmetric `a` (its symmetric part): `values` and the
+/// orthonormal `vectors` (one per column) with `a = V diag(values) V^T`. A rotation is
+/// skipped when `|a_pq| <= eps sqrt(|a_pp a_qq|)` or `<= eps |A|_F` (then it is at rounding
+/// level of both its diagonal entries or of the whole matrix); the sweeps stop when none is
+/// left. `None` if that takes more than [`MAX_SWEEPS`]. Jacobi is the most accurate
+/// symmetric eigensolver there is (Demmel and Veselic) and, at the sizes of a solve, no
+/// slower than tridiagonal QR.
+fn symmetric_eigen_into(
+    a: &DMatrix<f64>,
+    work: &mut DMatrix<f64>,
+    values: &mut Vec<f64>,
+    vectors: &mut DMatrix<f64>,
+) -> Option<()> {
+    let n = a.nrows();
+    copy_into(work, a);
+    symmetrize(work);
+    reshape_zeros(vectors, n, n);
+    vectors.fill_with_identity();
+    let frob = norm(work);
+    let w = work.as_mut_slice();
+    let v = vectors.as_mut_slice();
+    let mut converged = false;
+    for _ in 0..MAX_SWEEPS {
+        let mut rotated = false;
+        for p in 0..n {
+            for q in p + 1..n {
+                let apq = w[q * n + p];
+                let (app, aqq) = (w[p * n + p], w[q * n + q]);
+                if apq.abs() <= f64::EPSILON * (app.abs().sqrt() * aqq.abs().sqrt())
+                    || apq.abs() <= f64::EPSILON * frob
+                {
+                    continue;
+                }
+                rotated = true;
+                let theta = (aqq - app) / (2.0 * apq);
+                let sign = if theta >= 0.0 { 1.0 } else { -1.0 };
+                let t = sign / (theta.abs() + (1.0 + theta * theta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = t * c;
+                // A <- J^T A J with J the rotation in the (p, q) plane: columns, then rows.
+                let (head, tail) = w.split_at_mut(q * n);
+                rotate(&mut head[p * n..(p + 1) * n], &mut tail[..n], c, s);
+                for k in 0..n {
+                    let (apk, aqk) = (w[k * n + p], w[k * n + q]);
+                    w[k * n + p] = c * apk - s * aqk;
+                    w[k * n + q] = s * apk + c * aqk;
+                }
+                // Exact values where the rotation was aimed (rounding would leave noise).
+                w[p * n + p] = app - t * apq;
+                w[q * n + q] = aqq + t * apq;
+                w[q * n + p] = 0.0;
+                w[p * n + q] = 0.0;
+                let (head, tail) = v.split_at_mut(q * n);
+                rotate(&mut head[p * n..(p + 1) * n], &mut tail[..n], c, s);
+            }
+        }
+        if !rotated {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return None;
+    }
+    values.clear();
+    values.extend((0..n).map(|i| w[i * n + i]));
+    Some(())
+}
+
+/// A symmetric matrix, decomposed: either certified positive definite (Cholesky, with its
+/// inverse) or eigen-decomposed (possibly thin: `vectors` n x k with the other n - k
+/// eigenvalues zero). Reusable: its buffers are kept between calls.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Symmetric {
     /// Positive definite with `sigma_min / sigma_max >= 1 / (tr K tr K^-1) > rank_tolerance`:
-    /// full rank under the tolerance, and `K^+ = K^-1`.
-    PositiveDefinite {
-        /// `K^-1`.
-        inverse: DMatrix<f64>,
-    },
-    /// Anything else.
-    General(SymmetricDecomposition),
+    /// full rank under the tolerance, `K^+ = K^-1 =` [`Symmetric::inverse`].
+    pub positive_definite: bool,
+    /// `K^-1` (when positive definite).
+    pub inverse: DMatrix<f64>,
+    /// Eigenvalues (unordered; when not positive definite).
+    pub values: Vec<f64>,
+    /// Orthonormal eigenvectors, one per column (n x k, k <= n).
+    pub vectors: DMatrix<f64>,
+    /// Indices of the eigenvalues kept by the rank tolerance (see [`Symmetric::keep`]).
+    pub kept: Vec<usize>,
+    n: usize,
+    chol: DMatrix<f64>,
+    l_inv: DMatrix<f64>,
+    work: DMatrix<f64>,
+    qr: PivotedQr,
+    small: DMatrix<f64>,
+    tmp: DMatrix<f64>,
+    small_vectors: DMatrix<f64>,
 }
 
 impl Symmetric {
-    /// Decomposes the symmetric matrix `m` (its lower triangle is read).
-    pub fn new(m: &DMatrix<f64>, rank_tolerance: f64, what: &'static str) -> Result<Self, Error> {
-        if m.nrows() > 0
-            && let Some(chol) = Cholesky::new(m.clone())
-        {
-            let inverse = chol.inverse();
-            // For K positive definite sigma_max <= tr K and 1 / sigma_min <= tr K^-1.
-            if m.trace() * inverse.trace() * rank_tolerance < 1.0 {
-                return Ok(Self::PositiveDefinite { inverse });
-            }
+    /// Room for a d x d input without allocating.
+    pub fn reserve(&mut self, d: usize) {
+        for m in [
+            &mut self.inverse,
+            &mut self.vectors,
+            &mut self.chol,
+            &mut self.l_inv,
+            &mut self.work,
+            &mut self.small,
+            &mut self.tmp,
+            &mut self.small_vectors,
+        ] {
+            grow(m, d * d);
         }
-        Ok(Self::General(SymmetricDecomposition::new(m, what)?))
+        self.values.reserve(d);
+        self.kept.reserve(d);
+        self.qr.reserve(d);
     }
 
-    /// `K = B D B^T` (B: n x k, D: k x k symmetric), through the thin decomposition when
-    /// k < n.
-    pub fn low_rank(
+    /// Decomposes the symmetric matrix `m`.
+    pub fn compute(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+    ) -> Result<(), Error> {
+        let n = m.nrows();
+        self.n = n;
+        if !is_finite(m) {
+            return Err(Error::NonFinite { what });
+        }
+        if n > 0 {
+            copy_into(&mut self.chol, m);
+            if cholesky_in_place(&mut self.chol) {
+                lower_triangular_inverse_into(&self.chol, &mut self.l_inv);
+                // K^-1 = L^-T L^-1, so tr K^-1 = |L^-1|_F^2. For K positive definite
+                // sigma_max <= tr K and 1 / sigma_min <= tr K^-1.
+                let trace_inverse = dot(self.l_inv.as_slice(), self.l_inv.as_slice());
+                if m.trace() * trace_inverse * rank_tolerance < 1.0 {
+                    crate::dense::tr_mul_into(&mut self.inverse, &self.l_inv, &self.l_inv);
+                    symmetrize(&mut self.inverse);
+                    self.positive_definite = true;
+                    return Ok(());
+                }
+            }
+        }
+        self.positive_definite = false;
+        symmetric_eigen_into(m, &mut self.work, &mut self.values, &mut self.vectors)
+            .ok_or(Error::NoConvergence { what })
+    }
+
+    /// Decomposes `K = B D B^T` (B: n x k, D: k x k symmetric), through the thin
+    /// decomposition when k < n: with `B P = Q R`, `K = Q (R P^T D P R^T) Q^T`, so the
+    /// k x k eigenproblem gives every nonzero eigenpair and the other n - k eigenvalues are
+    /// zero. O(n k^2) instead of O(n^3).
+    pub fn compute_low_rank(
+        &mut self,
         b: &DMatrix<f64>,
         d: &DMatrix<f64>,
         rank_tolerance: f64,
         what: &'static str,
-    ) -> Result<Self, Error> {
-        if b.ncols() < b.nrows() {
-            Ok(Self::General(SymmetricDecomposition::low_rank(b, d, what)?))
-        } else {
-            let k = mul_tr(&mul(b, d), b);
-            Self::new(&((&k + k.transpose()) * 0.5), rank_tolerance, what)
+    ) -> Result<(), Error> {
+        let (n, k) = b.shape();
+        if k >= n {
+            // B D B^T in full.
+            mul_into(&mut self.tmp, b, d);
+            crate::dense::mul_tr_into(&mut self.small, &self.tmp, b);
+            symmetrize(&mut self.small);
+            let full = std::mem::take(&mut self.small);
+            let result = self.compute(&full, rank_tolerance, what);
+            self.small = full;
+            return result;
         }
-    }
-
-    /// Positive semidefinite in the sense of [`SymmetricDecomposition::is_positive_semidefinite`].
-    pub fn is_positive_semidefinite(&self, rank_tolerance: f64) -> bool {
-        match self {
-            Self::PositiveDefinite { .. } => true,
-            Self::General(eig) => eig.is_positive_semidefinite(rank_tolerance),
-        }
-    }
-
-    /// `K^+` with the relative tolerance.
-    pub fn pseudo_inverse(&self, rank_tolerance: f64) -> DMatrix<f64> {
-        match self {
-            Self::PositiveDefinite { inverse } => inverse.clone(),
-            Self::General(eig) => eig.pseudo_inverse(rank_tolerance),
-        }
-    }
-}
-
-/// Eigen-decomposition of a symmetric matrix, with its numerical rank.
-#[derive(Debug, Clone)]
-pub(crate) struct SymmetricDecomposition {
-    /// Eigenvalues (unordered).
-    pub values: DVector<f64>,
-    /// Orthonormal eigenvectors, one per column.
-    pub vectors: DMatrix<f64>,
-}
-
-impl SymmetricDecomposition {
-    /// Decomposes the symmetric part of `m` (only its lower triangle is read).
-    pub fn new(m: &DMatrix<f64>, what: &'static str) -> Result<Self, Error> {
-        let n = m.nrows();
-        if n == 0 {
-            return Ok(Self {
-                values: DVector::zeros(0),
-                vectors: DMatrix::zeros(0, 0),
-            });
-        }
-        if m.as_slice().iter().any(|x| !x.is_finite()) {
+        if !is_finite(b) || !is_finite(d) {
             return Err(Error::NonFinite { what });
         }
-        let eig = SymmetricEigen::try_new(m.clone(), CONVERGENCE_EPS, MAX_ITERATIONS)
-            .ok_or(Error::NoConvergence { what })?;
-        Ok(Self {
-            values: eig.eigenvalues,
-            vectors: eig.eigenvectors,
-        })
+        self.n = n;
+        self.positive_definite = false;
+        self.qr.compute(b, false);
+        let (r, perm) = (&self.qr.r, &self.qr.perm);
+        // R P^T D P R^T with (P^T D P)_ij = D[perm i, perm j].
+        reshape(&mut self.work, k, k);
+        for j in 0..k {
+            for i in 0..k {
+                self.work[(i, j)] = d[(perm[i], perm[j])];
+            }
+        }
+        mul_into(&mut self.tmp, r, &self.work);
+        crate::dense::mul_tr_into(&mut self.small, &self.tmp, r);
+        symmetrize(&mut self.small);
+        let small = std::mem::take(&mut self.small);
+        let converged = symmetric_eigen_into(
+            &small,
+            &mut self.work,
+            &mut self.values,
+            &mut self.small_vectors,
+        );
+        self.small = small;
+        converged.ok_or(Error::NoConvergence { what })?;
+        mul_into(&mut self.vectors, &self.qr.q, &self.small_vectors);
+        Ok(())
     }
 
-    /// Largest eigenvalue magnitude (= largest singular value).
-    pub fn max_abs(&self) -> f64 {
+    /// Largest eigenvalue magnitude (= largest singular value; not for a positive definite
+    /// decomposition, which keeps no eigenvalues).
+    fn max_abs(&self) -> f64 {
         self.values.iter().fold(0.0_f64, |a, v| a.max(v.abs()))
     }
 
     /// Smallest eigenvalue (`+inf` for an empty matrix); a thin decomposition (fewer
     /// eigenvectors than rows) has zero for the unlisted eigenvalues.
-    pub fn min(&self) -> f64 {
+    fn min(&self) -> f64 {
         let listed = self.values.iter().fold(f64::INFINITY, |a, v| a.min(*v));
-        if self.vectors.ncols() < self.vectors.nrows() {
+        if self.vectors.ncols() < self.n {
             listed.min(0.0)
         } else {
             listed
         }
     }
 
-    /// The thin decomposition of `K = B D B^T` (B: n x k with k < n, D: k x k symmetric):
-    /// with `B P = Q R`, `K = Q (R P^T D P R^T) Q^T`, so the k x k eigenproblem gives every
-    /// nonzero eigenpair and the other n - k eigenvalues are zero. O(n k^2) instead of O(n^3).
-    pub fn low_rank(b: &DMatrix<f64>, d: &DMatrix<f64>, what: &'static str) -> Result<Self, Error> {
-        debug_assert!(b.ncols() < b.nrows(), "low_rank takes a tall B");
-        let qr = PivotedQr::new(b.clone());
-        let k = b.ncols();
-        let d_p = DMatrix::from_fn(k, k, |i, j| d[(qr.perm[i], qr.perm[j])]);
-        let small = mul_tr(&mul(&qr.r, &d_p), &qr.r);
-        let small = (&small + small.transpose()) * 0.5;
-        let eig = Self::new(&small, what)?;
-        Ok(Self {
-            values: eig.values,
-            vectors: mul(&qr.q, &eig.vectors),
-        })
-    }
-
     /// Positive semidefinite in the sense of DESIGN.md: smallest eigenvalue
     /// `>= -rank_tolerance * largest |eigenvalue|`.
     pub fn is_positive_semidefinite(&self, rank_tolerance: f64) -> bool {
-        self.min() >= -rank_tolerance * self.max_abs()
+        self.positive_definite || self.min() >= -rank_tolerance * self.max_abs()
     }
 
-    /// Indices of the eigenvalues kept by the rank tolerance (`|lambda| > tol * max|lambda|`).
-    fn kept(&self, rank_tolerance: f64) -> impl Iterator<Item = usize> + '_ {
+    /// Fills [`Symmetric::kept`]: the eigenvalues with `|lambda| > tol * max|lambda|` (not
+    /// for a positive definite decomposition).
+    pub fn keep(&mut self, rank_tolerance: f64) {
         let threshold = rank_tolerance * self.max_abs();
-        self.values
-            .iter()
-            .enumerate()
-            .filter(move |(_, v)| v.abs() > threshold && v.abs() > 0.0)
-            .map(|(i, _)| i)
+        self.kept.clear();
+        let values = &self.values;
+        self.kept
+            .extend((0..values.len()).filter(|&i| values[i].abs() > threshold && values[i] != 0.0));
     }
 
-    /// The retained eigenvectors `Q_s` (n x s) and reciprocal eigenvalues `1/lambda`, so that
-    /// `M^+ = Q_s diag(1/lambda) Q_s^T`.
-    pub fn range_and_inverse_values(&self, rank_tolerance: f64) -> (DMatrix<f64>, DVector<f64>) {
-        let kept: Vec<usize> = self.kept(rank_tolerance).collect();
-        let q = self.vectors.select_columns(kept.iter());
-        let inv = DVector::from_iterator(kept.len(), kept.iter().map(|&i| 1.0 / self.values[i]));
-        (q, inv)
-    }
-
-    /// `M^+` (for a symmetric matrix the singular values are the `|eigenvalues|`, so this is
-    /// the Moore-Penrose pseudo-inverse with the same relative tolerance).
-    pub fn pseudo_inverse(&self, rank_tolerance: f64) -> DMatrix<f64> {
-        let (q, inv) = self.range_and_inverse_values(rank_tolerance);
-        let mut q_scaled = q.clone();
-        for (mut col, s) in q_scaled.column_iter_mut().zip(inv.iter()) {
-            col *= *s;
+    /// `out = K^+` with the relative tolerance (for a symmetric matrix the singular values
+    /// are the `|eigenvalues|`, so this is the Moore-Penrose pseudo-inverse).
+    pub fn pseudo_inverse_into(&mut self, out: &mut DMatrix<f64>, rank_tolerance: f64) {
+        if self.positive_definite {
+            copy_into(out, &self.inverse);
+            return;
         }
-        mul_tr(&q_scaled, &q)
+        self.keep(rank_tolerance);
+        let n = self.n;
+        reshape_zeros(out, n, n);
+        if n == 0 {
+            return;
+        }
+        let vd = self.vectors.as_slice();
+        let od = out.as_mut_slice();
+        for &i in &self.kept {
+            let inv = 1.0 / self.values[i];
+            let vi = &vd[i * n..(i + 1) * n];
+            for (j, col) in od.chunks_exact_mut(n).enumerate() {
+                let f = inv * vi[j];
+                if f != 0.0 {
+                    axpy(col, f, vi);
+                }
+            }
+        }
+        symmetrize(out);
     }
 }
 
-/// Moore-Penrose pseudo-inverse of `m` (rows x cols) through a rank-revealing SVD:
-/// singular values `<= rank_tolerance * sigma_max` count as zero.
+/// Moore-Penrose pseudo-inverse of `m` (rows x cols) through a rank-revealing
+/// factorisation: singular values `<= rank_tolerance * sigma_max` count as zero.
 ///
 /// Returns `(m^+, rank)`; `m^+` is cols x rows. An empty or all-zero matrix gives a zero
 /// pseudo-inverse and rank 0. Input with a NaN or infinity (or, never seen in practice, an
@@ -693,8 +955,13 @@ impl SymmetricDecomposition {
 /// approx::assert_relative_eq!(p, DMatrix::from_row_slice(2, 2, &[0.5, 0.0, 0.0, 0.0]), epsilon = 1e-15);
 /// ```
 pub fn pseudo_inverse(m: &DMatrix<f64>, rank_tolerance: f64) -> (DMatrix<f64>, usize) {
-    match Factors::new(m, rank_tolerance, "matrix") {
-        Ok(f) => (f.pseudo_inverse(), f.rank()),
+    let mut f = Factors::default();
+    match f.compute(m, rank_tolerance, "matrix") {
+        Ok(()) => {
+            let mut p = DMatrix::zeros(0, 0);
+            f.pseudo_inverse_into(&mut p);
+            (p, f.rank())
+        }
         Err(_) => (DMatrix::from_element(m.ncols(), m.nrows(), f64::NAN), 0),
     }
 }
@@ -721,38 +988,23 @@ pub fn full_rank_factorization(
     m: &DMatrix<f64>,
     rank_tolerance: f64,
 ) -> (DMatrix<f64>, DMatrix<f64>) {
-    match TruncatedSvd::new(m, rank_tolerance, "matrix") {
-        Ok(svd) => {
-            let mut t = svd.u;
-            for (mut col, s) in t.column_iter_mut().zip(svd.sigma.iter()) {
-                col *= *s;
-            }
-            (t, svd.v.transpose())
-        }
+    let mut f = Factors::default();
+    match f.compute_with(m, rank_tolerance, "matrix", false) {
+        Ok(()) => (f.t, f.u),
         Err(_) => (DMatrix::zeros(m.nrows(), 0), DMatrix::zeros(0, m.ncols())),
     }
-}
-
-/// `a * b`. The product helpers are one place to tune small products (nalgebra's `*` on
-/// dynamic matrices goes through matrixmultiply above 5 x 5; hand-written kernels measured
-/// no faster for the 7..30-sized matrices of a solve).
-pub(crate) fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
-    a * b
-}
-
-/// `a^T * b`.
-pub(crate) fn tr_mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
-    a.tr_mul(b)
-}
-
-/// `a * b^T`.
-pub(crate) fn mul_tr(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
-    a * b.transpose()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Deterministic, generic entries (a sine of a linear index would have rank 2).
+    fn sample(r: usize, c: usize, seed: f64) -> DMatrix<f64> {
+        DMatrix::from_fn(r, c, |i, j| {
+            ((i * i * 7 + j * j * 3 + i * j + 1) as f64 * 0.37 + seed).sin()
+        })
+    }
 
     #[test]
     fn upper_triangular_inverse_inverts() {
@@ -763,23 +1015,80 @@ mod tests {
                 0.0
             }
         });
-        let inv = upper_triangular_inverse(&r).unwrap();
+        let mut inv = DMatrix::zeros(0, 0);
+        assert!(upper_triangular_inverse_into(&r, &mut inv));
         approx::assert_relative_eq!(&r * &inv, DMatrix::identity(5, 5), epsilon = 1e-12);
         let mut singular = r.clone();
         singular[(3, 3)] = 0.0;
-        assert!(upper_triangular_inverse(&singular).is_none());
+        assert!(!upper_triangular_inverse_into(&singular, &mut inv));
     }
 
     #[test]
-    fn small_products_match_nalgebra() {
-        let a = DMatrix::from_fn(5, 3, |i, j| (i * 3 + j) as f64 - 4.0);
-        let b = DMatrix::from_fn(3, 4, |i, j| (i + 2 * j) as f64 * 0.5);
-        let c = DMatrix::from_fn(5, 4, |i, j| (i as f64 - j as f64) * 0.25);
-        approx::assert_relative_eq!(mul(&a, &b), &a * &b, epsilon = 1e-12);
-        approx::assert_relative_eq!(tr_mul(&a, &c), a.transpose() * &c, epsilon = 1e-12);
-        let d = DMatrix::from_fn(6, 3, |i, j| (i * j) as f64 - 1.5);
-        approx::assert_relative_eq!(mul_tr(&a, &d), &a * d.transpose(), epsilon = 1e-12);
-        let empty = DMatrix::<f64>::zeros(0, 3);
-        assert_eq!(mul(&empty, &b).shape(), (0, 4));
+    fn pivoted_qr_reconstructs() {
+        let x = sample(7, 4, 0.3);
+        let mut qr = PivotedQr::default();
+        qr.compute(&x, false);
+        // X P = Q R, Q orthonormal columns, |R_ii| non-increasing.
+        let xp = DMatrix::from_fn(7, 4, |i, j| x[(i, qr.perm[j])]);
+        approx::assert_relative_eq!(&qr.q * &qr.r, xp, epsilon = 1e-13);
+        approx::assert_relative_eq!(qr.q.transpose() * &qr.q, DMatrix::identity(4, 4), epsilon = 1e-13);
+        for i in 1..4 {
+            assert!(qr.r[(i, i)].abs() <= qr.r[(i - 1, i - 1)].abs() * (1.0 + 1e-12));
+        }
+        // The transposed problem.
+        let w = sample(3, 8, 0.9);
+        qr.compute(&w, true);
+        let wtp = DMatrix::from_fn(8, 3, |i, j| w[(qr.perm[j], i)]);
+        approx::assert_relative_eq!(&qr.q * &qr.r, wtp, epsilon = 1e-13);
+    }
+
+    #[test]
+    fn cholesky_solves_and_inverts() {
+        let b = sample(6, 6, 0.2);
+        let k = &b * b.transpose() + DMatrix::identity(6, 6) * 0.5;
+        let mut l = k.clone();
+        assert!(cholesky_in_place(&mut l));
+        approx::assert_relative_eq!(&l * l.transpose(), k, epsilon = 1e-12);
+        let rhs = sample(6, 2, 0.7);
+        let mut x = rhs.clone();
+        cholesky_solve_in_place(&l, &mut x);
+        approx::assert_relative_eq!(&k * &x, rhs, epsilon = 1e-11);
+        let mut not_pd = k.clone();
+        not_pd[(2, 2)] = -1.0;
+        assert!(!cholesky_in_place(&mut not_pd));
+    }
+
+    #[test]
+    fn jacobi_eigen_decomposes() {
+        let b = sample(6, 3, 0.4);
+        // Indefinite, rank 3: B D B^T with D = diag(2, -1, 0.5).
+        let d = DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&[2.0, -1.0, 0.5]));
+        let k = &b * &d * b.transpose();
+        let mut s = Symmetric::default();
+        s.compute(&k, 1e-9, "k").unwrap();
+        assert!(!s.positive_definite);
+        let v = &s.vectors;
+        let lambda = DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&s.values));
+        approx::assert_relative_eq!(v * lambda * v.transpose(), k, epsilon = 1e-12);
+        approx::assert_relative_eq!(v.transpose() * v, DMatrix::identity(6, 6), epsilon = 1e-13);
+        assert!(!s.is_positive_semidefinite(1e-9));
+        // The thin route gives the same nonzero spectrum.
+        let mut thin = Symmetric::default();
+        thin.compute_low_rank(&b, &d, 1e-9, "k").unwrap();
+        let mut a: Vec<f64> = s.values.iter().copied().filter(|x| x.abs() > 1e-9).collect();
+        let mut t = thin.values.clone();
+        a.sort_by(f64::total_cmp);
+        t.sort_by(f64::total_cmp);
+        assert_eq!(a.len(), 3);
+        for (x, y) in a.iter().zip(&t) {
+            approx::assert_relative_eq!(x, y, epsilon = 1e-12);
+        }
+        let mut p1 = DMatrix::zeros(0, 0);
+        let mut p2 = DMatrix::zeros(0, 0);
+        s.pseudo_inverse_into(&mut p1, 1e-9);
+        thin.pseudo_inverse_into(&mut p2, 1e-9);
+        approx::assert_relative_eq!(p1, p2, epsilon = 1e-9);
+        // Moore-Penrose: K K^+ K = K.
+        approx::assert_relative_eq!(&k * &p1 * &k, k, epsilon = 1e-11);
     }
 }

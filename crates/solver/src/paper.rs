@@ -1,76 +1,76 @@
 //! The paper's method, eq. (22)-(31).
 
-use crate::fit::{congruence, fit_x};
+use nalgebra::DMatrix;
+
+use crate::dense::{copy_into, transpose_into};
+use crate::fit::fit_x;
 use crate::free_end::fit_free_end;
-use crate::linalg::Factors;
-use crate::model::{Fitted, ModelMap, finish};
-use crate::problem::Prepared;
-use crate::{Error, Method, Problem, Solution, Workspace};
+use crate::model::{finish, joint_stiffness_from_fit, paper_map};
+use crate::workspace::{FitInfo, Scratch};
+use crate::{Arms, Error, Method, Problem, Solution, Workspace};
 
 /// The paper's joint stiffness (eq. 22-31): `J = J_0^+ + J_1^+` (23) split into `J_j` (first m
 /// rows) and `J_o` (last l) (24), then the weighted least squares (27)-(28) of
 /// `G = ||W (K* - J_o^T K_o J_o - J_j^T K_j J_j) W^T||_F` (26) through the rank-revealing
 /// full-rank factorisation `J_j = T U` (a QR when it certifies full rank, else the SVD),
-/// with `rank_tolerance`. When
-/// `rank J_j = r` this is eq. (30) and `G = 0` (`realizable`). `C_j = K_j^+` (31).
+/// with `rank_tolerance`. When `rank J_j = r` this is eq. (30) and `G = 0` (`realizable`).
+/// `C_j = K_j^+` (31).
 ///
-/// Reports `rank = rank J_j`. Without an object (`object_stiffness: None`) this is
-/// [`free_end`](crate::free_end) (DESIGN.md), reported as [`Method::Paper`].
+/// Reports `rank = rank J_j`. Without an object this is [`free_end`](crate::free_end)
+/// (DESIGN.md), reported as [`Method::Paper`].
 ///
 /// # Errors
 ///
-/// Everything [`Problem::validate`] reports; [`Error::NoConvergence`] if a decomposition
-/// fails.
+/// [`Arms::check`]'s errors; [`Error::NoConvergence`] if a decomposition fails.
 ///
 /// # Examples
 ///
 /// ```
 /// use nalgebra::{DMatrix, DVector};
-/// use solver::{Options, Problem, Workspace};
+/// use solver::{Arms, Options, Problem, Target, Workspace};
 /// // One joint pushing a 1-D object of 100 N/m; target contact stiffness 300 N/m.
+/// let contact = Target::with_unit_weights(DMatrix::from_element(1, 1, 1.0 / 300.0))?;
+/// let k_o = DMatrix::from_element(1, 1, 100.0);
+/// let p = Problem::new(1, 1, &[contact], &[0], Some(&k_o), Options::default())?;
+/// let (j0, j1) = (DMatrix::from_row_slice(1, 2, &[1.0, 0.0]), DMatrix::from_row_slice(1, 2, &[0.0, 1.0]));
 /// let jm = DMatrix::from_element(1, 1, 1.0);
-/// let p = Problem::new(
-///     DMatrix::from_row_slice(1, 2, &[1.0, 0.0]), DMatrix::from_row_slice(1, 2, &[0.0, 1.0]),
-///     jm.clone(), jm, Some(DMatrix::from_element(1, 1, 100.0)),
-///     DMatrix::from_element(1, 1, 1.0 / 300.0), DVector::from_element(1, 1.0),
-///     0..1, vec![0], Options::default(),
-/// ).unwrap();
-/// let s = solver::paper(&p, &mut Workspace::new()).unwrap();
+/// let arms = Arms { j0: &j0, j1: &j1, a: &jm, jm: &jm };
+/// let s = solver::paper(&p, &arms, &mut Workspace::new())?;
 /// // K_j = J_m^T (K*_c - K_o) J_m = 200; the closed chain then shows C*.
 /// approx::assert_relative_eq!(s.joint_stiffness[(0, 0)], 200.0, epsilon = 1e-9);
 /// approx::assert_relative_eq!(s.evaluation.true_compliance.unwrap()[(0, 0)], 1.0 / 300.0, epsilon = 1e-12);
+/// # Ok::<(), solver::Error>(())
 /// ```
-pub fn paper(problem: &Problem, ws: &mut Workspace) -> Result<Solution, Error> {
-    let prepared = ws.prepare(problem)?;
-    let (fitted, map) = fit_paper(problem, &prepared, ws)?;
-    let solution = finish(problem, &prepared, &map, fitted);
-    ws.restore(prepared);
-    solution
+pub fn paper(problem: &Problem, arms: &Arms<'_>, ws: &mut Workspace) -> Result<Solution, Error> {
+    arms.check(problem)?;
+    let info = fit_paper(problem, arms, &mut ws.s, &mut ws.joint_stiffness)?;
+    finish(problem, arms, info, ws)
 }
 
-/// The fit of [`paper`] and the model map it used.
+/// The fit of [`paper`]: `K_j` into `k_j`, `P`, `X` left in `s` (`K_j = P X P^T`).
 pub(crate) fn fit_paper(
     problem: &Problem,
-    prepared: &Prepared,
-    ws: &mut Workspace,
-) -> Result<(Fitted, ModelMap), Error> {
-    if problem.object_stiffness.is_none() {
-        return fit_free_end(problem, prepared, Method::Paper, ws);
+    arms: &Arms<'_>,
+    s: &mut Scratch,
+    k_j: &mut DMatrix<f64>,
+) -> Result<FitInfo, Error> {
+    if problem.object_stiffness().is_none() {
+        return fit_free_end(problem, arms, s, k_j, Method::Paper);
     }
-    let tol = problem.options.rank_tolerance;
-    let map = ModelMap::paper(problem, prepared)?;
-    // J_j = T U: P = (T^T)^+ = (T^+)^T, V = U^T.
-    let f = Factors::new(&map.jj, tol, "j_j")?;
-    let d = map.arm_target(&prepared.target_stiffness);
-    let p = f.t_pinv.transpose();
-    let x = fit_x(&f.u.transpose(), &problem.weights, &d)?;
-    let joint_stiffness = congruence(&p, &x);
-    let fitted = Fitted {
+    let tol = problem.options().rank_tolerance;
+    paper_map(problem, arms, s)?;
+    // J_j = T U: P = (T^T)^+ = (T^+)^T, V = U^T; D = K* - J_o^T K_o J_o.
+    s.fj.compute(&s.jj, tol, "j_j")?;
+    copy_into(&mut s.d, problem.target_stiffness());
+    s.d -= &s.object_term;
+    transpose_into(&mut s.p, &s.fj.t_pinv);
+    transpose_into(&mut s.v, &s.fj.u);
+    fit_x(&s.v, problem.weights(), &s.d, &mut s.xfit)?;
+    joint_stiffness_from_fit(s, k_j);
+    Ok(FitInfo {
         method: Method::Paper,
-        joint_stiffness,
-        rank: f.rank(),
+        rank: s.fj.rank(),
         fitted_rows: problem.target_rows(),
-        low_rank: Some((p, x)),
-    };
-    Ok((fitted, map))
+        low_rank: true,
+    })
 }

@@ -1,11 +1,15 @@
-//! The solver's input: [`Method`], [`Options`], [`Problem`] and its validation.
+//! The solver's input: [`Method`], [`Options`], the validated [`Target`] of each point, the
+//! [`Problem`] they make (validated once), and the [`Arms`] of one configuration
+//! (borrowed, per call). Every validation rule of the solver lives in this file.
 
 use std::fmt;
 use std::ops::Range;
 use std::str::FromStr;
 
-use nalgebra::{Cholesky, DMatrix, DVector};
+use nalgebra::{DMatrix, DVector};
 
+use crate::dense::{is_finite, tr_mul_into};
+use crate::linalg::{cholesky_in_place, cholesky_solve_in_place};
 use crate::{Axis, Error};
 
 /// Asymmetry allowed in a matrix that must be symmetric, relative to its largest entry:
@@ -72,7 +76,8 @@ impl FromStr for Method {
 pub struct Options {
     /// Relative tolerance [-]: a singular value `<= rank_tolerance * sigma_max` counts as
     /// zero in every pseudo-inverse, rank and full-rank factorisation; also the slack of the
-    /// `stable` tests. Default [`DEFAULT_RANK_TOLERANCE`].
+    /// `stable` tests and of the object stiffness's semidefiniteness. Default
+    /// [`DEFAULT_RANK_TOLERANCE`].
     pub rank_tolerance: f64,
     /// Stiffness put on the null space of `A` by [`Method::Exact`] [N/m or N m/rad, as the
     /// joints]. `None`: `mean(diag(A^T K* A))`.
@@ -88,263 +93,14 @@ impl Default for Options {
     }
 }
 
-/// One solver input: the virtual arms of all points (METHOD.md sec. 2), the targets and the
-/// object. Build it with [`Problem::new`], which checks everything; the fields are public for
-/// reading, and every solver entry checks them again, so editing them cannot cause a panic.
-///
-/// Sizes: `m` joints, `l` task dimension (3 planar, 6 spatial), `r` target rows over all
-/// points (a point may target a subset of its `l` rows), points ordered as in the scenario
-/// with the contact last.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Problem {
-    /// `J_0` (r x (m+l)): the stacked `J_Vh0` rows of eq. (13).
-    pub j0: DMatrix<f64>,
-    /// `J_1` (r x (m+l)): the stacked `J_Vh1` rows of eq. (13).
-    pub j1: DMatrix<f64>,
-    /// `A` (r x m): each point's Jacobian in its own frame, zero columns for the joints distal
-    /// to it (METHOD.md sec. 5).
-    pub a: DMatrix<f64>,
-    /// `J_m` (l x m): the full contact Jacobian in the task frame (eq. 9).
-    pub jm: DMatrix<f64>,
-    /// `K_o = C_o^+` (l x l) [N/m, N m/rad], symmetric positive semidefinite;
-    /// `None`: free end point (`K_o = 0`).
-    pub object_stiffness: Option<DMatrix<f64>>,
-    /// `C*` (r x r) [m/N, rad/(N m)]: block diagonal over points, symmetric positive definite.
-    pub target_compliance: DMatrix<f64>,
-    /// `W = diag(weights)` (r entries) [-], all nonzero: the points' priorities in eq. (26).
-    pub weights: DVector<f64>,
-    /// The contact's rows among the r target rows: the last block, `start..r`.
-    pub contact_rows: Range<usize>,
-    /// Which of the l task rows the contact targets, one per contact row.
-    pub contact_task_rows: Vec<usize>,
-    /// Numerical options.
-    pub options: Options,
-}
-
-/// The validated problem with what every method needs: `K*` (blockwise inverse of `C*`) and
-/// `K_o` (zero for a free end).
-#[derive(Debug, Clone)]
-pub(crate) struct Prepared {
-    pub target_stiffness: DMatrix<f64>,
-    /// `K_o`, l x l (zeros without an object).
-    pub object_stiffness: DMatrix<f64>,
-}
-
-impl Problem {
-    /// Builds and validates a problem; the arguments are the fields of the same names.
+impl Options {
+    /// Checks the ranges: `0 <= rank_tolerance < 1`, `null_space_stiffness` finite and
+    /// `>= 0`.
     ///
     /// # Errors
-    ///
-    /// - [`Error::Empty`] when there are no joints (`jm` has no columns), no task rows (`jm`
-    ///   has no rows) or no target rows (`target_compliance` is 0 x 0);
-    /// - [`Error::Dimension`] when a size disagrees with `m = jm.ncols()`, `l = jm.nrows()`,
-    ///   `r = target_compliance.nrows()`;
-    /// - [`Error::ContactRows`], [`Error::RowOutOfRange`], [`Error::DuplicateRow`] for the
-    ///   contact's rows;
-    /// - [`Error::NonFinite`] for a NaN or infinity anywhere;
-    /// - [`Error::SingularWeight`] for a zero weight;
-    /// - [`Error::InvalidOption`] for a negative, non-finite or `>= 1` rank tolerance or a
-    ///   negative or non-finite null-space stiffness;
-    /// - [`Error::NotSymmetricPositiveSemidefinite`] for the object stiffness;
-    /// - [`Error::NotBlockDiagonal`] when `C*` couples the contact with the other points, and
-    ///   [`Error::NotSymmetricPositiveDefinite`] naming the first diagonal block of `C*` that
-    ///   is not symmetric positive definite.
-    ///
-    /// # Examples
-    ///
-    /// ```
-    /// use nalgebra::{DMatrix, DVector};
-    /// use solver::{Error, Options, Problem};
-    /// // One joint, a 1-dimensional task, the contact only: J_0 = [J_m | 0], J_1 = [0 | I].
-    /// let build = |c: f64| Problem::new(
-    ///     DMatrix::from_row_slice(1, 2, &[2.0, 0.0]), DMatrix::from_row_slice(1, 2, &[0.0, 1.0]),
-    ///     DMatrix::from_element(1, 1, 2.0), DMatrix::from_element(1, 1, 2.0), None,
-    ///     DMatrix::from_element(1, 1, c), DVector::from_element(1, 1.0), 0..1, vec![0],
-    ///     Options::default(),
-    /// );
-    /// assert!(build(0.01).is_ok());
-    /// assert_eq!(
-    ///     build(-0.01).unwrap_err(),
-    ///     Error::NotSymmetricPositiveDefinite { what: "target_compliance", rows: 0..1 },
-    /// );
-    /// ```
-    #[allow(
-        clippy::too_many_arguments,
-        reason = "one argument per field, named as the fields"
-    )]
-    pub fn new(
-        j0: DMatrix<f64>,
-        j1: DMatrix<f64>,
-        a: DMatrix<f64>,
-        jm: DMatrix<f64>,
-        object_stiffness: Option<DMatrix<f64>>,
-        target_compliance: DMatrix<f64>,
-        weights: DVector<f64>,
-        contact_rows: Range<usize>,
-        contact_task_rows: Vec<usize>,
-        options: Options,
-    ) -> Result<Self, Error> {
-        let problem = Self {
-            j0,
-            j1,
-            a,
-            jm,
-            object_stiffness,
-            target_compliance,
-            weights,
-            contact_rows,
-            contact_task_rows,
-            options,
-        };
-        problem.validate()?;
-        Ok(problem)
-    }
-
-    /// Number of joints `m`.
-    pub fn dof(&self) -> usize {
-        self.jm.ncols()
-    }
-
-    /// Task-space dimension `l`.
-    pub fn task_dim(&self) -> usize {
-        self.jm.nrows()
-    }
-
-    /// Number of target rows `r` over all points.
-    pub fn target_rows(&self) -> usize {
-        self.target_compliance.nrows()
-    }
-
-    /// Checks every rule listed under [`Problem::new`].
-    ///
-    /// # Errors
-    ///
-    /// As [`Problem::new`].
+    /// [`Error::InvalidOption`] naming the option.
     pub fn validate(&self) -> Result<(), Error> {
-        self.prepare().map(|_| ())
-    }
-
-    /// Validates and computes `K*` and `K_o`.
-    pub(crate) fn prepare(&self) -> Result<Prepared, Error> {
-        self.check_cheap()?;
-        self.prepare_checked()
-    }
-
-    /// The rules of [`Problem::validate`] that cost O(size) comparisons: sizes, contact
-    /// rows, finiteness, weights, options.
-    pub(crate) fn check_cheap(&self) -> Result<(), Error> {
-        self.check_sizes()?;
-        self.check_values()
-    }
-
-    /// The rest of [`Problem::prepare`] after [`Problem::check_cheap`] passed: `K_o`
-    /// symmetric positive semidefinite, `C*` block diagonal with symmetric positive definite
-    /// blocks, and `K*`.
-    pub(crate) fn prepare_checked(&self) -> Result<Prepared, Error> {
-        let l = self.task_dim();
-        let object_stiffness = match &self.object_stiffness {
-            Some(k_o) => {
-                if !is_symmetric(k_o) || !is_positive_semidefinite(k_o, self.options.rank_tolerance)
-                {
-                    return Err(Error::NotSymmetricPositiveSemidefinite {
-                        what: "object_stiffness",
-                        rows: 0..l,
-                    });
-                }
-                k_o.clone()
-            }
-            None => DMatrix::zeros(l, l),
-        };
-        let target_stiffness = self.target_stiffness()?;
-        Ok(Prepared {
-            target_stiffness,
-            object_stiffness,
-        })
-    }
-
-    fn check_sizes(&self) -> Result<(), Error> {
-        let (l, m, r) = (self.task_dim(), self.dof(), self.target_rows());
-        if m == 0 {
-            return Err(Error::Empty { what: "jm" });
-        }
-        if l == 0 {
-            return Err(Error::Empty { what: "jm" });
-        }
-        if r == 0 {
-            return Err(Error::Empty {
-                what: "target_compliance",
-            });
-        }
-        check_shape("target_compliance", &self.target_compliance, r, r)?;
-        check_shape("j0", &self.j0, r, m + l)?;
-        check_shape("j1", &self.j1, r, m + l)?;
-        check_shape("a", &self.a, r, m)?;
-        if let Some(k_o) = &self.object_stiffness {
-            check_shape("object_stiffness", k_o, l, l)?;
-        }
-        if self.weights.len() != r {
-            return Err(Error::Dimension {
-                what: "weights",
-                axis: Axis::Entries,
-                expected: r,
-                got: self.weights.len(),
-            });
-        }
-        let rows = &self.contact_rows;
-        if rows.end != r || rows.start >= rows.end {
-            return Err(Error::ContactRows {
-                rows: rows.clone(),
-                total: r,
-            });
-        }
-        if self.contact_task_rows.len() != rows.len() {
-            return Err(Error::Dimension {
-                what: "contact_task_rows",
-                axis: Axis::Entries,
-                expected: rows.len(),
-                got: self.contact_task_rows.len(),
-            });
-        }
-        for (i, &row) in self.contact_task_rows.iter().enumerate() {
-            if row >= l {
-                return Err(Error::RowOutOfRange {
-                    what: "contact_task_rows",
-                    index: row,
-                    len: l,
-                });
-            }
-            if self.contact_task_rows[..i].contains(&row) {
-                return Err(Error::DuplicateRow {
-                    what: "contact_task_rows",
-                    index: row,
-                });
-            }
-        }
-        Ok(())
-    }
-
-    fn check_values(&self) -> Result<(), Error> {
-        check_finite("j0", &self.j0)?;
-        check_finite("j1", &self.j1)?;
-        check_finite("a", &self.a)?;
-        check_finite("jm", &self.jm)?;
-        if let Some(k_o) = &self.object_stiffness {
-            check_finite("object_stiffness", k_o)?;
-        }
-        check_finite("target_compliance", &self.target_compliance)?;
-        if self.weights.iter().any(|w| !w.is_finite()) {
-            return Err(Error::NonFinite { what: "weights" });
-        }
-        // Only an exact zero is singular: W enters as W ... W^T and any nonzero scale is
-        // a legitimate priority.
-        if let Some(index) = self
-            .weights
-            .iter()
-            .position(|w| w.abs() < f64::MIN_POSITIVE)
-        {
-            return Err(Error::SingularWeight { index });
-        }
-        let tol = self.options.rank_tolerance;
+        let tol = self.rank_tolerance;
         if !(tol.is_finite() && (0.0..1.0).contains(&tol)) {
             return Err(Error::InvalidOption {
                 what: "rank_tolerance",
@@ -352,7 +108,7 @@ impl Problem {
                 expected: "0 <= rank_tolerance < 1",
             });
         }
-        if let Some(k) = self.options.null_space_stiffness
+        if let Some(k) = self.null_space_stiffness
             && !(k.is_finite() && k >= 0.0)
         {
             return Err(Error::InvalidOption {
@@ -363,77 +119,6 @@ impl Problem {
         }
         Ok(())
     }
-
-    /// `K* = (C*)^-1` blockwise, the blocks being the finest block-diagonal partition of `C*`
-    /// (entries that are exactly zero in the input separate blocks); also checks the
-    /// contact's rows form their own blocks and each block is symmetric positive definite.
-    fn target_stiffness(&self) -> Result<DMatrix<f64>, Error> {
-        let c = &self.target_compliance;
-        let what = "target_compliance";
-        let r = c.nrows();
-        let blocks = diagonal_blocks(c);
-        let contact_start = self.contact_rows.start;
-        if !blocks.iter().any(|b| b.start == contact_start) {
-            return Err(Error::NotBlockDiagonal {
-                what,
-                rows: self.contact_rows.clone(),
-            });
-        }
-        let mut k = DMatrix::zeros(r, r);
-        for block in blocks {
-            let n = block.len();
-            let sub = c.view((block.start, block.start), (n, n)).into_owned();
-            let fail = || Error::NotSymmetricPositiveDefinite {
-                what,
-                rows: block.clone(),
-            };
-            if !is_symmetric(&sub) {
-                return Err(fail());
-            }
-            let chol = Cholesky::new(sub).ok_or_else(fail)?;
-            let inv = chol.inverse();
-            // Cholesky of a nearly singular block can succeed yet overflow its inverse.
-            if inv.as_slice().iter().any(|x| !x.is_finite()) {
-                return Err(fail());
-            }
-            k.view_mut((block.start, block.start), (n, n))
-                .copy_from(&inv.symmetrize());
-        }
-        Ok(k)
-    }
-}
-
-/// `(m + m^T) / 2`, used where the exact result is symmetric and only rounding is not.
-trait Symmetrize {
-    fn symmetrize(self) -> Self;
-}
-
-impl Symmetrize for DMatrix<f64> {
-    fn symmetrize(self) -> Self {
-        let t = self.transpose();
-        (self + t) * 0.5
-    }
-}
-
-pub(crate) fn symmetrized(m: DMatrix<f64>) -> DMatrix<f64> {
-    m.symmetrize()
-}
-
-/// Positive semidefinite to the relative tolerance: `K + tol |K|_F I` has a Cholesky
-/// factorisation, i.e. the smallest eigenvalue is above `-tol |K|_F` (`|K|_F` bounds the
-/// largest |eigenvalue| within a factor sqrt(l); a Cholesky is much cheaper than an eigen
-/// decomposition and this check runs on every solve).
-fn is_positive_semidefinite(k: &DMatrix<f64>, rank_tolerance: f64) -> bool {
-    let n = k.nrows();
-    // The test is scale invariant: normalise first so |K|_F cannot overflow.
-    let scale = k.amax();
-    if scale == 0.0 {
-        return true;
-    }
-    let k = k / scale;
-    // At least one ulp of the scale, so a rank-deficient K passes with tolerance 0.
-    let shift = rank_tolerance.max(f64::EPSILON) * k.norm();
-    Cholesky::new(k + DMatrix::identity(n, n) * shift).is_some()
 }
 
 /// Symmetric to [`SYMMETRY_TOLERANCE`] relative to the largest entry.
@@ -446,88 +131,457 @@ pub(crate) fn is_symmetric(m: &DMatrix<f64>) -> bool {
     (0..n).all(|i| (0..i).all(|j| (m[(i, j)] - m[(j, i)]).abs() <= SYMMETRY_TOLERANCE * scale))
 }
 
-/// Finest partition of `0..n` into consecutive blocks such that every entry outside the
-/// diagonal blocks is exactly zero.
-fn diagonal_blocks(c: &DMatrix<f64>) -> Vec<Range<usize>> {
-    let n = c.nrows();
-    let mut blocks = Vec::new();
-    let mut start = 0;
-    // reach = last row/column coupled (nonzero entry) to any row of the current block.
-    let mut reach = 0;
-    let data = c.as_slice();
-    for i in 0..n {
-        // Column i (contiguous) and row i (stride n); `rposition` finds the farthest nonzero.
-        let col = data[i * n..(i + 1) * n].iter().rposition(|x| *x != 0.0);
-        let row = (0..n).rev().find(|&j| data[j * n + i] != 0.0);
-        reach = reach.max(col.unwrap_or(0)).max(row.unwrap_or(0));
-        if reach <= i {
-            blocks.push(start..i + 1);
-            start = i + 1;
-            reach = i + 1;
-        }
+/// The inverse of a matrix that must be symmetric positive definite (a target compliance
+/// `C*_h`, an object compliance `C_o`): the one check every such input passes, symmetric
+/// to [`SYMMETRY_TOLERANCE`] and with a Cholesky factorisation whose inverse is finite.
+///
+/// # Errors
+/// [`Error::Empty`] for a 0 x 0 matrix, [`Error::Dimension`] for a non-square one,
+/// [`Error::NonFinite`], and [`Error::NotSymmetricPositiveDefinite`] (rows `0..n`), each
+/// naming `what`.
+///
+/// # Examples
+/// ```
+/// use nalgebra::DMatrix;
+/// let c = DMatrix::from_row_slice(2, 2, &[0.002, 0.0, 0.0, 0.004]);
+/// let k = solver::spd_inverse(&c, "object compliance").unwrap();
+/// assert!((k[(0, 0)] - 500.0).abs() < 1e-9 && (k[(1, 1)] - 250.0).abs() < 1e-9);
+/// assert!(solver::spd_inverse(&(-c), "object compliance").is_err());
+/// ```
+pub fn spd_inverse(m: &DMatrix<f64>, what: &'static str) -> Result<DMatrix<f64>, Error> {
+    let n = m.nrows();
+    if n == 0 {
+        return Err(Error::Empty { what });
     }
-    blocks
-}
-
-fn check_shape(
-    what: &'static str,
-    m: &DMatrix<f64>,
-    rows: usize,
-    cols: usize,
-) -> Result<(), Error> {
-    if m.nrows() != rows {
-        return Err(Error::Dimension {
-            what,
-            axis: Axis::Rows,
-            expected: rows,
-            got: m.nrows(),
-        });
-    }
-    if m.ncols() != cols {
+    if m.ncols() != n {
         return Err(Error::Dimension {
             what,
             axis: Axis::Columns,
-            expected: cols,
+            expected: n,
             got: m.ncols(),
         });
     }
-    Ok(())
+    if !is_finite(m) {
+        return Err(Error::NonFinite { what });
+    }
+    let fail = || Error::NotSymmetricPositiveDefinite { what, rows: 0..n };
+    if !is_symmetric(m) {
+        return Err(fail());
+    }
+    let mut l = m.clone();
+    if !cholesky_in_place(&mut l) {
+        return Err(fail());
+    }
+    let mut inverse = DMatrix::identity(n, n);
+    cholesky_solve_in_place(&l, &mut inverse);
+    // Cholesky of a nearly singular matrix can succeed yet overflow its inverse.
+    if !is_finite(&inverse) {
+        return Err(fail());
+    }
+    crate::dense::symmetrize(&mut inverse);
+    Ok(inverse)
 }
 
-fn check_finite(what: &'static str, m: &DMatrix<f64>) -> Result<(), Error> {
-    if m.as_slice().iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(Error::NonFinite { what })
+/// Positive semidefinite to the relative tolerance: `K + tol |K|_F I` has a Cholesky
+/// factorisation, i.e. the smallest eigenvalue is above `-tol |K|_F` (`|K|_F` bounds the
+/// largest |eigenvalue| within a factor sqrt(n); a Cholesky is much cheaper than an eigen
+/// decomposition).
+fn is_positive_semidefinite(k: &DMatrix<f64>, rank_tolerance: f64) -> bool {
+    let n = k.nrows();
+    // The test is scale invariant: normalise first so |K|_F cannot overflow.
+    let scale = k.amax();
+    if scale == 0.0 {
+        return true;
     }
+    let mut shifted = k / scale;
+    // At least one ulp of the scale, so a rank-deficient K passes with tolerance 0.
+    let shift = rank_tolerance.max(f64::EPSILON) * shifted.norm();
+    for i in 0..n {
+        shifted[(i, i)] += shift;
+    }
+    cholesky_in_place(&mut shifted)
+}
+
+/// One point's target: the compliance `C*_h` over the rows the point targets (k x k,
+/// symmetric positive definite) [m/N, rad/(N m)], its stiffness `K*_h = (C*_h)^-1`, and the
+/// weights of those rows (the point's part of `W`, all nonzero) [-]. Built validated by
+/// [`Target::new`]; immutable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Target {
+    compliance: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    weights: DVector<f64>,
+}
+
+impl Target {
+    /// Checks and stores a point's target.
+    ///
+    /// # Errors
+    /// As [`spd_inverse`] for `compliance` (`what = "target_compliance"`);
+    /// [`Error::Dimension`] when `weights` has not one entry per row, [`Error::NonFinite`]
+    /// (`"weights"`) and [`Error::SingularWeight`] for a zero weight (`W` is nonsingular).
+    ///
+    /// # Examples
+    /// ```
+    /// use nalgebra::{DMatrix, DVector};
+    /// let t = solver::Target::new(DMatrix::from_diagonal_element(3, 3, 0.01), DVector::from_element(3, 1.0)).unwrap();
+    /// assert_eq!(t.rows(), 3);
+    /// assert!((t.stiffness()[(1, 1)] - 100.0).abs() < 1e-12);
+    /// let zero_weight = DVector::from_row_slice(&[1.0, 0.0, 1.0]);
+    /// assert!(solver::Target::new(DMatrix::identity(3, 3), zero_weight).is_err());
+    /// ```
+    pub fn new(compliance: DMatrix<f64>, weights: DVector<f64>) -> Result<Target, Error> {
+        let stiffness = spd_inverse(&compliance, "target_compliance")?;
+        let k = compliance.nrows();
+        if weights.len() != k {
+            return Err(Error::Dimension {
+                what: "weights",
+                axis: Axis::Entries,
+                expected: k,
+                got: weights.len(),
+            });
+        }
+        if weights.iter().any(|w| !w.is_finite()) {
+            return Err(Error::NonFinite { what: "weights" });
+        }
+        // Only an exact zero is singular: W enters as W ... W^T and any nonzero scale is
+        // a legitimate priority.
+        if let Some(index) = weights.iter().position(|w| w.abs() < f64::MIN_POSITIVE) {
+            return Err(Error::SingularWeight { index });
+        }
+        Ok(Target {
+            compliance,
+            stiffness,
+            weights,
+        })
+    }
+
+    /// [`Target::new`] with unit weights.
+    ///
+    /// # Errors
+    /// As [`Target::new`].
+    pub fn with_unit_weights(compliance: DMatrix<f64>) -> Result<Target, Error> {
+        let k = compliance.nrows();
+        Target::new(compliance, DVector::from_element(k, 1.0))
+    }
+
+    /// The number of targeted rows k.
+    pub fn rows(&self) -> usize {
+        self.compliance.nrows()
+    }
+
+    /// `C*_h` (k x k).
+    pub fn compliance(&self) -> &DMatrix<f64> {
+        &self.compliance
+    }
+
+    /// `K*_h = (C*_h)^-1` (k x k).
+    pub fn stiffness(&self) -> &DMatrix<f64> {
+        &self.stiffness
+    }
+
+    /// The weights (k).
+    pub fn weights(&self) -> &DVector<f64> {
+        &self.weights
+    }
+}
+
+/// What stays fixed while the configuration moves: the sizes, every point's target stacked
+/// (block diagonal over points, the contact last), the object stiffness and the options.
+/// Built and validated once by [`Problem::new`] (a control loop keeps it; the
+/// configuration-dependent virtual arms come per call as [`Arms`]); immutable.
+///
+/// Sizes: `m` joints, `l` task dimension (3 planar, 6 spatial), `r` target rows over all
+/// points (a point may target a subset of its `l` rows).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    dof: usize,
+    task_dim: usize,
+    target_compliance: DMatrix<f64>,
+    target_stiffness: DMatrix<f64>,
+    weights: DVector<f64>,
+    blocks: Vec<Range<usize>>,
+    contact_task_rows: Vec<usize>,
+    object_stiffness: Option<DMatrix<f64>>,
+    options: Options,
+}
+
+impl Problem {
+    /// Stacks the points' targets (in stacking order, the contact last) and checks the rest.
+    ///
+    /// `contact_task_rows` are the rows of the task frame the contact targets, one per row
+    /// of its target; `object_stiffness` is `K_o` (l x l, symmetric positive semidefinite)
+    /// [N/m, N m/rad], `None` for a free end point.
+    ///
+    /// # Errors
+    /// - [`Error::Empty`] for no joints, no task rows or no points;
+    /// - [`Error::Dimension`] when `contact_task_rows` does not match the contact's target
+    ///   rows, or `object_stiffness` is not l x l;
+    /// - [`Error::RowOutOfRange`], [`Error::DuplicateRow`] for `contact_task_rows`;
+    /// - [`Error::NonFinite`], [`Error::NotSymmetricPositiveSemidefinite`] for the object
+    ///   stiffness;
+    /// - [`Error::InvalidOption`] ([`Options::validate`]).
+    ///
+    /// # Examples
+    /// ```
+    /// use nalgebra::{DMatrix, DVector};
+    /// use solver::{Options, Problem, Target};
+    /// // A 3-joint planar arm, the contact targeting x and y only, on a 100 N/m object.
+    /// let contact = Target::with_unit_weights(DMatrix::from_diagonal_element(2, 2, 0.01))?;
+    /// let k_o = DMatrix::from_diagonal_element(3, 3, 100.0);
+    /// let p = Problem::new(3, 3, &[contact], &[0, 1], Some(&k_o), Options::default())?;
+    /// assert_eq!((p.dof(), p.task_dim(), p.target_rows()), (3, 3, 2));
+    /// assert_eq!(p.contact_rows(), 0..2);
+    /// # Ok::<(), solver::Error>(())
+    /// ```
+    pub fn new(
+        dof: usize,
+        task_dim: usize,
+        points: &[Target],
+        contact_task_rows: &[usize],
+        object_stiffness: Option<&DMatrix<f64>>,
+        options: Options,
+    ) -> Result<Problem, Error> {
+        if dof == 0 {
+            return Err(Error::Empty { what: "joints" });
+        }
+        if task_dim == 0 {
+            return Err(Error::Empty { what: "task rows" });
+        }
+        let Some(contact) = points.last() else {
+            return Err(Error::Empty { what: "points" });
+        };
+        options.validate()?;
+        if contact_task_rows.len() != contact.rows() {
+            return Err(Error::Dimension {
+                what: "contact_task_rows",
+                axis: Axis::Entries,
+                expected: contact.rows(),
+                got: contact_task_rows.len(),
+            });
+        }
+        for (i, &row) in contact_task_rows.iter().enumerate() {
+            if row >= task_dim {
+                return Err(Error::RowOutOfRange {
+                    what: "contact_task_rows",
+                    index: row,
+                    len: task_dim,
+                });
+            }
+            if contact_task_rows[..i].contains(&row) {
+                return Err(Error::DuplicateRow {
+                    what: "contact_task_rows",
+                    index: row,
+                });
+            }
+        }
+        if let Some(k_o) = object_stiffness {
+            for (axis, got) in [(Axis::Rows, k_o.nrows()), (Axis::Columns, k_o.ncols())] {
+                if got != task_dim {
+                    return Err(Error::Dimension {
+                        what: "object_stiffness",
+                        axis,
+                        expected: task_dim,
+                        got,
+                    });
+                }
+            }
+            if !is_finite(k_o) {
+                return Err(Error::NonFinite {
+                    what: "object_stiffness",
+                });
+            }
+            if !is_symmetric(k_o) || !is_positive_semidefinite(k_o, options.rank_tolerance) {
+                return Err(Error::NotSymmetricPositiveSemidefinite {
+                    what: "object_stiffness",
+                    rows: 0..task_dim,
+                });
+            }
+        }
+        let r: usize = points.iter().map(Target::rows).sum();
+        let mut target_compliance = DMatrix::zeros(r, r);
+        let mut target_stiffness = DMatrix::zeros(r, r);
+        let mut weights = DVector::zeros(r);
+        let mut blocks = Vec::with_capacity(points.len());
+        let mut start = 0;
+        for t in points {
+            let k = t.rows();
+            target_compliance
+                .view_mut((start, start), (k, k))
+                .copy_from(&t.compliance);
+            target_stiffness
+                .view_mut((start, start), (k, k))
+                .copy_from(&t.stiffness);
+            weights.rows_mut(start, k).copy_from(&t.weights);
+            blocks.push(start..start + k);
+            start += k;
+        }
+        Ok(Problem {
+            dof,
+            task_dim,
+            target_compliance,
+            target_stiffness,
+            weights,
+            blocks,
+            contact_task_rows: contact_task_rows.to_vec(),
+            object_stiffness: object_stiffness.cloned(),
+            options,
+        })
+    }
+
+    /// Number of joints `m`.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Task-space dimension `l`.
+    pub fn task_dim(&self) -> usize {
+        self.task_dim
+    }
+
+    /// Number of target rows `r` over all points.
+    pub fn target_rows(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// `C*` (r x r), block diagonal over points [m/N, rad/(N m)].
+    pub fn target_compliance(&self) -> &DMatrix<f64> {
+        &self.target_compliance
+    }
+
+    /// `K* = (C*)^-1` blockwise (r x r) [N/m, N m/rad].
+    pub fn target_stiffness(&self) -> &DMatrix<f64> {
+        &self.target_stiffness
+    }
+
+    /// The diagonal of `W` (r) [-].
+    pub fn weights(&self) -> &DVector<f64> {
+        &self.weights
+    }
+
+    /// Each point's rows among the r target rows, in stacking order (the contact last).
+    pub fn blocks(&self) -> &[Range<usize>] {
+        &self.blocks
+    }
+
+    /// The contact's rows among the r target rows: the last block.
+    pub fn contact_rows(&self) -> Range<usize> {
+        self.blocks.last().cloned().unwrap_or(0..0)
+    }
+
+    /// Which of the l task rows the contact targets, one per contact row.
+    pub fn contact_task_rows(&self) -> &[usize] {
+        &self.contact_task_rows
+    }
+
+    /// `K_o` (l x l), `None` for a free end point.
+    pub fn object_stiffness(&self) -> Option<&DMatrix<f64>> {
+        self.object_stiffness.as_ref()
+    }
+
+    /// The numerical options.
+    pub fn options(&self) -> Options {
+        self.options
+    }
+
+    /// `out = J_m^T K_o J_m` (m x m), the object's stiffness seen at the joints (zero
+    /// without an object); `tmp` is scratch.
+    pub(crate) fn object_joint_stiffness_into(
+        &self,
+        jm: &DMatrix<f64>,
+        out: &mut DMatrix<f64>,
+        tmp: &mut DMatrix<f64>,
+    ) {
+        match &self.object_stiffness {
+            Some(k_o) => crate::dense::tr_congruence_into(out, jm, k_o, tmp),
+            None => crate::dense::reshape_zeros(out, self.dof, self.dof),
+        }
+    }
+}
+
+/// The virtual arms of one configuration (METHOD.md sec. 2), borrowed: a control loop
+/// refills its matrices every tick and lends them here, without copying.
+///
+/// Sizes (r target rows, m joints, l task dimension, as the [`Problem`]): `j0`, `j1`
+/// r x (m + l) (eq. 13), `a` r x m (each point's Jacobian in its own frame, zero columns
+/// for the joints distal to it, METHOD.md sec. 5), `jm` l x m (the full contact Jacobian in
+/// the task frame, eq. 9).
+#[derive(Debug, Clone, Copy)]
+pub struct Arms<'a> {
+    /// `J_0` (r x (m+l)): the stacked `J_Vh0` rows of eq. (13).
+    pub j0: &'a DMatrix<f64>,
+    /// `J_1` (r x (m+l)): the stacked `J_Vh1` rows of eq. (13).
+    pub j1: &'a DMatrix<f64>,
+    /// `A` (r x m).
+    pub a: &'a DMatrix<f64>,
+    /// `J_m` (l x m).
+    pub jm: &'a DMatrix<f64>,
+}
+
+impl Arms<'_> {
+    /// Checks the sizes against `problem` and that every entry is finite (O(size); every
+    /// solver entry point runs it, so a NaN in a Jacobian is an error, never a number).
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] naming the matrix and axis, [`Error::NonFinite`].
+    pub fn check(&self, problem: &Problem) -> Result<(), Error> {
+        let (m, l, r) = (problem.dof(), problem.task_dim(), problem.target_rows());
+        let shapes = [
+            ("j0", self.j0, r, m + l),
+            ("j1", self.j1, r, m + l),
+            ("a", self.a, r, m),
+            ("jm", self.jm, l, m),
+        ];
+        for (what, matrix, rows, cols) in shapes {
+            if matrix.nrows() != rows {
+                return Err(Error::Dimension {
+                    what,
+                    axis: Axis::Rows,
+                    expected: rows,
+                    got: matrix.nrows(),
+                });
+            }
+            if matrix.ncols() != cols {
+                return Err(Error::Dimension {
+                    what,
+                    axis: Axis::Columns,
+                    expected: cols,
+                    got: matrix.ncols(),
+                });
+            }
+            if !is_finite(matrix) {
+                return Err(Error::NonFinite { what });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `K_o` of a compliant object from its compliance `C_o` (l x l, symmetric positive
+/// definite) [m/N, rad/(N m)]: [`spd_inverse`] with `what = "object_compliance"`.
+///
+/// # Errors
+/// As [`spd_inverse`].
+pub fn object_stiffness(compliance: &DMatrix<f64>) -> Result<DMatrix<f64>, Error> {
+    spd_inverse(compliance, "object_compliance")
+}
+
+/// `tr(A^T K* A) / m`, the default stiffness of [`Method::Exact`] on the null space of `A`
+/// (`tmp`, `out` are scratch).
+pub(crate) fn mean_target_joint_stiffness(
+    problem: &Problem,
+    a: &DMatrix<f64>,
+    tmp: &mut DMatrix<f64>,
+    out: &mut DMatrix<f64>,
+) -> f64 {
+    crate::dense::mul_into(tmp, problem.target_stiffness(), a);
+    tr_mul_into(out, a, tmp);
+    out.trace() / problem.dof() as f64
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn blocks_follow_the_zero_pattern() {
-        let c = DMatrix::from_row_slice(
-            4,
-            4,
-            &[
-                1.0, 0.0, 0.0, 0.0, //
-                0.0, 1.0, 0.5, 0.0, //
-                0.0, 0.5, 1.0, 0.0, //
-                0.0, 0.0, 0.0, 1.0,
-            ],
-        );
-        assert_eq!(diagonal_blocks(&c), vec![0..1, 1..3, 3..4]);
-    }
-
-    #[test]
-    fn a_far_coupling_merges_everything_between() {
-        let mut c = DMatrix::identity(4, 4);
-        c[(0, 3)] = 0.1;
-        c[(3, 0)] = 0.1;
-        assert_eq!(diagonal_blocks(&c), vec![0..4]);
-    }
 
     #[test]
     fn method_names_round_trip() {
@@ -540,5 +594,14 @@ mod tests {
                 name: "salisbury".into()
             })
         );
+    }
+
+    #[test]
+    fn semidefinite_test_has_the_stated_slack() {
+        // Eigenvalues 1 and -1e-12: within 1e-9 of |K|; -1e-6 is not.
+        let k = |e: f64| DMatrix::from_diagonal(&DVector::from_row_slice(&[1.0, e]));
+        assert!(is_positive_semidefinite(&k(-1e-12), 1e-9));
+        assert!(is_positive_semidefinite(&k(0.0), 0.0));
+        assert!(!is_positive_semidefinite(&k(-1e-6), 1e-9));
     }
 }

@@ -3,6 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::Method;
+use crate::dense::grow;
 
 /// The joint stiffness a method chose, with the paper's model quantities at it.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +33,7 @@ pub struct Solution {
 }
 
 /// The true closed-chain behaviour of a joint stiffness (METHOD.md sec. 5).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Evaluation {
     /// `K_theta = K_j + J_m^T K_o J_m` (m x m): joint stiffness of arm and object together.
     pub closed_chain_stiffness: DMatrix<f64>,
@@ -48,4 +49,14 @@ pub struct Evaluation {
     pub free_arm_stable: bool,
     /// `||C_true - C*||_F / ||C*||_F`; `None` when unbounded.
     pub compliance_error: Option<f64>,
+}
+
+impl Evaluation {
+    /// Room for d x d matrices without allocating.
+    pub(crate) fn reserve(&mut self, d: usize) {
+        grow(&mut self.closed_chain_stiffness, d * d);
+        let mut c = self.true_compliance.take().unwrap_or_default();
+        grow(&mut c, d * d);
+        self.true_compliance = Some(c);
+    }
 }

@@ -2,101 +2,160 @@
 
 use nalgebra::DMatrix;
 
-use crate::problem::Prepared;
-use crate::{Error, Problem};
+use crate::dense::grow;
+use crate::linalg::{Factors, Symmetric};
+use crate::{Evaluation, Method};
 
-/// Scratch reused across [`solve_with`](crate::solve_with) and
-/// [`joint_stiffness_with`](crate::joint_stiffness_with) calls (STYLE.md: solvers take
-/// caller-owned scratch). It may be shared between problems of any size; results never
-/// depend on what a workspace held before.
-///
-/// It holds:
-/// - the validated target and object stiffness (`K* = (C*)^-1` blockwise, the checked
-///   `K_o`) with a copy of the inputs they came from (`C*`, `K_o`, `rank_tolerance`, the
-///   contact rows). A later problem with bit-identical inputs (the usual control loop: the
-///   Jacobians change, the targets do not) skips the symmetric / definite checks and the
-///   block inverses; every other rule of [`Problem::validate`] (sizes, finiteness,
-///   weights, options) is still checked on every call, so an edited field is always caught;
-/// - the joint stiffness returned by [`joint_stiffness_with`](crate::joint_stiffness_with).
+/// Scratch and results reused across [`solve_with`](crate::solve_with),
+/// [`joint_stiffness_with`](crate::joint_stiffness_with) and
+/// [`evaluate_with`](crate::evaluate_with) calls (STYLE.md: solvers take caller-owned
+/// scratch). Every buffer keeps its storage between calls, so once a workspace has served a
+/// problem of a given size, later calls of that size or smaller allocate nothing;
+/// [`Workspace::with_capacity`] sizes it up front for a control loop whose number of target
+/// rows changes from tick to tick. Results never depend on what a workspace held before,
+/// and one workspace may serve problems of any size.
 #[derive(Debug, Clone, Default)]
 pub struct Workspace {
-    /// The inputs of the last successful validation.
-    key: Option<Key>,
-    /// Its result, taken out by [`Workspace::prepare`] and put back by
-    /// [`Workspace::restore`] (`None` after a solve that failed half way).
-    prepared: Option<Prepared>,
+    pub(crate) s: Scratch,
     /// `K_j` of the last [`joint_stiffness_with`](crate::joint_stiffness_with).
     pub(crate) joint_stiffness: DMatrix<f64>,
+    /// What the last fit found besides `K_j`.
+    pub(crate) fit: FitInfo,
+    /// The last [`evaluate_with`](crate::evaluate_with).
+    pub(crate) evaluation: Evaluation,
 }
 
-/// The exact inputs a [`Prepared`] was computed from.
-#[derive(Debug, Clone)]
-struct Key {
-    target_compliance: DMatrix<f64>,
-    object_stiffness: Option<DMatrix<f64>>,
-    rank_tolerance: f64,
-    contact_start: usize,
+/// The rank and row count of the last fit (`realizable` = they agree).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FitInfo {
+    pub method: Method,
+    pub rank: usize,
+    pub fitted_rows: usize,
+    /// `K_j = P X P^T` with `P` = `Scratch::p` (m x k), `X` = `XFit::x` (k x k): lets the
+    /// decompositions of `K_j` and `K_theta` work in k dimensions.
+    pub low_rank: bool,
 }
 
-impl Key {
-    fn of(problem: &Problem) -> Self {
-        Self {
-            target_compliance: problem.target_compliance.clone(),
-            object_stiffness: problem.object_stiffness.clone(),
-            rank_tolerance: problem.options.rank_tolerance,
-            contact_start: problem.contact_rows.start,
+impl Default for FitInfo {
+    fn default() -> Self {
+        FitInfo {
+            method: Method::Paper,
+            rank: 0,
+            fitted_rows: 0,
+            low_rank: false,
         }
     }
-
-    /// The inputs of the expensive checks are bit-identical.
-    fn matches(&self, problem: &Problem) -> bool {
-        same_bits(&self.target_compliance, &problem.target_compliance)
-            && match (&self.object_stiffness, &problem.object_stiffness) {
-                (None, None) => true,
-                (Some(a), Some(b)) => same_bits(a, b),
-                _ => false,
-            }
-            && self.rank_tolerance.to_bits() == problem.options.rank_tolerance.to_bits()
-            && self.contact_start == problem.contact_rows.start
-    }
 }
 
-/// Same shape and the same bits in every entry (so `-0.0 != 0.0`, as the zero-pattern block
-/// detection only treats exact zeros as zero, and NaN never matches a stored value: stored
-/// values passed the finiteness check).
-fn same_bits(a: &DMatrix<f64>, b: &DMatrix<f64>) -> bool {
-    a.shape() == b.shape()
-        && a.as_slice()
-            .iter()
-            .zip(b.as_slice())
-            .all(|(x, y)| x.to_bits() == y.to_bits())
+/// The buffers the fits and the evaluation use.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Scratch {
+    /// Factorisations: of `J_0` (nonzero columns), `J_1` (nonzero columns), `J_j`, `A`.
+    pub f0: Factors,
+    pub f1: Factors,
+    pub fj: Factors,
+    pub fa: Factors,
+    pub nonzero: Vec<usize>,
+    pub reduced: DMatrix<f64>,
+    pub reduced_pinv: DMatrix<f64>,
+    /// `J = J_0^+ + J_1^+` ((m+l) x r), `J_j`, `J_o`.
+    pub j: DMatrix<f64>,
+    pub jj: DMatrix<f64>,
+    pub jo: DMatrix<f64>,
+    /// `J_o^T K_o J_o` (r x r) and `D = K* - J_o^T K_o J_o`.
+    pub object_term: DMatrix<f64>,
+    pub d: DMatrix<f64>,
+    /// The fit's `P` (m x s) and `V` (r x s); `X` is in `xfit`.
+    pub p: DMatrix<f64>,
+    pub v: DMatrix<f64>,
+    pub xfit: XFit,
+    pub tmp: DMatrix<f64>,
+    pub tmp2: DMatrix<f64>,
+    /// `K_theta` and the decompositions of `K_theta`, `K_j`, `X`.
+    pub k_theta: DMatrix<f64>,
+    pub object_joint: DMatrix<f64>,
+    /// `C_theta^+` (exact).
+    pub c_theta_pinv: DMatrix<f64>,
+    pub sym: Symmetric,
+    pub sym_j: Symmetric,
+    pub low_b: DMatrix<f64>,
+    pub low_d: DMatrix<f64>,
+    /// `A Q_s` and its scaled copy (evaluation).
+    pub aq: DMatrix<f64>,
+    pub aq_scaled: DMatrix<f64>,
+    /// Storage of `C_true` while an evaluation reports it unbounded.
+    pub spare_compliance: DMatrix<f64>,
+}
+
+/// The buffers of [`fit_x`](crate::fit::fit_x) and its result `X`.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct XFit {
+    pub x: DMatrix<f64>,
+    pub wv: DMatrix<f64>,
+    pub wdw: DMatrix<f64>,
+    pub gram: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub tmp: DMatrix<f64>,
 }
 
 impl Workspace {
-    /// An empty workspace.
+    /// An empty workspace (it grows on first use).
     pub fn new() -> Self {
         Self::default()
     }
 
-    /// Validates `problem` (every rule of [`Problem::validate`]) and returns its
-    /// [`Prepared`], from the cache when `C*`, `K_o`, the tolerance and the contact rows are
-    /// bit-identical to the last successful call's. Hand it back with [`Workspace::restore`].
-    pub(crate) fn prepare(&mut self, problem: &Problem) -> Result<Prepared, Error> {
-        problem.check_cheap()?;
-        if self.key.as_ref().is_some_and(|k| k.matches(problem))
-            && let Some(prepared) = self.prepared.take()
-        {
-            return Ok(prepared);
-        }
-        self.key = None;
-        self.prepared = None;
-        let prepared = problem.prepare_checked()?;
-        self.key = Some(Key::of(problem));
-        Ok(prepared)
+    /// A workspace that serves problems of up to `dof` joints, task dimension `task_dim`
+    /// and `rows` target rows without allocating: every buffer is given room for a
+    /// d x d matrix, d = `task_dim + max(dof, rows)`, the largest any step of a solve or an
+    /// evaluation forms (the stacked arms are r x (m + l); `K_theta`'s thin factor is
+    /// m x (s + l) with s <= r).
+    pub fn with_capacity(dof: usize, task_dim: usize, rows: usize) -> Self {
+        let d = task_dim + dof.max(rows);
+        let mut ws = Self::default();
+        ws.reserve(d);
+        ws
     }
 
-    /// Keeps `prepared` (from [`Workspace::prepare`] of the same problem) for the next call.
-    pub(crate) fn restore(&mut self, prepared: Prepared) {
-        self.prepared = Some(prepared);
+    fn reserve(&mut self, d: usize) {
+        let cap = d * d;
+        let s = &mut self.s;
+        for m in [
+            &mut s.reduced,
+            &mut s.reduced_pinv,
+            &mut s.j,
+            &mut s.jj,
+            &mut s.jo,
+            &mut s.object_term,
+            &mut s.d,
+            &mut s.p,
+            &mut s.v,
+            &mut s.xfit.x,
+            &mut s.xfit.wv,
+            &mut s.xfit.wdw,
+            &mut s.xfit.gram,
+            &mut s.xfit.b,
+            &mut s.xfit.tmp,
+            &mut s.tmp,
+            &mut s.tmp2,
+            &mut s.k_theta,
+            &mut s.object_joint,
+            &mut s.c_theta_pinv,
+            &mut s.low_b,
+            &mut s.low_d,
+            &mut s.aq,
+            &mut s.aq_scaled,
+            &mut s.spare_compliance,
+            &mut self.joint_stiffness,
+        ] {
+            grow(m, cap);
+        }
+        s.nonzero.reserve(d);
+        for f in [&mut s.f0, &mut s.f1, &mut s.fj, &mut s.fa] {
+            f.reserve(d);
+        }
+        for y in [&mut s.sym, &mut s.sym_j] {
+            y.reserve(d);
+        }
+        self.evaluation.reserve(d);
     }
 }

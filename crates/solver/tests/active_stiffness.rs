@@ -20,7 +20,7 @@ fn paper_baseline_contact_is_stiffer() {
         weights: DVector::from_element(3, 1.0),
     };
     let p = common::problem(&arms, &targets);
-    let s = solver::solve(&p, Method::ActiveStiffness).unwrap();
+    let s = solver::solve(&p, &arms.view(), Method::ActiveStiffness).unwrap();
     assert_eq!(s.method, Method::ActiveStiffness);
     assert!(s.realizable && s.rank == 3);
     let dx = s.evaluation.true_compliance.unwrap() * DVector::from_row_slice(&[10.0, -10.0, 0.0]);
@@ -30,7 +30,7 @@ fn paper_baseline_contact_is_stiffer() {
         epsilon = 1e-9
     );
     // The paper's model (25) at this K_j: K*_c + K_o, so G = ||K_o||_F.
-    let k_o = p.object_stiffness.as_ref().unwrap();
+    let k_o = p.object_stiffness().unwrap();
     assert_relative_eq!(
         s.model_stiffness,
         &s.target_stiffness + k_o,
@@ -57,10 +57,10 @@ proptest! {
         prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l && common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
-        let s = solver::active_stiffness(&p, &mut Workspace::new()).unwrap();
+        let s = solver::active_stiffness(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert!(s.realizable);
         let rows = &arms.contact_task_rows;
-        let k_o = p.object_stiffness.as_ref().unwrap();
+        let k_o = p.object_stiffness().unwrap();
         // Full task-space stiffness: K*_c on the targeted rows (zero elsewhere) plus K_o;
         // the targeted rows of its inverse are what the contact shows.
         let mut k_full = k_o.clone();

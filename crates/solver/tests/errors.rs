@@ -1,183 +1,221 @@
-//! Every validation error of `Problem::new`, and that the solvers re-check edited fields.
+//! Every validation error: `Target::new` and `spd_inverse` (a point's target, an object's
+//! compliance), `Problem::new` (sizes, contact rows, object, options), `Arms::check` (the
+//! per-call virtual arms) and a caller's `K_j`; and no panic on arbitrary input.
 
 mod common;
 
-use common::Rng;
+use common::{Arms, Rng};
 use nalgebra::{DMatrix, DVector};
-use solver::{Axis, Error, Method, Options, Problem};
+use solver::{Axis, Error, Method, Options, Problem, Target};
 
-/// A valid two-point planar problem to break one field at a time.
-fn valid() -> Problem {
+/// A valid two-point planar problem (6 joints, rows 0..3 a point, 3..6 the contact) and
+/// its arms.
+fn valid() -> (Arms, Problem) {
     let mut rng = Rng::new(1);
     let arms = common::random_planar(&mut rng, 6, 1, false);
     let targets = common::random_targets(&mut rng, &arms, true);
-    common::problem(&arms, &targets)
+    let p = common::problem(&arms, &targets);
+    (arms, p)
 }
 
-fn rebuild(p: Problem) -> Result<Problem, Error> {
-    Problem::new(
-        p.j0,
-        p.j1,
-        p.a,
-        p.jm,
-        p.object_stiffness,
-        p.target_compliance,
-        p.weights,
-        p.contact_rows,
-        p.contact_task_rows,
-        p.options,
-    )
+fn targets(p: &Problem) -> Vec<Target> {
+    p.blocks()
+        .iter()
+        .map(|b| {
+            Target::new(
+                p.target_compliance()
+                    .view((b.start, b.start), (b.len(), b.len()))
+                    .into_owned(),
+                p.weights().rows(b.start, b.len()).into_owned(),
+            )
+            .unwrap()
+        })
+        .collect()
 }
 
-/// Breaks a valid problem with `edit` and checks both `Problem::new` and every solver
-/// (which re-validate the public fields) report `expected`.
-fn check(edit: impl Fn(&mut Problem), expected: Error) {
-    let mut p = valid();
-    edit(&mut p);
+/// Every entry point with these arms reports `expected`.
+fn check_arms(edit: impl Fn(&mut Arms), expected: Error) {
+    let (mut arms, p) = valid();
+    edit(&mut arms);
+    let view = arms.view();
+    let mut ws = solver::Workspace::new();
     for method in Method::ALL {
-        assert_eq!(solver::solve(&p, method).unwrap_err(), expected, "{method}");
+        assert_eq!(solver::solve(&p, &view, method).unwrap_err(), expected, "{method}");
+        assert_eq!(
+            solver::joint_stiffness_with(&p, &view, method, &mut ws).unwrap_err(),
+            expected,
+            "{method}"
+        );
     }
+    let k = DMatrix::identity(6, 6);
+    assert_eq!(solver::evaluate(&p, &view, &k).unwrap_err(), expected);
     assert_eq!(
-        solver::evaluate(&p, &DMatrix::identity(6, 6)).unwrap_err(),
+        solver::bounded_with(&p, &view, &k, &mut ws).unwrap_err(),
         expected
     );
-    assert_eq!(rebuild(p).unwrap_err(), expected);
 }
 
 #[test]
 fn the_valid_problem_is_valid() {
-    let p = valid();
-    assert!(rebuild(p.clone()).is_ok());
+    let (arms, p) = valid();
+    assert_eq!(p.blocks(), [0..3, 3..6]);
+    assert_eq!(p.contact_rows(), 3..6);
     for method in Method::ALL {
-        assert!(solver::solve(&p, method).is_ok());
+        assert!(solver::solve(&p, &arms.view(), method).is_ok());
     }
+    // Rebuilding from its own targets gives the same problem.
+    let again = Problem::new(
+        6,
+        3,
+        &targets(&p),
+        p.contact_task_rows(),
+        p.object_stiffness(),
+        Options::default(),
+    )
+    .unwrap();
+    assert_eq!(again, p);
 }
 
 #[test]
-fn dimensions() {
+fn arms_of_the_wrong_shape() {
     let dim = |what, axis, expected, got| Error::Dimension {
         what,
         axis,
         expected,
         got,
     };
-    check(
-        |p| p.j0 = p.j0.clone().remove_row(0),
+    check_arms(
+        |a| a.j0 = a.j0.clone().remove_row(0),
         dim("j0", Axis::Rows, 6, 5),
     );
-    check(
-        |p| p.j1 = p.j1.clone().remove_column(0),
+    check_arms(
+        |a| a.j1 = a.j1.clone().remove_column(0),
         dim("j1", Axis::Columns, 9, 8),
     );
-    check(
-        |p| p.a = p.a.clone().remove_column(0),
+    check_arms(
+        |a| a.a = a.a.clone().remove_column(0),
         dim("a", Axis::Columns, 6, 5),
     );
-    check(
-        |p| p.a = p.a.clone().remove_row(0),
+    check_arms(
+        |a| a.a = a.a.clone().remove_row(0),
         dim("a", Axis::Rows, 6, 5),
     );
-    check(
-        |p| p.target_compliance = p.target_compliance.clone().remove_column(0),
-        dim("target_compliance", Axis::Columns, 6, 5),
-    );
-    check(
-        |p| p.object_stiffness = Some(DMatrix::identity(2, 2)),
-        dim("object_stiffness", Axis::Rows, 3, 2),
-    );
-    check(
-        |p| p.weights = DVector::from_element(5, 1.0),
-        dim("weights", Axis::Entries, 6, 5),
-    );
-    check(
-        |p| p.contact_task_rows = vec![0, 1],
-        dim("contact_task_rows", Axis::Entries, 3, 2),
+    check_arms(
+        |a| a.jm = a.jm.clone().remove_row(0),
+        dim("jm", Axis::Rows, 3, 2),
     );
 }
 
 #[test]
-fn empty_sizes() {
-    check(|p| p.jm = DMatrix::zeros(3, 0), Error::Empty { what: "jm" });
-    check(|p| p.jm = DMatrix::zeros(0, 6), Error::Empty { what: "jm" });
-    check(
-        |p| p.target_compliance = DMatrix::zeros(0, 0),
-        Error::Empty {
-            what: "target_compliance",
-        },
-    );
-}
-
-#[test]
-fn contact_rows() {
-    check(
-        |p| p.contact_rows = 3..5,
-        Error::ContactRows {
-            rows: 3..5,
-            total: 6,
-        },
-    );
-    check(
-        |p| p.contact_rows = 6..6,
-        Error::ContactRows {
-            rows: 6..6,
-            total: 6,
-        },
-    );
-    check(
-        |p| p.contact_task_rows = vec![0, 3, 1],
-        Error::RowOutOfRange {
-            what: "contact_task_rows",
-            index: 3,
-            len: 3,
-        },
-    );
-    check(
-        |p| p.contact_task_rows = vec![0, 1, 0],
-        Error::DuplicateRow {
-            what: "contact_task_rows",
-            index: 0,
-        },
-    );
-}
-
-#[test]
-fn non_finite_entries() {
+fn non_finite_arms() {
     for (what, edit) in [
         (
             "j0",
-            (|p: &mut Problem| p.j0[(1, 1)] = f64::NAN) as fn(&mut Problem),
+            (|a: &mut Arms| a.j0[(1, 1)] = f64::NAN) as fn(&mut Arms),
         ),
-        ("j1", |p| p.j1[(0, 7)] = f64::INFINITY),
-        ("a", |p| p.a[(2, 0)] = f64::NAN),
-        ("jm", |p| p.jm[(0, 0)] = f64::NEG_INFINITY),
-        ("object_stiffness", |p| {
-            p.object_stiffness.as_mut().unwrap()[(1, 1)] = f64::NAN
-        }),
-        ("target_compliance", |p| {
-            p.target_compliance[(4, 4)] = f64::NAN
-        }),
-        ("weights", |p| p.weights[2] = f64::NAN),
+        ("j1", |a| a.j1[(0, 7)] = f64::INFINITY),
+        ("a", |a| a.a[(2, 0)] = f64::NAN),
+        ("jm", |a| a.jm[(0, 0)] = f64::NEG_INFINITY),
     ] {
-        check(edit, Error::NonFinite { what });
+        check_arms(edit, Error::NonFinite { what });
     }
 }
 
 #[test]
-fn zero_weight_is_singular() {
-    check(|p| p.weights[4] = 0.0, Error::SingularWeight { index: 4 });
-    // A negative weight is fine: W only enters as W ... W^T.
-    let mut p = valid();
-    p.weights[4] = -1.0;
-    assert!(rebuild(p).is_ok());
+fn problem_sizes_and_contact_rows() {
+    let (_, p) = valid();
+    let t = targets(&p);
+    let k_o = p.object_stiffness().cloned();
+    let build = |m, l, points: &[Target], rows: &[usize], k_o: Option<&DMatrix<f64>>| {
+        Problem::new(m, l, points, rows, k_o, Options::default())
+    };
+    assert_eq!(
+        build(0, 3, &t, &[0, 1, 2], k_o.as_ref()).unwrap_err(),
+        Error::Empty { what: "joints" }
+    );
+    assert_eq!(
+        build(6, 0, &t, &[0, 1, 2], k_o.as_ref()).unwrap_err(),
+        Error::Empty { what: "task rows" }
+    );
+    assert_eq!(
+        build(6, 3, &[], &[0, 1, 2], k_o.as_ref()).unwrap_err(),
+        Error::Empty { what: "points" }
+    );
+    assert_eq!(
+        build(6, 3, &t, &[0, 1], k_o.as_ref()).unwrap_err(),
+        Error::Dimension {
+            what: "contact_task_rows",
+            axis: Axis::Entries,
+            expected: 3,
+            got: 2
+        }
+    );
+    assert_eq!(
+        build(6, 3, &t, &[0, 3, 1], k_o.as_ref()).unwrap_err(),
+        Error::RowOutOfRange {
+            what: "contact_task_rows",
+            index: 3,
+            len: 3,
+        }
+    );
+    assert_eq!(
+        build(6, 3, &t, &[0, 1, 0], k_o.as_ref()).unwrap_err(),
+        Error::DuplicateRow {
+            what: "contact_task_rows",
+            index: 0,
+        }
+    );
+    assert_eq!(
+        build(6, 3, &t, &[0, 1, 2], Some(&DMatrix::identity(2, 2))).unwrap_err(),
+        Error::Dimension {
+            what: "object_stiffness",
+            axis: Axis::Rows,
+            expected: 3,
+            got: 2
+        }
+    );
+}
+
+#[test]
+fn object_stiffness_must_be_finite_symmetric_positive_semidefinite() {
+    let (_, p) = valid();
+    let t = targets(&p);
+    let build = |k_o: DMatrix<f64>| {
+        Problem::new(6, 3, &t, &[0, 1, 2], Some(&k_o), Options::default())
+    };
+    let k_o = p.object_stiffness().unwrap().clone();
+    let expected = Error::NotSymmetricPositiveSemidefinite {
+        what: "object_stiffness",
+        rows: 0..3,
+    };
+    let mut unsymmetric = k_o.clone();
+    unsymmetric[(0, 1)] += 1.0;
+    assert_eq!(build(unsymmetric).unwrap_err(), expected);
+    assert_eq!(build(-DMatrix::identity(3, 3)).unwrap_err(), expected);
+    let mut nan = k_o.clone();
+    nan[(1, 1)] = f64::NAN;
+    assert_eq!(
+        build(nan).unwrap_err(),
+        Error::NonFinite {
+            what: "object_stiffness"
+        }
+    );
+    // Semidefinite is fine (an object that does not resist rotation).
+    assert!(build(DMatrix::from_diagonal(&DVector::from_row_slice(&[100.0, 100.0, 0.0]))).is_ok());
 }
 
 #[test]
 fn options() {
+    let (_, p) = valid();
+    let t = targets(&p);
+    let build = |options| Problem::new(6, 3, &t, &[0, 1, 2], None, options);
     for bad in [-1e-9, 1.0, f64::NAN] {
-        let mut p = valid();
-        p.options.rank_tolerance = bad;
+        let options = Options {
+            rank_tolerance: bad,
+            ..Options::default()
+        };
         assert!(matches!(
-            rebuild(p),
+            build(options),
             Err(Error::InvalidOption {
                 what: "rank_tolerance",
                 ..
@@ -185,13 +223,12 @@ fn options() {
         ));
     }
     for bad in [-1.0, f64::INFINITY] {
-        let mut p = valid();
-        p.options = Options {
+        let options = Options {
             null_space_stiffness: Some(bad),
             ..Options::default()
         };
         assert!(matches!(
-            rebuild(p),
+            build(options),
             Err(Error::InvalidOption {
                 what: "null_space_stiffness",
                 ..
@@ -201,65 +238,80 @@ fn options() {
 }
 
 #[test]
-fn object_stiffness_must_be_symmetric_positive_semidefinite() {
-    let expected = Error::NotSymmetricPositiveSemidefinite {
-        what: "object_stiffness",
+fn a_target_is_symmetric_positive_definite_with_nonzero_finite_weights() {
+    let spd = Error::NotSymmetricPositiveDefinite {
+        what: "target_compliance",
         rows: 0..3,
     };
-    check(
-        |p| p.object_stiffness.as_mut().unwrap()[(0, 1)] += 1.0,
-        expected.clone(),
+    let c = DMatrix::from_row_slice(3, 3, &[0.01, 0.001, 0.0, 0.001, 0.02, 0.0, 0.0, 0.0, 0.005]);
+    let w = DVector::from_element(3, 1.0);
+    assert!(Target::new(c.clone(), w.clone()).is_ok());
+    let mut indefinite = c.clone();
+    indefinite[(1, 1)] = -0.01;
+    assert_eq!(Target::new(indefinite, w.clone()).unwrap_err(), spd);
+    let mut singular = c.clone();
+    singular[(2, 2)] = 0.0;
+    assert_eq!(Target::new(singular, w.clone()).unwrap_err(), spd);
+    // Asymmetry above SYMMETRY_TOLERANCE (1e-10 of the largest entry) is a mistake, not
+    // rounding; below it passes.
+    let mut unsymmetric = c.clone();
+    unsymmetric[(0, 1)] += 1e-4;
+    assert_eq!(Target::new(unsymmetric, w.clone()).unwrap_err(), spd);
+    let mut rounding = c.clone();
+    rounding[(0, 1)] += 1e-14;
+    assert!(Target::new(rounding, w.clone()).is_ok());
+    let mut nan = c.clone();
+    nan[(0, 0)] = f64::NAN;
+    assert_eq!(
+        Target::new(nan, w.clone()).unwrap_err(),
+        Error::NonFinite {
+            what: "target_compliance"
+        }
     );
-    check(
-        |p| p.object_stiffness = Some(-DMatrix::identity(3, 3)),
-        expected,
+    assert_eq!(
+        Target::new(DMatrix::zeros(0, 0), DVector::zeros(0)).unwrap_err(),
+        Error::Empty {
+            what: "target_compliance"
+        }
     );
-    // Semidefinite is fine (an object that does not resist rotation).
-    let mut p = valid();
-    p.object_stiffness = Some(DMatrix::from_diagonal(&DVector::from_row_slice(&[
-        100.0, 100.0, 0.0,
-    ])));
-    assert!(rebuild(p).is_ok());
-}
-
-#[test]
-fn target_compliance_must_be_symmetric_positive_definite_per_block() {
-    let spd = |rows| Error::NotSymmetricPositiveDefinite {
-        what: "target_compliance",
-        rows,
-    };
-    // The first point's block (rows 0..3) made indefinite.
-    check(|p| p.target_compliance[(1, 1)] = -0.01, spd(0..3));
-    // The contact's block made singular.
-    check(
-        |p| {
-            for j in 3..6 {
-                p.target_compliance[(5, j)] = 0.0;
-                p.target_compliance[(j, 5)] = 0.0;
-            }
-        },
-        spd(5..6),
+    assert_eq!(
+        Target::new(c.clone(), DVector::from_element(2, 1.0)).unwrap_err(),
+        Error::Dimension {
+            what: "weights",
+            axis: Axis::Entries,
+            expected: 3,
+            got: 2
+        }
     );
-    // Unsymmetric.
-    check(|p| p.target_compliance[(0, 1)] += 1e-4, spd(0..3));
-    // Coupling the contact with the first point.
-    check(
-        |p| {
-            p.target_compliance[(0, 4)] = 1e-4;
-            p.target_compliance[(4, 0)] = 1e-4;
-        },
-        Error::NotBlockDiagonal {
-            what: "target_compliance",
-            rows: 3..6,
-        },
+    let mut zero = w.clone();
+    zero[1] = 0.0;
+    assert_eq!(
+        Target::new(c.clone(), zero).unwrap_err(),
+        Error::SingularWeight { index: 1 }
+    );
+    let mut nan_weight = w.clone();
+    nan_weight[2] = f64::NAN;
+    assert_eq!(
+        Target::new(c.clone(), nan_weight).unwrap_err(),
+        Error::NonFinite { what: "weights" }
+    );
+    // A negative weight is fine: W only enters as W ... W^T.
+    assert!(Target::new(c, DVector::from_row_slice(&[1.0, -1.0, 2.0])).is_ok());
+    // An object compliance passes the same test, under its own name.
+    assert_eq!(
+        solver::object_stiffness(&(-DMatrix::identity(3, 3))).unwrap_err(),
+        Error::NotSymmetricPositiveDefinite {
+            what: "object_compliance",
+            rows: 0..3
+        }
     );
 }
 
 #[test]
 fn joint_stiffness_given_to_evaluate_is_checked() {
-    let p = valid();
+    let (arms, p) = valid();
     assert_eq!(
-        solver::evaluate(&p, &DMatrix::identity(5, 6)).unwrap_err(),
+        solver::evaluate(&p, &arms.view(), &DMatrix::identity(5, 6)).unwrap_err(),
         Error::Dimension {
             what: "joint_stiffness",
             axis: Axis::Rows,
@@ -270,7 +322,7 @@ fn joint_stiffness_given_to_evaluate_is_checked() {
     let mut k = DMatrix::identity(6, 6);
     k[(0, 0)] = f64::NAN;
     assert_eq!(
-        solver::evaluate(&p, &k).unwrap_err(),
+        solver::evaluate(&p, &arms.view(), &k).unwrap_err(),
         Error::NonFinite {
             what: "joint_stiffness"
         }
@@ -290,8 +342,8 @@ fn unknown_method_names_it() {
 }
 
 mod no_panic {
-    use super::{DMatrix, DVector, Method, Options, Problem};
-    use proptest::prelude::{ProptestConfig, prop_assert, prop_assert_eq, proptest};
+    use super::{DMatrix, DVector, Method, Options, Problem, Target};
+    use proptest::prelude::{ProptestConfig, prop_assert, proptest};
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(512))]
@@ -301,45 +353,41 @@ mod no_panic {
             // Unstructured matrices of consistent shapes, entries spanning 1e-300..1e300:
             // every entry point returns (Ok or a typed Err) instead of panicking.
             let mut rng = super::Rng::new(seed);
-            let r = l + rng.index(0, 3);
+            let extra = rng.index(0, 3);
+            let r = l + extra;
             let s = 10f64.powi(scale);
             let mut random = |rows, cols| DMatrix::from_fn(rows, cols, |_, _| rng.uniform(-1.0, 1.0) * s);
-            let j0 = random(r, m + l);
-            let j1 = random(r, m + l);
-            let a = random(r, m);
-            let jm = random(l, m);
+            let (j0, j1, a, jm) = (random(r, m + l), random(r, m + l), random(r, m), random(l, m));
             let k_o = random(l, l);
-            let c = random(r, r);
-            let mut c = &c * c.transpose() + DMatrix::identity(r, r) * s;
-            // Block diagonal over (other points, contact), so most cases reach the solvers.
-            for i in 0..r - l {
-                for j in r - l..r {
-                    c[(i, j)] = 0.0;
-                    c[(j, i)] = 0.0;
+            let spd = |c: DMatrix<f64>| {
+                let n = c.nrows();
+                &c * c.transpose() + DMatrix::identity(n, n) * s
+            };
+            let mut points = Vec::new();
+            for k in [extra, l] {
+                if k > 0 {
+                    let c = spd(random(k, k));
+                    points.push(Target::new(c, DVector::from_element(k, 1.0)));
                 }
             }
-            let p = Problem {
-                j0, j1, a, jm,
-                object_stiffness: Some(&k_o * k_o.transpose()),
-                target_compliance: c,
-                weights: DVector::from_element(r, 1.0),
-                contact_rows: r - l..r,
-                contact_task_rows: (0..l).collect(),
-                options: Options::default(),
-            };
-            let validated = p.validate();
+            let points: Result<Vec<Target>, _> = points.into_iter().collect();
+            let k_o = &k_o * k_o.transpose();
+            let problem = points.and_then(|points| {
+                Problem::new(m, l, &points, &(0..l).collect::<Vec<_>>(), Some(&k_o), Options::default())
+            });
             if scale.abs() < 100 {
                 // Moderate scales are valid problems.
-                prop_assert!(validated.is_ok(), "{:?}", validated);
+                prop_assert!(problem.is_ok(), "{:?}", problem);
             }
-            for method in Method::ALL {
-                let result = solver::solve(&p, method);
-                // Anything Problem::validate rejects, solve rejects the same way.
-                if let Err(e) = &validated {
-                    prop_assert_eq!(result.unwrap_err(), e.clone());
+            if let Ok(p) = problem {
+                let arms = solver::Arms { j0: &j0, j1: &j1, a: &a, jm: &jm };
+                let mut ws = solver::Workspace::new();
+                for method in Method::ALL {
+                    let _ = solver::solve(&p, &arms, method);
+                    let _ = solver::joint_stiffness_with(&p, &arms, method, &mut ws);
                 }
+                let _ = solver::evaluate(&p, &arms, &DMatrix::identity(m, m));
             }
-            let _ = solver::evaluate(&p, &DMatrix::identity(m, m));
         }
     }
 }

@@ -5,30 +5,31 @@ mod common;
 use approx::assert_relative_eq;
 use common::Rng;
 use nalgebra::{DMatrix, DVector};
-use solver::{Options, Problem};
+use solver::{Options, Problem, Target};
 
-/// One joint on one task axis, J_m = [1], optional object.
-fn one_joint(object: Option<f64>) -> Problem {
-    Problem::new(
-        DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
-        DMatrix::from_row_slice(1, 2, &[0.0, 1.0]),
-        DMatrix::from_element(1, 1, 1.0),
-        DMatrix::from_element(1, 1, 1.0),
-        object.map(|k| DMatrix::from_element(1, 1, k)),
-        DMatrix::from_element(1, 1, 0.01),
-        DVector::from_element(1, 1.0),
-        0..1,
-        vec![0],
-        Options::default(),
-    )
-    .unwrap()
+/// One joint on one task axis, J_m = [1], optional object: the problem and its arms.
+fn one_joint(object: Option<f64>) -> (Problem, common::Arms) {
+    let contact = Target::new(DMatrix::from_element(1, 1, 0.01), DVector::from_element(1, 1.0)).unwrap();
+    let k_o = object.map(|k| DMatrix::from_element(1, 1, k));
+    let p = Problem::new(1, 1, &[contact], &[0], k_o.as_ref(), Options::default()).unwrap();
+    let arms = common::Arms {
+        m: 1,
+        l: 1,
+        j0: DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+        j1: DMatrix::from_row_slice(1, 2, &[0.0, 1.0]),
+        a: DMatrix::from_element(1, 1, 1.0),
+        jm: DMatrix::from_element(1, 1, 1.0),
+        point_rows: vec![0..1],
+        contact_task_rows: vec![0],
+    };
+    (p, arms)
 }
 
 #[test]
 fn object_can_hold_an_arm_that_alone_is_unstable() {
     // K_j = -50 with a 100 N/m object: K_theta = 50 (closed chain stable), K_j alone not.
-    let p = one_joint(Some(100.0));
-    let e = solver::evaluate(&p, &DMatrix::from_element(1, 1, -50.0)).unwrap();
+    let (p, arms) = one_joint(Some(100.0));
+    let e = solver::evaluate(&p, &arms.view(), &DMatrix::from_element(1, 1, -50.0)).unwrap();
     assert_relative_eq!(e.closed_chain_stiffness[(0, 0)], 50.0, epsilon = 1e-12);
     assert!(e.bounded && e.stable && !e.free_arm_stable);
     assert_relative_eq!(e.true_compliance.unwrap()[(0, 0)], 0.02, epsilon = 1e-15);
@@ -37,8 +38,8 @@ fn object_can_hold_an_arm_that_alone_is_unstable() {
 
 #[test]
 fn zero_stiffness_without_object_is_unbounded() {
-    let p = one_joint(None);
-    let e = solver::evaluate(&p, &DMatrix::zeros(1, 1)).unwrap();
+    let (p, arms) = one_joint(None);
+    let e = solver::evaluate(&p, &arms.view(), &DMatrix::zeros(1, 1)).unwrap();
     assert!(!e.bounded && e.true_compliance.is_none() && e.compliance_error.is_none());
     // Zero is positive semidefinite.
     assert!(e.stable && e.free_arm_stable);
@@ -46,8 +47,8 @@ fn zero_stiffness_without_object_is_unbounded() {
 
 #[test]
 fn negative_closed_chain_is_unstable() {
-    let p = one_joint(Some(100.0));
-    let e = solver::evaluate(&p, &DMatrix::from_element(1, 1, -150.0)).unwrap();
+    let (p, arms) = one_joint(Some(100.0));
+    let e = solver::evaluate(&p, &arms.view(), &DMatrix::from_element(1, 1, -150.0)).unwrap();
     assert!(e.bounded && !e.stable && !e.free_arm_stable);
 }
 
@@ -63,8 +64,8 @@ fn unsymmetric_stiffness_takes_the_general_path() {
         6,
         |i, j| if i == j { 50.0 } else { rng.uniform(-5.0, 5.0) },
     );
-    let e = solver::evaluate(&p, &kj).unwrap();
-    let k_theta = &kj + arms.jm.transpose() * p.object_stiffness.as_ref().unwrap() * &arms.jm;
+    let e = solver::evaluate(&p, &arms.view(), &kj).unwrap();
+    let k_theta = &kj + arms.jm.transpose() * p.object_stiffness().unwrap() * &arms.jm;
     assert_relative_eq!(e.closed_chain_stiffness, k_theta, epsilon = 1e-9);
     let expected = &arms.a * k_theta.clone().try_inverse().unwrap() * arms.a.transpose();
     assert!(e.bounded);
@@ -96,8 +97,8 @@ fn solve_evaluates_its_own_result() {
             let targets = common::random_targets(&mut rng, &arms, object);
             let p = common::problem(&arms, &targets);
             for method in solver::Method::ALL {
-                let s = solver::solve(&p, method).unwrap();
-                let e = solver::evaluate(&p, &s.joint_stiffness).unwrap();
+                let s = solver::solve(&p, &arms.view(), method).unwrap();
+                let e = solver::evaluate(&p, &arms.view(), &s.joint_stiffness).unwrap();
                 let what = format!("{method} m={m} object={object}");
                 assert_eq!(e.bounded, s.evaluation.bounded, "{what}");
                 assert_eq!(e.stable, s.evaluation.stable, "{what}");

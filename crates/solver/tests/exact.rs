@@ -31,7 +31,7 @@ proptest! {
         prop_assume!(arms.a.nrows() <= arms.m && condition(&arms.a.transpose()) < 1e3);
         let targets = common::random_targets(&mut rng, &arms, object);
         let p = common::problem(&arms, &targets);
-        let s = solver::exact(&p, &mut Workspace::new()).unwrap();
+        let s = solver::exact(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert!(s.realizable);
         prop_assert_eq!(s.rank, arms.r());
         let e = &s.evaluation;
@@ -47,9 +47,9 @@ proptest! {
         let mut rng = Rng::new(seed);
         let arms = common::random_planar(&mut rng, 8, 1, false);
         let targets = common::random_targets(&mut rng, &arms, true);
-        let mut p = common::problem(&arms, &targets);
-        p.options = Options { null_space_stiffness: Some(k_null), ..Options::default() };
-        let s = solver::exact(&p, &mut Workspace::new()).unwrap();
+        let options = Options { null_space_stiffness: Some(k_null), ..Options::default() };
+        let p = common::problem_with(&arms, &targets, options);
+        let s = solver::exact(&p, &arms.view(), &mut Workspace::new()).unwrap();
         let (a_pinv, _) = solver::pseudo_inverse(&arms.a, 1e-9);
         let null = DMatrix::identity(8, 8) - &a_pinv * &arms.a;
         let k_theta = &s.evaluation.closed_chain_stiffness;
@@ -68,7 +68,7 @@ fn default_null_space_stiffness_is_mean_diag_of_a_t_k_star_a() {
     let arms = common::random_planar(&mut rng, 8, 1, false);
     let targets = common::random_targets(&mut rng, &arms, true);
     let p = common::problem(&arms, &targets);
-    let s = solver::exact(&p, &mut Workspace::new()).unwrap();
+    let s = solver::exact(&p, &arms.view(), &mut Workspace::new()).unwrap();
     let k_null = (arms.a.transpose() * &s.target_stiffness * &arms.a).trace() / 8.0;
     let (a_pinv, _) = solver::pseudo_inverse(&arms.a, 1e-9);
     let null = DMatrix::identity(8, 8) - &a_pinv * &arms.a;

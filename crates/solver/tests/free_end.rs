@@ -22,7 +22,7 @@ proptest! {
         prop_assume!(solver::pseudo_inverse(&arms.a, 1e-6).1 == arms.r() && common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, false);
         let p = common::problem(&arms, &targets);
-        let s = solver::free_end(&p, &mut Workspace::new()).unwrap();
+        let s = solver::free_end(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert!(s.realizable);
         let expected = arms.a.transpose() * &s.target_stiffness * &arms.a;
         prop_assert!((&s.joint_stiffness - &expected).norm() <= 1e-7 * expected.norm());
@@ -37,7 +37,7 @@ proptest! {
         let arms = common::random_planar(&mut rng, n, extra, true);
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
-        let s = solver::free_end(&p, &mut Workspace::new()).unwrap();
+        let s = solver::free_end(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert_eq!(s.rank, solver::pseudo_inverse(&arms.a, 1e-9).1);
         prop_assert_eq!(s.realizable, s.rank == arms.r());
     }

@@ -3,19 +3,26 @@
 
 mod common;
 
-use common::Rng;
+use common::{Arms, Rng};
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 use solver::{Error, Method, Problem, Workspace};
 
-fn random_problem(rng: &mut Rng, spatial: bool, n: usize, extra: usize, object: bool) -> Problem {
+fn random_problem(
+    rng: &mut Rng,
+    spatial: bool,
+    n: usize,
+    extra: usize,
+    object: bool,
+) -> (Arms, Problem) {
     let arms = if spatial {
         common::random_spatial(rng, n, extra, true)
     } else {
         common::random_planar(rng, n, extra, true)
     };
     let targets = common::random_targets(rng, &arms, object);
-    common::problem(&arms, &targets)
+    let p = common::problem(&arms, &targets);
+    (arms, p)
 }
 
 /// Bitwise equality: both routes run the same arithmetic on the same inputs.
@@ -33,18 +40,27 @@ proptest! {
     fn equals_the_full_solve(seed: u64, spatial: bool, extra in 0usize..=2, object: bool) {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 12);
-        let p = random_problem(&mut rng, spatial, n, extra, object);
+        let (arms, p) = random_problem(&mut rng, spatial, n, extra, object);
+        let arms = arms.view();
         // One workspace for everything, reused across methods and routes.
         let mut ws = Workspace::new();
         for method in Method::ALL {
-            let full = solver::solve(&p, method);
-            let shared = solver::solve_with(&p, method, &mut ws);
-            let kj = solver::joint_stiffness_with(&p, method, &mut ws).cloned();
-            match (full, shared, kj) {
-                (Ok(full), Ok(shared), Ok(kj)) => {
+            let full = solver::solve(&p, &arms, method);
+            let shared = solver::solve_with(&p, &arms, method, &mut ws);
+            let fit = solver::joint_stiffness_with(&p, &arms, method, &mut ws)
+                .map(|f| (f.joint_stiffness.clone(), f.rank, f.realizable));
+            match (full, shared, fit) {
+                (Ok(full), Ok(shared), Ok((kj, rank, realizable))) => {
                     prop_assert!(same_bits(&kj, &full.joint_stiffness), "{method}: {kj} vs {}", full.joint_stiffness);
+                    prop_assert_eq!((rank, realizable), (full.rank, full.realizable));
                     prop_assert!(same_bits(&shared.joint_stiffness, &full.joint_stiffness), "{method}");
                     prop_assert_eq!(&shared, &full);
+                    // The tick's boundedness test and the full evaluation after it agree
+                    // with the solve's own evaluation.
+                    let bounded = solver::bounded_with(&p, &arms, &kj, &mut ws).unwrap();
+                    prop_assert_eq!(bounded, full.evaluation.bounded, "{}", method);
+                    let e = solver::evaluate_with(&p, &arms, &kj, &mut ws).unwrap();
+                    prop_assert_eq!(e, &full.evaluation, "{}", method);
                 }
                 // A decomposition that does not converge must fail on both routes alike.
                 (Err(a), Err(b), Err(c)) => {
@@ -58,7 +74,7 @@ proptest! {
 
     #[test]
     fn a_reused_workspace_does_not_leak_between_problems(seed: u64, spatial: bool) {
-        // Same sizes, different targets and object: the cached K* must not be reused.
+        // Same sizes, different targets and object, then other sizes: nothing carries over.
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 10);
         let arms = if spatial {
@@ -68,13 +84,14 @@ proptest! {
         };
         let first = common::problem(&arms, &common::random_targets(&mut rng, &arms, true));
         let second = common::problem(&arms, &common::random_targets(&mut rng, &arms, true));
+        let (small_arms, small) = random_problem(&mut rng, spatial, n, 0, false);
         let mut ws = Workspace::new();
-        for p in [&first, &second, &first] {
+        for (a, p) in [(&arms, &first), (&arms, &second), (&small_arms, &small), (&arms, &first)] {
             for method in Method::ALL {
-                let fresh = solver::solve(p, method).unwrap();
-                let kj = solver::joint_stiffness_with(p, method, &mut ws).unwrap();
-                prop_assert!(same_bits(kj, &fresh.joint_stiffness), "{method}");
-                let reused = solver::solve_with(p, method, &mut ws).unwrap();
+                let fresh = solver::solve(p, &a.view(), method).unwrap();
+                let kj = solver::joint_stiffness_with(p, &a.view(), method, &mut ws).unwrap();
+                prop_assert!(same_bits(kj.joint_stiffness, &fresh.joint_stiffness), "{method}");
+                let reused = solver::solve_with(p, &a.view(), method, &mut ws).unwrap();
                 prop_assert_eq!(&reused, &fresh);
             }
         }
@@ -82,52 +99,53 @@ proptest! {
 }
 
 #[test]
-fn an_edit_after_a_cached_solve_is_still_caught() {
+fn bad_arms_after_a_solve_are_caught_and_leave_the_workspace_sound() {
     let mut rng = Rng::new(3);
-    let p = random_problem(&mut rng, false, 6, 1, true);
+    let (arms, p) = random_problem(&mut rng, false, 6, 1, true);
     let mut ws = Workspace::new();
-    solver::joint_stiffness_with(&p, Method::Paper, &mut ws).unwrap();
-    // C* no longer positive definite in the contact block, K_o no longer semidefinite,
-    // a NaN in J_1, a zero weight: each caught by the same workspace, then the valid
-    // problem still solves.
-    let r = p.target_rows();
-    let contact = p.contact_rows.clone();
-    let mut bad_c = p.clone();
-    bad_c.target_compliance[(r - 1, r - 1)] = -1.0;
-    let mut bad_k = p.clone();
-    let l = p.task_dim();
-    bad_k.object_stiffness = Some(-DMatrix::identity(l, l));
-    let mut bad_j = p.clone();
-    bad_j.j1[(0, 0)] = f64::NAN;
-    let mut bad_w = p.clone();
-    bad_w.weights[0] = 0.0;
+    solver::joint_stiffness_with(&p, &arms.view(), Method::Paper, &mut ws).unwrap();
+    let mut nan = arms.clone();
+    nan.j1[(0, 0)] = f64::NAN;
+    let mut short = arms.clone();
+    short.a = short.a.clone().remove_row(0);
     for method in Method::ALL {
-        let e = solver::joint_stiffness_with(&bad_c, method, &mut ws).unwrap_err();
-        assert!(
-            matches!(e, Error::NotSymmetricPositiveDefinite { what: "target_compliance", ref rows } if rows.end == contact.end),
-            "{e:?}"
-        );
         assert_eq!(
-            solver::solve_with(&bad_k, method, &mut ws).unwrap_err(),
-            Error::NotSymmetricPositiveSemidefinite {
-                what: "object_stiffness",
-                rows: 0..l
-            }
-        );
-        assert_eq!(
-            solver::joint_stiffness_with(&bad_j, method, &mut ws).unwrap_err(),
+            solver::joint_stiffness_with(&p, &nan.view(), method, &mut ws).unwrap_err(),
             Error::NonFinite { what: "j1" }
         );
-        assert_eq!(
-            solver::joint_stiffness_with(&bad_w, method, &mut ws).unwrap_err(),
-            Error::SingularWeight { index: 0 }
-        );
-        let kj = solver::joint_stiffness_with(&p, method, &mut ws)
+        assert!(matches!(
+            solver::solve_with(&p, &short.view(), method, &mut ws).unwrap_err(),
+            Error::Dimension { what: "a", .. }
+        ));
+        let kj = solver::joint_stiffness_with(&p, &arms.view(), method, &mut ws)
             .unwrap()
+            .joint_stiffness
             .clone();
         assert!(same_bits(
             &kj,
-            &solver::solve(&p, method).unwrap().joint_stiffness
+            &solver::solve(&p, &arms.view(), method)
+                .unwrap()
+                .joint_stiffness
         ));
+    }
+}
+
+#[test]
+fn a_reserved_workspace_keeps_its_storage() {
+    // Workspace::with_capacity sizes every buffer for the largest problem: solving
+    // problems of several sizes below it never moves K_j's storage (an allocation would).
+    let mut rng = Rng::new(9);
+    let cases: Vec<(Arms, Problem)> = (0..4)
+        .map(|extra| random_problem(&mut rng, true, 9, extra % 3, extra % 2 == 0))
+        .collect();
+    let rows = cases.iter().map(|(a, _)| a.r()).max().unwrap();
+    let mut ws = Workspace::with_capacity(9, 6, rows);
+    let mut pointer = None;
+    for (arms, p) in &cases {
+        for method in Method::ALL {
+            let fit = solver::joint_stiffness_with(p, &arms.view(), method, &mut ws).unwrap();
+            let now = fit.joint_stiffness.as_ptr();
+            assert_eq!(*pointer.get_or_insert(now), now, "{method}");
+        }
     }
 }

@@ -22,7 +22,7 @@ fn paper_jacobians(arms: &Arms) -> (DMatrix<f64>, DMatrix<f64>) {
 
 /// `D = K* - J_o^T K_o J_o`.
 fn arm_target(p: &Problem, k_star: &DMatrix<f64>, jo: &DMatrix<f64>) -> DMatrix<f64> {
-    k_star - jo.transpose() * p.object_stiffness.as_ref().unwrap() * jo
+    k_star - jo.transpose() * p.object_stiffness().unwrap() * jo
 }
 
 /// Eq. (26) at an arbitrary `K_j`.
@@ -33,8 +33,8 @@ fn residual(
     jo: &DMatrix<f64>,
     kj: &DMatrix<f64>,
 ) -> f64 {
-    let w = DMatrix::from_diagonal(&p.weights);
-    let k = jj.transpose() * kj * jj + jo.transpose() * p.object_stiffness.as_ref().unwrap() * jo;
+    let w = DMatrix::from_diagonal(p.weights());
+    let k = jj.transpose() * kj * jj + jo.transpose() * p.object_stiffness().unwrap() * jo;
     (&w * (k_star - k) * &w).norm()
 }
 
@@ -82,7 +82,7 @@ proptest! {
         prop_assume!(common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
-        let s = solver::paper(&p, &mut Workspace::new()).unwrap();
+        let s = solver::paper(&p, &arms.view(), &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
         // J_j itself can be ill-conditioned when A and J_1 are not (the fit then amplifies
         // rounding by cond(J_j)^2): compare routes only where that stays small.
@@ -95,7 +95,7 @@ proptest! {
         // and the model reproduces K*, G = 0.
         let k_scale = s.target_stiffness.norm();
         prop_assert!((&s.model_stiffness - &s.target_stiffness).norm() <= 1e-7 * k_scale);
-        prop_assert!(s.residual <= 1e-7 * k_scale * p.weights.amax().powi(2));
+        prop_assert!(s.residual <= 1e-7 * k_scale * p.weights().amax().powi(2));
     }
 
     #[test]
@@ -106,7 +106,7 @@ proptest! {
         prop_assume!(common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
-        let s = solver::paper(&p, &mut Workspace::new()).unwrap();
+        let s = solver::paper(&p, &arms.view(), &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
         // J_j itself can be ill-conditioned when A and J_1 are not (the fit then amplifies
         // rounding by cond(J_j)^2): compare routes only where that stays small.
@@ -114,12 +114,12 @@ proptest! {
         let d = arm_target(&p, &s.target_stiffness, &jo);
         let (t, u) = solver::full_rank_factorization(&jj, TOL);
         prop_assert_eq!(t.ncols(), s.rank);
-        let k_tu = solver::fit_factored(&t, &u, &p.weights, &d, TOL).unwrap();
+        let k_tu = solver::fit_factored(&t, &u, p.weights(), &d, TOL).unwrap();
         // Another factorisation: (T S)(S^-1 U), S random, well conditioned.
         let rank = t.ncols();
         let sm = DMatrix::from_fn(rank, rank, |i, j| rng.uniform(-0.5, 0.5) + if i == j { 2.0 } else { 0.0 });
         let s_inv = sm.clone().try_inverse().unwrap();
-        let k_other = solver::fit_factored(&(&t * &sm), &(s_inv * &u), &p.weights, &d, TOL).unwrap();
+        let k_other = solver::fit_factored(&(&t * &sm), &(s_inv * &u), p.weights(), &d, TOL).unwrap();
         let scale = k_tu.norm().max(1.0);
         prop_assert!((&k_tu - &k_other).norm() <= 1e-6 * scale, "{} vs {}", k_tu, k_other);
         prop_assert!((&k_tu - &s.joint_stiffness).norm() <= 1e-6 * scale);
@@ -133,7 +133,7 @@ proptest! {
         prop_assume!(common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
-        let s = solver::paper(&p, &mut Workspace::new()).unwrap();
+        let s = solver::paper(&p, &arms.view(), &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
         // J_j itself can be ill-conditioned when A and J_1 are not (the fit then amplifies
         // rounding by cond(J_j)^2): compare routes only where that stays small.
@@ -141,8 +141,8 @@ proptest! {
         let g = residual(&p, &s.target_stiffness, &jj, &jo, &s.joint_stiffness);
         // G is a difference of stiffnesses of the size of K* and of the object term
         // J_o^T K_o J_o (which can dwarf K*): rounding is relative to those.
-        let w = DMatrix::from_diagonal(&p.weights);
-        let object_term = jo.transpose() * p.object_stiffness.as_ref().unwrap() * &jo;
+        let w = DMatrix::from_diagonal(p.weights());
+        let object_term = jo.transpose() * p.object_stiffness().unwrap() * &jo;
         // 1e-7: J_j comes from pseudo-inverses of matrices conditioned up to 1e4.
         let slack = 1e-7 * ((&w * &s.target_stiffness * &w).norm() + (&w * object_term * &w).norm() + g);
         prop_assert!((g - s.residual).abs() <= slack, "{} vs {}", g, s.residual);
@@ -170,9 +170,9 @@ proptest! {
         prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l && common::well_conditioned(&arms));
         let targets = common::random_targets(&mut rng, &arms, true);
         let p = common::problem(&arms, &targets);
-        let s = solver::paper(&p, &mut Workspace::new()).unwrap();
+        let s = solver::paper(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert!(s.realizable);
-        let k_o = p.object_stiffness.as_ref().unwrap();
+        let k_o = p.object_stiffness().unwrap();
         let expected = arms.jm.transpose() * (&s.target_stiffness - k_o) * &arms.jm;
         prop_assert!((&s.joint_stiffness - &expected).norm() <= 1e-7 * expected.norm());
         // The closed chain then shows C* exactly (METHOD.md sec. 5).
@@ -186,8 +186,8 @@ proptest! {
         let arms = random_arms(&mut rng, spatial, n, extra, true);
         let targets = common::random_targets(&mut rng, &arms, false);
         let p = common::problem(&arms, &targets);
-        let paper = solver::solve(&p, Method::Paper).unwrap();
-        let free = solver::solve(&p, Method::FreeEnd).unwrap();
+        let paper = solver::solve(&p, &arms.view(), Method::Paper).unwrap();
+        let free = solver::solve(&p, &arms.view(), Method::FreeEnd).unwrap();
         prop_assert_eq!(paper.method, Method::Paper);
         prop_assert_eq!(paper.rank, free.rank);
         prop_assert!((&paper.joint_stiffness - &free.joint_stiffness).norm() <= 1e-12 * free.joint_stiffness.norm());
@@ -210,7 +210,7 @@ fn paper_contact_moves_by_c_star_f() {
     // +1 cm in x and -5 cm in y.
     let arms = common::paper_arm(&[]);
     let p = common::problem(&arms, &paper_targets(true));
-    let s = solver::solve(&p, Method::Paper).unwrap();
+    let s = solver::solve(&p, &arms.view(), Method::Paper).unwrap();
     assert!(s.realizable && s.evaluation.bounded && s.evaluation.stable);
     let f = DVector::from_row_slice(&[10.0, -10.0, 0.0]);
     let dx = s.evaluation.true_compliance.unwrap() * f;
@@ -245,7 +245,7 @@ fn paper_multi_point_model_is_exact_but_the_chain_is_not() {
     targets.target_compliance = c;
     targets.weights = DVector::from_element(6, 1.0);
     let p = common::problem(&arms, &targets);
-    let paper = solver::solve(&p, Method::Paper).unwrap();
+    let paper = solver::solve(&p, &arms.view(), Method::Paper).unwrap();
     assert!(paper.realizable);
     assert_relative_eq!(
         paper.model_stiffness,
@@ -258,7 +258,7 @@ fn paper_multi_point_model_is_exact_but_the_chain_is_not() {
         paper_error > 1e-3,
         "paper's true compliance error {paper_error}"
     );
-    let exact = solver::solve(&p, Method::Exact).unwrap();
+    let exact = solver::solve(&p, &arms.view(), Method::Exact).unwrap();
     assert!(exact.realizable && exact.evaluation.stable);
     assert!(exact.evaluation.compliance_error.unwrap() < 1e-9);
 }

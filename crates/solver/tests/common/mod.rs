@@ -8,7 +8,7 @@
 use std::ops::Range;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Unit, Vector3};
-use solver::{Options, Problem};
+use solver::{Options, Problem, Target};
 
 /// A small deterministic generator (SplitMix64), so a proptest seed fixes a whole problem.
 #[derive(Debug, Clone)]
@@ -101,6 +101,15 @@ pub struct Arms {
 }
 
 impl Arms {
+    /// The solver's borrowed view.
+    pub fn view(&self) -> solver::Arms<'_> {
+        solver::Arms {
+            j0: &self.j0,
+            j1: &self.j1,
+            a: &self.a,
+            jm: &self.jm,
+        }
+    }
     pub fn r(&self) -> usize {
         self.a.nrows()
     }
@@ -374,17 +383,33 @@ pub fn random_targets(rng: &mut Rng, arms: &Arms, object: bool) -> Targets {
 }
 
 pub fn problem(arms: &Arms, targets: &Targets) -> Problem {
+    problem_with(arms, targets, Options::default())
+}
+
+/// The problem of `targets` for `arms` (C* split into the points' blocks).
+pub fn problem_with(arms: &Arms, targets: &Targets, options: Options) -> Problem {
+    let points: Vec<Target> = arms
+        .point_rows
+        .iter()
+        .map(|rows| {
+            let k = rows.len();
+            Target::new(
+                targets
+                    .target_compliance
+                    .view((rows.start, rows.start), (k, k))
+                    .into_owned(),
+                targets.weights.rows(rows.start, k).into_owned(),
+            )
+            .expect("the helper builds valid targets")
+        })
+        .collect();
     Problem::new(
-        arms.j0.clone(),
-        arms.j1.clone(),
-        arms.a.clone(),
-        arms.jm.clone(),
-        targets.object_stiffness.clone(),
-        targets.target_compliance.clone(),
-        targets.weights.clone(),
-        arms.contact_rows(),
-        arms.contact_task_rows.clone(),
-        Options::default(),
+        arms.m,
+        arms.l,
+        &points,
+        &arms.contact_task_rows,
+        targets.object_stiffness.as_ref(),
+        options,
     )
     .expect("the helper builds valid problems")
 }
