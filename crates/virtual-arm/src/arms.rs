@@ -2,13 +2,15 @@
 
 use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Vector3};
 
-use kinematics::{Chain, Frame, Poses, jacobian_into, segment_twist};
+use kinematics::{Chain, Frame, Poses, TaskSpace, jacobian_into, segment_twist};
 
 use crate::error::Error;
-use crate::point::Points;
+use crate::point::{PointFrame, target_rows};
 
-/// The stacked virtual-arm Jacobians of one configuration, sized once by
-/// [`VirtualArms::new`] and refilled by [`compute_virtual_arms`] without allocating.
+/// The stacked virtual-arm Jacobians of one configuration, refilled by
+/// [`compute_virtual_arms`]; their storage is kept, so once they have held the largest
+/// point set of a control loop ([`VirtualArms::with_capacity`]) no call allocates, however
+/// the number of points changes.
 ///
 /// With r the targeted rows over all points, m joints and l the task dimension:
 /// `j0`, `j1` are r × (m + l) (eq. 13), `a` is r × m (the points' own Jacobians in their
@@ -29,17 +31,28 @@ pub struct VirtualArms {
 }
 
 impl VirtualArms {
-    /// Matrices sized for `points` on `chain`.
-    pub fn new(chain: &Chain, points: &Points) -> Self {
-        let (m, l, r) = (chain.nq(), points.space.dim(), points.target_rows());
+    /// Matrices for `chain` in `space` with room for up to `rows` target rows.
+    pub fn with_capacity(chain: &Chain, space: TaskSpace, rows: usize) -> Self {
+        let (m, l) = (chain.nq(), space.dim());
+        let room = |cols: usize| DMatrix::from_vec(0, 0, Vec::with_capacity(rows * cols));
         VirtualArms {
-            j0: DMatrix::zeros(r, m + l),
-            j1: DMatrix::zeros(r, m + l),
-            a: DMatrix::zeros(r, m),
+            j0: room(m + l),
+            j1: room(m + l),
+            a: room(m),
             jm: DMatrix::zeros(l, m),
             scratch: Matrix6xX::zeros(m),
         }
     }
+}
+
+/// Gives `m` the shape `rows x cols` filled with zeros, reusing its storage.
+fn zeros(m: &mut DMatrix<f64>, rows: usize, cols: usize) {
+    if m.shape() != (rows, cols) {
+        let mut storage: Vec<f64> = std::mem::take(m).data.into();
+        storage.resize(rows * cols, 0.0);
+        *m = DMatrix::from_vec(rows, cols, storage);
+    }
+    m.fill(0.0);
 }
 
 /// `blockdiag(R, R)` for a 3 × 3 rotation.
@@ -60,8 +73,8 @@ fn displacement_transport(p_minus_c: &Vector3<f64>) -> Matrix6<f64> {
     ad
 }
 
-/// Fills the virtual arms of every point at the configuration of `poses`
-/// (METHOD.md section 2):
+/// Fills the virtual arms of `points` (in stacking order, the contact last) at the
+/// configuration of `poses` (METHOD.md section 2), for the task space `space`:
 ///
 /// - `J_Vh0 = [R_h^T (x_j for the joints that move h's link) | 0]`,
 /// - `J_Vh1 = [R_h^T (−x_j for the joints between h's link and the tip) | R_h^T Ad(c→p) R_c]`,
@@ -72,30 +85,39 @@ fn displacement_transport(p_minus_c: &Vector3<f64>) -> Matrix6<f64> {
 /// A joint of h's own link counts as proximal. For a point on a branch off the path to
 /// the tip, the joints moving it but not the tip enter `J_Vh1` with a plus sign, which
 /// keeps `J_Vh0 dθ_o = J_Vh1 dθ_o` exactly when the closed chain stays closed.
-/// Also fills `A` (the points' Jacobians in their frames) and `J_m`.
+/// Also fills `A` (the points' Jacobians in their frames) and `J_m`, and shapes the outputs
+/// to the points' r target rows.
 ///
 /// # Errors
-/// [`Error::Kinematics`] when a point's link is not on the chain.
+/// [`Error::NoPoints`] for an empty list, [`Error::Kinematics`] when a point's link is not
+/// on the chain or `poses` come from another chain.
 pub fn compute_virtual_arms(
     chain: &Chain,
     poses: &Poses,
-    points: &Points,
+    space: TaskSpace,
+    points: &[PointFrame],
     out: &mut VirtualArms,
 ) -> Result<(), Error> {
     let m = chain.nq();
-    let task_rows = points.space.rows();
-    let contact = &points.contact;
+    let l = space.dim();
+    let task_rows = space.rows();
+    let contact = points.last().ok_or(Error::NoPoints)?;
+    let kin = |source| Error::Kinematics {
+        source: Box::new(source),
+    };
     let pose_c = poses.point(&contact.point);
     let r_c = block_rotation(contact.rotation.matrix());
-    let tip_segment = chain
-        .link(contact.point.link)
-        .map_err(|source| Error::Kinematics {
-            point: contact.name.clone(),
-            source: Box::new(source),
-        })?
-        .segment;
-    out.j0.fill(0.0);
-    out.j1.fill(0.0);
+    let tip_segment = chain.link(contact.point.link).map_err(kin)?.segment;
+    let r = target_rows(points);
+    zeros(&mut out.j0, r, m + l);
+    zeros(&mut out.j1, r, m + l);
+    zeros(&mut out.a, r, m);
+    if out.jm.shape() != (l, m) {
+        out.jm = DMatrix::zeros(l, m);
+    }
+    if out.scratch.ncols() != m {
+        out.scratch = Matrix6xX::zeros(m);
+    }
 
     // The full contact Jacobian in the task frame.
     jacobian_into(
@@ -105,10 +127,7 @@ pub fn compute_virtual_arms(
         Frame::Oriented(contact.rotation),
         &mut out.scratch,
     )
-    .map_err(|source| Error::Kinematics {
-        point: contact.name.clone(),
-        source: Box::new(source),
-    })?;
+    .map_err(kin)?;
     for (i, &row) in task_rows.iter().enumerate() {
         for c in 0..m {
             out.jm[(i, c)] = out.scratch[(row, c)];
@@ -116,12 +135,8 @@ pub fn compute_virtual_arms(
     }
 
     let mut start = 0;
-    for p in points.iter() {
-        let err = |source| Error::Kinematics {
-            point: p.name.clone(),
-            source: Box::new(source),
-        };
-        let link = chain.link(p.point.link).map_err(err)?;
+    for p in points {
+        let link = chain.link(p.point.link).map_err(kin)?;
         let point_world = poses.point(&p.point);
         let rt = p.rotation.matrix().transpose();
         let rt6 = block_rotation(&rt);
@@ -134,11 +149,11 @@ pub fn compute_virtual_arms(
             Frame::Oriented(p.rotation),
             &mut out.scratch,
         )
-        .map_err(err)?;
+        .map_err(kin)?;
         // Object part of J_Vh1: R_h^T Ad(c -> p) R_c.
         let object = rt6 * displacement_transport(&(point_world - pose_c)) * r_c;
 
-        for (k, &frame_row) in p.rows.iter().enumerate() {
+        for (k, frame_row) in p.rows.iter().enumerate() {
             let row = start + k;
             let six_row = task_rows[frame_row];
             for c in 0..m {
@@ -161,7 +176,7 @@ pub fn compute_virtual_arms(
             }
             let sign = f64::from(sign);
             let twist = rt6 * segment_twist(chain, poses, s, &point_world);
-            for (k, &frame_row) in p.rows.iter().enumerate() {
+            for (k, frame_row) in p.rows.iter().enumerate() {
                 out.j1[(start + k, seg.variable)] +=
                     sign * seg.multiplier * twist[task_rows[frame_row]];
             }

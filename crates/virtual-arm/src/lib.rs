@@ -6,4 +6,4 @@ pub mod point;
 
 pub use arms::{VirtualArms, compute_virtual_arms};
 pub use error::Error;
-pub use point::{Points, VirtualPoint};
+pub use point::{PointFrame, Rows, row_blocks, target_rows};

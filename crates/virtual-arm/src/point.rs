@@ -1,6 +1,7 @@
-//! Virtual end-points and the contact point (METHOD.md section 2).
+//! Where a point is and which of its rows are targeted (METHOD.md section 2): what the
+//! virtual arms need of a point, nothing of its target.
 
-use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+use nalgebra::{Rotation3, Vector3};
 
 use kinematics::{Chain, LinkPoint, TaskSpace};
 
@@ -10,178 +11,133 @@ use crate::error::Error;
 /// may tilt by at most this much (components of unit vectors).
 const PLANAR_FRAME_TOLERANCE: f64 = 1e-9;
 
-/// A point on a link that should show a target compliance in its own frame.
-#[derive(Debug, Clone)]
-pub struct VirtualPoint {
-    /// Name (the contact is named `contact`).
-    pub name: String,
-    /// Where it is: a link of the chain and an offset in the link's frame \[m\].
-    pub point: LinkPoint,
-    /// Orientation of the point's frame relative to the base (`R_h`).
-    pub rotation: Rotation3<f64>,
-    /// Which rows of the point frame (of the task dimension l) are targeted.
-    pub rows: Vec<usize>,
-    /// Target compliance over those rows (`C*_h`, rows × rows) \[m/N, rad/(N m)\].
-    pub compliance: DMatrix<f64>,
-    /// Weights over those rows (the diagonal of `W`) \[-\].
-    pub weight: DVector<f64>,
+/// The rows of a point's frame (of the task space's l rows) that carry a target, in the
+/// order the target lists them: distinct, at least one, each below l (at most 6). `Copy`,
+/// so a control loop can rebuild its point list every tick without allocating.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rows {
+    rows: [u8; 6],
+    len: u8,
 }
 
-impl VirtualPoint {
-    /// A point on `link` (by name) at `offset` in the link frame, with the frame
-    /// orientation `rotation`, targeting all l rows with `compliance` (diagonal given as
-    /// l values) and unit weights.
+impl Rows {
+    /// Every row of a task space of dimension `l`, in order.
+    pub fn all(space: TaskSpace) -> Rows {
+        let l = space.dim();
+        let mut rows = [0; 6];
+        for (i, r) in rows.iter_mut().enumerate().take(l) {
+            *r = i as u8;
+        }
+        Rows {
+            rows,
+            len: l as u8,
+        }
+    }
+
+    /// The rows given, checked against the task space.
     ///
     /// # Errors
-    /// [`Error::Kinematics`] when the chain does not carry the link.
-    pub fn on_link(
-        chain: &Chain,
-        name: &str,
-        link: &str,
-        offset: Vector3<f64>,
-        rotation: Rotation3<f64>,
-        compliance_diagonal: &[f64],
-    ) -> Result<Self, Error> {
-        let link = chain.link_id(link).map_err(|source| Error::Kinematics {
-            point: name.to_owned(),
-            source: Box::new(source),
-        })?;
-        let n = compliance_diagonal.len();
-        Ok(VirtualPoint {
-            name: name.to_owned(),
-            point: LinkPoint::new(link, offset),
-            rotation,
-            rows: (0..n).collect(),
-            compliance: DMatrix::from_diagonal(&DVector::from_column_slice(compliance_diagonal)),
-            weight: DVector::from_element(n, 1.0),
+    /// [`Error::NoRows`] for none, [`Error::Rows`] for a repeated row or one not below the
+    /// task dimension.
+    pub fn new(rows: &[usize], space: TaskSpace) -> Result<Rows, Error> {
+        let l = space.dim();
+        if rows.is_empty() {
+            return Err(Error::NoRows);
+        }
+        let distinct = rows.iter().enumerate().all(|(i, r)| !rows[..i].contains(r));
+        if !distinct || rows.iter().any(|&r| r >= l) {
+            return Err(Error::Rows {
+                rows: rows.to_vec(),
+                dim: l,
+            });
+        }
+        let mut out = [0; 6];
+        for (o, &r) in out.iter_mut().zip(rows) {
+            *o = r as u8;
+        }
+        Ok(Rows {
+            rows: out,
+            len: rows.len() as u8,
         })
+    }
+
+    /// How many rows.
+    pub fn len(&self) -> usize {
+        usize::from(self.len)
+    }
+
+    /// Always false: a point targets at least one row.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The rows, in order.
+    pub fn iter(&self) -> impl Iterator<Item = usize> + '_ {
+        self.rows[..self.len()].iter().map(|&r| usize::from(r))
+    }
+
+    /// The `k`-th targeted row.
+    pub fn get(&self, k: usize) -> usize {
+        usize::from(self.rows[..self.len()][k])
+    }
+
+    /// The rows as a vector (for reports).
+    pub fn to_vec(&self) -> Vec<usize> {
+        self.iter().collect()
     }
 }
 
-/// The points of one problem: the virtual end-points in file order, then the contact.
-#[derive(Debug, Clone)]
-pub struct Points {
-    /// Planar (l = 3) or spatial (l = 6).
-    pub space: TaskSpace,
-    /// Virtual end-points h = 1 .. n-1.
-    pub virtual_points: Vec<VirtualPoint>,
-    /// The contact point (h = n): the chain's tip point, its frame is the task frame.
-    pub contact: VirtualPoint,
+/// A point whose displacement the virtual arms describe: a point fixed on a link of the
+/// chain, the orientation of its frame relative to the base (`R_h`; a displacement is
+/// expressed in these axes), and the rows of that frame that are targeted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointFrame {
+    /// A link of the chain and an offset in the link's frame \[m\].
+    pub point: LinkPoint,
+    /// `R_h`, relative to the base.
+    pub rotation: Rotation3<f64>,
+    /// The targeted rows of the point's frame.
+    pub rows: Rows,
 }
 
-impl Points {
-    /// Checks the points against the chain: links carried, rows distinct and below l,
-    /// compliance and weight sized to the rows, planar frames rotating only about z,
-    /// distinct names.
+impl PointFrame {
+    /// Checks the point against the chain and the task space: the chain carries its link,
+    /// and a planar frame rotates only about z.
     ///
     /// # Errors
-    /// The first rule broken, naming the point.
-    pub fn validate(&self, chain: &Chain) -> Result<(), Error> {
-        let l = self.space.dim();
-        let mut names: Vec<&str> = Vec::new();
-        for p in self.iter() {
-            if names.contains(&p.name.as_str()) {
-                return Err(Error::DuplicateName {
-                    point: p.name.clone(),
-                });
-            }
-            names.push(&p.name);
-            chain
-                .link(p.point.link)
-                .map_err(|source| Error::Kinematics {
-                    point: p.name.clone(),
-                    source: Box::new(source),
-                })?;
-            if p.rows.is_empty() {
-                return Err(Error::NoRows {
-                    point: p.name.clone(),
-                });
-            }
-            let distinct = p
-                .rows
-                .iter()
-                .enumerate()
-                .all(|(i, r)| !p.rows[..i].contains(r));
-            if !distinct || p.rows.iter().any(|&r| r >= l) {
-                return Err(Error::Rows {
-                    point: p.name.clone(),
-                    rows: p.rows.clone(),
-                    dim: l,
-                });
-            }
-            let k = p.rows.len();
-            if p.compliance.shape() != (k, k) {
-                return Err(Error::Dimension {
-                    point: p.name.clone(),
-                    what: "compliance",
-                    expected: k,
-                    got: p.compliance.nrows(),
-                });
-            }
-            if p.weight.len() != k {
-                return Err(Error::Dimension {
-                    point: p.name.clone(),
-                    what: "weight",
-                    expected: k,
-                    got: p.weight.len(),
-                });
-            }
-            if self.space == TaskSpace::Planar {
-                let z = p.rotation * Vector3::z();
-                if (z.z - 1.0).abs() > PLANAR_FRAME_TOLERANCE {
-                    return Err(Error::NotPlanarFrame {
-                        point: p.name.clone(),
-                    });
-                }
+    /// [`Error::Kinematics`] when the chain does not carry the link,
+    /// [`Error::NotPlanarFrame`].
+    pub fn validate(&self, chain: &Chain, space: TaskSpace) -> Result<(), Error> {
+        chain.link(self.point.link).map_err(|source| Error::Kinematics {
+            source: Box::new(source),
+        })?;
+        if self.rows.iter().any(|r| r >= space.dim()) {
+            return Err(Error::Rows {
+                rows: self.rows.to_vec(),
+                dim: space.dim(),
+            });
+        }
+        if space == TaskSpace::Planar {
+            let z = self.rotation * Vector3::z();
+            if (z.z - 1.0).abs() > PLANAR_FRAME_TOLERANCE {
+                return Err(Error::NotPlanarFrame);
             }
         }
         Ok(())
     }
+}
 
-    /// All points in stacking order: the virtual end-points, then the contact.
-    pub fn iter(&self) -> impl Iterator<Item = &VirtualPoint> {
-        self.virtual_points
-            .iter()
-            .chain(std::iter::once(&self.contact))
-    }
+/// Row range of each point in the stacked matrices, in stacking order.
+pub fn row_blocks(points: &[PointFrame]) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+    let mut start = 0;
+    points.iter().map(move |p| {
+        let r = start..start + p.rows.len();
+        start = r.end;
+        r
+    })
+}
 
-    /// Number of points n (contact included).
-    pub fn len(&self) -> usize {
-        self.virtual_points.len() + 1
-    }
-
-    /// Always false: there is at least the contact.
-    pub fn is_empty(&self) -> bool {
-        false
-    }
-
-    /// Total targeted rows r.
-    pub fn target_rows(&self) -> usize {
-        self.iter().map(|p| p.rows.len()).sum()
-    }
-
-    /// Row range of each point in the stacked matrices, in stacking order.
-    pub fn row_blocks(&self) -> Vec<std::ops::Range<usize>> {
-        let mut start = 0;
-        self.iter()
-            .map(|p| {
-                let r = start..start + p.rows.len();
-                start = r.end;
-                r
-            })
-            .collect()
-    }
-
-    /// The block-diagonal target compliance `C*` (r × r) and the weights (r).
-    pub fn targets(&self) -> (DMatrix<f64>, DVector<f64>) {
-        let r = self.target_rows();
-        let mut c = DMatrix::zeros(r, r);
-        let mut w = DVector::zeros(r);
-        for (p, block) in self.iter().zip(self.row_blocks()) {
-            c.view_mut((block.start, block.start), (block.len(), block.len()))
-                .copy_from(&p.compliance);
-            w.rows_mut(block.start, block.len()).copy_from(&p.weight);
-        }
-        (c, w)
-    }
+/// Total targeted rows r of `points`.
+pub fn target_rows(points: &[PointFrame]) -> usize {
+    points.iter().map(|p| p.rows.len()).sum()
 }

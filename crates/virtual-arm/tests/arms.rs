@@ -3,10 +3,10 @@
 //! (`do = J_m dθ`), and the contact's arms are `[J_m | 0]`, `[0 | I]` (eqs. 9, 10).
 
 use approx::assert_relative_eq;
-use kinematics::{Chain, Data, LoadOptions, Robot, TaskSpace, fk};
+use kinematics::{Chain, Data, LinkPoint, LoadOptions, Robot, TaskSpace, fk};
 use nalgebra::{DVector, Rotation3, Vector3};
 use proptest::prelude::*;
-use virtual_arm::{Points, VirtualArms, VirtualPoint, compute_virtual_arms};
+use virtual_arm::{PointFrame, Rows, VirtualArms, compute_virtual_arms, row_blocks};
 
 fn robot(name: &str) -> Robot {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -17,34 +17,31 @@ fn robot(name: &str) -> Robot {
 
 fn point(
     chain: &Chain,
-    name: &str,
+    space: TaskSpace,
     link: &str,
     offset: [f64; 3],
     rot: Rotation3<f64>,
     rows: Vec<usize>,
-) -> VirtualPoint {
-    let mut p = VirtualPoint::on_link(
-        chain,
-        name,
-        link,
-        Vector3::from(offset),
-        rot,
-        &vec![0.01; rows.len()],
-    )
-    .expect("link on chain");
-    p.rows = rows;
-    p
+) -> PointFrame {
+    PointFrame {
+        point: LinkPoint::new(chain.link_id(link).expect("link on chain"), Vector3::from(offset)),
+        rotation: rot,
+        rows: Rows::new(&rows, space).expect("valid rows"),
+    }
 }
 
 /// Checks closure consistency and the contact blocks for random dθ.
-fn check(chain: &Chain, points: &Points, q: &[f64], dtheta: &[f64]) {
-    points.validate(chain).unwrap();
+fn check(chain: &Chain, space: TaskSpace, points: &[PointFrame], q: &[f64], dtheta: &[f64]) {
+    for p in points {
+        p.validate(chain, space).unwrap();
+    }
     let mut data = Data::new(chain);
     let poses = fk(chain, &mut data, q).unwrap();
-    let mut arms = VirtualArms::new(chain, points);
-    compute_virtual_arms(chain, poses, points, &mut arms).unwrap();
+    // Sized for one row only: the call reshapes it.
+    let mut arms = VirtualArms::with_capacity(chain, space, 1);
+    compute_virtual_arms(chain, poses, space, points, &mut arms).unwrap();
     let m = chain.nq();
-    let l = points.space.dim();
+    let l = space.dim();
     let dt = DVector::from_column_slice(dtheta);
     let d_o = &arms.jm * &dt;
     let mut dto = DVector::zeros(m + l);
@@ -63,14 +60,15 @@ fn check(chain: &Chain, points: &Points, q: &[f64], dtheta: &[f64]) {
     }
     // A equals J_0's manipulator part; the contact's rows of J_1 are [0 | I] on its rows.
     assert_relative_eq!(arms.a, arms.j0.columns(0, m).into_owned(), epsilon = 0.0);
-    let blocks = points.row_blocks();
+    let blocks: Vec<_> = row_blocks(points).collect();
     let contact_block = blocks.last().unwrap();
+    let contact = points.last().unwrap();
     for (k, row) in contact_block.clone().enumerate() {
         for c in 0..m {
             assert!(arms.j1[(row, c)].abs() < 1e-12);
         }
         for c in 0..l {
-            let expected = if c == points.contact.rows[k] {
+            let expected = if c == contact.rows.get(k) {
                 1.0
             } else {
                 0.0
@@ -95,10 +93,10 @@ proptest! {
                                 link in 1usize..=8) {
         let robot = robot("planar8.urdf");
         let chain = robot.chain("base_link", "link8").unwrap();
-        let contact = point(&chain, "contact", "link8", [0.2, 0.0, 0.0], Rotation3::from_euler_angles(0.0, 0.0, task_yaw), vec![0, 1, 2]);
-        let mid = point(&chain, "mid", &format!("link{link}"), [0.1, 0.0, 0.0], Rotation3::from_euler_angles(0.0, 0.0, yaw), vec![0, 2]);
-        let points = Points { space: TaskSpace::Planar, virtual_points: vec![mid], contact };
-        check(&chain, &points, &q, &dt);
+        let space = TaskSpace::Planar;
+        let contact = point(&chain, space, "link8", [0.2, 0.0, 0.0], Rotation3::from_euler_angles(0.0, 0.0, task_yaw), vec![0, 1, 2]);
+        let mid = point(&chain, space, &format!("link{link}"), [0.1, 0.0, 0.0], Rotation3::from_euler_angles(0.0, 0.0, yaw), vec![0, 2]);
+        check(&chain, space, &[mid, contact], &q, &dt);
     }
 
     #[test]
@@ -108,83 +106,62 @@ proptest! {
         let robot = robot("iiwa14.urdf");
         let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").unwrap();
         let rot = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
-        let contact = point(&chain, "contact", "iiwa_link_ee", [0.0, 0.0, 0.05], rot, (0..6).collect());
-        let elbow = point(&chain, "elbow", "iiwa_link_4", [0.0, 0.05, 0.1], rot.inverse(), vec![0]);
-        let wrist = point(&chain, "wrist", "iiwa_link_6", [0.0, 0.0, 0.0], Rotation3::identity(), vec![1, 3, 5]);
-        let points = Points { space: TaskSpace::Spatial, virtual_points: vec![elbow, wrist], contact };
-        check(&chain, &points, &q, &dt);
+        let space = TaskSpace::Spatial;
+        let contact = point(&chain, space, "iiwa_link_ee", [0.0, 0.0, 0.05], rot, (0..6).collect());
+        let elbow = point(&chain, space, "iiwa_link_4", [0.0, 0.05, 0.1], rot.inverse(), vec![0]);
+        let wrist = point(&chain, space, "iiwa_link_6", [0.0, 0.0, 0.0], Rotation3::identity(), vec![1, 3, 5]);
+        check(&chain, space, &[elbow, wrist, contact], &q, &dt);
     }
 }
 
 #[test]
-fn bad_points_are_named() {
+fn bad_points_are_refused() {
     let robot = robot("planar8.urdf");
     let chain = robot.chain("base_link", "link8").unwrap();
-    let contact = point(
-        &chain,
-        "contact",
-        "link8",
-        [0.2, 0.0, 0.0],
-        Rotation3::identity(),
-        vec![0, 1, 2],
-    );
+    let planar = TaskSpace::Planar;
     let tilted = point(
         &chain,
-        "tilted",
+        planar,
         "link3",
         [0.1, 0.0, 0.0],
         Rotation3::from_euler_angles(0.3, 0.0, 0.0),
         vec![0],
     );
-    let points = Points {
-        space: TaskSpace::Planar,
-        virtual_points: vec![tilted],
-        contact: contact.clone(),
-    };
-    let err = points.validate(&chain).unwrap_err();
-    assert!(matches!(err, virtual_arm::Error::NotPlanarFrame { .. }));
-    assert!(err.to_string().contains("tilted"));
-
-    let bad_rows = point(
-        &chain,
-        "rows",
-        "link3",
-        [0.1, 0.0, 0.0],
-        Rotation3::identity(),
-        vec![0, 3],
-    );
-    let points = Points {
-        space: TaskSpace::Planar,
-        virtual_points: vec![bad_rows],
-        contact: contact.clone(),
-    };
     assert!(matches!(
-        points.validate(&chain).unwrap_err(),
+        tilted.validate(&chain, planar).unwrap_err(),
+        virtual_arm::Error::NotPlanarFrame
+    ));
+    // The same frame is fine in a spatial task space.
+    tilted.validate(&chain, TaskSpace::Spatial).unwrap();
+    assert!(matches!(
+        Rows::new(&[0, 3], planar).unwrap_err(),
         virtual_arm::Error::Rows { .. }
     ));
-
-    let err = VirtualPoint::on_link(
-        &chain,
-        "ghost",
-        "no_such_link",
-        Vector3::zeros(),
-        Rotation3::identity(),
-        &[0.1],
-    )
-    .unwrap_err();
-    assert!(err.to_string().contains("ghost") && err.to_string().contains("no_such_link"));
-
-    let mut dup = contact.clone();
-    dup.rows = vec![0];
-    dup.compliance = nalgebra::DMatrix::from_element(1, 1, 0.01);
-    dup.weight = DVector::from_element(1, 1.0);
-    let points = Points {
-        space: TaskSpace::Planar,
-        virtual_points: vec![dup],
-        contact,
+    assert!(matches!(
+        Rows::new(&[1, 1], planar).unwrap_err(),
+        virtual_arm::Error::Rows { .. }
+    ));
+    assert!(matches!(
+        Rows::new(&[], planar).unwrap_err(),
+        virtual_arm::Error::NoRows
+    ));
+    assert_eq!(Rows::new(&[2, 0], planar).unwrap().to_vec(), [2, 0]);
+    assert_eq!(Rows::all(TaskSpace::Spatial).to_vec(), [0, 1, 2, 3, 4, 5]);
+    // A link of another robot (an id the chain does not carry).
+    let ghost = PointFrame {
+        point: LinkPoint::new(kinematics::LinkId(999), Vector3::zeros()),
+        rotation: Rotation3::identity(),
+        rows: Rows::all(planar),
     };
     assert!(matches!(
-        points.validate(&chain).unwrap_err(),
-        virtual_arm::Error::DuplicateName { .. }
+        ghost.validate(&chain, planar).unwrap_err(),
+        virtual_arm::Error::Kinematics { .. }
+    ));
+    let mut data = Data::new(&chain);
+    let poses = fk(&chain, &mut data, &[0.0; 8]).unwrap();
+    let mut arms = VirtualArms::with_capacity(&chain, planar, 3);
+    assert!(matches!(
+        compute_virtual_arms(&chain, poses, planar, &[], &mut arms).unwrap_err(),
+        virtual_arm::Error::NoPoints
     ));
 }
