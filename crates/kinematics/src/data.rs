@@ -32,6 +32,8 @@ pub struct Poses {
     pub(crate) links: Vec<Isometry3<f64>>,
     /// Joint positions of each segment [rad or m].
     pub(crate) segment_q: Vec<f64>,
+    /// `(sin, cos)` of each segment's joint position (revolute; `(0, 1)` for prismatic).
+    pub(crate) segment_sin_cos: Vec<(f64, f64)>,
 }
 
 impl Poses {
@@ -73,6 +75,18 @@ impl Poses {
     pub fn segment_position(&self, s: usize) -> f64 {
         self.segment_q[s]
     }
+
+    /// `(sin θ, cos θ)` of segment `s`'s joint angle θ (revolute joints; `(0, 1)` for a
+    /// prismatic one): the forward pass computes them anyway, and the dynamics reuse them
+    /// instead of a second pass.
+    pub fn segment_sin_cos(&self, s: usize) -> (f64, f64) {
+        self.segment_sin_cos[s]
+    }
+
+    /// Number of segments the poses hold.
+    pub fn segment_count(&self) -> usize {
+        self.segments.len()
+    }
 }
 
 /// Scratch and results of the kinematics algorithms for one chain: made once with
@@ -90,6 +104,7 @@ impl Data {
                 segments: vec![Isometry3::identity(); chain.segments.len()],
                 links: vec![Isometry3::identity(); chain.links.len()],
                 segment_q: vec![0.0; chain.segments.len()],
+                segment_sin_cos: vec![(0.0, 1.0); chain.segments.len()],
             },
         }
     }

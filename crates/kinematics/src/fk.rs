@@ -41,6 +41,8 @@ pub fn fk<'d>(chain: &Chain, data: &'d mut Data, q: &[f64]) -> Result<&'d Poses>
         let (rotation, translation) = match seg.motion {
             Motion::Revolute => {
                 let (sin, cos) = (0.5 * value).sin_cos();
+                // The full angle's, for the dynamics (double-angle formulas).
+                poses.segment_sin_cos[s] = (2.0 * sin * cos, (cos - sin) * (cos + sin));
                 (c.rotation * cos + c.axis_term * sin, c.translation)
             }
             Motion::Prismatic => (c.rotation, c.translation + c.axis_term.imag() * value),
