@@ -84,7 +84,7 @@ pub enum Error {
         rows: Range<usize>,
     },
     /// A weight is zero, so `W = diag(weights)` is singular.
-    #[error("weight {index} is zero: W must be nonsingular")]
+    #[error("weight {index} is zero: weights must be nonzero (W is nonsingular)")]
     SingularWeight {
         /// Row of the zero weight.
         index: usize,

@@ -32,7 +32,7 @@ pub(crate) fn evaluate_into(
     out: &mut Evaluation,
 ) -> Result<(), Error> {
     let tol = problem.options().rank_tolerance;
-    let (m, r) = (problem.dof(), problem.target_rows());
+    let m = problem.dof();
     let a = arms.a;
     problem.object_joint_stiffness_into(arms.jm, &mut s.object_joint, &mut s.tmp);
     copy_into(&mut out.closed_chain_stiffness, k_j);
@@ -68,68 +68,8 @@ pub(crate) fn evaluate_into(
         .true_compliance
         .take()
         .unwrap_or_else(|| std::mem::take(&mut s.spare_compliance));
-    let (stable, leak) = if symmetric && s.sym.positive_definite {
-        // Full rank: every force is resisted.
-        if full {
-            mul_into(&mut s.tmp, a, &s.sym.inverse);
-            mul_tr_into(&mut c_true, &s.tmp, a);
-            symmetrize(&mut c_true);
-        }
-        (true, 0.0)
-    } else if symmetric {
-        // Range Q_s of the kept eigenvalues: (I - Q_s Q_s^T) A^T, and
-        // A K^+ A^T = (A Q_s) diag(1/lambda) (A Q_s)^T.
-        s.sym.keep(tol);
-        let kept = s.sym.kept.len();
-        reshape(&mut s.aq, r, kept);
-        for (c, &i) in s.sym.kept.iter().enumerate() {
-            let v = s.sym.vectors.column(i);
-            for row in 0..r {
-                s.aq[(row, c)] = (0..m).map(|j| a[(row, j)] * v[j]).sum();
-            }
-        }
-        transpose_into(&mut s.tmp2, a);
-        for (c, &i) in s.sym.kept.iter().enumerate() {
-            for row in 0..r {
-                let f = s.aq[(row, c)];
-                if f != 0.0 {
-                    let col = &mut s.tmp2.as_mut_slice()[row * m..(row + 1) * m];
-                    axpy(col, -f, s.sym.vectors.column(i).as_slice());
-                }
-            }
-        }
-        let leak = norm(&s.tmp2);
-        if full {
-            copy_into(&mut s.aq_scaled, &s.aq);
-            for (c, &i) in s.sym.kept.iter().enumerate() {
-                s.aq_scaled.column_mut(c).unscale_mut(s.sym.values[i]);
-            }
-            mul_tr_into(&mut c_true, &s.aq_scaled, &s.aq);
-            symmetrize(&mut c_true);
-        }
-        (s.sym.is_positive_semidefinite(tol), leak)
-    } else {
-        // A non-symmetric K_theta (only from a caller's K_j: every fit's is symmetric; this
-        // branch allocates): the SVD for its range and pseudo-inverse, the symmetric part
-        // for stability.
-        s.fa.compute_with(k_theta, tol, what, false)?;
-        // T = U_s diag(sigma): T T^+ is the projector on the range.
-        mul_into(&mut s.tmp, &s.fa.t_pinv, &a.transpose());
-        transpose_into(&mut s.tmp2, a);
-        let proj = &s.fa.t * &s.tmp;
-        s.tmp2 -= proj;
-        let leak = norm(&s.tmp2);
-        if full {
-            s.fa.pseudo_inverse_into(&mut s.c_theta_pinv);
-            mul_into(&mut s.tmp, a, &s.c_theta_pinv);
-            mul_tr_into(&mut c_true, &s.tmp, a);
-        }
-        copy_into(&mut s.tmp2, k_theta);
-        symmetrize(&mut s.tmp2);
-        s.sym.compute(&s.tmp2, tol, what)?;
-        (s.sym.is_positive_semidefinite(tol), leak)
-    };
-    let bounded = leak <= BOUNDED_TOLERANCE * norm(a);
+    let (stable, leak) = compliance_into(a, k_theta, symmetric, full, tol, s, &mut c_true)?;
+    let bounded = is_bounded(leak, a);
     out.bounded = bounded;
     out.stable = stable;
     out.compliance_error = None;
@@ -160,4 +100,138 @@ pub(crate) fn evaluate_into(
         out.free_arm_stable = s.sym_j.is_positive_semidefinite(tol);
     }
     Ok(())
+}
+
+/// The boundedness test: `leak = ||(I - K_theta K_theta^+) A^T||_F` against
+/// [`BOUNDED_TOLERANCE`] `* ||A||_F`.
+fn is_bounded(leak: f64, a: &DMatrix<f64>) -> bool {
+    leak <= BOUNDED_TOLERANCE * norm(a)
+}
+
+/// From the decomposition of `K_theta` in `s.sym` (when `symmetric`; otherwise `k_theta`
+/// is decomposed here): `(stable, leak)`, and with `full` `c_true = A K_theta^+ A^T`.
+fn compliance_into(
+    a: &DMatrix<f64>,
+    k_theta: &DMatrix<f64>,
+    symmetric: bool,
+    full: bool,
+    tol: f64,
+    s: &mut Scratch,
+    c_true: &mut DMatrix<f64>,
+) -> Result<(bool, f64), Error> {
+    let (m, r) = (k_theta.nrows(), a.nrows());
+    let what = "closed_chain_stiffness";
+    let result = if symmetric && s.sym.positive_definite {
+        // Full rank: every force is resisted.
+        if full {
+            mul_into(&mut s.tmp, a, &s.sym.inverse);
+            mul_tr_into(c_true, &s.tmp, a);
+            symmetrize(c_true);
+        }
+        (true, 0.0)
+    } else if symmetric {
+        // Range Q_s of the kept eigenvalues: (I - Q_s Q_s^T) A^T, and
+        // A K^+ A^T = (A Q_s) diag(1/lambda) (A Q_s)^T.
+        s.sym.keep(tol);
+        let kept = s.sym.kept.len();
+        reshape(&mut s.aq, r, kept);
+        for (c, &i) in s.sym.kept.iter().enumerate() {
+            let v = s.sym.vectors.column(i);
+            for row in 0..r {
+                s.aq[(row, c)] = (0..m).map(|j| a[(row, j)] * v[j]).sum();
+            }
+        }
+        transpose_into(&mut s.tmp2, a);
+        for (c, &i) in s.sym.kept.iter().enumerate() {
+            for row in 0..r {
+                let f = s.aq[(row, c)];
+                if f != 0.0 {
+                    let col = &mut s.tmp2.as_mut_slice()[row * m..(row + 1) * m];
+                    axpy(col, -f, s.sym.vectors.column(i).as_slice());
+                }
+            }
+        }
+        let leak = norm(&s.tmp2);
+        if full {
+            copy_into(&mut s.aq_scaled, &s.aq);
+            for (c, &i) in s.sym.kept.iter().enumerate() {
+                s.aq_scaled.column_mut(c).unscale_mut(s.sym.values[i]);
+            }
+            mul_tr_into(c_true, &s.aq_scaled, &s.aq);
+            symmetrize(c_true);
+        }
+        (s.sym.is_positive_semidefinite(tol), leak)
+    } else {
+        // A non-symmetric K_theta (only from a caller's K_j: every fit's is symmetric; this
+        // branch allocates): the SVD for its range and pseudo-inverse, the symmetric part
+        // for stability.
+        s.fa.compute_with(k_theta, tol, what, false)?;
+        // T = U_s diag(sigma): T T^+ is the projector on the range.
+        mul_into(&mut s.tmp, &s.fa.t_pinv, &a.transpose());
+        transpose_into(&mut s.tmp2, a);
+        let proj = &s.fa.t * &s.tmp;
+        s.tmp2 -= proj;
+        let leak = norm(&s.tmp2);
+        if full {
+            s.fa.pseudo_inverse_into(&mut s.c_theta_pinv);
+            mul_into(&mut s.tmp, a, &s.c_theta_pinv);
+            mul_tr_into(c_true, &s.tmp, a);
+        }
+        copy_into(&mut s.tmp2, k_theta);
+        symmetrize(&mut s.tmp2);
+        s.sym.compute(&s.tmp2, tol, what)?;
+        (s.sym.is_positive_semidefinite(tol), leak)
+    };
+    Ok(result)
+}
+
+/// The compliance `A K_theta^+ A^T` that points whose Jacobian rows are `A` (k x m) show
+/// on a closed chain of joint stiffness `K_theta` (m x m), or `None` when some row of `A`
+/// is not restrained (the test of [`Evaluation::bounded`] with [`BOUNDED_TOLERANCE`], and
+/// the same rank tolerance): for a plot's compliance ellipses at any point, say.
+///
+/// # Errors
+/// [`Error::Dimension`] when `A` does not have m columns or `K_theta` is not square,
+/// [`Error::NonFinite`], [`Error::NoConvergence`].
+///
+/// # Examples
+/// ```
+/// use nalgebra::DMatrix;
+/// // Two unit springs in series along one axis: compliance 2; a joint without stiffness
+/// // leaves the point free.
+/// let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+/// let c = solver::compliance(&DMatrix::identity(2, 2), &a, 1e-9)?.unwrap();
+/// assert!((c[(0, 0)] - 2.0).abs() < 1e-12);
+/// let soft = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 0.0]);
+/// assert!(solver::compliance(&soft, &a, 1e-9)?.is_none());
+/// # Ok::<(), solver::Error>(())
+/// ```
+pub fn compliance(
+    k_theta: &DMatrix<f64>,
+    a: &DMatrix<f64>,
+    rank_tolerance: f64,
+) -> Result<Option<DMatrix<f64>>, Error> {
+    let m = k_theta.nrows();
+    for (what, axis, got) in [
+        ("closed_chain_stiffness", crate::Axis::Columns, k_theta.ncols()),
+        ("a", crate::Axis::Columns, a.ncols()),
+    ] {
+        if got != m {
+            return Err(Error::Dimension {
+                what,
+                axis,
+                expected: m,
+                got,
+            });
+        }
+    }
+    let mut s = Scratch::default();
+    let symmetric = is_symmetric(k_theta);
+    if symmetric {
+        s.sym
+            .compute(k_theta, rank_tolerance, "closed_chain_stiffness")?;
+    }
+    let mut c = DMatrix::zeros(0, 0);
+    let (_, leak) = compliance_into(a, k_theta, symmetric, true, rank_tolerance, &mut s, &mut c)?;
+    Ok(is_bounded(leak, a).then_some(c))
 }

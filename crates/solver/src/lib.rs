@@ -17,7 +17,7 @@ mod workspace;
 
 pub use active_stiffness::active_stiffness;
 pub use error::{Axis, Error};
-pub use evaluate::BOUNDED_TOLERANCE;
+pub use evaluate::{BOUNDED_TOLERANCE, compliance};
 pub use exact::exact;
 pub use fit::{fit_factored, fit_realizable};
 pub use free_end::free_end;

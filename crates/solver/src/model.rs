@@ -7,7 +7,7 @@ use crate::dense::{congruence_into, reshape, reshape_zeros, tr_congruence_into};
 use crate::evaluate::evaluate_into;
 use crate::linalg::Factors;
 use crate::workspace::{FitInfo, Scratch};
-use crate::{Arms, Error, Problem, Solution, Workspace};
+use crate::{Arms, Error, Method, Problem, Solution, Workspace};
 
 /// `out = M^+` through the columns of `M` that are not exactly zero: with `M = N S^T` (S
 /// selects the nonzero columns, orthonormally) `M^+ = S N^+`, and N has the same singular
@@ -93,10 +93,16 @@ pub(crate) fn paper_map(problem: &Problem, arms: &Arms<'_>, s: &mut Scratch) -> 
 }
 
 /// The map `K_j -> K` a method reports: eq. (25) (`J_j^T K_j J_j + J_o^T K_o J_o`) with an
-/// object; without one `J_j = A^+` and no object term (there `paper` is `free-end`).
-/// Leaves `J_j` in `s.jj` and the object term in `s.object_term`.
-pub(crate) fn model_map(problem: &Problem, arms: &Arms<'_>, s: &mut Scratch) -> Result<(), Error> {
-    if problem.object_stiffness().is_some() {
+/// object; without one, and always for `free-end`, `J_j = A^+` and no object term (without
+/// an object `paper` is `free-end`). Leaves `J_j` in `s.jj` and the object term in
+/// `s.object_term`.
+pub(crate) fn model_map(
+    problem: &Problem,
+    arms: &Arms<'_>,
+    method: Method,
+    s: &mut Scratch,
+) -> Result<(), Error> {
+    if problem.object_stiffness().is_some() && method != Method::FreeEnd {
         return paper_map(problem, arms, s);
     }
     let r = problem.target_rows();
@@ -150,7 +156,7 @@ pub(crate) fn finish(
     s.sym_j.pseudo_inverse_into(&mut joint_compliance, tol);
     let k_j = ws.joint_stiffness.clone();
     // The model's map (the paper's with an object, the free end's without) at K_j.
-    model_map(problem, arms, s)?;
+    model_map(problem, arms, info.method, s)?;
     let mut model_stiffness = DMatrix::zeros(0, 0);
     tr_congruence_into(&mut model_stiffness, &s.jj, &k_j, &mut s.tmp);
     model_stiffness += &s.object_term;

@@ -40,5 +40,9 @@ proptest! {
         let s = solver::free_end(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert_eq!(s.rank, solver::pseudo_inverse(&arms.a, 1e-9).1);
         prop_assert_eq!(s.realizable, s.rank == arms.r());
+        // The free end's own model, even with an object: K = A^{+T} K_j A^+, no object term.
+        let a_pinv = solver::pseudo_inverse(&arms.a, 1e-9).0;
+        let model = a_pinv.transpose() * &s.joint_stiffness * &a_pinv;
+        prop_assert!((&s.model_stiffness - &model).norm() <= 1e-9 * model.norm().max(1.0));
     }
 }
