@@ -4,7 +4,7 @@ use kinematics::Motion;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::crba::crba_unchecked;
-use crate::data::{Data, compute_transforms, project, subspace};
+use crate::data::{Configuration, Data, compute_transforms, project, subspace};
 use crate::error::{Error, Result, check_vector};
 use crate::model::Model;
 use crate::rnea::rnea_unchecked;
@@ -58,7 +58,30 @@ pub fn aba<'d>(
     check_vector("v", v, nv)?;
     check_vector("tau", tau, nv)?;
     check_vector("gravity", gravity.as_slice(), 3)?;
-    aba_unchecked(model, data, q, v, tau, gravity)?;
+    aba_unchecked(model, data, Configuration::Q(q), v, tau, gravity)?;
+    Ok(&data.ddq)
+}
+
+/// [`aba`] at the configuration of `poses` (from [`kinematics::fk`] on the model's chain at
+/// `q`): reuses that forward pass's joint sines and cosines instead of a second one.
+/// Allocates nothing.
+///
+/// # Errors
+/// As [`aba`]; [`Error::Dimension`] when `poses` come from a chain with other segments.
+pub fn aba_at<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    poses: &kinematics::Poses,
+    v: &[f64],
+    tau: &[f64],
+    gravity: &Vector3<f64>,
+) -> Result<&'d DVector<f64>> {
+    let nv = model.nv();
+    crate::data::check_poses(model, poses)?;
+    check_vector("v", v, nv)?;
+    check_vector("tau", tau, nv)?;
+    check_vector("gravity", gravity.as_slice(), 3)?;
+    aba_unchecked(model, data, Configuration::Poses(poses), v, tau, gravity)?;
     Ok(&data.ddq)
 }
 
@@ -66,28 +89,28 @@ pub fn aba<'d>(
 pub(crate) fn aba_unchecked(
     model: &Model,
     data: &mut Data,
-    q: &[f64],
+    config: Configuration<'_>,
     v: &[f64],
     tau: &[f64],
     gravity: &Vector3<f64>,
 ) -> Result<()> {
     if model.one_segment_per_variable {
-        articulated_body(model, data, q, v, tau, gravity)
+        articulated_body(model, data, config, v, tau, gravity)
     } else {
-        crba_cholesky(model, data, q, v, tau, gravity)
+        crba_cholesky(model, data, config, v, tau, gravity)
     }
 }
 
 fn articulated_body(
     model: &Model,
     data: &mut Data,
-    q: &[f64],
+    config: Configuration<'_>,
     v: &[f64],
     tau: &[f64],
     gravity: &Vector3<f64>,
 ) -> Result<()> {
     data.check(model);
-    compute_transforms(model, data, q);
+    compute_transforms(model, data, config);
     let segs = &model.segments;
     // Pass 1, outwards: velocities, velocity-product accelerations c_i, rigid inertias
     // and bias forces pA_i = v ×* I v.
@@ -157,16 +180,16 @@ fn articulated_body(
 fn crba_cholesky(
     model: &Model,
     data: &mut Data,
-    q: &[f64],
+    config: Configuration<'_>,
     v: &[f64],
     tau: &[f64],
     gravity: &Vector3<f64>,
 ) -> Result<()> {
-    rnea_unchecked(model, data, q, Some(v), None, gravity);
+    rnea_unchecked(model, data, config, Some(v), None, gravity);
     for ((out, t), b) in data.ddq.iter_mut().zip(tau).zip(data.tau.iter()) {
         *out = t - b;
     }
-    crba_unchecked(model, data, q);
+    crba_unchecked(model, data, config);
     data.chol.copy_from(&data.mass);
     let tolerance = PIVOT_TOLERANCE * model.inertia_scale;
     if let Err(k) = cholesky_in_place(&mut data.chol, tolerance) {

@@ -3,7 +3,7 @@
 use kinematics::Motion;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
-use crate::data::{Data, compute_poses};
+use crate::data::{Configuration, Data, compute_poses};
 use crate::error::{Result, check_vector};
 use crate::model::Model;
 use crate::spatial::{RigidInertia, Spatial};
@@ -33,7 +33,7 @@ use crate::spatial::{RigidInertia, Spatial};
 /// ```
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     check_vector("q", q, model.nv())?;
-    crba_unchecked(model, data, q);
+    crba_unchecked(model, data, Configuration::Q(q));
     Ok(&data.mass)
 }
 
@@ -41,9 +41,9 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
 /// the base origin once, so composites are plain sums and each entry
 /// `M_ij = S_j · (Ic_i S_i)` is a dot product of base-frame spatial vectors (no
 /// transform in the O(n²) loop).
-pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
+pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, config: Configuration<'_>) {
     data.check(model);
-    compute_poses(model, data, q);
+    compute_poses(model, data, config);
     for (i, seg) in model.segments.iter().enumerate() {
         let pose = &data.pose[i];
         // Moved to the base origin about the centre of mass (cheaper than the general

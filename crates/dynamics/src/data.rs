@@ -1,6 +1,6 @@
 //! Reusable scratch and results of the dynamics algorithms, sized once from a model.
 
-use kinematics::Motion;
+use kinematics::{Motion, Poses};
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::model::{Model, SegmentModel};
@@ -107,14 +107,13 @@ pub(crate) fn project(seg: &SegmentModel, f: &Spatial) -> f64 {
     }
 }
 
-/// The pose of segment `seg` in its parent frame at joint position `value`:
-/// `X_parent_joint * Rz(value)` or `* Tz(value)`.
+/// The pose of segment `seg` in its parent frame at joint position `value` (with
+/// `(sin, cos)` of it for a revolute joint): `X_parent_joint * Rz(value)` or `* Tz(value)`.
 #[inline]
-pub(crate) fn joint_transform(seg: &SegmentModel, value: f64) -> Transform {
+pub(crate) fn joint_transform(seg: &SegmentModel, value: f64, (s, c): (f64, f64)) -> Transform {
     let pj = &seg.pose_parent_joint;
     match seg.motion {
         Motion::Revolute => {
-            let (s, c) = value.sin_cos();
             let (c0, c1) = (pj.rot.column(0), pj.rot.column(1));
             let mut rot = pj.rot;
             rot.set_column(0, &(c0 * c + c1 * s));
@@ -131,16 +130,47 @@ pub(crate) fn joint_transform(seg: &SegmentModel, value: f64) -> Transform {
     }
 }
 
-/// Fills `data.x` at `q` (checked by the caller).
-pub(crate) fn compute_transforms(model: &Model, data: &mut Data, q: &[f64]) {
-    for (i, seg) in model.segments.iter().enumerate() {
-        data.x[i] = joint_transform(seg, seg.multiplier * q[seg.variable] + seg.offset);
+/// Where the joints are: the positions `q`, or the forward pass [`kinematics::fk`] made at
+/// them (whose sines and cosines the dynamics reuse: one forward pass serves both).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Configuration<'a> {
+    /// Joint positions [rad or m] (checked by the caller).
+    Q(&'a [f64]),
+    /// Poses of the model's chain (checked by the caller to have its segments).
+    Poses(&'a Poses),
+}
+
+/// Checks that `poses` were computed for a chain with `model`'s segments.
+pub(crate) fn check_poses(model: &Model, poses: &Poses) -> crate::Result<()> {
+    if poses.segment_count() == model.segments.len() {
+        Ok(())
+    } else {
+        Err(crate::Error::Dimension {
+            what: "poses (segments)",
+            expected: model.segments.len(),
+            got: poses.segment_count(),
+        })
     }
 }
 
-/// Fills `data.x` and `data.pose` (base-frame poses) at `q`.
-pub(crate) fn compute_poses(model: &Model, data: &mut Data, q: &[f64]) {
-    compute_transforms(model, data, q);
+/// Fills `data.x` (each segment's pose in its parent's frame).
+pub(crate) fn compute_transforms(model: &Model, data: &mut Data, config: Configuration<'_>) {
+    for (i, seg) in model.segments.iter().enumerate() {
+        data.x[i] = match config {
+            Configuration::Q(q) => {
+                let value = seg.multiplier * q[seg.variable] + seg.offset;
+                joint_transform(seg, value, value.sin_cos())
+            }
+            Configuration::Poses(p) => {
+                joint_transform(seg, p.segment_position(i), p.segment_sin_cos(i))
+            }
+        };
+    }
+}
+
+/// Fills `data.x` and `data.pose` (base-frame poses).
+pub(crate) fn compute_poses(model: &Model, data: &mut Data, config: Configuration<'_>) {
+    compute_transforms(model, data, config);
     for (i, seg) in model.segments.iter().enumerate() {
         data.pose[i] = match seg.parent {
             Some(p) => data.pose[p].compose(&data.x[i]),

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use crate::data::{Data, compute_poses, subspace};
+use crate::data::{Configuration, Data, compute_poses, subspace};
 use crate::error::{Result, check_vector};
 use crate::model::Model;
 
@@ -55,7 +55,7 @@ pub fn energy(
     check_vector("v", v, nv)?;
     check_vector("gravity", gravity.as_slice(), 3)?;
     data.check(model);
-    compute_poses(model, data, q);
+    compute_poses(model, data, Configuration::Q(q));
     let (mut kinetic, mut first_moment) = (0.0, Vector3::zeros());
     for (i, seg) in model.segments.iter().enumerate() {
         let vj = subspace(seg).scale(seg.multiplier * v[seg.variable]);

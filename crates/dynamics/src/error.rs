@@ -50,13 +50,13 @@ pub enum Error {
         /// Simulated time of the failed step \[s\].
         time: f64,
     },
-    /// A stiffness schedule failed to produce `K_j`.
-    #[error("the stiffness schedule failed at t = {time} s")]
-    Schedule {
-        /// Simulated time of the update \[s\].
+    /// The controller failed (its solve, its inputs).
+    #[error("the controller failed at t = {time} s")]
+    Controller {
+        /// Simulated time of the failure \[s\].
         time: f64,
-        /// The schedule's own error.
-        source: Box<dyn std::error::Error + Send + Sync>,
+        /// The controller's own error.
+        source: crate::ControlError,
     },
     /// A kinematics failure (a point on a link the chain does not carry, ...).
     #[error(transparent)]

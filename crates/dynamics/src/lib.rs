@@ -14,8 +14,8 @@ pub mod simulation;
 pub mod spatial;
 pub mod trace;
 
-pub use aba::{PIVOT_TOLERANCE, aba};
-pub use controller::{Controller, FixedStiffness, StiffnessSchedule};
+pub use aba::{PIVOT_TOLERANCE, aba, aba_at};
+pub use controller::{ControlError, ControlLaw};
 pub use crba::crba;
 pub use data::Data;
 pub use energy::{Energy, energy};
@@ -23,6 +23,6 @@ pub use error::{Error, Result};
 pub use force::ExternalForce;
 pub use model::{Model, SegmentModel};
 pub use object::{Object, log_jacobian_inverse, pose_error, rotation_log};
-pub use rnea::{bias, gravity_torque, rnea};
+pub use rnea::{bias, gravity_torque, gravity_torque_at, rnea};
 pub use simulation::{Integrator, Simulation, SystemEnergy, TrackedPoint};
 pub use trace::{Trace, row_names};

@@ -2,7 +2,7 @@
 
 use nalgebra::{DVector, Vector3};
 
-use crate::data::{Data, compute_transforms, project, subspace};
+use crate::data::{Configuration, Data, compute_transforms, project, subspace};
 use crate::error::{Result, check_vector};
 use crate::model::Model;
 use crate::spatial::Spatial;
@@ -47,7 +47,7 @@ pub fn rnea<'d>(
     check_vector("v", v, nv)?;
     check_vector("a", a, nv)?;
     check_vector("gravity", gravity.as_slice(), 3)?;
-    rnea_unchecked(model, data, q, Some(v), Some(a), gravity);
+    rnea_unchecked(model, data, Configuration::Q(q), Some(v), Some(a), gravity);
     Ok(&data.tau)
 }
 
@@ -83,7 +83,7 @@ pub fn bias<'d>(
     check_vector("q", q, nv)?;
     check_vector("v", v, nv)?;
     check_vector("gravity", gravity.as_slice(), 3)?;
-    rnea_unchecked(model, data, q, Some(v), None, gravity);
+    rnea_unchecked(model, data, Configuration::Q(q), Some(v), None, gravity);
     Ok(&data.tau)
 }
 
@@ -113,7 +113,33 @@ pub fn gravity_torque<'d>(
 ) -> Result<&'d DVector<f64>> {
     check_vector("q", q, model.nv())?;
     check_vector("gravity", gravity.as_slice(), 3)?;
-    rnea_unchecked(model, data, q, None, None, gravity);
+    rnea_unchecked(model, data, Configuration::Q(q), None, None, gravity);
+    Ok(&data.tau)
+}
+
+/// [`gravity_torque`] at the configuration of `poses` (from [`kinematics::fk`] on the
+/// model's chain at `q`): reuses that forward pass's joint sines and cosines instead of a
+/// second one. Allocates nothing.
+///
+/// # Errors
+/// [`crate::Error::Dimension`] when `poses` come from a chain with other segments,
+/// [`crate::Error::NonFiniteInput`] for a non-finite `gravity`.
+pub fn gravity_torque_at<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    poses: &kinematics::Poses,
+    gravity: &Vector3<f64>,
+) -> Result<&'d DVector<f64>> {
+    crate::data::check_poses(model, poses)?;
+    check_vector("gravity", gravity.as_slice(), 3)?;
+    rnea_unchecked(
+        model,
+        data,
+        Configuration::Poses(poses),
+        None,
+        None,
+        gravity,
+    );
     Ok(&data.tau)
 }
 
@@ -121,13 +147,13 @@ pub fn gravity_torque<'d>(
 pub(crate) fn rnea_unchecked(
     model: &Model,
     data: &mut Data,
-    q: &[f64],
+    config: Configuration<'_>,
     v: Option<&[f64]>,
     a: Option<&[f64]>,
     gravity: &Vector3<f64>,
 ) {
     data.check(model);
-    compute_transforms(model, data, q);
+    compute_transforms(model, data, config);
     let base_acc = Spatial::new(-gravity, Vector3::zeros());
     for (i, seg) in model.segments.iter().enumerate() {
         let x = &data.x[i];

@@ -5,14 +5,13 @@ use kinematics::{Frame, LinkPoint, Poses, TaskSpace, fk, jacobian_into};
 use nalgebra::{DVector, Isometry3, Matrix6xX, Rotation3, Translation3, Vector3};
 
 use crate::aba::aba_unchecked;
-use crate::controller::Controller;
-use crate::data::Data;
+use crate::controller::ControlLaw;
+use crate::data::{Configuration, Data};
 use crate::energy::energy;
 use crate::error::{Error, Result, check_vector};
 use crate::force::ExternalForce;
 use crate::model::Model;
 use crate::object::{Object, SpringScratch, rotation_log};
-use crate::rnea::rnea_unchecked;
 use crate::trace::Trace;
 
 /// The fixed-step integration scheme.
@@ -76,23 +75,23 @@ struct Work {
     kin: kinematics::Data,
     jac: Matrix6xX<f64>,
     tau: DVector<f64>,
-    dq: DVector<f64>,
     spring: SpringScratch,
 }
 
 /// A fixed-step simulation: the chain's rigid-body dynamics with URDF joint damping, the
 /// task object closing the chain at the contact point ([`Object`]), external wrenches,
-/// and the controller (32). Built with [`Simulation::new`] and the `with_*` methods,
-/// then [`Simulation::run`].
+/// and a controller ([`ControlLaw`]). Built with [`Simulation::new`] and the `with_*`
+/// methods, then [`Simulation::run`].
 ///
-/// Per step: the schedule (if any) updates `K_j` once from the state at the step start
-/// (zero-order hold), then the integrator evaluates
+/// Per step: the controller is sampled once at the state the step starts from (it may
+/// re-solve its gains there: zero-order hold), then the integrator evaluates
 /// `a = ABA(q, v, tau_ctrl(q, v) - damping v + tau_object(q, v) + Σ J_p^T w_p)` at each
-/// stage (a force acts from its `start` time on, judged at the stage time).
+/// stage (a force acts from its `start` time on, judged at the stage time), with one
+/// forward pass per stage serving the controller, the Jacobians and ABA.
 #[derive(Debug)]
 pub struct Simulation {
     setup: Setup,
-    controller: Option<Controller>,
+    controller: Option<Box<dyn ControlLaw + Send>>,
     integrator: Integrator,
     record_every: usize,
     work: Work,
@@ -116,7 +115,6 @@ impl Simulation {
             kin: kinematics::Data::new(model.chain()),
             jac: Matrix6xX::zeros(nv),
             tau: DVector::zeros(nv),
-            dq: DVector::zeros(nv),
             spring: SpringScratch::new(l, nv),
         };
         Simulation {
@@ -193,26 +191,10 @@ impl Simulation {
         Ok(self)
     }
 
-    /// With the controller (32).
-    ///
-    /// # Errors
-    /// [`Error::Dimension`] if `K_j`, `B_j` or `q_d` do not match the chain.
-    pub fn with_controller(mut self, controller: Controller) -> Result<Self> {
-        let nv = self.setup.model.nv();
-        for (what, m) in [("K_j", &controller.k_j), ("B_j", &controller.b_j)] {
-            for got in [m.nrows(), m.ncols()] {
-                if got != nv {
-                    return Err(Error::Dimension {
-                        what,
-                        expected: nv,
-                        got,
-                    });
-                }
-            }
-        }
-        check_vector("q_d", controller.q_d.as_slice(), nv)?;
+    /// With a controller.
+    pub fn with_controller(mut self, controller: Box<dyn ControlLaw + Send>) -> Self {
         self.controller = Some(controller);
-        Ok(self)
+        self
     }
 
     /// Tracks a point's displacement in the trace.
@@ -243,9 +225,14 @@ impl Simulation {
         &self.setup.model
     }
 
-    /// The controller, if any (its `k_j` is the last one used).
-    pub fn controller(&self) -> Option<&Controller> {
-        self.controller.as_ref()
+    /// The controller, if any.
+    pub fn controller(&self) -> Option<&(dyn ControlLaw + Send)> {
+        self.controller.as_deref()
+    }
+
+    /// Takes the controller back (to read its state after a run).
+    pub fn take_controller(&mut self) -> Option<Box<dyn ControlLaw + Send>> {
+        self.controller.take()
     }
 
     /// Sets the rest pose of the object and the initial poses of the tracked points from
@@ -297,8 +284,8 @@ impl Simulation {
     /// # Errors
     /// [`Error::Dimension`] / [`Error::NonFiniteInput`] for `q0`, `v0`;
     /// [`Error::InvalidSetting`] for a non-positive `dt` or negative `duration`;
-    /// [`Error::Diverged`] if the state stops being finite; [`Error::Schedule`] if the
-    /// stiffness schedule fails; [`Error::SingularMassMatrix`].
+    /// [`Error::Diverged`] if the state stops being finite; [`Error::Controller`] if the
+    /// controller fails; [`Error::SingularMassMatrix`].
     pub fn run(
         &mut self,
         q0: &[f64],
@@ -348,22 +335,24 @@ impl Simulation {
         let report_every = (steps / 100).max(1);
         for step in 0..steps {
             let t = step as f64 * dt;
-            if let Some(c) = &mut self.controller
-                && let Some(schedule) = &mut c.schedule
-            {
-                schedule
-                    .update(t, q.as_slice(), &mut c.k_j)
-                    .map_err(|source| Error::Schedule { time: t, source })?;
+            if let Some(c) = &mut self.controller {
+                c.sample(t, q.as_slice(), v.as_slice())
+                    .map_err(|source| Error::Controller { time: t, source })?;
             }
-            let ctrl = self.controller.as_ref();
             match self.integrator {
-                Integrator::Rk4 => {
-                    stages.rk4(&self.setup, ctrl, &mut self.work, t, dt, &mut q, &mut v)?
-                }
+                Integrator::Rk4 => stages.rk4(
+                    &self.setup,
+                    &mut self.controller,
+                    &mut self.work,
+                    t,
+                    dt,
+                    &mut q,
+                    &mut v,
+                )?,
                 Integrator::SemiImplicitEuler => {
                     acceleration(
                         &self.setup,
-                        ctrl,
+                        self.controller.as_deref_mut(),
                         &mut self.work,
                         t,
                         q.as_slice(),
@@ -440,10 +429,11 @@ impl Simulation {
     }
 }
 
-/// One dynamics evaluation: leaves the accelerations in `work.data.ddq`.
+/// One dynamics evaluation: leaves the accelerations in `work.data.ddq`. One forward pass
+/// serves the controller, the object's and the forces' Jacobians and ABA.
 fn acceleration(
     s: &Setup,
-    controller: Option<&Controller>,
+    controller: Option<&mut (dyn ControlLaw + Send + 'static)>,
     w: &mut Work,
     t: f64,
     q: &[f64],
@@ -451,50 +441,51 @@ fn acceleration(
 ) -> Result<()> {
     let model = &s.model;
     w.tau.fill(0.0);
+    let poses = fk(model.chain(), &mut w.kin, q)?;
     if let Some(c) = controller {
-        c.add_torque(q, v, &mut w.dq, &mut w.tau);
-        if c.gravity_compensation {
-            rnea_unchecked(model, &mut w.data, q, None, None, &s.gravity);
-            w.tau += &w.data.tau;
-        }
+        c.torque(t, q, v, poses, w.tau.as_mut_slice())
+            .map_err(|source| Error::Controller { time: t, source })?;
     }
     for (k, d) in model.damping().iter().enumerate() {
         w.tau[k] -= d * v[k];
     }
-    let active = s.forces.iter().any(|f| t >= f.start);
-    if s.object.is_some() || active {
-        let poses = fk(model.chain(), &mut w.kin, q)?;
-        if let Some(o) = &s.object {
+    if let Some(o) = &s.object {
+        jacobian_into(
+            model.chain(),
+            poses,
+            &o.contact,
+            Frame::LocalWorldAligned,
+            &mut w.jac,
+        )?;
+        o.add_torque(
+            &s.object_rest,
+            &frame_pose(poses, &o.contact),
+            &w.jac,
+            v,
+            &mut w.spring,
+            &mut w.tau,
+        );
+    }
+    for (f, wrench) in s.forces.iter().zip(&s.wrenches) {
+        if t >= f.start {
             jacobian_into(
                 model.chain(),
                 poses,
-                &o.contact,
+                &f.point,
                 Frame::LocalWorldAligned,
                 &mut w.jac,
             )?;
-            o.add_torque(
-                &s.object_rest,
-                &frame_pose(poses, &o.contact),
-                &w.jac,
-                v,
-                &mut w.spring,
-                &mut w.tau,
-            );
-        }
-        for (f, wrench) in s.forces.iter().zip(&s.wrenches) {
-            if t >= f.start {
-                jacobian_into(
-                    model.chain(),
-                    poses,
-                    &f.point,
-                    Frame::LocalWorldAligned,
-                    &mut w.jac,
-                )?;
-                ExternalForce::add_torque(&w.jac, wrench, &mut w.tau);
-            }
+            ExternalForce::add_torque(&w.jac, wrench, &mut w.tau);
         }
     }
-    aba_unchecked(model, &mut w.data, q, v, w.tau.as_slice(), &s.gravity)
+    aba_unchecked(
+        model,
+        &mut w.data,
+        Configuration::Poses(poses),
+        v,
+        w.tau.as_slice(),
+        &s.gravity,
+    )
 }
 
 /// RK4 stage storage, sized once per run.
@@ -520,7 +511,7 @@ impl Stages {
     fn rk4(
         &mut self,
         s: &Setup,
-        ctrl: Option<&Controller>,
+        ctrl: &mut Option<Box<dyn ControlLaw + Send>>,
         w: &mut Work,
         t: f64,
         h: f64,
@@ -541,7 +532,7 @@ impl Stages {
             }
             acceleration(
                 s,
-                ctrl,
+                ctrl.as_deref_mut(),
                 w,
                 t + node * h,
                 self.q.as_slice(),

@@ -5,10 +5,10 @@ mod common;
 
 use common::chain;
 use dynamics::{
-    Controller, Error, Integrator, Model, Object, Simulation, StiffnessSchedule, TrackedPoint,
+    ControlError, ControlLaw, Error, Integrator, Model, Object, Simulation, TrackedPoint,
 };
 use kinematics::{Inertial, LinkPoint, TaskSpace};
-use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3, dvector};
+use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3, dvector};
 
 /// The brief's bar: total energy within 1e-6 of the energy exchanged (the largest kinetic
 /// energy seen), RK4 at dt = 1e-4 over 1 s.
@@ -120,50 +120,59 @@ fn energy_is_conserved_with_the_object_spring() {
     );
 }
 
-#[derive(Debug)]
+/// A controller that counts its samples and stages, applies a constant torque, and fails
+/// after 50 samples.
+#[derive(Debug, Default)]
 struct Counting {
-    calls: usize,
+    samples: usize,
+    stages: usize,
+    last_q0: f64,
 }
 
-impl StiffnessSchedule for Counting {
-    fn update(
+impl ControlLaw for Counting {
+    fn sample(&mut self, _t: f64, q: &[f64], _v: &[f64]) -> Result<(), ControlError> {
+        self.samples += 1;
+        self.last_q0 = q[0];
+        if self.samples > 50 {
+            return Err("stop".into());
+        }
+        Ok(())
+    }
+
+    fn torque(
         &mut self,
         _t: f64,
         q: &[f64],
-        k_j: &mut DMatrix<f64>,
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        self.calls += 1;
-        k_j.fill_diagonal(10.0 + q[0].abs());
-        if self.calls > 50 {
-            return Err("stop".into());
-        }
+        _v: &[f64],
+        poses: &kinematics::Poses,
+        tau: &mut [f64],
+    ) -> Result<(), ControlError> {
+        self.stages += 1;
+        // The poses handed over are the forward pass at this stage's q.
+        assert_eq!(poses.segment_position(0), q[0]);
+        tau[0] += 0.01;
         Ok(())
     }
 }
 
 #[test]
-fn schedule_runs_once_per_step_and_its_error_stops_the_run() {
+fn controller_is_sampled_once_per_step_and_its_error_stops_the_run() {
     let model = Model::new(&chain("planar3"));
-    let c = Controller::new(
-        DMatrix::zeros(3, 3),
-        DMatrix::identity(3, 3),
-        DVector::zeros(3),
-    )
-    .with_schedule(Box::new(Counting { calls: 0 }));
-    let mut sim = Simulation::new(model, TaskSpace::Planar)
-        .with_controller(c)
-        .unwrap();
+    let mut sim = Simulation::new(model, TaskSpace::Planar).with_controller(Box::new(Counting::default()));
     let trace = sim
         .run(&[0.1, 0.2, 0.3], &[0.0; 3], 0.004, 1e-4, |_| {})
         .unwrap();
     assert_eq!(trace.len(), 41);
-    // 40 steps, one update each: K_j now holds the last update's diagonal.
-    let k = &sim.controller().unwrap().k_j;
-    assert!((k[(1, 1)] - 10.0 - trace.q[39][0].abs()).abs() < 1e-12);
+    // 40 steps: one sample each (at the step's start state), four RK4 stages each.
+    let counting = format!("{:?}", sim.controller().unwrap());
+    assert!(counting.contains("samples: 40") && counting.contains("stages: 160"), "{counting}");
+    assert!(counting.contains(&format!("last_q0: {:?}", trace.q[39][0])), "{counting}");
+    // The constant torque moved joint 1.
+    assert!(trace.q[40][0] > 0.1);
     let err = sim
         .run(&[0.1, 0.2, 0.3], &[0.0; 3], 0.01, 1e-4, |_| {})
         .unwrap_err();
-    assert!(matches!(err, Error::Schedule { .. }), "{err}");
+    assert!(matches!(err, Error::Controller { .. }), "{err}");
 }
 
 #[test]
