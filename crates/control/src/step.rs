@@ -1,0 +1,284 @@
+//! One control tick: [`step`] (select, re-solve, eq. 32), [`apply`] (eq. 32 with the gains
+//! held), [`solve`] (the full solution at a configuration, for reports).
+
+use kinematics::{Poses, fk};
+use solver::{Arms, Solution};
+use virtual_arm::{PointFrame, VirtualArms, compute_virtual_arms};
+
+use crate::data::{ChosenPoint, ControlData};
+use crate::error::{Error, Result};
+use crate::model::ControlModel;
+use crate::Command;
+
+/// Checks that `v` has one finite entry per joint.
+fn check(what: &'static str, v: &[f64], m: usize) -> Result<()> {
+    if v.len() != m {
+        return Err(Error::Dimension {
+            what,
+            expected: m,
+            got: v.len(),
+        });
+    }
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(Error::NonFinite { what, index }),
+        None => Ok(()),
+    }
+}
+
+/// The tick up to the solve: forward kinematics at `q`, distances and the selection of
+/// obstacle points (hysteresis against the last tick's), the point list (explicit points,
+/// chosen points, the contact) and its virtual arms. Returns the number of chosen points.
+fn prepare(model: &ControlModel, data: &mut ControlData, q: &[f64]) -> Result<usize> {
+    let poses = fk(model.chain(), &mut data.kinematics, q)?;
+    data.frames.clear();
+    data.frames.extend(model.points().iter().map(|p| p.frame));
+    data.command.chosen.clear();
+    if let (Some(o), Some(distances), Some(selection)) = (
+        model.obstacles(),
+        data.distances.as_mut(),
+        data.selection.as_mut(),
+    ) {
+        geometry::distances(&o.scene, poses, distances)?;
+        geometry::select_into(&o.scene, distances, &o.policy, selection)?;
+        for p in selection.points() {
+            data.frames.push(PointFrame {
+                point: p.link_point(),
+                rotation: p.rotation,
+                rows: o.rows,
+            });
+            data.command.chosen.push(ChosenPoint {
+                obstacle: p.obstacle,
+                link: p.link,
+                offset: p.offset,
+                distance: p.distance,
+                normal: p.normal,
+                rotation: p.rotation,
+            });
+        }
+    }
+    data.frames.push(model.contact().frame);
+    compute_virtual_arms(
+        model.chain(),
+        poses,
+        model.space(),
+        &data.frames,
+        &mut data.arms,
+    )?;
+    Ok(data.command.chosen.len())
+}
+
+/// The solver's view of the virtual arms.
+fn arms(arms: &VirtualArms) -> Arms<'_> {
+    Arms {
+        j0: &arms.j0,
+        j1: &arms.j1,
+        a: &arms.a,
+        jm: &arms.jm,
+    }
+}
+
+/// One control tick at joint positions `q` [rad or m], velocities `qdot` and desired
+/// positions `q_d`: forward kinematics; the distances to the obstacles (at the poses set
+/// by [`ControlData::set_obstacle_pose`]) and the points they choose; the virtual arms of
+/// every point (METHOD.md sec. 2); `K_j` re-solved by the model's method (eqs. 22-31 for
+/// `paper`); whether the closed chain restrains every point (and, if
+/// [`ControlData::set_evaluation`] asked, the whole evaluation); and the torque of eq. (32),
+///
+/// `tau = -K_j (q - q_d) - B_j qdot (+ g(q))`.
+///
+/// Allocates nothing: every buffer was sized by [`ControlData::new`], whichever points the
+/// obstacles choose.
+///
+/// # Errors
+/// [`Error::Dimension`] / [`Error::NonFinite`] for the inputs; geometry and solver failures
+/// (a decomposition that does not converge).
+///
+/// # Examples
+/// ```
+/// use control::{ControlData, ControlModel, TargetSpec};
+/// use kinematics::{LoadOptions, Robot, TaskSpace};
+/// use nalgebra::{DMatrix, Rotation3, Vector3};
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar8.urdf");
+/// let chain = Robot::from_urdf_file(urdf, &LoadOptions::default())?.chain("base_link", "link8")?;
+/// let model = ControlModel::builder(chain, TaskSpace::Planar)
+///     .contact(Vector3::new(0.2, 0.0, 0.0), Rotation3::identity(), TargetSpec::diagonal(&[0.001, 0.005, 0.005]))
+///     .object_compliance(DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&[0.001, 0.005, 0.006])))
+///     .damping(DMatrix::identity(8, 8) * 0.1)
+///     .build()?;
+/// let mut data = ControlData::new(&model);
+/// let q = [1.0472, -0.3491, -0.3491, -0.3491, -0.3491, -0.3491, -0.3491, -0.3491];
+/// let q_d = q;
+/// let command = control::step(&model, &mut data, &q, &[0.0; 8], &q_d)?;
+/// // At the desired configuration and at rest, eq. (32) gives no torque.
+/// assert!(command.tau().amax() < 1e-12);
+/// assert!(command.realizable() && command.bounded());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn step<'d>(
+    model: &ControlModel,
+    data: &'d mut ControlData,
+    q: &[f64],
+    qdot: &[f64],
+    q_d: &[f64],
+) -> Result<&'d Command> {
+    let m = model.dof();
+    check("qdot", qdot, m)?;
+    check("q_d", q_d, m)?;
+    let chosen = resolve(model, data, q)?;
+    let problem = model.problem(chosen);
+    {
+        let arms = arms(&data.arms);
+        let command = &mut data.command;
+        if data.evaluate {
+            let e = solver::evaluate_with(
+                problem,
+                &arms,
+                &command.joint_stiffness,
+                &mut data.workspace,
+            )?;
+            command.bounded = e.bounded;
+            command.store_evaluation(e);
+        } else {
+            command.bounded = solver::bounded_with(
+                problem,
+                &arms,
+                &command.joint_stiffness,
+                &mut data.workspace,
+            )?;
+        }
+    }
+    law(model, data, None, q, qdot, q_d)?;
+    Ok(&data.command)
+}
+
+/// The re-solve of a tick without the torque: forward kinematics, the obstacle points, the
+/// virtual arms and `K_j` (what [`step`] does before its boundedness test and eq. (32)).
+/// Returns the number of obstacle points chosen; `K_j`, its rank and realizability are in
+/// [`ControlData::command`]. Allocates nothing.
+fn resolve(model: &ControlModel, data: &mut ControlData, q: &[f64]) -> Result<usize> {
+    check("q", q, model.dof())?;
+    let chosen = prepare(model, data, q)?;
+    let fit = solver::joint_stiffness_with(
+        model.problem(chosen),
+        &arms(&data.arms),
+        model.method(),
+        &mut data.workspace,
+    )?;
+    let command = &mut data.command;
+    command.joint_stiffness.copy_from(fit.joint_stiffness);
+    command.rank = fit.rank;
+    command.realizable = fit.realizable;
+    command.evaluated = false;
+    Ok(chosen)
+}
+
+/// `K_j` at `q` alone (no boundedness test, no torque): for a loop that applies eq. (32)
+/// itself at another rate ([`apply`]), and the benchmarks' "K_j alone".
+///
+/// # Errors
+/// As [`step`].
+pub fn joint_stiffness<'d>(
+    model: &ControlModel,
+    data: &'d mut ControlData,
+    q: &[f64],
+) -> Result<&'d nalgebra::DMatrix<f64>> {
+    resolve(model, data, q)?;
+    Ok(&data.command.joint_stiffness)
+}
+
+/// Eq. (32) with the gains of the last [`step`] held (no selection, no re-solve):
+/// `tau = -K_j (q - q_d) - B_j qdot (+ g(q))`. For a torque loop faster than the re-solve,
+/// and for the intermediate stages of an integrator. Before any step `K_j` is zero.
+///
+/// # Errors
+/// As [`step`]'s input checks; the gravity torque's errors.
+pub fn apply<'d>(
+    model: &ControlModel,
+    data: &'d mut ControlData,
+    q: &[f64],
+    qdot: &[f64],
+    q_d: &[f64],
+) -> Result<&'d Command> {
+    let m = model.dof();
+    check("q", q, m)?;
+    check("qdot", qdot, m)?;
+    check("q_d", q_d, m)?;
+    law(model, data, None, q, qdot, q_d)?;
+    Ok(&data.command)
+}
+
+/// [`apply`] at the configuration of `poses` (from [`kinematics::fk`] at `q`, on the model's
+/// chain): a simulator that has run the forward pass of a stage shares it with the gravity
+/// torque. Inputs are not checked again.
+pub(crate) fn apply_at(
+    model: &ControlModel,
+    data: &mut ControlData,
+    poses: &Poses,
+    q: &[f64],
+    qdot: &[f64],
+    q_d: &[f64],
+) -> Result<()> {
+    law(model, data, Some(poses), q, qdot, q_d)
+}
+
+/// The one implementation of eq. (32): `tau = -K_j (q - q_d) - B_j qdot`, plus `g(q)` when
+/// the model compensates gravity, into `data.command.tau`.
+fn law(
+    model: &ControlModel,
+    data: &mut ControlData,
+    poses: Option<&Poses>,
+    q: &[f64],
+    qdot: &[f64],
+    q_d: &[f64],
+) -> Result<()> {
+    let m = model.dof();
+    let command = &mut data.command;
+    let (k, b) = (command.joint_stiffness.as_slice(), model.damping().as_slice());
+    let tau = command.tau.as_mut_slice();
+    tau.fill(0.0);
+    // Column-major: column j of K_j times (q_j - q_d,j), column j of B_j times qdot_j.
+    for j in 0..m {
+        let (dq, v) = (q[j] - q_d[j], qdot[j]);
+        for (t, (kij, bij)) in tau
+            .iter_mut()
+            .zip(k[j * m..(j + 1) * m].iter().zip(&b[j * m..(j + 1) * m]))
+        {
+            *t -= kij * dq + bij * v;
+        }
+    }
+    if let (Some((g, dynamics_model)), Some(dynamics_data)) = (&model.gravity, data.dynamics.as_mut()) {
+        let g_q = match poses {
+            Some(p) => dynamics::gravity_torque_at(dynamics_model, dynamics_data, p, g)?,
+            None => dynamics::gravity_torque(dynamics_model, dynamics_data, q, g)?,
+        };
+        for (t, gi) in tau.iter_mut().zip(g_q.iter()) {
+            *t += gi;
+        }
+    }
+    Ok(())
+}
+
+/// The whole solution at `q` (the `solve --json` report): the selection and virtual arms
+/// as a [`step`] makes them, then [`solver::solve_with`] (`C_j`, the model stiffness (25),
+/// the residual (26), the closed-chain evaluation). Leaves the chosen points in
+/// `data.command()`. Allocates its [`Solution`].
+///
+/// # Errors
+/// As [`step`].
+pub fn solve(model: &ControlModel, data: &mut ControlData, q: &[f64]) -> Result<Solution> {
+    check("q", q, model.dof())?;
+    let chosen = prepare(model, data, q)?;
+    let solution = solver::solve_with(
+        model.problem(chosen),
+        &arms(&data.arms),
+        model.method(),
+        &mut data.workspace,
+    )?;
+    let command = &mut data.command;
+    command.joint_stiffness.copy_from(&solution.joint_stiffness);
+    command.rank = solution.rank;
+    command.realizable = solution.realizable;
+    command.bounded = solution.evaluation.bounded;
+    command.store_evaluation(&solution.evaluation);
+    Ok(solution)
+}
