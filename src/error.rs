@@ -41,23 +41,14 @@ pub enum Error {
         /// The kinematics error (it names the URDF and element).
         source: Box<kinematics::Error>,
     },
-    /// The points could not be set up.
+    /// The controller failed while solving or running (a decomposition that did not
+    /// converge, a NaN state).
     #[error("{file}: {source}")]
-    VirtualArm {
+    Control {
         /// The scenario file.
         file: String,
-        /// The error (it names the point).
-        source: Box<virtual_arm::Error>,
-    },
-    /// The solver rejected the problem or failed.
-    #[error("{file}: {field}: {source}")]
-    Solver {
-        /// The scenario file.
-        file: String,
-        /// The field the solver's input came from.
-        field: String,
-        /// The solver's error.
-        source: solver::Error,
+        /// The controller's error.
+        source: Box<control::Error>,
     },
     /// Obstacles or link shapes failed.
     #[error("{file}: {source}")]

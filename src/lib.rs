@@ -1,6 +1,6 @@
 //! `multipoint`: multi-point compliance control of manipulators constrained by task
 //! objects (Tsuji, Takahashi and Ito). This facade re-exports the crates
-//! ([`kinematics`], [`virtual_arm`], [`solver`], [`dynamics`], [`geometry`]) and runs
+//! ([`kinematics`], [`virtual_arm`], [`solver`], [`dynamics`], [`geometry`], [`control`]) and runs
 //! scenario files end to end: [`Scenario::load`], [`Scenario::solve`] (the `solve --json`
 //! report), [`Scenario::simulate`] (the closed-chain simulation). See the repository's
 //! README for the command line and the results.
@@ -16,6 +16,7 @@
 //! # Ok::<(), multipoint::Error>(())
 //! ```
 
+pub use control;
 pub use dynamics;
 pub use geometry;
 pub use kinematics;
@@ -31,7 +32,6 @@ pub mod simulate;
 
 pub use error::{Error, Result};
 pub use file::ScenarioFile;
-pub use obstacles::{Obstacles, Policy};
 pub use report::{ChosenPoint, SolveReport};
-pub use scenario::{Scenario, Step, joint_stiffness_at, problem_at, solve_points};
-pub use simulate::{Outcome, PointSummary, Summary};
+pub use scenario::Scenario;
+pub use simulate::{Clearance, Outcome, PointSummary, Summary};

@@ -1,46 +1,16 @@
-//! Obstacles of a scenario: the parry3d scene, distances, and the virtual end-points the
-//! `[obstacle_policy]` picks from them (issue: "obstacle distances pick the virtual
-//! end-points").
+//! The scenario's obstacles (`[[obstacle]]`): the geometry scene, the chosen points as the
+//! reports list them, and the warnings about links near or inside obstacles.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::Vector3;
 
-use geometry::{
-    Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances, select,
-};
-use kinematics::{Chain, Poses};
-use virtual_arm::{Points, VirtualPoint};
+use control::{ChosenPoint, ControlModel};
+use geometry::{Distances, Obstacle, ObstacleShape, Scene};
+use kinematics::{Chain, Robot, fk};
 
 use crate::error::{Error, Result};
-use crate::file::ObstacleSection;
-use crate::report::ChosenPoint;
-use crate::scenario::{Scenario, relative_to, targets};
-
-/// The obstacles and the policy of a scenario, built once; [`Obstacles::update`] runs
-/// the per-step part (distances, selection with hysteresis).
-#[derive(Debug, Clone)]
-pub struct Obstacles {
-    /// The parry3d scene (link shapes + obstacles).
-    pub scene: Scene,
-    /// The distances of the last update.
-    pub distances: Distances,
-    /// The policy, if the scenario has one.
-    pub policy: Option<Policy>,
-    /// The selection of the last update (empty without a policy).
-    pub selection: Selection,
-}
-
-/// `[obstacle_policy]`, resolved.
-#[derive(Debug, Clone)]
-pub struct Policy {
-    /// The geometry crate's policy (threshold, hysteresis, frame rule).
-    pub rule: ObstaclePolicy,
-    /// Targeted rows of each chosen point's frame.
-    pub rows: Vec<usize>,
-    /// Target compliance over those rows.
-    pub compliance: DMatrix<f64>,
-    /// Weights over those rows.
-    pub weight: DVector<f64>,
-}
+use crate::file::{ObstacleSection, ScenarioFile};
+use crate::report::ChosenPoint as ChosenPointReport;
+use crate::scenario::{Scenario, relative_to};
 
 fn obstacle(
     file: &str,
@@ -79,11 +49,20 @@ fn obstacle(
         }
     } else if let Some(radius) = o.sphere {
         ObstacleShape::Sphere { radius }
-    } else {
-        let [radius, length] = o.cylinder.expect("one shape is given");
+    } else if let Some([radius, length]) = o.cylinder {
         ObstacleShape::Cylinder { radius, length }
+    } else {
+        return Err(field("has no shape".into()));
     };
     Ok(Obstacle::new(name, shape).at(Vector3::from(o.xyz), Vector3::from(o.rpy)))
+}
+
+fn obstacle_list(file: &ScenarioFile, path: &std::path::Path, name: &str) -> Result<Vec<Obstacle>> {
+    file.obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, o)| obstacle(name, path, i, o))
+        .collect()
 }
 
 impl Scenario {
@@ -92,168 +71,109 @@ impl Scenario {
     /// # Errors
     /// Bad obstacle fields, naming the obstacle.
     pub fn obstacle_list(&self) -> Result<Vec<Obstacle>> {
-        let name = self.name();
-        self.file
-            .obstacles
-            .iter()
-            .enumerate()
-            .map(|(i, o)| obstacle(&name, &self.path, i, o))
-            .collect()
+        obstacle_list(&self.file, &self.path, &self.name())
     }
 
-    /// The scenario's obstacles with its policy, or `None` without `[[obstacle]]`.
-    ///
-    /// # Errors
-    /// Bad obstacle fields, mesh files that are missing, empty or malformed, NaN poses,
-    /// a bad policy: each naming the file and the obstacle or field.
-    pub fn obstacles(&self) -> Result<Option<Obstacles>> {
-        if self.file.obstacles.is_empty() {
-            if self.file.obstacle_policy.is_some() {
-                return Err(Error::Field {
-                    file: self.name(),
-                    field: "[obstacle_policy]".into(),
-                    message: "is given but there is no [[obstacle]]".into(),
-                });
-            }
+    /// The scene of the file's obstacles (`None` without `[[obstacle]]`).
+    pub(crate) fn scene(
+        file: &ScenarioFile,
+        path: &std::path::Path,
+        name: &str,
+        robot: &Robot,
+        chain: &Chain,
+    ) -> Result<Option<Scene>> {
+        if file.obstacles.is_empty() {
             return Ok(None);
         }
-        let name = self.name();
-        let list = self.obstacle_list()?;
-        let geo = |source| Error::Geometry {
-            file: name.clone(),
+        let list = obstacle_list(file, path, name)?;
+        let scene = Scene::new(robot, chain, &list).map_err(|source| Error::Geometry {
+            file: name.to_owned(),
             source: Box::new(source),
-        };
-        let scene = Scene::new(&self.robot, &self.chain, &list).map_err(geo)?;
-        let policy = match &self.file.obstacle_policy {
-            None => None,
-            Some(p) => {
-                let (rows, compliance, weight) = targets(
-                    &p.rows,
-                    &p.compliance,
-                    &p.weight,
-                    self.space().dim(),
-                    &name,
-                    "[obstacle_policy]",
-                )?;
-                if !(p.within.is_finite() && p.within > 0.0) {
-                    return Err(Error::Field {
-                        file: name.clone(),
-                        field: "[obstacle_policy] within".into(),
-                        message: format!("must be a positive distance, got {}", p.within),
-                    });
-                }
-                let mut rule = ObstaclePolicy::new(
-                    p.within,
-                    compliance.diagonal().iter().copied().collect(),
-                    self.space(),
-                );
-                rule.weight = weight.iter().copied().collect();
-                rule.check().map_err(geo)?;
-                Some(Policy {
-                    rule,
-                    rows,
-                    compliance,
-                    weight,
-                })
-            }
-        };
-        let distances = Distances::new(&scene);
-        Ok(Some(Obstacles {
-            scene,
-            distances,
-            policy,
-            selection: Selection::default(),
-        }))
+        })?;
+        Ok(Some(scene))
     }
-}
 
-impl Obstacles {
-    /// Distances at `poses` and, with a policy, the selection (hysteresis against the
-    /// previous one).
-    ///
-    /// # Errors
-    /// Geometry errors.
-    pub fn update(&mut self, file: &str, poses: &Poses) -> Result<()> {
-        let geo = |source| Error::Geometry {
-            file: file.to_owned(),
-            source: Box::new(source),
+    /// Warnings for links already penetrating an obstacle at the scenario's configuration.
+    pub(crate) fn penetrations(&self) -> Vec<String> {
+        let Some(scene) = &self.scene else {
+            return Vec::new();
         };
-        distances(&self.scene, poses, &mut self.distances).map_err(geo)?;
-        if let Some(policy) = &self.policy {
-            let previous = std::mem::take(&mut self.selection);
-            self.selection =
-                select(&self.scene, &self.distances, &policy.rule, Some(&previous)).map_err(geo)?;
+        let mut data = kinematics::Data::new(&self.chain);
+        let mut distances = Distances::new(scene);
+        let Ok(poses) = fk(&self.chain, &mut data, &self.q) else {
+            return Vec::new();
+        };
+        if geometry::distances(scene, poses, &mut distances).is_err() {
+            return Vec::new();
         }
-        Ok(())
-    }
-
-    /// `base` with a virtual end-point `near_<obstacle>` for each selected point,
-    /// inserted after the explicit points and before the contact.
-    pub fn points(&self, base: &Points) -> Points {
-        let mut points = base.clone();
-        if let Some(policy) = &self.policy {
-            for p in &self.selection.points {
-                points.virtual_points.push(VirtualPoint {
-                    name: format!("near_{}", self.scene.obstacle_name(p.obstacle)),
-                    point: p.link_point(),
-                    rotation: p.rotation,
-                    rows: policy.rows.clone(),
-                    compliance: policy.compliance.clone(),
-                    weight: policy.weight.clone(),
-                });
-            }
-        }
-        points
-    }
-
-    /// The chosen points for `solve --json`.
-    pub fn chosen(&self, chain: &Chain) -> Vec<ChosenPoint> {
-        self.selection
-            .points
+        distances
+            .pairs()
             .iter()
+            .filter(|p| p.distance < 0.0)
             .map(|p| {
-                let obstacle = self.scene.obstacle_name(p.obstacle).to_owned();
-                ChosenPoint {
-                    name: format!("near_{obstacle}"),
-                    obstacle,
-                    link: chain.link_name(p.link).to_owned(),
-                    point: [p.offset.x, p.offset.y, p.offset.z],
-                    distance: p.distance,
-                    normal: [p.normal.x, p.normal.y, p.normal.z],
-                }
+                format!(
+                    "link '{}' penetrates obstacle '{}' by {:.4} m",
+                    self.chain.link_name(p.link),
+                    scene.obstacle_name(p.obstacle),
+                    -p.distance
+                )
             })
             .collect()
     }
+}
 
-    /// The smallest distance of `link` to any obstacle, with the obstacle's index.
-    pub fn nearest(&self, link: kinematics::LinkId) -> Option<(usize, f64)> {
-        self.distances
-            .pairs()
-            .iter()
-            .filter(|p| p.link == link)
-            .map(|p| (p.obstacle, p.distance))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-    }
+/// The chosen points as `solve --json` lists them.
+pub(crate) fn chosen(model: &ControlModel, chain: &Chain, chosen: &[ChosenPoint]) -> Vec<ChosenPointReport> {
+    let Some(o) = model.obstacles() else {
+        return Vec::new();
+    };
+    chosen
+        .iter()
+        .map(|p| ChosenPointReport {
+            name: model.obstacle_point_name(p.obstacle).to_owned(),
+            obstacle: o.scene.obstacle_name(p.obstacle).to_owned(),
+            link: chain.link_name(p.link).to_owned(),
+            point: [p.offset.x, p.offset.y, p.offset.z],
+            distance: p.distance,
+            normal: [p.normal.x, p.normal.y, p.normal.z],
+        })
+        .collect()
+}
 
-    /// Warnings for the report: skipped links, dropped triangles, links already
-    /// penetrating an obstacle.
-    pub fn warnings(&self, chain: &Chain) -> Vec<String> {
-        let mut w: Vec<String> = self
-            .scene
-            .warnings()
-            .iter()
-            .map(|w| format!("{}: {}", w.element, w.message))
-            .collect();
-        for p in self.distances.pairs() {
-            if p.distance < 0.0 {
-                w.push(format!(
-                    "link '{}' penetrates obstacle '{}' by {:.4} m",
-                    chain.link_name(p.link),
-                    self.scene.obstacle_name(p.obstacle),
-                    -p.distance
-                ));
+/// Warnings for points on links the chain carries beyond its joints: a point on a link
+/// reached from the chain through movable joints that are not chain joints (beyond the
+/// tip, or on a branch whose joints are locked) moves rigidly with its nearest chain link,
+/// those joints locked at their scenario values. Named, with the locked joints.
+pub(crate) fn beyond_tip(robot: &Robot, model: &ControlModel) -> Vec<String> {
+    let chain = model.chain();
+    let driven: Vec<kinematics::JointId> = chain.segments().iter().map(|s| s.joint).collect();
+    let mut warnings = Vec::new();
+    for p in model.points().iter().chain(std::iter::once(model.contact())) {
+        let mut link = p.frame.point.link;
+        let mut locked = Vec::new();
+        while !chain.path().contains(&link) {
+            let Some(j) = robot.link(link).parent_joint else {
+                break;
+            };
+            if driven.contains(&j) {
+                break;
             }
+            let joint = robot.joint(j);
+            if joint.kind.is_one_dof() {
+                locked.push(format!("'{}'", joint.name));
+            }
+            link = joint.parent;
         }
-        w
+        if !locked.is_empty() {
+            locked.reverse();
+            warnings.push(format!(
+                "point '{}' is on link '{}', which the chain reaches only through the locked joint(s) {}: it moves rigidly with link '{}', and no joint stiffness acts beyond it",
+                p.name,
+                chain.link_name(p.frame.point.link),
+                locked.join(", "),
+                chain.link_name(link),
+            ));
+        }
     }
+    warnings
 }

@@ -3,8 +3,9 @@
 use nalgebra::DMatrix;
 use serde::Serialize;
 
+use control::Point;
+use kinematics::TaskSpace;
 use solver::Solution;
-use virtual_arm::Points;
 
 /// A matrix as row-major rows.
 pub fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
@@ -72,10 +73,11 @@ pub struct SolveReport {
 }
 
 impl SolveReport {
-    /// The report of a solution for `points`.
+    /// The report of a solution for `points` (in stacking order, the contact last).
     pub fn new(
         solution: &Solution,
-        points: &Points,
+        points: &[Point],
+        space: TaskSpace,
         chosen_points: Vec<ChosenPoint>,
         warnings: Vec<String>,
     ) -> Self {
@@ -83,9 +85,9 @@ impl SolveReport {
         SolveReport {
             method: solution.method.name().to_owned(),
             dof: solution.joint_stiffness.nrows(),
-            task_dim: points.space.dim(),
+            task_dim: space.dim(),
             points: points.iter().map(|p| p.name.clone()).collect(),
-            rows: points.iter().map(|p| p.rows.clone()).collect(),
+            rows: points.iter().map(|p| p.frame.rows.to_vec()).collect(),
             joint_stiffness: rows(&solution.joint_stiffness),
             joint_compliance: rows(&solution.joint_compliance),
             target_stiffness: rows(&solution.target_stiffness),

@@ -1,22 +1,25 @@
-//! [`Scenario`]: a scenario file resolved against its robot, ready to solve and simulate.
+//! [`Scenario`]: a scenario file turned into a [`ControlModel`] (and the simulation
+//! settings), ready to solve and simulate.
 
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 
-use kinematics::{Chain, Data, LoadOptions, Robot, TaskSpace, fk};
-use solver::{Method, Options, Problem, Solution, Workspace};
-use virtual_arm::{Points, VirtualArms, VirtualPoint, compute_virtual_arms};
+use control::{ControlData, ControlModel, Field, Part, TargetSpec};
+use geometry::{ObstaclePolicy, Scene};
+use kinematics::{Chain, LoadOptions, Robot, TaskSpace};
+use solver::{Method, Options};
 
 use crate::error::{Error, Result};
 use crate::file::{MatrixSpec, ScenarioFile};
 
-/// A scenario file, loaded and checked: robot, chain, configuration, points, object,
-/// solver options. Obstacles and the simulation settings stay in [`Scenario::file`] and
-/// are resolved by [`crate::obstacles`] and [`crate::simulate`].
+/// A scenario file, loaded and checked: the robot, the chain and its configuration, and
+/// the controller's model (points, targets, object, obstacles, method, gains) built and
+/// validated by `multipoint-control`. The simulation settings stay in
+/// [`Scenario::file`] and are resolved by [`Scenario::simulate`].
 #[derive(Debug, Clone)]
 pub struct Scenario {
-    /// The scenario file's path.
+    /// The scenario file's path (absolute: every path in it is relative to the file).
     pub path: PathBuf,
     /// The parsed file.
     pub file: ScenarioFile,
@@ -26,16 +29,13 @@ pub struct Scenario {
     pub chain: Chain,
     /// The configuration `q` of the chain \[rad or m\].
     pub q: Vec<f64>,
-    /// The explicit virtual end-points and the contact.
-    pub points: Points,
-    /// `C_o` (l × l), if there is an object.
-    pub object_compliance: Option<DMatrix<f64>>,
-    /// `K_o = C_o^-1`, if there is an object.
-    pub object_stiffness: Option<DMatrix<f64>>,
-    /// The method from `[solver]` (default `paper`).
-    pub method: Method,
-    /// Solver options from `[solver]`.
-    pub options: Options,
+    /// The controller's model (with the file's `[solver]` method).
+    pub model: ControlModel,
+    /// The obstacles' scene, also when there is no `[obstacle_policy]` (distances are
+    /// then reported, no point is chosen).
+    pub scene: Option<Scene>,
+    /// Load warnings worth a look (URDF, geometry, points beyond the tip).
+    pub warnings: Vec<String>,
 }
 
 /// Resolves a path written in the scenario relative to the scenario's directory.
@@ -74,80 +74,48 @@ pub(crate) fn square(spec: &MatrixSpec, n: usize, file: &str, field: &str) -> Re
             DMatrix::from_fn(n, n, |r, c| rows[r][c])
         }
     };
-    if m.iter().any(|v| !v.is_finite()) {
-        return Err(bad("has a non-finite value".into()));
-    }
     Ok(m)
 }
 
-/// Relative tolerance of the symmetry check on matrices read from a scenario \[-\].
-const SYMMETRY_TOLERANCE: f64 = 1e-12;
-
-/// Checks that a matrix read from a file is symmetric positive definite.
-pub(crate) fn check_spd(m: &DMatrix<f64>, file: &str, field: &str) -> Result<()> {
-    let scale = m.amax().max(f64::MIN_POSITIVE);
-    let symmetric = (m - m.transpose()).amax() <= SYMMETRY_TOLERANCE * scale;
-    if !symmetric || m.clone().cholesky().is_none() {
-        return Err(Error::Field {
-            file: file.to_owned(),
-            field: field.to_owned(),
-            message: "must be symmetric positive definite".into(),
-        });
-    }
-    Ok(())
-}
-
-/// The rows a point targets, its compliance and its weights, checked.
-pub(crate) fn targets(
+/// A point's target from the file: the rows (the task dimension's when absent), the
+/// compliance over them (its size follows from the rows), the weights.
+fn target(
     rows: &Option<Vec<usize>>,
     compliance: &MatrixSpec,
     weight: &Option<Vec<f64>>,
     l: usize,
     file: &str,
-    field: &str,
-) -> Result<(Vec<usize>, DMatrix<f64>, DVector<f64>)> {
-    let rows = rows.clone().unwrap_or_else(|| (0..l).collect());
-    let bad = |what: &str, message: String| Error::Field {
-        file: file.to_owned(),
-        field: format!("{field} {what}"),
-        message,
+    label: &str,
+) -> Result<TargetSpec> {
+    let n = rows.as_ref().map_or(l, Vec::len);
+    Ok(TargetSpec {
+        compliance: square(compliance, n, file, &format!("{label} compliance"))?,
+        rows: rows.clone(),
+        weights: weight.as_ref().map(|w| DVector::from_column_slice(w)),
+    })
+}
+
+/// The scenario key a controller input came from.
+fn key(field: &Field) -> String {
+    let part = |p: Part| match p {
+        Part::Rotation => "rpy",
+        Part::Weight => "weight",
+        other => other.name(),
     };
-    if rows.is_empty()
-        || rows.iter().any(|&r| r >= l)
-        || rows.iter().enumerate().any(|(i, r)| rows[..i].contains(r))
-    {
-        return Err(bad(
-            "rows",
-            format!("must be distinct indices below the task dimension {l}, got {rows:?}"),
-        ));
+    match field {
+        Field::Contact(Part::Offset) => "[robot] tip_point".into(),
+        Field::Contact(Part::Rotation) => "[task] rpy".into(),
+        Field::Contact(Part::Link) => "[robot] tip".into(),
+        Field::Contact(p) => format!("[contact] {}", part(*p)),
+        Field::Point { name, part: p } => format!("[[point]] '{name}' {}", part(*p)),
+        Field::Object => "[object] compliance".into(),
+        Field::ObstaclePolicy(p) => format!("[obstacle_policy] {}", part(*p)),
+        Field::Damping => "[simulation] damping".into(),
+        Field::Gravity => "[simulation] gravity".into(),
+        Field::Options => "[solver]".into(),
+        Field::Chain => "[robot]".into(),
+        other => other.to_string(),
     }
-    let c = square(compliance, rows.len(), file, &format!("{field} compliance"))?;
-    check_spd(&c, file, &format!("{field} compliance"))?;
-    let w = match weight {
-        None => DVector::from_element(rows.len(), 1.0),
-        Some(w) => {
-            if w.len() != rows.len() {
-                return Err(bad(
-                    "weight",
-                    format!(
-                        "has {} values, the point targets {} rows",
-                        w.len(),
-                        rows.len()
-                    ),
-                ));
-            }
-            if w.iter()
-                .any(|v| !v.is_finite() || v.abs() < f64::MIN_POSITIVE)
-            {
-                return Err(bad(
-                    "weight",
-                    "must be finite and nonzero (W is nonsingular)".into(),
-                ));
-            }
-            DVector::from_column_slice(w)
-        }
-    };
-    Ok((rows, c, w))
 }
 
 impl Scenario {
@@ -167,12 +135,17 @@ impl Scenario {
     }
 
     /// Parses scenario text as if it were the file at `path` (paths resolve relative to
-    /// it).
+    /// it, whether `path` is absolute or relative to the working directory).
     ///
     /// # Errors
     /// As [`Scenario::load`].
     pub fn from_toml(text: &str, path: &Path) -> Result<Scenario> {
         let name = path.display().to_string();
+        // Every relative path in the file is relative to the file, however it was named.
+        let path = std::path::absolute(path).map_err(|source| Error::Io {
+            path: path.to_owned(),
+            source,
+        })?;
         let file: ScenarioFile = toml::from_str(text).map_err(|e| Error::Toml {
             file: name.clone(),
             message: e.to_string(),
@@ -186,12 +159,12 @@ impl Scenario {
             file: name.clone(),
             source: Box::new(source),
         };
-        let urdf = relative_to(path, &file.robot.urdf);
+        let urdf = relative_to(&path, &file.robot.urdf);
         let package_paths = file
             .robot
             .package_paths
             .iter()
-            .map(|p| relative_to(path, p))
+            .map(|p| relative_to(&path, p))
             .collect();
         let robot = Robot::from_urdf_file(&urdf, &LoadOptions::with_package_paths(package_paths))
             .map_err(kin)?;
@@ -209,78 +182,56 @@ impl Scenario {
                 ));
             }
         };
-        let l = space.dim();
-        let finite = |what: &str, values: &[f64]| {
-            if values.iter().all(|v| v.is_finite()) {
-                Ok(())
-            } else {
-                Err(field(what, "has a non-finite value".into()))
-            }
-        };
-        finite("[robot] tip_point", &file.robot.tip_point)?;
-        finite("[task] rpy", &file.task.rpy)?;
-
-        let arm_err = |source| Error::VirtualArm {
-            file: name.clone(),
-            source: Box::new(source),
-        };
-        let (rows, compliance, weight) = targets(
-            &file.contact.rows,
-            &file.contact.compliance,
-            &file.contact.weight,
-            l,
-            &name,
-            "[contact]",
-        )?;
-        let tip = chain.tip();
-        let contact = VirtualPoint {
-            name: "contact".into(),
-            point: kinematics::LinkPoint::new(tip, Vector3::from(file.robot.tip_point)),
-            rotation: rpy(file.task.rpy),
-            rows,
-            compliance,
-            weight,
-        };
-        let mut virtual_points = Vec::new();
+        let (l, m) = (space.dim(), chain.nq());
+        let mut builder = ControlModel::builder(chain.clone(), space).contact(
+            Vector3::from(file.robot.tip_point),
+            rpy(file.task.rpy),
+            target(
+                &file.contact.rows,
+                &file.contact.compliance,
+                &file.contact.weight,
+                l,
+                &name,
+                "[contact]",
+            )?,
+        );
         for p in &file.points {
             let label = format!("[[point]] '{}'", p.name);
-            finite(&format!("{label} offset"), &p.offset)?;
-            finite(&format!("{label} rpy"), &p.rpy)?;
-            let (rows, compliance, weight) =
-                targets(&p.rows, &p.compliance, &p.weight, l, &name, &label)?;
-            let link = chain.link_id(&p.link).map_err(|source| Error::Field {
-                file: name.clone(),
-                field: format!("{label} link"),
-                message: source.to_string(),
-            })?;
-            virtual_points.push(VirtualPoint {
-                name: p.name.clone(),
-                point: kinematics::LinkPoint::new(link, Vector3::from(p.offset)),
-                rotation: rpy(p.rpy),
-                rows,
-                compliance,
-                weight,
-            });
+            builder = builder.point(
+                p.name.clone(),
+                p.link.clone(),
+                Vector3::from(p.offset),
+                rpy(p.rpy),
+                target(&p.rows, &p.compliance, &p.weight, l, &name, &label)?,
+            );
         }
-        let points = Points {
-            space,
-            virtual_points,
-            contact,
-        };
-        points.validate(&chain).map_err(arm_err)?;
-
-        let (object_compliance, object_stiffness) = match &file.object {
-            None => (None, None),
-            Some(o) => {
-                let c = square(&o.compliance, l, &name, "[object] compliance")?;
-                check_spd(&c, &name, "[object] compliance")?;
-                let k = c
-                    .clone()
-                    .try_inverse()
-                    .ok_or_else(|| field("[object] compliance", "is singular".into()))?;
-                (Some(c), Some(k))
+        if let Some(o) = &file.object {
+            builder = builder.object_compliance(square(&o.compliance, l, &name, "[object] compliance")?);
+        }
+        let mut warnings: Vec<String> = robot.warnings.iter().map(ToString::to_string).collect();
+        let scene = Self::scene(&file, &path, &name, &robot, &chain)?;
+        if let Some(scene) = &scene {
+            warnings.extend(
+                scene
+                    .warnings()
+                    .iter()
+                    .map(|w| format!("{}: {}", w.element, w.message)),
+            );
+        }
+        match (&file.obstacle_policy, &scene) {
+            (Some(_), None) => {
+                return Err(field(
+                    "[obstacle_policy]",
+                    "is given but there is no [[obstacle]]".into(),
+                ));
             }
-        };
+            (Some(p), Some(scene)) => {
+                let policy = ObstaclePolicy::new(p.within, space);
+                let spec = target(&p.rows, &p.compliance, &p.weight, l, &name, "[obstacle_policy]")?;
+                builder = builder.obstacles(scene.clone(), policy, spec);
+            }
+            (None, _) => {}
+        }
         let method = match &file.solver.method {
             None => Method::Paper,
             Some(m) => m
@@ -289,34 +240,39 @@ impl Scenario {
         };
         let mut options = Options::default();
         if let Some(t) = file.solver.rank_tolerance {
-            if !(t.is_finite() && (0.0..1.0).contains(&t)) {
-                return Err(field(
-                    "[solver] rank_tolerance",
-                    format!("must be in [0, 1), got {t}"),
-                ));
-            }
             options.rank_tolerance = t;
         }
-        if let Some(k) = file.solver.null_space_stiffness {
-            if !(k.is_finite() && k >= 0.0) {
-                return Err(field(
-                    "[solver] null_space_stiffness",
-                    format!("must be finite and non-negative, got {k}"),
-                ));
+        options.null_space_stiffness = file.solver.null_space_stiffness;
+        builder = builder.method(method).options(options);
+        if let Some(sim) = &file.simulation {
+            if let Some(d) = &sim.damping {
+                builder = builder.damping(square(d, m, &name, "[simulation] damping")?);
             }
-            options.null_space_stiffness = Some(k);
+            if let (true, Some(g)) = (sim.gravity_compensation, sim.gravity) {
+                builder = builder.gravity_compensation(Vector3::from(g));
+            }
         }
+        let model = builder.build().map_err(|e| match e {
+            control::Error::Field { field, message } => Error::Field {
+                file: name.clone(),
+                field: key(&field),
+                message,
+            },
+            other => Error::Control {
+                file: name.clone(),
+                source: Box::new(other),
+            },
+        })?;
+        warnings.extend(crate::obstacles::beyond_tip(&robot, &model));
         Ok(Scenario {
-            path: path.to_owned(),
+            path,
             file,
             robot,
             chain,
             q,
-            points,
-            object_compliance,
-            object_stiffness,
-            method,
-            options,
+            model,
+            scene,
+            warnings,
         })
     }
 
@@ -327,235 +283,49 @@ impl Scenario {
 
     /// The task space.
     pub fn space(&self) -> TaskSpace {
-        self.points.space
+        self.model.space()
     }
-}
 
-/// Which scenario field a solver input row belongs to.
-pub(crate) fn field_of_row(points: &Points, what: &str, row: Option<usize>) -> String {
-    let owner = row.and_then(|r| {
-        points
-            .iter()
-            .zip(points.row_blocks())
-            .find(|(_, b)| b.contains(&r))
-            .map(|(p, _)| p)
-    });
-    let label = |p: &VirtualPoint| {
-        if p.name == "contact" {
-            "[contact]".to_owned()
-        } else {
-            format!("[[point]] '{}'", p.name)
-        }
-    };
-    match (what, owner) {
-        ("target_compliance", Some(p)) => format!("{} compliance", label(p)),
-        ("weights", Some(p)) => format!("{} weight", label(p)),
-        ("object_stiffness", _) => "[object] compliance".into(),
-        (other, Some(p)) => format!("{} ({other})", label(p)),
-        (other, None) => other.to_owned(),
+    /// The file's method (`[solver] method`, default `paper`).
+    pub fn method(&self) -> Method {
+        self.model.method()
     }
-}
 
-/// Maps a solver error to the scenario field it came from.
-pub(crate) fn solver_error(file: &str, points: &Points, e: solver::Error) -> Error {
-    let (what, row) = match &e {
-        solver::Error::NotSymmetricPositiveDefinite { what, rows }
-        | solver::Error::NotSymmetricPositiveSemidefinite { what, rows } => {
-            (*what, Some(rows.start))
-        }
-        solver::Error::SingularWeight { index } => ("weights", Some(*index)),
-        _ => ("solver", None),
-    };
-    Error::Solver {
-        file: file.to_owned(),
-        field: field_of_row(points, what, row),
-        source: e,
-    }
-}
-
-/// Reusable state for solving a scenario's problem at changing configurations: the
-/// kinematics data, the virtual arms and the solver's workspace (one control step).
-#[derive(Debug, Clone)]
-pub struct Step {
-    /// Kinematics scratch.
-    pub data: Data,
-    /// The virtual arms of the last solve.
-    pub arms: VirtualArms,
-    /// Solver scratch.
-    pub workspace: Workspace,
-}
-
-impl Step {
-    /// State sized for `points` on `chain`.
-    pub fn new(chain: &Chain, points: &Points) -> Self {
-        Step {
-            data: Data::new(chain),
-            arms: VirtualArms::new(chain, points),
-            workspace: Workspace::new(),
+    /// The model for `method` (default: the file's).
+    pub fn model_for(&self, method: Option<Method>) -> ControlModel {
+        match method {
+            Some(m) if m != self.model.method() => self.model.clone().with_method(m),
+            _ => self.model.clone(),
         }
     }
-}
 
-/// Builds the solver problem for `points` at `q`: kinematics, the virtual arms
-/// (METHOD.md section 2), the stacked targets and the object.
-///
-/// # Errors
-/// Kinematics errors (wrong q), point errors, and solver errors mapped to their fields.
-pub fn problem_at(
-    file: &str,
-    chain: &Chain,
-    points: &Points,
-    object_stiffness: Option<&DMatrix<f64>>,
-    options: Options,
-    q: &[f64],
-    step: &mut Step,
-) -> Result<Problem> {
-    let poses = fk(chain, &mut step.data, q).map_err(|source| Error::Kinematics {
-        file: file.to_owned(),
-        source: Box::new(source),
-    })?;
-    if step.arms.j0.nrows() != points.target_rows() {
-        step.arms = VirtualArms::new(chain, points);
-    }
-    compute_virtual_arms(chain, poses, points, &mut step.arms).map_err(|source| {
-        Error::VirtualArm {
-            file: file.to_owned(),
+    /// Maps a controller error of a solve or tick to the scenario.
+    pub(crate) fn control_error(&self, source: control::Error) -> Error {
+        Error::Control {
+            file: self.name(),
             source: Box::new(source),
         }
-    })?;
-    let (c_star, w) = points.targets();
-    let blocks = points.row_blocks();
-    let contact_rows = blocks.last().cloned().unwrap_or(0..0);
-    Problem::new(
-        step.arms.j0.clone(),
-        step.arms.j1.clone(),
-        step.arms.a.clone(),
-        step.arms.jm.clone(),
-        object_stiffness.cloned(),
-        c_star,
-        w,
-        contact_rows,
-        points.contact.rows.clone(),
-        options,
-    )
-    .map_err(|e| solver_error(file, points, e))
-}
+    }
 
-/// Builds the solver problem for `points` at `q` ([`problem_at`]) and solves it with
-/// `method` (eqs. 22-31 or the chosen method, and the evaluation).
-///
-/// # Errors
-/// As [`problem_at`], and solver errors mapped to their fields.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "one control step's inputs, each distinct"
-)]
-pub fn solve_points(
-    file: &str,
-    chain: &Chain,
-    points: &Points,
-    object_stiffness: Option<&DMatrix<f64>>,
-    options: Options,
-    method: Method,
-    q: &[f64],
-    step: &mut Step,
-) -> Result<Solution> {
-    let problem = problem_at(file, chain, points, object_stiffness, options, q, step)?;
-    solver::solve_with(&problem, method, &mut step.workspace)
-        .map_err(|e| solver_error(file, points, e))
-}
-
-/// As [`solve_points`], but only `K_j` ([`solver::joint_stiffness_with`]: no evaluation,
-/// no model quantities): the per-step re-solve of a control loop.
-///
-/// # Errors
-/// As [`solve_points`].
-#[allow(
-    clippy::too_many_arguments,
-    reason = "one control step's inputs, each distinct"
-)]
-pub fn joint_stiffness_at<'s>(
-    file: &str,
-    chain: &Chain,
-    points: &Points,
-    object_stiffness: Option<&DMatrix<f64>>,
-    options: Options,
-    method: Method,
-    q: &[f64],
-    step: &'s mut Step,
-) -> Result<&'s DMatrix<f64>> {
-    let problem = problem_at(file, chain, points, object_stiffness, options, q, step)?;
-    solver::joint_stiffness_with(&problem, method, &mut step.workspace)
-        .map_err(|e| solver_error(file, points, e))
-}
-
-impl Scenario {
     /// Solves the scenario at its configuration with `method` (default: the file's) and
     /// returns the `solve --json` report.
     ///
     /// # Errors
-    /// As [`solve_points`].
+    /// Solver failures (a decomposition that does not converge), naming the file.
     pub fn solve(&self, method: Option<Method>) -> Result<crate::SolveReport> {
-        let method = method.unwrap_or(self.method);
-        let mut warnings: Vec<String> = self
-            .robot
-            .warnings
-            .iter()
-            .map(ToString::to_string)
-            .collect();
-        let mut step = Step::new(&self.chain, &self.points);
-        let obstacles = self.initial_selection(&mut step)?;
-        let (points, chosen) = match &obstacles {
-            None => (self.points.clone(), Vec::new()),
-            Some(o) => {
-                warnings.extend(o.warnings(&self.chain));
-                (o.points(&self.points), o.chosen(&self.chain))
-            }
-        };
-        let solution = self.solve_initial(&points, method, &mut step)?;
+        let model = self.model_for(method);
+        let mut data = ControlData::new(&model);
+        let solution = control::solve(&model, &mut data, &self.q).map_err(|e| self.control_error(e))?;
+        let chosen = data.command().chosen_points();
+        let points = model.points_at(chosen);
+        let mut warnings = self.warnings.clone();
+        warnings.extend(self.penetrations());
         Ok(crate::SolveReport::new(
-            &solution, &points, chosen, warnings,
+            &solution,
+            &points,
+            model.space(),
+            crate::obstacles::chosen(&model, &self.chain, chosen),
+            warnings,
         ))
-    }
-
-    /// The obstacles with their distances and selection at the scenario's configuration
-    /// (`None` without obstacles).
-    ///
-    /// # Errors
-    /// As [`Scenario::obstacles`], and kinematics errors.
-    pub fn initial_selection(&self, step: &mut Step) -> Result<Option<crate::Obstacles>> {
-        let Some(mut obstacles) = self.obstacles()? else {
-            return Ok(None);
-        };
-        let poses =
-            fk(&self.chain, &mut step.data, &self.q).map_err(|source| Error::Kinematics {
-                file: self.name(),
-                source: Box::new(source),
-            })?;
-        obstacles.update(&self.name(), poses)?;
-        Ok(Some(obstacles))
-    }
-
-    /// Solves `points` (the scenario's, plus any chosen from obstacles) at the scenario's
-    /// configuration with `method`.
-    ///
-    /// # Errors
-    /// As [`solve_points`].
-    pub fn solve_initial(
-        &self,
-        points: &Points,
-        method: Method,
-        step: &mut Step,
-    ) -> Result<Solution> {
-        solve_points(
-            &self.name(),
-            &self.chain,
-            points,
-            self.object_stiffness.as_ref(),
-            self.options,
-            method,
-            &self.q,
-            step,
-        )
     }
 }

@@ -1,21 +1,18 @@
-//! Closed-chain simulation of a scenario: the controller (32) with `K_j` re-solved every
-//! control step, the object spring at the contact, the scenario's external forces.
+//! Closed-chain simulation of a scenario: `multipoint-control`'s [`Controller`] (eq. 32,
+//! `K_j` re-solved every control step) driving the dynamics, the object spring at the
+//! contact, the scenario's external forces.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DVector, Vector3};
 use serde::Serialize;
 
-use dynamics::{
-    Controller, ExternalForce, Integrator, Model, Object, Simulation, StiffnessSchedule, Trace,
-    TrackedPoint,
-};
-use kinematics::Chain;
-use solver::{Method, Options, Solution};
-use virtual_arm::Points;
+use control::{ControlData, Controller, Point};
+use dynamics::{ExternalForce, Integrator, Model, Object, Simulation, Trace, TrackedPoint};
+use geometry::Distances;
+use kinematics::fk;
+use solver::{Method, Solution};
 
 use crate::error::{Error, Result};
-use crate::obstacles::Obstacles;
-use crate::scenario::{Scenario, Step, joint_stiffness_at, square};
-use kinematics::fk;
+use crate::scenario::{Scenario, square};
 
 /// Default integration step \[s\] (DESIGN.md's scenario example).
 pub const DEFAULT_DT: f64 = 1e-4;
@@ -58,8 +55,8 @@ pub struct Outcome {
     pub summary: Summary,
     /// The forces applied (point name, value, start).
     pub forces: Vec<(String, Vec<f64>, f64)>,
-    /// The points simulated (with the obstacle points chosen at the start).
-    pub points: Points,
+    /// The points simulated (with the obstacle points chosen at the start), contact last.
+    pub points: Vec<Point>,
     /// Distances to the obstacles over the run (`None` without obstacles).
     pub clearance: Option<Clearance>,
 }
@@ -84,19 +81,22 @@ pub struct Clearance {
 pub const RECORD_PERIOD: f64 = 1e-3;
 
 impl Outcome {
+    /// Each point's rows among the stacked target rows, in the order of
+    /// [`Outcome::points`].
+    pub fn row_blocks(&self) -> Vec<std::ops::Range<usize>> {
+        let frames: Vec<_> = self.points.iter().map(|p| p.frame).collect();
+        virtual_arm::row_blocks(&frames).collect()
+    }
+
     /// The linear statics of the run: `C_true f` stacked over every targeted row of
     /// [`Outcome::points`], for the forces applied (`None` when some point is unbounded).
     pub fn statics(&self) -> Option<DVector<f64>> {
         let c = self.initial.evaluation.true_compliance.as_ref()?;
-        let blocks = self.points.row_blocks();
         let mut f = DVector::zeros(c.nrows());
+        let blocks = self.row_blocks();
         for (name, value, _) in &self.forces {
-            let (i, p) = self
-                .points
-                .iter()
-                .enumerate()
-                .find(|(_, p)| &p.name == name)?;
-            for (k, &row) in p.rows.iter().enumerate() {
+            let i = self.points.iter().position(|p| &p.name == name)?;
+            for (k, row) in self.points[i].frame.rows.iter().enumerate() {
                 f[blocks[i].start + k] += value[row];
             }
         }
@@ -104,79 +104,41 @@ impl Outcome {
     }
 }
 
-/// Re-solves `K_j` from the current configuration every control step.
-#[derive(Debug)]
-struct Resolve {
-    file: String,
-    chain: Chain,
-    /// The explicit points and the contact; chosen obstacle points are added per step.
-    points: Points,
-    obstacles: Option<Obstacles>,
-    object_stiffness: Option<DMatrix<f64>>,
-    options: Options,
-    method: Method,
-    step: Step,
-}
-
-impl StiffnessSchedule for Resolve {
-    fn update(
-        &mut self,
-        _t: f64,
-        q: &[f64],
-        k_j: &mut DMatrix<f64>,
-    ) -> std::result::Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let points = match &mut self.obstacles {
-            None => None,
-            Some(obstacles) => {
-                let poses = fk(&self.chain, &mut self.step.data, q)?;
-                obstacles.update(&self.file, poses)?;
-                Some(obstacles.points(&self.points))
-            }
-        };
-        let solved = joint_stiffness_at(
-            &self.file,
-            &self.chain,
-            points.as_ref().unwrap_or(&self.points),
-            self.object_stiffness.as_ref(),
-            self.options,
-            self.method,
-            q,
-            &mut self.step,
-        )?;
-        k_j.copy_from(solved);
-        Ok(())
-    }
-}
-
 impl Scenario {
     /// Distances to the obstacles along a trace.
-    fn clearance(
-        &self,
-        obstacles: &mut Obstacles,
-        points: &Points,
-        trace: &Trace,
-    ) -> Result<Clearance> {
+    fn clearance(&self, points: &[Point], trace: &Trace) -> Result<Option<Clearance>> {
+        let Some(scene) = &self.scene else {
+            return Ok(None);
+        };
         let name = self.name();
+        let geo = |source| Error::Geometry {
+            file: name.clone(),
+            source: Box::new(source),
+        };
         let mut data = kinematics::Data::new(&self.chain);
-        let n = obstacles.scene.obstacle_count();
+        let mut distances = Distances::new(scene);
+        let n = scene.obstacle_count();
         let mut per_obstacle = Vec::with_capacity(trace.len());
         let mut min_point = vec![f64::INFINITY; points.len()];
         let mut approach = vec![0.0f64; points.len()];
         let mut start: Vec<Option<(usize, f64)>> = Vec::new();
         let mut collided = false;
+        let nearest = |d: &Distances, link| {
+            d.pairs()
+                .iter()
+                .filter(|p| p.link == link)
+                .map(|p| (p.obstacle, p.distance))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+        };
         for q in &trace.q {
             let poses =
                 fk(&self.chain, &mut data, q.as_slice()).map_err(|source| Error::Kinematics {
                     file: name.clone(),
                     source: Box::new(source),
                 })?;
-            let geo = |source| Error::Geometry {
-                file: name.clone(),
-                source: Box::new(source),
-            };
-            geometry::distances(&obstacles.scene, poses, &mut obstacles.distances).map_err(geo)?;
+            geometry::distances(scene, poses, &mut distances).map_err(geo)?;
             let mut row = vec![f64::INFINITY; n];
-            for p in obstacles.distances.pairs() {
+            for p in distances.pairs() {
                 row[p.obstacle] = row[p.obstacle].min(p.distance);
                 collided |= p.distance <= 0.0;
             }
@@ -184,33 +146,31 @@ impl Scenario {
             if start.is_empty() {
                 start = points
                     .iter()
-                    .map(|p| obstacles.nearest(p.point.link))
+                    .map(|p| nearest(&distances, p.frame.point.link))
                     .collect();
             }
             for (i, p) in points.iter().enumerate() {
-                if let Some((_, d)) = obstacles.nearest(p.point.link) {
+                let link = p.frame.point.link;
+                if let Some((_, d)) = nearest(&distances, link) {
                     min_point[i] = min_point[i].min(d);
                 }
                 if let Some((o, d0)) = start[i] {
-                    let d = obstacles
-                        .distances
+                    let d = distances
                         .pairs()
                         .iter()
-                        .find(|x| x.link == p.point.link && x.obstacle == o)
+                        .find(|x| x.link == link && x.obstacle == o)
                         .map_or(d0, |x| x.distance);
                     approach[i] = approach[i].max(d0 - d);
                 }
             }
         }
-        Ok(Clearance {
-            obstacles: (0..n)
-                .map(|i| obstacles.scene.obstacle_name(i).to_owned())
-                .collect(),
+        Ok(Some(Clearance {
+            obstacles: (0..n).map(|i| scene.obstacle_name(i).to_owned()).collect(),
             per_obstacle,
             min_point,
             approach,
             collided,
-        })
+        }))
     }
 
     /// Simulates the scenario with `method` (default: the file's), calling `progress`
@@ -249,8 +209,7 @@ impl Scenario {
             .simulation
             .as_ref()
             .ok_or_else(|| field("[simulation]", "is missing: nothing to simulate".into()))?;
-        let method = method.unwrap_or(self.method);
-        let m = self.chain.nq();
+        let model = self.model_for(method);
         let l = self.space().dim();
         let dt = sim.dt.unwrap_or(DEFAULT_DT);
         if !(dt.is_finite() && dt > 0.0) {
@@ -265,10 +224,6 @@ impl Scenario {
                 format!("must be non-negative, got {}", sim.duration),
             ));
         }
-        let damping = match &sim.damping {
-            Some(spec) => square(spec, m, &name, "[simulation] damping")?,
-            None => DMatrix::zeros(m, m),
-        };
         let integrator = match sim.integrator.as_deref() {
             None | Some("rk4") => Integrator::Rk4,
             Some("symplectic") => Integrator::SemiImplicitEuler,
@@ -279,23 +234,22 @@ impl Scenario {
                 ));
             }
         };
-        let mut step = Step::new(&self.chain, &self.points);
-        let mut obstacles = self.initial_selection(&mut step)?;
-        let points = match &obstacles {
-            None => self.points.clone(),
-            Some(o) => o.points(&self.points),
-        };
-        let initial = self.solve_initial(&points, method, &mut step)?;
+        // The solution at the start (what `solve` reports) and the points it chose.
+        let mut data = ControlData::new(&model);
+        let initial =
+            control::solve(&model, &mut data, &self.q).map_err(|e| self.control_error(e))?;
+        let points = model.points_at(data.command().chosen_points());
 
-        let model = Model::new(&self.chain);
-        let mut simulation = Simulation::new(model, self.space()).with_integrator(integrator);
+        let mut simulation =
+            Simulation::new(Model::new(&self.chain), self.space()).with_integrator(integrator);
         if let Some(g) = sim.gravity {
             simulation = simulation.with_gravity(Vector3::from(g)).map_err(dyn_err)?;
         }
-        if let Some(k_o) = &self.object_stiffness {
+        if let Some(k_o) = model.object_stiffness() {
+            let contact = model.contact();
             let mut object = Object::new(
-                self.points.contact.point,
-                self.points.contact.rotation,
+                contact.frame.point,
+                contact.frame.rotation,
                 self.space(),
                 k_o.clone(),
             )
@@ -325,53 +279,35 @@ impl Scenario {
             let value: Vec<f64> = f.value.iter().map(|v| v * scale).collect();
             simulation = simulation
                 .with_force(ExternalForce {
-                    point: point.point,
-                    rotation: point.rotation,
+                    point: point.frame.point,
+                    rotation: point.frame.rotation,
                     value: DVector::from_column_slice(&value),
                     start: f.start,
                 })
                 .map_err(dyn_err)?;
             forces.push((f.at.clone(), value, f.start));
         }
-        let mut controller = Controller::new(
-            initial.joint_stiffness.clone(),
-            damping,
-            DVector::from_column_slice(&self.q),
-        )
-        .with_gravity_compensation(sim.gravity_compensation);
-        if sim.resolve.unwrap_or(true) {
-            controller = controller.with_schedule(Box::new(Resolve {
-                file: name.clone(),
-                chain: self.chain.clone(),
-                points: self.points.clone(),
-                obstacles: obstacles.clone(),
-                object_stiffness: self.object_stiffness.clone(),
-                options: self.options,
-                method,
-                step,
-            }));
-        }
-        simulation = simulation.with_controller(controller).map_err(dyn_err)?;
+        let controller = Controller::new(model, &self.q)
+            .map_err(|e| self.control_error(e))?
+            .with_held_gains(!sim.resolve.unwrap_or(true));
+        simulation = simulation.with_controller(Box::new(controller));
         simulation = simulation.with_record_every(((RECORD_PERIOD / dt).round() as usize).max(1));
-        for p in points.iter() {
+        for p in &points {
             simulation = simulation
                 .with_tracked(TrackedPoint {
                     name: p.name.clone(),
-                    point: p.point,
-                    rotation: p.rotation,
+                    point: p.frame.point,
+                    rotation: p.frame.rotation,
                 })
                 .map_err(dyn_err)?;
         }
-        let v0 = vec![0.0; m];
+        let v0 = vec![0.0; self.chain.nq()];
         let trace = simulation
             .run(&self.q, &v0, sim.duration, dt, progress)
             .map_err(dyn_err)?;
-        let clearance = match &mut obstacles {
-            Some(o) => Some(self.clearance(o, &points, &trace)?),
-            None => None,
-        };
+        let clearance = self.clearance(&points, &trace)?;
         let summary = Summary {
-            method: method.name().to_owned(),
+            method: initial.method.name().to_owned(),
             points: points
                 .iter()
                 .enumerate()
@@ -389,7 +325,7 @@ impl Scenario {
             collided: clearance.as_ref().is_some_and(|c| c.collided),
         };
         Ok(Outcome {
-            method,
+            method: initial.method,
             initial,
             trace,
             summary,

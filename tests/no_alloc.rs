@@ -1,5 +1,6 @@
 //! The hot paths allocate nothing per call: forward kinematics and point Jacobians, the
-//! virtual arms, RNEA / CRBA / ABA, and link–obstacle distances against primitives.
+//! virtual arms, RNEA / CRBA / ABA, link–obstacle distances against primitives, and a
+//! whole control tick (`control::step`) with obstacles whose points come and go.
 //! A counting global allocator (per thread, so parallel tests do not interfere) checks it
 //! after one warm-up call.
 #![allow(
@@ -10,10 +11,11 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use multipoint::control::{ControlData, step};
 use multipoint::dynamics::{Data as DynData, Model, aba, crba, rnea};
 use multipoint::kinematics::{Data, Frame, LinkPoint, LoadOptions, Robot, fk, jacobian_into};
 use multipoint::virtual_arm::{VirtualArms, compute_virtual_arms};
-use nalgebra::{Matrix6xX, Vector3};
+use nalgebra::{Isometry3, Matrix6xX, Vector3};
 
 struct Counting;
 
@@ -83,10 +85,17 @@ fn kinematics_and_virtual_arms_do_not_allocate() {
     )
     .unwrap();
     let mut data = Data::new(&scenario.chain);
-    let mut arms = VirtualArms::new(&scenario.chain, &scenario.points);
+    let model = &scenario.model;
+    let frames: Vec<_> = model
+        .points()
+        .iter()
+        .chain([model.contact()])
+        .map(|p| p.frame)
+        .collect();
+    let mut arms = VirtualArms::with_capacity(&scenario.chain, model.space(), model.max_rows());
     let mut arms_step = || {
         let poses = fk(&scenario.chain, &mut data, &scenario.q).unwrap();
-        compute_virtual_arms(&scenario.chain, poses, &scenario.points, &mut arms).unwrap();
+        compute_virtual_arms(&scenario.chain, poses, model.space(), &frames, &mut arms).unwrap();
     };
     arms_step();
     assert_eq!(allocations(&mut arms_step), 0, "compute_virtual_arms");
@@ -116,12 +125,65 @@ fn distances_to_primitives_do_not_allocate() {
             .join("robots/scenarios/iiwa14_obstacle.toml"),
     )
     .unwrap();
-    let mut obstacles = scenario.obstacles().unwrap().unwrap();
+    let scene = scenario.scene.as_ref().unwrap();
+    let mut distances = multipoint::geometry::Distances::new(scene);
     let mut data = Data::new(&scenario.chain);
     let mut step = || {
         let poses = fk(&scenario.chain, &mut data, &scenario.q).unwrap();
-        multipoint::geometry::distances(&obstacles.scene, poses, &mut obstacles.distances).unwrap();
+        multipoint::geometry::distances(scene, poses, &mut distances).unwrap();
     };
     step();
     assert_eq!(allocations(&mut step), 0, "distances (sphere obstacle)");
+}
+
+/// A tick along a trajectory on which the obstacle's point comes and goes (the post is
+/// moved out of `within` and back by `set_obstacle_pose`, as perception would), with the
+/// per-tick evaluation off and on: once warm, nothing is allocated, and the selection did
+/// change (so the test covers the tick whose row count changes).
+#[test]
+fn a_control_tick_does_not_allocate_when_obstacle_points_come_and_go() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/scenarios");
+    for name in ["iiwa14_obstacle.toml", "planar8_obstacle.toml"] {
+        let scenario = multipoint::Scenario::load(root.join(name)).unwrap();
+        let model = &scenario.model;
+        let scene = &model.obstacles().unwrap().scene;
+        let obstacle = scene.obstacle_name(0).to_owned();
+        let home = scenario.scene.as_ref().unwrap();
+        // The obstacle's pose in the file, and the same 1 m further out (beyond `within`).
+        let mut probe = multipoint::geometry::Distances::new(home);
+        let here = *probe.obstacle_pose(0);
+        let away = Isometry3::translation(0.0, 0.0, 1.0) * here;
+        probe.set_obstacle_pose(0, &away).unwrap();
+        let m = model.dof();
+        let q0 = scenario.q.clone();
+        let qdot = vec![0.01; m];
+        let mut data = ControlData::new(model);
+        let mut counts = Vec::with_capacity(64);
+        let mut q = q0.clone();
+        let mut tick = |data: &mut ControlData, k: usize, counts: &mut Vec<usize>| {
+            let pose = if (k / 3) % 2 == 0 { &here } else { &away };
+            data.set_obstacle_pose(&obstacle, pose).unwrap();
+            data.set_evaluation(k % 2 == 1);
+            for (j, (qj, q0j)) in q.iter_mut().zip(&q0).enumerate() {
+                *qj = q0j + 1e-3 * ((k + j) as f64).sin();
+            }
+            let c = step(model, data, &q, &qdot, &q0).unwrap();
+            counts.push(c.chosen_points().len());
+        };
+        // Warm: both selections and both evaluation settings once.
+        for k in 0..8 {
+            tick(&mut data, k, &mut counts);
+        }
+        counts.clear();
+        let n = allocations(|| {
+            for k in 8..40 {
+                tick(&mut data, k, &mut counts);
+            }
+        });
+        assert!(
+            counts.contains(&0) && counts.contains(&1),
+            "{name}: the selection must change during the test: {counts:?}"
+        );
+        assert_eq!(n, 0, "{name}: control::step allocated");
+    }
 }

@@ -45,13 +45,21 @@ fn contact_displacement_paper_and_active_stiffness() {
 fn one_point_is_salisbury_of_the_difference() {
     let s = scenario("planar8_contact.toml");
     let report = s.solve(Some(Method::Paper)).unwrap();
-    let mut step = multipoint::Step::new(&s.chain, &s.points);
-    let poses = multipoint::kinematics::fk(&s.chain, &mut step.data, &s.q).unwrap();
-    let mut arms = multipoint::virtual_arm::VirtualArms::new(&s.chain, &s.points);
-    multipoint::virtual_arm::compute_virtual_arms(&s.chain, poses, &s.points, &mut arms).unwrap();
+    // J_m, the contact Jacobian in the task frame, computed here from kinematics alone.
+    let mut data = multipoint::kinematics::Data::new(&s.chain);
+    let poses = multipoint::kinematics::fk(&s.chain, &mut data, &s.q).unwrap();
+    let contact = s.model.contact().frame;
+    let j = multipoint::kinematics::jacobian(
+        &s.chain,
+        poses,
+        &contact.point,
+        multipoint::kinematics::Frame::Oriented(contact.rotation),
+    )
+    .unwrap();
+    let jm = s.space().project(&j);
     let k_star = DMatrix::from_diagonal(&DVector::from_column_slice(&[1000.0, 200.0, 200.0]));
-    let k_o = s.object_stiffness.clone().unwrap();
-    let expected = arms.jm.transpose() * (k_star - k_o) * &arms.jm;
+    let k_o = s.model.object_stiffness().unwrap().clone();
+    let expected = jm.transpose() * (k_star - k_o) * &jm;
     assert_abs_diff_eq!(matrix(&report.joint_stiffness), expected, epsilon = 1e-9);
 }
 

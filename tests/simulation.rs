@@ -12,15 +12,16 @@ fn scenario(name: &str) -> Scenario {
     Scenario::load(path).unwrap()
 }
 
-/// The simulated final displacement over the same rows.
-fn simulated(s: &Scenario, out: &Outcome) -> DVector<f64> {
+/// The simulated final displacement over the targeted rows of the run's points.
+fn simulated(out: &Outcome) -> DVector<f64> {
     let last = out.trace.displacement.last().unwrap();
-    let rows = s
+    let rows: Vec<f64> = out
         .points
         .iter()
         .enumerate()
-        .flat_map(|(i, p)| p.rows.iter().map(move |&r| last[i][r]));
-    DVector::from_iterator(s.points.target_rows(), rows)
+        .flat_map(|(i, p)| p.frame.rows.iter().map(move |r| last[i][r]))
+        .collect();
+    DVector::from_vec(rows)
 }
 
 /// Relative deviation of the simulated steady state from `C_true f` with the scenario's
@@ -30,7 +31,7 @@ fn deviation(s: &Scenario, method: Method, newtons: f64) -> f64 {
     let scale = newtons / DVector::from_column_slice(f).norm();
     let out = s.simulate_scaled(Some(method), scale, |_| {}).unwrap();
     let predicted = out.statics().expect("bounded");
-    let got = simulated(s, &out);
+    let got = simulated(&out);
     (&got - &predicted).norm() / predicted.norm()
 }
 

@@ -92,10 +92,10 @@ struct Row {
 /// `C_true f` at the given point (all l rows; untargeted rows 0), `None` when unbounded.
 fn statics(s: &Scenario, out: &Outcome, point: usize) -> Option<Vec<f64>> {
     let d = out.statics()?;
-    let block = out.points.row_blocks()[point].clone();
-    let p = out.points.iter().nth(point)?;
+    let block = out.row_blocks().get(point)?.clone();
+    let p = out.points.get(point)?;
     let mut full = vec![0.0; s.space().dim()];
-    for (k, &row) in p.rows.iter().enumerate() {
+    for (k, row) in p.frame.rows.iter().enumerate() {
         full[row] = d[block.start + k];
     }
     Some(full)

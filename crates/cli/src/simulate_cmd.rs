@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use multipoint::kinematics::{Data, Frame, TaskSpace, fk, jacobian};
-use multipoint::solver::{Method, pseudo_inverse};
+use multipoint::solver::Method;
 use multipoint::{Outcome, Scenario};
 use nalgebra::{Matrix3, Point3};
 use plotters::style::RGBColor;
@@ -126,6 +126,7 @@ fn configuration(
     title: &str,
 ) -> Result<Configuration, Box<dyn std::error::Error>> {
     let chain = &s.chain;
+    let contact = s.model.contact().frame.point;
     let mut data = Data::new(chain);
     let arm =
         |q: &[f64], data: &mut Data| -> Result<Vec<Point3<f64>>, Box<dyn std::error::Error>> {
@@ -135,7 +136,7 @@ fn configuration(
                 .iter()
                 .map(|l| Point3::from(poses.link(*l).translation.vector))
                 .collect();
-            line.push(poses.point(&s.points.contact.point));
+            line.push(poses.point(&contact));
             line.dedup_by(|a, b| (*a - *b).norm() < 1e-9);
             Ok(line)
         };
@@ -147,16 +148,13 @@ fn configuration(
     let initial = arm(&s.q, &mut data)?;
     let last = arm(&q_end, &mut data)?;
     let poses = fk(chain, &mut data, &s.q)?;
-    let (k_plus, _) = pseudo_inverse(
-        &out.initial.evaluation.closed_chain_stiffness,
-        s.options.rank_tolerance,
-    );
     let k = &out.initial.evaluation.closed_chain_stiffness;
+    let tolerance = s.model.options().rank_tolerance;
     let points = out
         .points
         .iter()
         .map(|p| {
-            let j = jacobian(chain, poses, &p.point, Frame::LocalWorldAligned)?;
+            let j = jacobian(chain, poses, &p.frame.point, Frame::LocalWorldAligned)?;
             let jt = j.fixed_rows::<3>(0).into_owned();
             let jt = if s.space() == TaskSpace::Planar {
                 let mut planar = jt.clone();
@@ -165,15 +163,14 @@ fn configuration(
             } else {
                 jt
             };
-            // Bounded: every translational row of the point lies in the range of K_theta.
-            let residual = (jt.transpose() - k * &k_plus * jt.transpose()).norm();
-            let bounded = residual <= 1e-6 * jt.norm().max(f64::MIN_POSITIVE);
-            let full = &jt * &k_plus * jt.transpose();
-            let c = Matrix3::from_fn(|r, col| full[(r, col)]);
+            // The point's translational compliance in base axes, J_t K_theta^+ J_t^T, by
+            // the solver's own closed-chain test (None when unrestrained).
+            let jt = nalgebra::DMatrix::from_fn(3, jt.ncols(), |r, c| jt[(r, c)]);
+            let full = multipoint::solver::compliance(k, &jt, tolerance)?;
             Ok(PointMark {
                 name: p.name.clone(),
-                position: poses.point(&p.point),
-                compliance: bounded.then_some(c),
+                position: poses.point(&p.frame.point),
+                compliance: full.map(|c| Matrix3::from_fn(|r, col| c[(r, col)])),
             })
         })
         .collect::<Result<Vec<_>, Box<dyn std::error::Error>>>()?;
@@ -205,10 +202,7 @@ fn configuration(
         ],
         points,
         obstacles,
-        object: s
-            .object_stiffness
-            .as_ref()
-            .map(|_| poses.point(&s.points.contact.point)),
+        object: s.model.object_stiffness().map(|_| poses.point(&contact)),
         ellipse_force: force,
     })
 }
