@@ -23,32 +23,113 @@ pub enum Error {
         file: String,
         /// 1-based line.
         line: u32,
-        /// 1-based column.
+        /// 1-based column [characters].
         column: u32,
-        /// The XML parser's message.
+        /// What is wrong, in our words (not the XML parser's).
         message: String,
     },
-    /// The XML is well formed but not a URDF urdf-rs can read (missing attribute, unknown
-    /// joint type, wrong number of vector components, ...).
-    #[error("{file}: invalid URDF: {message}")]
-    Urdf {
+    /// The document's root element is not `<robot>`.
+    #[error("{file}:{line}: the root element is <{tag}>, not <robot>")]
+    NotRobot {
         /// The file.
         file: String,
-        /// urdf-rs's message.
-        message: String,
+        /// Line of the root element.
+        line: u32,
+        /// Its tag.
+        tag: String,
+    },
+    /// `<robot version="...">` names a URDF version other than 1.0 (urdfdom reads only 1.0).
+    #[error("{file}:{line}: robot: URDF version '{version}' is not supported (only 1.0)")]
+    UnsupportedVersion {
+        /// The file.
+        file: String,
+        /// Line of `<robot>`.
+        line: u32,
+        /// The version as written.
+        version: String,
+    },
+    /// A required attribute is absent (a joint's `type`, a limit's `velocity`, a mass's
+    /// `value`, ...).
+    #[error("{file}:{line}: {element}: <{tag}> needs the attribute {attribute}")]
+    MissingAttribute {
+        /// The file.
+        file: String,
+        /// Line of the element that lacks it.
+        line: u32,
+        /// The link or joint it belongs to, e.g. `joint 'elbow'` (`joint #3` when the
+        /// joint itself has no name).
+        element: String,
+        /// The element's tag, e.g. `limit`.
+        tag: String,
+        /// The attribute(s) wanted, e.g. `velocity`.
+        attribute: &'static str,
+    },
+    /// A required child element is absent (a revolute joint's `<limit>`, an inertial's
+    /// `<mass>`, a joint's `<parent>`, ...).
+    #[error("{file}:{line}: {element}: <{tag}> needs a <{child}> element{why}")]
+    MissingElement {
+        /// The file.
+        file: String,
+        /// Line of the element that lacks it.
+        line: u32,
+        /// The link or joint it belongs to, e.g. `joint 'elbow'`.
+        element: String,
+        /// The element's tag, e.g. `joint`.
+        tag: String,
+        /// The child wanted, e.g. `limit`.
+        child: &'static str,
+        /// Why, starting with a space, or empty.
+        why: &'static str,
+    },
+    /// An attribute whose text is not the number(s) it must be (`xyz="0.07, 0, -0.69"`,
+    /// `lower="-1.57."`, four values where three belong, an unexpanded xacro expression).
+    #[error("{file}:{line}: {element}: <{tag}> {attribute}=\"{value}\" is not {expected}{hint}")]
+    BadValue {
+        /// The file.
+        file: String,
+        /// Line of the element.
+        line: u32,
+        /// The link or joint it belongs to, e.g. `joint 'elbow'`.
+        element: String,
+        /// The element's tag, e.g. `origin`.
+        tag: String,
+        /// The attribute, e.g. `xyz`.
+        attribute: &'static str,
+        /// The text as written (cut after 60 characters).
+        value: String,
+        /// What it must be, e.g. `3 numbers`.
+        expected: &'static str,
+        /// A hint starting with a space (`(an unexpanded xacro expression: ...)`), or empty.
+        hint: &'static str,
+    },
+    /// A joint `type` that is none of URDF's.
+    #[error(
+        "{file}:{line}: joint '{joint}': unknown type '{kind}' (expected revolute, continuous, prismatic, fixed, floating, planar or spherical)"
+    )]
+    UnknownJointType {
+        /// The file.
+        file: String,
+        /// Line of the joint.
+        line: u32,
+        /// The joint.
+        joint: String,
+        /// The type as written.
+        kind: String,
     },
     /// The robot has no `<link>`.
-    #[error("{file}: the robot has no links")]
+    #[error("{file}:{line}: robot: <robot> has no <link> element")]
     NoLinks {
         /// The file.
         file: String,
+        /// Line of `<robot>`.
+        line: u32,
     },
-    /// Two links or two joints share a name.
+    /// Two links, two joints or two top-level materials share a name.
     #[error("{file}:{line}: duplicate {element} name '{name}' (first at line {first_line})")]
     DuplicateName {
         /// The file.
         file: String,
-        /// `link` or `joint`.
+        /// `link`, `joint` or `material`.
         element: &'static str,
         /// The repeated name.
         name: String,
@@ -88,10 +169,12 @@ pub enum Error {
         line: u32,
     },
     /// More than one link has no parent joint: the links do not form one tree.
-    #[error("{file}: the robot has several root links: {roots:?}")]
+    #[error("{file}:{line}: the robot has several root links: {roots:?}")]
     MultipleRoots {
         /// The file.
         file: String,
+        /// Line of the second root link.
+        line: u32,
         /// The parentless links.
         roots: Vec<String>,
     },
@@ -129,8 +212,8 @@ pub enum Error {
         /// Line of the element.
         line: u32,
     },
-    /// A mimic joint whose leader is missing, or mimic joints that follow each other in a
-    /// circle.
+    /// Mimic joints that follow each other in a circle (a mimic whose leader is missing
+    /// or does not move is dropped with a [`crate::Warning`] instead).
     #[error("{file}:{line}: joint '{joint}' mimics '{leader}': {reason}")]
     BadMimic {
         /// The file.

@@ -1,11 +1,23 @@
-//! URDF → [`Robot`]: parsing with `urdf-rs`, plus a `roxmltree` pass that gives every
-//! element its line, catches malformed XML with a position, and applies the URDF spec's
-//! defaults that urdf-rs does not (a single-value mesh `scale`).
+//! URDF → [`Robot`], read from a `roxmltree` document the way urdfdom (the parser behind
+//! ROS and Pinocchio) reads it: the first `<origin>`, `<axis>`, `<limit>`, ... of an
+//! element counts, unknown elements are ignored, and what urdfdom drops with a message
+//! (a visual or collision it cannot read, a mimic on a joint that does not move) is
+//! dropped here with a [`Warning`] naming it and its line. Everything urdfdom refuses is
+//! an [`Error`] naming the file, the line and the element, in our own words.
+//!
+//! Where this reader differs from urdfdom on purpose (each stated at the place): NaN and
+//! infinite numbers are refused; a `<visual>` or `<collision>` that cannot be read drops
+//! only itself (urdfdom also drops the link's later visuals and collisions); a malformed
+//! `<inertial>` is an error (urdfdom keeps the link with zero mass); a nameless link and a
+//! link with two parents are errors; `spherical` joints, `capsule` shapes and a one-value
+//! mesh `scale` are accepted; numbers may carry surrounding whitespace.
 
 use std::collections::HashMap;
+use std::fmt;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Translation3, Unit, UnitQuaternion, Vector3};
+use roxmltree::Node;
 
 use crate::error::{Error, Result};
 use crate::model::{
@@ -20,6 +32,10 @@ pub const PACKAGE_PATH_ENV: &str = "MULTIPOINT_PACKAGE_PATH";
 /// Relative slack for the inertia triangle inequality `I1 + I2 >= I3` [-]: principal
 /// moments come from an eigen-decomposition and from printed decimals.
 const TRIANGLE_SLACK: f64 = 1e-6;
+
+/// Longest attribute text quoted in an error or a warning [characters]: a hostile file
+/// can hold megabytes in one attribute.
+const QUOTE_LIMIT: usize = 60;
 
 /// How to load a URDF.
 #[derive(Debug, Clone, Default)]
@@ -68,10 +84,20 @@ impl Robot {
 
     /// Loads URDF text; errors name the file as `<string>`.
     ///
+    /// What urdfdom tolerates loads, with a [`Warning`] for each part dropped: an XML
+    /// declaration that is not at the start of the text, a second `<axis>` (or `<origin>`,
+    /// `<limit>`, ...) in one element (the first counts), a `<visual>` or `<collision>`
+    /// whose geometry cannot be read (unknown type such as `plane`, a `<mesh>` without
+    /// `filename`, a `scale` of four values), a mimic on a joint that does not move or
+    /// naming a joint that does not exist or does not move (the joint then moves on its
+    /// own, as in Pinocchio's default model), and left-over xacro elements.
+    ///
     /// # Errors
-    /// Malformed XML ([`Error::Xml`]), content urdf-rs rejects ([`Error::Urdf`]),
+    /// Malformed XML ([`Error::Xml`]); a root other than `<robot>`; missing required
+    /// attributes or elements ([`Error::MissingAttribute`], [`Error::MissingElement`]);
+    /// text that is not the numbers it must be ([`Error::BadValue`]); unknown joint types;
     /// duplicate names, missing links, several roots, cycles, zero axes, non-finite
-    /// numbers and bad mimic joints, each naming the element and its line.
+    /// numbers and mimic circles; each names the element and its line.
     ///
     /// # Examples
     /// ```
@@ -79,175 +105,1401 @@ impl Robot {
     /// let robot = Robot::from_urdf_str(
     ///     r#"<robot name="r"><link name="a"/><link name="b"/>
     ///        <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
-    ///        <axis xyz="0 0 2"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    ///        <axis xyz="0 0 2"/><axis xyz="1 0 0"/>
+    ///        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
     ///        </robot>"#,
     ///     &LoadOptions::default(),
     /// )
     /// .unwrap();
-    /// assert_eq!(robot.joints[0].axis.z, 1.0); // normalised
+    /// assert_eq!(robot.joints[0].axis.z, 1.0); // the first axis, normalised
+    /// assert!(robot.warnings[0].message.contains("second <axis>"));
+    /// let e = Robot::from_urdf_str(
+    ///     r#"<robot name="r"><link name="a"/><link name="b"/>
+    ///        <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+    ///        <limit lower="-1" upper="1" effort="1"/></joint></robot>"#,
+    ///     &LoadOptions::default(),
+    /// )
+    /// .unwrap_err();
+    /// assert_eq!(
+    ///     e.to_string(),
+    ///     "<string>:3: joint 'j': <limit> needs the attribute velocity"
+    /// );
     /// ```
     pub fn from_urdf_str(text: &str, options: &LoadOptions) -> Result<Robot> {
         parse(text, "<string>", options)
     }
 }
 
-/// What the XML pass learns about one element.
-#[derive(Default)]
-struct ElementInfo {
-    line: u32,
-    has_limit: bool,
-    has_inertial: bool,
+/// 1-based line numbers of byte offsets (one pass over the text, then a binary search
+/// per query: `roxmltree::Document::text_pos_at` rescans the text on every call).
+struct LineIndex {
+    newlines: Vec<usize>,
 }
 
-struct XmlInfo {
-    links: HashMap<String, ElementInfo>,
-    joints: HashMap<String, ElementInfo>,
-    /// The text with single-value mesh scales expanded to three values.
-    text: String,
-}
-
-fn xml_pass(text: &str, file: &str) -> Result<XmlInfo> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
-        let pos = e.pos();
-        Error::Xml {
-            file: file.to_owned(),
-            line: pos.row,
-            column: pos.col,
-            message: e.to_string(),
+impl LineIndex {
+    fn new(text: &str) -> Self {
+        LineIndex {
+            newlines: text
+                .bytes()
+                .enumerate()
+                .filter(|&(_, b)| b == b'\n')
+                .map(|(i, _)| i)
+                .collect(),
         }
-    })?;
-    let root = doc.root_element();
-    if root.tag_name().name() != "robot" {
-        return Err(Error::Urdf {
+    }
+
+    fn line(&self, offset: usize) -> u32 {
+        let line = self.newlines.partition_point(|&n| n < offset) + 1;
+        u32::try_from(line).unwrap_or(u32::MAX)
+    }
+
+    /// Byte offset where 1-based `line` starts (the text's end past the last line).
+    fn line_start(&self, line: u32, text_len: usize) -> usize {
+        match line.checked_sub(2) {
+            None => 0,
+            Some(k) => self.newlines.get(k as usize).map_or(text_len, |&n| n + 1),
+        }
+    }
+}
+
+/// The byte offset of a roxmltree position (its column counts characters).
+fn offset_of(text: &str, lines: &LineIndex, pos: roxmltree::TextPos) -> usize {
+    let start = lines.line_start(pos.row, text.len());
+    let skip = pos.col.saturating_sub(1) as usize;
+    text[start..]
+        .char_indices()
+        .nth(skip)
+        .map_or(text.len(), |(i, _)| start + i)
+}
+
+/// Line and column just past the last character.
+fn end_position(text: &str, lines: &LineIndex) -> (u32, u32) {
+    let line = u32::try_from(lines.newlines.len() + 1).unwrap_or(u32::MAX);
+    let start = lines.newlines.last().map_or(0, |&n| n + 1);
+    let column = u32::try_from(text[start..].chars().count() + 1).unwrap_or(u32::MAX);
+    (line, column)
+}
+
+/// `value` for a message: cut after [`QUOTE_LIMIT`] characters, control characters
+/// escaped.
+fn quote(value: &str) -> String {
+    let mut out: String = value
+        .chars()
+        .take(QUOTE_LIMIT)
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_default().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
+        .collect();
+    if value.chars().count() > QUOTE_LIMIT {
+        out.push_str("...");
+    }
+    out
+}
+
+/// A roxmltree error in our words (its position is reported separately).
+fn xml_message(text: &str, lines: &LineIndex, e: &roxmltree::Error) -> String {
+    use roxmltree::Error as X;
+    match e {
+        X::UnexpectedCloseTag(expected, actual, _) => {
+            format!("closing tag </{actual}> does not match the open <{expected}>")
+        }
+        X::UnclosedRootNode => "the text ends before the root element is closed".into(),
+        X::UnexpectedEndOfStream => "the text ends in the middle of a tag".into(),
+        X::NoRootNode => "there is no XML element".into(),
+        X::UnexpectedDeclaration(_) => "an XML declaration that is not at the start".into(),
+        X::UnknownToken(pos) => match text[offset_of(text, lines, *pos)..].chars().next() {
+            Some('\0') => "a NUL character".into(),
+            Some(c) => format!("unexpected character {c:?}"),
+            None => "unexpected end of text".into(),
+        },
+        X::NonXmlChar(c, _) => format!("the character {c:?} is not allowed in XML"),
+        X::InvalidChar(expected, actual, _) => format!(
+            "expected {:?}, found {:?}",
+            char::from(*expected),
+            char::from(*actual)
+        ),
+        X::InvalidChar2(expected, actual, _) => {
+            format!("expected {expected}, found {:?}", char::from(*actual))
+        }
+        X::InvalidString(expected, _) => format!("expected '{expected}'"),
+        X::InvalidName(_) => "an invalid element or attribute name".into(),
+        X::DuplicatedAttribute(name, _) => format!("the attribute '{name}' appears twice"),
+        X::InvalidAttributeValue(_) => "a '<' inside an attribute value".into(),
+        X::UnknownEntityReference(name, _) => format!("unknown entity '&{name};'"),
+        X::MalformedEntityReference(_) => "a '&' that starts no entity (write &amp;)".into(),
+        X::EntityReferenceLoop(_) => "entities that expand into each other too deeply".into(),
+        X::UnexpectedEntityCloseTag(_) => "an entity that expands to a closing tag".into(),
+        X::UnknownNamespace(prefix, _) => {
+            format!("the namespace prefix '{prefix}' is not declared")
+        }
+        X::DuplicatedNamespace(prefix, _) => format!("the namespace '{prefix}' is declared twice"),
+        X::InvalidXmlPrefixUri(_)
+        | X::UnexpectedXmlUri(_)
+        | X::UnexpectedXmlnsUri(_)
+        | X::InvalidElementNamePrefix(_) => "a misuse of the reserved xml/xmlns namespaces".into(),
+        X::InvalidComment(_) => "a comment that contains '--'".into(),
+        X::InvalidCharacterData(_) => "']]>' inside text".into(),
+        X::InvalidExternalID(_) => "an invalid external ID in the DOCTYPE".into(),
+        X::DtdDetected => "a DOCTYPE".into(),
+        X::NodesLimitReached | X::AttributesLimitReached | X::NamespacesLimitReached => {
+            "more elements, attributes or namespaces than the XML parser can hold".into()
+        }
+    }
+}
+
+fn xml_error(text: &str, file: &str, e: &roxmltree::Error) -> Error {
+    let lines = LineIndex::new(text);
+    let (line, column) = match e {
+        roxmltree::Error::UnclosedRootNode | roxmltree::Error::UnexpectedEndOfStream => {
+            end_position(text, &lines)
+        }
+        _ => (e.pos().row, e.pos().col),
+    };
+    Error::Xml {
+        file: file.to_owned(),
+        line,
+        column,
+        message: xml_message(text, &lines, e),
+    }
+}
+
+fn xml_options() -> roxmltree::ParsingOptions {
+    // tinyxml2 (urdfdom's XML parser) skips a DOCTYPE; roxmltree still guards entity
+    // expansion against loops and blow-ups.
+    roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..roxmltree::ParsingOptions::default()
+    }
+}
+
+/// The text with every XML declaration that is not at its start blanked out (newlines
+/// kept, so lines do not move), one warning per declaration; tinyxml2 accepts them
+/// anywhere, XML and roxmltree only first in the file.
+fn blank_misplaced_declarations(
+    text: &str,
+    file: &str,
+    warnings: &mut Vec<Warning>,
+) -> Result<String> {
+    let mut fixed = text.to_owned();
+    // Each round blanks one declaration, so there are at most as many rounds as "<?xml".
+    for _ in 0..=text.matches("<?xml").count() {
+        let pos = match roxmltree::Document::parse_with_options(&fixed, xml_options()) {
+            Err(roxmltree::Error::UnexpectedDeclaration(pos)) => pos,
+            _ => return Ok(fixed),
+        };
+        let lines = LineIndex::new(&fixed);
+        let at = offset_of(&fixed, &lines, pos);
+        let Some(start) = fixed[at..].find("<?").map(|i| at + i) else {
+            return Ok(fixed);
+        };
+        let Some(end) = fixed[start..].find("?>").map(|i| start + i + 2) else {
+            return Ok(fixed); // an unterminated declaration: the next parse reports it
+        };
+        let blank: String = fixed[start..end]
+            .chars()
+            .map(|c| if c == '\n' { '\n' } else { ' ' })
+            .collect();
+        // Replacing each character by one byte can only shorten the text; pad to keep
+        // every later offset.
+        let pad = (end - start) - blank.len();
+        fixed.replace_range(start..end, &(blank + &" ".repeat(pad)));
+        warnings.push(Warning {
             file: file.to_owned(),
-            message: format!(
-                "the root element is <{}>, not <robot>",
-                root.tag_name().name()
-            ),
+            line: lines.line(start),
+            element: "robot".into(),
+            message: "XML declaration ignored: it is not at the start of the file".into(),
         });
     }
-    let mut links: HashMap<String, ElementInfo> = HashMap::new();
-    let mut joints: HashMap<String, ElementInfo> = HashMap::new();
-    // Lines are counted incrementally: `Document::text_pos_at` scans from the start of
-    // the text on every call, which made loading quadratic in the number of elements.
-    let mut lines = LineCounter::new(text);
-    for node in root.children().filter(|n| n.is_element()) {
-        let (map, element) = match node.tag_name().name() {
-            "link" => (&mut links, "link"),
-            "joint" => (&mut joints, "joint"),
-            _ => continue,
-        };
-        let line = lines.line_at(node.range().start);
-        let name = node.attribute("name").unwrap_or_default().to_owned();
-        if let Some(first) = map.get(&name) {
-            return Err(Error::DuplicateName {
-                file: file.to_owned(),
-                element,
-                name,
-                line,
-                first_line: first.line,
-            });
+    Ok(fixed)
+}
+
+fn parse(text: &str, file: &str, options: &LoadOptions) -> Result<Robot> {
+    let mut warnings = Vec::new();
+    match roxmltree::Document::parse_with_options(text, xml_options()) {
+        Ok(doc) => Reader::new(text, file, options, warnings).robot(&doc),
+        Err(roxmltree::Error::UnexpectedDeclaration(_)) => {
+            let fixed = blank_misplaced_declarations(text, file, &mut warnings)?;
+            let doc = roxmltree::Document::parse_with_options(&fixed, xml_options())
+                .map_err(|e| xml_error(&fixed, file, &e))?;
+            Reader::new(&fixed, file, options, warnings).robot(&doc)
         }
-        let has_child = |tag: &str| node.children().any(|c| c.has_tag_name(tag));
-        map.insert(
-            name,
-            ElementInfo {
-                line,
-                has_limit: has_child("limit"),
-                has_inertial: has_child("inertial"),
-            },
-        );
-    }
-    // URDF allows `scale="s"` for a uniform mesh scale; urdf-rs wants three numbers.
-    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
-    for node in doc.descendants().filter(|n| n.has_tag_name("mesh")) {
-        if let Some(attr) = node.attribute_node("scale") {
-            let parts: Vec<&str> = attr.value().split_whitespace().collect();
-            if parts.len() == 1 {
-                edits.push((attr.range_value(), format!("{0} {0} {0}", parts[0])));
-            }
-        }
-    }
-    let mut fixed = text.to_owned();
-    edits.sort_by_key(|(r, _)| std::cmp::Reverse(r.start));
-    for (range, value) in edits {
-        fixed.replace_range(range, &value);
-    }
-    Ok(XmlInfo {
-        links,
-        joints,
-        text: fixed,
-    })
-}
-
-/// 1-based line numbers of increasing byte offsets, in one pass over the text.
-struct LineCounter<'a> {
-    text: &'a [u8],
-    offset: usize,
-    line: u32,
-}
-
-impl<'a> LineCounter<'a> {
-    fn new(text: &'a str) -> Self {
-        LineCounter {
-            text: text.as_bytes(),
-            offset: 0,
-            line: 1,
-        }
-    }
-
-    /// The line of byte `offset`; offsets must not decrease between calls.
-    fn line_at(&mut self, offset: usize) -> u32 {
-        debug_assert!(offset >= self.offset, "offsets must increase");
-        let newlines = self.text[self.offset..offset]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        self.line += u32::try_from(newlines).unwrap_or(u32::MAX);
-        self.offset = offset;
-        self.line
+        Err(e) => Err(xml_error(text, file, &e)),
     }
 }
 
-fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
-        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
-    )
-}
+/// The URDF version a file declares (`<robot version="x.y">`, 1.0 when absent); urdfdom
+/// reads 1.0 to 1.2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Version(u32, u32);
 
-fn all_finite(values: &[f64]) -> bool {
-    values.iter().all(|v| v.is_finite())
-}
-
-/// Checks that every number is finite, else names the field.
-struct FiniteCheck<'a> {
-    file: &'a str,
+/// The link or joint an element belongs to, for messages: `link 'a'`, `joint 'j'`.
+struct Owner<'a> {
     element: &'static str,
     name: &'a str,
+}
+
+impl fmt::Display for Owner<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} '{}'", self.element, self.name)
+    }
+}
+
+/// A defect of one element, located, before the caller decides whether it is an
+/// [`Error`] or a dropping [`Warning`]; [`Fault::describe`] and the matching `Error`
+/// say the same words.
+enum Fault {
+    MissingAttribute {
+        line: u32,
+        tag: String,
+        attribute: &'static str,
+    },
+    MissingElement {
+        line: u32,
+        tag: String,
+        child: &'static str,
+        why: &'static str,
+    },
+    BadValue {
+        line: u32,
+        tag: String,
+        attribute: &'static str,
+        value: String,
+        expected: &'static str,
+    },
+    NonFinite {
+        line: u32,
+        field: String,
+    },
+}
+
+/// The hint a [`Fault::BadValue`] gets when its text looks like an unexpanded xacro
+/// expression.
+fn xacro_hint(value: &str) -> &'static str {
+    if value.contains("${") || value.contains("$(") {
+        " (an unexpanded xacro expression: run xacro on the file first)"
+    } else {
+        ""
+    }
+}
+
+impl Fault {
+    fn line(&self) -> u32 {
+        match self {
+            Fault::MissingAttribute { line, .. }
+            | Fault::MissingElement { line, .. }
+            | Fault::BadValue { line, .. }
+            | Fault::NonFinite { line, .. } => *line,
+        }
+    }
+
+    fn describe(&self) -> String {
+        match self {
+            Fault::MissingAttribute { tag, attribute, .. } => {
+                format!("<{tag}> needs the attribute {attribute}")
+            }
+            Fault::MissingElement {
+                tag, child, why, ..
+            } => format!("<{tag}> needs a <{child}> element{why}"),
+            Fault::BadValue {
+                tag,
+                attribute,
+                value,
+                expected,
+                ..
+            } => format!(
+                "<{tag}> {attribute}=\"{value}\" is not {expected}{}",
+                xacro_hint(value)
+            ),
+            Fault::NonFinite { field, .. } => format!("{field} is not finite"),
+        }
+    }
+
+    fn error(self, file: &str, owner: &Owner<'_>) -> Error {
+        let file = file.to_owned();
+        match self {
+            Fault::MissingAttribute {
+                line,
+                tag,
+                attribute,
+            } => Error::MissingAttribute {
+                file,
+                line,
+                element: owner.to_string(),
+                tag,
+                attribute,
+            },
+            Fault::MissingElement {
+                line,
+                tag,
+                child,
+                why,
+            } => Error::MissingElement {
+                file,
+                line,
+                element: owner.to_string(),
+                tag,
+                child,
+                why,
+            },
+            Fault::BadValue {
+                line,
+                tag,
+                attribute,
+                value,
+                expected,
+            } => Error::BadValue {
+                file,
+                line,
+                element: owner.to_string(),
+                hint: xacro_hint(&value),
+                tag,
+                attribute,
+                value,
+                expected,
+            },
+            Fault::NonFinite { line, field } => Error::NonFinite {
+                file,
+                element: owner.element,
+                name: owner.name.to_owned(),
+                field,
+                line,
+            },
+        }
+    }
+}
+
+/// A `<visual>` or `<collision>` that cannot be read: a [`Fault`], or a reason only
+/// geometry has (an unknown or empty `<geometry>`).
+enum ShapeFault {
+    Fault(Fault),
+    Unreadable { line: u32, reason: String },
+}
+
+impl From<Fault> for ShapeFault {
+    fn from(f: Fault) -> Self {
+        ShapeFault::Fault(f)
+    }
+}
+
+/// A joint as read, before links and mimic leaders are resolved.
+struct RawJoint {
+    name: String,
+    kind: JointKind,
+    parent: String,
+    child: String,
+    origin: Isometry3<f64>,
+    axis: Vector3<f64>,
+    limit: Option<Limit>,
+    /// Leader name, multiplier, offset, line of `<mimic>`.
+    mimic: Option<(String, f64, f64, u32)>,
+    damping: f64,
+    friction: f64,
     line: u32,
 }
 
-impl FiniteCheck<'_> {
-    fn check(&self, field: &str, values: &[f64]) -> Result<()> {
-        if all_finite(values) {
+struct Reader<'t> {
+    text: &'t str,
+    file: &'t str,
+    lines: LineIndex,
+    options: &'t LoadOptions,
+    warnings: Vec<Warning>,
+    version: Version,
+}
+
+/// Parses whitespace-separated numbers; `None` if any piece is not a number. At most
+/// `limit` pieces are read (a hostile attribute may hold millions).
+fn parse_numbers(text: &str, limit: usize) -> Option<Vec<f64>> {
+    text.split_whitespace()
+        .take(limit)
+        .map(|p| p.parse::<f64>().ok())
+        .collect()
+}
+
+impl<'t> Reader<'t> {
+    fn new(text: &'t str, file: &'t str, options: &'t LoadOptions, warnings: Vec<Warning>) -> Self {
+        Reader {
+            text,
+            file,
+            lines: LineIndex::new(text),
+            options,
+            warnings,
+            version: Version(1, 0),
+        }
+    }
+
+    fn line(&self, node: Node<'_, '_>) -> u32 {
+        self.lines.line(node.range().start)
+    }
+
+    fn warn(&mut self, line: u32, element: String, message: String) {
+        self.warnings.push(Warning {
+            file: self.file.to_owned(),
+            line,
+            element,
+            message,
+        });
+    }
+
+    /// The element's name as written, prefix included (`xacro:include`); tinyxml2 and
+    /// so urdfdom match tags on this, not on the namespace-resolved local name.
+    fn tag(&self, node: Node<'_, '_>) -> &'t str {
+        let rest = self.text.get(node.range().start + 1..).unwrap_or("");
+        let end = rest
+            .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
+            .unwrap_or(rest.len());
+        &rest[..end]
+    }
+
+    fn is(&self, node: Node<'_, '_>, tag: &str) -> bool {
+        node.is_element() && self.tag(node) == tag
+    }
+
+    fn children<'a, 'i>(
+        &self,
+        node: Node<'a, 'i>,
+        tag: &'static str,
+    ) -> impl Iterator<Item = Node<'a, 'i>> + use<'a, 'i, '_> {
+        node.children().filter(move |c| self.is(*c, tag))
+    }
+
+    /// The first `<tag>` child (urdfdom reads only the first); each further one is
+    /// ignored with a warning.
+    fn single<'a, 'i>(
+        &mut self,
+        node: Node<'a, 'i>,
+        tag: &'static str,
+        owner: &Owner<'_>,
+    ) -> Option<Node<'a, 'i>> {
+        let mut found = self.children(node, tag);
+        let first = found.next()?;
+        let extra: Vec<u32> = found.map(|n| self.line(n)).collect();
+        let first_line = self.line(first);
+        for line in extra {
+            self.warn(
+                line,
+                owner.to_string(),
+                format!("second <{tag}> ignored: the first one (line {first_line}) is used"),
+            );
+        }
+        Some(first)
+    }
+
+    fn required<'a>(
+        &self,
+        node: Node<'a, '_>,
+        attribute: &'static str,
+    ) -> std::result::Result<&'a str, Fault> {
+        node.attribute(attribute)
+            .ok_or_else(|| Fault::MissingAttribute {
+                line: self.line(node),
+                tag: self.tag(node).to_owned(),
+                attribute,
+            })
+    }
+
+    /// `count` numbers from an optional attribute (any count when `count` is 0).
+    fn numbers(
+        &self,
+        node: Node<'_, '_>,
+        attribute: &'static str,
+        count: usize,
+        expected: &'static str,
+    ) -> std::result::Result<Option<Vec<f64>>, Fault> {
+        let Some(text) = node.attribute(attribute) else {
+            return Ok(None);
+        };
+        match parse_numbers(text, count + 1) {
+            Some(v) if v.len() == count => Ok(Some(v)),
+            _ => Err(Fault::BadValue {
+                line: self.line(node),
+                tag: self.tag(node).to_owned(),
+                attribute,
+                value: quote(text),
+                expected,
+            }),
+        }
+    }
+
+    fn number(
+        &self,
+        node: Node<'_, '_>,
+        attribute: &'static str,
+    ) -> std::result::Result<Option<f64>, Fault> {
+        Ok(self.numbers(node, attribute, 1, "a number")?.map(|v| v[0]))
+    }
+
+    fn required_number(
+        &self,
+        node: Node<'_, '_>,
+        attribute: &'static str,
+    ) -> std::result::Result<f64, Fault> {
+        self.required(node, attribute)?;
+        Ok(self.number(node, attribute)?.unwrap_or_default())
+    }
+
+    fn vector3(
+        &self,
+        node: Node<'_, '_>,
+        attribute: &'static str,
+    ) -> std::result::Result<Option<Vector3<f64>>, Fault> {
+        Ok(self
+            .numbers(node, attribute, 3, "3 numbers")?
+            .map(|v| Vector3::new(v[0], v[1], v[2])))
+    }
+
+    fn finite(
+        &self,
+        node: Node<'_, '_>,
+        field: &str,
+        values: &[f64],
+    ) -> std::result::Result<(), Fault> {
+        if values.iter().all(|v| v.is_finite()) {
             Ok(())
         } else {
-            Err(Error::NonFinite {
-                file: self.file.to_owned(),
-                element: self.element,
-                name: self.name.to_owned(),
+            Err(Fault::NonFinite {
+                line: self.line(node),
                 field: field.to_owned(),
-                line: self.line,
             })
         }
     }
 
-    fn pose(&self, what: &str, p: &urdf_rs::Pose) -> Result<Isometry3<f64>> {
-        self.check(&format!("{what} xyz"), &p.xyz[..])?;
-        self.check(&format!("{what} rpy"), &p.rpy[..])?;
-        Ok(pose(p))
+    /// An `<origin>` (identity when absent): `xyz`, and `rpy` (R = Rz(yaw) Ry(pitch)
+    /// Rx(roll)) or, from URDF 1.1 on, `quat_xyzw`. `what` prefixes the field names
+    /// (`origin`, `visual origin`, ...).
+    fn pose(
+        &mut self,
+        origin: Option<Node<'_, '_>>,
+        what: &str,
+        owner: &Owner<'_>,
+    ) -> std::result::Result<Isometry3<f64>, Fault> {
+        let Some(node) = origin else {
+            return Ok(Isometry3::identity());
+        };
+        let xyz = self.vector3(node, "xyz")?.unwrap_or_else(Vector3::zeros);
+        self.finite(node, &format!("{what} xyz"), xyz.as_slice())?;
+        let rpy = self.vector3(node, "rpy")?;
+        let mut rotation = match rpy {
+            Some(r) => {
+                self.finite(node, &format!("{what} rpy"), r.as_slice())?;
+                UnitQuaternion::from_euler_angles(r.x, r.y, r.z)
+            }
+            None => UnitQuaternion::identity(),
+        };
+        if node.attribute("quat_xyzw").is_some() {
+            if self.version < Version(1, 1) {
+                self.warn(
+                    self.line(node),
+                    owner.to_string(),
+                    format!("{what} quat_xyzw ignored: it needs URDF version 1.1"),
+                );
+            } else if rpy.is_some() {
+                return Err(Fault::BadValue {
+                    line: self.line(node),
+                    tag: self.tag(node).to_owned(),
+                    attribute: "quat_xyzw",
+                    value: quote(node.attribute("quat_xyzw").unwrap_or_default()),
+                    expected: "allowed together with rpy",
+                });
+            } else {
+                let q = self
+                    .numbers(node, "quat_xyzw", 4, "4 numbers")?
+                    .unwrap_or_default();
+                self.finite(node, &format!("{what} quat_xyzw"), &q)?;
+                let q = nalgebra::Quaternion::new(q[3], q[0], q[1], q[2]);
+                rotation =
+                    UnitQuaternion::try_new(q, f64::MIN_POSITIVE.sqrt()).ok_or_else(|| {
+                        Fault::BadValue {
+                            line: self.line(node),
+                            tag: self.tag(node).to_owned(),
+                            attribute: "quat_xyzw",
+                            value: quote(node.attribute("quat_xyzw").unwrap_or_default()),
+                            expected: "a nonzero quaternion",
+                        }
+                    })?;
+            }
+        }
+        Ok(Isometry3::from_parts(Translation3::from(xyz), rotation))
     }
+
+    fn robot(mut self, doc: &roxmltree::Document<'_>) -> Result<Robot> {
+        let root = doc.root_element();
+        let file = self.file;
+        let root_line = self.line(root);
+        if !self.is(root, "robot") {
+            return Err(Error::NotRobot {
+                file: file.to_owned(),
+                line: root_line,
+                tag: self.tag(root).to_owned(),
+            });
+        }
+        let name = root
+            .attribute("name")
+            .ok_or_else(|| Error::MissingAttribute {
+                file: file.to_owned(),
+                line: root_line,
+                element: "robot".into(),
+                tag: "robot".into(),
+                attribute: "name",
+            })?;
+        if let Some(v) = root.attribute("version") {
+            let parsed = v
+                .trim()
+                .split_once('.')
+                .and_then(|(major, minor)| Some(Version(major.parse().ok()?, minor.parse().ok()?)));
+            match parsed {
+                Some(version) if (Version(1, 0)..=Version(1, 2)).contains(&version) => {
+                    self.version = version;
+                }
+                _ => {
+                    return Err(Error::UnsupportedVersion {
+                        file: file.to_owned(),
+                        line: root_line,
+                        version: quote(v),
+                    });
+                }
+            }
+        }
+        self.xacro_leftovers(root);
+
+        // Top-level materials must have unique names (urdfdom refuses the file otherwise).
+        let mut materials: HashMap<&str, u32> = HashMap::new();
+        for m in self.children(root, "material") {
+            let Some(name) = m.attribute("name") else {
+                continue;
+            };
+            let line = self.line(m);
+            if let Some(&first_line) = materials.get(name) {
+                return Err(Error::DuplicateName {
+                    file: file.to_owned(),
+                    element: "material",
+                    name: name.to_owned(),
+                    line,
+                    first_line,
+                });
+            }
+            materials.insert(name, line);
+        }
+
+        let mut links: Vec<Link> = Vec::new();
+        let mut link_ids: HashMap<String, LinkId> = HashMap::new();
+        let link_nodes: Vec<_> = self.children(root, "link").collect();
+        for (index, node) in link_nodes.into_iter().enumerate() {
+            let link = self.link(node, index + 1)?;
+            if let Some(first) = link_ids.get(&link.name) {
+                return Err(Error::DuplicateName {
+                    file: file.to_owned(),
+                    element: "link",
+                    name: link.name,
+                    line: self.line(node),
+                    first_line: links[first.0].line,
+                });
+            }
+            link_ids.insert(link.name.clone(), LinkId(links.len()));
+            links.push(link);
+        }
+        if links.is_empty() {
+            return Err(Error::NoLinks {
+                file: file.to_owned(),
+                line: root_line,
+            });
+        }
+
+        let mut raw: Vec<RawJoint> = Vec::new();
+        let mut joint_ids: HashMap<String, JointId> = HashMap::new();
+        let joint_nodes: Vec<_> = self.children(root, "joint").collect();
+        for (index, node) in joint_nodes.into_iter().enumerate() {
+            let joint = self.joint(node, index + 1)?;
+            if let Some(first) = joint_ids.get(&joint.name) {
+                return Err(Error::DuplicateName {
+                    file: file.to_owned(),
+                    element: "joint",
+                    name: joint.name,
+                    line: joint.line,
+                    first_line: raw[first.0].line,
+                });
+            }
+            joint_ids.insert(joint.name.clone(), JointId(raw.len()));
+            raw.push(joint);
+        }
+
+        let mut joints: Vec<Joint> = Vec::with_capacity(raw.len());
+        for (index, j) in raw.iter().enumerate() {
+            let find = |name: &str, role: &'static str| {
+                link_ids
+                    .get(name)
+                    .copied()
+                    .ok_or_else(|| Error::MissingLink {
+                        file: file.to_owned(),
+                        joint: j.name.clone(),
+                        role,
+                        link: name.to_owned(),
+                        line: j.line,
+                    })
+            };
+            let parent = find(&j.parent, "parent")?;
+            let child = find(&j.child, "child")?;
+            let axis = match Unit::try_new(j.axis, f64::MIN_POSITIVE.sqrt()) {
+                Some(a) => a,
+                None if !j.kind.is_one_dof() && j.kind != JointKind::Planar => Vector3::x_axis(),
+                None => {
+                    return Err(Error::ZeroAxis {
+                        file: file.to_owned(),
+                        joint: j.name.clone(),
+                        line: j.line,
+                    });
+                }
+            };
+            if let Some(previous) = links[child.0].parent_joint {
+                return Err(Error::MultipleParents {
+                    file: file.to_owned(),
+                    link: j.child.clone(),
+                    joint: j.name.clone(),
+                    other_joint: raw[previous.0].name.clone(),
+                    line: j.line,
+                });
+            }
+            links[child.0].parent_joint = Some(JointId(index));
+            links[parent.0].child_joints.push(JointId(index));
+            joints.push(Joint {
+                name: j.name.clone(),
+                kind: j.kind,
+                parent,
+                child,
+                origin: j.origin,
+                axis,
+                limit: j.limit,
+                mimic: None, // resolved below, once every joint is known
+                damping: j.damping,
+                friction: j.friction,
+                line: j.line,
+            });
+        }
+
+        // Mimic relations that cannot be followed are dropped, as urdfdom and Pinocchio
+        // (whose default model ignores mimics) do: the joint then moves on its own.
+        for (index, j) in raw.iter().enumerate() {
+            let Some((leader, multiplier, offset, line)) = &j.mimic else {
+                continue;
+            };
+            let owner = format!("joint '{}'", j.name);
+            if !j.kind.is_one_dof() {
+                self.warn(
+                    *line,
+                    owner,
+                    format!(
+                        "<mimic> of '{leader}' dropped: a {} joint does not move",
+                        j.kind
+                    ),
+                );
+                continue;
+            }
+            let why = match joint_ids.get(leader.as_str()) {
+                None => "no joint has that name".to_owned(),
+                Some(l) if !joints[l.0].kind.is_one_dof() => {
+                    format!("'{leader}' is a {} joint", joints[l.0].kind)
+                }
+                Some(&l) => {
+                    joints[index].mimic = Some(Mimic {
+                        leader: l,
+                        multiplier: *multiplier,
+                        offset: *offset,
+                    });
+                    continue;
+                }
+            };
+            self.warn(
+                *line,
+                owner,
+                format!("<mimic> of '{leader}' dropped: {why}; the joint moves on its own"),
+            );
+        }
+        // Mimic relations must end at a joint that mimics none.
+        for (index, joint) in joints.iter().enumerate() {
+            let Some(mimic) = joint.mimic else { continue };
+            let mut cur = mimic.leader;
+            for _ in 0..=joints.len() {
+                if cur.0 == index {
+                    return Err(Error::BadMimic {
+                        file: file.to_owned(),
+                        joint: joint.name.clone(),
+                        leader: joints[mimic.leader.0].name.clone(),
+                        reason: "mimic joints follow each other in a circle",
+                        line: joint.line,
+                    });
+                }
+                match joints[cur.0].mimic {
+                    Some(m) => cur = m.leader,
+                    None => break,
+                }
+            }
+        }
+
+        let root_link = tree_root(file, &links, &joints)?;
+        for joint in &joints {
+            let link = &links[joint.child.0];
+            if joint.kind != JointKind::Fixed && link.inertial.is_none_or(|i| i.mass <= 0.0) {
+                let (line, element) = (link.line, format!("link '{}'", link.name));
+                let message = format!("moves with joint '{}' but has no mass", joint.name);
+                self.warn(line, element, message);
+            }
+        }
+        Ok(Robot {
+            name: name.to_owned(),
+            source: file.to_owned(),
+            links,
+            joints,
+            root: root_link,
+            warnings: self.warnings,
+        })
+    }
+
+    /// One warning for elements of the xacro namespace (`<xacro:include>`, ...): the file
+    /// was not run through xacro, so parts of it may be missing.
+    fn xacro_leftovers(&mut self, root: Node<'_, '_>) {
+        let mut found = root.descendants().filter(|n| {
+            n.is_element()
+                && (self.tag(*n).starts_with("xacro:")
+                    || n.tag_name()
+                        .namespace()
+                        .is_some_and(|ns| ns.contains("xacro")))
+        });
+        let Some(first) = found.next() else { return };
+        let more = found.count();
+        let (line, tag) = (self.line(first), self.tag(first));
+        let also = if more > 0 {
+            format!(" (and {more} more)")
+        } else {
+            String::new()
+        };
+        self.warn(
+            line,
+            "robot".into(),
+            format!("xacro element <{tag}>{also} ignored: the file has not been through xacro"),
+        );
+    }
+
+    fn link(&mut self, node: Node<'_, '_>, index: usize) -> Result<Link> {
+        let file = self.file;
+        let line = self.line(node);
+        let name = node
+            .attribute("name")
+            .ok_or_else(|| Error::MissingAttribute {
+                file: file.to_owned(),
+                line,
+                element: format!("link #{index}"),
+                tag: "link".into(),
+                attribute: "name",
+            })?;
+        let owner = Owner {
+            element: "link",
+            name,
+        };
+        let inertial = match self.single(node, "inertial", &owner) {
+            Some(i) => Some(
+                self.inertial(i, &owner)
+                    .map_err(|f| f.error(file, &owner))?,
+            ),
+            None => None,
+        };
+        let mut visuals = Vec::new();
+        for v in self.children(node, "visual").collect::<Vec<_>>() {
+            visuals.extend(self.shape_element(v, "visual", &owner)?);
+        }
+        let mut collisions = Vec::new();
+        for c in self.children(node, "collision").collect::<Vec<_>>() {
+            collisions.extend(self.shape_element(c, "collision", &owner)?);
+        }
+        Ok(Link {
+            name: name.to_owned(),
+            parent_joint: None,
+            child_joints: Vec::new(),
+            inertial,
+            collisions,
+            visuals,
+            line,
+        })
+    }
+
+    /// An `<inertial>`. A malformed one is an error here (urdfdom keeps the link with
+    /// whatever it had read, often zero mass: a dynamics model should not).
+    fn inertial(
+        &mut self,
+        node: Node<'_, '_>,
+        owner: &Owner<'_>,
+    ) -> std::result::Result<Inertial, Fault> {
+        let origin_node = self.single(node, "origin", owner);
+        let origin = self.pose(origin_node, "inertial origin", owner)?;
+        let line = self.line(node);
+        let missing = |child| Fault::MissingElement {
+            line,
+            tag: "inertial".into(),
+            child,
+            why: "",
+        };
+        let mass_node = self
+            .single(node, "mass", owner)
+            .ok_or_else(|| missing("mass"))?;
+        let mass = self.required_number(mass_node, "value")?;
+        self.finite(mass_node, "inertial mass", &[mass])?;
+        let tensor = self
+            .single(node, "inertia", owner)
+            .ok_or_else(|| missing("inertia"))?;
+        let mut t = [0.0; 6];
+        for (value, attribute) in t.iter_mut().zip(["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]) {
+            *value = self.required_number(tensor, attribute)?;
+        }
+        self.finite(tensor, "inertia", &t)?;
+        let [ixx, ixy, ixz, iyy, iyz, izz] = t;
+        let local = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
+        let r = origin.rotation.to_rotation_matrix();
+        let inertia = r.matrix() * local * r.matrix().transpose();
+        let element = owner.to_string();
+        if mass < 0.0 {
+            self.warn(line, element.clone(), format!("negative mass {mass}"));
+        }
+        let mut moments: Vec<f64> = SymmetricEigen::new(local)
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect();
+        moments.sort_by(f64::total_cmp);
+        let scale = moments[2].abs().max(f64::MIN_POSITIVE);
+        if moments[0] < -TRIANGLE_SLACK * scale {
+            self.warn(
+                line,
+                element,
+                format!(
+                    "inertia is not positive semidefinite (principal moments {:.3e}, {:.3e}, {:.3e})",
+                    moments[0], moments[1], moments[2]
+                ),
+            );
+        } else if moments[0] + moments[1] < moments[2] * (1.0 - TRIANGLE_SLACK) {
+            self.warn(
+                line,
+                element,
+                format!(
+                    "inertia breaks the triangle inequality: {:.3e} + {:.3e} < {:.3e}",
+                    moments[0], moments[1], moments[2]
+                ),
+            );
+        }
+        Ok(Inertial {
+            mass,
+            com: origin.translation.vector,
+            inertia,
+        })
+    }
+
+    /// A `<visual>` or `<collision>`; one that cannot be read is dropped with a warning
+    /// (urdfdom drops it too, and with it the link's later visuals and collisions, which
+    /// are kept here), except for non-finite numbers, which are errors.
+    fn shape_element(
+        &mut self,
+        node: Node<'_, '_>,
+        kind: &'static str,
+        owner: &Owner<'_>,
+    ) -> Result<Option<Geometry>> {
+        let (line, reason) = match self.read_shape(node, kind, owner) {
+            Ok(g) => return Ok(Some(g)),
+            Err(ShapeFault::Fault(f @ Fault::NonFinite { .. })) => {
+                return Err(f.error(self.file, owner));
+            }
+            Err(ShapeFault::Fault(f)) => (f.line(), f.describe()),
+            Err(ShapeFault::Unreadable { line, reason }) => (line, reason),
+        };
+        let own_line = self.line(node);
+        let at = if line == own_line {
+            String::new()
+        } else {
+            format!(" (line {line})")
+        };
+        self.warn(
+            own_line,
+            owner.to_string(),
+            format!("<{kind}> dropped: {reason}{at}"),
+        );
+        Ok(None)
+    }
+
+    fn read_shape(
+        &mut self,
+        node: Node<'_, '_>,
+        kind: &'static str,
+        owner: &Owner<'_>,
+    ) -> std::result::Result<Geometry, ShapeFault> {
+        let origin_node = self.single(node, "origin", owner);
+        let origin = self.pose(origin_node, &format!("{kind} origin"), owner)?;
+        let geometry =
+            self.single(node, "geometry", owner)
+                .ok_or_else(|| Fault::MissingElement {
+                    line: self.line(node),
+                    tag: kind.into(),
+                    child: "geometry",
+                    why: "",
+                })?;
+        // urdfdom takes the first child element, whatever its name.
+        let shape_node =
+            geometry
+                .children()
+                .find(Node::is_element)
+                .ok_or_else(|| ShapeFault::Unreadable {
+                    line: self.line(geometry),
+                    reason: "<geometry> is empty".into(),
+                })?;
+        let field = |what: &str| format!("{kind} {what}");
+        let shape = match self.tag(shape_node) {
+            "box" => {
+                let size = self.vector3(shape_node, "size")?;
+                let size = size.ok_or_else(|| Fault::MissingAttribute {
+                    line: self.line(shape_node),
+                    tag: "box".into(),
+                    attribute: "size",
+                })?;
+                self.finite(shape_node, &field("box size"), size.as_slice())?;
+                Shape::Box { size }
+            }
+            tag @ ("cylinder" | "capsule") => {
+                let radius = self.required_number(shape_node, "radius")?;
+                let length = self.required_number(shape_node, "length")?;
+                self.finite(shape_node, &field(tag), &[radius, length])?;
+                if tag == "cylinder" {
+                    Shape::Cylinder { radius, length }
+                } else {
+                    Shape::Capsule { radius, length }
+                }
+            }
+            "sphere" => {
+                let radius = self.required_number(shape_node, "radius")?;
+                self.finite(shape_node, &field("sphere radius"), &[radius])?;
+                Shape::Sphere { radius }
+            }
+            "mesh" => {
+                let filename = self.required(shape_node, "filename")?;
+                // One value is a uniform scale (urdfdom wants three, and drops the shape).
+                let scale = match shape_node.attribute("scale") {
+                    None => Vector3::repeat(1.0),
+                    Some(text) => match parse_numbers(text, 4).as_deref() {
+                        Some(&[s]) => Vector3::repeat(s),
+                        Some(&[x, y, z]) => Vector3::new(x, y, z),
+                        _ => {
+                            return Err(Fault::BadValue {
+                                line: self.line(shape_node),
+                                tag: "mesh".into(),
+                                attribute: "scale",
+                                value: quote(text),
+                                expected: "1 or 3 numbers",
+                            }
+                            .into());
+                        }
+                    },
+                };
+                self.finite(shape_node, &field("mesh scale"), scale.as_slice())?;
+                let path = resolve_mesh(filename, self.options);
+                if path.is_none() {
+                    self.warn(
+                        self.line(shape_node),
+                        owner.to_string(),
+                        format!("no package path resolves mesh '{}'", quote(filename)),
+                    );
+                }
+                Shape::Mesh {
+                    source: MeshSource {
+                        uri: filename.to_owned(),
+                        path,
+                    },
+                    scale,
+                }
+            }
+            other => {
+                return Err(ShapeFault::Unreadable {
+                    line: self.line(shape_node),
+                    reason: format!("unknown geometry <{}>", quote(other)),
+                });
+            }
+        };
+        Ok(Geometry {
+            name: node.attribute("name").map(str::to_owned),
+            origin,
+            shape,
+        })
+    }
+
+    fn joint(&mut self, node: Node<'_, '_>, index: usize) -> Result<RawJoint> {
+        let file = self.file;
+        let line = self.line(node);
+        let name = node
+            .attribute("name")
+            .ok_or_else(|| Error::MissingAttribute {
+                file: file.to_owned(),
+                line,
+                element: format!("joint #{index}"),
+                tag: "joint".into(),
+                attribute: "name",
+            })?;
+        let owner = Owner {
+            element: "joint",
+            name,
+        };
+        self.read_joint(node, name, line, &owner)
+            .map_err(|f| f.error(file, &owner))?
+            .ok_or_else(|| {
+                let kind = node.attribute("type").unwrap_or_default();
+                Error::UnknownJointType {
+                    file: file.to_owned(),
+                    line,
+                    joint: name.to_owned(),
+                    kind: quote(kind),
+                }
+            })
+    }
+
+    /// A joint; `Ok(None)` for an unknown type.
+    fn read_joint(
+        &mut self,
+        node: Node<'_, '_>,
+        name: &str,
+        line: u32,
+        owner: &Owner<'_>,
+    ) -> std::result::Result<Option<RawJoint>, Fault> {
+        let origin_node = self.single(node, "origin", owner);
+        let origin = self.pose(origin_node, "origin", owner)?;
+        let link_of = |this: &mut Self, role: &'static str| {
+            let element = this
+                .single(node, role, owner)
+                .ok_or(Fault::MissingElement {
+                    line,
+                    tag: "joint".into(),
+                    child: role,
+                    why: "",
+                })?;
+            this.required(element, "link").map(str::to_owned)
+        };
+        let parent = link_of(self, "parent")?;
+        let child = link_of(self, "child")?;
+        let kind = match self.required(node, "type")? {
+            "revolute" => JointKind::Revolute,
+            "continuous" => JointKind::Continuous,
+            "prismatic" => JointKind::Prismatic,
+            "fixed" => JointKind::Fixed,
+            "floating" => JointKind::Floating,
+            "planar" => JointKind::Planar,
+            "spherical" => JointKind::Spherical,
+            _ => return Ok(None),
+        };
+        // urdfdom reads no axis for fixed and floating joints (spherical, which it does
+        // not know, has none either); `<axis>` without `xyz` is the zero vector there.
+        let axis = if kind.is_one_dof() || kind == JointKind::Planar {
+            match self.single(node, "axis", owner) {
+                None => Vector3::x(),
+                Some(a) => {
+                    let axis = self.vector3(a, "xyz")?.unwrap_or_else(Vector3::zeros);
+                    self.finite(a, "axis xyz", axis.as_slice())?;
+                    axis
+                }
+            }
+        } else {
+            Vector3::x()
+        };
+        let limit = match self.single(node, "limit", owner) {
+            Some(l) => Some(self.limit(l, kind)?),
+            None if matches!(kind, JointKind::Revolute | JointKind::Prismatic) => {
+                return Err(Fault::MissingElement {
+                    line,
+                    tag: "joint".into(),
+                    child: "limit",
+                    why: " (revolute and prismatic joints need one)",
+                });
+            }
+            None => None,
+        };
+        if let Some(s) = self.single(node, "safety_controller", owner) {
+            for attribute in ["soft_lower_limit", "soft_upper_limit", "k_position"] {
+                self.number(s, attribute)?;
+            }
+            self.required_number(s, "k_velocity")?;
+        }
+        if let Some(c) = self.single(node, "calibration", owner) {
+            for attribute in ["rising", "falling"] {
+                self.number(c, attribute)?;
+            }
+        }
+        let mimic = match self.single(node, "mimic", owner) {
+            None => None,
+            Some(m) => {
+                let leader = self.required(m, "joint")?.to_owned();
+                let multiplier = self.number(m, "multiplier")?.unwrap_or(1.0);
+                let offset = self.number(m, "offset")?.unwrap_or(0.0);
+                self.finite(m, "mimic", &[multiplier, offset])?;
+                Some((leader, multiplier, offset, self.line(m)))
+            }
+        };
+        let (damping, friction) = match self.single(node, "dynamics", owner) {
+            None => (0.0, 0.0),
+            Some(d) => {
+                let damping = self.number(d, "damping")?;
+                let friction = self.number(d, "friction")?;
+                if damping.is_none() && friction.is_none() {
+                    return Err(Fault::MissingAttribute {
+                        line: self.line(d),
+                        tag: "dynamics".into(),
+                        attribute: "damping or friction",
+                    });
+                }
+                let values = (damping.unwrap_or(0.0), friction.unwrap_or(0.0));
+                self.finite(d, "dynamics", &[values.0, values.1])?;
+                values
+            }
+        };
+        Ok(Some(RawJoint {
+            name: name.to_owned(),
+            kind,
+            parent,
+            child,
+            origin,
+            axis,
+            limit,
+            mimic,
+            damping,
+            friction,
+            line,
+        }))
+    }
+
+    /// A `<limit>`: `lower`/`upper` default to 0 (required from URDF 1.2 on for revolute
+    /// and prismatic joints); `effort`/`velocity` are required (default to infinity from
+    /// 1.2 on) and must not be negative (Pinocchio refuses negative ones).
+    fn limit(&mut self, node: Node<'_, '_>, kind: JointKind) -> std::result::Result<Limit, Fault> {
+        let v12 = self.version >= Version(1, 2);
+        let bounded = matches!(kind, JointKind::Revolute | JointKind::Prismatic);
+        let position = |this: &mut Self, attribute| {
+            if v12 && bounded {
+                this.required(node, attribute)?;
+            }
+            Ok::<_, Fault>(this.number(node, attribute)?.unwrap_or(0.0))
+        };
+        let lower = position(self, "lower")?;
+        let upper = position(self, "upper")?;
+        if lower.is_nan() || upper.is_nan() {
+            return Err(Fault::NonFinite {
+                line: self.line(node),
+                field: "limit lower/upper".into(),
+            });
+        }
+        let rate = |this: &mut Self, attribute| {
+            let value = if v12 {
+                this.number(node, attribute)?.unwrap_or(f64::INFINITY)
+            } else {
+                this.required_number(node, attribute)?
+            };
+            if value < 0.0 {
+                return Err(Fault::BadValue {
+                    line: this.line(node),
+                    tag: "limit".into(),
+                    attribute,
+                    value: quote(node.attribute(attribute).unwrap_or_default()),
+                    expected: "a number >= 0",
+                });
+            }
+            Ok(value)
+        };
+        let effort = rate(self, "effort")?;
+        let velocity = rate(self, "velocity")?;
+        if !v12 {
+            self.finite(node, "limit effort/velocity", &[effort, velocity])?;
+        }
+        if v12 {
+            for attribute in ["acceleration", "deceleration", "jerk"] {
+                rate(self, attribute)?;
+            }
+        }
+        if lower > upper {
+            if v12 {
+                return Err(Fault::BadValue {
+                    line: self.line(node),
+                    tag: "limit".into(),
+                    attribute: "upper",
+                    value: quote(node.attribute("upper").unwrap_or_default()),
+                    expected: "at least lower (URDF 1.2)",
+                });
+            }
+            let owner_line = self.line(node);
+            let element = node
+                .parent()
+                .and_then(|j| j.attribute("name"))
+                .map_or_else(|| "joint".to_owned(), |n| format!("joint '{n}'"));
+            self.warn(
+                owner_line,
+                element,
+                format!("limit lower {lower} > upper {upper}"),
+            );
+        }
+        // A continuous joint has no position limits, whatever <limit> says.
+        let (lower, upper) = if kind == JointKind::Continuous {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (lower, upper)
+        };
+        Ok(Limit {
+            lower,
+            upper,
+            effort,
+            velocity,
+        })
+    }
+}
+
+/// The one link without a parent joint, after checking that every link hangs below it.
+fn tree_root(file: &str, links: &[Link], joints: &[Joint]) -> Result<LinkId> {
+    let roots: Vec<LinkId> = (0..links.len())
+        .filter(|&i| links[i].parent_joint.is_none())
+        .map(LinkId)
+        .collect();
+    let root = match roots.as_slice() {
+        [root] => *root,
+        [] => {
+            // Every link has exactly one parent, so walking up from any link must come
+            // back to a link already seen, and that one lies on a cycle (the first link
+            // may only hang below one).
+            let mut seen = vec![false; links.len()];
+            let mut cur = 0;
+            while !seen[cur] {
+                seen[cur] = true;
+                let parent = links[cur].parent_joint.expect("no link is a root here");
+                cur = joints[parent.0].parent.0;
+            }
+            return Err(Error::Cycle {
+                file: file.to_owned(),
+                link: links[cur].name.clone(),
+                line: links[cur].line,
+            });
+        }
+        _ => {
+            return Err(Error::MultipleRoots {
+                file: file.to_owned(),
+                line: links[roots[1].0].line,
+                roots: roots.iter().map(|r| links[r.0].name.clone()).collect(),
+            });
+        }
+    };
+    // Every link must hang below the root; one that does not sits on a cycle.
+    let mut reached = vec![false; links.len()];
+    let mut stack = vec![root];
+    while let Some(l) = stack.pop() {
+        reached[l.0] = true;
+        stack.extend(links[l.0].child_joints.iter().map(|j| joints[j.0].child));
+    }
+    if let Some(i) = reached.iter().position(|r| !r) {
+        return Err(Error::Cycle {
+            file: file.to_owned(),
+            link: links[i].name.clone(),
+            line: links[i].line,
+        });
+    }
+    Ok(root)
 }
 
 fn resolve_mesh(uri: &str, options: &LoadOptions) -> Option<PathBuf> {
@@ -284,422 +1536,4 @@ fn resolve_mesh(uri: &str, options: &LoadOptions) -> Option<PathBuf> {
             .unwrap_or_else(|| PathBuf::from("."));
         Some(base.join(uri))
     }
-}
-
-fn geometry(
-    g: &urdf_rs::Geometry,
-    origin: &urdf_rs::Pose,
-    name: &Option<String>,
-    what: &str,
-    check: &FiniteCheck<'_>,
-    options: &LoadOptions,
-    warnings: &mut Vec<Warning>,
-) -> Result<Geometry> {
-    let origin = check.pose(&format!("{what} origin"), origin)?;
-    let shape = match g {
-        urdf_rs::Geometry::Box { size } => {
-            check.check(&format!("{what} box size"), &size[..])?;
-            Shape::Box {
-                size: Vector3::new(size[0], size[1], size[2]),
-            }
-        }
-        urdf_rs::Geometry::Cylinder { radius, length } => {
-            check.check(&format!("{what} cylinder"), &[*radius, *length])?;
-            Shape::Cylinder {
-                radius: *radius,
-                length: *length,
-            }
-        }
-        urdf_rs::Geometry::Capsule { radius, length } => {
-            check.check(&format!("{what} capsule"), &[*radius, *length])?;
-            Shape::Capsule {
-                radius: *radius,
-                length: *length,
-            }
-        }
-        urdf_rs::Geometry::Sphere { radius } => {
-            check.check(&format!("{what} sphere radius"), &[*radius])?;
-            Shape::Sphere { radius: *radius }
-        }
-        urdf_rs::Geometry::Mesh { filename, scale } => {
-            let scale = scale.map_or(Vector3::repeat(1.0), |s| Vector3::new(s[0], s[1], s[2]));
-            check.check(&format!("{what} mesh scale"), scale.as_slice())?;
-            let path = resolve_mesh(filename, options);
-            if path.is_none() {
-                warnings.push(Warning {
-                    file: check.file.to_owned(),
-                    line: check.line,
-                    element: format!("link '{}'", check.name),
-                    message: format!("no package path resolves mesh '{filename}'"),
-                });
-            }
-            Shape::Mesh {
-                source: MeshSource {
-                    uri: filename.clone(),
-                    path,
-                },
-                scale,
-            }
-        }
-    };
-    Ok(Geometry {
-        name: name.clone(),
-        origin,
-        shape,
-    })
-}
-
-fn inertial(
-    i: &urdf_rs::Inertial,
-    check: &FiniteCheck<'_>,
-    warnings: &mut Vec<Warning>,
-) -> Result<Inertial> {
-    let origin = check.pose("inertial origin", &i.origin)?;
-    let t = &i.inertia;
-    check.check("inertial mass", &[i.mass.value])?;
-    check.check("inertia", &[t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz])?;
-    let local = Matrix3::new(
-        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-    );
-    let r = origin.rotation.to_rotation_matrix();
-    let inertia = r.matrix() * local * r.matrix().transpose();
-    let mut warn = |message: String| {
-        warnings.push(Warning {
-            file: check.file.to_owned(),
-            line: check.line,
-            element: format!("link '{}'", check.name),
-            message,
-        })
-    };
-    if i.mass.value < 0.0 {
-        warn(format!("negative mass {}", i.mass.value));
-    }
-    let mut moments: Vec<f64> = SymmetricEigen::new(local)
-        .eigenvalues
-        .iter()
-        .copied()
-        .collect();
-    moments.sort_by(f64::total_cmp);
-    let scale = moments[2].abs().max(f64::MIN_POSITIVE);
-    if moments[0] < -TRIANGLE_SLACK * scale {
-        warn(format!(
-            "inertia is not positive semidefinite (principal moments {:.3e}, {:.3e}, {:.3e})",
-            moments[0], moments[1], moments[2]
-        ));
-    } else if moments[0] + moments[1] < moments[2] * (1.0 - TRIANGLE_SLACK) {
-        warn(format!(
-            "inertia breaks the triangle inequality: {:.3e} + {:.3e} < {:.3e}",
-            moments[0], moments[1], moments[2]
-        ));
-    }
-    Ok(Inertial {
-        mass: i.mass.value,
-        com: origin.translation.vector,
-        inertia,
-    })
-}
-
-fn joint_kind(t: &urdf_rs::JointType) -> JointKind {
-    match t {
-        urdf_rs::JointType::Revolute => JointKind::Revolute,
-        urdf_rs::JointType::Continuous => JointKind::Continuous,
-        urdf_rs::JointType::Prismatic => JointKind::Prismatic,
-        urdf_rs::JointType::Fixed => JointKind::Fixed,
-        urdf_rs::JointType::Floating => JointKind::Floating,
-        urdf_rs::JointType::Planar => JointKind::Planar,
-        urdf_rs::JointType::Spherical => JointKind::Spherical,
-    }
-}
-
-fn parse(text: &str, file: &str, options: &LoadOptions) -> Result<Robot> {
-    let info = xml_pass(text, file)?;
-    let urdf = urdf_rs::read_from_string(&info.text).map_err(|e| Error::Urdf {
-        file: file.to_owned(),
-        message: e.to_string(),
-    })?;
-    if urdf.links.is_empty() {
-        return Err(Error::NoLinks {
-            file: file.to_owned(),
-        });
-    }
-    let mut warnings = Vec::new();
-    let link_line = |name: &str| info.links.get(name).map_or(0, |i| i.line);
-    let joint_line = |name: &str| info.joints.get(name).map_or(0, |i| i.line);
-
-    let mut links = Vec::with_capacity(urdf.links.len());
-    let mut link_ids: HashMap<&str, LinkId> = HashMap::with_capacity(urdf.links.len());
-    for (index, l) in urdf.links.iter().enumerate() {
-        let line = link_line(&l.name);
-        let check = FiniteCheck {
-            file,
-            element: "link",
-            name: &l.name,
-            line,
-        };
-        let has_inertial = info.links.get(&l.name).is_some_and(|i| i.has_inertial);
-        let inertial = if has_inertial {
-            Some(inertial(&l.inertial, &check, &mut warnings)?)
-        } else {
-            None
-        };
-        let mut collisions = Vec::with_capacity(l.collision.len());
-        for c in &l.collision {
-            collisions.push(geometry(
-                &c.geometry,
-                &c.origin,
-                &c.name,
-                "collision",
-                &check,
-                options,
-                &mut warnings,
-            )?);
-        }
-        let mut visuals = Vec::with_capacity(l.visual.len());
-        for v in &l.visual {
-            visuals.push(geometry(
-                &v.geometry,
-                &v.origin,
-                &v.name,
-                "visual",
-                &check,
-                options,
-                &mut warnings,
-            )?);
-        }
-        link_ids.insert(&l.name, LinkId(index));
-        links.push(Link {
-            name: l.name.clone(),
-            parent_joint: None,
-            child_joints: Vec::new(),
-            inertial,
-            collisions,
-            visuals,
-            line,
-        });
-    }
-
-    let joint_ids: HashMap<&str, JointId> = urdf
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(i, j)| (j.name.as_str(), JointId(i)))
-        .collect();
-    let mut joints = Vec::with_capacity(urdf.joints.len());
-    for (index, j) in urdf.joints.iter().enumerate() {
-        let line = joint_line(&j.name);
-        let check = FiniteCheck {
-            file,
-            element: "joint",
-            name: &j.name,
-            line,
-        };
-        let find = |name: &str, role: &'static str| {
-            link_ids
-                .get(name)
-                .copied()
-                .ok_or_else(|| Error::MissingLink {
-                    file: file.to_owned(),
-                    joint: j.name.clone(),
-                    role,
-                    link: name.to_owned(),
-                    line,
-                })
-        };
-        let parent = find(&j.parent.link, "parent")?;
-        let child = find(&j.child.link, "child")?;
-        let origin = check.pose("origin", &j.origin)?;
-        check.check("axis xyz", &j.axis.xyz[..])?;
-        let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
-        let kind = joint_kind(&j.joint_type);
-        let axis = match Unit::try_new(axis, f64::MIN_POSITIVE.sqrt()) {
-            Some(a) => a,
-            // A fixed joint's axis is never used; the spec only needs a nonzero one where it moves.
-            None if kind == JointKind::Fixed => Vector3::x_axis(),
-            None => {
-                return Err(Error::ZeroAxis {
-                    file: file.to_owned(),
-                    joint: j.name.clone(),
-                    line,
-                });
-            }
-        };
-        let has_limit = info.joints.get(&j.name).is_some_and(|i| i.has_limit);
-        let limit = if has_limit {
-            let l = &j.limit;
-            check.check("limit effort/velocity", &[l.effort, l.velocity])?;
-            if l.lower.is_nan() || l.upper.is_nan() {
-                return Err(Error::NonFinite {
-                    file: file.to_owned(),
-                    element: "joint",
-                    name: j.name.clone(),
-                    field: "limit lower/upper".into(),
-                    line,
-                });
-            }
-            if l.lower > l.upper {
-                warnings.push(Warning {
-                    file: file.to_owned(),
-                    line,
-                    element: format!("joint '{}'", j.name),
-                    message: format!("limit lower {} > upper {}", l.lower, l.upper),
-                });
-            }
-            // A continuous joint has no position limits, whatever <limit> says.
-            let (lower, upper) = if kind == JointKind::Continuous {
-                (f64::NEG_INFINITY, f64::INFINITY)
-            } else {
-                (l.lower, l.upper)
-            };
-            Some(Limit {
-                lower,
-                upper,
-                effort: l.effort,
-                velocity: l.velocity,
-            })
-        } else {
-            None
-        };
-        let (damping, friction) = j
-            .dynamics
-            .as_ref()
-            .map_or((0.0, 0.0), |d| (d.damping, d.friction));
-        check.check("dynamics", &[damping, friction])?;
-        let mimic = match &j.mimic {
-            None => None,
-            Some(m) => {
-                let leader = *joint_ids
-                    .get(m.joint.as_str())
-                    .ok_or_else(|| Error::BadMimic {
-                        file: file.to_owned(),
-                        joint: j.name.clone(),
-                        leader: m.joint.clone(),
-                        reason: "no joint has that name",
-                        line,
-                    })?;
-                let multiplier = m.multiplier.unwrap_or(1.0);
-                let offset = m.offset.unwrap_or(0.0);
-                check.check("mimic", &[multiplier, offset])?;
-                Some(Mimic {
-                    leader,
-                    multiplier,
-                    offset,
-                })
-            }
-        };
-        if let Some(previous) = links[child.0].parent_joint {
-            return Err(Error::MultipleParents {
-                file: file.to_owned(),
-                link: j.child.link.clone(),
-                joint: j.name.clone(),
-                other_joint: urdf.joints[previous.0].name.clone(),
-                line,
-            });
-        }
-        links[child.0].parent_joint = Some(JointId(index));
-        links[parent.0].child_joints.push(JointId(index));
-        joints.push(Joint {
-            name: j.name.clone(),
-            kind,
-            parent,
-            child,
-            origin,
-            axis,
-            limit,
-            mimic,
-            damping,
-            friction,
-            line,
-        });
-    }
-
-    // Mimic leaders must move, and mimic relations must end at a joint that mimics none.
-    for (index, joint) in joints.iter().enumerate() {
-        let Some(mimic) = joint.mimic else { continue };
-        let fail = |reason| Error::BadMimic {
-            file: file.to_owned(),
-            joint: joint.name.clone(),
-            leader: joints[mimic.leader.0].name.clone(),
-            reason,
-            line: joint.line,
-        };
-        if !joints[mimic.leader.0].kind.is_one_dof() || !joint.kind.is_one_dof() {
-            return Err(fail(
-                "both joints must be revolute, continuous or prismatic",
-            ));
-        }
-        let mut cur = mimic.leader;
-        for _ in 0..=joints.len() {
-            if cur.0 == index {
-                return Err(fail("mimic joints follow each other in a circle"));
-            }
-            match joints[cur.0].mimic {
-                Some(m) => cur = m.leader,
-                None => break,
-            }
-        }
-    }
-
-    let roots: Vec<LinkId> = (0..links.len())
-        .filter(|&i| links[i].parent_joint.is_none())
-        .map(LinkId)
-        .collect();
-    let root = match roots.as_slice() {
-        [root] => *root,
-        [] => {
-            // Every link has exactly one parent, so walking up from any link must come
-            // back to a link already seen, and that one lies on a cycle (the first link
-            // may only hang below one).
-            let mut seen = vec![false; links.len()];
-            let mut cur = 0;
-            while !seen[cur] {
-                seen[cur] = true;
-                let parent = links[cur].parent_joint.expect("no link is a root here");
-                cur = joints[parent.0].parent.0;
-            }
-            return Err(Error::Cycle {
-                file: file.to_owned(),
-                link: links[cur].name.clone(),
-                line: links[cur].line,
-            });
-        }
-        _ => {
-            return Err(Error::MultipleRoots {
-                file: file.to_owned(),
-                roots: roots.iter().map(|r| links[r.0].name.clone()).collect(),
-            });
-        }
-    };
-    // Every link must hang below the root; one that does not sits on a cycle.
-    let mut reached = vec![false; links.len()];
-    let mut stack = vec![root];
-    while let Some(l) = stack.pop() {
-        reached[l.0] = true;
-        stack.extend(links[l.0].child_joints.iter().map(|j| joints[j.0].child));
-    }
-    if let Some(i) = reached.iter().position(|r| !r) {
-        return Err(Error::Cycle {
-            file: file.to_owned(),
-            link: links[i].name.clone(),
-            line: links[i].line,
-        });
-    }
-    for joint in &joints {
-        let link = &links[joint.child.0];
-        if joint.kind != JointKind::Fixed && link.inertial.is_none_or(|i| i.mass <= 0.0) {
-            warnings.push(Warning {
-                file: file.to_owned(),
-                line: link.line,
-                element: format!("link '{}'", link.name),
-                message: format!("moves with joint '{}' but has no mass", joint.name),
-            });
-        }
-    }
-    Ok(Robot {
-        name: urdf.name,
-        source: file.to_owned(),
-        links,
-        joints,
-        root,
-        warnings,
-    })
 }

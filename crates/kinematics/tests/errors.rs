@@ -59,18 +59,42 @@ fn malformed_xml_names_line() {
 #[test]
 fn non_robot_root_and_no_links() {
     let (e, msg) = load_err("<model name=\"r\"/>");
-    assert!(matches!(e, Error::Urdf { .. }), "{e:?}");
+    assert!(
+        matches!(&e, Error::NotRobot { tag, line: 1, .. } if tag == "model"),
+        "{e:?}"
+    );
     assert!(msg.contains("<model>"), "{msg}");
-    let (e, _) = load_err("<robot name=\"r\"></robot>");
-    assert!(matches!(e, Error::NoLinks { .. }), "{e:?}");
+    let (e, msg) = load_err("<robot name=\"r\">\n</robot>");
+    assert!(matches!(e, Error::NoLinks { line: 1, .. }), "{e:?}");
+    assert_eq!(msg, "<string>:1: robot: <robot> has no <link> element");
+    // urdfdom refuses a robot without a name.
+    let (e, msg) = load_err("<robot>\n<link name=\"a\"/></robot>");
+    assert!(
+        matches!(
+            &e,
+            Error::MissingAttribute {
+                attribute: "name",
+                line: 1,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(msg.contains("needs the attribute name"), "{msg}");
 }
 
 #[test]
-fn unknown_joint_type_is_invalid_urdf() {
+fn unknown_joint_type_names_the_joint_and_the_type() {
     let text = robot(&[&link("a"), &link("b"), &joint("j", "hinge", "a", "b", "")]);
     let (e, msg) = load_err(&text);
-    assert!(matches!(e, Error::Urdf { .. }), "{e:?}");
-    assert!(msg.contains("<string>"), "{msg}");
+    assert!(
+        matches!(&e, Error::UnknownJointType { joint, kind, line: 4, .. } if joint == "j" && kind == "hinge"),
+        "{e:?}"
+    );
+    assert!(
+        msg.starts_with("<string>:4: joint 'j': unknown type 'hinge'"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -299,23 +323,8 @@ fn non_finite_numbers() {
 }
 
 #[test]
-fn bad_mimic() {
+fn mimic_circles_are_errors() {
     let mimic = |leader: &str| format!(r#"<axis xyz="0 0 1"/>{LIMIT}<mimic joint="{leader}"/>"#);
-    // Missing leader.
-    let text = robot(&[
-        &link("a"),
-        &link("b"),
-        &joint("j", "revolute", "a", "b", &mimic("ghost")),
-    ]);
-    let (e, msg) = load_err(&text);
-    assert!(
-        matches!(&e, Error::BadMimic { joint, leader, line: 4, .. } if joint == "j" && leader == "ghost"),
-        "{e:?}"
-    );
-    assert!(
-        msg.contains(":4:") && msg.contains("'j'") && msg.contains("'ghost'"),
-        "{msg}"
-    );
     // Two joints following each other.
     let text = robot(&[
         &link("a"),
@@ -326,10 +335,10 @@ fn bad_mimic() {
     ]);
     let (e, msg) = load_err(&text);
     assert!(
-        matches!(&e, Error::BadMimic { joint, leader, .. } if joint == "j1" && leader == "j2"),
+        matches!(&e, Error::BadMimic { joint, leader, line: 5, .. } if joint == "j1" && leader == "j2"),
         "{e:?}"
     );
-    assert!(msg.contains("circle"), "{msg}");
+    assert!(msg.contains("circle") && msg.contains(":5:"), "{msg}");
     // A joint following itself.
     let text = robot(&[
         &link("a"),
@@ -341,20 +350,6 @@ fn bad_mimic() {
         matches!(&e, Error::BadMimic { joint, .. } if joint == "j"),
         "{e:?}"
     );
-    // Following a fixed joint.
-    let text = robot(&[
-        &link("a"),
-        &link("b"),
-        &link("c"),
-        &joint("f", "fixed", "a", "b", ""),
-        &joint("j", "revolute", "b", "c", &mimic("f")),
-    ]);
-    let (e, msg) = load_err(&text);
-    assert!(
-        matches!(&e, Error::BadMimic { joint, leader, line: 6, .. } if joint == "j" && leader == "f"),
-        "{e:?}"
-    );
-    assert!(msg.contains("revolute, continuous or prismatic"), "{msg}");
 }
 
 fn three_link_tree() -> Robot {
