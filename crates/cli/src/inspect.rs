@@ -4,6 +4,21 @@ use std::path::{Path, PathBuf};
 
 use multipoint::kinematics::{LinkId, LoadOptions, Robot};
 
+/// Tree depth past which `inspect` stops indenting and prints the depth as a number
+/// instead [levels]: two spaces a level keeps 32 levels within 66 columns, and a width
+/// grown with the depth overflows the formatter (100 000 levels is 200 002 columns).
+pub const MAX_INDENT_DEPTH: usize = 32;
+
+/// The indentation and depth marker of a tree line at `depth` (0 = the root).
+fn tree_prefix(depth: usize) -> String {
+    let indent = " ".repeat(2 * depth.min(MAX_INDENT_DEPTH) + 2);
+    if depth > MAX_INDENT_DEPTH {
+        format!("{indent}[depth {depth}] ")
+    } else {
+        indent
+    }
+}
+
 pub fn run(urdf: &Path, package_paths: Vec<PathBuf>) -> Result<(), Box<dyn std::error::Error>> {
     let robot = Robot::from_urdf_file(urdf, &LoadOptions::with_package_paths(package_paths))?;
     print!("{}", describe(&robot));
@@ -26,7 +41,8 @@ pub fn describe(robot: &Robot) -> String {
         robot.total_mass()
     );
     let _ = writeln!(s, "\ntree:");
-    // Iterative depth-first walk: deep chains must not overflow the stack.
+    // Iterative depth-first walk: deep chains must not overflow the stack. Past
+    // MAX_INDENT_DEPTH levels the lines keep one indentation and show their depth.
     let mut stack: Vec<(LinkId, usize)> = vec![(robot.root, 0)];
     while let Some((id, depth)) = stack.pop() {
         let link = robot.link(id);
@@ -41,15 +57,7 @@ pub fn describe(robot: &Robot) -> String {
             .inertial
             .map(|i| format!(", {:.6} kg", i.mass))
             .unwrap_or_default();
-        let _ = writeln!(
-            s,
-            "{:indent$}{}{}{}",
-            "",
-            link.name,
-            via,
-            mass,
-            indent = 2 * depth + 2
-        );
+        let _ = writeln!(s, "{}{}{}{}", tree_prefix(depth), link.name, via, mass);
         for &j in link.child_joints.iter().rev() {
             stack.push((robot.joint(j).child, depth + 1));
         }

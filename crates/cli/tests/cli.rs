@@ -194,6 +194,55 @@ fn inspect_prints_the_tree_chains_and_warnings() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A 100 000-link chain printed to depth 100 000: the indentation stops at 32 levels and
+/// deeper lines carry their depth (the width used to grow with the depth and overflowed
+/// the formatter: "Formatting argument out of range").
+#[test]
+fn inspect_prints_a_hundred_thousand_link_chain() {
+    const N: usize = 100_000;
+    const MAX_INDENT: usize = 32; // crates/cli/src/inspect.rs MAX_INDENT_DEPTH
+    let mut text = String::from("<robot name=\"long\">\n<link name=\"l0\"/>\n");
+    for i in 1..=N {
+        text.push_str(&format!(
+            "<link name=\"l{i}\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n\
+             <joint name=\"j{i}\" type=\"continuous\"><parent link=\"l{}\"/><child link=\"l{i}\"/><origin xyz=\"0.01 0 0\"/></joint>\n",
+            i - 1
+        ));
+    }
+    text.push_str("</robot>\n");
+    let dir = std::env::temp_dir().join(format!("multipoint-inspect-deep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("long.urdf");
+    std::fs::write(&urdf, text).unwrap();
+    let out = run(&["inspect", urdf.to_str().unwrap()]);
+    std::fs::remove_dir_all(&dir).ok();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let tree: Vec<&str> = stdout
+        .lines()
+        .skip_while(|l| *l != "tree:")
+        .skip(1)
+        .take_while(|l| !l.is_empty())
+        .collect();
+    assert_eq!(tree.len(), N + 1, "one tree line per link");
+    for (depth, line) in tree.iter().enumerate() {
+        let indent = line.len() - line.trim_start().len();
+        assert_eq!(indent, 2 * depth.min(MAX_INDENT) + 2, "{line}");
+        let marker = format!("[depth {depth}] l{depth} ");
+        let shown = line.trim_start();
+        if depth > MAX_INDENT {
+            assert!(shown.starts_with(&marker), "{line}");
+        } else {
+            assert!(shown.starts_with(&format!("l{depth}")), "{line}");
+        }
+    }
+    assert!(
+        stdout.contains(&format!("l0 -> l{N}: {N} joints")),
+        "the one chain lists every joint"
+    );
+}
+
 #[test]
 fn simulate_writes_trace_summary_and_plots() {
     let dir = std::env::temp_dir().join(format!("multipoint-cli-test-{}", std::process::id()));
