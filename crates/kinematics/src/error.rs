@@ -38,8 +38,11 @@ pub enum Error {
         /// Its tag.
         tag: String,
     },
-    /// `<robot version="...">` names a URDF version other than 1.0 (urdfdom reads only 1.0).
-    #[error("{file}:{line}: robot: URDF version '{version}' is not supported (only 1.0)")]
+    /// `<robot version="...">` names a URDF version urdfdom does not read (it reads 1.0 to
+    /// 1.2).
+    #[error(
+        "{file}:{line}: robot: URDF version '{version}' is not supported (versions 1.0 to 1.2 are)"
+    )]
     UnsupportedVersion {
         /// The file.
         file: String,

@@ -664,3 +664,125 @@ proptest! {
         }
     }
 }
+
+/// Each way a URDF can be malformed, with the message it must give: file, line, element,
+/// in our words (issue 9: messages used to be urdf-rs/serde internals such as
+/// `custom: missing field 'velocity'`).
+#[test]
+fn malformed_elements_name_file_line_and_element() {
+    let two = |joint_body: &str| {
+        format!(
+            "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\">\
+             <parent link=\"a\"/><child link=\"b\"/>\n{joint_body}\n</joint>\n</robot>\n"
+        )
+    };
+    let cases: Vec<(String, &str)> = vec![
+        (
+            two(r#"<limit lower="-1" upper="1" effort="1"/>"#),
+            "<string>:5: joint 'j': <limit> needs the attribute velocity",
+        ),
+        (
+            two(""),
+            "<string>:4: joint 'j': <joint> needs a <limit> element (revolute and prismatic joints need one)",
+        ),
+        (
+            two(&format!(r#"<origin xyz="0.07, 0, -0.69"/>{LIMIT}"#)),
+            "<string>:5: joint 'j': <origin> xyz=\"0.07, 0, -0.69\" is not 3 numbers",
+        ),
+        (
+            two(r#"<limit lower="-1.57." upper="1" effort="1" velocity="1"/>"#),
+            "<string>:5: joint 'j': <limit> lower=\"-1.57.\" is not a number",
+        ),
+        (
+            two(r#"<limit lower="-1" upper="1" effort="-5" velocity="1"/>"#),
+            "<string>:5: joint 'j': <limit> effort=\"-5\" is not a number >= 0",
+        ),
+        (
+            two(&format!("{LIMIT}<mimic multiplier=\"2\"/>")),
+            "<string>:5: joint 'j': <mimic> needs the attribute joint",
+        ),
+        (
+            two(&format!("{LIMIT}<dynamics/>")),
+            "<string>:5: joint 'j': <dynamics> needs the attribute damping or friction",
+        ),
+        (
+            two(&format!("{LIMIT}<safety_controller k_position=\"1\"/>")),
+            "<string>:5: joint 'j': <safety_controller> needs the attribute k_velocity",
+        ),
+        (
+            "<robot name=\"r\">\n<link name=\"a\"><inertial>\n<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n</robot>".into(),
+            "<string>:2: link 'a': <inertial> needs a <mass> element",
+        ),
+        (
+            "<robot name=\"r\">\n<link name=\"a\"><inertial><mass value=\"1\"/>\n<inertia ixx=\"1\" ixy=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n</robot>".into(),
+            "<string>:3: link 'a': <inertia> needs the attribute ixz",
+        ),
+        (
+            "<robot name=\"r\">\n<link/>\n</robot>".into(),
+            "<string>:2: link #1: <link> needs the attribute name",
+        ),
+        (
+            "<robot name=\"r\">\n<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\"><parent link=\"a\"/><child link=\"b\"/></joint>\n</robot>".into(),
+            "<string>:3: joint 'j': <joint> needs the attribute type",
+        ),
+        (
+            "<robot name=\"r\">\n<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"fixed\"><child link=\"b\"/></joint>\n</robot>".into(),
+            "<string>:3: joint 'j': <joint> needs a <parent> element",
+        ),
+        (
+            "<robot name=\"r\" version=\"2.0\">\n<link name=\"a\"/></robot>".into(),
+            "<string>:1: robot: URDF version '2.0' is not supported (versions 1.0 to 1.2 are)",
+        ),
+        (
+            "<robot name=\"r\">\n<material name=\"m\"/>\n<material name=\"m\"/>\n<link name=\"a\"/></robot>".into(),
+            "<string>:3: duplicate material name 'm' (first at line 2)",
+        ),
+        (
+            "<robot name=\"r\">\n<link name=\"a\">\n</robot>".into(),
+            "<string>:3:1: malformed XML: closing tag </robot> does not match the open <link>",
+        ),
+        (
+            "<robot name=\"r\">\n<link name=\"a\"/>\n".into(),
+            "<string>:3:1: malformed XML: the text ends before the root element is closed",
+        ),
+        (
+            "<robot name=\"r\">\n<link name=\"a\"/>\n</robot>\n\0".into(),
+            "<string>:4:1: malformed XML: a NUL character",
+        ),
+    ];
+    for (text, expected) in cases {
+        let (_, msg) = load_err(&text);
+        assert_eq!(msg, expected, "{text}");
+    }
+}
+
+#[test]
+fn urdf_versions_and_quaternion_origins() {
+    // urdfdom reads versions 1.0 to 1.2; `quat_xyzw` (x, y, z, w) from 1.1 on.
+    let text = |version: &str| {
+        format!(
+            "<robot name=\"r\" version=\"{version}\">\n<link name=\"a\"/><link name=\"b\"/>\n\
+             <joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/>\n\
+             <origin quat_xyzw=\"0 0 1 1\"/></joint>\n</robot>"
+        )
+    };
+    let robot = load(&text("1.1")).unwrap();
+    // (0, 0, 1, 1) normalised is a quarter turn about z: x goes to y.
+    let r = robot.joints[0].origin.rotation * Vector3::x();
+    approx::assert_relative_eq!(r, Vector3::y(), epsilon = 1e-15);
+    assert!(robot.warnings.is_empty(), "{:?}", robot.warnings);
+    let robot = load(&text("1.0")).unwrap();
+    approx::assert_relative_eq!(robot.joints[0].origin.rotation.angle(), 0.0, epsilon = 0.0);
+    assert!(
+        robot.warnings.len() == 1 && robot.warnings[0].message.contains("needs URDF version 1.1"),
+        "{:?}",
+        robot.warnings
+    );
+    for bad in ["1", "1.3", "x.y"] {
+        let (e, _) = load_err(&text(bad));
+        assert!(
+            matches!(e, Error::UnsupportedVersion { line: 1, .. }),
+            "{e:?}"
+        );
+    }
+}
