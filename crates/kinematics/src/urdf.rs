@@ -268,37 +268,131 @@ fn xml_error(text: &str, file: &str, e: &roxmltree::Error) -> Error {
 }
 
 fn xml_options() -> roxmltree::ParsingOptions {
-    // tinyxml2 (urdfdom's XML parser) skips a DOCTYPE; roxmltree still guards entity
-    // expansion against loops and blow-ups.
-    roxmltree::ParsingOptions {
-        allow_dtd: true,
-        ..roxmltree::ParsingOptions::default()
-    }
+    // No DTD: its entities could nest elements past `check_depth`'s scan of the text.
+    roxmltree::ParsingOptions::default()
 }
 
-/// The text with every XML declaration that is not at its start blanked out (newlines
-/// kept, so lines do not move), one warning per declaration; tinyxml2 accepts them
-/// anywhere, XML and roxmltree only first in the file.
+/// Element nesting at which the text is refused [levels]. roxmltree 0.20 recurses once
+/// per level, so a file nested 100 000 deep would overflow the stack (an abort, not an
+/// error); tinyxml2, urdfdom's XML parser, refuses this depth too. URDF needs about 6.
+const MAX_XML_DEPTH: usize = 500;
+
+/// Refuses text whose elements nest [`MAX_XML_DEPTH`] deep, by a linear scan of the tags
+/// (comments, CDATA, processing instructions and DOCTYPEs skipped; quoted attribute
+/// values may hold `>`). Anything else malformed is left to roxmltree to report.
+fn check_depth(text: &str, file: &str) -> Result<()> {
+    let bytes = text.as_bytes();
+    let skip_to = |from: usize, end: &str| {
+        text[from..]
+            .find(end)
+            .map_or(bytes.len(), |i| from + i + end.len())
+    };
+    let (mut i, mut depth) = (0, 0usize);
+    while let Some(lt) = memchr_lt(bytes, i) {
+        let rest = &text[lt..];
+        i = if rest.starts_with("<!--") {
+            skip_to(lt, "-->")
+        } else if rest.starts_with("<![CDATA[") {
+            skip_to(lt, "]]>")
+        } else if rest.starts_with("<?") {
+            skip_to(lt, "?>")
+        } else if rest.starts_with("<!") {
+            skip_to(lt, ">")
+        } else if rest.starts_with("</") {
+            depth = depth.saturating_sub(1);
+            skip_to(lt, ">")
+        } else {
+            let (mut j, mut quote) = (lt + 1, None);
+            while j < bytes.len() {
+                match (bytes[j], quote) {
+                    (b'"' | b'\'', None) => quote = Some(bytes[j]),
+                    (q, Some(open)) if q == open => quote = None,
+                    (b'>', None) => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            if j < bytes.len() && bytes[j - 1] != b'/' {
+                depth += 1;
+                if depth >= MAX_XML_DEPTH {
+                    let lines = LineIndex::new(text);
+                    let line = lines.line(lt);
+                    let start = lines.line_start(line, text.len());
+                    return Err(Error::Xml {
+                        file: file.to_owned(),
+                        line,
+                        column: u32::try_from(text[start..lt].chars().count() + 1)
+                            .unwrap_or(u32::MAX),
+                        message: format!("elements nested {MAX_XML_DEPTH} deep"),
+                    });
+                }
+            }
+            j + 1
+        };
+    }
+    Ok(())
+}
+
+/// The offset of the next `<` at or after `from`.
+fn memchr_lt(bytes: &[u8], from: usize) -> Option<usize> {
+    bytes
+        .get(from..)?
+        .iter()
+        .position(|&b| b == b'<')
+        .map(|k| from + k)
+}
+
+/// The text with every XML declaration that is not at its start, and any DOCTYPE,
+/// blanked out (newlines kept, so lines do not move), one warning each: tinyxml2 accepts
+/// declarations anywhere and skips a DOCTYPE; XML and roxmltree want the declaration first.
 fn blank_misplaced_declarations(
     text: &str,
     file: &str,
     warnings: &mut Vec<Warning>,
 ) -> Result<String> {
     let mut fixed = text.to_owned();
-    // Each round blanks one declaration, so there are at most as many rounds as "<?xml".
-    for _ in 0..=text.matches("<?xml").count() {
-        let pos = match roxmltree::Document::parse_with_options(&fixed, xml_options()) {
-            Err(roxmltree::Error::UnexpectedDeclaration(pos)) => pos,
-            _ => return Ok(fixed),
-        };
+    // Each round blanks one declaration or DOCTYPE, so there are at most as many rounds.
+    for _ in 0..=text.matches("<?xml").count() + text.matches("<!DOCTYPE").count() {
         let lines = LineIndex::new(&fixed);
-        let at = offset_of(&fixed, &lines, pos);
-        let Some(start) = fixed[at..].find("<?").map(|i| at + i) else {
-            return Ok(fixed);
-        };
-        let Some(end) = fixed[start..].find("?>").map(|i| start + i + 2) else {
-            return Ok(fixed); // an unterminated declaration: the next parse reports it
-        };
+        let (start, end, what) =
+            match roxmltree::Document::parse_with_options(&fixed, xml_options()) {
+                Err(roxmltree::Error::UnexpectedDeclaration(pos)) => {
+                    let at = offset_of(&fixed, &lines, pos);
+                    let Some(start) = fixed[at..].find("<?").map(|i| at + i) else {
+                        return Ok(fixed);
+                    };
+                    let Some(end) = fixed[start..].find("?>").map(|i| start + i + 2) else {
+                        return Ok(fixed); // unterminated: the next parse reports it
+                    };
+                    (
+                        start,
+                        end,
+                        "XML declaration ignored: it is not at the start of the file",
+                    )
+                }
+                Err(roxmltree::Error::DtdDetected) => {
+                    let Some(start) = fixed.find("<!DOCTYPE") else {
+                        return Ok(fixed);
+                    };
+                    // `<!DOCTYPE name [ internal subset ]>` or `<!DOCTYPE name ...>`.
+                    let head_end = fixed[start..].find('>').map_or(fixed.len(), |i| start + i);
+                    let end = match fixed[start..head_end].find('[') {
+                        Some(_) => fixed[start..]
+                            .find("]")
+                            .and_then(|b| fixed[start + b..].find('>').map(|e| start + b + e + 1)),
+                        None => Some(head_end + 1),
+                    };
+                    let Some(end) = end.filter(|&e| e <= fixed.len()) else {
+                        return Ok(fixed);
+                    };
+                    (
+                        start,
+                        end,
+                        "DOCTYPE ignored (its entities are not expanded)",
+                    )
+                }
+                _ => return Ok(fixed),
+            };
         let blank: String = fixed[start..end]
             .chars()
             .map(|c| if c == '\n' { '\n' } else { ' ' })
@@ -311,17 +405,18 @@ fn blank_misplaced_declarations(
             file: file.to_owned(),
             line: lines.line(start),
             element: "robot".into(),
-            message: "XML declaration ignored: it is not at the start of the file".into(),
+            message: what.into(),
         });
     }
     Ok(fixed)
 }
 
 fn parse(text: &str, file: &str, options: &LoadOptions) -> Result<Robot> {
+    check_depth(text, file)?;
     let mut warnings = Vec::new();
     match roxmltree::Document::parse_with_options(text, xml_options()) {
         Ok(doc) => Reader::new(text, file, options, warnings).robot(&doc),
-        Err(roxmltree::Error::UnexpectedDeclaration(_)) => {
+        Err(roxmltree::Error::UnexpectedDeclaration(_) | roxmltree::Error::DtdDetected) => {
             let fixed = blank_misplaced_declarations(text, file, &mut warnings)?;
             let doc = roxmltree::Document::parse_with_options(&fixed, xml_options())
                 .map_err(|e| xml_error(&fixed, file, &e))?;

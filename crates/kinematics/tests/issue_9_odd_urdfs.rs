@@ -210,3 +210,20 @@ fn what_urdfdom_refuses_is_an_error_naming_the_line() {
         "{e}"
     );
 }
+
+/// tinyxml2 also skips a DOCTYPE; its entities are not expanded here (they could nest
+/// elements past the depth check), so a reference to one is an error naming its line.
+#[test]
+fn doctype_is_ignored_and_its_entities_not_expanded() {
+    let robot = load("<!DOCTYPE robot>\n<robot name=\"r\">\n<link name=\"a\"/>\n</robot>\n");
+    assert_eq!(robot.links[0].line, 3);
+    assert_eq!(robot.warnings.len(), 1, "{:?}", robot.warnings);
+    assert_eq!(robot.warnings[0].line, 1);
+    assert!(robot.warnings[0].message.starts_with("DOCTYPE ignored"));
+    let text = "<!DOCTYPE robot [\n<!ENTITY l \"<link name='a'/>\">\n]>\n<robot name=\"r\">\n&l;\n</robot>\n";
+    let e = Robot::from_urdf_str(text, &LoadOptions::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "<string>:5:1: malformed XML: unknown entity '&l;'"
+    );
+}
