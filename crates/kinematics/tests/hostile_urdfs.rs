@@ -405,6 +405,7 @@ fn mutated_real_urdfs_never_panic() {
         broken.len(),
         broken.join("\n")
     );
+    println!("hostile URDFs: {loaded} loaded, {refused} refused, no panic");
     // The mutations must reach both outcomes, or they test less than they claim.
     let total = SOURCES.len() * (TRUNCATIONS + MUTATIONS + 3);
     assert_eq!(loaded + refused, total);
