@@ -195,7 +195,8 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
                     .find(|c: char| !(c.is_ascii_alphanumeric() || "+-.".contains(c)))
                     .map_or(line.len(), |e| k + e);
                 let mut l = line.clone();
-                l.replace_range(k..end, *rng.pick(NUMBERS));
+                let number = *rng.pick(NUMBERS);
+                l.replace_range(k..end, number);
                 lines[i] = l;
             }
         }

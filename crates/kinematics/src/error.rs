@@ -23,7 +23,7 @@ pub enum Error {
         file: String,
         /// 1-based line.
         line: u32,
-        /// 1-based column [characters].
+        /// 1-based column \[characters\].
         column: u32,
         /// What is wrong, in our words (not the XML parser's).
         message: String,
@@ -86,7 +86,10 @@ pub enum Error {
     },
     /// An attribute whose text is not the number(s) it must be (`xyz="0.07, 0, -0.69"`,
     /// `lower="-1.57."`, four values where three belong, an unexpanded xacro expression).
-    #[error("{file}:{line}: {element}: <{tag}> {attribute}=\"{value}\" is not {expected}{hint}")]
+    #[error(
+        "{file}:{line}: {element}: <{tag}> {attribute}=\"{value}\" is not {expected}{}",
+        crate::urdf::xacro_hint(value)
+    )]
     BadValue {
         /// The file.
         file: String,
@@ -95,15 +98,14 @@ pub enum Error {
         /// The link or joint it belongs to, e.g. `joint 'elbow'`.
         element: String,
         /// The element's tag, e.g. `origin`.
-        tag: String,
+        tag: &'static str,
         /// The attribute, e.g. `xyz`.
         attribute: &'static str,
-        /// The text as written (cut after 60 characters).
-        value: String,
+        /// The text as written (cut after 60 characters); the message adds a hint when it
+        /// looks like an unexpanded xacro expression (`${...}`, `$(...)`).
+        value: Box<str>,
         /// What it must be, e.g. `3 numbers`.
         expected: &'static str,
-        /// A hint starting with a space (`(an unexpanded xacro expression: ...)`), or empty.
-        hint: &'static str,
     },
     /// A joint `type` that is none of URDF's.
     #[error(

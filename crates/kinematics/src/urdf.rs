@@ -460,7 +460,7 @@ enum Fault {
     },
     BadValue {
         line: u32,
-        tag: String,
+        tag: &'static str,
         attribute: &'static str,
         value: String,
         expected: &'static str,
@@ -471,9 +471,36 @@ enum Fault {
     },
 }
 
+/// The tags numbers are read from, as `'static` names for [`Error::BadValue`].
+const NUMERIC_TAGS: &[&str] = &[
+    "origin",
+    "axis",
+    "limit",
+    "mass",
+    "inertia",
+    "box",
+    "cylinder",
+    "capsule",
+    "sphere",
+    "mesh",
+    "mimic",
+    "dynamics",
+    "safety_controller",
+    "calibration",
+];
+
+/// `tag` as one of [`NUMERIC_TAGS`] (`element` for any other: none is read).
+fn numeric_tag(tag: &str) -> &'static str {
+    NUMERIC_TAGS
+        .iter()
+        .find(|t| **t == tag)
+        .copied()
+        .unwrap_or("element")
+}
+
 /// The hint a [`Fault::BadValue`] gets when its text looks like an unexpanded xacro
 /// expression.
-fn xacro_hint(value: &str) -> &'static str {
+pub(crate) fn xacro_hint(value: &str) -> &'static str {
     if value.contains("${") || value.contains("$(") {
         " (an unexpanded xacro expression: run xacro on the file first)"
     } else {
@@ -550,10 +577,9 @@ impl Fault {
                 file,
                 line,
                 element: owner.to_string(),
-                hint: xacro_hint(&value),
                 tag,
                 attribute,
-                value,
+                value: value.into_boxed_str(),
                 expected,
             },
             Fault::NonFinite { line, field } => Error::NonFinite {
@@ -711,7 +737,7 @@ impl<'t> Reader<'t> {
             Some(v) if v.len() == count => Ok(Some(v)),
             _ => Err(Fault::BadValue {
                 line: self.line(node),
-                tag: self.tag(node).to_owned(),
+                tag: numeric_tag(self.tag(node)),
                 attribute,
                 value: quote(text),
                 expected,
@@ -794,7 +820,7 @@ impl<'t> Reader<'t> {
             } else if rpy.is_some() {
                 return Err(Fault::BadValue {
                     line: self.line(node),
-                    tag: self.tag(node).to_owned(),
+                    tag: "origin",
                     attribute: "quat_xyzw",
                     value: quote(node.attribute("quat_xyzw").unwrap_or_default()),
                     expected: "allowed together with rpy",
@@ -809,7 +835,7 @@ impl<'t> Reader<'t> {
                     UnitQuaternion::try_new(q, f64::MIN_POSITIVE.sqrt()).ok_or_else(|| {
                         Fault::BadValue {
                             line: self.line(node),
-                            tag: self.tag(node).to_owned(),
+                            tag: "origin",
                             attribute: "quat_xyzw",
                             value: quote(node.attribute("quat_xyzw").unwrap_or_default()),
                             expected: "a nonzero quaternion",
@@ -1283,7 +1309,7 @@ impl<'t> Reader<'t> {
                         _ => {
                             return Err(Fault::BadValue {
                                 line: self.line(shape_node),
-                                tag: "mesh".into(),
+                                tag: "mesh",
                                 attribute: "scale",
                                 value: quote(text),
                                 expected: "1 or 3 numbers",
@@ -1493,7 +1519,7 @@ impl<'t> Reader<'t> {
             if value < 0.0 {
                 return Err(Fault::BadValue {
                     line: this.line(node),
-                    tag: "limit".into(),
+                    tag: "limit",
                     attribute,
                     value: quote(node.attribute(attribute).unwrap_or_default()),
                     expected: "a number >= 0",
@@ -1515,7 +1541,7 @@ impl<'t> Reader<'t> {
             if v12 {
                 return Err(Fault::BadValue {
                     line: self.line(node),
-                    tag: "limit".into(),
+                    tag: "limit",
                     attribute: "upper",
                     value: quote(node.attribute("upper").unwrap_or_default()),
                     expected: "at least lower (URDF 1.2)",

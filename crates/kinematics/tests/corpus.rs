@@ -15,7 +15,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 
 use kinematics::{Data, JointKind, LoadOptions, Robot, fk};
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 use serde_json::Value;
 
 /// Environment variable naming the reference JSON.
@@ -108,7 +108,7 @@ fn compare_fk(robot: &Robot, sample: &Value, what: &str) -> Result<(f64, usize),
             let expected = reference
                 .get(name)
                 .ok_or_else(|| format!("{what}: Pinocchio has no link '{name}'"))?;
-            let err = pose_error(&poses.link(link), expected);
+            let err = pose_error(poses.link(link), expected);
             if err > POSE_TOL {
                 return Err(format!(
                     "{what}: link '{name}' (chain {root} -> {}) is off by {err:.3e}",

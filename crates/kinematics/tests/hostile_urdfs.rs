@@ -167,7 +167,8 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
             let end = s[i..]
                 .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
                 .map_or(s.len(), |e| i + e);
-            s.replace_range(i..end, *rng.pick(TAGS));
+            let tag = *rng.pick(TAGS);
+            s.replace_range(i..end, tag);
         }
         2 => {
             // Swap two tags' names everywhere.
@@ -191,16 +192,18 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
                 let end = s[i..]
                     .find(|c: char| !(c.is_ascii_alphanumeric() || "+-.".contains(c)))
                     .map_or(s.len(), |e| i + e);
-                s.replace_range(i..end, *rng.pick(NUMBERS));
+                let number = *rng.pick(NUMBERS);
+                s.replace_range(i..end, number);
             }
         }
         4 => {
             // Empty or retype one attribute value.
             let at = starts(&s, "=\"");
-            if let Some(&i) = at.get(rng.below(at.len())) {
-                if let Some(end) = s[i + 2..].find('"') {
-                    s.replace_range(i + 2..i + 2 + end, *rng.pick(VALUES));
-                }
+            if let Some(&i) = at.get(rng.below(at.len()))
+                && let Some(end) = s[i + 2..].find('"')
+            {
+                let value = *rng.pick(VALUES);
+                s.replace_range(i + 2..i + 2 + end, value);
             }
         }
         5 => {
