@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use multipoint::kinematics::{LinkId, LoadOptions, Robot};
 
 /// Tree depth past which `inspect` stops indenting and prints the depth as a number
-/// instead [levels]: two spaces a level keeps 32 levels within 66 columns, and a width
+/// instead \[levels\]: two spaces a level keeps 32 levels within 66 columns, and a width
 /// grown with the depth overflows the formatter (100 000 levels is 200 002 columns).
 pub const MAX_INDENT_DEPTH: usize = 32;
 
