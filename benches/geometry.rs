@@ -11,8 +11,8 @@
 //! 1 kHz trajectory (each joint `c_j + 0.4 sin(2 pi 0.2 t + j)` rad, period 5 s, peak
 //! joint speed 0.5 rad/s, passing 7 mm from the mesh, never touching), one
 //! `Distances` reused as in a controller. `step/iiwa14_mesh10k_track`: the geometry
-//! side of a whole control step on that trajectory: `fk`, `distances`, `select` (with
-//! the previous selection) and the Jacobian of each selected point (`jacobian_into`).
+//! side of a whole control step on that trajectory: `fk`, `distances`, `select_into` (with
+//! the previous selection, in place) and the Jacobian of each selected point (`jacobian_into`).
 //!
 //! Scene building (mesh BVH) and the input sets stay outside the timed closures (FK
 //! too, except in `step/`).
@@ -22,7 +22,9 @@ mod common;
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use geometry::{Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, distances, select};
+use geometry::{
+    Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances, select_into,
+};
 use kinematics::{Chain, Data, Frame, LoadOptions, Robot, TaskSpace, fk, jacobian_into};
 use nalgebra::{Matrix6xX, Vector3};
 
@@ -130,10 +132,10 @@ fn bench(c: &mut Criterion) {
         }
         if name == "mesh10k" {
             let qs: Vec<Vec<f64>> = (0..TRACK).map(|k| track_q(&chain, k)).collect();
-            let policy = ObstaclePolicy::new(0.3, vec![0.001; 6], TaskSpace::Spatial);
+            let policy = ObstaclePolicy::new(0.3, TaskSpace::Spatial);
             let mut data = Data::new(&chain);
             let mut out = Distances::new(&scene);
-            let mut previous = None;
+            let mut selection = Selection::new(&scene);
             let mut jacobians = vec![Matrix6xX::zeros(chain.nq()); scene.obstacle_count()];
             let mut k = 0;
             c.bench_function("step/iiwa14_mesh10k_track", |b| {
@@ -141,18 +143,18 @@ fn bench(c: &mut Criterion) {
                     k = (k + 1) % TRACK;
                     let poses = fk(&chain, &mut data, black_box(&qs[k])).unwrap();
                     distances(&scene, poses, &mut out).unwrap();
-                    let selection = select(&scene, &out, &policy, previous.as_ref()).unwrap();
-                    for (point, j) in selection.points.iter().zip(&mut jacobians) {
+                    select_into(&scene, &out, &policy, &mut selection).unwrap();
+                    for (point, j) in selection.points().zip(&mut jacobians) {
                         let frame = Frame::Oriented(point.rotation);
                         jacobian_into(&chain, poses, &point.link_point(), frame, j).unwrap();
                     }
-                    previous = Some(selection);
                     black_box(&jacobians);
                 })
             });
         }
         if name == "mesh10k" {
-            let policy = ObstaclePolicy::new(0.3, vec![0.001; 6], TaskSpace::Spatial);
+            let policy = ObstaclePolicy::new(0.3, TaskSpace::Spatial);
+            let mut selection = Selection::new(&scene);
             let all: Vec<Distances> = set
                 .iter()
                 .map(|d| {
@@ -164,7 +166,9 @@ fn bench(c: &mut Criterion) {
             c.bench_function("select/iiwa14_mesh10k", |b| {
                 b.iter(|| {
                     i = (i + 1) % SET;
-                    black_box(select(&scene, black_box(&all[i]), &policy, None).unwrap())
+                    selection.clear();
+                    select_into(&scene, black_box(&all[i]), &policy, &mut selection).unwrap();
+                    black_box(&selection);
                 })
             });
         }

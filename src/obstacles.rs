@@ -5,7 +5,7 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use geometry::{
-    Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances, select,
+    Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances, select_into,
 };
 use kinematics::{Chain, Poses};
 use virtual_arm::{Points, VirtualPoint};
@@ -142,12 +142,15 @@ impl Scenario {
                         message: format!("must be a positive distance, got {}", p.within),
                     });
                 }
-                let mut rule = ObstaclePolicy::new(
-                    p.within,
-                    compliance.diagonal().iter().copied().collect(),
-                    self.space(),
-                );
-                rule.weight = weight.iter().copied().collect();
+                // Negative weights were refused by the geometry policy when it carried
+                // them; the check stays here, where the weights now live.
+                if let Some(&value) = weight.iter().find(|w| **w < 0.0) {
+                    return Err(geo(geometry::Error::InvalidPolicy {
+                        what: "weight",
+                        value,
+                    }));
+                }
+                let rule = ObstaclePolicy::new(p.within, self.space());
                 rule.check().map_err(geo)?;
                 Some(Policy {
                     rule,
@@ -158,11 +161,12 @@ impl Scenario {
             }
         };
         let distances = Distances::new(&scene);
+        let selection = Selection::new(&scene);
         Ok(Some(Obstacles {
             scene,
             distances,
             policy,
-            selection: Selection::default(),
+            selection,
         }))
     }
 }
@@ -180,9 +184,13 @@ impl Obstacles {
         };
         distances(&self.scene, poses, &mut self.distances).map_err(geo)?;
         if let Some(policy) = &self.policy {
-            let previous = std::mem::take(&mut self.selection);
-            self.selection =
-                select(&self.scene, &self.distances, &policy.rule, Some(&previous)).map_err(geo)?;
+            select_into(
+                &self.scene,
+                &self.distances,
+                &policy.rule,
+                &mut self.selection,
+            )
+            .map_err(geo)?;
         }
         Ok(())
     }
@@ -192,7 +200,7 @@ impl Obstacles {
     pub fn points(&self, base: &Points) -> Points {
         let mut points = base.clone();
         if let Some(policy) = &self.policy {
-            for p in &self.selection.points {
+            for p in self.selection.points() {
                 points.virtual_points.push(VirtualPoint {
                     name: format!("near_{}", self.scene.obstacle_name(p.obstacle)),
                     point: p.link_point(),
@@ -209,8 +217,7 @@ impl Obstacles {
     /// The chosen points for `solve --json`.
     pub fn chosen(&self, chain: &Chain) -> Vec<ChosenPoint> {
         self.selection
-            .points
-            .iter()
+            .points()
             .map(|p| {
                 let obstacle = self.scene.obstacle_name(p.obstacle).to_owned();
                 ChosenPoint {

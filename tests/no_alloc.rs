@@ -1,5 +1,6 @@
 //! The hot paths allocate nothing per call: forward kinematics and point Jacobians, the
-//! virtual arms, RNEA / CRBA / ABA, and link–obstacle distances against primitives.
+//! virtual arms, RNEA / CRBA / ABA, link–obstacle distances and the selection of the
+//! obstacle points (primitives and meshes, obstacles moving, the selection changing).
 //! A counting global allocator (per thread, so parallel tests do not interfere) checks it
 //! after one warm-up call.
 #![allow(
@@ -13,7 +14,7 @@ use std::cell::Cell;
 use multipoint::dynamics::{Data as DynData, Model, aba, crba, rnea};
 use multipoint::kinematics::{Data, Frame, LinkPoint, LoadOptions, Robot, fk, jacobian_into};
 use multipoint::virtual_arm::{VirtualArms, compute_virtual_arms};
-use nalgebra::{Matrix6xX, Vector3};
+use nalgebra::{Isometry3, Matrix6xX, Vector3};
 
 struct Counting;
 
@@ -124,4 +125,106 @@ fn distances_to_primitives_do_not_allocate() {
     };
     step();
     assert_eq!(allocations(&mut step), 0, "distances (sphere obstacle)");
+}
+
+/// Distances and `select_into` on the iiwa14 post scenario, the post moved every call
+/// with `set_obstacle_pose` along a path that takes it out of `within` (and past
+/// `within + margin`) and back in, so the selection empties and refills in place.
+#[test]
+fn distances_and_selection_with_a_moving_obstacle_do_not_allocate() {
+    use multipoint::geometry::{ObstaclePolicy, Selection, distances, select_into};
+    let scenario = multipoint::Scenario::load(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("robots/scenarios/iiwa14_obstacle.toml"),
+    )
+    .unwrap();
+    let mut obstacles = scenario.obstacles().unwrap().unwrap();
+    let scene = &obstacles.scene;
+    let post = scene.obstacle_index("post").unwrap();
+    let start = *obstacles.distances.obstacle_pose(post);
+    let policy = ObstaclePolicy::new(0.1, multipoint::kinematics::TaskSpace::Spatial);
+    let mut selection = Selection::new(scene);
+    let mut data = Data::new(&scenario.chain);
+    // The post slides away from the elbow along +y by up to 0.2 m and back.
+    let path: Vec<Isometry3<f64>> = (0..40)
+        .map(|k| {
+            let s = 0.2 * (std::f64::consts::PI * k as f64 / 20.0).sin().abs();
+            Isometry3::translation(0.0, s, 0.0) * start
+        })
+        .collect();
+    let mut counts = Vec::new();
+    let mut step = |pose: &Isometry3<f64>, counts: &mut Vec<usize>| {
+        obstacles.distances.set_obstacle_pose(post, pose).unwrap();
+        let poses = fk(&scenario.chain, &mut data, &scenario.q).unwrap();
+        distances(scene, poses, &mut obstacles.distances).unwrap();
+        select_into(scene, &obstacles.distances, &policy, &mut selection).unwrap();
+        counts.push(selection.len());
+    };
+    counts.reserve(2 * path.len());
+    step(&path[0], &mut counts);
+    let made = allocations(|| {
+        for pose in &path {
+            step(pose, &mut counts);
+        }
+    });
+    assert_eq!(made, 0, "distances + select_into, post moving");
+    assert!(
+        counts.contains(&0) && counts.contains(&1),
+        "the selection changes along the path: {counts:?}"
+    );
+}
+
+/// Distances and `select_into` along a smooth iiwa14 trajectory beside a 9 800-triangle
+/// UV-sphere mesh (the geometry bench's `step/iiwa14_mesh10k_track`), the mesh also
+/// drifting by 5 mm: no allocation once warm (the candidate lists' storage is made once
+/// by `Distances::new`): one 5 s period of the trajectory warms up, the next is counted.
+#[test]
+fn mesh_distances_along_a_trajectory_do_not_allocate() {
+    use multipoint::geometry::{
+        Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances,
+        select_into,
+    };
+    let robot = iiwa();
+    let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").unwrap();
+    let mesh = Obstacle::new("mesh10k", ObstacleShape::uv_sphere(0.2, 50, 100))
+        .at(Vector3::new(0.6, 0.1, 0.7), Vector3::new(0.0, 0.0, 0.4));
+    let scene = Scene::new(&robot, &chain, &[mesh]).unwrap();
+    let start = scene_pose(&scene);
+    let mut out = Distances::new(&scene);
+    let mut selection = Selection::new(&scene);
+    let policy = ObstaclePolicy::new(0.3, multipoint::kinematics::TaskSpace::Spatial);
+    let mut data = Data::new(&chain);
+    let centre = [0.6, 0.5, 0.3, -0.9, 0.2, 0.6, 0.0];
+    let mut q = [0.0; 7];
+    let mut min = f64::INFINITY;
+    let mut step = |k: usize, min: &mut f64| {
+        let t = k as f64 * 1e-3;
+        for (j, qj) in q.iter_mut().enumerate() {
+            *qj = centre[j] + 0.4 * (std::f64::consts::TAU * 0.2 * t + j as f64).sin();
+        }
+        let drift = Isometry3::translation(0.0, 0.005 * (t * 0.5).sin(), 0.0);
+        out.set_obstacle_pose(0, &(drift * start)).unwrap();
+        let poses = fk(&chain, &mut data, &q).unwrap();
+        distances(&scene, poses, &mut out).unwrap();
+        select_into(&scene, &out, &policy, &mut selection).unwrap();
+        *min = min.min(out.min_distance().unwrap());
+    };
+    for k in 0..5000 {
+        step(k, &mut min);
+    }
+    let made = allocations(|| {
+        for k in 5000..10000 {
+            step(k, &mut min);
+        }
+    });
+    assert_eq!(made, 0, "mesh distances + select_into along a trajectory");
+    assert!(
+        min > 0.0 && min < 0.05,
+        "the trajectory passes near the mesh without touching it: {min}"
+    );
+}
+
+/// The scene's pose of obstacle 0 (where a fresh `Distances` starts).
+fn scene_pose(scene: &multipoint::geometry::Scene) -> Isometry3<f64> {
+    *multipoint::geometry::Distances::new(scene).obstacle_pose(0)
 }

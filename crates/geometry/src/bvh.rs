@@ -384,7 +384,7 @@ impl MeshBvh {
                 let mut best = bound;
                 let mut hit = None;
                 // Sorted by their bound then: the rest can only be farther.
-                for &(i, lower) in &cache.candidates {
+                for &(i, lower) in &track.candidates {
                     if lower - moved >= best {
                         break;
                     }
@@ -398,26 +398,30 @@ impl MeshBvh {
                 }
             }
         }
-        if let Some(old) = track.cache.take() {
-            track.spare = Some(old.candidates);
-        }
+        track.cache = None;
         let seed = Some(track.seed).filter(|&s| (s as usize) < self.triangles.len());
         let hit = match step {
             Some(step) if step <= MAX_MARGIN / MARGIN_STEPS => {
                 let margin = (MARGIN_STEPS * step).max(MIN_MARGIN);
-                let mut candidates = track.spare.take().unwrap_or_default();
-                candidates.clear();
-                let own = self.walk(&prep, f64::INFINITY, seed, Some((margin, &mut candidates)));
+                track.candidates.clear();
+                let mut list = List {
+                    margin,
+                    items: &mut track.candidates,
+                    overflow: false,
+                };
+                let own = self.walk(&prep, f64::INFINITY, seed, Some(&mut list));
+                let overflow = list.overflow;
                 let d0 = own.map_or(f64::INFINITY, |h| h.dist);
-                candidates.retain(|&(_, lb)| lb < d0 + margin);
-                candidates.sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
-                if d0.is_finite() {
+                track.candidates.retain(|&(_, lb)| lb < d0 + margin);
+                track
+                    .candidates
+                    .sort_unstable_by(|a, b| a.1.total_cmp(&b.1));
+                if d0.is_finite() && !overflow {
                     track.cache = Some(Cache {
                         mesh: self.id,
                         query: *query,
                         d0,
                         margin,
-                        candidates,
                     });
                 }
                 own.filter(|h| h.dist < bound)
@@ -472,17 +476,17 @@ impl MeshBvh {
         prep: &Prepared,
         bound: f64,
         seed: Option<u32>,
-        mut collect: Option<(f64, &mut Vec<(u32, f64)>)>,
+        mut collect: Option<&mut List<'_>>,
     ) -> Option<Hit> {
-        let margin = collect.as_ref().map_or(0.0, |c| c.0);
+        let margin = collect.as_ref().map_or(0.0, |c| c.margin);
         let mut best = bound;
         let mut hit: Option<Hit> = None;
         let mut visit = |i: u32, best: &mut f64, hit: &mut Option<Hit>, exact_only: bool| {
             let lower = self.consider(prep, i, best, hit, exact_only);
-            if let Some((_, list)) = collect.as_mut()
+            if let Some(list) = collect.as_mut()
                 && lower < *best + margin
             {
-                list.push((i, lower));
+                list.push(i, lower);
             }
         };
         if let Some(s) = seed {
@@ -565,27 +569,55 @@ fn motion(a: &Query, b: &Query) -> f64 {
 /// nearest triangle is among the list's if the list's best is under the distance then
 /// plus the margin minus the motion: then only the list is searched, else the full
 /// walk runs again. Temporal coherence in a control loop; correct for any motion.
-#[derive(Debug, Clone, Default)]
+/// Placements are in the mesh's frame, so the motion includes the obstacle's.
+///
+/// The list's storage is allocated once ([`Track::new`]) and never grows: a walk that
+/// would need a longer list keeps no list (the next call walks again).
+#[derive(Debug, Clone)]
 pub(crate) struct Track {
     seed: u32,
     last: Option<Query>,
     cache: Option<Cache>,
-    /// A list's storage kept for reuse (no allocation per call once warm).
-    spare: Option<Vec<(u32, f64)>>,
+    /// The candidate list of `cache`: (triangle, lower bound then), sorted by bound.
+    candidates: Vec<(u32, f64)>,
 }
 
+/// Longest candidate list kept \[-\] (16 bytes each, so 16 KiB per part and mesh
+/// obstacle): at 10k triangles the lists of the bench trajectory hold a few dozen.
+pub(crate) const LIST_CAPACITY: usize = 1024;
+
 impl Track {
-    /// Nothing kept yet.
-    pub(crate) fn new() -> Track {
+    /// Nothing kept yet; room for a list of `capacity` triangles (0: never a list).
+    pub(crate) fn new(capacity: usize) -> Track {
         Track {
             seed: u32::MAX,
-            ..Track::default()
+            last: None,
+            cache: None,
+            candidates: Vec::with_capacity(capacity),
         }
     }
 }
 
-/// A candidate list: triangles with their lower bounds at placement `query` (where
-/// the part's distance was `d0`) under `d0 + margin`, sorted by bound. A triangle's
+/// A candidate list being filled, bounded by its preallocated capacity.
+struct List<'a> {
+    margin: f64,
+    items: &'a mut Vec<(u32, f64)>,
+    /// Set when a triangle did not fit: the list is incomplete, so it is not kept.
+    overflow: bool,
+}
+
+impl List<'_> {
+    fn push(&mut self, triangle: u32, lower: f64) {
+        if self.items.len() < self.items.capacity() {
+            self.items.push((triangle, lower));
+        } else {
+            self.overflow = true;
+        }
+    }
+}
+
+/// A candidate list's validity: made at placement `query` (where the part's distance was
+/// `d0`), holding the triangles whose lower bounds were under `d0 + margin`. A triangle's
 /// distance now is at least its bound minus the motion since.
 #[derive(Debug, Clone)]
 struct Cache {
@@ -594,7 +626,6 @@ struct Cache {
     query: Query,
     d0: f64,
     margin: f64,
-    candidates: Vec<(u32, f64)>,
 }
 
 /// The part's exact distance to one triangle if it may be under `best` \[m\] (`None`:

@@ -37,7 +37,7 @@ use parry3d::shape::{Shape, TriMesh};
 
 use kinematics::{LinkId, Poses};
 
-use crate::bvh::{CoreKind, MeshBvh, Query, Track};
+use crate::bvh::{CoreKind, LIST_CAPACITY, MeshBvh, Query, Track};
 use crate::convert;
 use crate::error::{Error, Result};
 use crate::obstacle::ObstacleEntry;
@@ -78,13 +78,17 @@ pub struct PairDistance {
 pub struct Distances {
     pairs: Vec<PairDistance>,
     obstacles: usize,
+    /// `pose_base_obstacle` of each obstacle, as [`distances`] uses them.
+    obstacle_poses: Vec<Isometry3<f64>>,
+    /// The obstacles' names (for errors).
+    names: Vec<String>,
     /// Per (link part, obstacle), part-major: what the mesh walk keeps between calls
     /// (temporal coherence, see `bvh::Track`).
     tracks: Vec<Track>,
 }
 
 impl Distances {
-    /// Storage for `scene`'s pairs.
+    /// Storage for `scene`'s pairs, with the obstacles at the scene's poses.
     pub fn new(scene: &Scene) -> Self {
         let obstacles = scene.obstacles.len();
         let mut pairs = Vec::with_capacity(scene.links.len() * obstacles);
@@ -100,12 +104,102 @@ impl Distances {
                 });
             }
         }
-        let parts: usize = scene.links.iter().map(|l| l.parts.len()).sum();
+        let mut tracks = Vec::new();
+        for link in &scene.links {
+            for _ in &link.parts {
+                for o in &scene.obstacles {
+                    let capacity = if o.bvh.is_some() { LIST_CAPACITY } else { 0 };
+                    tracks.push(Track::new(capacity));
+                }
+            }
+        }
         Distances {
             pairs,
             obstacles,
-            tracks: vec![Track::new(); parts * obstacles],
+            obstacle_poses: scene
+                .obstacles
+                .iter()
+                .map(|o| o.pose_base_obstacle)
+                .collect(),
+            names: scene.obstacles.iter().map(|o| o.name.clone()).collect(),
+            tracks,
         }
+    }
+
+    /// Moves obstacle `obstacle` to `pose_base_obstacle` (its frame in the chain's base
+    /// frame, \[m\]) for the next [`distances`] calls: perception updates, every tick if
+    /// need be (no allocation). What the mesh walks remember stays valid: it is kept in
+    /// the obstacle's frame and checked against the relative motion.
+    ///
+    /// # Errors
+    /// [`Error::ObstacleIndex`] for an index past the scene's obstacles,
+    /// [`Error::NonFinitePose`] (naming the obstacle) for a NaN or infinite translation
+    /// or rotation; the pose is then left unchanged.
+    ///
+    /// # Examples
+    /// ```
+    /// use geometry::{distances, Distances, Obstacle, ObstacleShape, Scene};
+    /// use kinematics::{fk, Data, LoadOptions, Robot};
+    /// use nalgebra::{Isometry3, Vector3};
+    /// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar8.urdf");
+    /// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default())?;
+    /// let chain = robot.chain("base_link", "link8")?;
+    /// let ball = Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.05 })
+    ///     .at(Vector3::new(0.1, 0.2, 0.0), Vector3::zeros());
+    /// let scene = Scene::new(&robot, &chain, &[ball])?;
+    /// let mut data = Data::new(&chain);
+    /// let poses = fk(&chain, &mut data, &[0.0; 8])?;
+    /// let mut out = Distances::new(&scene);
+    /// let ball = scene.obstacle_index("ball").unwrap();
+    /// // 0.1 m nearer link1 (box half height 0.01 m): gap 0.1 - 0.01 - 0.05.
+    /// out.set_obstacle_pose(ball, &Isometry3::translation(0.1, 0.1, 0.0))?;
+    /// assert!((distances(&scene, poses, &mut out)?.pair(0, ball).distance - 0.04).abs() < 1e-6);
+    /// assert!(out.set_obstacle_pose(1, &Isometry3::identity()).is_err()); // one obstacle
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn set_obstacle_pose(
+        &mut self,
+        obstacle: usize,
+        pose_base_obstacle: &Isometry3<f64>,
+    ) -> Result<()> {
+        let count = self.obstacle_poses.len();
+        let slot = self
+            .obstacle_poses
+            .get_mut(obstacle)
+            .ok_or(Error::ObstacleIndex {
+                index: obstacle,
+                count,
+            })?;
+        let q = pose_base_obstacle.rotation.quaternion();
+        let what = if !pose_base_obstacle
+            .translation
+            .vector
+            .iter()
+            .all(|x| x.is_finite())
+        {
+            Some("translation")
+        } else if !q.coords.iter().all(|x| x.is_finite()) {
+            Some("rotation")
+        } else {
+            None
+        };
+        if let Some(what) = what {
+            return Err(Error::NonFinitePose {
+                obstacle: self.names[obstacle].clone(),
+                what,
+            });
+        }
+        *slot = *pose_base_obstacle;
+        Ok(())
+    }
+
+    /// `pose_base_obstacle` of obstacle `obstacle` as [`distances`] uses it: the scene's
+    /// until [`Distances::set_obstacle_pose`] moves it.
+    ///
+    /// # Panics
+    /// For an index past the scene's obstacles.
+    pub fn obstacle_pose(&self, obstacle: usize) -> &Isometry3<f64> {
+        &self.obstacle_poses[obstacle]
     }
 
     /// All pairs, link-major: link `i` of [`Scene::links`] with obstacle `o` is
@@ -307,6 +401,7 @@ fn closest_round_mesh(
     pose_obstacle_link: &Isometry3<f64>,
     pos1: &Pose,
     obstacle: &ObstacleEntry,
+    pose_base_obstacle: &Isometry3<f64>,
     bvh: &MeshBvh,
     bound: f64,
     track: &mut Track,
@@ -320,7 +415,7 @@ fn closest_round_mesh(
     let touch = convert::length_from_f32(TOUCH);
     let hit = bvh.nearest(&query, bound.max(touch), track)?;
     if hit.dist > touch {
-        let pose = &obstacle.pose_base_obstacle;
+        let pose = pose_base_obstacle;
         return Some(Closest {
             dist: hit.dist,
             point1: pose * Point3::from(hit.on_part),
@@ -331,7 +426,7 @@ fn closest_round_mesh(
     closest_below(
         pos1,
         part.shape.as_ref(),
-        &obstacle.pose,
+        &convert::pose_to_glam(&(pose_base_obstacle * obstacle.pose_obstacle_shape)),
         obstacle.shape.as_ref(),
         convert::length_to_f32(bound),
     )
@@ -339,7 +434,8 @@ fn closest_round_mesh(
 }
 
 /// For every (link, obstacle) pair of `scene`, at the link poses of `poses` (from
-/// [`kinematics::fk()`] on the chain the scene was built for): the signed distance
+/// [`kinematics::fk()`] on the chain the scene was built for) and the obstacle poses
+/// held by `out` ([`Distances::set_obstacle_pose`]; the scene's until moved): the signed distance
 /// (negative when penetrating, minus the depth), the witness points (on the link in the
 /// link frame, on the obstacle in the base frame) and the unit normal from link toward
 /// obstacle in the base frame. Writes into `out` (made by [`Distances::new`] for this
@@ -410,7 +506,10 @@ pub fn distances<'d>(
         let pose_base_link = poses.link(link.link);
         let pose_link = convert::pose_to_glam(pose_base_link);
         for (o, obstacle) in scene.obstacles.iter().enumerate() {
-            let pose_obstacle_link = obstacle.pose_base_obstacle.inv_mul(pose_base_link);
+            let pose_base_obstacle = out.obstacle_poses[o];
+            let pose_obstacle_link = pose_base_obstacle.inv_mul(pose_base_link);
+            let pose_shape =
+                convert::pose_to_glam(&(pose_base_obstacle * obstacle.pose_obstacle_shape));
             let mut best: Option<Closest> = None;
             // Spheres first: cheapest, and their distance bounds the other parts' walks.
             let is_ball = |p: &Part| p.core.is_some_and(|c| c.kind == CoreKind::Ball);
@@ -426,6 +525,7 @@ pub fn distances<'d>(
                         &pose_obstacle_link,
                         &pos1,
                         obstacle,
+                        &pose_base_obstacle,
                         bvh,
                         bound,
                         &mut out.tracks[(first_part + k) * nobs + o],
@@ -433,7 +533,7 @@ pub fn distances<'d>(
                     _ => closest_below(
                         &pos1,
                         part.shape.as_ref(),
-                        &obstacle.pose,
+                        &pose_shape,
                         obstacle.shape.as_ref(),
                         convert::length_to_f32(bound),
                     )

@@ -72,13 +72,22 @@ pub enum Error {
         /// The value given.
         value: f64,
     },
-    /// An obstacle's `xyz` or `rpy` holds a NaN or infinite value.
+    /// An obstacle's pose (`xyz` / `rpy`, or one set with
+    /// [`crate::Distances::set_obstacle_pose`]) holds a NaN or infinite value.
     #[error("obstacle '{obstacle}': pose has a non-finite {what}")]
     NonFinitePose {
         /// The obstacle's name.
         obstacle: String,
-        /// `xyz` or `rpy`.
+        /// `xyz`, `rpy`, `translation` or `rotation`.
         what: &'static str,
+    },
+    /// An obstacle index past the scene's obstacles.
+    #[error("obstacle index {index} out of range (the scene has {count} obstacles)")]
+    ObstacleIndex {
+        /// The index given.
+        index: usize,
+        /// Number of obstacles in the scene.
+        count: usize,
     },
     /// A buffer or list has the wrong length.
     #[error("{what}: expected length {expected}, got {got}")]

@@ -20,5 +20,6 @@ pub use outline::obstacle_vertices;
 pub use scene::{Scene, Warning};
 pub use select::{
     DEFAULT_MARGIN, ObstaclePolicy, SelectedPoint, Selection, TIE_TOLERANCE, point_frame, select,
+    select_into,
 };
 pub use shape::{LinkShape, PartKind};

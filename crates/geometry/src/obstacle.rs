@@ -4,7 +4,6 @@
 use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use parry3d::math::Pose;
 use parry3d::shape::{Ball, Capsule, Cuboid, Cylinder, SharedShape, TriMesh};
 
 use crate::bvh::MeshBvh;
@@ -170,10 +169,11 @@ impl Obstacle {
 #[derive(Clone)]
 pub(crate) struct ObstacleEntry {
     pub name: String,
-    /// `pose_base_obstacle` (f64, as given).
+    /// `pose_base_obstacle` (f64, as given): where [`crate::Distances::new`] starts.
     pub pose_base_obstacle: Isometry3<f64>,
-    /// The parry pose of the shape (with the cylinder turn folded in).
-    pub pose: Pose,
+    /// `pose_obstacle_shape`: the turn from the obstacle frame to parry's shape frame
+    /// (parry's cylinders run along y), identity for the other shapes.
+    pub pose_obstacle_shape: Isometry3<f64>,
     pub shape: SharedShape,
     /// Triangles of a mesh obstacle (0 for primitives).
     pub triangles: usize,
@@ -217,7 +217,7 @@ fn trimesh(
 pub(crate) fn build(obstacle: &Obstacle, warnings: &mut Vec<Warning>) -> Result<ObstacleEntry> {
     let element = format!("obstacle '{}'", obstacle.name);
     let pose_base_obstacle = obstacle.pose()?;
-    let mut pose = pose_base_obstacle;
+    let mut pose_obstacle_shape = Isometry3::identity();
     let mut triangles = 0;
     let mut bvh = None;
     let mut note_dropped = |path: &std::path::Path, dropped: usize| {
@@ -244,7 +244,7 @@ pub(crate) fn build(obstacle: &Obstacle, warnings: &mut Vec<Warning>) -> Result<
         ObstacleShape::Cylinder { radius, length } => {
             let r = positive(&element, "cylinder radius", *radius)?;
             let l = positive(&element, "cylinder length", *length)?;
-            pose *= y_to_z();
+            pose_obstacle_shape = y_to_z();
             SharedShape::new(Cylinder::new(0.5 * l, r))
         }
         ObstacleShape::Capsule { radius, length } => {
@@ -280,7 +280,7 @@ pub(crate) fn build(obstacle: &Obstacle, warnings: &mut Vec<Warning>) -> Result<
     Ok(ObstacleEntry {
         name: obstacle.name.clone(),
         pose_base_obstacle,
-        pose: convert::pose_to_glam(&pose),
+        pose_obstacle_shape,
         shape,
         triangles,
         bvh,

@@ -99,6 +99,11 @@ impl Scene {
         self.obstacles.len()
     }
 
+    /// Index of the first obstacle named `name`, if any.
+    pub fn obstacle_index(&self, name: &str) -> Option<usize> {
+        self.obstacles.iter().position(|o| o.name == name)
+    }
+
     /// Name of obstacle `i`.
     pub fn obstacle_name(&self, i: usize) -> &str {
         &self.obstacles[i].name

@@ -25,65 +25,45 @@ pub const TIE_TOLERANCE: f64 = 1e-6;
 /// it (a normal along z) the planar frame keeps the previous step's rotation.
 const PLANAR_MIN_PROJECTION: f64 = 1e-6;
 
-/// How obstacles become virtual end-points (the scenario's `[obstacle_policy]`).
-#[derive(Debug, Clone, PartialEq)]
+/// How obstacles become virtual end-points (the selection rule of the scenario's
+/// `[obstacle_policy]`). What a chosen point should feel (its target compliance, weights
+/// and targeted rows) belongs to the controller, not to this rule.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObstaclePolicy {
     /// A link closer than this to an obstacle gets a virtual end-point \[m\].
     pub within: f64,
     /// Hysteresis margin \[m\] (see [`DEFAULT_MARGIN`]).
     pub margin: f64,
-    /// Target compliance of each point, per row of its frame (first axis toward the
-    /// obstacle) \[m/N or rad/(N m)\].
-    pub compliance: Vec<f64>,
-    /// Weight of each row \[-\] (same length as `compliance`).
-    pub weight: Vec<f64>,
     /// Planar frames rotate about z only; spatial frames are fully 3-D.
     pub space: TaskSpace,
 }
 
 impl ObstaclePolicy {
-    /// A policy with [`DEFAULT_MARGIN`] and unit weights.
-    pub fn new(within: f64, compliance: Vec<f64>, space: TaskSpace) -> Self {
-        let weight = vec![1.0; compliance.len()];
+    /// A policy selecting links closer than `within` \[m\], with [`DEFAULT_MARGIN`].
+    pub fn new(within: f64, space: TaskSpace) -> Self {
         ObstaclePolicy {
             within,
             margin: DEFAULT_MARGIN,
-            compliance,
-            weight,
             space,
         }
     }
 
-    /// Checks ranges and lengths.
+    /// Checks ranges.
     ///
     /// # Errors
-    /// [`Error::InvalidPolicy`] for a negative or non-finite value,
-    /// [`Error::Dimension`] if `weight` and `compliance` differ in length.
+    /// [`Error::InvalidPolicy`] for a negative or non-finite `within` or `margin`.
     pub fn check(&self) -> Result<()> {
-        let scalars = [("within", self.within), ("margin", self.margin)];
-        let lists = self
-            .compliance
-            .iter()
-            .map(|c| ("compliance", *c))
-            .chain(self.weight.iter().map(|w| ("weight", *w)));
-        for (what, value) in scalars.into_iter().chain(lists) {
+        for (what, value) in [("within", self.within), ("margin", self.margin)] {
             if !value.is_finite() || value < 0.0 {
                 return Err(Error::InvalidPolicy { what, value });
             }
-        }
-        if self.weight.len() != self.compliance.len() {
-            return Err(Error::Dimension {
-                what: "obstacle policy weight",
-                expected: self.compliance.len(),
-                got: self.weight.len(),
-            });
         }
         Ok(())
     }
 }
 
 /// A virtual end-point picked by distance.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SelectedPoint {
     /// Index of the obstacle in the scene.
     pub obstacle: usize,
@@ -98,10 +78,6 @@ pub struct SelectedPoint {
     /// The point frame's orientation relative to the base: first axis toward the
     /// obstacle (see [`point_frame`]).
     pub rotation: Rotation3<f64>,
-    /// The policy's compliance, per row of the point frame \[m/N or rad/(N m)\].
-    pub compliance: Vec<f64>,
-    /// The policy's weights \[-\].
-    pub weight: Vec<f64>,
 }
 
 impl SelectedPoint {
@@ -112,17 +88,47 @@ impl SelectedPoint {
     }
 }
 
-/// The points picked at one control step, in obstacle order (at most one per obstacle).
-#[derive(Debug, Clone, Default, PartialEq)]
+/// The points picked at one control step: at most one per obstacle, one slot per
+/// obstacle of the scene, sized once by [`Selection::new`] and overwritten in place by
+/// [`select_into`] (no allocation per call).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Selection {
-    /// The points.
-    pub points: Vec<SelectedPoint>,
+    /// Slot `o`: the point of obstacle `o`, if it has one.
+    slots: Vec<Option<SelectedPoint>>,
 }
 
 impl Selection {
-    /// The point picked for obstacle `obstacle`, if any.
+    /// An empty selection with one slot per obstacle of `scene`.
+    pub fn new(scene: &Scene) -> Self {
+        Selection {
+            slots: vec![None; scene.obstacles.len()],
+        }
+    }
+
+    /// The chosen points, in obstacle order.
+    pub fn points(&self) -> impl Iterator<Item = &SelectedPoint> + '_ {
+        self.slots.iter().flatten()
+    }
+
+    /// Number of chosen points.
+    pub fn len(&self) -> usize {
+        self.points().count()
+    }
+
+    /// Whether no point is chosen.
+    pub fn is_empty(&self) -> bool {
+        self.slots.iter().all(Option::is_none)
+    }
+
+    /// The point picked for obstacle `obstacle`, if any (`None` also for an index out
+    /// of range).
     pub fn for_obstacle(&self, obstacle: usize) -> Option<&SelectedPoint> {
-        self.points.iter().find(|p| p.obstacle == obstacle)
+        self.slots.get(obstacle).and_then(Option::as_ref)
+    }
+
+    /// Forgets every point (the next [`select_into`] has no history).
+    pub fn clear(&mut self) {
+        self.slots.fill(None);
     }
 }
 
@@ -169,28 +175,30 @@ pub fn point_frame(normal: &Vector3<f64>, space: TaskSpace) -> Option<Rotation3<
     }
 }
 
-/// Picks the virtual end-points of one control step.
+/// Picks the virtual end-points of one control step, reading `selection` as the
+/// previous step's choice and overwriting it in place (no heap allocation).
 ///
 /// For each obstacle: among the scene's links that a chain joint moves (links rigid with
 /// the base are ignored: no joint stiffness can move them, so a point there adds
 /// nothing the solver can act on), take the nearest, by [`crate::PairDistance::distance`];
 /// if it is closer than `policy.within`, place one point at its witness point, with
-/// [`point_frame`] of the pair's normal and the policy's compliance and weights.
+/// [`point_frame`] of the pair's normal.
 ///
 /// Tie and stability rule (hysteresis): distances within [`TIE_TOLERANCE`] of the
-/// minimum tie, and ties go to the link listed first (base to tip). If `previous` had a
-/// point for this obstacle on link L, L keeps it unless another link is nearer by more
-/// than `policy.margin`, and the obstacle stays selected while L (or the new nearest
-/// link) is closer than `within + margin`. So small motions never make the point jump
-/// between links or flicker in and out.
+/// minimum tie, and ties go to the link listed first (base to tip). If the previous
+/// selection had a point for this obstacle on link L, L keeps it unless another link is
+/// nearer by more than `policy.margin`, and the obstacle stays selected while L (or the
+/// new nearest link) is closer than `within + margin`. So small motions never make the
+/// point jump between links or flicker in and out. A fresh [`Selection::new`] (or one
+/// after [`Selection::clear`]) has no history.
 ///
 /// # Errors
-/// [`ObstaclePolicy::check`]'s errors; [`Error::Dimension`] if `distances` was not made
-/// for `scene`.
+/// [`ObstaclePolicy::check`]'s errors; [`Error::Dimension`] if `distances` or
+/// `selection` was not made for `scene`. On error `selection` is left unchanged.
 ///
 /// # Examples
 /// ```
-/// use geometry::{distances, select, Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+/// use geometry::{distances, select_into, Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection};
 /// use kinematics::{fk, Data, LoadOptions, Robot, TaskSpace};
 /// use nalgebra::Vector3;
 /// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar8.urdf");
@@ -204,21 +212,22 @@ pub fn point_frame(normal: &Vector3<f64>, space: TaskSpace) -> Option<Rotation3<
 /// let poses = fk(&chain, &mut data, &[0.0; 8])?;
 /// let mut out = Distances::new(&scene);
 /// distances(&scene, poses, &mut out)?;
-/// let policy = ObstaclePolicy::new(0.15, vec![0.001, 0.005, 0.001], TaskSpace::Planar);
-/// let selection = select(&scene, &out, &policy, None)?;
-/// let p = &selection.points[0];
+/// let policy = ObstaclePolicy::new(0.15, TaskSpace::Planar);
+/// let mut selection = Selection::new(&scene);
+/// select_into(&scene, &out, &policy, &mut selection)?;
+/// let p = selection.for_obstacle(0).unwrap();
 /// assert_eq!(p.link, robot.link_id("link3")?);
 /// assert!((p.distance - 0.1).abs() < 1e-6);
 /// assert!((p.offset - Vector3::new(0.1, 0.01, 0.0)).norm() < 1e-5);
 /// assert!((p.rotation * Vector3::x() - Vector3::y()).norm() < 1e-6); // toward the ball
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn select(
+pub fn select_into(
     scene: &Scene,
     distances: &Distances,
     policy: &ObstaclePolicy,
-    previous: Option<&Selection>,
-) -> Result<Selection> {
+    selection: &mut Selection,
+) -> Result<()> {
     policy.check()?;
     let expected = scene.links.len() * scene.obstacles.len();
     if distances.pairs().len() != expected {
@@ -228,8 +237,15 @@ pub fn select(
             got: distances.pairs().len(),
         });
     }
-    let mut points = Vec::new();
-    for obstacle in 0..scene.obstacles.len() {
+    if selection.slots.len() != scene.obstacles.len() {
+        return Err(Error::Dimension {
+            what: "selection slots (made for another scene?)",
+            expected: scene.obstacles.len(),
+            got: selection.slots.len(),
+        });
+    }
+    for (obstacle, slot) in selection.slots.iter_mut().enumerate() {
+        let before = slot.take();
         let candidates = || {
             scene
                 .links
@@ -245,7 +261,6 @@ pub fn select(
         let nearest = candidates()
             .find(|p| p.distance <= min + TIE_TOLERANCE)
             .expect("the minimum is attained by some candidate");
-        let before = previous.and_then(|s| s.for_obstacle(obstacle));
         let kept = before.and_then(|b| {
             candidates().find(|p| p.link == b.link && p.distance <= min + policy.margin)
         });
@@ -261,16 +276,56 @@ pub fn select(
         let rotation = point_frame(&chosen.normal, policy.space)
             .or_else(|| before.map(|b| b.rotation))
             .unwrap_or_else(Rotation3::identity);
-        points.push(SelectedPoint {
+        *slot = Some(SelectedPoint {
             obstacle,
             link: chosen.link,
             offset: chosen.point_link.coords,
             distance: chosen.distance,
             normal: chosen.normal,
             rotation,
-            compliance: policy.compliance.clone(),
-            weight: policy.weight.clone(),
         });
     }
-    Ok(Selection { points })
+    Ok(())
+}
+
+/// [`select_into`] on a new [`Selection`] (allocates it), with `previous` as the
+/// history: a convenience for one-off calls; a control loop keeps one `Selection` and
+/// calls [`select_into`].
+///
+/// # Errors
+/// As [`select_into`] (also for a `previous` made for another scene).
+///
+/// # Examples
+/// ```
+/// use geometry::{distances, select, Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+/// use kinematics::{fk, Data, LoadOptions, Robot, TaskSpace};
+/// use nalgebra::Vector3;
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar8.urdf");
+/// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default())?;
+/// let chain = robot.chain("base_link", "link8")?;
+/// let ball = Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.05 })
+///     .at(Vector3::new(0.5, 0.16, 0.0), Vector3::zeros());
+/// let scene = Scene::new(&robot, &chain, &[ball])?;
+/// let mut data = Data::new(&chain);
+/// let mut out = Distances::new(&scene);
+/// distances(&scene, fk(&chain, &mut data, &[0.0; 8])?, &mut out)?;
+/// let first = select(&scene, &out, &ObstaclePolicy::new(0.15, TaskSpace::Planar), None)?;
+/// assert_eq!(first.len(), 1);
+/// // The same distances with that history: the same point.
+/// let again = select(&scene, &out, &ObstaclePolicy::new(0.15, TaskSpace::Planar), Some(&first))?;
+/// assert_eq!(again, first);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn select(
+    scene: &Scene,
+    distances: &Distances,
+    policy: &ObstaclePolicy,
+    previous: Option<&Selection>,
+) -> Result<Selection> {
+    let mut selection = match previous {
+        Some(p) => p.clone(),
+        None => Selection::new(scene),
+    };
+    select_into(scene, distances, policy, &mut selection)?;
+    Ok(selection)
 }

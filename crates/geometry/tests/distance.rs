@@ -618,3 +618,51 @@ fn reused_distances_match_fresh_ones_along_a_trajectory() {
     }
     assert!(near < 0.1, "the trajectory passes near the mesh: {near}");
 }
+
+/// Obstacles that move between calls (poses set on the `Distances`, as perception does
+/// every tick) keep the temporal coherence right: the walks' memory is in the mesh frame,
+/// so the motion bound is the relative motion of link and obstacle. Along an iiwa14
+/// trajectory, a UV-sphere mesh sliding and turning (under 0.5 mm and 0.002 rad per step, so
+/// candidate lists are made and reused) and jumping every 100 steps gives, from one
+/// reused `Distances`, the same distances as a fresh `Distances` at the same poses.
+#[test]
+fn moving_mesh_obstacle_matches_fresh_distances() {
+    let robot = robot("iiwa14.urdf");
+    let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").unwrap();
+    let mesh = Obstacle::new("ball mesh", ObstacleShape::uv_sphere(0.2, 24, 48))
+        .at(Vector3::new(0.6, 0.1, 0.7), Vector3::new(0.0, 0.0, 0.4));
+    let scene = Scene::new(&robot, &chain, &[mesh]).unwrap();
+    let mut reused = Distances::new(&scene);
+    let centre = [0.6, 0.5, 0.3, -0.9, 0.2, 0.6, 0.0];
+    let mut near = f64::INFINITY;
+    for k in 0..400 {
+        let t = k as f64 * 1e-3;
+        let q: Vec<f64> = (0..7)
+            .map(|j| centre[j] + 0.4 * (std::f64::consts::TAU * t + j as f64).sin())
+            .collect();
+        let jump = if (k / 100) % 2 == 1 { 0.1 } else { 0.0 };
+        let s = 0.001 * k as f64;
+        let pose = nalgebra::Isometry3::new(
+            Vector3::new(
+                0.55 + 0.1 * (3.0 * s).sin(),
+                0.1 + jump,
+                0.7 - 0.05 * s.sin(),
+            ),
+            Vector3::new(0.0, 0.0, 0.4 + 2.0 * s),
+        );
+        reused.set_obstacle_pose(0, &pose).unwrap();
+        let data = poses_at(&chain, &q);
+        distances(&scene, data.poses(), &mut reused).unwrap();
+        let mut fresh = Distances::new(&scene);
+        fresh.set_obstacle_pose(0, &pose).unwrap();
+        distances(&scene, data.poses(), &mut fresh).unwrap();
+        for (a, b) in reused.pairs().iter().zip(fresh.pairs()) {
+            assert_abs_diff_eq!(a.distance, b.distance, epsilon = 1e-12);
+            if (a.point_obstacle - b.point_obstacle).norm() > 1e-9 {
+                assert_abs_diff_eq!(a.distance, b.distance, epsilon = 1e-15);
+            }
+        }
+        near = near.min(reused.min_distance().unwrap());
+    }
+    assert!(near < 0.1, "the obstacle passes near the arm: {near}");
+}

@@ -28,7 +28,7 @@ fn check(
 ) {
     let scene = Scene::new(robot, chain, &[obstacle]).unwrap();
     let mut out = Distances::new(&scene);
-    let policy = ObstaclePolicy::new(0.3, vec![0.001; space.dim()], space);
+    let policy = ObstaclePolicy::new(0.3, space);
     let distance_of = |q: &[f64], link, out: &mut Distances| {
         let data = poses_at(chain, q);
         distances(&scene, data.poses(), out).unwrap();
@@ -38,7 +38,7 @@ fn check(
     let data = poses_at(chain, q0);
     distances(&scene, data.poses(), &mut out).unwrap();
     let selection = select(&scene, &out, &policy, None).unwrap();
-    let point = &selection.points[0];
+    let point = selection.points().next().unwrap();
     assert!(
         point.distance > 0.01,
         "check a separated pair: {}",

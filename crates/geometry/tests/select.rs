@@ -6,7 +6,8 @@ mod common;
 use approx::assert_abs_diff_eq;
 use common::*;
 use geometry::{
-    Distances, Error, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances, select,
+    Distances, Error, Obstacle, ObstaclePolicy, ObstacleShape, Scene, SelectedPoint, Selection,
+    distances, select, select_into,
 };
 use kinematics::{Chain, Robot, TaskSpace};
 use nalgebra::Vector3;
@@ -23,7 +24,12 @@ fn planar8() -> (Robot, Chain) {
 }
 
 fn policy() -> ObstaclePolicy {
-    ObstaclePolicy::new(0.15, vec![0.001, 0.005, 0.001], TaskSpace::Planar)
+    ObstaclePolicy::new(0.15, TaskSpace::Planar)
+}
+
+/// The chosen points, in obstacle order.
+fn pts(s: &Selection) -> Vec<SelectedPoint> {
+    s.points().copied().collect()
 }
 
 fn run(
@@ -50,15 +56,15 @@ fn ties_go_to_link_order_unless_previous() {
     let link3 = robot.link_id("link3").unwrap();
     let q = [0.0; 8];
     let s = run(&robot, &chain, &[ball(0.4, 0.2)], &q, None);
-    assert_eq!(s.points.len(), 1);
-    assert_eq!(s.points[0].link, link2);
-    assert_abs_diff_eq!(s.points[0].distance, 0.14, epsilon = 2e-5);
-    assert_eq!(s.points[0].compliance, policy().compliance);
+    assert_eq!(s.len(), 1);
+    assert_eq!(pts(&s)[0].link, link2);
+    assert_abs_diff_eq!(pts(&s)[0].distance, 0.14, epsilon = 2e-5);
 
-    let mut previous = s.clone();
-    previous.points[0].link = link3;
+    // A previous choice of link3 (the ball 1 mm toward it, where link3 is nearest).
+    let previous = run(&robot, &chain, &[ball(0.401, 0.2)], &q, None);
+    assert_eq!(pts(&previous)[0].link, link3);
     let s = run(&robot, &chain, &[ball(0.4, 0.2)], &q, Some(&previous));
-    assert_eq!(s.points[0].link, link3);
+    assert_eq!(pts(&s)[0].link, link3);
 }
 
 /// Hysteresis: with the ball moved toward link3 by 1 mm, link2 keeps the point (link3 is
@@ -71,16 +77,16 @@ fn hysteresis_keeps_the_previous_link() {
     let link3 = robot.link_id("link3").unwrap();
     let q = [0.0; 8];
     let first = run(&robot, &chain, &[ball(0.4, 0.2)], &q, None);
-    assert_eq!(first.points[0].link, link2);
+    assert_eq!(pts(&first)[0].link, link2);
     let near = run(&robot, &chain, &[ball(0.401, 0.2)], &q, Some(&first));
-    assert_eq!(near.points[0].link, link2);
+    assert_eq!(pts(&near)[0].link, link2);
     // Without history the nearest link wins.
     assert_eq!(
-        run(&robot, &chain, &[ball(0.401, 0.2)], &q, None).points[0].link,
+        pts(&run(&robot, &chain, &[ball(0.401, 0.2)], &q, None))[0].link,
         link3
     );
     let far = run(&robot, &chain, &[ball(0.45, 0.2)], &q, Some(&first));
-    assert_eq!(far.points[0].link, link3);
+    assert_eq!(pts(&far)[0].link, link3);
 }
 
 /// `within`: a gap of 0.151 m is not selected without history, but an obstacle selected
@@ -90,29 +96,14 @@ fn within_threshold_with_hysteresis() {
     let (robot, chain) = planar8();
     let q = [0.0; 8];
     // Gap = y - 0.01 - 0.05.
-    assert_eq!(
-        run(&robot, &chain, &[ball(0.5, 0.209)], &q, None)
-            .points
-            .len(),
-        1
-    );
-    assert!(
-        run(&robot, &chain, &[ball(0.5, 0.211)], &q, None)
-            .points
-            .is_empty()
-    );
+    assert_eq!(run(&robot, &chain, &[ball(0.5, 0.209)], &q, None).len(), 1);
+    assert!(run(&robot, &chain, &[ball(0.5, 0.211)], &q, None).is_empty());
     let before = run(&robot, &chain, &[ball(0.5, 0.2)], &q, None);
     assert_eq!(
-        run(&robot, &chain, &[ball(0.5, 0.211)], &q, Some(&before))
-            .points
-            .len(),
+        run(&robot, &chain, &[ball(0.5, 0.211)], &q, Some(&before)).len(),
         1
     );
-    assert!(
-        run(&robot, &chain, &[ball(0.5, 0.22)], &q, Some(&before))
-            .points
-            .is_empty()
-    );
+    assert!(run(&robot, &chain, &[ball(0.5, 0.22)], &q, Some(&before)).is_empty());
 }
 
 /// One point per obstacle, in obstacle order; the frame's first axis points at each.
@@ -126,22 +117,22 @@ fn one_point_per_obstacle_with_frames() {
         &[0.0; 8],
         None,
     );
-    assert_eq!(s.points.len(), 2);
-    assert_eq!(s.points[0].obstacle, 0);
-    assert_eq!(s.points[1].obstacle, 1);
-    assert_eq!(s.points[1].link, robot.link_id("link6").unwrap());
+    assert_eq!(s.len(), 2);
+    assert_eq!(pts(&s)[0].obstacle, 0);
+    assert_eq!(pts(&s)[1].obstacle, 1);
+    assert_eq!(pts(&s)[1].link, robot.link_id("link6").unwrap());
     assert_abs_diff_eq!(
-        s.points[0].rotation * Vector3::x(),
+        pts(&s)[0].rotation * Vector3::x(),
         Vector3::y(),
         epsilon = 1e-5
     );
     assert_abs_diff_eq!(
-        s.points[1].rotation * Vector3::x(),
+        pts(&s)[1].rotation * Vector3::x(),
         -Vector3::y(),
         epsilon = 1e-5
     );
     // Planar frames turn about z only.
-    for p in &s.points {
+    for p in s.points() {
         assert_abs_diff_eq!(p.rotation * Vector3::z(), Vector3::z(), epsilon = 1e-12);
     }
 }
@@ -170,7 +161,7 @@ fn rigid_links_are_ignored() {
     assert_eq!(nearest.link, base);
     // ... but the point goes to a moving link.
     let s = select(&scene, &out, &policy(), None).unwrap();
-    assert_eq!(s.points[0].link, robot.link_id("iiwa_link_1").unwrap());
+    assert_eq!(pts(&s)[0].link, robot.link_id("iiwa_link_1").unwrap());
 }
 
 /// Spatial frames are proper rotations with the normal as first axis, also for normals
@@ -210,18 +201,80 @@ fn policy_errors() {
         Err(Error::InvalidPolicy { what: "within", .. })
     ));
     let mut p = policy();
-    p.weight.pop();
+    p.margin = -1e-3;
     assert!(matches!(
         select(&scene, &out, &p, None),
-        Err(Error::Dimension {
-            expected: 3,
-            got: 2,
-            ..
-        })
+        Err(Error::InvalidPolicy { what: "margin", .. })
     ));
     let other = Scene::new(&robot, &chain, &[ball(0.5, 0.2), ball(0.0, 0.5)]).unwrap();
     assert!(matches!(
         select(&other, &out, &policy(), None),
         Err(Error::Dimension { .. })
     ));
+}
+
+/// `select_into` overwrites one `Selection` in place with the same answers as the
+/// allocating `select` given the previous selection, while an obstacle moved with
+/// `Distances::set_obstacle_pose` goes out of `within` (gap 0.10, 0.153, 0.16 m: kept
+/// at 0.153 < within + margin = 0.155 only thanks to the history, dropped at 0.16) and
+/// comes back (0.151 m: not selected without history, then 0.14 m: selected).
+#[test]
+fn select_into_follows_a_moving_obstacle_in_place() {
+    let (robot, chain) = planar8();
+    let scene = Scene::new(&robot, &chain, &[ball(0.5, 0.2)]).unwrap();
+    let data = poses_at(&chain, &[0.0; 8]);
+    let mut out = Distances::new(&scene);
+    let mut in_place = Selection::new(&scene);
+    let mut previous: Option<Selection> = None;
+    // Gap = y - 0.01 (half the link box) - 0.05 (radius).
+    let mut chosen = Vec::new();
+    for y in [0.16, 0.213, 0.22, 0.211, 0.2, 0.2] {
+        let pose = nalgebra::Isometry3::translation(0.5, y, 0.0);
+        out.set_obstacle_pose(0, &pose).unwrap();
+        assert_eq!(out.obstacle_pose(0), &pose);
+        distances(&scene, data.poses(), &mut out).unwrap();
+        select_into(&scene, &out, &policy(), &mut in_place).unwrap();
+        let allocated = select(&scene, &out, &policy(), previous.as_ref()).unwrap();
+        assert_eq!(in_place, allocated, "gap {}", y - 0.06);
+        chosen.push(in_place.len());
+        previous = Some(allocated);
+    }
+    assert_eq!(chosen, [1, 1, 0, 0, 1, 1]);
+    assert_abs_diff_eq!(
+        in_place.for_obstacle(0).unwrap().distance,
+        0.14,
+        epsilon = 2e-5
+    );
+    in_place.clear();
+    assert!(in_place.is_empty() && in_place.for_obstacle(0).is_none());
+
+    // A selection made for another scene is refused and left as it was.
+    let two = Scene::new(&robot, &chain, &[ball(0.5, 0.2), ball(0.0, 0.5)]).unwrap();
+    let mut wrong = Selection::new(&two);
+    let mut out2 = Distances::new(&two);
+    distances(&two, data.poses(), &mut out2).unwrap();
+    assert!(matches!(
+        select_into(&scene, &out, &policy(), &mut wrong),
+        Err(Error::Dimension { .. })
+    ));
+    assert!(wrong.is_empty());
+    // Obstacle index and non-finite poses are typed errors naming the obstacle.
+    assert!(matches!(
+        out.set_obstacle_pose(1, &nalgebra::Isometry3::identity()),
+        Err(Error::ObstacleIndex { index: 1, count: 1 })
+    ));
+    let bad = nalgebra::Isometry3::translation(f64::NAN, 0.0, 0.0);
+    match out.set_obstacle_pose(0, &bad) {
+        Err(Error::NonFinitePose { obstacle, what }) => {
+            assert_eq!(obstacle, "ball");
+            assert_eq!(what, "translation");
+        }
+        other => panic!("expected NonFinitePose, got {other:?}"),
+    }
+    assert_eq!(
+        out.obstacle_pose(0),
+        &nalgebra::Isometry3::translation(0.5, 0.2, 0.0)
+    );
+    assert_eq!(scene.obstacle_index("ball"), Some(0));
+    assert_eq!(scene.obstacle_index("wall"), None);
 }
