@@ -1,28 +1,28 @@
-//! criterion benchmarks of whole control steps through the facade, ids `<what>/<model>`:
+//! criterion benchmarks of the controller's tick through the public API
+//! (`multipoint-control`), ids `<what>/<case>`, with the yardstick the issue states targets
+//! in (FK + tip Jacobian of the same arm) measured in the same run:
 //!
-//! - `kinematics/iiwa14_2pt`: `fk` and the two point Jacobians of
-//!   `robots/scenarios/iiwa14_elbow.toml` (contact in the task frame, elbow in its frame),
-//!   the floor under (2);
-//! - `solve_paper/iiwa14_2pt`: `multipoint::solve_points` on the same scenario (fk, virtual
-//!   arms, the paper's solve, evaluation) with a reused `Step`;
-//! - `control_step/iiwa14_obstacle`, `control_step/planar8_obstacle`: fk,
-//!   `Obstacles::update` (distances + selection), `Obstacles::points`, `solve_points`;
-//! - `solve_points/<space>_m<M>_p<P>`: `solve_points` on generated chains of M joints with
-//!   P points (the contact, then points on the links at 1/4, 1/2, 3/4 of the chain):
-//!   spatial `robots/generated/chain<M>.urdf`, planar chains written to a temporary
-//!   directory by this bench. (Not `solve_paper/...`: benches/solver.rs owns those ids for
-//!   synthetic arms, and criterion would mix the two in `target/criterion`.)
-//! - `parts/<model>_<part>`: the sub-steps of the above on their own (fk + virtual arms,
-//!   `Problem::new`, validation, the solver, the evaluation, `Obstacles::update`,
-//!   `Obstacles::points`, the obstacle cases' `solve_points`), for the breakdown in
-//!   benches/README.md.
+//! - `fk_jacobian/iiwa14`: `kinematics::fk` then `jacobian_into` at the tip link
+//!   (`Frame::LocalWorldAligned`), the yardstick;
+//! - `kj/iiwa14_2pt`: `control::joint_stiffness` on `robots/scenarios/iiwa14_elbow.toml`
+//!   (the contact and the elbow point, `paper`): fk, virtual arms, the solve, `K_j` alone;
+//! - `step/iiwa14_2pt`, `step_evaluated/iiwa14_2pt`: `control::step` on the same (with the
+//!   per-tick boundedness test and eq. 32; the second with the whole evaluation on);
+//! - `step/iiwa14_sphere`, `step/iiwa14_box`: a whole tick with one primitive obstacle
+//!   (`iiwa14_obstacle.toml`'s post, and a 0.1 m box in its place): distances, selection,
+//!   the chosen elbow point, the solve, eq. (32);
+//! - `step/iiwa14_mesh10k_track`: a whole tick beside a 9 800-triangle UV-sphere mesh along
+//!   a smooth 1 kHz trajectory (joint j at `c_j + 0.4 sin(2 pi 0.2 t + j)`, the geometry
+//!   bench's `distances/iiwa14_mesh10k_track` path), one `ControlData` reused as a
+//!   controller does;
+//! - `step/planar8_pillar`: `planar8_obstacle.toml` (the 432-triangle pillar mesh);
+//! - `step/<space>_m<M>_p<P>`: growth, generated chains of M = 8..128 joints with P = 1..4
+//!   points (the contact, then points at 1/4, 1/2, 3/4 of the chain).
 //!
-//! With `CONTROL_STEP_PER_CALL=1` in the environment the bench skips criterion and prints
-//! percentiles of single-call times of (1)-(5) instead (see [`per_call`]).
-//!
-//! Inputs: a few configurations near each scenario's `q` from a fixed-seed LCG, cycled;
-//! scenarios, `Step`s, obstacles and inputs are built outside the timed closures, and every
-//! input is solved once before timing so that a failing case stops the bench.
+//! Inputs: configurations near each case's `q` from a fixed-seed LCG, cycled (the mesh case:
+//! its trajectory); models, data and inputs are built outside the timed closures, and every
+//! input is stepped once before timing. With `CONTROL_STEP_PER_CALL=1` in the environment
+//! the bench prints percentiles of single-call times instead (see [`per_call`]).
 
 mod common;
 
@@ -33,16 +33,16 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group};
 
 use common::Lcg;
-use kinematics::{Frame, fk, jacobian_into};
-use multipoint::{Scenario, Step, solve_points};
-use nalgebra::Matrix6xX;
-use solver::Problem;
-use virtual_arm::{Points, VirtualArms, compute_virtual_arms};
+use control::{ControlData, ControlModel, TargetSpec};
+use geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+use kinematics::{Frame, LinkPoint, LoadOptions, Robot, TaskSpace, fk, jacobian_into};
+use multipoint::Scenario;
+use nalgebra::{Matrix6xX, Vector3};
 
 /// Configurations per case, cycled.
 const CONFIGURATIONS: usize = 16;
 
-/// Half-width of the perturbation of each joint around the scenario's `q` [rad].
+/// Half-width of the perturbation of each joint around a case's `q` [rad].
 const SPREAD: f64 = 0.02;
 
 /// Generated chain sizes for the growth cases.
@@ -65,167 +65,160 @@ fn load(name: &str) -> Scenario {
     Scenario::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// One solve of `scenario`'s own points at `q`.
-fn solve_at(s: &Scenario, name: &str, q: &[f64], step: &mut Step) -> solver::Solution {
-    solve_points(
-        name,
-        &s.chain,
-        &s.points,
-        s.object_stiffness.as_ref(),
-        s.options,
-        s.method,
-        q,
-        step,
-    )
-    .unwrap_or_else(|e| panic!("{name}: {e}"))
-}
-
 /// A benchmark: its id and one call of the timed work (state owned by the closure).
 type Case = (String, Box<dyn FnMut()>);
 
-/// (1) to (4), the headline cases.
+/// A case stepping `model` through `qs` (cycled), toward `q_d`, with evaluation on or off.
+fn stepping(
+    id: &str,
+    model: ControlModel,
+    qs: Vec<Vec<f64>>,
+    q_d: Vec<f64>,
+    evaluate: bool,
+) -> Case {
+    let mut data = ControlData::new(&model);
+    data.set_evaluation(evaluate);
+    let qdot = vec![0.0; model.dof()];
+    for q in &qs {
+        control::step(&model, &mut data, q, &qdot, &q_d).unwrap_or_else(|e| panic!("{id}: {e}"));
+    }
+    let mut i = 0;
+    (
+        id.to_owned(),
+        Box::new(move || {
+            i = (i + 1) % qs.len();
+            let c = control::step(&model, &mut data, black_box(&qs[i]), &qdot, &q_d).unwrap();
+            black_box(c.tau());
+        }),
+    )
+}
+
+/// The iiwa14 obstacle scenario with its post replaced by `shape` at the same place.
+fn iiwa_with(shape: &str) -> Scenario {
+    let path = robots().join("scenarios/iiwa14_obstacle.toml");
+    let text = std::fs::read_to_string(&path).expect("the shipped scenario");
+    let text = text.replacen("sphere = 0.05", shape, 1);
+    Scenario::from_toml(&text, &path).expect("a valid variant")
+}
+
+/// The yardstick and the headline cases.
 fn headline() -> Vec<Case> {
     let mut cases: Vec<Case> = Vec::new();
-
-    // (1) and (2): the 7-joint arm with the contact and the elbow point.
-    let s = load("iiwa14_elbow.toml");
-    let name = s.name();
-    let qs = near(&s.q, 0x6969_7761_3134);
-    let mut step = Step::new(&s.chain, &s.points);
-    for q in &qs {
-        solve_at(&s, &name, q, &mut step);
-    }
-    assert_eq!(
-        s.points.len(),
-        2,
-        "iiwa14_elbow has the contact and one point"
-    );
+    let elbow = load("iiwa14_elbow.toml");
+    let qs = near(&elbow.q, 0x6969_7761_3134);
     {
-        let (s, qs) = (s.clone(), qs.clone());
-        let mut data = kinematics::Data::new(&s.chain);
-        let mut jacobians = [
-            Matrix6xX::zeros(s.chain.nq()),
-            Matrix6xX::zeros(s.chain.nq()),
-        ];
+        let chain = elbow.chain.clone();
+        let qs = qs.clone();
+        let mut data = kinematics::Data::new(&chain);
+        let mut j = Matrix6xX::zeros(chain.nq());
+        let tip = LinkPoint::new(chain.tip(), Vector3::zeros());
         let mut i = 0;
         cases.push((
-            "kinematics/iiwa14_2pt".to_owned(),
+            "fk_jacobian/iiwa14".to_owned(),
             Box::new(move || {
                 i = (i + 1) % qs.len();
-                let poses = fk(&s.chain, &mut data, black_box(&qs[i])).unwrap();
-                for (p, out) in s.points.iter().zip(&mut jacobians) {
-                    jacobian_into(&s.chain, poses, &p.point, Frame::Oriented(p.rotation), out)
-                        .unwrap();
-                }
-                black_box(&jacobians);
+                let poses = fk(&chain, &mut data, black_box(&qs[i])).unwrap();
+                jacobian_into(&chain, poses, &tip, Frame::LocalWorldAligned, &mut j).unwrap();
+                black_box(&j);
             }),
         ));
     }
-    let mut i = 0;
-    cases.push((
-        "solve_paper/iiwa14_2pt".to_owned(),
-        Box::new(move || {
-            i = (i + 1) % qs.len();
-            black_box(solve_at(&s, &name, black_box(&qs[i]), &mut step));
-        }),
-    ));
-
-    // (3) and (4): a whole control step with obstacles.
-    for (id, file, seed) in [
-        (
-            "control_step/iiwa14_obstacle",
-            "iiwa14_obstacle.toml",
-            0x6f62_7374_3134,
-        ),
-        (
-            "control_step/planar8_obstacle",
-            "planar8_obstacle.toml",
-            0x6f62_7374_0008,
-        ),
-    ] {
-        let s = load(file);
-        let name = s.name();
-        let mut obstacles = s
-            .obstacles()
-            .unwrap_or_else(|e| panic!("{name}: {e}"))
-            .expect("the scenario has obstacles");
-        let qs = near(&s.q, seed);
-        let mut step = Step::new(&s.chain, &s.points);
-        let base = s.points.len();
-        let mut control_step = move |q: &[f64]| {
-            let poses = fk(&s.chain, &mut step.data, q).unwrap();
-            obstacles.update(&name, poses).unwrap();
-            let points = obstacles.points(&s.points);
-            let solution = solve_points(
-                &name,
-                &s.chain,
-                &points,
-                s.object_stiffness.as_ref(),
-                s.options,
-                s.method,
-                q,
-                &mut step,
-            )
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
-            (solution, points.len())
-        };
-        // Every input picks the obstacle point, so each timed step solves the same sizes.
+    {
+        let model = elbow.model.clone();
+        let qs = qs.clone();
+        let mut data = ControlData::new(&model);
         for q in &qs {
-            let (_, n) = control_step(q);
-            assert_eq!(n, base + 1, "{file}: the policy picks one point");
+            control::joint_stiffness(&model, &mut data, q).unwrap();
         }
         let mut i = 0;
         cases.push((
-            id.to_owned(),
+            "kj/iiwa14_2pt".to_owned(),
             Box::new(move || {
                 i = (i + 1) % qs.len();
-                black_box(control_step(black_box(&qs[i])));
+                black_box(control::joint_stiffness(&model, &mut data, black_box(&qs[i])).unwrap());
             }),
         ));
     }
+    cases.push(stepping(
+        "step/iiwa14_2pt",
+        elbow.model.clone(),
+        qs.clone(),
+        elbow.q.clone(),
+        false,
+    ));
+    cases.push(stepping(
+        "step_evaluated/iiwa14_2pt",
+        elbow.model.clone(),
+        qs,
+        elbow.q.clone(),
+        true,
+    ));
+    for (id, s) in [
+        ("step/iiwa14_sphere", load("iiwa14_obstacle.toml")),
+        ("step/iiwa14_box", iiwa_with("box = [0.1, 0.1, 0.1]")),
+        ("step/planar8_pillar", load("planar8_obstacle.toml")),
+    ] {
+        let qs = near(&s.q, 0x6f62_7374_3134);
+        // Every input picks the obstacle point, so each timed tick solves the same sizes.
+        let mut data = ControlData::new(&s.model);
+        for q in &qs {
+            let c = control::step(&s.model, &mut data, q, &vec![0.0; q.len()], &s.q).unwrap();
+            assert_eq!(
+                c.chosen_points().len(),
+                1,
+                "{id}: the policy picks one point"
+            );
+        }
+        cases.push(stepping(id, s.model.clone(), qs, s.q.clone(), false));
+    }
+    cases.push(mesh_track());
     cases
 }
 
-fn headline_benches(c: &mut Criterion) {
-    for (id, mut f) in headline() {
-        c.bench_function(&id, |b| b.iter(&mut f));
-    }
-}
-
-/// `CONTROL_STEP_PER_CALL=1`: instead of criterion, times each call of (1)-(5) on its own
-/// (`Instant` around one call, about 1 s of calls per case, at most 20 000) and prints
-/// percentiles. On a loaded machine most single calls (tens of µs) run within one
-/// scheduler time slice, so the low percentiles stay close to the quiet-machine time,
-/// while criterion's batch means also count the time the thread waits for a core.
-fn per_call() {
-    const BUDGET: Duration = Duration::from_secs(1);
-    println!("per-call times: id | calls | p10 | median | p90");
-    for (id, mut f) in headline().into_iter().chain(growth_cases()) {
-        // Warm-up, and a first estimate of one call.
-        let start = std::time::Instant::now();
-        let mut warm = 0u32;
-        while warm < 10 || start.elapsed() < BUDGET / 5 {
-            f();
-            warm += 1;
-        }
-        let one = start.elapsed() / warm;
-        let calls = ((BUDGET.as_nanos() / one.as_nanos().max(1)) as usize).clamp(200, 20_000);
-        let mut t: Vec<Duration> = (0..calls)
-            .map(|_| {
-                let start = std::time::Instant::now();
-                f();
-                start.elapsed()
-            })
-            .collect();
-        t.sort();
-        let at = |p: usize| t[calls * p / 100];
-        println!(
-            "{id} | {calls} | {:?} | {:?} | {:?}",
-            at(10),
-            at(50),
-            at(90)
-        );
-    }
+/// `step/iiwa14_mesh10k_track`: the iiwa with the elbow scenario's contact target, a
+/// 9 800-triangle UV sphere of radius 0.2 m as the obstacle (policy within 0.3 m, the row
+/// toward it targeted), along the geometry bench's smooth trajectory.
+fn mesh_track() -> Case {
+    let elbow = load("iiwa14_elbow.toml");
+    let robot = Robot::from_urdf_file(robots().join("iiwa14.urdf"), &LoadOptions::default())
+        .expect("shipped robot");
+    let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").expect("chain");
+    let mesh = Obstacle::new("mesh10k", ObstacleShape::uv_sphere(0.2, 50, 100))
+        .at(Vector3::new(0.6, 0.1, 0.7), Vector3::new(0.0, 0.0, 0.4));
+    let scene = Scene::new(&robot, &chain, &[mesh]).expect("scene");
+    let contact = elbow.model.contact();
+    let model = ControlModel::builder(chain, TaskSpace::Spatial)
+        .contact(
+            contact.frame.point.offset,
+            contact.frame.rotation,
+            TargetSpec::new(contact.target.compliance().clone()),
+        )
+        .object_compliance(elbow.model.object_compliance().unwrap().clone())
+        .obstacles(
+            scene,
+            ObstaclePolicy::new(0.3, TaskSpace::Spatial),
+            TargetSpec::diagonal(&[0.0005]).rows(&[0]),
+        )
+        .damping(nalgebra::DMatrix::identity(7, 7) * 2.0)
+        .build()
+        .expect("model");
+    let centre = [0.6, 0.5, 0.3, -0.9, 0.2, 0.6, 0.0];
+    // One 5 s period at 1 kHz.
+    let qs: Vec<Vec<f64>> = (0..5000)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            (0..7)
+                .map(|j| centre[j] + 0.4 * (std::f64::consts::TAU * 0.2 * t + j as f64).sin())
+                .collect()
+        })
+        .collect();
+    stepping(
+        "step/iiwa14_mesh10k_track",
+        model,
+        qs,
+        centre.to_vec(),
+        false,
+    )
 }
 
 /// A planar chain of `n` revolute links (about z) of length `1.6 / n` m, named as
@@ -305,7 +298,7 @@ fn chain_scenario(spatial: bool, n: usize, points: usize, urdf: &Path, tip_point
     s + "\n[solver]\nmethod = \"paper\"\n"
 }
 
-/// (5): growth over chain size and point count.
+/// Growth over chain size and point count.
 fn growth_cases() -> Vec<Case> {
     let dir = std::env::temp_dir().join(format!("multipoint-control-step-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temporary directory");
@@ -325,21 +318,10 @@ fn growth_cases() -> Vec<Case> {
                 let path = dir.join(format!("{space}{n}_p{points}.toml"));
                 let s = Scenario::from_toml(&text, &path)
                     .unwrap_or_else(|e| panic!("{}: {e}\n{text}", path.display()));
-                let name = s.name();
-                assert_eq!(s.points.len(), points);
+                assert_eq!(s.model.points().len() + 1, points);
                 let qs = near(&s.q, 0x6772_6f77 ^ (n as u64) << 8 ^ points as u64);
-                let mut step = Step::new(&s.chain, &s.points);
-                for q in &qs {
-                    solve_at(&s, &name, q, &mut step);
-                }
-                let mut i = 0;
-                cases.push((
-                    format!("solve_points/{space}_m{n}_p{points}"),
-                    Box::new(move || {
-                        i = (i + 1) % qs.len();
-                        black_box(solve_at(&s, &name, black_box(&qs[i]), &mut step));
-                    }),
-                ));
+                let id = format!("step/{space}_m{n}_p{points}");
+                cases.push(stepping(&id, s.model.clone(), qs, s.q.clone(), false));
             }
         }
     }
@@ -348,141 +330,50 @@ fn growth_cases() -> Vec<Case> {
     cases
 }
 
+fn headline_benches(c: &mut Criterion) {
+    for (id, mut f) in headline() {
+        c.bench_function(&id, |b| b.iter(&mut f));
+    }
+}
+
 fn growth(c: &mut Criterion) {
     for (id, mut f) in growth_cases() {
         c.bench_function(&id, |b| b.iter(&mut f));
     }
 }
 
-/// `Problem::new` exactly as `solve_points` calls it, from arms already computed.
-fn problem_from_arms(s: &Scenario, points: &Points, arms: &VirtualArms) -> Problem {
-    let (c_star, w) = points.targets();
-    let contact_rows = points.row_blocks().last().cloned().unwrap_or(0..0);
-    Problem::new(
-        arms.j0.clone(),
-        arms.j1.clone(),
-        arms.a.clone(),
-        arms.jm.clone(),
-        s.object_stiffness.clone(),
-        c_star,
-        w,
-        contact_rows,
-        points.contact.rows.clone(),
-        s.options,
-    )
-    .expect("a valid problem")
-}
-
-/// Where the time of (2)-(4) goes: their sub-steps timed on their own, ids
-/// `parts/<model>_<part>`.
-fn parts(c: &mut Criterion) {
-    let s = load("iiwa14_elbow.toml");
-    let qs = near(&s.q, 0x6969_7761_3134);
-    let mut step = Step::new(&s.chain, &s.points);
-    let problems: Vec<Problem> = qs
-        .iter()
-        .map(|q| {
-            let poses = fk(&s.chain, &mut step.data, q).unwrap();
-            compute_virtual_arms(&s.chain, poses, &s.points, &mut step.arms).unwrap();
-            problem_from_arms(&s, &s.points, &step.arms)
-        })
-        .collect();
-    let stiffnesses: Vec<_> = problems
-        .iter()
-        .map(|p| {
-            solver::solve_with(p, s.method, &mut step.workspace)
-                .unwrap()
-                .joint_stiffness
-        })
-        .collect();
-
-    // fk and the virtual arms (J_0, J_1, A, J_m).
-    let mut i = 0;
-    c.bench_function("parts/iiwa14_2pt_arms", |b| {
-        b.iter(|| {
-            i = (i + 1) % qs.len();
-            let poses = fk(&s.chain, &mut step.data, black_box(&qs[i])).unwrap();
-            compute_virtual_arms(&s.chain, poses, &s.points, &mut step.arms).unwrap();
-            black_box(&step.arms);
-        })
-    });
-    // Problem::new: the clones of the arms and of K_o, C* and W, and the validation.
-    c.bench_function("parts/iiwa14_2pt_problem_new", |b| {
-        b.iter(|| black_box(problem_from_arms(&s, &s.points, black_box(&step.arms))))
-    });
-    // The validation alone (Problem::new runs it, and each solver entry runs it again).
-    let mut i = 0;
-    c.bench_function("parts/iiwa14_2pt_validate", |b| {
-        b.iter(|| {
-            i = (i + 1) % problems.len();
-            problems[i].validate().unwrap();
-        })
-    });
-    // The solver on a built problem: the paper's fit, then the evaluation.
-    let mut i = 0;
-    c.bench_function("parts/iiwa14_2pt_solve", |b| {
-        b.iter(|| {
-            i = (i + 1) % problems.len();
-            black_box(solver::solve_with(&problems[i], s.method, &mut step.workspace).unwrap())
-        })
-    });
-    // The evaluation alone (with its own validation and eigen-decomposition of K_j).
-    let mut i = 0;
-    c.bench_function("parts/iiwa14_2pt_evaluate", |b| {
-        b.iter(|| {
-            i = (i + 1) % problems.len();
-            black_box(solver::evaluate(&problems[i], &stiffnesses[i]).unwrap())
-        })
-    });
-
-    // The obstacle steps: fk + Obstacles::update, and solve_points on the chosen points.
-    for (model, file, seed) in [
-        ("iiwa14_obstacle", "iiwa14_obstacle.toml", 0x6f62_7374_3134),
-        (
-            "planar8_obstacle",
-            "planar8_obstacle.toml",
-            0x6f62_7374_0008,
-        ),
-    ] {
-        let s = load(file);
-        let name = s.name();
-        let mut obstacles = s.obstacles().unwrap().expect("the scenario has obstacles");
-        let qs = near(&s.q, seed);
-        let mut step = Step::new(&s.chain, &s.points);
-        let mut i = 0;
-        c.bench_function(&format!("parts/{model}_update"), |b| {
-            b.iter(|| {
-                i = (i + 1) % qs.len();
-                let poses = fk(&s.chain, &mut step.data, black_box(&qs[i])).unwrap();
-                obstacles.update(&name, poses).unwrap();
-                black_box(&obstacles.selection);
+/// `CONTROL_STEP_PER_CALL=1`: instead of criterion, times each call on its own
+/// (`Instant` around one call, about 1 s of calls per case, at most 20 000) and prints
+/// percentiles. On a loaded machine most single calls (microseconds) run within one
+/// scheduler time slice, so the low percentiles stay close to the quiet-machine time,
+/// while criterion's batch means also count the time the thread waits for a core.
+fn per_call() {
+    const BUDGET: Duration = Duration::from_secs(1);
+    println!("per-call times: id | calls | p10 | median | p90");
+    for (id, mut f) in headline().into_iter().chain(growth_cases()) {
+        let start = std::time::Instant::now();
+        let mut warm = 0u32;
+        while warm < 10 || start.elapsed() < BUDGET / 5 {
+            f();
+            warm += 1;
+        }
+        let one = start.elapsed() / warm;
+        let calls = ((BUDGET.as_nanos() / one.as_nanos().max(1)) as usize).clamp(200, 20_000);
+        let mut t: Vec<Duration> = (0..calls)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                f();
+                start.elapsed()
             })
-        });
-        let poses = fk(&s.chain, &mut step.data, &s.q).unwrap();
-        obstacles.update(&name, poses).unwrap();
-        let points = obstacles.points(&s.points);
-        c.bench_function(&format!("parts/{model}_points"), |b| {
-            b.iter(|| black_box(obstacles.points(black_box(&s.points))))
-        });
-        let mut i = 0;
-        c.bench_function(&format!("parts/{model}_solve"), |b| {
-            b.iter(|| {
-                i = (i + 1) % qs.len();
-                black_box(
-                    solve_points(
-                        &name,
-                        &s.chain,
-                        &points,
-                        s.object_stiffness.as_ref(),
-                        s.options,
-                        s.method,
-                        black_box(&qs[i]),
-                        &mut step,
-                    )
-                    .unwrap(),
-                )
-            })
-        });
+            .collect();
+        t.sort();
+        let at = |p: usize| t[calls * p / 100];
+        println!(
+            "{id} | {calls} | {:?} | {:?} | {:?}",
+            at(10),
+            at(50),
+            at(90)
+        );
     }
 }
 
@@ -497,7 +388,7 @@ fn config() -> Criterion {
 criterion_group!(
     name = benches;
     config = config();
-    targets = headline_benches, parts, growth
+    targets = headline_benches, growth
 );
 
 fn main() {

@@ -86,49 +86,46 @@ fn algorithms(c: &mut Criterion) {
     }
 }
 
-/// The paper's Section 4 setting on planar8: object `C_o = diag(0.001, 0.005, 0.006)` at
-/// the tip, the active-stiffness `K_j = J^T K* J` with `C* = diag(0.001, 0.005, 0.005)`
-/// (fixed), `B_j = 1 I` [N m s/rad], the force `[10, -10, 0]` N at the contact from t = 0, no
-/// gravity (the arm lies in a horizontal plane); 2 s at dt = 1e-4 with RK4.
+/// The paper's Section 4 setting on planar8 (the shipped `planar8_contact.toml`: object
+/// `C_o = diag(0.001, 0.005, 0.006)` at the tip, target `C* = diag(0.001, 0.005, 0.005)`,
+/// the force `[10, -10, 0]` N at the contact), simulated for 2 s at dt = 1e-4 with RK4 and
+/// `K_j` held at the initial active-stiffness solve (`resolve = false` in effect): the
+/// dynamics' cost with the controller of `multipoint-control` applying eq. (32) at every
+/// stage. (`benches/simulate.rs` times the scenario with `K_j` re-solved every step.)
 fn simulate(c: &mut Criterion) {
-    use dynamics::{Controller, ExternalForce, Object, Simulation, TrackedPoint};
-    use kinematics::{Frame, LinkPoint, TaskSpace, fk, jacobian};
-    use nalgebra::{DMatrix, DVector, Rotation3, dvector};
+    use control::Controller;
+    use dynamics::{ExternalForce, Object, Simulation, TrackedPoint};
+    use nalgebra::dvector;
 
-    let chain = load("robots/planar8.urdf", "base_link", "link8");
-    let q0 = [0.6, -0.3, -0.4, 0.5, 0.3, -0.5, -0.4, 0.6];
-    let tip = LinkPoint::new(chain.tip(), Vector3::new(0.2, 0.0, 0.0));
-    let mut kd = kinematics::Data::new(&chain);
-    let poses = fk(&chain, &mut kd, &q0).unwrap();
-    let j = TaskSpace::Planar
-        .project(&jacobian(&chain, poses, &tip, Frame::LocalWorldAligned).unwrap());
-    let k_target = DMatrix::from_diagonal(&dvector![1000.0, 200.0, 200.0]);
-    let k_j = j.transpose() * k_target * &j;
-    let k_o = DMatrix::from_diagonal(&dvector![1.0 / 0.001, 1.0 / 0.005, 1.0 / 0.006]);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("robots/scenarios/planar8_contact.toml");
+    let scenario = multipoint::Scenario::load(&path).unwrap();
+    let model = scenario.model_for(Some(solver::Method::ActiveStiffness));
+    let contact = model.contact().frame;
+    let k_o = model.object_stiffness().unwrap().clone();
+    // The configuration the bench has always used (K_j is solved at the first sample).
+    let q0 = vec![0.6, -0.3, -0.4, 0.5, 0.3, -0.5, -0.4, 0.6];
     let make = || {
         let object =
-            Object::new(tip, Rotation3::identity(), TaskSpace::Planar, k_o.clone()).unwrap();
-        let controller = Controller::new(
-            k_j.clone(),
-            DMatrix::identity(8, 8) * 1.0,
-            DVector::from_column_slice(&q0),
-        );
-        Simulation::new(dynamics::Model::new(&chain), TaskSpace::Planar)
+            Object::new(contact.point, contact.rotation, model.space(), k_o.clone()).unwrap();
+        let controller = Controller::new(model.clone(), &q0)
+            .unwrap()
+            .with_held_gains(true);
+        Simulation::new(dynamics::Model::new(model.chain()), model.space())
             .with_object(object)
             .unwrap()
-            .with_controller(controller)
-            .unwrap()
+            .with_controller(Box::new(controller))
             .with_force(ExternalForce {
-                point: tip,
-                rotation: Rotation3::identity(),
+                point: contact.point,
+                rotation: contact.rotation,
                 value: dvector![10.0, -10.0, 0.0],
                 start: 0.0,
             })
             .unwrap()
             .with_tracked(TrackedPoint {
                 name: "contact".into(),
-                point: tip,
-                rotation: Rotation3::identity(),
+                point: contact.point,
+                rotation: contact.rotation,
             })
             .unwrap()
     };

@@ -19,34 +19,36 @@ use solver::{Method, Problem, Workspace};
 /// Problems per id, cycled.
 const SET: usize = 8;
 
-/// [`problems`] with the first problem's `C*`, `K_o` and weights everywhere: a control loop,
-/// where only the Jacobians change between steps (so the workspace's validated `K*` is
-/// reused).
-fn problems_fixed_targets(spatial: bool, m: usize, points: usize) -> Vec<Problem> {
-    let mut set = problems(spatial, m, points);
-    let first = set[0].clone();
-    for p in &mut set {
-        p.target_compliance = first.target_compliance.clone();
-        p.object_stiffness = first.object_stiffness.clone();
-        p.weights = first.weights.clone();
-    }
-    set
-}
-
-fn problems(spatial: bool, m: usize, points: usize) -> Vec<Problem> {
+/// `SET` virtual arms of random chains with `points - 1` virtual end-points on
+/// intermediate links plus the contact, each with its own random targets; with
+/// `fixed_targets` all share the first one's problem (a control loop: only the Jacobians
+/// change between steps).
+fn problems(
+    spatial: bool,
+    m: usize,
+    points: usize,
+    fixed_targets: bool,
+) -> Vec<(common::Arms, Problem)> {
     let mut rng = Rng::new(0x5EED ^ (m as u64) << 8 ^ points as u64 ^ (spatial as u64) << 20);
-    (0..SET)
+    let mut set: Vec<(common::Arms, Problem)> = (0..SET)
         .map(|_| {
-            // points - 1 virtual end-points on intermediate links, plus the contact.
             let arms = if spatial {
                 common::random_spatial(&mut rng, m, points - 1, false)
             } else {
                 common::random_planar(&mut rng, m, points - 1, false)
             };
             let targets = common::random_targets(&mut rng, &arms, true);
-            common::problem(&arms, &targets)
+            let problem = common::problem(&arms, &targets);
+            (arms, problem)
         })
-        .collect()
+        .collect();
+    if fixed_targets {
+        let first = set[0].1.clone();
+        for (_, p) in &mut set {
+            *p = first.clone();
+        }
+    }
+    set
 }
 
 fn bench_joint_stiffness(
@@ -57,13 +59,10 @@ fn bench_joint_stiffness(
     points: usize,
     fixed_targets: bool,
 ) {
-    let set = if fixed_targets {
-        problems_fixed_targets(spatial, m, points)
-    } else {
-        problems(spatial, m, points)
-    };
+    let set = problems(spatial, m, points, fixed_targets);
     let suffix = if fixed_targets { "_fixed_targets" } else { "" };
-    let mut ws = Workspace::new();
+    let l = if spatial { 6 } else { 3 };
+    let mut ws = Workspace::with_capacity(m, l, l * points);
     let mut i = 0;
     let space = if spatial { "spatial" } else { "planar" };
     let id = format!(
@@ -73,9 +72,11 @@ fn bench_joint_stiffness(
     c.bench_function(&id, |b| {
         b.iter(|| {
             i = (i + 1) % SET;
+            let (arms, problem) = black_box(&set[i]);
             black_box(
-                solver::joint_stiffness_with(black_box(&set[i]), method, &mut ws)
+                solver::joint_stiffness_with(problem, &arms.view(), method, &mut ws)
                     .unwrap()
+                    .joint_stiffness
                     .trace(),
             )
         })
@@ -83,7 +84,7 @@ fn bench_joint_stiffness(
 }
 
 fn bench_case(c: &mut Criterion, method: Method, spatial: bool, m: usize, points: usize) {
-    let set = problems(spatial, m, points);
+    let set = problems(spatial, m, points, false);
     let mut ws = Workspace::new();
     let mut i = 0;
     let space = if spatial { "spatial" } else { "planar" };
@@ -94,7 +95,8 @@ fn bench_case(c: &mut Criterion, method: Method, spatial: bool, m: usize, points
     c.bench_function(&id, |b| {
         b.iter(|| {
             i = (i + 1) % SET;
-            black_box(solver::solve_with(black_box(&set[i]), method, &mut ws).unwrap())
+            let (arms, problem) = black_box(&set[i]);
+            black_box(solver::solve_with(problem, &arms.view(), method, &mut ws).unwrap())
         })
     });
 }

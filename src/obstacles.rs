@@ -123,7 +123,11 @@ impl Scenario {
 }
 
 /// The chosen points as `solve --json` lists them.
-pub(crate) fn chosen(model: &ControlModel, chain: &Chain, chosen: &[ChosenPoint]) -> Vec<ChosenPointReport> {
+pub(crate) fn chosen(
+    model: &ControlModel,
+    chain: &Chain,
+    chosen: &[ChosenPoint],
+) -> Vec<ChosenPointReport> {
     let Some(o) = model.obstacles() else {
         return Vec::new();
     };
@@ -148,7 +152,11 @@ pub(crate) fn beyond_tip(robot: &Robot, model: &ControlModel) -> Vec<String> {
     let chain = model.chain();
     let driven: Vec<kinematics::JointId> = chain.segments().iter().map(|s| s.joint).collect();
     let mut warnings = Vec::new();
-    for p in model.points().iter().chain(std::iter::once(model.contact())) {
+    for p in model
+        .points()
+        .iter()
+        .chain(std::iter::once(model.contact()))
+    {
         let mut link = p.frame.point.link;
         let mut locked = Vec::new();
         while !chain.path().contains(&link) {

@@ -206,7 +206,8 @@ impl Scenario {
             );
         }
         if let Some(o) = &file.object {
-            builder = builder.object_compliance(square(&o.compliance, l, &name, "[object] compliance")?);
+            builder =
+                builder.object_compliance(square(&o.compliance, l, &name, "[object] compliance")?);
         }
         let mut warnings: Vec<String> = robot.warnings.iter().map(ToString::to_string).collect();
         let scene = Self::scene(&file, &path, &name, &robot, &chain)?;
@@ -227,7 +228,14 @@ impl Scenario {
             }
             (Some(p), Some(scene)) => {
                 let policy = ObstaclePolicy::new(p.within, space);
-                let spec = target(&p.rows, &p.compliance, &p.weight, l, &name, "[obstacle_policy]")?;
+                let spec = target(
+                    &p.rows,
+                    &p.compliance,
+                    &p.weight,
+                    l,
+                    &name,
+                    "[obstacle_policy]",
+                )?;
                 builder = builder.obstacles(scene.clone(), policy, spec);
             }
             (None, _) => {}
@@ -315,7 +323,8 @@ impl Scenario {
     pub fn solve(&self, method: Option<Method>) -> Result<crate::SolveReport> {
         let model = self.model_for(method);
         let mut data = ControlData::new(&model);
-        let solution = control::solve(&model, &mut data, &self.q).map_err(|e| self.control_error(e))?;
+        let solution =
+            control::solve(&model, &mut data, &self.q).map_err(|e| self.control_error(e))?;
         let chosen = data.command().chosen_points();
         let points = model.points_at(chosen);
         let mut warnings = self.warnings.clone();

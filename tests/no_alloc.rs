@@ -161,7 +161,11 @@ fn a_control_tick_does_not_allocate_when_obstacle_points_come_and_go() {
         let mut counts = Vec::with_capacity(64);
         let mut q = q0.clone();
         let mut tick = |data: &mut ControlData, k: usize, counts: &mut Vec<usize>| {
-            let pose = if (k / 3) % 2 == 0 { &here } else { &away };
+            let pose = if (k / 3).is_multiple_of(2) {
+                &here
+            } else {
+                &away
+            };
             data.set_obstacle_pose(&obstacle, pose).unwrap();
             data.set_evaluation(k % 2 == 1);
             for (j, (qj, q0j)) in q.iter_mut().zip(&q0).enumerate() {

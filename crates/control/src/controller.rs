@@ -106,7 +106,14 @@ impl ControlLaw for Controller {
         poses: &Poses,
         tau: &mut [f64],
     ) -> std::result::Result<(), ControlError> {
-        apply_at(&self.model, &mut self.data, poses, q, v, self.q_d.as_slice())?;
+        apply_at(
+            &self.model,
+            &mut self.data,
+            poses,
+            q,
+            v,
+            self.q_d.as_slice(),
+        )?;
         for (t, c) in tau.iter_mut().zip(self.data.command.tau.iter()) {
             *t += c;
         }

@@ -116,7 +116,10 @@ impl ControlData {
         evaluation.true_compliance = Some(DMatrix::from_vec(0, 0, Vec::with_capacity(d * d)));
         ControlData {
             kinematics: kinematics::Data::new(model.chain()),
-            dynamics: model.gravity.as_ref().map(|(_, dm)| dynamics::Data::new(dm)),
+            dynamics: model
+                .gravity
+                .as_ref()
+                .map(|(_, dm)| dynamics::Data::new(dm)),
             distances: obstacles.map(|o| Distances::new(&o.scene)),
             selection: obstacles.map(|o| Selection::new(&o.scene)),
             obstacle_names: obstacles.map_or_else(Vec::new, |o| {
@@ -147,7 +150,11 @@ impl ControlData {
     ///
     /// # Errors
     /// [`Error::UnknownObstacle`]; [`Error::NonFinite`] for a NaN or infinite pose.
-    pub fn set_obstacle_pose(&mut self, name: &str, pose_base_obstacle: &Isometry3<f64>) -> Result<()> {
+    pub fn set_obstacle_pose(
+        &mut self,
+        name: &str,
+        pose_base_obstacle: &Isometry3<f64>,
+    ) -> Result<()> {
         let index = self
             .obstacle_names
             .iter()
@@ -163,7 +170,7 @@ impl ControlData {
         Ok(())
     }
 
-    /// Whether each [`step`](crate::step) also evaluates the closed chain (`C_true`,
+    /// Whether each [`step`](crate::step()) also evaluates the closed chain (`C_true`,
     /// stability: [`Command::evaluation`]); off by default, since a 1 kHz loop should not
     /// pay for it.
     pub fn set_evaluation(&mut self, on: bool) {

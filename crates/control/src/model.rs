@@ -88,7 +88,9 @@ impl TargetSpec {
             let part = match e {
                 solver::Error::SingularWeight { .. }
                 | solver::Error::NonFinite { what: "weights" }
-                | solver::Error::Dimension { what: "weights", .. } => Part::Weight,
+                | solver::Error::Dimension {
+                    what: "weights", ..
+                } => Part::Weight,
                 _ => Part::Compliance,
             };
             bad(part, e.to_string())
@@ -148,6 +150,16 @@ pub struct ControlModel {
     pub(crate) problems: Vec<Problem>,
 }
 
+/// An explicit point as given to the builder, before [`ControlModelBuilder::build`] checks it.
+#[derive(Debug, Clone)]
+struct PointInput {
+    name: String,
+    link: String,
+    offset: Vector3<f64>,
+    rotation: Rotation3<f64>,
+    target: TargetSpec,
+}
+
 /// Builds a [`ControlModel`]; [`ControlModelBuilder::build`] checks every input and names
 /// the one at fault.
 #[derive(Debug, Clone)]
@@ -155,7 +167,7 @@ pub struct ControlModelBuilder {
     chain: Chain,
     space: TaskSpace,
     contact: Option<(Vector3<f64>, Rotation3<f64>, TargetSpec)>,
-    points: Vec<(String, String, Vector3<f64>, Rotation3<f64>, TargetSpec)>,
+    points: Vec<PointInput>,
     object_compliance: Option<DMatrix<f64>>,
     obstacles: Option<(Scene, ObstaclePolicy, TargetSpec)>,
     method: Method,
@@ -258,9 +270,7 @@ impl ControlModel {
 
     /// The most target rows a tick can meet.
     pub fn max_rows(&self) -> usize {
-        self.problems
-            .last()
-            .map_or(0, solver::Problem::target_rows)
+        self.problems.last().map_or(0, solver::Problem::target_rows)
     }
 
     /// The same model solved by another method (everything else, validated, unchanged).
@@ -302,7 +312,12 @@ impl ControlModel {
 impl ControlModelBuilder {
     /// The contact point on the chain's tip, at `offset` in the tip link's frame \[m\], with
     /// the task frame `rotation` (relative to the base), and its target.
-    pub fn contact(mut self, offset: Vector3<f64>, rotation: Rotation3<f64>, target: TargetSpec) -> Self {
+    pub fn contact(
+        mut self,
+        offset: Vector3<f64>,
+        rotation: Rotation3<f64>,
+        target: TargetSpec,
+    ) -> Self {
         self.contact = Some((offset, rotation, target));
         self
     }
@@ -318,8 +333,13 @@ impl ControlModelBuilder {
         rotation: Rotation3<f64>,
         target: TargetSpec,
     ) -> Self {
-        self.points
-            .push((name.into(), link.into(), offset, rotation, target));
+        self.points.push(PointInput {
+            name: name.into(),
+            link: link.into(),
+            offset,
+            rotation,
+            target,
+        });
         self
     }
 
@@ -401,7 +421,14 @@ impl ControlModelBuilder {
             None => Vec::new(),
         };
         let mut points: Vec<Point> = Vec::with_capacity(self.points.len());
-        for (name, link, offset, rotation, spec) in &self.points {
+        for PointInput {
+            name,
+            link,
+            offset,
+            rotation,
+            target: spec,
+        } in &self.points
+        {
             let field = |part| Field::Point {
                 name: name.clone(),
                 part,
@@ -441,7 +468,8 @@ impl ControlModelBuilder {
                         format!("is {} x {}, expected {l} x {l}", c.nrows(), c.ncols()),
                     ));
                 }
-                let k = solver::object_stiffness(&c).map_err(|e| bad(Field::Object, e.to_string()))?;
+                let k =
+                    solver::object_stiffness(&c).map_err(|e| bad(Field::Object, e.to_string()))?;
                 (Some(c), Some(k))
             }
         };
@@ -492,12 +520,12 @@ impl ControlModelBuilder {
         }
         let gravity = match self.gravity {
             None => None,
-            Some(g) if g.iter().all(|x| x.is_finite()) => Some((g, dynamics::Model::new(&self.chain))),
+            Some(g) if g.iter().all(|x| x.is_finite()) => {
+                Some((g, dynamics::Model::new(&self.chain)))
+            }
             Some(_) => return Err(bad(Field::Gravity, "has a non-finite entry".into())),
         };
-        let max_obstacle_points = obstacles
-            .as_ref()
-            .map_or(0, |o| o.scene.obstacle_count());
+        let max_obstacle_points = obstacles.as_ref().map_or(0, |o| o.scene.obstacle_count());
         let mut problems = Vec::with_capacity(max_obstacle_points + 1);
         for k in 0..=max_obstacle_points {
             let mut targets: Vec<Target> = points.iter().map(|p| p.target.clone()).collect();

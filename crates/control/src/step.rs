@@ -5,10 +5,10 @@ use kinematics::{Poses, fk};
 use solver::{Arms, Solution};
 use virtual_arm::{PointFrame, VirtualArms, compute_virtual_arms};
 
+use crate::Command;
 use crate::data::{ChosenPoint, ControlData};
 use crate::error::{Error, Result};
 use crate::model::ControlModel;
-use crate::Command;
 
 /// Checks that `v` has one finite entry per joint.
 fn check(what: &'static str, v: &[f64], m: usize) -> Result<()> {
@@ -207,7 +207,7 @@ pub fn apply<'d>(
     Ok(&data.command)
 }
 
-/// [`apply`] at the configuration of `poses` (from [`kinematics::fk`] at `q`, on the model's
+/// [`apply`] at the configuration of `poses` (from [`kinematics::fk()`] at `q`, on the model's
 /// chain): a simulator that has run the forward pass of a stage shares it with the gravity
 /// torque. Inputs are not checked again.
 pub(crate) fn apply_at(
@@ -233,7 +233,10 @@ fn law(
 ) -> Result<()> {
     let m = model.dof();
     let command = &mut data.command;
-    let (k, b) = (command.joint_stiffness.as_slice(), model.damping().as_slice());
+    let (k, b) = (
+        command.joint_stiffness.as_slice(),
+        model.damping().as_slice(),
+    );
     let tau = command.tau.as_mut_slice();
     tau.fill(0.0);
     // Column-major: column j of K_j times (q_j - q_d,j), column j of B_j times qdot_j.
@@ -246,7 +249,9 @@ fn law(
             *t -= kij * dq + bij * v;
         }
     }
-    if let (Some((g, dynamics_model)), Some(dynamics_data)) = (&model.gravity, data.dynamics.as_mut()) {
+    if let (Some((g, dynamics_model)), Some(dynamics_data)) =
+        (&model.gravity, data.dynamics.as_mut())
+    {
         let g_q = match poses {
             Some(p) => dynamics::gravity_torque_at(dynamics_model, dynamics_data, p, g)?,
             None => dynamics::gravity_torque(dynamics_model, dynamics_data, q, g)?,

@@ -62,7 +62,7 @@ pub fn aba<'d>(
     Ok(&data.ddq)
 }
 
-/// [`aba`] at the configuration of `poses` (from [`kinematics::fk`] on the model's chain at
+/// [`aba`] at the configuration of `poses` (from [`kinematics::fk()`] on the model's chain at
 /// `q`): reuses that forward pass's joint sines and cosines instead of a second one.
 /// Allocates nothing.
 ///

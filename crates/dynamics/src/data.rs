@@ -130,7 +130,7 @@ pub(crate) fn joint_transform(seg: &SegmentModel, value: f64, (s, c): (f64, f64)
     }
 }
 
-/// Where the joints are: the positions `q`, or the forward pass [`kinematics::fk`] made at
+/// Where the joints are: the positions `q`, or the forward pass [`kinematics::fk()`] made at
 /// them (whose sines and cosines the dynamics reuse: one forward pass serves both).
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Configuration<'a> {

@@ -117,7 +117,7 @@ pub fn gravity_torque<'d>(
     Ok(&data.tau)
 }
 
-/// [`gravity_torque`] at the configuration of `poses` (from [`kinematics::fk`] on the
+/// [`gravity_torque`] at the configuration of `poses` (from [`kinematics::fk()`] on the
 /// model's chain at `q`): reuses that forward pass's joint sines and cosines instead of a
 /// second one. Allocates nothing.
 ///

@@ -158,15 +158,22 @@ impl ControlLaw for Counting {
 #[test]
 fn controller_is_sampled_once_per_step_and_its_error_stops_the_run() {
     let model = Model::new(&chain("planar3"));
-    let mut sim = Simulation::new(model, TaskSpace::Planar).with_controller(Box::new(Counting::default()));
+    let mut sim =
+        Simulation::new(model, TaskSpace::Planar).with_controller(Box::new(Counting::default()));
     let trace = sim
         .run(&[0.1, 0.2, 0.3], &[0.0; 3], 0.004, 1e-4, |_| {})
         .unwrap();
     assert_eq!(trace.len(), 41);
     // 40 steps: one sample each (at the step's start state), four RK4 stages each.
     let counting = format!("{:?}", sim.controller().unwrap());
-    assert!(counting.contains("samples: 40") && counting.contains("stages: 160"), "{counting}");
-    assert!(counting.contains(&format!("last_q0: {:?}", trace.q[39][0])), "{counting}");
+    assert!(
+        counting.contains("samples: 40") && counting.contains("stages: 160"),
+        "{counting}"
+    );
+    assert!(
+        counting.contains(&format!("last_q0: {:?}", trace.q[39][0])),
+        "{counting}"
+    );
     // The constant torque moved joint 1.
     assert!(trace.q[40][0] > 0.1);
     let err = sim

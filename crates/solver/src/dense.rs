@@ -110,7 +110,11 @@ pub(crate) fn tr_mul_into(out: &mut DMatrix<f64>, a: &DMatrix<f64>, b: &DMatrix<
         return;
     }
     let (ad, bd) = (a.as_slice(), b.as_slice());
-    for (col, bcol) in out.as_mut_slice().chunks_exact_mut(p).zip(bd.chunks_exact(k)) {
+    for (col, bcol) in out
+        .as_mut_slice()
+        .chunks_exact_mut(p)
+        .zip(bd.chunks_exact(k))
+    {
         for (o, acol) in col.iter_mut().zip(ad.chunks_exact(k)) {
             *o = dot(acol, bcol);
         }

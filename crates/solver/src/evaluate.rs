@@ -91,7 +91,8 @@ pub(crate) fn evaluate_into(
     if full {
         // sym(K_j) alone.
         if low_rank && k < m {
-            s.sym_j.compute_low_rank(&s.p, &s.xfit.x, tol, "joint_stiffness")?;
+            s.sym_j
+                .compute_low_rank(&s.p, &s.xfit.x, tol, "joint_stiffness")?;
         } else {
             copy_into(&mut s.tmp2, k_j);
             symmetrize(&mut s.tmp2);
@@ -213,7 +214,11 @@ pub fn compliance(
 ) -> Result<Option<DMatrix<f64>>, Error> {
     let m = k_theta.nrows();
     for (what, axis, got) in [
-        ("closed_chain_stiffness", crate::Axis::Columns, k_theta.ncols()),
+        (
+            "closed_chain_stiffness",
+            crate::Axis::Columns,
+            k_theta.ncols(),
+        ),
         ("a", crate::Axis::Columns, a.ncols()),
     ] {
         if got != m {

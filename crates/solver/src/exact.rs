@@ -58,7 +58,12 @@ pub(crate) fn fit_exact(
     s.fa.compute(arms.a, tol, "a")?;
     // A = T U, so J_j = A^T = U^T T^T factors as T' = U^T, U' = T^T:
     // P = (T'^T)^+ = U^+, V = U'^T = T.
-    fit_x(&s.fa.t, problem.weights(), problem.target_compliance(), &mut s.xfit)?;
+    fit_x(
+        &s.fa.t,
+        problem.weights(),
+        problem.target_compliance(),
+        &mut s.xfit,
+    )?;
     let k_null = match problem.options().null_space_stiffness {
         Some(k) => k,
         None => mean_target_joint_stiffness(problem, arms.a, &mut s.tmp, &mut s.tmp2),

@@ -36,7 +36,13 @@ use crate::{Arms, Error, Method, Problem, Solution, Workspace};
 /// ```
 pub fn free_end(problem: &Problem, arms: &Arms<'_>, ws: &mut Workspace) -> Result<Solution, Error> {
     arms.check(problem)?;
-    let info = fit_free_end(problem, arms, &mut ws.s, &mut ws.joint_stiffness, Method::FreeEnd)?;
+    let info = fit_free_end(
+        problem,
+        arms,
+        &mut ws.s,
+        &mut ws.joint_stiffness,
+        Method::FreeEnd,
+    )?;
     finish(problem, arms, info, ws)
 }
 
@@ -55,7 +61,12 @@ pub(crate) fn fit_free_end(
     s.fa.compute(arms.a, tol, "a")?;
     transpose_into(&mut s.p, &s.fa.u);
     transpose_into(&mut s.v, &s.fa.t_pinv);
-    fit_x(&s.v, problem.weights(), problem.target_stiffness(), &mut s.xfit)?;
+    fit_x(
+        &s.v,
+        problem.weights(),
+        problem.target_stiffness(),
+        &mut s.xfit,
+    )?;
     joint_stiffness_from_fit(s, k_j);
     Ok(FitInfo {
         method,

@@ -9,8 +9,8 @@ use nalgebra::DMatrix;
 
 use crate::Error;
 use crate::dense::{
-    axpy, copy_into, dot, is_finite, mul_into, norm, reshape, reshape_zeros, symmetrize,
-    transpose_into, grow,
+    axpy, copy_into, dot, grow, is_finite, mul_into, norm, reshape, reshape_zeros, symmetrize,
+    transpose_into,
 };
 
 /// One-sided Jacobi: a pair of columns of length p counts as orthogonal once
@@ -375,7 +375,7 @@ impl Factors {
         {
             return Ok(());
         }
-        self.from_svd(rows, cols, transposed, rank_tolerance, what)
+        self.compute_svd(rows, cols, transposed, rank_tolerance, what)
     }
 
     fn set_empty(&mut self, rows: usize, cols: usize) {
@@ -515,7 +515,7 @@ impl Factors {
     }
 
     /// The SVD of `X` (= M, or M^T when `transposed`) from its pivoted QR `X P = Q R`.
-    fn from_svd(
+    fn compute_svd(
         &mut self,
         rows: usize,
         cols: usize,
@@ -550,7 +550,8 @@ impl Factors {
         s.order.clear();
         s.order.extend(0..k);
         let norms = &s.norms;
-        s.order.sort_unstable_by(|&i, &j| norms[j].total_cmp(&norms[i]).then(i.cmp(&j)));
+        s.order
+            .sort_unstable_by(|&i, &j| norms[j].total_cmp(&norms[i]).then(i.cmp(&j)));
         let threshold = rank_tolerance * norms[s.order[0]];
         let rank = s
             .order
@@ -1031,7 +1032,11 @@ mod tests {
         // X P = Q R, Q orthonormal columns, |R_ii| non-increasing.
         let xp = DMatrix::from_fn(7, 4, |i, j| x[(i, qr.perm[j])]);
         approx::assert_relative_eq!(&qr.q * &qr.r, xp, epsilon = 1e-13);
-        approx::assert_relative_eq!(qr.q.transpose() * &qr.q, DMatrix::identity(4, 4), epsilon = 1e-13);
+        approx::assert_relative_eq!(
+            qr.q.transpose() * &qr.q,
+            DMatrix::identity(4, 4),
+            epsilon = 1e-13
+        );
         for i in 1..4 {
             assert!(qr.r[(i, i)].abs() <= qr.r[(i - 1, i - 1)].abs() * (1.0 + 1e-12));
         }
@@ -1075,7 +1080,12 @@ mod tests {
         // The thin route gives the same nonzero spectrum.
         let mut thin = Symmetric::default();
         thin.compute_low_rank(&b, &d, 1e-9, "k").unwrap();
-        let mut a: Vec<f64> = s.values.iter().copied().filter(|x| x.abs() > 1e-9).collect();
+        let mut a: Vec<f64> = s
+            .values
+            .iter()
+            .copied()
+            .filter(|x| x.abs() > 1e-9)
+            .collect();
         let mut t = thin.values.clone();
         a.sort_by(f64::total_cmp);
         t.sort_by(f64::total_cmp);

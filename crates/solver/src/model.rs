@@ -106,8 +106,7 @@ pub(crate) fn model_map(
         return paper_map(problem, arms, s);
     }
     let r = problem.target_rows();
-    s.fa
-        .compute(arms.a, problem.options().rank_tolerance, "a")?;
+    s.fa.compute(arms.a, problem.options().rank_tolerance, "a")?;
     s.fa.pseudo_inverse_into(&mut s.jj);
     reshape_zeros(&mut s.object_term, r, r);
     Ok(())

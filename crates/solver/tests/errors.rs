@@ -40,7 +40,11 @@ fn check_arms(edit: impl Fn(&mut Arms), expected: Error) {
     let view = arms.view();
     let mut ws = solver::Workspace::new();
     for method in Method::ALL {
-        assert_eq!(solver::solve(&p, &view, method).unwrap_err(), expected, "{method}");
+        assert_eq!(
+            solver::solve(&p, &view, method).unwrap_err(),
+            expected,
+            "{method}"
+        );
         assert_eq!(
             solver::joint_stiffness_with(&p, &view, method, &mut ws).unwrap_err(),
             expected,
@@ -180,9 +184,8 @@ fn problem_sizes_and_contact_rows() {
 fn object_stiffness_must_be_finite_symmetric_positive_semidefinite() {
     let (_, p) = valid();
     let t = targets(&p);
-    let build = |k_o: DMatrix<f64>| {
-        Problem::new(6, 3, &t, &[0, 1, 2], Some(&k_o), Options::default())
-    };
+    let build =
+        |k_o: DMatrix<f64>| Problem::new(6, 3, &t, &[0, 1, 2], Some(&k_o), Options::default());
     let k_o = p.object_stiffness().unwrap().clone();
     let expected = Error::NotSymmetricPositiveSemidefinite {
         what: "object_stiffness",
@@ -201,7 +204,12 @@ fn object_stiffness_must_be_finite_symmetric_positive_semidefinite() {
         }
     );
     // Semidefinite is fine (an object that does not resist rotation).
-    assert!(build(DMatrix::from_diagonal(&DVector::from_row_slice(&[100.0, 100.0, 0.0]))).is_ok());
+    assert!(
+        build(DMatrix::from_diagonal(&DVector::from_row_slice(&[
+            100.0, 100.0, 0.0
+        ])))
+        .is_ok()
+    );
 }
 
 #[test]

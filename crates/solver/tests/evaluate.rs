@@ -9,7 +9,11 @@ use solver::{Options, Problem, Target};
 
 /// One joint on one task axis, J_m = [1], optional object: the problem and its arms.
 fn one_joint(object: Option<f64>) -> (Problem, common::Arms) {
-    let contact = Target::new(DMatrix::from_element(1, 1, 0.01), DVector::from_element(1, 1.0)).unwrap();
+    let contact = Target::new(
+        DMatrix::from_element(1, 1, 0.01),
+        DVector::from_element(1, 1.0),
+    )
+    .unwrap();
     let k_o = object.map(|k| DMatrix::from_element(1, 1, k));
     let p = Problem::new(1, 1, &[contact], &[0], k_o.as_ref(), Options::default()).unwrap();
     let arms = common::Arms {
@@ -19,7 +23,7 @@ fn one_joint(object: Option<f64>) -> (Problem, common::Arms) {
         j1: DMatrix::from_row_slice(1, 2, &[0.0, 1.0]),
         a: DMatrix::from_element(1, 1, 1.0),
         jm: DMatrix::from_element(1, 1, 1.0),
-        point_rows: vec![0..1],
+        point_rows: std::iter::once(0..1).collect(),
         contact_task_rows: vec![0],
     };
     (p, arms)

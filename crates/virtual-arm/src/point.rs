@@ -28,10 +28,7 @@ impl Rows {
         for (i, r) in rows.iter_mut().enumerate().take(l) {
             *r = i as u8;
         }
-        Rows {
-            rows,
-            len: l as u8,
-        }
+        Rows { rows, len: l as u8 }
     }
 
     /// The rows given, checked against the task space.
@@ -108,9 +105,11 @@ impl PointFrame {
     /// [`Error::Kinematics`] when the chain does not carry the link,
     /// [`Error::NotPlanarFrame`].
     pub fn validate(&self, chain: &Chain, space: TaskSpace) -> Result<(), Error> {
-        chain.link(self.point.link).map_err(|source| Error::Kinematics {
-            source: Box::new(source),
-        })?;
+        chain
+            .link(self.point.link)
+            .map_err(|source| Error::Kinematics {
+                source: Box::new(source),
+            })?;
         if self.rows.iter().any(|r| r >= space.dim()) {
             return Err(Error::Rows {
                 rows: self.rows.to_vec(),

@@ -24,7 +24,10 @@ fn point(
     rows: Vec<usize>,
 ) -> PointFrame {
     PointFrame {
-        point: LinkPoint::new(chain.link_id(link).expect("link on chain"), Vector3::from(offset)),
+        point: LinkPoint::new(
+            chain.link_id(link).expect("link on chain"),
+            Vector3::from(offset),
+        ),
         rotation: rot,
         rows: Rows::new(&rows, space).expect("valid rows"),
     }
@@ -68,11 +71,7 @@ fn check(chain: &Chain, space: TaskSpace, points: &[PointFrame], q: &[f64], dthe
             assert!(arms.j1[(row, c)].abs() < 1e-12);
         }
         for c in 0..l {
-            let expected = if c == contact.rows.get(k) {
-                1.0
-            } else {
-                0.0
-            };
+            let expected = if c == contact.rows.get(k) { 1.0 } else { 0.0 };
             assert_relative_eq!(arms.j1[(row, m + c)], expected, epsilon = 1e-12);
         }
     }
