@@ -128,6 +128,25 @@ impl Robot {
     pub fn from_urdf_str(text: &str, options: &LoadOptions) -> Result<Robot> {
         parse(text, "<string>", options)
     }
+
+    /// Loads URDF text that was read from `source` (a path, or any name): errors,
+    /// warnings and [`Robot::source`] name it, as [`Robot::from_urdf_file`] names the
+    /// file. For a caller that keeps the text (the Python bindings rebuild a pickled robot
+    /// from it); relative mesh URIs resolve against [`LoadOptions::base_dir`].
+    ///
+    /// # Errors
+    /// As [`Robot::from_urdf_str`], naming `source`.
+    ///
+    /// # Examples
+    /// ```
+    /// use kinematics::{LoadOptions, Robot};
+    /// let e = Robot::from_urdf_text("<robot name='r'>\n<link/></robot>", "arm.urdf", &LoadOptions::default())
+    ///     .unwrap_err();
+    /// assert!(e.to_string().starts_with("arm.urdf:2: "), "{e}");
+    /// ```
+    pub fn from_urdf_text(text: &str, source: &str, options: &LoadOptions) -> Result<Robot> {
+        parse(text, source, options)
+    }
 }
 
 /// 1-based line numbers of byte offsets (one pass over the text, then a binary search
