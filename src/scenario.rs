@@ -47,6 +47,19 @@ pub(crate) fn relative_to(scenario: &Path, path: &Path) -> PathBuf {
     }
 }
 
+/// The URDF path and load options of a scenario file at `path`: paths relative to the file,
+/// then the environment's package paths.
+fn robot_source(path: &Path, file: &ScenarioFile) -> (PathBuf, LoadOptions) {
+    let urdf = relative_to(path, &file.robot.urdf);
+    let package_paths = file
+        .robot
+        .package_paths
+        .iter()
+        .map(|p| relative_to(path, p))
+        .collect();
+    (urdf, LoadOptions::with_package_paths(package_paths))
+}
+
 /// URDF `rpy` → rotation (R = Rz(yaw) Ry(pitch) Rx(roll)).
 pub(crate) fn rpy(r: [f64; 3]) -> Rotation3<f64> {
     Rotation3::from_euler_angles(r[0], r[1], r[2])
@@ -159,15 +172,8 @@ impl Scenario {
             file: name.clone(),
             source: Box::new(source),
         };
-        let urdf = relative_to(&path, &file.robot.urdf);
-        let package_paths = file
-            .robot
-            .package_paths
-            .iter()
-            .map(|p| relative_to(&path, p))
-            .collect();
-        let robot = Robot::from_urdf_file(&urdf, &LoadOptions::with_package_paths(package_paths))
-            .map_err(kin)?;
+        let (urdf, options) = robot_source(&path, &file);
+        let robot = Robot::from_urdf_file(&urdf, &options).map_err(kin)?;
         let state: Vec<(String, f64)> = file.state.q.iter().map(|(k, v)| (k.clone(), *v)).collect();
         let (chain, q) = robot
             .chain_at(&file.robot.base, &file.robot.tip, &state)
@@ -282,6 +288,13 @@ impl Scenario {
             scene,
             warnings,
         })
+    }
+
+    /// The URDF file the robot was read from and the options it was read with (package
+    /// paths resolved against the scenario's directory, then the environment's): what
+    /// the Python bindings need to rebuild the robot elsewhere.
+    pub fn robot_source(&self) -> (PathBuf, LoadOptions) {
+        robot_source(&self.path, &self.file)
     }
 
     /// The scenario file's name, for messages.
