@@ -9,6 +9,7 @@ mod plot;
 mod reproduce_cmd;
 mod simulate_cmd;
 mod solve_cmd;
+mod step_cmd;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -39,6 +40,8 @@ enum Command {
     Dynamics(dynamics_cmd::Args),
     /// Solve a scenario's joint stiffness.
     Solve(solve_cmd::Args),
+    /// The controller's command (eq. 32: torques, K_j, chosen points) at states of a scenario.
+    Step(step_cmd::Args),
     /// Simulate a scenario's closed chain: trace.csv, summary.json and SVG plots.
     Simulate(simulate_cmd::Args),
     /// Reproduce the paper's Figs. 4-7 from the shipped scenarios, with a table.
@@ -54,6 +57,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Kinematics(args) => kinematics_cmd::run(&args),
         Command::Dynamics(args) => dynamics_cmd::run(&args),
         Command::Solve(args) => solve_cmd::run(&args),
+        Command::Step(args) => step_cmd::run(&args),
         Command::Simulate(args) => simulate_cmd::run(&args),
         Command::Reproduce(args) => reproduce_cmd::run(&args),
     }

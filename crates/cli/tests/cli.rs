@@ -282,3 +282,51 @@ fn simulate_writes_trace_summary_and_plots() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn step_json_is_eq_32_with_the_solved_stiffness() {
+    // iiwa14_obstacle: B_j = 2 I ([simulation] damping), no gravity compensation. At
+    // q = q_d eq. (32) leaves only the damping term, -B_j qdot = -2 qdot; K_j is the
+    // stiffness `solve` reports at the same configuration (the same solve, so to rounding).
+    let scenario = "robots/scenarios/iiwa14_obstacle.toml";
+    let qdot = [0.1, -0.2, 0.3, 0.0, 0.05, 0.0, -0.4];
+    let qdot_arg = format!("--qdot={}", qdot.map(|v| v.to_string()).join(","));
+    let v = json(&["step", scenario, &qdot_arg, "--json"]);
+    let tau: Vec<f64> = serde_json::from_value(v["tau"].clone()).unwrap();
+    for (t, w) in tau.iter().zip(qdot) {
+        assert!((t + 2.0 * w).abs() < 1e-12, "{tau:?}");
+    }
+    let solve = json(&["solve", scenario, "--json"]);
+    let k: Vec<Vec<f64>> = serde_json::from_value(v["joint_stiffness"].clone()).unwrap();
+    let k_solve: Vec<Vec<f64>> = serde_json::from_value(solve["joint_stiffness"].clone()).unwrap();
+    let scale = k_solve.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
+    for (r, rs) in k.iter().zip(&k_solve) {
+        for (x, y) in r.iter().zip(rs) {
+            assert!((x - y).abs() <= 1e-12 * scale, "{x} vs {y}");
+        }
+    }
+    assert_eq!(v["chosen_points"][0]["name"], "near_post");
+    assert_eq!(
+        v["chosen_points"][0]["link"],
+        solve["chosen_points"][0]["link"]
+    );
+    assert!(v["evaluation"].is_null(), "no evaluation unless asked");
+
+    // Off q_d, -K_j (q - q_d) adds to it; --evaluate reports the closed chain.
+    let q_d = "--q-d=0,0.6,0,-1.3,0,0.9,0.01";
+    let w = json(&["step", scenario, q_d, "--evaluate", "--json"]);
+    let tau: Vec<f64> = serde_json::from_value(w["tau"].clone()).unwrap();
+    for (i, t) in tau.iter().enumerate() {
+        // q - q_d = -0.01 in joint 7 only: tau_i = 0.01 K_j[i][6].
+        assert!((t - 0.01 * k[i][6]).abs() <= 1e-12 * scale, "{tau:?}");
+    }
+    assert_eq!(w["evaluation"]["bounded"], true);
+
+    let bad = run(&["step", scenario, "--q=0,0", "--json"]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("iiwa14_obstacle.toml") && err.contains("q"),
+        "{err}"
+    );
+}

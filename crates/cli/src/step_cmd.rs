@@ -1,0 +1,185 @@
+//! `multipoint step`: what the controller (`control::step`) commands at given states of a
+//! scenario: the torques of eq. (32), `K_j`, the chosen points, the solve's status.
+
+use std::path::PathBuf;
+
+use multipoint::Scenario;
+use multipoint::control::{self, ControlData, ControlModel};
+use multipoint::report::{matrix_text, rows};
+use multipoint::solver::Method;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The scenario file (TOML).
+    scenario: PathBuf,
+    /// paper | active-stiffness | free-end | exact (default: the scenario's `[solver]` method).
+    #[arg(long)]
+    method: Option<String>,
+    /// Joint positions, comma-separated (default: the scenario's q) [rad or m].
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    q: Option<Vec<f64>>,
+    /// Joint velocities (default zero) [rad/s or m/s].
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    qdot: Option<Vec<f64>>,
+    /// Desired joint positions (default: the scenario's q) [rad or m].
+    #[arg(long = "q-d", value_delimiter = ',', allow_negative_numbers = true)]
+    q_d: Option<Vec<f64>>,
+    /// A JSON file with a list of states `{"q": [...], "qdot": [...], "q_d": [...]}`
+    /// (qdot and q_d optional, defaults as above) run through one controller in order, so
+    /// the point selection's hysteresis carries from tick to tick; prints a list.
+    #[arg(long, conflicts_with_all = ["q", "qdot", "q_d"])]
+    states: Option<PathBuf>,
+    /// Also evaluate the closed chain at every tick (`C_true`, stability).
+    #[arg(long)]
+    evaluate: bool,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// One state of `--states`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct State {
+    q: Vec<f64>,
+    qdot: Option<Vec<f64>>,
+    q_d: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Serialize)]
+struct Chosen {
+    name: String,
+    obstacle: String,
+    link: String,
+    point: [f64; 3],
+    distance: f64,
+    normal: [f64; 3],
+    rotation: Vec<Vec<f64>>,
+}
+
+#[derive(Debug, Serialize)]
+struct Evaluation {
+    closed_chain_stiffness: Vec<Vec<f64>>,
+    true_compliance: Option<Vec<Vec<f64>>>,
+    bounded: bool,
+    stable: bool,
+    free_arm_stable: bool,
+    compliance_error: Option<f64>,
+}
+
+/// One tick's output.
+#[derive(Debug, Serialize)]
+struct Tick {
+    method: String,
+    joints: Vec<String>,
+    tau: Vec<f64>,
+    joint_stiffness: Vec<Vec<f64>>,
+    rank: usize,
+    realizable: bool,
+    bounded: bool,
+    chosen_points: Vec<Chosen>,
+    evaluation: Option<Evaluation>,
+}
+
+fn tick(model: &ControlModel, command: &control::Command) -> Tick {
+    let chain = model.chain();
+    let chosen_points = command
+        .chosen_points()
+        .iter()
+        .map(|c| Chosen {
+            name: model.obstacle_point_name(c.obstacle).to_owned(),
+            obstacle: model
+                .obstacles()
+                .map(|o| o.scene.obstacle_name(c.obstacle).to_owned())
+                .unwrap_or_default(),
+            link: chain.link_name(c.link).to_owned(),
+            point: [c.offset.x, c.offset.y, c.offset.z],
+            distance: c.distance,
+            normal: [c.normal.x, c.normal.y, c.normal.z],
+            rotation: (0..3)
+                .map(|i| (0..3).map(|j| c.rotation[(i, j)]).collect())
+                .collect(),
+        })
+        .collect();
+    Tick {
+        method: model.method().name().to_owned(),
+        joints: chain.joint_names().into_iter().map(str::to_owned).collect(),
+        tau: command.tau().iter().copied().collect(),
+        joint_stiffness: rows(command.joint_stiffness()),
+        rank: command.rank(),
+        realizable: command.realizable(),
+        bounded: command.bounded(),
+        chosen_points,
+        evaluation: command.evaluation().map(|e| Evaluation {
+            closed_chain_stiffness: rows(&e.closed_chain_stiffness),
+            true_compliance: e.true_compliance.as_ref().map(rows),
+            bounded: e.bounded,
+            stable: e.stable,
+            free_arm_stable: e.free_arm_stable,
+            compliance_error: e.compliance_error,
+        }),
+    }
+}
+
+pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let scenario = Scenario::load(&args.scenario)?;
+    let method: Option<Method> = args.method.as_deref().map(str::parse).transpose()?;
+    let model = scenario.model_for(method);
+    let mut data = ControlData::new(&model);
+    data.set_evaluation(args.evaluate);
+    let zeros = vec![0.0; model.dof()];
+    let states: Vec<State> = match &args.states {
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?
+        }
+        None => vec![State {
+            q: args.q.clone().unwrap_or_else(|| scenario.q.clone()),
+            qdot: args.qdot.clone(),
+            q_d: args.q_d.clone(),
+        }],
+    };
+    let mut ticks = Vec::with_capacity(states.len());
+    for state in &states {
+        let command = control::step(
+            &model,
+            &mut data,
+            &state.q,
+            state.qdot.as_deref().unwrap_or(&zeros),
+            state.q_d.as_deref().unwrap_or(&scenario.q),
+        )
+        .map_err(|source| multipoint::Error::Control {
+            file: scenario.name(),
+            source: Box::new(source),
+        })?;
+        ticks.push(tick(&model, command));
+    }
+    if args.json {
+        if args.states.is_some() {
+            println!("{}", serde_json::to_string_pretty(&ticks)?);
+        } else {
+            println!("{}", serde_json::to_string_pretty(&ticks[0])?);
+        }
+    } else {
+        for t in &ticks {
+            println!(
+                "method {}: rank {} realizable {} bounded {}\ntau = {:?}\njoint stiffness K_j:\n{}",
+                t.method,
+                t.rank,
+                t.realizable,
+                t.bounded,
+                t.tau,
+                matrix_text(&t.joint_stiffness)
+            );
+            for c in &t.chosen_points {
+                println!(
+                    "chosen point {} on {}, {:.4} m from {}",
+                    c.name, c.link, c.distance, c.obstacle
+                );
+            }
+        }
+    }
+    Ok(())
+}
