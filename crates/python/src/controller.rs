@@ -1,0 +1,994 @@
+//! `Controller` over `control::ControlModel` / `control::ControlData`, and the `Command`
+//! a tick returns. The model is built by `ControlModelBuilder` (from a scenario, or from
+//! the arguments here, key for key); a tick is `control::step`.
+
+use std::borrow::Cow;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::{PyKeyError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+
+use multipoint::control::{self, ControlData, ControlModel, TargetSpec};
+use multipoint::geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+use multipoint::kinematics::TaskSpace;
+use multipoint::solver::{Evaluation, Method, Options};
+
+use crate::convert::{
+    Vector, array3, matrix_out, method_in, rotation_in, rotation_out, rpy, slice, space_in,
+    square_in, vector_in, vector_out, vector3,
+};
+use crate::error::{guard, to_py};
+use crate::robot::{Chain, Source};
+use crate::scenario::Scenario;
+
+/// An obstacle pose as Python sees it: position and rotation matrix.
+type PosePair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// A pickled controller's state beyond its origin: `q_d`, the evaluation switch, and each
+/// obstacle's name, position and rotation rows.
+type Runtime = (
+    Option<Vec<f64>>,
+    bool,
+    Vec<(String, Vec<f64>, Vec<Vec<f64>>)>,
+);
+
+/// Names a command reports, looked up once per controller.
+#[derive(Debug)]
+struct Names {
+    /// `near_<obstacle>` per obstacle.
+    points: Vec<String>,
+    /// The obstacles.
+    obstacles: Vec<String>,
+    /// Every robot link, by `LinkId`.
+    links: Vec<String>,
+}
+
+impl Names {
+    fn of(model: &ControlModel, robot: &Source) -> Self {
+        let (points, obstacles) = match model.obstacles() {
+            None => (Vec::new(), Vec::new()),
+            Some(o) => (
+                o.names.clone(),
+                (0..o.scene.obstacle_count())
+                    .map(|i| o.scene.obstacle_name(i).to_owned())
+                    .collect(),
+            ),
+        };
+        Names {
+            points,
+            obstacles,
+            links: robot.robot.links.iter().map(|l| l.name.clone()).collect(),
+        }
+    }
+}
+
+/// What a controller was built from: how it pickles.
+#[derive(Debug)]
+enum Origin {
+    /// A scenario file's text and path, and the method asked for.
+    Scenario {
+        text: String,
+        path: PathBuf,
+        method: Option<String>,
+    },
+    /// The chain's state and a deep copy of the keyword arguments.
+    Arguments {
+        chain: Py<PyTuple>,
+        kwargs: Py<PyDict>,
+    },
+}
+
+/// The multi-point compliance controller of eq. (32),
+/// `tau = -K_j (q - q_d) - B_j qdot (+ g(q))`, with `K_j` re-solved at every `step` from
+/// the current configuration (forward kinematics, distances to the obstacles and the
+/// points they choose, the virtual arms, the method's solve): `control::ControlModel`
+/// (validated once) and its `control::ControlData` (sized once; a tick allocates nothing
+/// in Rust).
+///
+/// Build it from a scenario (`Controller.from_scenario`, `Scenario.controller`) or from
+/// arguments:
+///
+/// ```text
+/// Controller(chain, "spatial",
+///            contact={"offset": [0, 0, 0], "rpy": [0, 0, 0], "compliance": [...6...]},
+///            points=[{"name": "elbow", "link": "iiwa_link_4", "rpy": [0, 0, 1.5708],
+///                     "compliance": [0.0005], "rows": [0]}],
+///            object_compliance=[...6...],
+///            obstacles=[{"name": "post", "sphere": 0.05, "xyz": [0.237, 0.17, 0.71]}],
+///            policy={"within": 0.1, "compliance": [0.0005], "rows": [0]},
+///            method="paper", damping=2.0, gravity=None, q_d=q0)
+/// ```
+///
+/// The keys are the scenario file's (`offset`, `rpy` or a 3 x 3 `rotation`,
+/// `compliance` as a number, a diagonal or a matrix, `rows`, `weight`; obstacles `box`,
+/// `sphere`, `cylinder`, `capsule` or `mesh` with `scale`, at `xyz`, `rpy`; the policy's
+/// `within`, `margin`). Errors name the argument and key at fault.
+///
+/// One controller serves one loop (its data is mutable). It pickles by what it was built
+/// from (the scenario's text, or the chain's URDF text and the arguments), `q_d`, the
+/// evaluation switch and the obstacles' current poses; the selection history is not kept,
+/// so the first tick after unpickling chooses points without hysteresis.
+#[pyclass(module = "multipoint")]
+#[derive(Debug)]
+pub struct Controller {
+    model: ControlModel,
+    data: ControlData,
+    q_d: Option<Vec<f64>>,
+    robot: Arc<Source>,
+    origin: Origin,
+    names: Arc<Names>,
+    /// Whether `data` evaluates every tick (`ControlData::set_evaluation`).
+    evaluate_flag: bool,
+}
+
+/// Fails on keys of `dict` that are not in `allowed`.
+fn check_keys(dict: &Bound<'_, PyDict>, allowed: &[&str], what: &str) -> PyResult<()> {
+    for key in dict.keys() {
+        let key: String = key.extract()?;
+        if !allowed.contains(&key.as_str()) {
+            return Err(PyKeyError::new_err(format!(
+                "{what}: unknown key '{key}' (expected one of {})",
+                allowed.join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// A value of `dict` that must be there.
+fn required<'py>(dict: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<Bound<'py, PyAny>> {
+    dict.get_item(key)?
+        .filter(|v| !v.is_none())
+        .ok_or_else(|| PyKeyError::new_err(format!("{what}: '{key}' is required")))
+}
+
+/// A value of `dict` that may be missing (or `None`).
+fn optional<'py>(dict: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    Ok(dict.get_item(key)?.filter(|v| !v.is_none()))
+}
+
+/// A dict argument.
+fn as_dict<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyDict>> {
+    obj.cast::<PyDict>()
+        .cloned()
+        .map_err(|_| PyTypeError::new_err(format!("{what} must be a dict")))
+}
+
+/// A 3-vector key (default zero).
+fn key3(dict: &Bound<'_, PyDict>, key: &str, what: &str) -> PyResult<Vector3<f64>> {
+    match optional(dict, key)? {
+        None => Ok(Vector3::zeros()),
+        Some(v) => vector3(
+            &vector_in(&v, &format!("{what} {key}"))?,
+            &format!("{what} {key}"),
+        ),
+    }
+}
+
+/// The frame orientation of a point: `rpy` or `rotation` (default identity).
+fn orientation(dict: &Bound<'_, PyDict>, what: &str) -> PyResult<Rotation3<f64>> {
+    match (optional(dict, "rpy")?, optional(dict, "rotation")?) {
+        (Some(_), Some(_)) => Err(PyValueError::new_err(format!(
+            "{what}: give 'rpy' or 'rotation', not both"
+        ))),
+        (Some(_), None) => Ok(rpy(key3(dict, "rpy", what)?)),
+        (None, Some(r)) => rotation_in(&r, &format!("{what} rotation")),
+        (None, None) => Ok(Rotation3::identity()),
+    }
+}
+
+/// A target: `compliance` (a number, a diagonal, a matrix over the targeted rows),
+/// `rows`, `weight`.
+fn target(dict: &Bound<'_, PyDict>, space: TaskSpace, what: &str) -> PyResult<TargetSpec> {
+    let rows: Option<Vec<usize>> = optional(dict, "rows")?
+        .map(|r| r.extract())
+        .transpose()
+        .map_err(|e| PyTypeError::new_err(format!("{what} rows: {e}")))?;
+    let k = rows.as_ref().map_or(space.dim(), Vec::len);
+    let compliance = square_in(
+        &required(dict, "compliance", what)?,
+        k,
+        &format!("{what} compliance"),
+    )?;
+    let weights = optional(dict, "weight")?
+        .map(|w| vector_in(&w, &format!("{what} weight")).map(DVector::from_vec))
+        .transpose()?;
+    Ok(TargetSpec {
+        compliance,
+        rows,
+        weights,
+    })
+}
+
+/// An obstacle: its name, exactly one shape key, `xyz`, `rpy`.
+fn obstacle(dict: &Bound<'_, PyDict>, index: usize) -> PyResult<Obstacle> {
+    let name: String = match optional(dict, "name")? {
+        Some(n) => n.extract()?,
+        None => format!("obstacle{}", index + 1),
+    };
+    let what = format!("obstacle '{name}'");
+    check_keys(
+        dict,
+        &[
+            "name", "box", "sphere", "cylinder", "capsule", "mesh", "scale", "xyz", "rpy",
+        ],
+        &what,
+    )?;
+    let shapes: Vec<&str> = ["box", "sphere", "cylinder", "capsule", "mesh"]
+        .into_iter()
+        .filter(|k| dict.contains(*k).unwrap_or(false))
+        .collect();
+    let [shape] = shapes[..] else {
+        return Err(PyValueError::new_err(format!(
+            "{what} needs exactly one of box, sphere, cylinder, capsule, mesh"
+        )));
+    };
+    let value = required(dict, shape, &what)?;
+    let pair = |v: &Bound<'_, PyAny>| -> PyResult<(f64, f64)> {
+        match vector_in(v, &format!("{what} {shape}"))?[..] {
+            [a, b] => Ok((a, b)),
+            ref other => Err(PyValueError::new_err(format!(
+                "{what} {shape} needs [radius, length], got {} values",
+                other.len()
+            ))),
+        }
+    };
+    let shape = match shape {
+        "box" => ObstacleShape::Box {
+            size: vector3(&vector_in(&value, &what)?, &format!("{what} box"))?,
+        },
+        "sphere" => ObstacleShape::Sphere {
+            radius: value.extract()?,
+        },
+        "cylinder" => {
+            let (radius, length) = pair(&value)?;
+            ObstacleShape::Cylinder { radius, length }
+        }
+        "capsule" => {
+            let (radius, length) = pair(&value)?;
+            ObstacleShape::Capsule { radius, length }
+        }
+        _ => ObstacleShape::Mesh {
+            path: value.extract()?,
+            scale: match optional(dict, "scale")? {
+                None => Vector3::repeat(1.0),
+                Some(s) => vector3(
+                    &vector_in(&s, &format!("{what} scale"))?,
+                    &format!("{what} scale"),
+                )?,
+            },
+        },
+    };
+    Ok(Obstacle::new(name, shape).at(key3(dict, "xyz", &what)?, key3(dict, "rpy", &what)?))
+}
+
+/// The keyword arguments of `Controller(...)`, as stored for pickling.
+const ARGUMENTS: [&str; 11] = [
+    "space",
+    "contact",
+    "points",
+    "object_compliance",
+    "obstacles",
+    "policy",
+    "method",
+    "damping",
+    "gravity",
+    "rank_tolerance",
+    "null_space_stiffness",
+];
+
+/// Builds the model from the chain and `kwargs` (the keys of [`ARGUMENTS`]), through
+/// `ControlModelBuilder`.
+fn model_from_arguments(chain: &Chain, kwargs: &Bound<'_, PyDict>) -> PyResult<ControlModel> {
+    check_keys(kwargs, &ARGUMENTS, "Controller")?;
+    let space = space_in(&required(kwargs, "space", "Controller")?.extract::<String>()?)?;
+    let (m, l) = (chain.chain.nq(), space.dim());
+    let contact = as_dict(&required(kwargs, "contact", "Controller")?, "contact")?;
+    check_keys(
+        &contact,
+        &["offset", "rpy", "rotation", "compliance", "rows", "weight"],
+        "contact",
+    )?;
+    let mut builder = ControlModel::builder(chain.chain.clone(), space).contact(
+        key3(&contact, "offset", "contact")?,
+        orientation(&contact, "contact")?,
+        target(&contact, space, "contact")?,
+    );
+    if let Some(points) = optional(kwargs, "points")? {
+        for p in points.try_iter()? {
+            let p = as_dict(&p?, "a point")?;
+            let name: String = required(&p, "name", "a point")?.extract()?;
+            let what = format!("point '{name}'");
+            check_keys(
+                &p,
+                &[
+                    "name",
+                    "link",
+                    "offset",
+                    "rpy",
+                    "rotation",
+                    "compliance",
+                    "rows",
+                    "weight",
+                ],
+                &what,
+            )?;
+            let link: String = required(&p, "link", &what)?.extract()?;
+            builder = builder.point(
+                name,
+                link,
+                key3(&p, "offset", &what)?,
+                orientation(&p, &what)?,
+                target(&p, space, &what)?,
+            );
+        }
+    }
+    if let Some(c) = optional(kwargs, "object_compliance")? {
+        builder = builder.object_compliance(square_in(&c, l, "object_compliance")?);
+    }
+    let obstacles: Vec<Obstacle> = match optional(kwargs, "obstacles")? {
+        None => Vec::new(),
+        Some(list) => list
+            .try_iter()?
+            .enumerate()
+            .map(|(i, o)| obstacle(&as_dict(&o?, "an obstacle")?, i))
+            .collect::<PyResult<_>>()?,
+    };
+    match (optional(kwargs, "policy")?, obstacles.is_empty()) {
+        (None, true) => {}
+        (None, false) => {
+            return Err(PyValueError::new_err(
+                "obstacles need a policy (within, compliance, ...) to choose points",
+            ));
+        }
+        (Some(_), true) => {
+            return Err(PyValueError::new_err(
+                "policy is given but there are no obstacles",
+            ));
+        }
+        (Some(policy), false) => {
+            let policy = as_dict(&policy, "policy")?;
+            check_keys(
+                &policy,
+                &["within", "margin", "compliance", "rows", "weight"],
+                "policy",
+            )?;
+            let mut rule =
+                ObstaclePolicy::new(required(&policy, "within", "policy")?.extract()?, space);
+            if let Some(margin) = optional(&policy, "margin")? {
+                rule.margin = margin.extract()?;
+            }
+            let scene =
+                Scene::new(&chain.source().robot, &chain.chain, &obstacles).map_err(to_py)?;
+            builder = builder.obstacles(scene, rule, target(&policy, space, "policy")?);
+        }
+    }
+    if let Some(method) = optional(kwargs, "method")? {
+        let method = method_in(Some(&method.extract::<String>()?))?.unwrap_or(Method::Paper);
+        builder = builder.method(method);
+    }
+    let mut options = Options::default();
+    if let Some(t) = optional(kwargs, "rank_tolerance")? {
+        options.rank_tolerance = t.extract()?;
+    }
+    options.null_space_stiffness = optional(kwargs, "null_space_stiffness")?
+        .map(|k| k.extract())
+        .transpose()?;
+    builder = builder.options(options);
+    if let Some(d) = optional(kwargs, "damping")? {
+        builder = builder.damping(square_in(&d, m, "damping")?);
+    }
+    if let Some(g) = optional(kwargs, "gravity")? {
+        builder = builder.gravity_compensation(vector3(&vector_in(&g, "gravity")?, "gravity")?);
+    }
+    builder.build().map_err(to_py)
+}
+
+/// A deep copy (pickling must not see later changes to the caller's lists and arrays).
+fn deep_copy<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    obj.py().import("copy")?.getattr("deepcopy")?.call1((obj,))
+}
+
+impl Controller {
+    fn new(
+        model: ControlModel,
+        robot: Arc<Source>,
+        q_d: Option<Vec<f64>>,
+        origin: Origin,
+    ) -> PyResult<Self> {
+        if let Some(q_d) = &q_d {
+            check_desired(q_d, model.dof())?;
+        }
+        let data = ControlData::new(&model);
+        let names = Arc::new(Names::of(&model, &robot));
+        Ok(Controller {
+            model,
+            data,
+            q_d,
+            robot,
+            origin,
+            names,
+            evaluate_flag: false,
+        })
+    }
+
+    /// A controller of `scenario` with `method` (default: the file's), holding `q_d`
+    /// (default: the scenario's `q`).
+    pub fn of_scenario(
+        scenario: &Scenario,
+        method: Option<&str>,
+        q_d: Option<Vec<f64>>,
+    ) -> PyResult<Self> {
+        let model = scenario.inner.model_for(method_in(method)?);
+        let (text, path) = scenario.state();
+        Controller::new(
+            model,
+            scenario.source().clone(),
+            Some(q_d.unwrap_or_else(|| scenario.inner.q.clone())),
+            Origin::Scenario {
+                text,
+                path,
+                method: method.map(str::to_owned),
+            },
+        )
+    }
+
+    fn obstacle_index(&self, name: &str) -> PyResult<usize> {
+        self.model
+            .obstacles()
+            .and_then(|o| o.scene.obstacle_index(name))
+            .ok_or_else(|| {
+                to_py(control::Error::UnknownObstacle {
+                    name: name.to_owned(),
+                })
+            })
+    }
+}
+
+/// The desired positions of a tick: the argument, else the controller's own.
+fn desired<'a>(arg: &'a Option<Vector<'_>>, own: &'a Option<Vec<f64>>) -> PyResult<Cow<'a, [f64]>> {
+    match (arg, own) {
+        (Some(v), _) => Ok(slice(v)),
+        (None, Some(q)) => Ok(Cow::Borrowed(q)),
+        (None, None) => Err(PyValueError::new_err(
+            "q_d is needed: this controller was built without desired positions",
+        )),
+    }
+}
+
+/// Checks a controller's own `q_d` as `control::Controller::new` does.
+fn check_desired(q_d: &[f64], m: usize) -> PyResult<()> {
+    if q_d.len() != m {
+        return Err(to_py(control::Error::Dimension {
+            what: "q_d",
+            expected: m,
+            got: q_d.len(),
+        }));
+    }
+    if let Some(index) = q_d.iter().position(|x| !x.is_finite()) {
+        return Err(to_py(control::Error::NonFinite { what: "q_d", index }));
+    }
+    Ok(())
+}
+
+#[pymethods]
+impl Controller {
+    /// A controller of `chain` in `space` (`"planar"` or `"spatial"`) from arguments (see
+    /// the class documentation); `q_d` [rad or m] is the default desired configuration of
+    /// `step`.
+    #[new]
+    #[pyo3(signature = (chain, space, contact, *, points = None, object_compliance = None,
+        obstacles = None, policy = None, method = None, damping = None, gravity = None,
+        q_d = None, rank_tolerance = None, null_space_stiffness = None))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the keyword arguments of the Python constructor"
+    )]
+    fn py_new<'py>(
+        py: Python<'py>,
+        chain: PyRef<'py, Chain>,
+        space: &str,
+        contact: &Bound<'py, PyAny>,
+        points: Option<&Bound<'py, PyAny>>,
+        object_compliance: Option<&Bound<'py, PyAny>>,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        policy: Option<&Bound<'py, PyAny>>,
+        method: Option<&str>,
+        damping: Option<&Bound<'py, PyAny>>,
+        gravity: Option<&Bound<'py, PyAny>>,
+        q_d: Option<Vector<'py>>,
+        rank_tolerance: Option<f64>,
+        null_space_stiffness: Option<f64>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let kwargs = PyDict::new(py);
+            kwargs.set_item("space", space)?;
+            kwargs.set_item("contact", deep_copy(contact)?)?;
+            for (key, value) in [
+                ("points", points),
+                ("object_compliance", object_compliance),
+                ("obstacles", obstacles),
+                ("policy", policy),
+                ("damping", damping),
+                ("gravity", gravity),
+            ] {
+                if let Some(v) = value {
+                    kwargs.set_item(key, deep_copy(v)?)?;
+                }
+            }
+            if let Some(m) = method {
+                kwargs.set_item("method", m)?;
+            }
+            if let Some(t) = rank_tolerance {
+                kwargs.set_item("rank_tolerance", t)?;
+            }
+            if let Some(k) = null_space_stiffness {
+                kwargs.set_item("null_space_stiffness", k)?;
+            }
+            let model = model_from_arguments(&chain, &kwargs)?;
+            let q_d = q_d.as_ref().map(|v| slice(v).into_owned());
+            Controller::new(
+                model,
+                chain.source().clone(),
+                q_d,
+                Origin::Arguments {
+                    chain: chain.state(py)?.unbind(),
+                    kwargs: kwargs.unbind(),
+                },
+            )
+        })
+    }
+
+    /// A controller of a scenario (`Scenario.controller` does the same).
+    #[staticmethod]
+    #[pyo3(signature = (scenario, method = None, q_d = None))]
+    fn from_scenario(
+        scenario: &Bound<'_, Scenario>,
+        method: Option<&str>,
+        q_d: Option<Vec<f64>>,
+    ) -> PyResult<Self> {
+        guard(|| Controller::of_scenario(scenario.get(), method, q_d))
+    }
+
+    /// One control tick (`control::step`) at joint positions `q` [rad or m], velocities
+    /// `qdot` and desired positions `q_d` (default: the controller's): forward
+    /// kinematics, the obstacles' distances and chosen points (with hysteresis against
+    /// the last tick), the virtual arms, `K_j` by the method, and
+    /// `tau = -K_j (q - q_d) - B_j qdot (+ g(q))`, eq. (32). Returns the `Command`.
+    #[pyo3(signature = (q, qdot, q_d = None))]
+    fn step<'py>(
+        &mut self,
+        q: Vector<'py>,
+        qdot: Vector<'py>,
+        q_d: Option<Vector<'py>>,
+    ) -> PyResult<Command> {
+        guard(|| {
+            let desired = desired(&q_d, &self.q_d)?;
+            let command = control::step(
+                &self.model,
+                &mut self.data,
+                &slice(&q),
+                &slice(&qdot),
+                &desired,
+            )
+            .map_err(to_py)?;
+            Ok(Command::of(command, &self.names))
+        })
+    }
+
+    /// Eq. (32) with the gains of the last `step` held (no selection, no re-solve;
+    /// `control::apply`): the torques [N m or N], for a torque loop faster than the
+    /// re-solve. Before any step `K_j` is zero.
+    #[pyo3(signature = (q, qdot, q_d = None))]
+    fn apply<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: Vector<'py>,
+        qdot: Vector<'py>,
+        q_d: Option<Vector<'py>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| {
+            let desired = desired(&q_d, &self.q_d)?;
+            let command = control::apply(
+                &self.model,
+                &mut self.data,
+                &slice(&q),
+                &slice(&qdot),
+                &desired,
+            )
+            .map_err(to_py)?;
+            Ok(vector_out(py, command.tau().as_slice()))
+        })
+    }
+
+    /// `K_j` at `q` alone (`control::joint_stiffness`: no torque, no boundedness test).
+    fn joint_stiffness<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: Vector<'py>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| {
+            let k =
+                control::joint_stiffness(&self.model, &mut self.data, &slice(&q)).map_err(to_py)?;
+            Ok(matrix_out(py, k))
+        })
+    }
+
+    /// Moves obstacle `name` to `position` [m] with `rotation` (3 x 3, relative to the
+    /// base; default: its current rotation), for the next ticks: perception updates
+    /// obstacles between ticks.
+    #[pyo3(signature = (name, position, rotation = None))]
+    fn set_obstacle_pose(
+        &mut self,
+        name: &str,
+        position: &Bound<'_, PyAny>,
+        rotation: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        guard(|| {
+            let index = self.obstacle_index(name)?;
+            let translation = vector3(&vector_in(position, "position")?, "position")?;
+            let rotation = match rotation {
+                Some(r) => UnitQuaternion::from_rotation_matrix(&rotation_in(r, "rotation")?),
+                None => self.current_pose(index).rotation,
+            };
+            let pose = Isometry3::from_parts(Translation3::from(translation), rotation);
+            self.data.set_obstacle_pose(name, &pose).map_err(to_py)
+        })
+    }
+
+    /// The pose the next tick uses for obstacle `name`: `(position, rotation)`.
+    fn obstacle_pose<'py>(&self, py: Python<'py>, name: &str) -> PyResult<PosePair<'py>> {
+        guard(|| {
+            let pose = self.current_pose(self.obstacle_index(name)?);
+            Ok((
+                vector_out(py, pose.translation.vector.as_slice()),
+                rotation_out(py, &pose.rotation.to_rotation_matrix()),
+            ))
+        })
+    }
+
+    /// Forgets the selection history: the next tick chooses points without hysteresis.
+    fn reset_selection(&mut self) {
+        self.data.reset_selection();
+    }
+
+    /// Whether each `step` also evaluates the closed chain (`Command.evaluation`: `C_true`,
+    /// stability); off by default, a 1 kHz loop need not pay for it.
+    #[getter]
+    fn get_evaluate(&self) -> bool {
+        self.data_evaluates()
+    }
+
+    /// Switches the per-step evaluation on or off.
+    #[setter]
+    fn set_evaluate(&mut self, on: bool) {
+        self.data.set_evaluation(on);
+        self.evaluate_flag = on;
+    }
+
+    /// The default desired positions of `step` [rad or m] (`None`: each call gives them).
+    #[getter]
+    fn get_q_d<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.q_d.as_ref().map(|q| vector_out(py, q))
+    }
+
+    /// Sets the default desired positions.
+    #[setter]
+    fn set_q_d(&mut self, q_d: Option<Vector<'_>>) -> PyResult<()> {
+        let q_d = q_d.map(|v| slice(&v).into_owned());
+        if let Some(q) = &q_d {
+            check_desired(q, self.model.dof())?;
+        }
+        self.q_d = q_d;
+        Ok(())
+    }
+
+    /// Number of joints m.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    /// `"planar"` or `"spatial"`.
+    #[getter]
+    fn space(&self) -> &'static str {
+        self.model.space().name()
+    }
+
+    /// The method's name.
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.model.method().name()
+    }
+
+    /// The explicit points' names, then `contact`.
+    #[getter]
+    fn points(&self) -> Vec<String> {
+        self.model
+            .points()
+            .iter()
+            .chain(std::iter::once(self.model.contact()))
+            .map(|p| p.name.clone())
+            .collect()
+    }
+
+    /// The obstacles' names.
+    #[getter]
+    fn obstacles(&self) -> Vec<String> {
+        self.names.obstacles.clone()
+    }
+
+    /// The joint damping `B_j` (m x m) [N m s/rad or N s/m].
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix_out(py, self.model.damping())
+    }
+
+    /// A new `Chain` of the controller's chain.
+    #[getter]
+    fn chain(&self) -> PyResult<Chain> {
+        let (base, tip, locked) = match &self.origin {
+            Origin::Arguments { chain, .. } => Python::attach(|py| {
+                let state = chain.bind(py);
+                Ok::<_, PyErr>((
+                    state.get_item(1)?.extract::<String>()?,
+                    state.get_item(2)?.extract::<String>()?,
+                    state.get_item(3)?.extract::<Vec<(String, f64)>>()?,
+                ))
+            })?,
+            Origin::Scenario { .. } => {
+                let c = self.model.chain();
+                (
+                    c.link_name(c.base()).to_owned(),
+                    c.link_name(c.tip()).to_owned(),
+                    Vec::new(),
+                )
+            }
+        };
+        Ok(Chain::from_chain(
+            self.robot.clone(),
+            base,
+            tip,
+            locked,
+            self.model.chain().clone(),
+        ))
+    }
+
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let f = py.import("multipoint")?.getattr("_unpickle_controller")?;
+        let origin = match &self.origin {
+            Origin::Scenario { text, path, method } => ("scenario", (text, path, method.clone()))
+                .into_pyobject(py)?
+                .into_any(),
+            Origin::Arguments { chain, kwargs } => ("arguments", (chain.bind(py), kwargs.bind(py)))
+                .into_pyobject(py)?
+                .into_any(),
+        };
+        let poses = PyList::empty(py);
+        for (i, name) in self.names.obstacles.iter().enumerate() {
+            let pose = self.current_pose(i);
+            let r = pose.rotation.to_rotation_matrix();
+            let rows: Vec<Vec<f64>> = (0..3)
+                .map(|i| (0..3).map(|j| r[(i, j)]).collect())
+                .collect();
+            poses.append((name, array3(&pose.translation.vector).to_vec(), rows))?;
+        }
+        let runtime = (self.q_d.clone(), self.data_evaluates(), poses);
+        Ok((f, (origin, runtime).into_pyobject(py)?))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Controller(method={:?}, space={:?}, dof={}, points={:?}, obstacles={:?})",
+            self.model.method().name(),
+            self.model.space().name(),
+            self.model.dof(),
+            self.points(),
+            self.names.obstacles
+        )
+    }
+}
+
+impl Controller {
+    /// `pose_base_obstacle` of obstacle `index` as the next tick uses it.
+    fn current_pose(&self, index: usize) -> Isometry3<f64> {
+        *self
+            .data
+            .distances()
+            .expect("a model with obstacles has distances")
+            .obstacle_pose(index)
+    }
+
+    fn data_evaluates(&self) -> bool {
+        self.evaluate_flag
+    }
+}
+
+/// Rebuilds a pickled `Controller`.
+#[pyfunction]
+pub fn _unpickle_controller(
+    origin: &Bound<'_, PyTuple>,
+    runtime: &Bound<'_, PyTuple>,
+) -> PyResult<Controller> {
+    guard(|| {
+        let kind: String = origin.get_item(0)?.extract()?;
+        let payload = origin.get_item(1)?;
+        let mut controller = match kind.as_str() {
+            "scenario" => {
+                let (text, path, method): (String, PathBuf, Option<String>) = payload.extract()?;
+                let scenario = Scenario::from_state(text, path)?;
+                Controller::of_scenario(&scenario, method.as_deref(), None)?
+            }
+            "arguments" => {
+                let (chain, kwargs): (Bound<'_, PyTuple>, Bound<'_, PyDict>) = payload.extract()?;
+                let chain = Chain::from_state(&chain)?;
+                let model = model_from_arguments(&chain, &kwargs)?;
+                let py = origin.py();
+                Controller::new(
+                    model,
+                    chain.source().clone(),
+                    None,
+                    Origin::Arguments {
+                        chain: chain.state(py)?.unbind(),
+                        kwargs: kwargs.clone().unbind(),
+                    },
+                )?
+            }
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "unknown controller origin '{other}'"
+                )));
+            }
+        };
+        let (q_d, evaluate, poses): Runtime = runtime.extract()?;
+        if let Some(q) = &q_d {
+            check_desired(q, controller.model.dof())?;
+        }
+        controller.q_d = q_d;
+        controller.data.set_evaluation(evaluate);
+        controller.evaluate_flag = evaluate;
+        for (name, position, rows) in poses {
+            let t = vector3(&position, "position")?;
+            let r =
+                Python::attach(|py| rotation_in(&rows.into_pyobject(py)?.into_any(), "rotation"))?;
+            let pose = Isometry3::from_parts(
+                Translation3::from(t),
+                UnitQuaternion::from_rotation_matrix(&r),
+            );
+            controller
+                .data
+                .set_obstacle_pose(&name, &pose)
+                .map_err(to_py)?;
+        }
+        Ok(controller)
+    })
+}
+
+/// What a `Controller.step` returns: the torques of eq. (32), the joint stiffness they
+/// came from, the points chosen near obstacles, and what the solve says of itself.
+/// Arrays are made on each access.
+#[pyclass(frozen, module = "multipoint")]
+#[derive(Debug)]
+pub struct Command {
+    tau: Vec<f64>,
+    joint_stiffness: DMatrix<f64>,
+    chosen: Vec<control::ChosenPoint>,
+    rank: usize,
+    realizable: bool,
+    bounded: bool,
+    evaluation: Option<Evaluation>,
+    names: Arc<Names>,
+}
+
+impl Command {
+    fn of(command: &control::Command, names: &Arc<Names>) -> Self {
+        Command {
+            tau: command.tau().as_slice().to_vec(),
+            joint_stiffness: command.joint_stiffness().clone(),
+            chosen: command.chosen_points().to_vec(),
+            rank: command.rank(),
+            realizable: command.realizable(),
+            bounded: command.bounded(),
+            evaluation: command.evaluation().cloned(),
+            names: names.clone(),
+        }
+    }
+}
+
+#[pymethods]
+impl Command {
+    /// `tau = -K_j (q - q_d) - B_j qdot (+ g(q))`, eq. (32) [N m or N], one per joint.
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector_out(py, &self.tau)
+    }
+
+    /// `K_j` (m x m) [N m/rad or N/m] of this tick's solve.
+    #[getter]
+    fn joint_stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix_out(py, &self.joint_stiffness)
+    }
+
+    /// The points chosen near obstacles, in obstacle order: dicts with `name`
+    /// (`near_<obstacle>`), `obstacle`, `link`, `offset` (in the link's frame) [m],
+    /// `distance` (signed: negative is penetration) [m], `normal` (unit, from the link
+    /// toward the obstacle, base frame) and `rotation` (the point frame, first axis along
+    /// the normal).
+    #[getter]
+    fn chosen_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for c in &self.chosen {
+            let d = PyDict::new(py);
+            d.set_item("name", &self.names.points[c.obstacle])?;
+            d.set_item("obstacle", &self.names.obstacles[c.obstacle])?;
+            d.set_item("link", &self.names.links[c.link.0])?;
+            d.set_item("offset", vector_out(py, c.offset.as_slice()))?;
+            d.set_item("distance", c.distance)?;
+            d.set_item("normal", vector_out(py, c.normal.as_slice()))?;
+            d.set_item("rotation", rotation_out(py, &c.rotation))?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// The rank of what the method inverts.
+    #[getter]
+    fn rank(&self) -> usize {
+        self.rank
+    }
+
+    /// Whether the target is met exactly in the method's model.
+    #[getter]
+    fn realizable(&self) -> bool {
+        self.realizable
+    }
+
+    /// Whether the closed chain restrains every point (false: a force at some point moves
+    /// it without bound).
+    #[getter]
+    fn bounded(&self) -> bool {
+        self.bounded
+    }
+
+    /// The closed-chain evaluation when the controller's `evaluate` is on: a dict with
+    /// `closed_chain_stiffness` (`K_theta`), `true_compliance` (`C_true`, `None` when
+    /// unbounded), `bounded`, `stable`, `free_arm_stable`, `compliance_error`; else `None`.
+    #[getter]
+    fn evaluation<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(e) = &self.evaluation else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item(
+            "closed_chain_stiffness",
+            matrix_out(py, &e.closed_chain_stiffness),
+        )?;
+        d.set_item(
+            "true_compliance",
+            e.true_compliance.as_ref().map(|c| matrix_out(py, c)),
+        )?;
+        d.set_item("bounded", e.bounded)?;
+        d.set_item("stable", e.stable)?;
+        d.set_item("free_arm_stable", e.free_arm_stable)?;
+        d.set_item("compliance_error", e.compliance_error)?;
+        Ok(Some(d))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Command(tau={:?}, rank={}, realizable={}, bounded={}, chosen_points={})",
+            self.tau,
+            self.rank,
+            self.realizable,
+            self.bounded,
+            self.chosen.len()
+        )
+    }
+}

@@ -1,0 +1,170 @@
+"""Bad input raises, with the Rust error's message (file, line, element or field); a panic
+becomes `multipoint.InternalError`; nothing a caller passes crashes the interpreter."""
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import multipoint as mp
+from conftest import ROBOTS
+
+SCEN = ROBOTS / "scenarios"
+
+
+@pytest.fixture(scope="module")
+def chain():
+    return mp.Robot.from_urdf(ROBOTS / "iiwa14.urdf").chain("iiwa_link_0", "iiwa_link_ee")
+
+
+def test_the_exception_classes():
+    assert issubclass(mp.Error, Exception) and issubclass(mp.InternalError, mp.Error)
+
+
+def test_urdf_errors_name_the_file_and_line(tmp_path):
+    with pytest.raises(mp.Error, match="cannot read URDF file .*missing.urdf"):
+        mp.Robot.from_urdf(tmp_path / "missing.urdf")
+    bad = tmp_path / "bad.urdf"
+    bad.write_text('<robot name="r">\n  <link name="a"/>\n  <link name="b"/>\n'
+                   '  <joint name="j" type="revolute"><parent link="a"/><child link="b"/>\n'
+                   '    <axis xyz="0 0 zero"/><limit effort="1" velocity="1"/></joint>\n</robot>\n')
+    with pytest.raises(mp.Error, match=r"bad\.urdf:5: joint 'j': <axis> xyz=\"0 0 zero\" is not 3 numbers"):
+        mp.Robot.from_urdf(bad)
+    with pytest.raises(mp.Error, match=r"^arm\.urdf:2: "):
+        mp.Robot.from_urdf_string('<robot name="r">\n<link/></robot>', source="arm.urdf")
+
+
+def test_chain_errors(chain):
+    robot = chain.robot
+    with pytest.raises(mp.Error, match="unknown link 'nowhere'"):
+        robot.chain("iiwa_link_0", "nowhere")
+    with pytest.raises(mp.Error, match="iiwa_link_ee"):
+        robot.chain("iiwa_link_ee", "iiwa_link_0")  # not an ancestor
+
+
+def test_vector_errors(chain):
+    z = np.zeros(7)
+    with pytest.raises(mp.Error, match=r"q: expected length 7, got 3"):
+        chain.jacobian(z[:3], "iiwa_link_ee")
+    with pytest.raises(mp.Error, match=r"q\[2\] is not finite"):
+        chain.fk([0, 0, np.nan, 0, 0, 0, 0])
+    with pytest.raises(mp.Error, match=r"v: expected size 7, got 6"):
+        chain.rnea(z, z[:6], z)
+    with pytest.raises(mp.Error, match="unknown link 'elbow'"):
+        chain.jacobian(z, "elbow")
+    with pytest.raises(ValueError, match="frame must be"):
+        chain.jacobian(z, "iiwa_link_4", frame="base")
+    with pytest.raises(ValueError, match="not a rotation"):
+        chain.jacobian(z, "iiwa_link_4", frame=2.0 * np.eye(3))
+    with pytest.raises(ValueError, match="could not convert"):
+        chain.fk("seven")
+    with pytest.raises(TypeError):
+        chain.crba(None)
+
+
+def test_scenario_errors_name_the_file_and_key(tmp_path):
+    with pytest.raises(mp.Error, match="nope.toml"):
+        mp.Scenario.load(tmp_path / "nope.toml")
+    text = (SCEN / "iiwa14_elbow.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    # Copied beside robots/ is not needed: the URDF path resolves against the given path.
+    where = SCEN / "bad.toml"
+    with pytest.raises(mp.Error, match=r"bad\.toml: \[\[point\]\] 'elbow' compliance"):
+        mp.Scenario.from_toml(text.replace("compliance = [0.0005]", "compliance = [0.0005, 0.001]"), where)
+    with pytest.raises(mp.Error, match=r"bad\.toml: TOML parse error at line 3"):
+        mp.Scenario.from_toml("[robot]\nurdf = '../iiwa14.urdf'\nbase = 7\n", where)
+    with pytest.raises(mp.Error, match=r"\[solver\] method"):
+        mp.Scenario.from_toml(text.replace('method = "paper"', 'method = "papr"'), where)
+    bad.write_text(text)  # its URDF path is now wrong: the error names the URDF
+    with pytest.raises(mp.Error, match="iiwa14.urdf"):
+        mp.Scenario.load(bad)
+    scenario = mp.Scenario.load(SCEN / "iiwa14_elbow.toml")
+    with pytest.raises(mp.Error, match='unknown method "nope"'):
+        scenario.solve("nope")
+
+
+def test_controller_argument_errors_name_the_argument(chain):
+    contact = {"compliance": [0.002, 0.002, 0.001, 0.1, 0.1, 0.1]}
+    with pytest.raises(KeyError, match="contact: unknown key 'complience'"):
+        mp.Controller(chain, "spatial", {"complience": [1.0] * 6})
+    with pytest.raises(KeyError, match="contact: 'compliance' is required"):
+        mp.Controller(chain, "spatial", {})
+    with pytest.raises(mp.Error, match=r"contact compliance: is 3 x 3, expected 6 x 6"):
+        mp.Controller(chain, "spatial", {"compliance": [1.0, 1.0, 1.0]})
+    with pytest.raises(mp.Error, match=r"point 'elbow' link"):
+        mp.Controller(chain, "spatial", contact, points=[{"name": "elbow", "link": "iiwa_link_44", "compliance": [1e-3], "rows": [0]}])
+    with pytest.raises(mp.Error, match=r"point 'elbow' compliance"):
+        mp.Controller(chain, "spatial", contact, points=[{"name": "elbow", "link": "iiwa_link_4", "compliance": [[1.0, 2.0], [2.0, 1.0]], "rows": [0, 1]}])
+    with pytest.raises(mp.Error, match="object compliance"):
+        mp.Controller(chain, "spatial", contact, object_compliance=[-1.0] * 6)
+    with pytest.raises(mp.Error, match="damping"):
+        mp.Controller(chain, "spatial", contact, damping=np.ones((3, 3)))
+    with pytest.raises(ValueError, match="space must be"):
+        mp.Controller(chain, "spherical", contact)
+    with pytest.raises(ValueError, match="obstacles need a policy"):
+        mp.Controller(chain, "spatial", contact, obstacles=[{"sphere": 0.1}])
+    with pytest.raises(ValueError, match="exactly one of box"):
+        mp.Controller(chain, "spatial", contact, obstacles=[{"sphere": 0.1, "box": [1, 1, 1]}], policy={"within": 0.1, "compliance": 1e-3, "rows": [0]})
+    with pytest.raises(mp.Error, match="obstacle policy within"):
+        mp.Controller(chain, "spatial", contact, obstacles=[{"sphere": 0.1}], policy={"within": -1.0, "compliance": 1e-3, "rows": [0]})
+    with pytest.raises(mp.Error, match="q_d has 3 entries, expected 7"):
+        mp.Controller(chain, "spatial", contact, q_d=[0.0, 0.0, 0.0])
+    ctl = mp.Controller(chain, "spatial", contact, obstacles=[{"name": "ball", "sphere": 0.1, "xyz": [1, 0, 0]}],
+                        policy={"within": 0.1, "compliance": 1e-3, "rows": [0]}, q_d=np.zeros(7))
+    with pytest.raises(mp.Error, match="no obstacle is named 'wall'"):
+        ctl.set_obstacle_pose("wall", [0, 0, 0])
+    with pytest.raises(mp.Error, match="ball.*translation"):
+        ctl.set_obstacle_pose("ball", [np.nan, 0, 0])
+    with pytest.raises(mp.Error, match=r"qdot has 2 entries, expected 7"):
+        ctl.step(np.zeros(7), np.zeros(2))
+
+
+def test_a_panic_becomes_an_internal_error_and_the_interpreter_goes_on(chain):
+    with pytest.raises(mp.InternalError, match=r"a bug, please report it\): a panic raised on purpose"):
+        mp._panic_for_test()
+    with pytest.raises(Exception):  # an Exception, so pools and `except Exception` see it
+        mp._panic_for_test()
+    assert chain.jacobian(np.zeros(7), "iiwa_link_ee").shape == (6, 7)
+
+
+HOSTILE = textwrap.dedent(r"""
+    import itertools, numpy as np, multipoint as mp
+    robots = {ROBOTS!r}
+    chain = mp.Robot.from_urdf(robots + "/iiwa14.urdf").chain("iiwa_link_0", "iiwa_link_ee")
+    scenario = mp.Scenario.load(robots + "/scenarios/iiwa14_obstacle.toml")
+    ctl = scenario.controller()
+    values = [None, 0, -1, 2**70, 1e308, -np.inf, np.nan, "", "x" * 10000, [], [[]], [1.0] * 7,
+              [np.nan] * 7, [1e300] * 7, np.zeros(0), np.zeros(7), np.zeros((7, 7)), np.full(7, 1e154),
+              np.arange(14.0)[::2], np.zeros(7, dtype=np.int8), np.zeros(7, dtype=complex), {{}}, object()]
+    calls = [
+        lambda a, b: chain.fk(a, b), lambda a, b: chain.jacobian(a, "iiwa_link_4", b),
+        lambda a, b: chain.jacobian(np.zeros(7), a, frame=b), lambda a, b: chain.rnea(a, b, a),
+        lambda a, b: chain.crba(a), lambda a, b: chain.aba(a, b, a, gravity=b),
+        lambda a, b: ctl.step(a, b), lambda a, b: ctl.step(a, np.zeros(7), b), lambda a, b: ctl.apply(a, b),
+        lambda a, b: ctl.joint_stiffness(a), lambda a, b: ctl.set_obstacle_pose("post", a, b),
+        lambda a, b: scenario.solve(a), lambda a, b: scenario.controller(a, b),
+        lambda a, b: mp.Robot.from_urdf_string(a), lambda a, b: chain.robot.chain(a, b),
+        lambda a, b: mp.Controller(chain, "spatial", a, points=b),
+        lambda a, b: mp.Controller(chain, "spatial", {{"compliance": a}}, damping=b),
+    ]
+    raised = returned = 0
+    for call, a, b in itertools.product(calls, values, values):
+        try:
+            call(a, b)
+            returned += 1
+        except Exception:
+            raised += 1
+    print(raised, returned)
+""")
+
+
+def test_hostile_arguments_never_crash_the_interpreter():
+    # In a child process: a crash (abort, segfault) shows as its exit status, not as the
+    # end of this test run. Every call must return or raise an Exception.
+    out = subprocess.run([sys.executable, "-c", HOSTILE.format(ROBOTS=str(ROBOTS))],
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-3000:]
+    raised, returned = map(int, out.stdout.split())
+    assert raised > 0 and returned > 0 and raised + returned == 17 * 23 * 23
