@@ -651,6 +651,38 @@ impl Controller {
         })
     }
 
+    /// Measurement helper of `crates/python/bench/overhead.py`: the mean time \[s\] of
+    /// `n` ticks (`control::step`) run in Rust with no Python in between, cycling over the
+    /// rows of `qs` and `qdots` (states x m) toward `q_d`. What a Python `step` costs
+    /// beyond this is overhead.
+    fn _native_step_time(
+        &mut self,
+        qs: numpy::PyReadonlyArray2<'_, f64>,
+        qdots: numpy::PyReadonlyArray2<'_, f64>,
+        q_d: Vector<'_>,
+        n: usize,
+    ) -> PyResult<f64> {
+        guard(|| {
+            let rows = |a: &numpy::PyReadonlyArray2<'_, f64>| -> Vec<Vec<f64>> {
+                a.as_array().outer_iter().map(|r| r.to_vec()).collect()
+            };
+            let (qs, qdots, q_d) = (rows(&qs), rows(&qdots), slice(&q_d).into_owned());
+            if qs.is_empty() || qs.len() != qdots.len() {
+                return Err(PyValueError::new_err(
+                    "qs and qdots need the same number of rows, at least one",
+                ));
+            }
+            let start = std::time::Instant::now();
+            for i in 0..n {
+                let k = i % qs.len();
+                let command = control::step(&self.model, &mut self.data, &qs[k], &qdots[k], &q_d)
+                    .map_err(to_py)?;
+                std::hint::black_box(command);
+            }
+            Ok(start.elapsed().as_secs_f64() / n.max(1) as f64)
+        })
+    }
+
     /// Forgets the selection history: the next tick chooses points without hysteresis.
     fn reset_selection(&mut self) {
         self.data.reset_selection();

@@ -535,6 +535,41 @@ impl Chain {
         })
     }
 
+    /// Measurement helper of `crates/python/bench/overhead.py`: the mean time \[s\] of
+    /// `n` calls of the work `jacobian` does (forward kinematics, then the Jacobian into
+    /// the chain's scratch), run in Rust with no Python in between, cycling over the rows
+    /// of `qs` (configurations x m). What a Python call costs beyond this is overhead.
+    fn _native_jacobian_time(
+        &mut self,
+        qs: numpy::PyReadonlyArray2<'_, f64>,
+        link: &str,
+        point: [f64; 3],
+        n: usize,
+    ) -> PyResult<f64> {
+        guard(|| {
+            let rows: Vec<Vec<f64>> = qs.as_array().outer_iter().map(|r| r.to_vec()).collect();
+            if rows.is_empty() {
+                return Err(pyo3::exceptions::PyValueError::new_err("qs has no rows"));
+            }
+            let point = LinkPoint::new(self.link_id(link)?, Vector3::from(point));
+            let start = std::time::Instant::now();
+            for i in 0..n {
+                let poses =
+                    fk(&self.chain, &mut self.kinematics, &rows[i % rows.len()]).map_err(to_py)?;
+                jacobian_into(
+                    &self.chain,
+                    poses,
+                    &point,
+                    Frame::LocalWorldAligned,
+                    &mut self.jacobian,
+                )
+                .map_err(to_py)?;
+                std::hint::black_box(&self.jacobian);
+            }
+            Ok(start.elapsed().as_secs_f64() / n.max(1) as f64)
+        })
+    }
+
     fn __reduce__<'py>(
         &self,
         py: Python<'py>,
