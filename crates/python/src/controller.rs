@@ -18,8 +18,8 @@ use multipoint::kinematics::TaskSpace;
 use multipoint::solver::{Evaluation, Method, Options};
 
 use crate::convert::{
-    Vector, array3, matrix_out, method_in, rotation_in, rotation_out, rpy, slice, space_in,
-    square_in, vector_in, vector_out, vector3,
+    Floats, array3, matrix_out, method_in, rotation_in, rotation_out, rpy, space_in, square_in,
+    vector_in, vector_out, vector3,
 };
 use crate::error::{guard, to_py};
 use crate::robot::{Chain, Source};
@@ -450,9 +450,9 @@ impl Controller {
 }
 
 /// The desired positions of a tick: the argument, else the controller's own.
-fn desired<'a>(arg: &'a Option<Vector<'_>>, own: &'a Option<Vec<f64>>) -> PyResult<Cow<'a, [f64]>> {
+fn desired<'a>(arg: &'a Option<Floats>, own: &'a Option<Vec<f64>>) -> PyResult<Cow<'a, [f64]>> {
     match (arg, own) {
-        (Some(v), _) => Ok(slice(v)),
+        (Some(v), _) => Ok(Cow::Borrowed(v)),
         (None, Some(q)) => Ok(Cow::Borrowed(q)),
         (None, None) => Err(PyValueError::new_err(
             "q_d is needed: this controller was built without desired positions",
@@ -500,7 +500,7 @@ impl Controller {
         method: Option<&str>,
         damping: Option<&Bound<'py, PyAny>>,
         gravity: Option<&Bound<'py, PyAny>>,
-        q_d: Option<Vector<'py>>,
+        q_d: Option<Floats>,
         rank_tolerance: Option<f64>,
         null_space_stiffness: Option<f64>,
     ) -> PyResult<Self> {
@@ -530,7 +530,7 @@ impl Controller {
                 kwargs.set_item("null_space_stiffness", k)?;
             }
             let model = model_from_arguments(&chain, &kwargs)?;
-            let q_d = q_d.as_ref().map(|v| slice(v).into_owned());
+            let q_d = q_d.map(|v| v.0);
             Controller::new(
                 model,
                 chain.source().clone(),
@@ -560,22 +560,11 @@ impl Controller {
     /// the last tick), the virtual arms, `K_j` by the method, and
     /// `tau = -K_j (q - q_d) - B_j qdot (+ g(q))`, eq. (32). Returns the `Command`.
     #[pyo3(signature = (q, qdot, q_d = None))]
-    fn step<'py>(
-        &mut self,
-        q: Vector<'py>,
-        qdot: Vector<'py>,
-        q_d: Option<Vector<'py>>,
-    ) -> PyResult<Command> {
+    fn step(&mut self, q: Floats, qdot: Floats, q_d: Option<Floats>) -> PyResult<Command> {
         guard(|| {
             let desired = desired(&q_d, &self.q_d)?;
-            let command = control::step(
-                &self.model,
-                &mut self.data,
-                &slice(&q),
-                &slice(&qdot),
-                &desired,
-            )
-            .map_err(to_py)?;
+            let command =
+                control::step(&self.model, &mut self.data, &q, &qdot, &desired).map_err(to_py)?;
             Ok(Command::of(command, &self.names))
         })
     }
@@ -587,20 +576,14 @@ impl Controller {
     fn apply<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vector<'py>,
-        qdot: Vector<'py>,
-        q_d: Option<Vector<'py>>,
+        q: Floats,
+        qdot: Floats,
+        q_d: Option<Floats>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard(|| {
             let desired = desired(&q_d, &self.q_d)?;
-            let command = control::apply(
-                &self.model,
-                &mut self.data,
-                &slice(&q),
-                &slice(&qdot),
-                &desired,
-            )
-            .map_err(to_py)?;
+            let command =
+                control::apply(&self.model, &mut self.data, &q, &qdot, &desired).map_err(to_py)?;
             Ok(vector_out(py, command.tau().as_slice()))
         })
     }
@@ -609,11 +592,10 @@ impl Controller {
     fn joint_stiffness<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vector<'py>,
+        q: Floats,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| {
-            let k =
-                control::joint_stiffness(&self.model, &mut self.data, &slice(&q)).map_err(to_py)?;
+            let k = control::joint_stiffness(&self.model, &mut self.data, &q).map_err(to_py)?;
             Ok(matrix_out(py, k))
         })
     }
@@ -659,14 +641,14 @@ impl Controller {
         &mut self,
         qs: numpy::PyReadonlyArray2<'_, f64>,
         qdots: numpy::PyReadonlyArray2<'_, f64>,
-        q_d: Vector<'_>,
+        q_d: Floats,
         n: usize,
     ) -> PyResult<f64> {
         guard(|| {
             let rows = |a: &numpy::PyReadonlyArray2<'_, f64>| -> Vec<Vec<f64>> {
                 a.as_array().outer_iter().map(|r| r.to_vec()).collect()
             };
-            let (qs, qdots, q_d) = (rows(&qs), rows(&qdots), slice(&q_d).into_owned());
+            let (qs, qdots, q_d) = (rows(&qs), rows(&qdots), q_d.0);
             if qs.is_empty() || qs.len() != qdots.len() {
                 return Err(PyValueError::new_err(
                     "qs and qdots need the same number of rows, at least one",
@@ -710,8 +692,8 @@ impl Controller {
 
     /// Sets the default desired positions.
     #[setter]
-    fn set_q_d(&mut self, q_d: Option<Vector<'_>>) -> PyResult<()> {
-        let q_d = q_d.map(|v| slice(&v).into_owned());
+    fn set_q_d(&mut self, q_d: Option<Floats>) -> PyResult<()> {
+        let q_d = q_d.map(|v| v.0);
         if let Some(q) = &q_d {
             check_desired(q, self.model.dof())?;
         }

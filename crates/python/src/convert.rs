@@ -5,9 +5,10 @@
 use std::borrow::Cow;
 
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
-use numpy::ndarray::{Array2, Array3, ArrayView2, ShapeBuilder};
+use numpy::ndarray::{Array2, Array3, ArrayView2};
 use numpy::{
-    AllowTypeChange, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLikeDyn, ToPyArray,
+    AllowTypeChange, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLikeDyn, PyArrayMethods,
+    ToPyArray,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -27,6 +28,34 @@ pub type Vector<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
 /// anything further is not a rotation. An accepted matrix is replaced by the nearest
 /// rotation.
 pub const ROTATION_TOLERANCE: f64 = 1e-5;
+
+/// A 1-D float argument (joint vectors): a contiguous `float64` numpy array is copied
+/// straight from its buffer (the per-call path of a control loop: no `numpy.asarray`, no
+/// borrow bookkeeping, since nothing of it is kept); anything else goes through
+/// `numpy.asarray` (lists, tuples, integer or strided arrays).
+#[derive(Debug, Clone)]
+pub struct Floats(pub Vec<f64>);
+
+impl std::ops::Deref for Floats {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.0
+    }
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for Floats {
+    type Error = PyErr;
+
+    fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if let Ok(array) = ob.cast::<PyArray1<f64>>()
+            && let Ok(v) = array.to_vec()
+        {
+            return Ok(Floats(v));
+        }
+        let v: Vector<'py> = ob.extract()?;
+        Ok(Floats(slice(&v).into_owned()))
+    }
+}
 
 /// The entries of a 1-D input, borrowed when contiguous.
 pub fn slice<'a>(v: &'a Vector<'_>) -> Cow<'a, [f64]> {
@@ -53,16 +82,39 @@ pub fn vector_out<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> 
 }
 
 /// A new C-order `float64` array of an `nrows x ncols` matrix stored column-major in
-/// `data` (nalgebra's layout).
+/// `data` (nalgebra's layout): transposed into row order, then copied into the array.
 pub fn columns_out<'py>(
     py: Python<'py>,
     nrows: usize,
     ncols: usize,
     data: &[f64],
 ) -> Bound<'py, PyArray2<f64>> {
-    let view = ArrayView2::from_shape((nrows, ncols).f(), data)
-        .expect("a matrix's storage has nrows * ncols entries");
-    view.as_standard_layout().to_pyarray(py)
+    columns_out_with(py, nrows, ncols, data, &mut Vec::new())
+}
+
+/// [`columns_out`] transposing in the caller's `scratch` (a hot path keeps one).
+pub fn columns_out_with<'py>(
+    py: Python<'py>,
+    nrows: usize,
+    ncols: usize,
+    data: &[f64],
+    scratch: &mut Vec<f64>,
+) -> Bound<'py, PyArray2<f64>> {
+    assert_eq!(
+        data.len(),
+        nrows * ncols,
+        "a matrix's storage has nrows * ncols entries"
+    );
+    scratch.clear();
+    scratch.resize(data.len(), 0.0);
+    for (j, column) in data.chunks_exact(nrows.max(1)).enumerate() {
+        for (i, x) in column.iter().enumerate() {
+            scratch[i * ncols + j] = *x;
+        }
+    }
+    ArrayView2::from_shape((nrows, ncols), scratch.as_slice())
+        .expect("nrows * ncols entries")
+        .to_pyarray(py)
 }
 
 /// A new C-order `float64` array of `m`.

@@ -8,12 +8,12 @@ use std::sync::Arc;
 use nalgebra::{Matrix6xX, Vector3};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PyString, PyTuple};
 
 use multipoint::dynamics;
 use multipoint::kinematics::{self, Frame, LinkPoint, LoadOptions, fk, jacobian_into};
 
-use crate::convert::{Vector, columns_out, frame_in, matrix_out, slice, vector_out};
+use crate::convert::{Floats, columns_out, columns_out_with, frame_in, matrix_out, vector_out};
 use crate::error::{guard, to_py};
 
 /// Gravity of the dynamics calls unless one is given \[m/s^2, base frame\]: the CLI's
@@ -286,6 +286,11 @@ pub struct Chain {
     dynamics_model: dynamics::Model,
     dynamics: dynamics::Data,
     jacobian: Matrix6xX<f64>,
+    /// Row-major copies of results on their way to numpy.
+    scratch: Vec<f64>,
+    /// Link name (a Python `str`) → link index, made on first use: a dict lookup uses the
+    /// string's cached hash, where `&str` would encode it to UTF-8 on every call.
+    link_index: Option<Py<PyDict>>,
 }
 
 impl Chain {
@@ -320,6 +325,8 @@ impl Chain {
             kinematics: kinematics::Data::new(&chain),
             dynamics: dynamics::Data::new(&dynamics_model),
             jacobian: Matrix6xX::zeros(chain.nq()),
+            scratch: Vec::with_capacity(6 * chain.nq()),
+            link_index: None,
             dynamics_model,
             robot,
             base,
@@ -356,6 +363,23 @@ impl Chain {
 
     fn link_id(&self, link: &str) -> PyResult<kinematics::LinkId> {
         self.chain.link_id(link).map_err(to_py)
+    }
+
+    /// [`Chain::link_id`] of a Python string, through the cached name → index dict.
+    fn link_id_of(&mut self, link: &Bound<'_, PyString>) -> PyResult<kinematics::LinkId> {
+        let py = link.py();
+        if self.link_index.is_none() {
+            let index = PyDict::new(py);
+            for l in link_ids(&self.chain) {
+                index.set_item(self.chain.link_name(l), l.0)?;
+            }
+            self.link_index = Some(index.unbind());
+        }
+        let index = self.link_index.as_ref().expect("made above").bind(py);
+        match index.get_item(link)? {
+            Some(i) => Ok(kinematics::LinkId(i.extract()?)),
+            None => self.link_id(&link.to_cow()?),
+        }
     }
 }
 
@@ -417,12 +441,12 @@ impl Chain {
     fn fk<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vector<'py>,
+        q: Floats,
         link: Option<&str>,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             let id = link.map(|l| self.link_id(l)).transpose()?;
-            let poses = fk(&self.chain, &mut self.kinematics, &slice(&q)).map_err(to_py)?;
+            let poses = fk(&self.chain, &mut self.kinematics, &q).map_err(to_py)?;
             let pose = |l| {
                 let h = poses.link(l).to_homogeneous();
                 columns_out(py, 4, 4, h.as_slice())
@@ -448,8 +472,8 @@ impl Chain {
     fn jacobian<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vector<'py>,
-        link: &str,
+        q: Floats,
+        link: &Bound<'py, PyString>,
         point: [f64; 3],
         frame: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -458,14 +482,15 @@ impl Chain {
                 None => Frame::LocalWorldAligned,
                 Some(f) => frame_in(f)?,
             };
-            let point = LinkPoint::new(self.link_id(link)?, Vector3::from(point));
-            let poses = fk(&self.chain, &mut self.kinematics, &slice(&q)).map_err(to_py)?;
+            let point = LinkPoint::new(self.link_id_of(link)?, Vector3::from(point));
+            let poses = fk(&self.chain, &mut self.kinematics, &q).map_err(to_py)?;
             jacobian_into(&self.chain, poses, &point, frame, &mut self.jacobian).map_err(to_py)?;
-            Ok(columns_out(
+            Ok(columns_out_with(
                 py,
                 6,
                 self.chain.nq(),
                 self.jacobian.as_slice(),
+                &mut self.scratch,
             ))
         })
     }
@@ -477,18 +502,18 @@ impl Chain {
     fn rnea<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vector<'py>,
-        v: Vector<'py>,
-        a: Vector<'py>,
+        q: Floats,
+        v: Floats,
+        a: Floats,
         gravity: [f64; 3],
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard(|| {
             let tau = dynamics::rnea(
                 &self.dynamics_model,
                 &mut self.dynamics,
-                &slice(&q),
-                &slice(&v),
-                &slice(&a),
+                &q,
+                &v,
+                &a,
                 &Vector3::from(gravity),
             )
             .map_err(to_py)?;
@@ -498,14 +523,9 @@ impl Chain {
 
     /// The joint-space mass matrix at `q` (m x m, symmetric, composite rigid body
     /// algorithm) [kg m^2, kg m, kg].
-    fn crba<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: Vector<'py>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn crba<'py>(&mut self, py: Python<'py>, q: Floats) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| {
-            let m = dynamics::crba(&self.dynamics_model, &mut self.dynamics, &slice(&q))
-                .map_err(to_py)?;
+            let m = dynamics::crba(&self.dynamics_model, &mut self.dynamics, &q).map_err(to_py)?;
             Ok(matrix_out(py, m))
         })
     }
@@ -516,18 +536,18 @@ impl Chain {
     fn aba<'py>(
         &mut self,
         py: Python<'py>,
-        q: Vector<'py>,
-        v: Vector<'py>,
-        tau: Vector<'py>,
+        q: Floats,
+        v: Floats,
+        tau: Floats,
         gravity: [f64; 3],
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard(|| {
             let a = dynamics::aba(
                 &self.dynamics_model,
                 &mut self.dynamics,
-                &slice(&q),
-                &slice(&v),
-                &slice(&tau),
+                &q,
+                &v,
+                &tau,
                 &Vector3::from(gravity),
             )
             .map_err(to_py)?;
