@@ -5,8 +5,8 @@ iiwa_link_ee is the whole robot) and its scenarios, after the same setup for eve
     jacobian       chain.jacobian(q, "iiwa_link_ee")
     pin_jacobian   pin.computeFrameJacobian(model, data, q, frame, LOCAL_WORLD_ALIGNED)
     crba           chain.crba(q)             pin_crba   pin.crba(model, data, q)
-    step_elbow     Controller.step(q, qdot) on iiwa14_elbow (contact and elbow point)
-    step_obstacle  Controller.step(q, qdot) on iiwa14_obstacle (the point chosen near a post)
+    step_elbow     Controller.step(q, qdot).tau on iiwa14_elbow (contact and elbow point)
+    step_obstacle  Controller.step(q, qdot).tau on iiwa14_obstacle (the point chosen near a post)
     loop           the same Python loop with no call
 """
 
@@ -48,9 +48,9 @@ elif what == "pin_crba":
         pin.crba(model, data, q)
 elif what == "step_elbow":
     for _ in range(n):
-        elbow.step(q, qdot)
+        elbow.step(q, qdot).tau
 elif what == "step_obstacle":
     for _ in range(n):
-        obstacle.step(q, qdot)
+        obstacle.step(q, qdot).tau
 else:
     raise SystemExit(f"unknown {what!r}: one of {', '.join(WHATS)}")
