@@ -7,7 +7,9 @@ iiwa_link_ee is the whole robot) and its scenarios, after the same setup for eve
     crba           chain.crba(q)             pin_crba   pin.crba(model, data, q)
     step_elbow     Controller.step(q, qdot).tau on iiwa14_elbow (contact and elbow point)
     step_obstacle  Controller.step(q, qdot).tau on iiwa14_obstacle (the point chosen near a post)
-    loop           the same Python loop with no call
+    native_jacobian, native_step_elbow, native_step_obstacle
+                   the same work N times in Rust, no Python in between (the bindings'
+                   `_native_jacobian_time`, `_native_step_time`)
 """
 
 import sys
@@ -30,11 +32,9 @@ elbow = mp.Scenario.load(REPO / "robots/scenarios/iiwa14_elbow.toml").controller
 obstacle = mp.Scenario.load(REPO / "robots/scenarios/iiwa14_obstacle.toml").controller()
 q = np.array([0.0, 0.6, 0.0, -1.3, 0.0, 0.9, 0.0]) + 0.01  # near the scenarios' q
 qdot = np.full(7, 0.05)
-WHATS = ["loop", "jacobian", "pin_jacobian", "crba", "pin_crba", "step_elbow", "step_obstacle"]
-if what == "loop":
-    for _ in range(n):
-        pass
-elif what == "jacobian":
+WHATS = ["jacobian", "pin_jacobian", "crba", "pin_crba", "step_elbow", "step_obstacle",
+         "native_jacobian", "native_step_elbow", "native_step_obstacle"]
+if what == "jacobian":
     for _ in range(n):
         chain.jacobian(q, "iiwa_link_ee")
 elif what == "pin_jacobian":
@@ -52,5 +52,11 @@ elif what == "step_elbow":
 elif what == "step_obstacle":
     for _ in range(n):
         obstacle.step(q, qdot).tau
+elif what == "native_jacobian":
+    chain._native_jacobian_time(q[None, :], "iiwa_link_ee", (0.0, 0.0, 0.0), n)
+elif what == "native_step_elbow":
+    elbow._native_step_time(q[None, :], qdot[None, :], elbow.q_d, n)
+elif what == "native_step_obstacle":
+    obstacle._native_step_time(q[None, :], qdot[None, :], obstacle.q_d, n)
 else:
     raise SystemExit(f"unknown {what!r}: one of {', '.join(WHATS)}")

@@ -1,34 +1,37 @@
 #!/usr/bin/env bash
-# Instructions per call from Python, counted by callgrind (repeatable whatever else the
-# machine runs, unlike seconds): each loop of bench/calls.py at 2N calls minus the same at
-# N calls, divided by N (setup and import cancel; PYTHONHASHSEED=0 keeps them equal), and
-# the instructions inside the native work alone (the inclusive count of the Rust or C++
-# function that does it, the same difference over N). Overhead = per call - native.
+# Instructions per call, counted by callgrind (repeatable whatever else the machine runs,
+# unlike seconds), from the moment the interpreter hands a call to the extension until it
+# returns: the inclusive count of PyO3's trampoline (ours) or boost.python's
+# function::call (Pinocchio's), over a loop of 2N calls of bench/calls.py minus the same
+# loop of N calls (setup cancels), divided by N. Native: the same difference for the work
+# alone (our bindings' Rust-side timing loops; Pinocchio's computeFrameJacobian itself).
+# Overhead = per call - native. The interpreter's own part of a call (attribute lookup,
+# vectorcall) is outside both counts, and alike for the two extensions.
 #
 #   crates/python/bench/instructions.sh [PYTHON] [N]    # PYTHON: a venv's python with multipoint and pin
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 python="${1:-python3}"
-n="${2:-5000}"
+n="${2:-2000}"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-total() { callgrind_annotate "$1" 2>/dev/null | awk '/PROGRAM TOTALS/ && !done {gsub(",","",$1); print $1; done=1}'; }
-inclusive() { callgrind_annotate --inclusive=yes "$1" 2>/dev/null | grep -E "$2" | awk '{gsub(",","",$1); s+=$1} END {print s+0}'; }
 export PYTHONHASHSEED=0
-run() { valgrind --tool=callgrind --callgrind-out-file="$out/$1-$2" "$python" "$here/calls.py" "$1" "$2" >/dev/null 2>&1; }
-printf "| what | instructions per call from Python | native | overhead |\n|---|---|---|---|\n"
-for what in loop jacobian pin_jacobian crba pin_crba step_elbow step_obstacle; do
-    run "$what" "$n"
-    run "$what" "$(( 2 * n ))"
-    per=$(( ($(total "$out/$what-$(( 2 * n ))") - $(total "$out/$what-$n")) / n ))
-    case "$what" in
-        jacobian) pattern='\?\?\?:kinematics::fk::fk |\?\?\?:kinematics::jacobian::jacobian_into ' ;;
-        pin_jacobian) pattern='\?\?\?:void pinocchio::computeFrameJacobian<' ;;
-        crba) pattern='\?\?\?:dynamics::crba::crba ' ;;
-        pin_crba) pattern='\?\?\?:.*pinocchio::crba<' ;;
-        step_*) pattern='\?\?\?:control::step::step ' ;;
-        *) pattern='^$' ;;
-    esac
-    native=$(( ($(inclusive "$out/$what-$(( 2 * n ))" "$pattern") - $(inclusive "$out/$what-$n" "$pattern")) / n ))
-    printf "| %s | %d | %d | %d |\n" "$what" "$per" "$native" "$(( per - native ))"
+# Inclusive instructions of the functions matching $2 in the run of calls.py $1 with $3 calls.
+count() {
+    valgrind --tool=callgrind --callgrind-out-file="$out/run" "$python" "$here/calls.py" "$1" "$3" >/dev/null 2>&1
+    callgrind_annotate --inclusive=yes "$out/run" 2>/dev/null | grep -E "$2" | awk '{gsub(",","",$1); s+=$1} END {print s+0}'
+}
+per_call() { echo $(( ($(count "$1" "$2" $(( 2 * n ))) - $(count "$1" "$2" "$n")) / n )); }
+pyo3='\?\?\?:pyo3::impl_::trampoline::trampoline '
+boost='\?\?\?:boost::python::objects::function::call\('
+printf "| %s | %s | %s | %s | %s |\n|---|---|---|---|---|\n" "call (iiwa14)" "instructions per call" "native" "overhead" "overhead / Pinocchio's"
+pin_total=$(per_call pin_jacobian "$boost")
+pin_native=$(per_call pin_jacobian '\?\?\?:void pinocchio::computeFrameJacobian<')
+pin_over=$(( pin_total - pin_native ))
+printf "| pin.computeFrameJacobian | %d | %d | %d | 1 |\n" "$pin_total" "$pin_native" "$pin_over"
+for what in jacobian step_elbow step_obstacle; do
+    total=$(per_call "$what" "$pyo3")
+    native=$(per_call "native_$what" "$pyo3")
+    over=$(( total - native ))
+    printf "| %s | %d | %d | %d | %s |\n" "$what" "$total" "$native" "$over" "$(awk "BEGIN {printf \"%.2f\", $over / $pin_over}")"
 done

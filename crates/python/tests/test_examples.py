@@ -27,7 +27,7 @@ def test_paper(tmp_path):
 
 def test_sweep_on_a_process_pool(tmp_path):
     out = run("sweep.py", "--n", 4, "--workers", 2, "--out", tmp_path / "sweep.png", cwd=tmp_path)
-    assert "16 configurations" in out.replace(" of 16", " 16") or "of 16 configurations" in out
+    assert "of 16 configurations realizable" in out
     assert png(tmp_path / "sweep.png")
 
 
