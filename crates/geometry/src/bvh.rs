@@ -26,16 +26,26 @@
 //! its radius ([`crate::closest`], closed forms). A cylinder's distance equals its
 //! axis segment's minus the radius whenever the segment's closest point is inside the
 //! segment (the capsule's witness then lies on the cylinder's side); when it is an end
-//! point the triangle may face the flat cap (closed form if the triangle lies wholly
-//! beyond the cap's plane with its lowest corner over the disc) or the rim:
-//! alternating projections between the triangle and the solid cylinder, stopped when
-//! the pair's distance (an upper bound) and the separating-axis gap along the pair's
-//! direction (a lower bound) agree to [`RIM_TOLERANCE`]. parry's f32 GJK is not used
-//! for cylinders: it was seen 3e-4 to 5e-4 m off against triangles and boxes.
+//! point (cap or rim nearest), and for boxes and hulls, the exact distance is the
+//! crate's f64 GJK ([`crate::gjk`]) between the part and the triangle, stopped early
+//! once its lower bound reaches the best distance found.
+//!
+//! Penetration (a part within [`crate::TOUCH`] of the surface): for a surface (open
+//! or non-convex mesh), the deepest of the per-triangle signed distances (EPA against
+//! each triangle the part reaches, [`MeshBvh::deepest`]); for a closed convex mesh (a
+//! solid) the caller runs EPA against the solid. Whether a part is inside a solid is
+//! read from the angle-weighted pseudo-normal at the nearest surface point
+//! (Bærentzen and Aanæs, *Signed distance computation using the angle weighted
+//! pseudonormal*, 2005: exact for a closed, consistently oriented surface).
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use std::collections::HashMap;
+
+use nalgebra::{Matrix3, SymmetricEigen, UnitQuaternion, Vector3};
 
 use crate::closest::{self, Triangle};
+use crate::gjk::{self, Support};
+
+type V = Vector3<f64>;
 
 /// Triangles per leaf at most.
 const LEAF: usize = 4;
@@ -43,16 +53,6 @@ const LEAF: usize = 4;
 /// Depth of the walk's stack: median splits halve the triangle count per level, so no
 /// mesh that fits in memory gets near it.
 const STACK: usize = 64;
-
-/// Cylinder rims by alternating projections: stop when the certified gap between the
-/// upper and lower bounds is below this \[m\] (far under the f32 mesh resolution; the
-/// upper bound reported converges faster than the gap, typically to 1e-11 m by then).
-const RIM_TOLERANCE: f64 = 1.0e-7;
-
-/// Rounds of alternating projections at most (a rim nearly tangent to a triangle's
-/// plane converges slowest; the one seen took 70 rounds to [`RIM_TOLERANCE`], its
-/// upper bound already 4e-9 m from the limit after 40).
-const RIM_ROUNDS: usize = 100;
 
 /// Candidate-list margin: this many times the last motion per call \[-\], so a list
 /// serves several calls.
@@ -68,13 +68,17 @@ const MAX_MARGIN: f64 = 0.02;
 /// Below this length \[m\] a direction is not normalised (its bound is skipped).
 const TINY: f64 = 1.0e-12;
 
+/// A barycentric weight under this \[-\] puts a surface point on the triangle's edge or
+/// corner (which pseudo-normal decides inside from outside).
+const FEATURE: f64 = 1.0e-9;
+
 #[derive(Debug, Clone, Copy)]
 struct Node {
     /// Oriented box: centre, rows = its unit axes (principal axes of the corners),
     /// half extents along them.
-    centre: Vector3<f64>,
+    centre: V,
     axes: Matrix3<f64>,
-    half: Vector3<f64>,
+    half: V,
     /// Leaf: first triangle; internal: the second child (the first is the next node).
     index: u32,
     /// Triangles of a leaf; 0 for an internal node.
@@ -85,7 +89,16 @@ struct Node {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct MeshTriangle {
     pub tri: Triangle,
-    centre: Vector3<f64>,
+    centre: V,
+}
+
+/// The outward pseudo-normals of a closed mesh's triangle: its face, its edges (ab, bc,
+/// ca: the sum of the two faces' normals) and its corners (angle-weighted sums).
+#[derive(Debug, Clone, Copy)]
+struct PseudoNormals {
+    face: V,
+    edges: [V; 3],
+    corners: [V; 3],
 }
 
 /// The hierarchy of one mesh obstacle, triangles stored in leaf order.
@@ -93,6 +106,8 @@ pub(crate) struct MeshTriangle {
 pub(crate) struct MeshBvh {
     nodes: Vec<Node>,
     triangles: Vec<MeshTriangle>,
+    /// For a closed, outward-oriented mesh: per triangle (leaf order), for inside tests.
+    normals: Option<Vec<PseudoNormals>>,
     /// Unique per build (clones share it: same triangles), so a [`Track`] filled
     /// against another mesh is never trusted.
     id: u64,
@@ -101,27 +116,41 @@ pub(crate) struct MeshBvh {
 /// Source of [`MeshBvh::id`].
 static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
-/// How a core's distance relates to its part's.
+/// How a part's core relates to the part, for the walk.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum CoreKind {
-    /// A sphere: centre plus radius (exact).
+    /// A sphere: centre plus radius (closed form).
     Ball,
-    /// A capsule: segment plus radius (exact).
+    /// A capsule: segment plus radius (closed form).
     Capsule,
-    /// A cylinder: axis segment plus radius, with flat caps at the segment's ends.
+    /// A cylinder: axis segment plus radius on its side (closed form), GJK at its ends.
     Cylinder,
+    /// A box or hull: GJK.
+    Polytope,
 }
 
-/// A round part placed in the mesh frame.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Query {
-    /// Core segment start \[m\].
-    pub p: Vector3<f64>,
-    /// Core segment end \[m\] (equal to `p` for a ball).
-    pub q: Vector3<f64>,
-    /// Radius \[m\].
+/// Where a part is, in the mesh frame, as far as its motion between calls goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Placement {
+    /// Core segment ends \[m\] (a ball's centre twice; a polytope's frame origin twice).
+    pub p: V,
+    pub q: V,
+    /// The part frame's orientation.
+    pub rotation: UnitQuaternion<f64>,
+    /// Radius of a round part, largest distance from the frame origin for a polytope
+    /// \[m\].
     pub radius: f64,
     pub kind: CoreKind,
+}
+
+/// A part placed in the mesh frame.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Query<'a> {
+    /// Its core (a cylinder is its own core, radius 0; a polytope too).
+    pub core: Support<'a>,
+    /// Rounding radius \[m\] (sphere, capsule; the cylinder's for its side closed form).
+    pub radius: f64,
+    pub place: Placement,
 }
 
 /// The nearest triangle found: distances of the part (not of its core), points and
@@ -130,40 +159,54 @@ pub(crate) struct Query {
 pub(crate) struct Hit {
     /// Signed distance \[m\] (values under the caller's touch tolerance are not depths).
     pub dist: f64,
-    pub on_part: Vector3<f64>,
-    pub on_mesh: Vector3<f64>,
+    pub on_part: V,
+    pub on_mesh: V,
     /// Unit, from the part toward the mesh.
-    pub normal: Vector3<f64>,
+    pub normal: V,
     /// Index of the triangle in [`MeshBvh`] order.
     pub triangle: u32,
 }
 
 /// Query data derived once per walk.
-struct Prepared {
-    p: Vector3<f64>,
-    q: Vector3<f64>,
-    d: Vector3<f64>,
+struct Prepared<'a> {
+    core: Support<'a>,
+    p: V,
+    q: V,
+    d: V,
     radius: f64,
     kind: CoreKind,
     /// Unit axis (z if the core is a point), centre, half length.
-    axis: Vector3<f64>,
-    centre: Vector3<f64>,
+    axis: V,
+    centre: V,
     half: f64,
 }
 
-impl Prepared {
-    fn new(query: &Query) -> Prepared {
-        let d = query.q - query.p;
+impl<'a> Prepared<'a> {
+    fn new(query: &Query<'a>) -> Prepared<'a> {
+        let (p, q) = (query.place.p, query.place.q);
+        let d = q - p;
         let len = d.norm();
-        let axis = if len > TINY { d / len } else { Vector3::z() };
+        let axis = if len > TINY { d / len } else { V::z() };
+        let centre = match query.core {
+            Support::Box { centre, .. } => centre,
+            Support::Hull {
+                rotation,
+                translation,
+                vertices,
+            } => {
+                translation + rotation * (vertices.iter().sum::<V>() / vertices.len().max(1) as f64)
+            }
+            _ => 0.5 * (p + q),
+        };
         Prepared {
-            p: query.p,
-            q: query.q,
+            core: query.core,
+            p,
+            q,
             d,
             radius: query.radius,
-            kind: query.kind,
+            kind: query.place.kind,
             axis,
-            centre: 0.5 * (query.p + query.q),
+            centre,
             half: 0.5 * len,
         }
     }
@@ -172,32 +215,34 @@ impl Prepared {
         self.kind == CoreKind::Ball
     }
 
-    /// Unit direction from the part's point nearest `x` to `x`, or `None` if `x` is
-    /// inside the part (a cylinder) or on its core (a capsule).
-    fn direction_to(&self, x: &Vector3<f64>) -> Option<Vector3<f64>> {
-        let u = if self.kind == CoreKind::Cylinder {
-            // Nearest point of the solid cylinder: axial coordinate clamped to the
-            // caps, radial distance clamped to the radius.
-            let rel = x - self.centre;
-            let z = self.axis.dot(&rel);
-            let radial = rel - self.axis * z;
-            let rho = radial.norm();
-            let out_z = z - z.clamp(-self.half, self.half);
-            let out_r = (rho - self.radius).max(0.0);
-            if out_r <= 0.0 {
-                self.axis * out_z
-            } else {
-                radial * (out_r / rho) + self.axis * out_z
+    /// Unit direction from the part's point nearest `x` (its centre for a polytope) to
+    /// `x`, or `None` if `x` is inside the part (a cylinder) or on its core.
+    fn direction_to(&self, x: &V) -> Option<V> {
+        let u = match self.kind {
+            CoreKind::Cylinder => {
+                // Nearest point of the solid cylinder: axial coordinate clamped to the
+                // caps, radial distance clamped to the radius.
+                let rel = x - self.centre;
+                let z = self.axis.dot(&rel);
+                let radial = rel - self.axis * z;
+                let rho = radial.norm();
+                let out_z = z - z.clamp(-self.half, self.half);
+                let out_r = (rho - self.radius).max(0.0);
+                if out_r <= 0.0 {
+                    self.axis * out_z
+                } else {
+                    radial * (out_r / rho) + self.axis * out_z
+                }
             }
-        } else {
-            x - (self.p + self.d * closest::segment_parameter(&self.p, &self.d, x))
+            CoreKind::Polytope => x - self.centre,
+            _ => x - (self.p + self.d * closest::segment_parameter(&self.p, &self.d, x)),
         };
         let len = u.norm();
         (len > TINY).then(|| u / len)
     }
 
     /// Support value of the part along unit `u`: max over the part of `u·x`.
-    fn support(&self, u: &Vector3<f64>) -> f64 {
+    fn support(&self, u: &V) -> f64 {
         match self.kind {
             CoreKind::Cylinder => {
                 let ua = u.dot(&self.axis);
@@ -205,6 +250,7 @@ impl Prepared {
                     + self.half * ua.abs()
                     + self.radius * (1.0 - ua * ua).max(0.0).sqrt()
             }
+            CoreKind::Polytope => u.dot(&self.core.support(u)),
             _ => u.dot(&self.p).max(u.dot(&self.q)) + self.radius,
         }
     }
@@ -214,7 +260,7 @@ impl Prepared {
         if self.is_point() {
             // Exact distance to the oriented box.
             let local = node.axes * (self.p - node.centre);
-            let out = (local.abs() - node.half).sup(&Vector3::zeros());
+            let out = (local.abs() - node.half).sup(&V::zeros());
             return out.norm() - self.radius;
         }
         match self.direction_to(&node.centre) {
@@ -238,7 +284,7 @@ impl Prepared {
     }
 
     /// A round part's hit from its core's closest points `s` (core) and `x` (mesh).
-    fn round_hit(&self, s: &Vector3<f64>, x: &Vector3<f64>, triangle: u32) -> Hit {
+    fn round_hit(&self, s: &V, x: &V, triangle: u32) -> Hit {
         let v = x - s;
         let len = v.norm();
         // A core on the triangle: no direction (the caller re-solves the penetration).
@@ -252,86 +298,25 @@ impl Prepared {
         }
     }
 
-    /// Nearest point of the solid cylinder to `x` (`x` itself if inside).
-    fn closest_on_cylinder(&self, x: &Vector3<f64>) -> Vector3<f64> {
-        let rel = x - self.centre;
-        let z = self.axis.dot(&rel);
-        let radial = rel - self.axis * z;
-        let rho = radial.norm();
-        let radial = if rho > self.radius {
-            radial * (self.radius / rho)
-        } else {
-            radial
-        };
-        self.centre + self.axis * z.clamp(-self.half, self.half) + radial
-    }
-
-    /// Cylinder–triangle distance by alternating projections from the triangle point
-    /// `x`: each round projects onto the cylinder, then back onto the triangle. Every
-    /// round gives an upper bound (the distance of the current pair) and a lower bound
-    /// (the separating-axis gap along the pair's direction); they meet at the answer.
-    /// Returns the pair when the bounds agree to [`RIM_TOLERANCE`] or after
-    /// [`RIM_ROUNDS`] rounds (the upper bound, a true distance between points of the
-    /// two sets), `None` once the lower bound reaches `best`.
-    fn alternate(
-        &self,
-        t: &MeshTriangle,
-        mut x: Vector3<f64>,
-        index: u32,
-        best: f64,
-    ) -> Option<Hit> {
-        let mut pair = None;
-        for _ in 0..RIM_ROUNDS {
-            let y = self.closest_on_cylinder(&x);
-            let v = x - y;
-            let upper = v.norm();
-            if upper <= TINY {
-                // Touching: the caller re-solves it as a penetration.
-                return Some(Hit {
-                    dist: 0.0,
-                    on_part: y,
-                    on_mesh: x,
-                    normal: self.axis,
-                    triangle: index,
-                });
-            }
-            let u = v / upper;
-            let lowest = u.dot(&t.tri.a).min(u.dot(&t.tri.b)).min(u.dot(&t.tri.c));
-            let lower = lowest - self.support(&u);
-            if lower >= best {
-                return None;
-            }
-            pair = Some(Hit {
-                dist: upper,
-                on_part: y,
-                on_mesh: x,
-                normal: u,
-                triangle: index,
-            });
-            if upper - lower <= RIM_TOLERANCE {
-                break;
-            }
-            x = closest::closest_point_triangle(&y, &t.tri);
+    /// The core that GJK sees (a cylinder is its own core: no radius to subtract).
+    fn gjk_radius(&self) -> f64 {
+        match self.kind {
+            CoreKind::Ball | CoreKind::Capsule => self.radius,
+            CoreKind::Cylinder | CoreKind::Polytope => 0.0,
         }
-        pair
     }
 
-    /// A cylinder whose axis is nearest the triangle at the end `e` (`sign` +1 at `q`,
-    /// -1 at `p`): the closed form when the triangle lies wholly beyond that cap's plane
-    /// with its lowest corner over the disc, else `None`.
-    fn cap_face(&self, e: &Vector3<f64>, sign: f64, t: &MeshTriangle, index: u32) -> Option<Hit> {
-        let out = self.axis * sign;
-        let heights = [&t.tri.a, &t.tri.b, &t.tri.c].map(|v| (out.dot(&(v - e)), *v));
-        let (h, v) = heights
-            .into_iter()
-            .min_by(|x, y| x.0.total_cmp(&y.0))
-            .expect("three corners");
-        let foot = v - out * h;
-        (h > 0.0 && (foot - e).norm() <= self.radius).then_some(Hit {
-            dist: h,
-            on_part: foot,
-            on_mesh: v,
-            normal: out,
+    /// The part's signed distance to triangle `t` by GJK/EPA, or `None` if GJK proves
+    /// it is not under `best` \[m\].
+    fn gjk_hit(&self, t: &MeshTriangle, index: u32, best: f64) -> Option<Hit> {
+        let r = self.gjk_radius();
+        let tri = Support::Triangle(t.tri.a, t.tri.b, t.tri.c);
+        let s = gjk::signed_distance_below(&self.core, &tri, best + r)?;
+        Some(Hit {
+            dist: s.dist - r,
+            on_part: s.on_a + s.normal * r,
+            on_mesh: s.on_b,
+            normal: s.normal,
             triangle: index,
         })
     }
@@ -339,8 +324,10 @@ impl Prepared {
 
 impl MeshBvh {
     /// The hierarchy of `triangles` (vertex indices into `vertices`, all in range:
-    /// the mesh was cleaned) by median splits along the longest axis of the centroids.
-    pub(crate) fn new(vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> MeshBvh {
+    /// the mesh was cleaned) by median splits along the longest axis of the centroids;
+    /// with `closed`, the pseudo-normals for inside tests (the triangles must then form
+    /// a closed surface turned outward, see `mesh::topology`).
+    pub(crate) fn new(vertices: &[V], triangles: &[[u32; 3]], closed: bool) -> MeshBvh {
         let tris: Vec<MeshTriangle> = triangles
             .iter()
             .map(|t| {
@@ -353,30 +340,60 @@ impl MeshBvh {
             .collect();
         let mut order: Vec<u32> = (0..tris.len() as u32).collect();
         let mut nodes = Vec::with_capacity(2 * tris.len() / LEAF + 2);
-        let depth = build(&mut nodes, &tris, &mut order, 0);
-        assert!(depth < STACK, "median splits keep the depth logarithmic");
+        if !tris.is_empty() {
+            let depth = build(&mut nodes, &tris, &mut order, 0);
+            assert!(depth < STACK, "median splits keep the depth logarithmic");
+        }
+        let normals = closed.then(|| {
+            let all = pseudo_normals(vertices, triangles);
+            order.iter().map(|&i| all[i as usize]).collect()
+        });
         let triangles = order.iter().map(|&i| tris[i as usize]).collect();
         let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         MeshBvh {
             nodes,
             triangles,
+            normals,
             id,
         }
     }
 
+    /// Whether the part of `hit` lies outside the closed surface (its nearest point's
+    /// pseudo-normal faces it); `None` for a mesh without pseudo-normals.
+    pub(crate) fn outside(&self, hit: &Hit) -> Option<bool> {
+        let normals = self.normals.as_ref()?;
+        let n = &normals[hit.triangle as usize];
+        let t = &self.triangles[hit.triangle as usize].tri;
+        let w = barycentric(&hit.on_mesh, t);
+        let small = w.map(|x| x < FEATURE);
+        let pseudo = match small {
+            [false, false, false] => n.face,
+            [false, false, true] => n.edges[0],
+            [true, false, false] => n.edges[1],
+            [false, true, false] => n.edges[2],
+            [false, true, true] => n.corners[0],
+            [true, false, true] => n.corners[1],
+            [true, true, false] => n.corners[2],
+            [true, true, true] => n.face,
+        };
+        // `normal` points from the part to the mesh: outside when it opposes the
+        // surface's outward pseudo-normal.
+        Some(hit.normal.dot(&pseudo) < 0.0)
+    }
+
     /// The triangle nearest the part of `query` if nearer than `bound` \[m\] (closed
-    /// forms for balls, capsules and cylinder sides and caps, alternating projections
-    /// for cylinder rims), using and updating what `track` kept from the previous call
-    /// for the same part (see [`Track`]; the answer does not depend on it).
-    pub(crate) fn nearest(&self, query: &Query, bound: f64, track: &mut Track) -> Option<Hit> {
+    /// forms for balls, capsules and cylinder sides, GJK otherwise), using and updating
+    /// what `track` kept from the previous call for the same part (see [`Track`]; the
+    /// answer does not depend on it).
+    pub(crate) fn nearest(&self, query: &Query<'_>, bound: f64, track: &mut Track) -> Option<Hit> {
         if self.nodes.is_empty() {
             return None;
         }
         let prep = Prepared::new(query);
-        let step = track.last.map(|last| motion(&last, query));
-        track.last = Some(*query);
+        let step = track.last.map(|last| motion(&last, &query.place));
+        track.last = Some(query.place);
         if let Some(cache) = track.cache.as_ref().filter(|c| c.mesh == self.id) {
-            let moved = motion(&cache.query, query);
+            let moved = motion(&cache.place, &query.place);
             if moved < cache.margin {
                 // Every triangle off the list was at least `d0 + margin` away when the
                 // list was made, so it is at least `floor` away now.
@@ -419,7 +436,7 @@ impl MeshBvh {
                 if d0.is_finite() && !overflow {
                     track.cache = Some(Cache {
                         mesh: self.id,
-                        query: *query,
+                        place: query.place,
                         d0,
                         margin,
                     });
@@ -434,12 +451,50 @@ impl MeshBvh {
         hit
     }
 
+    /// The deepest per-triangle signed distance among the triangles within `touch` \[m\]
+    /// of the part (EPA on each triangle it overlaps): a part crossing a surface.
+    pub(crate) fn deepest(&self, query: &Query<'_>, touch: f64) -> Option<Hit> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let prep = Prepared::new(query);
+        let mut best: Option<Hit> = None;
+        let mut stack = [0u32; STACK];
+        let mut len = 1;
+        while len > 0 {
+            len -= 1;
+            let n = &self.nodes[stack[len] as usize];
+            if prep.node_bound(n) > touch {
+                continue;
+            }
+            if n.count > 0 {
+                for i in n.index..n.index + n.count {
+                    let t = &self.triangles[i as usize];
+                    if !prep.is_point() && prep.triangle_bound(t) > touch {
+                        continue;
+                    }
+                    if let Some(h) = prep.gjk_hit(t, i, touch)
+                        && best.is_none_or(|b| h.dist < b.dist)
+                    {
+                        best = Some(h);
+                    }
+                }
+            } else {
+                let id = stack[len] as usize;
+                stack[len] = (id + 1) as u32;
+                stack[len + 1] = n.index;
+                len += 2;
+            }
+        }
+        best
+    }
+
     /// Exact distance of triangle `i` if its lower bound is under `best` (or `exact_only`):
     /// updates `best` and `hit` when nearer. Returns the lower bound used (the exact
     /// distance for a ball).
     fn consider(
         &self,
-        prep: &Prepared,
+        prep: &Prepared<'_>,
         i: u32,
         best: &mut f64,
         hit: &mut Option<Hit>,
@@ -467,13 +522,12 @@ impl MeshBvh {
     }
 
     /// The depth-first walk: the nearest triangle under `bound`, trying `seed` first.
-    /// With `collect = (margin, list)`, nodes are pruned only `margin` \[m\] beyond the
-    /// best so far and every triangle reached whose lower bound is under that goes
-    /// into the list with its bound (a superset of those within `margin` of the
-    /// answer).
+    /// With `collect`, nodes are pruned only `margin` \[m\] beyond the best so far and
+    /// every triangle reached whose lower bound is under that goes into the list with
+    /// its bound (a superset of those within `margin` of the answer).
     fn walk(
         &self,
-        prep: &Prepared,
+        prep: &Prepared<'_>,
         bound: f64,
         seed: Option<u32>,
         mut collect: Option<&mut List<'_>>,
@@ -543,19 +597,78 @@ impl MeshBvh {
     }
 }
 
+/// Barycentric weights of `x` (a point on the triangle) \[-\].
+fn barycentric(x: &V, t: &Triangle) -> [f64; 3] {
+    let (v0, v1, v2) = (t.b - t.a, t.c - t.a, x - t.a);
+    let (d00, d01, d11) = (v0.dot(&v0), v0.dot(&v1), v1.dot(&v1));
+    let (d20, d21) = (v2.dot(&v0), v2.dot(&v1));
+    let denom = d00 * d11 - d01 * d01;
+    let v = (d11 * d20 - d01 * d21) / denom;
+    let w = (d00 * d21 - d01 * d20) / denom;
+    [1.0 - v - w, v, w]
+}
+
+/// Pseudo-normals of every triangle of a closed, outward mesh (input order).
+fn pseudo_normals(vertices: &[V], triangles: &[[u32; 3]]) -> Vec<PseudoNormals> {
+    let face: Vec<V> = triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            (b - a).cross(&(c - a)).normalize()
+        })
+        .collect();
+    let mut corner = vec![V::zeros(); vertices.len()];
+    let mut by_edge: HashMap<(u32, u32), usize> = HashMap::with_capacity(3 * triangles.len());
+    for (f, t) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (i, j, l) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let (a, b, c) = (
+                vertices[i as usize],
+                vertices[j as usize],
+                vertices[l as usize],
+            );
+            let angle = (b - a).angle(&(c - a));
+            corner[i as usize] += face[f] * angle;
+            by_edge.insert((i, j), f);
+        }
+    }
+    triangles
+        .iter()
+        .enumerate()
+        .map(|(f, t)| {
+            let edge = |k: usize| {
+                let other = by_edge
+                    .get(&(t[(k + 1) % 3], t[k]))
+                    .map_or(face[f], |&g| face[g]);
+                face[f] + other
+            };
+            PseudoNormals {
+                face: face[f],
+                edges: [edge(0), edge(1), edge(2)],
+                corners: t.map(|i| corner[i as usize]),
+            }
+        })
+        .collect()
+}
+
 /// Bound on how far any point of the part moved between two placements \[m\] (a
 /// Hausdorff distance bound): the core's end points' motion, plus for a cylinder the
 /// rim's turn with its axis (a ball and a capsule are their core's Minkowski sum with
-/// a fixed ball).
-fn motion(a: &Query, b: &Query) -> f64 {
-    let ends = (a.p - b.p).norm().max((a.q - b.q).norm());
+/// a fixed ball); for a polytope, its frame's translation plus its turn times its
+/// reach (`|R1 x - R2 x| <= 2 sin(angle / 2) |x|`).
+fn motion(a: &Placement, b: &Placement) -> f64 {
     if a.kind != b.kind || a.radius != b.radius {
         return f64::INFINITY;
     }
+    let ends = (a.p - b.p).norm().max((a.q - b.q).norm());
     match a.kind {
         CoreKind::Cylinder => {
-            let axis = |q: &Query| (q.q - q.p).try_normalize(TINY).unwrap_or_else(Vector3::z);
+            let axis = |q: &Placement| (q.q - q.p).try_normalize(TINY).unwrap_or_else(V::z);
             ends + a.radius * (axis(a) - axis(b)).norm()
+        }
+        CoreKind::Polytope => {
+            let angle = a.rotation.angle_to(&b.rotation);
+            ends + 2.0 * (0.5 * angle).sin() * a.radius
         }
         _ => ends,
     }
@@ -571,15 +684,21 @@ fn motion(a: &Query, b: &Query) -> f64 {
 /// walk runs again. Temporal coherence in a control loop; correct for any motion.
 /// Placements are in the mesh's frame, so the motion includes the obstacle's.
 ///
+/// For a solid (closed convex mesh) it also keeps which side of the surface the part
+/// was on, with a certified lower bound of its distance to the surface then: while the
+/// part has moved less than that, it cannot have crossed.
+///
 /// The list's storage is allocated once ([`Track::new`]) and never grows: a walk that
 /// would need a longer list keeps no list (the next call walks again).
 #[derive(Debug, Clone)]
 pub(crate) struct Track {
     seed: u32,
-    last: Option<Query>,
+    last: Option<Placement>,
     cache: Option<Cache>,
     /// The candidate list of `cache`: (triangle, lower bound then), sorted by bound.
     candidates: Vec<(u32, f64)>,
+    /// Solid meshes: (placement, lower bound of |signed distance| then, inside).
+    pub(crate) side: Option<(Placement, f64, bool)>,
 }
 
 /// Longest candidate list kept \[-\] (16 bytes each, so 16 KiB per part and mesh
@@ -594,7 +713,15 @@ impl Track {
             last: None,
             cache: None,
             candidates: Vec::with_capacity(capacity),
+            side: None,
         }
+    }
+
+    /// The side of a solid the part is known to be on at `place` (`Some(inside)`), if
+    /// it has not moved enough since it was last certified to have crossed.
+    pub(crate) fn known_side(&self, place: &Placement) -> Option<bool> {
+        let (then, lower, inside) = self.side?;
+        (motion(&then, place) < lower).then_some(inside)
     }
 }
 
@@ -616,55 +743,51 @@ impl List<'_> {
     }
 }
 
-/// A candidate list's validity: made at placement `query` (where the part's distance was
-/// `d0`), holding the triangles whose lower bounds were under `d0 + margin`. A triangle's
-/// distance now is at least its bound minus the motion since.
+/// A candidate list's validity: made at placement `place` (where the part's distance
+/// was `d0`), holding the triangles whose lower bounds were under `d0 + margin`. A
+/// triangle's distance now is at least its bound minus the motion since.
 #[derive(Debug, Clone)]
 struct Cache {
     /// [`MeshBvh::id`] of the mesh the list indexes.
     mesh: u64,
-    query: Query,
+    place: Placement,
     d0: f64,
     margin: f64,
 }
 
 /// The part's exact distance to one triangle if it may be under `best` \[m\] (`None`:
 /// it is not).
-fn exact(prep: &Prepared, t: &MeshTriangle, index: u32, best: f64) -> Option<Hit> {
-    if prep.is_point() {
-        let x = closest::closest_point_triangle(&prep.p, &t.tri);
-        return Some(prep.round_hit(&prep.p, &x, index));
+fn exact(prep: &Prepared<'_>, t: &MeshTriangle, index: u32, best: f64) -> Option<Hit> {
+    match prep.kind {
+        CoreKind::Ball => {
+            let x = closest::closest_point_triangle(&prep.p, &t.tri);
+            Some(prep.round_hit(&prep.p, &x, index))
+        }
+        CoreKind::Polytope => prep.gjk_hit(t, index, best),
+        CoreKind::Capsule | CoreKind::Cylinder => {
+            let (s, on_core, on_mesh) = closest::closest_segment_triangle(&prep.p, &prep.d, &t.tri);
+            let round = prep.round_hit(&on_core, &on_mesh, index);
+            if prep.kind == CoreKind::Capsule || (s > 0.0 && s < 1.0) {
+                // Capsule, or cylinder side (a distance under the touch tolerance is
+                // re-solved by the caller as a penetration).
+                return Some(round);
+            }
+            // A cylinder nearest at an end of its axis: the capsule's distance is a
+            // lower bound of the cylinder's (the capsule's rounded end reaches past the
+            // flat cap).
+            if round.dist >= best {
+                return None;
+            }
+            prep.gjk_hit(t, index, best)
+        }
     }
-    let (s, on_core, on_mesh) = closest::closest_segment_triangle(&prep.p, &prep.d, &t.tri);
-    let round = prep.round_hit(&on_core, &on_mesh, index);
-    if prep.kind == CoreKind::Capsule || (s > 0.0 && s < 1.0) {
-        // Capsule, or cylinder side (a distance under the touch tolerance is re-solved
-        // by the caller as a penetration).
-        return Some(round);
-    }
-    // A cylinder nearest at an end of its axis: the capsule's distance is a lower
-    // bound of the cylinder's (the capsule's rounded end reaches past the flat cap,
-    // so it may overlap a triangle the cylinder does not).
-    if round.dist >= best {
-        return None;
-    }
-    let (end, sign) = if s >= 1.0 {
-        (prep.q, 1.0)
-    } else {
-        (prep.p, -1.0)
-    };
-    if let Some(hit) = prep.cap_face(&end, sign, t, index) {
-        return Some(hit);
-    }
-    prep.alternate(t, on_mesh, index, best)
 }
-
 /// Builds the subtree of `order` (indices into `tris`) at `nodes.len()`; returns its
 /// depth.
 fn build(nodes: &mut Vec<Node>, tris: &[MeshTriangle], order: &mut [u32], first: u32) -> usize {
     let id = nodes.len();
-    let mut cmin = Vector3::repeat(f64::INFINITY);
-    let mut cmax = Vector3::repeat(f64::NEG_INFINITY);
+    let mut cmin = V::repeat(f64::INFINITY);
+    let mut cmax = V::repeat(f64::NEG_INFINITY);
     for &i in order.iter() {
         let t = &tris[i as usize];
         cmin = cmin.inf(&t.centre);
@@ -677,11 +800,11 @@ fn build(nodes: &mut Vec<Node>, tris: &[MeshTriangle], order: &mut [u32], first:
             [t.a, t.b, t.c]
         })
     };
-    let mean = corners().sum::<Vector3<f64>>() / (3.0 * order.len() as f64);
+    let mean = corners().sum::<V>() / (3.0 * order.len() as f64);
     let covariance: Matrix3<f64> = corners().map(|v| (v - mean) * (v - mean).transpose()).sum();
     let axes = SymmetricEigen::new(covariance).eigenvectors.transpose();
-    let mut lo = Vector3::repeat(f64::INFINITY);
-    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    let mut lo = V::repeat(f64::INFINITY);
+    let mut hi = V::repeat(f64::NEG_INFINITY);
     for v in corners() {
         let local = axes * (v - mean);
         lo = lo.inf(&local);

@@ -1,56 +1,47 @@
-//! Signed distances, witness points and normals between every link and every obstacle.
+//! Signed distances, witness points and normals between every link and every obstacle,
+//! in f64.
 //!
 //! Per (link part, obstacle) pair, with parts convex (see [`crate::shape`]):
-//! - convex obstacle: one `parry3d::query::contact` with a far prediction
-//!   ([`FAR`]): GJK for the separated case, EPA for the penetrating one;
-//! - mesh obstacle, round part (sphere, capsule, cylinder): a walk of the crate's own
-//!   f64 hierarchy of the mesh (`bvh.rs`) with closed-form distances from the part's
-//!   core point or segment (`closest.rs`), alternating projections for a cylinder
-//!   whose rim is nearest a triangle. The walk starts from the triangle that was nearest at the
-//!   previous call with the same [`Distances`] (temporal coherence: only a tighter
-//!   start, the answer does not depend on it);
-//! - mesh obstacle, other part (box, hull): a best-first walk of parry's BVH of the
-//!   mesh with a `contact` per reached triangle;
-//! - either mesh walk, when the shapes touch or overlap (gap under [`TOUCH`]): parry's
-//!   composite `contact` with prediction [`TOUCH`] gives the deepest per-triangle
-//!   penetration.
+//! - convex obstacle: closed forms where they are exact (a sphere's centre against a
+//!   box; spheres and capsules against spheres and capsules: point and segment
+//!   distances), else the crate's f64 GJK, and EPA when the cores overlap
+//!   ([`crate::gjk`]). A sphere or capsule is its core (point, segment) plus a radius:
+//!   `sd = sd(cores) - r1 - r2`;
+//! - mesh obstacle: a walk of the crate's own f64 hierarchy of the mesh (`bvh.rs`)
+//!   with closed-form or GJK distances per triangle. The walk starts from the triangle
+//!   that was nearest at the previous call with the same [`Distances`] (temporal
+//!   coherence: only a tighter start, the answer does not depend on it).
 //!
-//! Both are defined for every pair this crate builds (support map against support map or
-//! against a triangle mesh), so no query returns `Unsupported`. The link's distance is
-//! the smallest over its parts.
+//! A closed convex mesh (every edge shared by two triangles, consistently oriented,
+//! one piece, convex at every edge) is a **solid**: a part inside it, or crossing its
+//! surface, gets minus its penetration depth, the shortest translation that separates
+//! it from the solid (EPA against the mesh's vertices, the same as for a primitive of
+//! that shape). Any other mesh is a **surface**: a part crossing it gets the deepest of
+//! its per-triangle depths, and a part wholly inside a closed non-convex mesh its
+//! positive distance to the surface (the scene warns about such meshes).
 //!
-//! A mesh obstacle is a surface: a link part wholly inside a closed mesh, touching no
-//! triangle, is reported at its (positive) distance to the surface. Penetration depth
-//! against a mesh is the deepest of the per-triangle depths (exact for shallow
-//! penetration of one face).
-//!
-//! Allocation: none per call in the separated case once the candidate lists kept in
-//! [`Distances`] have reached their working size (GJK and the BVH walks use stack
-//! storage); parry's EPA allocates when a pair penetrates.
+//! The link's distance is the smallest over its parts. Allocation: none per call once
+//! [`Distances::new`] has sized everything (GJK, EPA and the walks use stack storage).
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use parry3d::bounding_volume::Aabb;
-use parry3d::math::{Pose, Real, Vector};
-use parry3d::partitioning::{BvhLeafCost, BvhNode};
-use parry3d::query;
-use parry3d::shape::{Shape, TriMesh};
 
 use kinematics::{LinkId, Poses};
 
-use crate::bvh::{CoreKind, LIST_CAPACITY, MeshBvh, Query, Track};
-use crate::convert;
+use crate::bvh::{Hit, LIST_CAPACITY, MeshBvh, Placement, Query, Track};
+use crate::closest;
 use crate::error::{Error, Result};
-use crate::obstacle::ObstacleEntry;
+use crate::gjk::{self, Support};
+use crate::obstacle::{MeshObstacle, ObstacleGeometry};
 use crate::scene::Scene;
-use crate::shape::{Core, Part};
+use crate::shape::Convex;
 
-/// Prediction distance of the convex queries \[m\]: larger than any scene (robots and
-/// obstacles a few metres across), so every pair gets its witness points.
-pub const FAR: f32 = 1.0e3;
+type V = Vector3<f64>;
 
-/// Gap under which a mesh pair counts as touching \[m\]: below it a triangle may be
-/// crossed, and the deepest penetration needs every overlapping triangle, not the first.
-pub const TOUCH: f32 = 1.0e-5;
+/// Distance under which a part counts as touching a mesh \[m\]: below it the walk's
+/// per-triangle distances (unsigned where a core meets a triangle) are re-solved as
+/// signed ones (EPA). Above f64 round-off at metre scale, far below the crate's
+/// 1e-6 m precision; both sides of it give the same distance (continuous).
+pub const TOUCH: f64 = 1.0e-9;
 
 /// The distance between one link and one obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -108,7 +99,10 @@ impl Distances {
         for link in &scene.links {
             for _ in &link.parts {
                 for o in &scene.obstacles {
-                    let capacity = if o.bvh.is_some() { LIST_CAPACITY } else { 0 };
+                    let capacity = match o.geometry {
+                        ObstacleGeometry::Mesh(_) => LIST_CAPACITY,
+                        ObstacleGeometry::Convex(_) => 0,
+                    };
                     tracks.push(Track::new(capacity));
                 }
             }
@@ -227,232 +221,225 @@ impl Distances {
     }
 }
 
-/// Witness of one shape pair, in world (base) coordinates, parry f32.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Witness {
-    pub dist: Real,
-    pub point1: Vector,
-    pub point2: Vector,
-    /// From shape 1 toward shape 2.
-    pub normal: Vector,
-}
-
-/// Witness of one part and obstacle in the base frame, f64.
+/// Witness of one part and obstacle in the obstacle frame.
 #[derive(Debug, Clone, Copy)]
 struct Closest {
     dist: f64,
     /// On the part.
-    point1: Point3<f64>,
+    point1: V,
     /// On the obstacle.
-    point2: Point3<f64>,
+    point2: V,
     /// From the part toward the obstacle.
-    normal: Vector3<f64>,
+    normal: V,
 }
 
-impl From<Witness> for Closest {
-    fn from(w: Witness) -> Closest {
+impl Closest {
+    /// From the cores' signed distance and the radii around them.
+    fn from_cores(s: &gjk::Signed, r1: f64, r2: f64) -> Closest {
         Closest {
-            dist: convert::length_from_f32(w.dist),
-            point1: convert::point_from_glam(w.point1),
-            point2: convert::point_from_glam(w.point2),
-            normal: convert::vector_from_glam(w.normal),
+            dist: s.dist - r1 - r2,
+            point1: s.on_a + s.normal * r1,
+            point2: s.on_b - s.normal * r2,
+            normal: s.normal,
+        }
+    }
+
+    fn from_hit(h: Hit) -> Closest {
+        Closest {
+            dist: h.dist,
+            point1: h.on_part,
+            point2: h.on_mesh,
+            normal: h.normal,
         }
     }
 }
 
-fn from_contact(c: query::Contact) -> Witness {
-    Witness {
-        dist: c.dist,
-        point1: c.point1,
-        point2: c.point2,
-        normal: c.normal1,
-    }
-}
-
-/// Signed distance, witness points and normal between two shapes placed at `pos1`,
-/// `pos2`. At least one must be convex (a support map); the other may be a triangle mesh.
-/// `None` only if parry finds nothing, which the pairs this crate builds never give.
-#[cfg(test)]
-pub(crate) fn closest(pos1: &Pose, g1: &dyn Shape, pos2: &Pose, g2: &dyn Shape) -> Option<Witness> {
-    closest_below(pos1, g1, pos2, g2, FAR)
-}
-
-/// [`closest`], allowed to return `None` for a mesh pair farther apart than `bound` \[m\]
-/// (so a link's later parts skip the mesh walk when an earlier part is nearer).
-fn closest_below(
-    pos1: &Pose,
-    g1: &dyn Shape,
-    pos2: &Pose,
-    g2: &dyn Shape,
-    bound: Real,
-) -> Option<Witness> {
-    if let Some(mesh) = g2.as_shape::<TriMesh>() {
-        return closest_convex_mesh(pos1, g1, pos2, mesh, bound);
-    }
-    if let Some(mesh) = g1.as_shape::<TriMesh>() {
-        return closest_convex_mesh(pos2, g2, pos1, mesh, bound).map(|w| Witness {
-            dist: w.dist,
-            point1: w.point2,
-            point2: w.point1,
-            normal: -w.normal,
-        });
-    }
-    query::contact(pos1, g1, pos2, g2, FAR)
-        .ok()
-        .flatten()
-        .map(from_contact)
-}
-
-/// One triangle's contact, as a best-first search leaf (cost: signed distance).
-struct Leaf(query::Contact);
-
-impl BvhLeafCost for Leaf {
-    fn cost(&self) -> Real {
-        self.0.dist
-    }
-}
-
-/// A convex shape against a triangle mesh.
-///
-/// Separated: a best-first walk of the mesh's BVH (nodes ordered by the distance between
-/// their box and the shape's box), each reached triangle queried with `contact` (GJK on
-/// triangle and shape). parry's own `closest_points` is not used here: for a cuboid
-/// against a triangle it answers from separating-axis bounds, which are centimetres off
-/// the Euclidean distance at some orientations (found by this crate's tests).
-/// Touching or overlapping (best gap under [`TOUCH`]): parry's composite `contact` over
-/// the triangles whose boxes overlap, which keeps the deepest per-triangle penetration.
-fn closest_convex_mesh(
-    pos1: &Pose,
-    g1: &dyn Shape,
-    pos_mesh: &Pose,
-    mesh: &TriMesh,
-    bound: Real,
-) -> Option<Witness> {
-    // Everything below in the mesh frame.
-    let pos1_mesh = pos_mesh.inv_mul(pos1);
-    let aabb = g1.compute_aabb(&pos1_mesh);
-    let shift = -aabb.center();
-    let half = aabb.half_extents();
-    let support = g1.as_support_map();
-    let centre = pos1_mesh.translation;
-    // Lower bounds of the distance from the shape to a set (a BVH box, a triangle): the
-    // gap between their boxes, and the gap along the unit direction u from the shape's
-    // centre to the set's (a separating-axis projection: min over the set of u.x minus
-    // the shape's support value along u). The second is much tighter when the shape's
-    // box is large against the triangles (a 0.2 m link beside 1 cm triangles), which is
-    // what keeps the walk to a few dozen triangles.
-    let gap_along = |u: Vector, set_min: Real| match support {
-        Some(sm) => set_min - u.dot(sm.support_point(&pos1_mesh, u)),
-        None => 0.0,
+/// The part's placement in the mesh frame, as the walk's memory measures motion.
+fn placement(shape: &Convex, pose: &Isometry3<f64>) -> Placement {
+    let t = pose.translation.vector;
+    let (p, q, radius) = match shape {
+        Convex::Ball { radius } => (t, t, *radius),
+        Convex::Capsule { half, radius } | Convex::Cylinder { half, radius } => {
+            let axis = pose.rotation * V::z() * *half;
+            (t - axis, t + axis, *radius)
+        }
+        Convex::Cuboid { .. } | Convex::Hull { .. } => (t, t, shape.reach()),
     };
-    // Under TOUCH the deepest penetration is wanted, which the walk does not find.
-    let bound = if bound > TOUCH { bound } else { FAR };
-    let best = mesh.bvh().find_best(
-        bound,
-        |node: &BvhNode, _| {
-            let (mins, maxs) = (node.mins(), node.maxs());
-            let boxes = Aabb::new(mins + shift - half, maxs + shift + half).distance_to_origin();
-            let c = 0.5 * (mins + maxs);
-            match (c - centre).try_normalize() {
-                Some(u) => boxes.max(gap_along(u, u.dot(c) - u.abs().dot(0.5 * (maxs - mins)))),
-                None => boxes,
-            }
-        },
-        |triangle, best_cost| {
-            let tri = mesh.triangle(triangle);
-            if let Some(u) = (tri.center() - centre).try_normalize() {
-                let set_min = u.dot(tri.a).min(u.dot(tri.b)).min(u.dot(tri.c));
-                if gap_along(u, set_min) >= best_cost {
-                    return None;
-                }
-            }
-            query::contact(&pos1_mesh, g1, &Pose::IDENTITY, &tri, FAR)
-                .ok()
-                .flatten()
-                .map(Leaf)
-        },
-    );
-    let to_world = |c: query::Contact| Witness {
-        dist: c.dist,
-        point1: pos_mesh * c.point1,
-        point2: pos_mesh * c.point2,
-        normal: pos_mesh.rotation * c.normal1,
-    };
-    match best {
-        Some((_, Leaf(c))) if c.dist > TOUCH => Some(to_world(c)),
-        None if bound < FAR => None,
-        best => match query::contact(pos1, g1, pos_mesh, mesh, TOUCH) {
-            Ok(Some(c)) => Some(from_contact(c)),
-            // EPA found no face although a triangle touches: keep that triangle's answer.
-            _ => best.map(|(_, Leaf(c))| to_world(c)),
-        },
+    Placement {
+        p,
+        q,
+        rotation: pose.rotation,
+        radius,
+        kind: shape.core_kind(),
     }
 }
 
-/// A round part (its `core`) against a mesh obstacle, through the crate's own f64
-/// hierarchy (`bvh.rs`); the penetrating case (best gap under [`TOUCH`]) goes to
-/// parry's walk and composite contact. `pose_obstacle_link` places the link in the
-/// mesh frame, `pos1` the part in the base frame (f32, for parry); `track` is this
-/// part's and obstacle's memory of earlier calls. `None` if the part is farther than `bound` \[m\].
-#[allow(clippy::too_many_arguments)]
-fn closest_round_mesh(
-    part: &Part,
-    core: &Core,
-    pose_obstacle_link: &Isometry3<f64>,
-    pos1: &Pose,
-    obstacle: &ObstacleEntry,
-    pose_base_obstacle: &Isometry3<f64>,
-    bvh: &MeshBvh,
+/// Point `p` against the axis-aligned box of half extents `half` centred at the
+/// origin: the exact signed distance (inside: minus the distance to the nearest face).
+fn point_box(p: &V, half: &V) -> gjk::Signed {
+    let q = p.abs() - half;
+    if q.max() > 0.0 {
+        let on_b = p.zip_map(half, |x, h| x.clamp(-h, h));
+        let v = on_b - p;
+        let dist = v.norm();
+        gjk::Signed {
+            dist,
+            on_a: *p,
+            on_b,
+            normal: v / dist,
+            gap: 0.0,
+        }
+    } else {
+        // Inside: the nearest face is along the axis of least depth (largest q).
+        let k = q.imax();
+        let mut normal = V::zeros();
+        normal[k] = -(1.0f64).copysign(p[k]);
+        let mut on_b = *p;
+        on_b[k] = half[k].copysign(p[k]);
+        gjk::Signed {
+            dist: q[k],
+            on_a: *p,
+            on_b,
+            normal,
+            gap: 0.0,
+        }
+    }
+}
+
+/// The cores' signed distance for a round pair (points and segments): closed form;
+/// `None` when the cores touch (no direction there: GJK/EPA decides) or a core is not
+/// a point or segment.
+fn round_cores(a: &Support<'_>, b: &Support<'_>) -> Option<gjk::Signed> {
+    let seg = |s: &Support<'_>| match *s {
+        Support::Point(p) => Some((p, V::zeros())),
+        Support::Segment(p, q) => Some((p, q - p)),
+        _ => None,
+    };
+    let ((p1, d1), (p2, d2)) = (seg(a)?, seg(b)?);
+    let (s, t) = closest::closest_segment_segment(&p1, &d1, &p2, &d2);
+    let (x, y) = (p1 + d1 * s, p2 + d2 * t);
+    let v = y - x;
+    let dist = v.norm();
+    (dist > TOUCH).then(|| gjk::Signed {
+        dist,
+        on_a: x,
+        on_b: y,
+        normal: v / dist,
+        gap: 0.0,
+    })
+}
+
+/// A part (placed by `pose`, obstacle frame) against a convex obstacle at the origin
+/// of its frame, or `None` if it is provably not nearer than `bound` \[m\].
+fn closest_convex(
+    part: &Convex,
+    pose: &Isometry3<f64>,
+    obstacle: &Convex,
+    bound: f64,
+) -> Option<Closest> {
+    let (r1, r2) = (part.radius(), obstacle.radius());
+    let a = part.core(pose);
+    let b = obstacle.core(&Isometry3::identity());
+    let exact = if let (Support::Point(p), Convex::Cuboid { half }) = (&a, obstacle) {
+        Some(point_box(p, half))
+    } else {
+        round_cores(&a, &b)
+    };
+    match exact {
+        Some(s) => Some(Closest::from_cores(&s, r1, r2)).filter(|c| c.dist < bound),
+        None => gjk::signed_distance_below(&a, &b, bound + r1 + r2)
+            .map(|s| Closest::from_cores(&s, r1, r2))
+            .filter(|c| c.dist < bound),
+    }
+}
+
+/// A part against a mesh obstacle (both in the mesh frame): see the module docs for
+/// surfaces and solids. `None` if not nearer than `bound` \[m\].
+fn closest_mesh(
+    part: &Convex,
+    pose: &Isometry3<f64>,
+    mesh: &MeshObstacle,
     bound: f64,
     track: &mut Track,
 ) -> Option<Closest> {
+    let bvh: &MeshBvh = &mesh.bvh;
+    let place = placement(part, pose);
     let query = Query {
-        p: (pose_obstacle_link * core.a).coords,
-        q: (pose_obstacle_link * core.b).coords,
-        radius: core.radius,
-        kind: core.kind,
+        core: part.core(pose),
+        radius: place.radius,
+        place,
     };
-    let touch = convert::length_from_f32(TOUCH);
-    let hit = bvh.nearest(&query, bound.max(touch), track)?;
-    if hit.dist > touch {
-        let pose = pose_base_obstacle;
-        return Some(Closest {
-            dist: hit.dist,
-            point1: pose * Point3::from(hit.on_part),
-            point2: pose * Point3::from(hit.on_mesh),
-            normal: pose * hit.normal,
-        });
+    let Some(vertices) = &mesh.solid else {
+        let hit = bvh.nearest(&query, bound.max(TOUCH), track)?;
+        let c = if hit.dist > TOUCH {
+            Closest::from_hit(hit)
+        } else {
+            Closest::from_hit(bvh.deepest(&query, TOUCH)?)
+        };
+        return Some(c).filter(|c| c.dist < bound);
+    };
+    // The penetration of a part inside or across the solid: EPA on the mesh's vertices.
+    let solid = |track: &mut Track| {
+        let hull = Support::Hull {
+            rotation: nalgebra::Matrix3::identity(),
+            translation: V::zeros(),
+            vertices,
+        };
+        let s = gjk::signed_distance(&query.core, &hull);
+        let c = Closest::from_cores(&s, part.radius(), 0.0);
+        if c.dist > TOUCH {
+            // Apart after all (round-off at the surface): certified outside.
+            track.side = Some((place, c.dist, false));
+        }
+        Some(c).filter(|c| c.dist < bound)
+    };
+    let known = track.known_side(&place);
+    if known == Some(true) {
+        return solid(track);
     }
-    closest_below(
-        pos1,
-        part.shape.as_ref(),
-        &convert::pose_to_glam(&(pose_base_obstacle * obstacle.pose_obstacle_shape)),
-        obstacle.shape.as_ref(),
-        convert::length_to_f32(bound),
-    )
-    .map(Closest::from)
+    // An unknown side needs the nearest surface point, whatever the bound.
+    let walk_bound = if known == Some(false) {
+        bound
+    } else {
+        f64::INFINITY
+    };
+    let Some(hit) = bvh.nearest(&query, walk_bound.max(TOUCH), track) else {
+        // Known to be outside, and farther than the bound from the surface.
+        track.side = Some((place, bound, false));
+        return None;
+    };
+    if hit.dist > TOUCH {
+        let outside = bvh
+            .outside(&hit)
+            .expect("a solid's hierarchy has pseudo-normals");
+        track.side = Some((place, hit.dist, !outside));
+        if outside {
+            return Some(Closest::from_hit(hit)).filter(|c| c.dist < bound);
+        }
+    } else {
+        track.side = None;
+    }
+    solid(track)
 }
 
 /// For every (link, obstacle) pair of `scene`, at the link poses of `poses` (from
 /// [`kinematics::fk()`] on the chain the scene was built for) and the obstacle poses
-/// held by `out` ([`Distances::set_obstacle_pose`]; the scene's until moved): the signed distance
-/// (negative when penetrating, minus the depth), the witness points (on the link in the
-/// link frame, on the obstacle in the base frame) and the unit normal from link toward
-/// obstacle in the base frame. Writes into `out` (made by [`Distances::new`] for this
-/// scene) and returns it. Round parts (spheres, capsules, cylinders) against mesh
-/// obstacles are solved in f64 by closed forms (cylinder rims: within 1e-7 m above the
-/// exact distance, certified); every other pair runs in f32 (parry3d): distances are
-/// typically good to 1e-5 m at metre scale, and to 1.1e-3 relative for nearly parallel
-/// faces (parry's f32 GJK stops at its sqrt(10 f32::EPSILON) relative tolerance), worse
-/// for some cylinder and capsule pairs (see the crate README); witness points on
-/// curved parts move by about sqrt(2 r e) for a distance error e.
+/// held by `out` ([`Distances::set_obstacle_pose`]; the scene's until moved): the signed
+/// distance (negative when penetrating, minus the depth), the witness points (on the
+/// link in the link frame, on the obstacle in the base frame) and the unit normal from
+/// link toward obstacle in the base frame. Writes into `out` (made by
+/// [`Distances::new`] for this scene) and returns it.
+///
+/// Everything is f64 and exact to 1e-6 m for every pair (measured: see the crate
+/// README): closed forms where they exist, else GJK/EPA stopped at a certified gap of
+/// 1e-12 m / 1e-10 m. Witness points on curved parts are good to about `sqrt(2 r e)`
+/// for a distance gap `e` (under 5e-5 m).
 ///
 /// `out` also keeps, per link part and mesh obstacle, what the walk learnt at the
 /// previous call (the nearest triangle; a candidate list while the part moves a few
-/// millimetres per call): reusing one `Distances` along a trajectory, as a control loop
-/// does, makes later calls cheaper and changes no answer. No heap allocation once the
-/// candidate lists have grown to their working size, unless a pair penetrates
-/// (parry's EPA).
+/// millimetres per call; for a solid, which side the part is on): reusing one
+/// `Distances` along a trajectory, as a control loop does, makes later calls cheaper
+/// and changes no answer. No heap allocation.
 ///
 /// # Errors
 /// [`Error::Dimension`] if `out` was made for another scene.
@@ -474,9 +461,9 @@ fn closest_round_mesh(
 /// let mut out = Distances::new(&scene);
 /// let d = distances(&scene, poses, &mut out)?.pair(0, 0);
 /// // Gap = 0.2 - 0.01 (half the box) - 0.05 (radius).
-/// assert!((d.distance - 0.14).abs() < 1e-6);
-/// assert!((d.normal.y - 1.0).abs() < 1e-6);
-/// assert!((d.point_link.y - 0.01).abs() < 1e-6); // on link1's top face, link frame
+/// assert!((d.distance - 0.14).abs() < 1e-12);
+/// assert!((d.normal.y - 1.0).abs() < 1e-12);
+/// assert!((d.point_link.y - 0.01).abs() < 1e-12); // on link1's top face, link frame
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn distances<'d>(
@@ -504,40 +491,28 @@ pub fn distances<'d>(
     let mut first_part = 0;
     for (i, link) in scene.links.iter().enumerate() {
         let pose_base_link = poses.link(link.link);
-        let pose_link = convert::pose_to_glam(pose_base_link);
         for (o, obstacle) in scene.obstacles.iter().enumerate() {
             let pose_base_obstacle = out.obstacle_poses[o];
             let pose_obstacle_link = pose_base_obstacle.inv_mul(pose_base_link);
-            let pose_shape =
-                convert::pose_to_glam(&(pose_base_obstacle * obstacle.pose_obstacle_shape));
             let mut best: Option<Closest> = None;
-            // Spheres first: cheapest, and their distance bounds the other parts' walks.
-            let is_ball = |p: &Part| p.core.is_some_and(|c| c.kind == CoreKind::Ball);
+            // Spheres first: cheapest, and their distance bounds the other parts'.
+            let is_ball = |p: &&crate::shape::Part| matches!(p.shape, Convex::Ball { .. });
             let order = (link.parts.iter().enumerate().filter(|(_, p)| is_ball(p)))
                 .chain(link.parts.iter().enumerate().filter(|(_, p)| !is_ball(p)));
             for (k, part) in order {
-                let pos1 = pose_link * part.pose_link_part;
-                let bound = best.map_or(convert::length_from_f32(FAR), |b| b.dist);
-                let w = match (&part.core, &obstacle.bvh) {
-                    (Some(core), Some(bvh)) => closest_round_mesh(
-                        part,
-                        core,
-                        &pose_obstacle_link,
-                        &pos1,
-                        obstacle,
-                        &pose_base_obstacle,
-                        bvh,
+                let pose = pose_obstacle_link * part.pose_link_part;
+                let bound = best.map_or(f64::INFINITY, |b| b.dist);
+                let w = match &obstacle.geometry {
+                    ObstacleGeometry::Convex(shape) => {
+                        closest_convex(&part.shape, &pose, shape, bound)
+                    }
+                    ObstacleGeometry::Mesh(mesh) => closest_mesh(
+                        &part.shape,
+                        &pose,
+                        mesh,
                         bound,
                         &mut out.tracks[(first_part + k) * nobs + o],
                     ),
-                    _ => closest_below(
-                        &pos1,
-                        part.shape.as_ref(),
-                        &pose_shape,
-                        obstacle.shape.as_ref(),
-                        convert::length_to_f32(bound),
-                    )
-                    .map(Closest::from),
                 };
                 if let Some(w) = w
                     && best.is_none_or(|b| w.dist < b.dist)
@@ -550,16 +525,17 @@ pub fn distances<'d>(
             match best {
                 Some(w) => {
                     pair.distance = w.dist;
-                    pair.point_link = pose_base_link.inverse_transform_point(&w.point1);
-                    pair.point_obstacle = w.point2;
-                    pair.normal = w
-                        .normal
-                        .try_normalize(f64::MIN_POSITIVE)
-                        .unwrap_or_else(Vector3::x);
+                    pair.point_link =
+                        pose_obstacle_link.inverse_transform_point(&Point3::from(w.point1));
+                    pair.point_obstacle = pose_base_obstacle * Point3::from(w.point2);
+                    pair.normal = pose_base_obstacle.rotation
+                        * w.normal
+                            .try_normalize(f64::MIN_POSITIVE)
+                            .unwrap_or_else(V::x);
                 }
                 None => {
-                    // Unreachable for the shapes this crate builds; keep the pair far
-                    // away so it is never selected rather than inventing a distance.
+                    // A link with no part (never built) or an empty mesh: far away, so
+                    // it is never selected, rather than an invented distance.
                     pair.distance = f64::INFINITY;
                 }
             }
@@ -567,50 +543,4 @@ pub fn distances<'d>(
         first_part += link.parts.len();
     }
     Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use approx::assert_relative_eq;
-    use parry3d::shape::{Ball, Capsule, Cuboid, TriMesh};
-
-    /// Tolerance on f32 distances at metre scale \[m\]: parry's GJK stops when an iteration
-    /// gains less than about 100 f32 epsilons relative to the distance, i.e. ~1e-5 m at 0.1 m.
-    const EPS: f32 = 1e-5;
-
-    fn check_symmetric(pos1: Pose, g1: &dyn Shape, pos2: Pose, g2: &dyn Shape) -> Witness {
-        let a = closest(&pos1, g1, &pos2, g2).unwrap();
-        let b = closest(&pos2, g2, &pos1, g1).unwrap();
-        assert_relative_eq!(a.dist, b.dist, epsilon = EPS);
-        assert_relative_eq!(a.point1, b.point2, epsilon = EPS);
-        assert_relative_eq!(a.point2, b.point1, epsilon = EPS);
-        assert_relative_eq!(a.normal, -b.normal, epsilon = 1e-4);
-        a
-    }
-
-    /// d(a, b) = d(b, a), with swapped witnesses and opposite normals, for convex pairs
-    /// and mesh pairs, apart and penetrating.
-    #[test]
-    fn symmetry() {
-        let cuboid = Cuboid::new(Vector::new(0.1, 0.2, 0.3));
-        let ball = Ball::new(0.1);
-        let capsule = Capsule::new_z(0.2, 0.05);
-        let rot = parry3d::math::Rotation::from_euler(glam::EulerRot::ZYX, 0.3, -0.2, 0.5);
-        let near = Pose::from_parts(Vector::new(0.35, 0.1, -0.05), rot);
-        let deep = Pose::from_parts(Vector::new(0.12, 0.05, 0.0), rot);
-        for pos2 in [near, deep] {
-            check_symmetric(Pose::IDENTITY, &cuboid, pos2, &ball);
-            check_symmetric(Pose::IDENTITY, &cuboid, pos2, &capsule);
-        }
-        let w = check_symmetric(Pose::IDENTITY, &cuboid, deep, &ball);
-        assert!(w.dist < 0.0, "deep pose penetrates: {}", w.dist);
-
-        // A mesh of the same cuboid against a capsule beside it.
-        let (v, i) = cuboid.to_trimesh();
-        let mesh = TriMesh::new(v, i).unwrap();
-        let w = check_symmetric(Pose::IDENTITY, &mesh, near, &capsule);
-        let exact = closest(&Pose::IDENTITY, &cuboid, &near, &capsule).unwrap();
-        assert_relative_eq!(w.dist, exact.dist, epsilon = EPS);
-    }
 }

@@ -5,21 +5,24 @@ mod closest;
 mod convert;
 pub mod distance;
 pub mod error;
+mod gjk;
 mod mesh;
 pub mod obstacle;
 pub mod outline;
 pub mod scene;
 pub mod select;
 pub mod shape;
+pub mod warning;
 
-pub use distance::{Distances, FAR, PairDistance, TOUCH, distances};
+pub use distance::{Distances, PairDistance, TOUCH, distances};
 pub use error::{Error, Result};
 pub use mesh::DEGENERATE_TRIANGLE_RATIO;
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use outline::obstacle_vertices;
-pub use scene::{Scene, Warning};
+pub use scene::Scene;
 pub use select::{
     DEFAULT_MARGIN, ObstaclePolicy, SelectedPoint, Selection, TIE_TOLERANCE, point_frame, select,
     select_into,
 };
 pub use shape::{LinkShape, PartKind};
+pub use warning::Warning;

@@ -1,30 +1,41 @@
-//! Mesh files → cleaned triangle lists (through `mesh-loader`: STL binary/ASCII, OBJ,
-//! COLLADA), with degenerate triangles dropped and counted.
+//! Mesh files → cleaned, welded triangle lists in f64 (through `mesh-loader`: STL
+//! binary/ASCII, OBJ, COLLADA), with degenerate triangles dropped and counted, and the
+//! topology an obstacle needs to have an inside: whether the surface is closed (every
+//! edge shared by exactly two triangles, in opposite directions), its orientation, and
+//! whether the solid it bounds is convex.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
-use parry3d::math::Vector;
 
 use crate::convert;
 use crate::error::{Error, Result};
 
+type V = Vector3<f64>;
+
 /// A triangle is degenerate when twice its area is below this fraction of its longest
 /// edge squared, i.e. its height is under a millionth of its longest edge \[-\]. Such
-/// slivers carry no surface f32 can resolve, and they give undefined normals.
-pub const DEGENERATE_TRIANGLE_RATIO: f32 = 1e-6;
+/// slivers carry no surface, and they give undefined normals.
+pub const DEGENERATE_TRIANGLE_RATIO: f64 = 1e-6;
 
-/// Vertices and triangles ready for parry, plus what was dropped.
+/// A closed mesh is convex when, across every edge, the far corner of the neighbouring
+/// triangle is not above this triangle's plane by more than this fraction of the mesh's
+/// size \[-\] (coplanar triangles, as on a subdivided box face, count as convex; the
+/// vertices of an STL are f32, ~6e-8 relative).
+const CONVEX_TOLERANCE: f64 = 1e-9;
+
+/// Vertices and triangles, welded (equal coordinates share one vertex) and cleaned.
 #[derive(Debug, Clone)]
 pub(crate) struct TriangleSoup {
-    pub vertices: Vec<Vector>,
+    pub vertices: Vec<V>,
     pub triangles: Vec<[u32; 3]>,
     /// Triangles dropped as degenerate.
     pub dropped: usize,
 }
 
 /// Reads a mesh file, scales it per axis and cleans it (see [`clean`]).
-pub(crate) fn load(path: &Path, scale: &Vector3<f64>, element: &str) -> Result<TriangleSoup> {
+pub(crate) fn load(path: &Path, scale: &V, element: &str) -> Result<TriangleSoup> {
     let read_error = |source| Error::MeshRead {
         path: path.to_path_buf(),
         element: element.to_owned(),
@@ -46,7 +57,7 @@ pub(crate) fn load(path: &Path, scale: &Vector3<f64>, element: &str) -> Result<T
         vertices.extend(
             mesh.vertices
                 .iter()
-                .map(|v| convert::mesh_vertex_to_glam(*v, scale)),
+                .map(|v| convert::mesh_vertex(*v, scale)),
         );
         triangles.extend(
             mesh.faces
@@ -57,24 +68,42 @@ pub(crate) fn load(path: &Path, scale: &Vector3<f64>, element: &str) -> Result<T
     clean(vertices, triangles, path, element)
 }
 
-/// Checks vertices (finite) and indices (in range) and drops degenerate triangles
-/// ([`DEGENERATE_TRIANGLE_RATIO`]).
+/// Checks vertices (finite) and indices (in range), welds vertices with equal
+/// coordinates (STL files repeat each corner per triangle) and drops degenerate
+/// triangles ([`DEGENERATE_TRIANGLE_RATIO`]).
 ///
 /// # Errors
 /// [`Error::NonFiniteVertex`], [`Error::BadTriangle`], or [`Error::EmptyMesh`] when no
 /// triangle is left.
 pub(crate) fn clean(
-    vertices: Vec<Vector>,
+    vertices: Vec<V>,
     triangles: Vec<[u32; 3]>,
     path: &Path,
     element: &str,
 ) -> Result<TriangleSoup> {
-    if let Some(index) = vertices.iter().position(|v| !v.is_finite()) {
+    if let Some(index) = vertices
+        .iter()
+        .position(|v| !v.iter().all(|x| x.is_finite()))
+    {
         return Err(Error::NonFiniteVertex {
             path: path.to_path_buf(),
             element: element.to_owned(),
             index,
         });
+    }
+    // Weld: one index per distinct coordinate triple (-0.0 and 0.0 are one point).
+    let key = |v: &V| v.map(|x| if x == 0.0 { 0u64 } else { x.to_bits() });
+    let mut seen: HashMap<[u64; 3], u32> = HashMap::with_capacity(vertices.len());
+    let mut welded: Vec<V> = Vec::with_capacity(vertices.len());
+    let mut index = Vec::with_capacity(vertices.len());
+    for v in &vertices {
+        let k = key(v);
+        let next = welded.len() as u32;
+        let i = *seen.entry([k.x, k.y, k.z]).or_insert_with(|| {
+            welded.push(*v);
+            next
+        });
+        index.push(i);
     }
     let mut kept = Vec::with_capacity(triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
@@ -85,14 +114,15 @@ pub(crate) fn clean(
                 triangle: t,
             });
         }
-        let [a, b, c] = tri.map(|i| vertices[i as usize]);
+        let tri = tri.map(|i| index[i as usize]);
+        let [a, b, c] = tri.map(|i| welded[i as usize]);
         let longest = (b - a)
-            .length_squared()
-            .max((c - b).length_squared())
-            .max((a - c).length_squared());
-        let twice_area = (b - a).cross(c - a).length();
+            .norm_squared()
+            .max((c - b).norm_squared())
+            .max((a - c).norm_squared());
+        let twice_area = (b - a).cross(&(c - a)).norm();
         if longest > 0.0 && twice_area > DEGENERATE_TRIANGLE_RATIO * longest {
-            kept.push(*tri);
+            kept.push(tri);
         }
     }
     if kept.is_empty() {
@@ -103,10 +133,101 @@ pub(crate) fn clean(
     }
     let dropped = triangles.len() - kept.len();
     Ok(TriangleSoup {
-        vertices,
+        vertices: welded,
         triangles: kept,
         dropped,
     })
+}
+
+/// What a mesh's topology allows.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Topology {
+    /// Not a closed oriented surface: only a surface, no inside.
+    Open,
+    /// Closed and consistently oriented, but the solid is not convex.
+    ClosedNonConvex,
+    /// Closed, consistently oriented, one piece, and convex: a convex solid. The
+    /// triangles were turned outward if they were not.
+    ClosedConvex,
+}
+
+/// The topology of a welded soup; turns the triangles outward (positive enclosed
+/// volume) when the surface is closed.
+pub(crate) fn topology(soup: &mut TriangleSoup) -> Topology {
+    // Directed edges: each must have its reverse exactly once.
+    let mut directed: HashMap<(u32, u32), u32> = HashMap::with_capacity(3 * soup.triangles.len());
+    for (t, tri) in soup.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let e = (tri[k], tri[(k + 1) % 3]);
+            if directed.insert(e, t as u32).is_some() {
+                return Topology::Open; // an edge used twice the same way
+            }
+        }
+    }
+    if directed
+        .keys()
+        .any(|&(a, b)| !directed.contains_key(&(b, a)))
+    {
+        return Topology::Open;
+    }
+    // Orientation: the enclosed volume (divergence theorem) must be positive.
+    let volume: f64 = soup
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| soup.vertices[i as usize]);
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum();
+    if volume < 0.0 {
+        for t in &mut soup.triangles {
+            t.swap(1, 2);
+        }
+        directed = directed
+            .into_iter()
+            .map(|((a, b), t)| ((b, a), t))
+            .collect();
+    }
+    // One piece: every triangle reached from the first across shared edges.
+    let n = soup.triangles.len();
+    let mut reached = vec![false; n];
+    let mut stack = vec![0usize];
+    reached[0] = true;
+    while let Some(t) = stack.pop() {
+        let tri = soup.triangles[t];
+        for k in 0..3 {
+            let other = directed[&(tri[(k + 1) % 3], tri[k])] as usize;
+            if !reached[other] {
+                reached[other] = true;
+                stack.push(other);
+            }
+        }
+    }
+    if reached.iter().any(|r| !r) {
+        return Topology::ClosedNonConvex;
+    }
+    // Local convexity at every edge (a closed connected surface convex at every edge
+    // bounds a convex solid).
+    let size = soup
+        .vertices
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.amax()))
+        .max(f64::MIN_POSITIVE);
+    for tri in &soup.triangles {
+        let [a, b, c] = tri.map(|i| soup.vertices[i as usize]);
+        let normal = (b - a).cross(&(c - a)).normalize();
+        for k in 0..3 {
+            let other = soup.triangles[directed[&(tri[(k + 1) % 3], tri[k])] as usize];
+            let far = other
+                .iter()
+                .find(|&&i| i != tri[k] && i != tri[(k + 1) % 3])
+                .expect("a non-degenerate neighbour has a third corner");
+            if normal.dot(&(soup.vertices[*far as usize] - a)) > CONVEX_TOLERANCE * size {
+                return Topology::ClosedNonConvex;
+            }
+        }
+    }
+    Topology::ClosedConvex
 }
 
 /// The placeholder path of in-memory meshes in errors.
@@ -118,8 +239,8 @@ pub(crate) fn in_memory_path() -> PathBuf {
 mod tests {
     use super::*;
 
-    fn v(x: f32, y: f32, z: f32) -> Vector {
-        Vector::new(x, y, z)
+    fn v(x: f64, y: f64, z: f64) -> V {
+        V::new(x, y, z)
     }
 
     /// A zero-area and a repeated-vertex triangle are dropped, a proper one kept.
@@ -152,7 +273,7 @@ mod tests {
             "o",
         );
         assert!(matches!(err, Err(Error::BadTriangle { triangle: 0, .. })));
-        let err = clean(vec![v(f32::NAN, 0.0, 0.0)], vec![], Path::new("m.stl"), "o");
+        let err = clean(vec![v(f64::NAN, 0.0, 0.0)], vec![], Path::new("m.stl"), "o");
         assert!(matches!(err, Err(Error::NonFiniteVertex { index: 0, .. })));
         let err = clean(
             vec![v(0.0, 0.0, 0.0)],
@@ -161,5 +282,60 @@ mod tests {
             "o",
         );
         assert!(matches!(err, Err(Error::EmptyMesh { .. })));
+    }
+
+    fn tetrahedron(apex: V) -> TriangleSoup {
+        // Unwelded on purpose: each triangle has its own copies of its corners.
+        let p = [v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0), apex];
+        let faces = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]];
+        let vertices: Vec<V> = faces.iter().flat_map(|f| f.map(|i| p[i])).collect();
+        let triangles = (0..4u32).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+        clean(vertices, triangles, Path::new("t"), "o").unwrap()
+    }
+
+    /// A tetrahedron is closed and convex (welding joins its 12 corners into 4); turned
+    /// inside out it is turned back; without a face it is open; two tetrahedra (two
+    /// pieces) are closed but not one convex solid; a box with a dent is not convex.
+    #[test]
+    fn closed_convex_and_not() {
+        let mut t = tetrahedron(v(0.0, 0.0, 1.0));
+        assert_eq!(t.vertices.len(), 4);
+        assert_eq!(topology(&mut t), Topology::ClosedConvex);
+        let mut inverted = t.clone();
+        for tri in &mut inverted.triangles {
+            tri.swap(1, 2);
+        }
+        assert_eq!(topology(&mut inverted), Topology::ClosedConvex);
+        assert_eq!(inverted.triangles, t.triangles);
+        let mut open = t.clone();
+        open.triangles.pop();
+        assert_eq!(topology(&mut open), Topology::Open);
+        let mut two = t.clone();
+        let shift = two.vertices.len() as u32;
+        two.vertices
+            .extend(t.vertices.iter().map(|p| p + v(5.0, 0.0, 0.0)));
+        two.triangles
+            .extend(t.triangles.iter().map(|f| f.map(|i| i + shift)));
+        assert_eq!(topology(&mut two), Topology::ClosedNonConvex);
+        // An octahedron is convex; with its top apex pushed below the equator (a dent)
+        // it is still closed but not convex.
+        let octahedron = |top: f64| {
+            let p = [
+                v(1.0, 0.0, 0.0),
+                v(0.0, 1.0, 0.0),
+                v(-1.0, 0.0, 0.0),
+                v(0.0, -1.0, 0.0),
+                v(0.0, 0.0, top),
+                v(0.0, 0.0, -1.0),
+            ];
+            let mut triangles = Vec::new();
+            for k in 0..4u32 {
+                triangles.push([k, (k + 1) % 4, 4]);
+                triangles.push([(k + 1) % 4, k, 5]);
+            }
+            clean(p.to_vec(), triangles, Path::new("o"), "o").unwrap()
+        };
+        assert_eq!(topology(&mut octahedron(1.0)), Topology::ClosedConvex);
+        assert_eq!(topology(&mut octahedron(-0.2)), Topology::ClosedNonConvex);
     }
 }

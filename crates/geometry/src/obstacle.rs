@@ -4,14 +4,12 @@
 use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use parry3d::shape::{Ball, Capsule, Cuboid, Cylinder, SharedShape, TriMesh};
 
 use crate::bvh::MeshBvh;
-use crate::convert;
 use crate::error::{Error, Result};
-use crate::mesh;
-use crate::scene::Warning;
-use crate::shape::{positive, y_to_z};
+use crate::mesh::{self, Topology};
+use crate::shape::{self, Convex, Primitive};
+use crate::warning::Warning;
 
 /// The shape of an obstacle, in its own frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,14 +38,16 @@ pub enum ObstacleShape {
         /// Length of the cylindrical part \[m\].
         length: f64,
     },
-    /// A mesh file (STL, OBJ, DAE), scaled per axis; need not be convex or closed.
+    /// A mesh file (STL, OBJ, DAE), scaled per axis; need not be convex or closed. A
+    /// closed convex mesh is a solid (a link inside it penetrates); any other mesh is a
+    /// surface.
     Mesh {
         /// The file.
         path: PathBuf,
         /// Scale per axis \[-\].
         scale: Vector3<f64>,
     },
-    /// An in-memory triangle mesh; need not be convex or closed.
+    /// An in-memory triangle mesh; need not be convex or closed (as for `Mesh`).
     Triangles {
         /// Vertices in the obstacle frame \[m\].
         vertices: Vec<Point3<f64>>,
@@ -165,124 +165,146 @@ impl Obstacle {
     }
 }
 
+/// The query geometry of an obstacle.
+#[derive(Debug, Clone)]
+pub(crate) enum ObstacleGeometry {
+    /// A convex primitive (box, sphere, cylinder, capsule).
+    Convex(Convex),
+    /// A triangle mesh.
+    Mesh(MeshObstacle),
+}
+
+/// A mesh obstacle ready for queries.
+#[derive(Debug, Clone)]
+pub(crate) struct MeshObstacle {
+    /// The crate's own hierarchy of its triangles (f64, mesh frame).
+    pub bvh: MeshBvh,
+    /// Number of triangles after cleaning.
+    pub triangles: usize,
+    /// A closed convex mesh is a solid: its vertices, for the penetration depth (EPA on
+    /// their hull); `None` for a surface (open, or closed but not convex).
+    pub solid: Option<Vec<Vector3<f64>>>,
+}
+
 /// An obstacle ready for queries.
-#[derive(Clone)]
+#[derive(Debug, Clone)]
 pub(crate) struct ObstacleEntry {
     pub name: String,
     /// `pose_base_obstacle` (f64, as given): where [`crate::Distances::new`] starts.
     pub pose_base_obstacle: Isometry3<f64>,
-    /// `pose_obstacle_shape`: the turn from the obstacle frame to parry's shape frame
-    /// (parry's cylinders run along y), identity for the other shapes.
-    pub pose_obstacle_shape: Isometry3<f64>,
-    pub shape: SharedShape,
-    /// Triangles of a mesh obstacle (0 for primitives).
-    pub triangles: usize,
-    /// The crate's own hierarchy of a mesh obstacle's triangles (f64, mesh frame).
-    pub bvh: Option<MeshBvh>,
+    pub geometry: ObstacleGeometry,
 }
 
-impl std::fmt::Debug for ObstacleEntry {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ObstacleEntry")
-            .field("name", &self.name)
-            .field("pose_base_obstacle", &self.pose_base_obstacle)
-            .field("triangles", &self.triangles)
-            .finish_non_exhaustive()
+impl ObstacleEntry {
+    /// Number of triangles (0 for a primitive).
+    pub(crate) fn triangles(&self) -> usize {
+        match &self.geometry {
+            ObstacleGeometry::Mesh(m) => m.triangles,
+            ObstacleGeometry::Convex(_) => 0,
+        }
     }
 }
 
-fn trimesh(
-    soup: mesh::TriangleSoup,
-    path: PathBuf,
+/// A mesh obstacle from a cleaned soup: its topology decides whether it has an inside.
+fn mesh_obstacle(
+    mut soup: mesh::TriangleSoup,
+    path: &std::path::Path,
     element: &str,
-) -> Result<(SharedShape, MeshBvh)> {
-    let vertices: Vec<_> = soup
-        .vertices
-        .iter()
-        .map(|&v| convert::vector_from_glam(v))
-        .collect();
-    let bvh = MeshBvh::new(&vertices, &soup.triangles);
-    // `TriMesh::new` builds parry's BVH once; it only fails on an empty index list,
-    // which `mesh::clean` already turned into `EmptyMesh`.
-    let shape = TriMesh::new(soup.vertices, soup.triangles)
-        .map(SharedShape::new)
-        .map_err(|_| Error::EmptyMesh {
-            path,
+    warnings: &mut Vec<Warning>,
+) -> MeshObstacle {
+    if soup.dropped > 0 {
+        warnings.push(Warning {
             element: element.to_owned(),
-        })?;
-    Ok((shape, bvh))
+            message: format!(
+                "{}: dropped {} degenerate triangle(s)",
+                path.display(),
+                soup.dropped
+            ),
+        });
+    }
+    let topology = mesh::topology(&mut soup);
+    if topology == Topology::ClosedNonConvex {
+        warnings.push(Warning {
+            element: element.to_owned(),
+            message: format!(
+                "{}: closed but not one convex solid: treated as a surface (a link \
+                 wholly inside it reports its positive distance to the surface); split \
+                 it into convex meshes to model its inside",
+                path.display()
+            ),
+        });
+    }
+    let bvh = MeshBvh::new(
+        &soup.vertices,
+        &soup.triangles,
+        topology == Topology::ClosedConvex,
+    );
+    let solid = (topology == Topology::ClosedConvex).then(|| {
+        let mut used = vec![false; soup.vertices.len()];
+        for t in &soup.triangles {
+            for &i in t {
+                used[i as usize] = true;
+            }
+        }
+        soup.vertices
+            .iter()
+            .zip(&used)
+            .filter_map(|(v, u)| u.then_some(*v))
+            .collect()
+    });
+    MeshObstacle {
+        bvh,
+        triangles: soup.triangles.len(),
+        solid,
+    }
 }
 
-/// Builds the parry shape of an obstacle.
+/// Builds an obstacle's query geometry (primitives through [`shape::primitive`], the
+/// builder link parts use too).
 pub(crate) fn build(obstacle: &Obstacle, warnings: &mut Vec<Warning>) -> Result<ObstacleEntry> {
     let element = format!("obstacle '{}'", obstacle.name);
     let pose_base_obstacle = obstacle.pose()?;
-    let mut pose_obstacle_shape = Isometry3::identity();
-    let mut triangles = 0;
-    let mut bvh = None;
-    let mut note_dropped = |path: &std::path::Path, dropped: usize| {
-        if dropped > 0 {
-            warnings.push(Warning {
-                element: element.clone(),
-                message: format!(
-                    "{}: dropped {dropped} degenerate triangle(s)",
-                    path.display()
-                ),
-            });
-        }
-    };
-    let shape = match &obstacle.shape {
+    let geometry = match &obstacle.shape {
         ObstacleShape::Box { size } => {
-            for (value, what) in size.iter().zip(["box size x", "box size y", "box size z"]) {
-                positive(&element, what, *value)?;
-            }
-            SharedShape::new(Cuboid::new(convert::vector_to_glam(&(size * 0.5))))
+            ObstacleGeometry::Convex(shape::primitive(&element, Primitive::Box(size))?)
         }
         ObstacleShape::Sphere { radius } => {
-            SharedShape::new(Ball::new(positive(&element, "sphere radius", *radius)?))
+            ObstacleGeometry::Convex(shape::primitive(&element, Primitive::Sphere(*radius))?)
         }
-        ObstacleShape::Cylinder { radius, length } => {
-            let r = positive(&element, "cylinder radius", *radius)?;
-            let l = positive(&element, "cylinder length", *length)?;
-            pose_obstacle_shape = y_to_z();
-            SharedShape::new(Cylinder::new(0.5 * l, r))
-        }
-        ObstacleShape::Capsule { radius, length } => {
-            let r = positive(&element, "capsule radius", *radius)?;
-            let l = positive(&element, "capsule length", *length)?;
-            SharedShape::new(Capsule::new_z(0.5 * l, r))
-        }
+        ObstacleShape::Cylinder { radius, length } => ObstacleGeometry::Convex(shape::primitive(
+            &element,
+            Primitive::Cylinder {
+                radius: *radius,
+                length: *length,
+            },
+        )?),
+        ObstacleShape::Capsule { radius, length } => ObstacleGeometry::Convex(shape::primitive(
+            &element,
+            Primitive::Capsule {
+                radius: *radius,
+                length: *length,
+            },
+        )?),
         ObstacleShape::Mesh { path, scale } => {
             for value in scale.iter() {
-                positive(&element, "mesh scale", value.abs())?;
+                shape::positive(&element, "mesh scale", value.abs())?;
             }
             let soup = mesh::load(path, scale, &element)?;
-            note_dropped(path, soup.dropped);
-            triangles = soup.triangles.len();
-            let (shape, tree) = trimesh(soup, path.clone(), &element)?;
-            bvh = Some(tree);
-            shape
+            ObstacleGeometry::Mesh(mesh_obstacle(soup, path, &element, warnings))
         }
         ObstacleShape::Triangles {
             vertices,
-            triangles: tris,
+            triangles,
         } => {
             let path = mesh::in_memory_path();
-            let vertices = vertices.iter().map(convert::point_to_glam).collect();
-            let soup = mesh::clean(vertices, tris.clone(), &path, &element)?;
-            note_dropped(&path, soup.dropped);
-            triangles = soup.triangles.len();
-            let (shape, tree) = trimesh(soup, path, &element)?;
-            bvh = Some(tree);
-            shape
+            let vertices = vertices.iter().map(|p| p.coords).collect();
+            let soup = mesh::clean(vertices, triangles.clone(), &path, &element)?;
+            ObstacleGeometry::Mesh(mesh_obstacle(soup, &path, &element, warnings))
         }
     };
     Ok(ObstacleEntry {
         name: obstacle.name.clone(),
         pose_base_obstacle,
-        pose_obstacle_shape,
-        shape,
-        triangles,
-        bvh,
+        geometry,
     })
 }

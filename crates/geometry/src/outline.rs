@@ -4,7 +4,6 @@
 
 use nalgebra::Point3;
 
-use crate::convert;
 use crate::error::Result;
 use crate::mesh;
 use crate::obstacle::{Obstacle, ObstacleShape};
@@ -69,7 +68,7 @@ pub fn obstacle_vertices(obstacle: &Obstacle) -> Result<Vec<Point3<f64>>> {
             mesh::load(path, scale, &format!("obstacle '{}'", obstacle.name))?
                 .vertices
                 .iter()
-                .map(|v| convert::point_from_glam(*v))
+                .map(|v| Point3::from(*v))
                 .collect()
         }
         ObstacleShape::Triangles { vertices, .. } => vertices.clone(),

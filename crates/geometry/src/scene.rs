@@ -1,28 +1,11 @@
 //! A [`Scene`]: the link shapes of a chain and the obstacles, built once.
 
-use std::fmt;
-
 use kinematics::{Chain, LinkId, Robot};
 
 use crate::error::Result;
 use crate::obstacle::{self, Obstacle, ObstacleEntry};
 use crate::shape::{self, LinkShape};
-
-/// Something odd met while building a scene that still builds (degenerate triangles
-/// dropped from a mesh).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Warning {
-    /// `link 'x'` or `obstacle 'y'`.
-    pub element: String,
-    /// What happened.
-    pub message: String,
-}
-
-impl fmt::Display for Warning {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.element, self.message)
-    }
-}
+use crate::warning::Warning;
 
 /// The collision shapes of a chain's links and the obstacles around it: built once
 /// (meshes loaded, hulls and BVHs computed), then queried every control step by
@@ -111,7 +94,7 @@ impl Scene {
 
     /// Number of triangles of obstacle `i` after cleaning (0 for a primitive).
     pub fn obstacle_triangles(&self, i: usize) -> usize {
-        self.obstacles[i].triangles
+        self.obstacles[i].triangles()
     }
 
     /// Carried links without collision geometry (no distances for them).
@@ -119,7 +102,8 @@ impl Scene {
         &self.skipped
     }
 
-    /// Oddities met while building (dropped degenerate triangles).
+    /// Oddities met while building (dropped degenerate triangles, closed meshes that are
+    /// not convex and so are treated as surfaces).
     pub fn warnings(&self) -> &[Warning] {
         &self.warnings
     }

@@ -1,24 +1,25 @@
-//! Collision shapes of links, from the URDF `<collision>` elements.
+//! Convex shapes in f64, and the one builder that turns a primitive description (box,
+//! sphere, cylinder, capsule) or a point cloud (a link mesh, replaced by its convex
+//! hull) into one: link parts and convex obstacles are built here the same way.
 //!
-//! Every part of a link is convex, so that each (part, obstacle) query is one parry
-//! query that exists for any obstacle (support map against support map, or support map
-//! against a triangle mesh): boxes, spheres, cylinders and capsules are used as
-//! themselves; a mesh is replaced by the **convex hull** of its scaled vertices (a convex
-//! proxy: distances to it are lower bounds of the true mesh's, exact where the mesh is
-//! convex). Non-convex link meshes are therefore never queried against non-convex
-//! obstacle meshes, a pair parry does not support for signed contacts.
+//! Every link part is convex, so each (part, obstacle) query is a convex pair (exact
+//! GJK/EPA, `gjk.rs`, or a closed form) or a convex part against a triangle mesh (the
+//! walk of `bvh.rs`). A link mesh becomes the **convex hull** of its scaled vertices (a
+//! convex proxy: distances to it are lower bounds of the true mesh's, exact where the
+//! mesh is convex, as collision meshes usually are).
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use parry3d::math::Pose;
-use parry3d::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, SharedShape};
+use nalgebra::{Isometry3, Vector3};
 
 use kinematics::{Geometry, LinkId, Shape};
 
 use crate::bvh::CoreKind;
 use crate::convert;
 use crate::error::{Error, Result};
+use crate::gjk::Support;
 use crate::mesh;
-use crate::scene::Warning;
+use crate::warning::Warning;
+
+type V = Vector3<f64>;
 
 /// What a link part was made from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,40 +36,160 @@ pub enum PartKind {
     MeshHull,
 }
 
-/// One convex part of a link's collision geometry.
-#[derive(Clone)]
-pub(crate) struct Part {
-    /// `pose_link_part` in parry's f32 form (the URDF origin, plus the turn that puts
-    /// parry's y-axis cylinders on the URDF's z axis).
-    pub pose_link_part: Pose,
-    pub shape: SharedShape,
-    pub kind: PartKind,
-    /// The core of a round part (sphere, capsule, cylinder), for the mesh walk.
-    pub core: Option<Core>,
+/// A convex shape in its own frame (cylinders and capsules along z, as in URDF).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Convex {
+    /// A ball of `radius` \[m\] at the origin.
+    Ball { radius: f64 },
+    /// The points within `radius` of the segment from `-half` to `half` on z \[m\].
+    Capsule { half: f64, radius: f64 },
+    /// A solid cylinder of `radius`, from `-half` to `half` on z \[m\].
+    Cylinder { half: f64, radius: f64 },
+    /// A box with half extents `half` \[m\], centred.
+    Cuboid { half: V },
+    /// The convex hull of `vertices` \[m\] (hull vertices only).
+    Hull { vertices: Vec<V> },
 }
 
-/// The core of a round part: a segment (a point for a sphere) in the LINK frame, and a
-/// radius. The part is the set of points within the radius of the segment (sphere,
-/// capsule), or that set cut by the planes through the segment's ends normal to it
-/// (cylinder).
+/// A primitive as the URDF or an obstacle describes it: full sizes \[m\].
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Core {
-    /// Segment start, link frame \[m\].
-    pub a: Point3<f64>,
-    /// Segment end, link frame \[m\] (equal to `a` for a sphere).
-    pub b: Point3<f64>,
-    /// Radius \[m\].
-    pub radius: f64,
-    pub kind: CoreKind,
+pub(crate) enum Primitive<'a> {
+    Box(&'a V),
+    Sphere(f64),
+    Cylinder { radius: f64, length: f64 },
+    Capsule { radius: f64, length: f64 },
 }
 
-impl std::fmt::Debug for Part {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Part")
-            .field("kind", &self.kind)
-            .field("pose_link_part", &self.pose_link_part)
-            .finish_non_exhaustive()
+/// Checks that a size is finite and positive.
+pub(crate) fn positive(element: &str, what: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidSize {
+            element: element.to_owned(),
+            what,
+            value,
+        })
     }
+}
+
+/// The one primitive builder, for link parts and obstacles alike.
+///
+/// # Errors
+/// [`Error::InvalidSize`] naming `element` for a size that is not finite and positive.
+pub(crate) fn primitive(element: &str, p: Primitive<'_>) -> Result<Convex> {
+    Ok(match p {
+        Primitive::Box(size) => {
+            for (value, what) in size.iter().zip(["box size x", "box size y", "box size z"]) {
+                positive(element, what, *value)?;
+            }
+            Convex::Cuboid { half: size * 0.5 }
+        }
+        Primitive::Sphere(radius) => Convex::Ball {
+            radius: positive(element, "sphere radius", radius)?,
+        },
+        Primitive::Cylinder { radius, length } => Convex::Cylinder {
+            radius: positive(element, "cylinder radius", radius)?,
+            half: 0.5 * positive(element, "cylinder length", length)?,
+        },
+        Primitive::Capsule { radius, length } => Convex::Capsule {
+            radius: positive(element, "capsule radius", radius)?,
+            half: 0.5 * positive(element, "capsule length", length)?,
+        },
+    })
+}
+
+/// The convex hull of `points` (parry3d-f64's quickhull), or `None` if they span no
+/// volume.
+pub(crate) fn hull(points: &[V]) -> Option<Convex> {
+    if points.len() < 4 {
+        return None;
+    }
+    let glam: Vec<_> = points.iter().map(convert::to_glam).collect();
+    let (vertices, triangles) = parry3d_f64::transformation::try_convex_hull(&glam).ok()?;
+    // A hull with volume has at least four triangles and a non-zero enclosed volume.
+    let volume: f64 = triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| convert::from_glam(vertices[i as usize]));
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum();
+    let size = points.iter().fold(0.0f64, |m, v| m.max(v.amax()));
+    if triangles.len() < 4 || volume.abs() <= 1e-12 * size.powi(3) {
+        return None;
+    }
+    Some(Convex::Hull {
+        vertices: vertices.into_iter().map(convert::from_glam).collect(),
+    })
+}
+
+impl Convex {
+    /// The rounding radius \[m\]: the shape is its core plus a ball of this radius.
+    pub(crate) fn radius(&self) -> f64 {
+        match self {
+            Convex::Ball { radius } | Convex::Capsule { radius, .. } => *radius,
+            _ => 0.0,
+        }
+    }
+
+    /// The core, placed by `pose` (shape frame → the common frame).
+    pub(crate) fn core(&self, pose: &Isometry3<f64>) -> Support<'_> {
+        let t = pose.translation.vector;
+        match self {
+            Convex::Ball { .. } => Support::Point(t),
+            Convex::Capsule { half, .. } => {
+                let axis = pose.rotation * V::z() * *half;
+                Support::Segment(t - axis, t + axis)
+            }
+            Convex::Cylinder { half, radius } => Support::Cylinder {
+                centre: t,
+                axis: pose.rotation * V::z(),
+                half: *half,
+                radius: *radius,
+            },
+            Convex::Cuboid { half } => Support::Box {
+                centre: t,
+                rotation: *pose.rotation.to_rotation_matrix().matrix(),
+                half: *half,
+            },
+            Convex::Hull { vertices } => Support::Hull {
+                rotation: *pose.rotation.to_rotation_matrix().matrix(),
+                translation: t,
+                vertices,
+            },
+        }
+    }
+
+    /// The largest distance from the shape frame's origin to a point of the shape \[m\].
+    pub(crate) fn reach(&self) -> f64 {
+        match self {
+            Convex::Ball { radius } => *radius,
+            Convex::Capsule { half, radius } => half + radius,
+            Convex::Cylinder { half, radius } => half.hypot(*radius),
+            Convex::Cuboid { half } => half.norm(),
+            Convex::Hull { vertices } => vertices.iter().fold(0.0, |m, v| m.max(v.norm())),
+        }
+    }
+
+    /// How the mesh walk treats it.
+    pub(crate) fn core_kind(&self) -> CoreKind {
+        match self {
+            Convex::Ball { .. } => CoreKind::Ball,
+            Convex::Capsule { .. } => CoreKind::Capsule,
+            Convex::Cylinder { .. } => CoreKind::Cylinder,
+            Convex::Cuboid { .. } | Convex::Hull { .. } => CoreKind::Polytope,
+        }
+    }
+}
+
+/// One convex part of a link's collision geometry.
+#[derive(Debug, Clone)]
+pub(crate) struct Part {
+    /// `pose_link_part`: the URDF `<collision>` origin.
+    pub pose_link_part: Isometry3<f64>,
+    pub shape: Convex,
+    pub kind: PartKind,
 }
 
 /// The collision shape of one link: its convex parts placed in the link frame.
@@ -102,89 +223,35 @@ impl LinkShape {
     }
 }
 
-/// Checks that a size is finite and positive.
-pub(crate) fn positive(element: &str, what: &'static str, value: f64) -> Result<f32> {
-    if value.is_finite() && value > 0.0 {
-        Ok(convert::length_to_f32(value))
-    } else {
-        Err(Error::InvalidSize {
-            element: element.to_owned(),
-            what,
-            value,
-        })
-    }
-}
-
-/// Parry cylinders run along their y axis, URDF ones along z: this turn (+90 deg about
-/// x, taking y to z) goes between the shape frame and parry's.
-pub(crate) fn y_to_z() -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::identity(),
-        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
-    )
-}
-
 /// Builds the convex part of one `<collision>` element.
 fn part(link_name: &str, geometry: &Geometry, warnings: &mut Vec<Warning>) -> Result<Part> {
     let element = format!("link '{link_name}'");
-    let mut origin = geometry.origin;
-    let segment = |half: f64| {
-        (
-            geometry.origin * Point3::new(0.0, 0.0, -half),
-            geometry.origin * Point3::new(0.0, 0.0, half),
-        )
-    };
-    let mut core = None;
     let (shape, kind) = match &geometry.shape {
-        Shape::Box { size } => {
-            let half = convert::vector_to_glam(&(size * 0.5));
-            for (value, what) in size.iter().zip(["box size x", "box size y", "box size z"]) {
-                positive(&element, what, *value)?;
-            }
-            (SharedShape::new(Cuboid::new(half)), PartKind::Box)
-        }
-        Shape::Sphere { radius } => {
-            let r = positive(&element, "sphere radius", *radius)?;
-            let (a, b) = segment(0.0);
-            core = Some(Core {
-                a,
-                b,
-                radius: *radius,
-                kind: CoreKind::Ball,
-            });
-            (SharedShape::new(Ball::new(r)), PartKind::Sphere)
-        }
-        Shape::Cylinder { radius, length } => {
-            let r = positive(&element, "cylinder radius", *radius)?;
-            let l = positive(&element, "cylinder length", *length)?;
-            origin *= y_to_z();
-            let (a, b) = segment(0.5 * length);
-            core = Some(Core {
-                a,
-                b,
-                radius: *radius,
-                kind: CoreKind::Cylinder,
-            });
-            (
-                SharedShape::new(Cylinder::new(0.5 * l, r)),
-                PartKind::Cylinder,
-            )
-        }
-        Shape::Capsule { radius, length } => {
-            let r = positive(&element, "capsule radius", *radius)?;
-            let l = positive(&element, "capsule length", *length)?;
-            let (a, b) = segment(0.5 * length);
-            core = Some(Core {
-                a,
-                b,
-                radius: *radius,
-                kind: CoreKind::Capsule,
-            });
-            (
-                SharedShape::new(Capsule::new_z(0.5 * l, r)),
-                PartKind::Capsule,
-            )
-        }
+        Shape::Box { size } => (primitive(&element, Primitive::Box(size))?, PartKind::Box),
+        Shape::Sphere { radius } => (
+            primitive(&element, Primitive::Sphere(*radius))?,
+            PartKind::Sphere,
+        ),
+        Shape::Cylinder { radius, length } => (
+            primitive(
+                &element,
+                Primitive::Cylinder {
+                    radius: *radius,
+                    length: *length,
+                },
+            )?,
+            PartKind::Cylinder,
+        ),
+        Shape::Capsule { radius, length } => (
+            primitive(
+                &element,
+                Primitive::Capsule {
+                    radius: *radius,
+                    length: *length,
+                },
+            )?,
+            PartKind::Capsule,
+        ),
         Shape::Mesh { source, scale } => {
             for value in scale.iter() {
                 if !value.is_finite() || *value == 0.0 {
@@ -211,26 +278,29 @@ fn part(link_name: &str, geometry: &Geometry, warnings: &mut Vec<Warning>) -> Re
                 });
             }
             // Only the vertices of kept triangles shape the hull.
-            let points: Vec<_> = soup
-                .triangles
-                .iter()
-                .flatten()
-                .map(|&i| soup.vertices[i as usize])
-                .collect();
-            let hull = ConvexPolyhedron::from_convex_hull(&points).ok_or_else(|| {
-                Error::DegenerateHull {
-                    link: link_name.to_owned(),
-                    path: path.clone(),
+            let mut used = vec![false; soup.vertices.len()];
+            for t in &soup.triangles {
+                for &i in t {
+                    used[i as usize] = true;
                 }
+            }
+            let points: Vec<V> = soup
+                .vertices
+                .iter()
+                .zip(&used)
+                .filter_map(|(v, u)| u.then_some(*v))
+                .collect();
+            let shape = hull(&points).ok_or_else(|| Error::DegenerateHull {
+                link: link_name.to_owned(),
+                path: path.clone(),
             })?;
-            (SharedShape::new(hull), PartKind::MeshHull)
+            (shape, PartKind::MeshHull)
         }
     };
     Ok(Part {
-        pose_link_part: convert::pose_to_glam(&origin),
+        pose_link_part: geometry.origin,
         shape,
         kind,
-        core,
     })
 }
 

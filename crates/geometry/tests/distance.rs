@@ -208,8 +208,13 @@ fn box_link_beside_box_obstacle() {
 }
 
 /// Brute force: a sphere link's distance to a mesh is min over triangles of the
-/// point-triangle distance from its centre, minus the radius. Checked on the shipped
-/// pillar (convex, 432 triangles) and on a UV sphere mesh, at seeded random centres.
+/// point-triangle distance from its centre, minus the radius; both meshes here (the
+/// shipped pillar, convex, 432 triangles, and a UV sphere mesh) are closed and convex,
+/// so they are solids: a centre inside (ray parity, independent of the crate's
+/// pseudo-normals) gives minus (that distance plus the radius), the shortest
+/// translation that takes the ball out of a convex solid. At seeded random centres,
+/// inside, outside and crossing; f64 both sides, so to 1e-10 m (round-off of the
+/// closed forms, ~1e-16 m, far below).
 #[test]
 fn mesh_obstacle_matches_brute_force() {
     let r = 0.02;
@@ -254,6 +259,7 @@ fn mesh_obstacle_matches_brute_force() {
     assert_eq!(scene.obstacle_triangles(0), 432);
     let mut out = Distances::new(&scene);
     let mut rng = Lcg(42);
+    let mut insides = 0;
     for k in 0..60 {
         let (world, obstacle, around) = if k % 2 == 0 {
             (&pillar_triangles, 0, pillar_xyz)
@@ -270,26 +276,29 @@ fn mesh_obstacle_matches_brute_force() {
             .unwrap()
             .pair(0, obstacle);
         let c = Point3::from(q);
-        let (best, on_mesh) = world
+        let shift = if obstacle == 0 {
+            pillar_xyz
+        } else {
+            Vector3::zeros()
+        };
+        let shifted: Vec<[Point3<f64>; 3]> = world.iter().map(|t| t.map(|v| v + shift)).collect();
+        let (best, on_mesh) = shifted
             .iter()
             .map(|t| {
-                let shift = if obstacle == 0 {
-                    pillar_xyz
-                } else {
-                    Vector3::zeros()
-                };
-                let p = closest_on_triangle(&c, &(t[0] + shift), &(t[1] + shift), &(t[2] + shift));
+                let p = closest_on_triangle(&c, &t[0], &t[1], &t[2]);
                 ((p - c).norm(), p)
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .unwrap();
-        if best > r + 1e-3 {
-            assert_abs_diff_eq!(pair.distance, best - r, epsilon = TOL);
-            assert_abs_diff_eq!(pair.point_obstacle, on_mesh, epsilon = 1e-4);
-        } else if best < r - 1e-3 {
-            assert!(pair.distance < 0.0, "centre {c}: {}", pair.distance);
+        let inside = inside_by_ray(&c, &shifted);
+        insides += usize::from(inside);
+        let expected = if inside { -best - r } else { best - r };
+        assert_abs_diff_eq!(pair.distance, expected, epsilon = 1e-10);
+        if !inside {
+            assert_abs_diff_eq!(pair.point_obstacle, on_mesh, epsilon = 1e-9);
         }
     }
+    assert!(insides > 5, "some centres are inside: {insides}");
 }
 
 /// The same pillar as a mesh and as a box primitive gives the same distances for the
@@ -445,7 +454,12 @@ fn round_parts_against_meshes() {
     );
     let f32v = |p: &Point3<f64>| Vector::new(p.x as f32, p.y as f32, p.z as f32);
     let (roll, pitch) = (0.5_f64, -0.8_f64);
-    let rotation = Rotation::from_euler(glam::EulerRot::ZYX, 0.0, pitch as f32, roll as f32);
+    let rotation = Rotation::from_euler(
+        parry3d::glamx::EulerRot::ZYX,
+        0.0,
+        pitch as f32,
+        roll as f32,
+    );
     // Parry cylinders run along y: turned onto the URDF's z.
     let y_to_z = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
     // (URDF geometry, radius, half length, flat ends, parry shape and its rotation)
@@ -540,7 +554,8 @@ fn round_parts_against_meshes() {
             let local = part_rotation.inverse() * pair.point_link;
             assert!(
                 outside_round_part(&local, *r, *h, *flat) < 1e-6,
-                "{geometry}: link witness {local} not in the part"
+                "{geometry}: link witness {local} not in the part: q {q:?} obstacle {obstacle} dist {} gjk {gjk}",
+                pair.distance
             );
             let on_mesh = world
                 .iter()

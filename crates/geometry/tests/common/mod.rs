@@ -120,3 +120,50 @@ impl Lcg {
         lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
     }
 }
+
+/// Whether `p` is inside the closed triangle surface `triangles`, by the parity of the
+/// crossings of a ray from `p` (direction fixed and irrational, so it meets no edge of
+/// the test meshes): independent of the crate's pseudo-normal test. Möller-Trumbore
+/// ray-triangle intersection.
+pub fn inside_by_ray(p: &Point3<f64>, triangles: &[[Point3<f64>; 3]]) -> bool {
+    let dir = Vector3::new(0.577215, 0.318271, 0.765432).normalize();
+    let mut crossings = 0;
+    for t in triangles {
+        let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+        let h = dir.cross(&e2);
+        let a = e1.dot(&h);
+        if a.abs() < 1e-15 {
+            continue;
+        }
+        let s = p - t[0];
+        let u = s.dot(&h) / a;
+        let q = s.cross(&e1);
+        let v = dir.dot(&q) / a;
+        let along = e2.dot(&q) / a;
+        if (0.0..=1.0).contains(&u) && v >= 0.0 && u + v <= 1.0 && along > 0.0 {
+            crossings += 1;
+        }
+    }
+    crossings % 2 == 1
+}
+
+/// Writes triangles as a binary STL (f32 coordinates: exact for vertices that came from
+/// one) and returns its path, under the system's temporary folder.
+pub fn write_binary_stl(name: &str, vertices: &[Point3<f64>], triangles: &[[u32; 3]]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("geometry-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    let mut bytes = vec![0u8; 80];
+    bytes.extend_from_slice(&(triangles.len() as u32).to_le_bytes());
+    for t in triangles {
+        bytes.extend_from_slice(&[0u8; 12]);
+        for &i in t {
+            for x in vertices[i as usize].iter() {
+                bytes.extend_from_slice(&(*x as f32).to_le_bytes());
+            }
+        }
+        bytes.extend_from_slice(&[0u8; 2]);
+    }
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
