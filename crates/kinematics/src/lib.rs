@@ -4,6 +4,7 @@ pub mod chain;
 pub mod data;
 pub mod error;
 pub mod fk;
+pub mod hessian;
 pub mod jacobian;
 pub mod model;
 pub mod task;
@@ -13,6 +14,7 @@ pub use chain::{Chain, ChainLink, Motion, Segment, Variable};
 pub use data::{Data, LinkPoint, Poses};
 pub use error::{Error, Result};
 pub use fk::fk;
+pub use hessian::{hessian, hessian_into};
 pub use jacobian::{Frame, jacobian, jacobian_into, segment_twist};
 pub use model::{
     Geometry, Inertial, Joint, JointId, JointKind, Limit, Link, LinkId, MeshSource, Mimic, Robot,
