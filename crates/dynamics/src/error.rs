@@ -58,6 +58,15 @@ pub enum Error {
         /// The controller's own error.
         source: crate::ControlError,
     },
+    /// An extra joint force ([`crate::JointForce`]) failed.
+    #[error("a joint force failed at t = {time} s")]
+    JointForce {
+        /// Simulated time of the failure \[s\] (NaN outside a run, e.g. in an energy
+        /// evaluation).
+        time: f64,
+        /// The force's own error.
+        source: crate::ControlError,
+    },
     /// A kinematics failure (a point on a link the chain does not carry, ...).
     #[error(transparent)]
     Kinematics(#[from] kinematics::Error),

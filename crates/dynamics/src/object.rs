@@ -59,6 +59,60 @@ pub fn log_jacobian_inverse(phi: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::identity() - s * 0.5 + s * s * coefficient
 }
 
+/// Below this rotation angle \[rad\] the derivative of the [`log_jacobian_inverse`]
+/// coefficient uses its series: the closed form subtracts terms of size `2/θ⁴` to get
+/// about 1/360, losing `eps · 2/θ⁴ · 360` relative (1e-8 at 0.1 rad, the switch), while
+/// the series' first dropped term is `θ⁶/5e6` (4e-13 there).
+const SMALL_ANGLE_DERIVATIVE: f64 = 0.1;
+
+/// The directional derivative of the inverse left Jacobian of SO(3)
+/// ([`log_jacobian_inverse`]) at `φ` along `δ`:
+/// `d/dε J_l^-1(φ + ε δ) = -½[δ]× + c(θ) ([δ]×[φ]× + [φ]×[δ]×) + (c'(θ)/θ) (φ·δ) [φ]×²`
+/// with `c(θ) = 1/θ² - (1 + cos θ)/(2 θ sin θ)` and
+/// `c'(θ) = -2/θ³ + 1/(4 θ sin²(θ/2)) + cot(θ/2)/(2 θ²)` (series
+/// `c'/θ = 1/360 + θ²/7560 + θ⁴/201600` below 0.1 rad). For the second derivatives of
+/// the object spring's rotation error (the statics' Hessian).
+///
+/// # Examples
+/// ```
+/// use nalgebra::Vector3;
+/// let (phi, delta) = (Vector3::new(0.3, -0.2, 0.9), Vector3::new(0.1, 0.4, -0.2));
+/// let h = 1e-6;
+/// let fd = (dynamics::log_jacobian_inverse(&(phi + delta * h))
+///     - dynamics::log_jacobian_inverse(&(phi - delta * h))) / (2.0 * h);
+/// let d = dynamics::log_jacobian_inverse_derivative(&phi, &delta);
+/// assert!((d - fd).amax() < 1e-9);
+/// ```
+pub fn log_jacobian_inverse_derivative(phi: &Vector3<f64>, delta: &Vector3<f64>) -> Matrix3<f64> {
+    let theta = phi.norm();
+    let (coefficient, slope_over_theta) = if theta < SMALL_ANGLE_DERIVATIVE {
+        coefficients_series(theta)
+    } else {
+        coefficients_closed(theta)
+    };
+    let (p, d) = (skew(phi), skew(delta));
+    -d * 0.5 + (d * p + p * d) * coefficient + p * p * (slope_over_theta * phi.dot(delta))
+}
+
+/// `(c(θ), c'(θ)/θ)` of [`log_jacobian_inverse_derivative`] by their series.
+fn coefficients_series(theta: f64) -> (f64, f64) {
+    let t2 = theta * theta;
+    (
+        1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0,
+        1.0 / 360.0 + t2 / 7560.0 + t2 * t2 / 201_600.0,
+    )
+}
+
+/// `(c(θ), c'(θ)/θ)` of [`log_jacobian_inverse_derivative`] in closed form.
+fn coefficients_closed(theta: f64) -> (f64, f64) {
+    let half = 0.5 * theta;
+    let c = 1.0 / (theta * theta) - (1.0 + theta.cos()) / (2.0 * theta * theta.sin());
+    let slope = -2.0 / theta.powi(3)
+        + 1.0 / (4.0 * theta * half.sin().powi(2))
+        + half.cos() / half.sin() / (2.0 * theta * theta);
+    (c, slope / theta)
+}
+
 /// The full nonlinear pose error of frame `current` from frame `rest` (both in the base
 /// frame), in task-frame axes: `[R_t^T (p - p_0); R_t^T log(R R_0^T)]` [m, rad]
 /// (rows `[linear; angular]`, the rotation from [`rotation_log`]).
@@ -278,6 +332,32 @@ mod tests {
         let fd = (plus - minus) / (2.0 * h);
         let analytic = log_jacobian_inverse(&rotation_log(&r)) * w;
         assert_relative_eq!(fd, analytic, epsilon = 1e-6, max_relative = 1e-6);
+    }
+
+    #[test]
+    fn log_jacobian_inverse_derivative_matches_finite_differences() {
+        // Central differences, h = 1e-6, rel. tol. 1e-6, on both sides of the series
+        // switch and at large angles.
+        let delta = Vector3::new(0.7, -0.3, 0.5);
+        let axis = Vector3::new(1.0, 2.0, -0.5).normalize();
+        for theta in [1e-3, 0.05, 0.099, 0.101, 0.5, 2.0, 3.0] {
+            let phi = axis * theta;
+            let h = 1e-6;
+            let fd = (log_jacobian_inverse(&(phi + delta * h))
+                - log_jacobian_inverse(&(phi - delta * h)))
+                / (2.0 * h);
+            let d = log_jacobian_inverse_derivative(&phi, &delta);
+            assert_relative_eq!(d, fd, epsilon = 1e-6, max_relative = 1e-6);
+        }
+        // The series and the closed form agree at the switch, to the closed form's
+        // round-off there: c subtracts two terms of 1/θ² = 100 (1e-11 relative of its
+        // 0.083), c'/θ two of 2/θ⁴ (SMALL_ANGLE_DERIVATIVE: 1e-8).
+        let (series, closed) = (
+            coefficients_series(SMALL_ANGLE_DERIVATIVE),
+            coefficients_closed(SMALL_ANGLE_DERIVATIVE),
+        );
+        assert_relative_eq!(series.0, closed.0, max_relative = 1e-10);
+        assert_relative_eq!(series.1, closed.1, max_relative = 1e-8);
     }
 
     #[test]

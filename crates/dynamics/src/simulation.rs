@@ -10,6 +10,7 @@ use crate::data::{Configuration, Data};
 use crate::energy::energy;
 use crate::error::{Error, Result, check_vector};
 use crate::force::ExternalForce;
+use crate::joint_force::JointForce;
 use crate::model::Model;
 use crate::object::{Object, SpringScratch, rotation_log};
 use crate::trace::Trace;
@@ -43,12 +44,15 @@ pub struct SystemEnergy {
     pub gravity: f64,
     /// The object spring's `½ e^T K_o e`.
     pub spring: f64,
+    /// The energy stored in the [`JointForce`]s (e.g. the obstacle contact springs).
+    pub joint_forces: f64,
 }
 
 impl SystemEnergy {
-    /// The sum \[J\]: conserved without damping, control and external forces.
+    /// The sum \[J\]: conserved without damping, control, external forces and
+    /// non-conservative joint forces.
     pub fn total(&self) -> f64 {
-        self.kinetic + self.gravity + self.spring
+        self.kinetic + self.gravity + self.spring + self.joint_forces
     }
 }
 
@@ -92,6 +96,7 @@ struct Work {
 pub struct Simulation {
     setup: Setup,
     controller: Option<Box<dyn ControlLaw + Send>>,
+    joint_forces: Vec<Box<dyn JointForce + Send>>,
     integrator: Integrator,
     record_every: usize,
     work: Work,
@@ -130,6 +135,7 @@ impl Simulation {
                 tracked_rest: Vec::new(),
             },
             controller: None,
+            joint_forces: Vec::new(),
             integrator: Integrator::Rk4,
             record_every: 1,
             work,
@@ -197,6 +203,18 @@ impl Simulation {
         self
     }
 
+    /// With an extra joint-space force, added at every stage after the controller's
+    /// (several add up, in the order given).
+    pub fn with_joint_force(mut self, force: Box<dyn JointForce + Send>) -> Self {
+        self.joint_forces.push(force);
+        self
+    }
+
+    /// The extra joint-space forces, in the order given.
+    pub fn joint_forces(&self) -> &[Box<dyn JointForce + Send>] {
+        &self.joint_forces
+    }
+
     /// Tracks a point's displacement in the trace.
     ///
     /// # Errors
@@ -262,17 +280,23 @@ impl Simulation {
     pub fn energy(&mut self, q: &[f64], v: &[f64]) -> Result<SystemEnergy> {
         let s = &self.setup;
         let e = energy(&s.model, &mut self.work.data, q, v, &s.gravity)?;
+        let poses = fk(s.model.chain(), &mut self.work.kin, q)?;
         let spring = match &s.object {
-            Some(o) => {
-                let poses = fk(s.model.chain(), &mut self.work.kin, q)?;
-                o.potential(&s.object_rest, &frame_pose(poses, &o.contact))
-            }
+            Some(o) => o.potential(&s.object_rest, &frame_pose(poses, &o.contact)),
             None => 0.0,
         };
+        let mut joint_forces = 0.0;
+        for f in &mut self.joint_forces {
+            joint_forces += f.potential(q, poses).map_err(|source| Error::JointForce {
+                time: f64::NAN,
+                source,
+            })?;
+        }
         Ok(SystemEnergy {
             kinetic: e.kinetic,
             gravity: e.potential,
             spring,
+            joint_forces,
         })
     }
 
@@ -327,6 +351,12 @@ impl Simulation {
             v: Vec::new(),
             displacement: Vec::new(),
             contact_force: Vec::new(),
+            channels: self
+                .joint_forces
+                .iter()
+                .flat_map(|f| f.channels())
+                .collect(),
+            channel_values: Vec::new(),
         };
         let mut q = DVector::from_column_slice(q0);
         let mut v = DVector::from_column_slice(v0);
@@ -343,6 +373,7 @@ impl Simulation {
                 Integrator::Rk4 => stages.rk4(
                     &self.setup,
                     &mut self.controller,
+                    &mut self.joint_forces,
                     &mut self.work,
                     t,
                     dt,
@@ -353,6 +384,7 @@ impl Simulation {
                     acceleration(
                         &self.setup,
                         self.controller.as_deref_mut(),
+                        &mut self.joint_forces,
                         &mut self.work,
                         t,
                         q.as_slice(),
@@ -421,6 +453,23 @@ impl Simulation {
             );
             trace.contact_force.push(w.spring.force.clone());
         }
+        if !trace.channels.is_empty() {
+            let mut values = DVector::zeros(trace.channels.len());
+            let mut at = 0;
+            for f in &mut self.joint_forces {
+                let n = f.channels().len();
+                f.record(
+                    t,
+                    q.as_slice(),
+                    v.as_slice(),
+                    poses,
+                    &mut values.as_mut_slice()[at..at + n],
+                )
+                .map_err(|source| Error::JointForce { time: t, source })?;
+                at += n;
+            }
+            trace.channel_values.push(values);
+        }
         trace.time.push(t);
         trace.q.push(q.clone());
         trace.v.push(v.clone());
@@ -434,6 +483,7 @@ impl Simulation {
 fn acceleration(
     s: &Setup,
     controller: Option<&mut (dyn ControlLaw + Send + 'static)>,
+    joint_forces: &mut [Box<dyn JointForce + Send>],
     w: &mut Work,
     t: f64,
     q: &[f64],
@@ -445,6 +495,10 @@ fn acceleration(
     if let Some(c) = controller {
         c.torque(t, q, v, poses, w.tau.as_mut_slice())
             .map_err(|source| Error::Controller { time: t, source })?;
+    }
+    for f in joint_forces.iter_mut() {
+        f.add_torque(t, q, v, poses, w.tau.as_mut_slice())
+            .map_err(|source| Error::JointForce { time: t, source })?;
     }
     for (k, d) in model.damping().iter().enumerate() {
         w.tau[k] -= d * v[k];
@@ -512,6 +566,7 @@ impl Stages {
         &mut self,
         s: &Setup,
         ctrl: &mut Option<Box<dyn ControlLaw + Send>>,
+        joint_forces: &mut [Box<dyn JointForce + Send>],
         w: &mut Work,
         t: f64,
         h: f64,
@@ -533,6 +588,7 @@ impl Stages {
             acceleration(
                 s,
                 ctrl.as_deref_mut(),
+                joint_forces,
                 w,
                 t + node * h,
                 self.q.as_slice(),

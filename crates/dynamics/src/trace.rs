@@ -36,6 +36,11 @@ pub struct Trace {
     /// Per sample: the object's force on the contact point in the task frame,
     /// `-K_o e - D ė` (l rows) [N, N m]; empty without an object.
     pub contact_force: Vec<DVector<f64>>,
+    /// Names of the values the [`crate::JointForce`]s record (e.g. each obstacle's contact
+    /// force and penetration), in the order of `channel_values[k]`.
+    pub channels: Vec<String>,
+    /// Per sample: the values of `channels` (empty without channels).
+    pub channel_values: Vec<DVector<f64>>,
 }
 
 impl Trace {
@@ -49,7 +54,8 @@ impl Trace {
         self.time.is_empty()
     }
 
-    /// The CSV header: `t, q_<joint>..., d_<point>_<row>..., f_contact_<row>...`.
+    /// The CSV header: `t, q_<joint>..., d_<point>_<row>..., f_contact_<row>...`, then the
+    /// joint forces' channels.
     pub fn csv_header(&self) -> Vec<String> {
         let rows = row_names(self.space);
         let mut h = vec!["t".to_owned()];
@@ -60,6 +66,7 @@ impl Trace {
         if !self.contact_force.is_empty() {
             h.extend(rows.iter().map(|r| format!("f_contact_{r}")));
         }
+        h.extend(self.channels.iter().cloned());
         h
     }
 
@@ -82,6 +89,8 @@ impl Trace {
     ///     v: vec![dvector![0.0]],
     ///     displacement: vec![vec![dvector![0.0, 0.0, 0.0]]],
     ///     contact_force: vec![],
+    ///     channels: vec![],
+    ///     channel_values: vec![],
     /// };
     /// let mut out = Vec::new();
     /// trace.write_csv(&mut out).unwrap();
@@ -101,6 +110,11 @@ impl Trace {
             }
             if let Some(f) = self.contact_force.get(k) {
                 for x in f.iter() {
+                    write!(w, ",{x}")?;
+                }
+            }
+            if let Some(c) = self.channel_values.get(k) {
+                for x in c.iter() {
                     write!(w, ",{x}")?;
                 }
             }
