@@ -1,0 +1,232 @@
+//! The contact algorithms: [`compute`] (broad phase, distances, forces, generalised
+//! force), [`potential`] and [`add_stiffness`] (for the statics' Newton).
+
+use kinematics::{Frame, LinkPoint, Poses, fk, jacobian_into};
+use nalgebra::{DMatrix, Vector3};
+
+use crate::data::ContactData;
+use crate::error::{Error, Result};
+use crate::model::ContactModel;
+
+/// Whether the broad phase proves every pair apart at `q`: for each pair, its distance at
+/// the reference configuration minus the most its link can have moved since
+/// (`Σ_v reach[v] |q_v - q_ref,v|`, see [`ContactModel`]) is still positive.
+fn provably_apart(model: &ContactModel, data: &ContactData, q: &[f64]) -> bool {
+    if !data.has_reference {
+        return false;
+    }
+    let obstacles = model.scene.obstacle_count();
+    for (i, reach) in model.reach.iter().enumerate() {
+        let Some(reach) = reach else {
+            return false;
+        };
+        let bound: f64 = reach
+            .iter()
+            .zip(q.iter().zip(&data.reference_q))
+            .map(|(r, (a, b))| r * (a - b).abs())
+            .sum();
+        for o in 0..obstacles {
+            // Written so that a NaN distance never counts as apart.
+            if !(data.reference_distance[i * obstacles + o] - bound > 0.0) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// The contact forces at joint positions `q` [rad or m] (with `poses` from
+/// [`kinematics::fk()`] at `q`) and, if given, velocities `v` (for the damper; `None`:
+/// at rest), added as generalised forces `Σ_pairs -f J_w^T n` [N m or N] to `tau` if
+/// given. See [`ContactModel`] for the law.
+///
+/// Broad phase: when the distances of the last query, less the most each link can have
+/// moved since, are all still positive, no pair can touch and no distance is queried
+/// (every force is then 0). Otherwise every pair's signed distance is queried
+/// ([`geometry::distances`]) and becomes the new reference. Allocates nothing.
+///
+/// # Errors
+/// [`Error::Dimension`] for `q`, `v` or `tau` of the wrong length; geometry and
+/// kinematics failures.
+///
+/// # Examples
+/// ```
+/// use contact::{ContactData, ContactModel};
+/// use geometry::{Obstacle, ObstacleShape, Scene};
+/// use kinematics::{fk, Data, LoadOptions, Robot};
+/// use nalgebra::Vector3;
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
+/// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default())?;
+/// let chain = robot.chain("base_link", "link3")?;
+/// // A ball reaching 1 mm into the top of link 1's box (0.3 x 0.02 x 0.02 m, along x).
+/// let ball = Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.05 })
+///     .at(Vector3::new(0.15, 0.059, 0.0), Vector3::zeros());
+/// let scene = Scene::new(&robot, &chain, &[ball])?;
+/// let model = ContactModel::new(&robot, &chain, scene, 1e5, 0.0)?;
+/// let mut data = ContactData::new(&model);
+/// let mut kin = Data::new(&chain);
+/// let q = [0.0; 3];
+/// let mut tau = [0.0; 3];
+/// let pairs = contact::compute(&model, &mut data, fk(&chain, &mut kin, &q)?, &q, None, Some(&mut tau))?;
+/// let p = pairs.iter().find(|p| p.penetration > 0.0).unwrap();
+/// assert!((p.penetration - 0.001).abs() < 1e-9 && (p.force - 100.0).abs() < 1e-4);
+/// // 100 N down (-y) at x = 0.15 m: -15 N m about joint 1.
+/// assert!((tau[0] + 15.0).abs() < 1e-4);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn compute<'d>(
+    model: &ContactModel,
+    data: &'d mut ContactData,
+    poses: &Poses,
+    q: &[f64],
+    v: Option<&[f64]>,
+    tau: Option<&mut [f64]>,
+) -> Result<&'d [crate::PairContact]> {
+    let nq = model.chain.nq();
+    let check = |what: &'static str, got: usize| {
+        if got == nq {
+            Ok(())
+        } else {
+            Err(Error::Dimension {
+                what,
+                expected: nq,
+                got,
+            })
+        }
+    };
+    check("q", q.len())?;
+    if let Some(v) = v {
+        check("v", v.len())?;
+    }
+    if let Some(t) = &tau {
+        check("tau", t.len())?;
+    }
+    if provably_apart(model, data, q) {
+        for p in &mut data.pairs {
+            p.distance = f64::INFINITY;
+            p.penetration = 0.0;
+            p.force = 0.0;
+        }
+        data.queried = false;
+        data.counts[1] += 1;
+        return Ok(&data.pairs);
+    }
+    data.queried = true;
+    data.counts[0] += 1;
+    geometry::distances(&model.scene, poses, &mut data.distances)?;
+    data.reference_q.copy_from_slice(q);
+    data.has_reference = true;
+    let mut tau = tau;
+    for (i, d) in data.distances.pairs().iter().enumerate() {
+        data.reference_distance[i] = d.distance;
+        let pair = &mut data.pairs[i];
+        pair.distance = d.distance;
+        pair.point_link = d.point_link;
+        pair.normal = d.normal;
+        pair.penetration = 0.0;
+        pair.force = 0.0;
+        // Written so that a NaN distance never makes a force.
+        if !(d.distance < 0.0) {
+            continue;
+        }
+        let penetration = -d.distance;
+        let point = LinkPoint::new(d.link, d.point_link.coords);
+        jacobian_into(
+            &model.chain,
+            poses,
+            &point,
+            Frame::LocalWorldAligned,
+            &mut data.jac,
+        )?;
+        let rate = match v {
+            Some(v) => {
+                let mut velocity = Vector3::zeros();
+                for (c, vc) in v.iter().enumerate() {
+                    velocity += data.jac.fixed_view::<3, 1>(0, c) * *vc;
+                }
+                d.normal.dot(&velocity)
+            }
+            None => 0.0,
+        };
+        let force = (model.stiffness * penetration + model.damping * rate).max(0.0);
+        pair.penetration = penetration;
+        pair.force = force;
+        if let Some(t) = tau.as_deref_mut() {
+            for (c, tc) in t.iter_mut().enumerate() {
+                *tc -= force * d.normal.dot(&data.jac.fixed_view::<3, 1>(0, c));
+            }
+        }
+    }
+    Ok(&data.pairs)
+}
+
+/// The springs' energy `Σ ½ k p²` at the last [`compute`] \[J\].
+pub fn potential(model: &ContactModel, data: &ContactData) -> f64 {
+    data.pairs
+        .iter()
+        .map(|p| 0.5 * model.stiffness * p.penetration * p.penetration)
+        .sum()
+}
+
+/// Central-difference step for [`add_stiffness`] [rad or m] (STYLE.md's central
+/// h = 1e-6): the distances are exact to 1e-12 m where the force changes by about
+/// `k · 1e-6 · lever` per step, and witness points on curved parts to about
+/// `sqrt(2 r 1e-12)` (2e-7 m on a 2 cm radius), a relative error near 1e-3 in the
+/// curvature part: plenty for Newton.
+pub const STIFFNESS_STEP: f64 = 1e-6;
+
+/// Adds the stiffness of the contact springs at `q` to `out` (nq × nq) [N m/rad]: minus
+/// the derivative of [`compute`]'s generalised force (at rest), by central differences
+/// ([`STIFFNESS_STEP`]), then restores the contact's state at `q`. Where a link vertex or
+/// edge rests on a flat face (witness fixed on the link, normal fixed) this is, per
+/// penetrating pair, with `g = J_w^T n`,
+///
+/// `k g g^T + k p [n · ∂J_w[:, c]/∂q_k]_{c k}`;
+///
+/// where a witness slides over a curved surface (a link face on a cylinder) the normal
+/// turns and the surfaces' curvatures add a term of relative size about `p / r`
+/// (penetration over radius of curvature) times the preload: it makes the tangential
+/// stiffness of a sliding contact, and the geometry crate gives no curvatures, hence the
+/// differences. Nothing is added when no pair penetrates.
+///
+/// # Errors
+/// [`Error::Dimension`] if `out` is not nq × nq or `q` not nq long; kinematics and
+/// geometry failures.
+pub fn add_stiffness(
+    model: &ContactModel,
+    data: &mut ContactData,
+    q: &[f64],
+    out: &mut DMatrix<f64>,
+) -> Result<()> {
+    let nq = model.chain.nq();
+    if out.shape() != (nq, nq) {
+        return Err(Error::Dimension {
+            what: "contact stiffness output",
+            expected: nq,
+            got: out.nrows(),
+        });
+    }
+    let mut kin = kinematics::Data::new(&model.chain);
+    let poses = fk(&model.chain, &mut kin, q)?;
+    compute(model, data, poses, q, None, None)?;
+    if data.pairs.iter().all(|p| p.penetration <= 0.0) {
+        return Ok(());
+    }
+    let mut shifted = q.to_vec();
+    let (mut plus, mut minus) = (vec![0.0; nq], vec![0.0; nq]);
+    for k in 0..nq {
+        for (sign, tau) in [(1.0, &mut plus), (-1.0, &mut minus)] {
+            shifted[k] = q[k] + sign * STIFFNESS_STEP;
+            tau.fill(0.0);
+            let poses = fk(&model.chain, &mut kin, &shifted)?;
+            compute(model, data, poses, &shifted, None, Some(tau))?;
+        }
+        shifted[k] = q[k];
+        for c in 0..nq {
+            out[(c, k)] -= (plus[c] - minus[c]) / (2.0 * STIFFNESS_STEP);
+        }
+    }
+    let poses = fk(&model.chain, &mut kin, q)?;
+    compute(model, data, poses, q, None, None)?;
+    Ok(())
+}

@@ -1,0 +1,34 @@
+//! The one error type of the contact crate.
+
+/// What can go wrong building or evaluating the contact.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A setting out of range (a non-positive stiffness, a negative damping).
+    #[error("invalid {what}: {reason}")]
+    InvalidSetting {
+        /// The setting.
+        what: &'static str,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// An input of the wrong size.
+    #[error("{what}: expected size {expected}, got {got}")]
+    Dimension {
+        /// The input at fault.
+        what: &'static str,
+        /// The size the model needs.
+        expected: usize,
+        /// The size given.
+        got: usize,
+    },
+    /// A distance query failed.
+    #[error(transparent)]
+    Geometry(#[from] geometry::Error),
+    /// A kinematics failure (a scene built for another chain).
+    #[error(transparent)]
+    Kinematics(#[from] kinematics::Error),
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = std::result::Result<T, Error>;

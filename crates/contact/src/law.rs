@@ -1,0 +1,83 @@
+//! [`Contact`]: the contact as a force on the simulated arm ([`dynamics::JointForce`]).
+
+use dynamics::{ControlError, JointForce};
+use kinematics::Poses;
+
+use crate::contact::{compute, potential};
+use crate::data::ContactData;
+use crate::model::ContactModel;
+
+/// A [`ContactModel`] with its [`ContactData`], for [`dynamics::Simulation::with_joint_force`]:
+/// at every integrator stage it adds the contact forces of [`crate::compute`] (the
+/// forward pass shared with the simulator), reports `Σ ½ k p²` as its energy, and records
+/// two trace columns per obstacle: `force_<obstacle>`, the sum of the normal forces of the
+/// links on it \[N\], and `pen_<obstacle>`, the deepest penetration \[m\].
+#[derive(Debug, Clone)]
+pub struct Contact {
+    model: ContactModel,
+    data: ContactData,
+}
+
+impl Contact {
+    /// The contact of `model`.
+    pub fn new(model: ContactModel) -> Self {
+        let data = ContactData::new(&model);
+        Contact { model, data }
+    }
+
+    /// The model.
+    pub fn model(&self) -> &ContactModel {
+        &self.model
+    }
+
+    /// The data (the last evaluation, the broad phase's counts).
+    pub fn data(&self) -> &ContactData {
+        &self.data
+    }
+}
+
+impl JointForce for Contact {
+    fn add_torque(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+        tau: &mut [f64],
+    ) -> Result<(), ControlError> {
+        compute(&self.model, &mut self.data, poses, q, Some(v), Some(tau))?;
+        Ok(())
+    }
+
+    fn potential(&mut self, q: &[f64], poses: &Poses) -> Result<f64, ControlError> {
+        compute(&self.model, &mut self.data, poses, q, None, None)?;
+        Ok(potential(&self.model, &self.data))
+    }
+
+    fn channels(&self) -> Vec<String> {
+        let scene = &self.model.scene;
+        (0..scene.obstacle_count())
+            .flat_map(|o| {
+                let name = scene.obstacle_name(o);
+                [format!("force_{name}"), format!("pen_{name}")]
+            })
+            .collect()
+    }
+
+    fn record(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+        out: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let pairs = compute(&self.model, &mut self.data, poses, q, Some(v), None)?;
+        out.fill(0.0);
+        for p in pairs {
+            out[2 * p.obstacle] += p.force;
+            out[2 * p.obstacle + 1] = out[2 * p.obstacle + 1].max(p.penetration);
+        }
+        Ok(())
+    }
+}
