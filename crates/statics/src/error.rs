@@ -1,0 +1,46 @@
+//! The one error type of the statics crate.
+
+/// What can go wrong while building or evaluating the statics (not finding an
+/// equilibrium is no error: [`crate::Equilibrium::converged`] says so, with the reason).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An input of the wrong size.
+    #[error("{what}: expected size {expected}, got {got}")]
+    Dimension {
+        /// The input at fault.
+        what: &'static str,
+        /// The size the model needs.
+        expected: usize,
+        /// The size given.
+        got: usize,
+    },
+    /// A NaN or infinite input.
+    #[error("{what}[{index}] is not finite")]
+    NonFinite {
+        /// The input at fault.
+        what: &'static str,
+        /// The first bad entry.
+        index: usize,
+    },
+    /// Inputs that do not fit together.
+    #[error("invalid {what}: {reason}")]
+    Invalid {
+        /// The input.
+        what: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// The controller's solve failed.
+    #[error(transparent)]
+    Control(#[from] control::Error),
+    /// The contact failed.
+    #[error(transparent)]
+    Contact(#[from] contact::Error),
+    /// Forward kinematics or a Jacobian failed.
+    #[error(transparent)]
+    Kinematics(#[from] kinematics::Error),
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,13 @@
+#![doc = include_str!("../README.md")]
+
+pub mod data;
+pub mod equilibrium;
+pub mod error;
+pub mod evaluate;
+pub mod model;
+
+pub use data::{Evaluation, StaticsData};
+pub use equilibrium::{Equilibrium, Options, SingularDirection, equilibrium};
+pub use error::{Error, Result};
+pub use evaluate::{KJ_STEP, KJ_SYMMETRY, evaluate};
+pub use model::{Gains, StaticsModel};
