@@ -3,11 +3,13 @@
 pub mod controller;
 pub mod data;
 pub mod error;
+pub mod modal;
 pub mod model;
 pub mod step;
 
 pub use controller::Controller;
 pub use data::{ChosenPoint, Command, ControlData};
 pub use error::{Error, Field, Part, Result};
+pub use modal::{Linearised, linearise, modal_damping};
 pub use model::{CONTACT, ControlModel, ControlModelBuilder, NEAR, Obstacles, Point, TargetSpec};
 pub use step::{apply, joint_stiffness, solve, step};

@@ -279,6 +279,18 @@ impl ControlModel {
         self
     }
 
+    /// The same model with another joint damping `B_j` (m × m) [N m s/rad or N s/m], e.g.
+    /// [`crate::modal_damping`]'s.
+    ///
+    /// # Errors
+    /// [`Error::Field`] on [`Field::Damping`] for a matrix that is not m × m or not
+    /// finite.
+    pub fn with_damping(mut self, damping: DMatrix<f64>) -> Result<Self> {
+        check_damping(&damping, self.dof())?;
+        self.damping = damping;
+        Ok(self)
+    }
+
     /// The points of a tick that chose `chosen` near obstacles, in stacking order: the
     /// explicit points, the chosen ones (named [`ControlModel::obstacle_point_name`], with
     /// the policy's target), the contact. For reports; a tick itself does not allocate.
@@ -505,19 +517,7 @@ impl ControlModelBuilder {
             }
         };
         let damping = self.damping.unwrap_or_else(|| DMatrix::zeros(m, m));
-        if damping.shape() != (m, m) {
-            return Err(bad(
-                Field::Damping,
-                format!(
-                    "is {} x {}, expected {m} x {m}",
-                    damping.nrows(),
-                    damping.ncols()
-                ),
-            ));
-        }
-        if damping.iter().any(|x| !x.is_finite()) {
-            return Err(bad(Field::Damping, "has a non-finite entry".into()));
-        }
+        check_damping(&damping, m)?;
         let gravity = match self.gravity {
             None => None,
             Some(g) if g.iter().all(|x| x.is_finite()) => {
@@ -560,6 +560,25 @@ impl ControlModelBuilder {
             problems,
         })
     }
+}
+
+/// Checks that a damping matrix is m × m and finite.
+fn check_damping(damping: &DMatrix<f64>, m: usize) -> Result<()> {
+    let bad = |message: String| Error::Field {
+        field: Field::Damping,
+        message,
+    };
+    if damping.shape() != (m, m) {
+        return Err(bad(format!(
+            "is {} x {}, expected {m} x {m}",
+            damping.nrows(),
+            damping.ncols()
+        )));
+    }
+    if damping.iter().any(|x| !x.is_finite()) {
+        return Err(bad("has a non-finite entry".into()));
+    }
+    Ok(())
 }
 
 /// One point, checked; errors name `field(part)`.

@@ -1,0 +1,125 @@
+//! The linearised closed chain of a controller at a configuration ([`linearise`]) and
+//! the damping that gives each of its modes a stated damping ratio ([`modal_damping`]).
+
+use nalgebra::DMatrix;
+
+use crate::data::ControlData;
+use crate::error::{Error, Field, Result};
+use crate::model::ControlModel;
+use crate::step::solve;
+
+/// The closed chain of a controller linearised at a configuration `q0`:
+/// `M(q0) q̈ + B q̇ + K_theta q = 0`.
+#[derive(Debug, Clone)]
+pub struct Linearised {
+    /// The joint-space mass matrix `M(q0)` (m × m, the chain's URDF inertias) [kg m²].
+    pub mass: DMatrix<f64>,
+    /// `K_theta = K_j + J_m^T K_o J_m` at `q0` (m × m): the controller's stiffness, solved
+    /// by the model's method, and the object's [N m/rad].
+    pub stiffness: DMatrix<f64>,
+}
+
+/// The controller's closed chain linearised at `q0` [rad or m]: `M(q0)` by CRBA, and
+/// `K_theta` from the solve at `q0` ([`solve`]: the selection of obstacle points and
+/// `K_j` a first tick would make).
+///
+/// # Errors
+/// As [`solve`]; the mass matrix's input checks.
+///
+/// # Examples
+/// ```
+/// use control::{ControlModel, TargetSpec};
+/// use kinematics::{LoadOptions, Robot, TaskSpace};
+/// use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
+/// let chain = Robot::from_urdf_file(urdf, &LoadOptions::default())?.chain("base_link", "link3")?;
+/// let model = ControlModel::builder(chain, TaskSpace::Planar)
+///     .contact(Vector3::new(0.2, 0.0, 0.0), Rotation3::identity(), TargetSpec::diagonal(&[0.01, 0.01, 0.1]))
+///     .build()?;
+/// let q0 = [0.6, -0.9, 0.7];
+/// let lin = control::linearise(&model, &q0)?;
+/// // One point, no object: K_theta = K_j = J^T K* J, positive definite on 3 joints.
+/// assert!(lin.stiffness.clone().cholesky().is_some());
+/// assert!(lin.mass.clone().cholesky().is_some());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
+    let mut data = ControlData::new(model);
+    let solution = solve(model, &mut data, q0)?;
+    let dm = dynamics::Model::new(model.chain());
+    let mut dd = dynamics::Data::new(&dm);
+    let mass = dynamics::crba(&dm, &mut dd, q0)?.clone();
+    Ok(Linearised {
+        mass,
+        stiffness: solution.evaluation.closed_chain_stiffness,
+    })
+}
+
+/// The controller's damping `B_j` for which every mode of its closed chain linearised at
+/// `q0` ([`linearise`]) has the damping ratio `ratio`, modes without stiffness damped at
+/// `free_rate` [1/s] (default: `2 ζ ω_min`): the rule of [`dynamics::modal_damping`]
+/// (simultaneous diagonalisation of `M` and `K_theta`), less the damping the chain already
+/// has from elsewhere, `passive` (m × m: the URDF joint damping, the object's damper
+/// `J_m^T D_o J_m`), so that the total is the modal one. Returns `B_j` and the modal
+/// analysis behind it.
+///
+/// The modes are those of `q0`: as the chain moves and `K_j` is re-solved they drift a
+/// little, and so do their damping ratios.
+///
+/// # Errors
+/// As [`linearise`]; [`Error::Field`] on [`Field::Damping`] for a ratio or rate that is not
+/// positive and finite, or a `passive` that is not m × m.
+///
+/// # Examples
+/// ```
+/// use control::{ControlModel, TargetSpec};
+/// use kinematics::{LoadOptions, Robot, TaskSpace};
+/// use nalgebra::{Rotation3, Vector3};
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
+/// let chain = Robot::from_urdf_file(urdf, &LoadOptions::default())?.chain("base_link", "link3")?;
+/// let model = ControlModel::builder(chain, TaskSpace::Planar)
+///     .contact(Vector3::new(0.2, 0.0, 0.0), Rotation3::identity(), TargetSpec::diagonal(&[0.01, 0.01, 0.1]))
+///     .build()?;
+/// let q0 = [0.6, -0.9, 0.7];
+/// let (b, modal) = control::modal_damping(&model, &q0, 0.7, None, None)?;
+/// // Every mode of M q'' + B q' + K q = 0 decays at ζ ω: the slowest at 0.7 ω_min.
+/// let lin = control::linearise(&model, &q0)?;
+/// let decay = dynamics::decay(&lin.mass, &b, &lin.stiffness)?;
+/// let w_min = modal.modes.lowest_stiff_frequency().unwrap();
+/// assert!((decay.slowest.unwrap() - 1.0 / (0.7 * w_min)).abs() < 1e-9 * decay.slowest.unwrap());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn modal_damping(
+    model: &ControlModel,
+    q0: &[f64],
+    ratio: f64,
+    free_rate: Option<f64>,
+    passive: Option<&DMatrix<f64>>,
+) -> Result<(DMatrix<f64>, dynamics::ModalDamping)> {
+    let m = model.dof();
+    let bad = |message: String| Error::Field {
+        field: Field::Damping,
+        message,
+    };
+    if let Some(p) = passive
+        && p.shape() != (m, m)
+    {
+        return Err(bad(format!(
+            "passive damping is {} x {}, expected {m} x {m}",
+            p.nrows(),
+            p.ncols()
+        )));
+    }
+    let lin = linearise(model, q0)?;
+    let modal = dynamics::modal_damping(&lin.mass, &lin.stiffness, ratio, free_rate).map_err(
+        |e| match e {
+            dynamics::Error::InvalidSetting { .. } => bad(e.to_string()),
+            other => Error::from(other),
+        },
+    )?;
+    let mut b = modal.damping.clone();
+    if let Some(p) = passive {
+        b -= p;
+    }
+    Ok((b, modal))
+}
