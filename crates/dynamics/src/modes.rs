@@ -24,6 +24,13 @@ pub const FREE_MODE_TOLERANCE: f64 = 1e-9;
 /// constants up to 1e9 times the fastest period.
 pub const ZERO_EIGENVALUE_TOLERANCE: f64 = 1e-9;
 
+/// The damping and stiffness in modal coordinates count as diagonal (the modes
+/// decouple, [`decay`]'s closed forms apply) when every off-diagonal entry is at most
+/// this fraction of the largest entry [-]: round-off of the congruence `Φ^T B Φ` is
+/// about 1e-15 of it, and a coupling of 1e-12 moves an eigenvalue by less than 1e-12 of
+/// the spectrum's scale.
+const DECOUPLED: f64 = 1e-12;
+
 /// Iterations allowed to the Schur decomposition of [`decay`] (nalgebra's QR
 /// iteration needs a few per eigenvalue).
 const SCHUR_ITERATIONS: usize = 10_000;
@@ -291,29 +298,56 @@ pub fn decay(
     check_square("mass matrix", mass, m)?;
     check_square("damping", damping, m)?;
     check_square("stiffness", stiffness, m)?;
-    let chol = ((mass + mass.transpose()) * 0.5)
-        .cholesky()
-        .ok_or_else(|| Error::SingularMassMatrix {
-            joint: "(linearised chain)".into(),
-            pivot: mass.diagonal().min(),
-            tolerance: 0.0,
-        })?;
-    let mk = chol.solve(stiffness);
-    let mb = chol.solve(damping);
-    let mut a = DMatrix::zeros(2 * m, 2 * m);
-    for i in 0..m {
-        a[(i, m + i)] = 1.0;
-        for j in 0..m {
-            a[(m + i, j)] = -mk[(i, j)];
-            a[(m + i, m + j)] = -mb[(i, j)];
+    // In the mass-normalised modes of (M, sym K), q = Φ y: ÿ + Φ^T B Φ ẏ + Φ^T K Φ y = 0.
+    // A damping diagonal there (modal, or proportional) decouples the modes, whose
+    // eigenvalues are then closed forms; otherwise the 2m state matrix, which is far
+    // better scaled in these coordinates than with M^-1 (its entries are ω² and rates
+    // instead of stiffness over inertia), goes to a Schur decomposition.
+    let modes = modes(mass, stiffness)?;
+    let phi = &modes.shapes;
+    let b = phi.transpose() * damping * phi;
+    let k = phi.transpose() * stiffness * phi;
+    let off_diagonal = |a: &DMatrix<f64>| {
+        let scale = a.amax();
+        (0..m).all(|i| (0..m).all(|j| i == j || a[(i, j)].abs() <= DECOUPLED * scale))
+    };
+    let eigenvalues: Vec<Complex<f64>> = if off_diagonal(&b) && off_diagonal(&k) {
+        let mut out = Vec::with_capacity(2 * m);
+        for i in 0..m {
+            // λ² + d λ + w = 0.
+            let (d, w) = (b[(i, i)], k[(i, i)]);
+            let disc = 0.25 * d * d - w;
+            if disc >= 0.0 {
+                // The root of larger magnitude first, the other from the product w:
+                // no cancellation for a stiff, lightly damped mode or a free one.
+                let big = -0.5 * d - disc.sqrt().copysign(d);
+                let small = if big == 0.0 { 0.0 } else { w / big };
+                out.push(Complex::new(big, 0.0));
+                out.push(Complex::new(small, 0.0));
+            } else {
+                let im = (-disc).sqrt();
+                out.push(Complex::new(-0.5 * d, im));
+                out.push(Complex::new(-0.5 * d, -im));
+            }
         }
-    }
-    let schur =
-        Schur::try_new(a, f64::EPSILON, SCHUR_ITERATIONS).ok_or_else(|| Error::InvalidSetting {
-            what: "linearised chain",
-            reason: "the eigenvalues of its state matrix did not converge".into(),
+        out
+    } else {
+        let mut a = DMatrix::zeros(2 * m, 2 * m);
+        for i in 0..m {
+            a[(i, m + i)] = 1.0;
+            for j in 0..m {
+                a[(m + i, j)] = -k[(i, j)];
+                a[(m + i, m + j)] = -b[(i, j)];
+            }
+        }
+        let schur = Schur::try_new(a, f64::EPSILON, SCHUR_ITERATIONS).ok_or_else(|| {
+            Error::InvalidSetting {
+                what: "linearised chain",
+                reason: "the eigenvalues of its state matrix did not converge".into(),
+            }
         })?;
-    let eigenvalues: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+        schur.complex_eigenvalues().iter().copied().collect()
+    };
     let scale = eigenvalues.iter().fold(0.0f64, |s, l| s.max(l.norm()));
     let zero = ZERO_EIGENVALUE_TOLERANCE * scale;
     let (mut neutral, mut undamped, mut unstable) = (0, 0, 0);

@@ -60,9 +60,10 @@ pub struct Settling {
 /// an amplitude of at most `|ẋ|/ω <= τ |ẋ|`). So the run is settled when, over the
 /// last tenth of it ([`SETTLING_WINDOW`]),
 ///
-/// - every point's displacement changes at most at `ε max(|d(T)|, floor) / τ` (the norm
-///   over its translation rows and over its rotation rows separately, rates by
-///   differences between records), and
+/// - every point's displacement changes at most at `ε max(D, floor) / τ`, D the largest
+///   displacement of any point at the end (the norm over the translation rows and over
+///   the rotation rows separately, each against its own D; rates by differences between
+///   records), and
 /// - every joint moves at most at `ε max(|q(T) - q(0)|_∞, floor) / τ`,
 ///
 /// with `ε` = [`SETTLED_FRACTION`] and floor = [`SETTLED_FLOOR`]: whatever motion is
@@ -121,6 +122,14 @@ pub fn settling(trace: &Trace, tau: Option<f64>) -> Settling {
         which.iter().map(|&k| d[k] * d[k]).sum::<f64>().sqrt()
     };
     let mut settled = n >= 2;
+    // The motion made, per unit: the largest displacement of any point at the end.
+    let (mut lin_moved, mut ang_moved) = (0.0f64, 0.0f64);
+    if let Some(last) = trace.displacement.last() {
+        for d in last {
+            lin_moved = lin_moved.max(norm(d, &linear));
+            ang_moved = ang_moved.max(norm(d, &angular));
+        }
+    }
     let mut points = Vec::with_capacity(trace.point_names.len());
     for (p, name) in trace.point_names.iter().enumerate() {
         let (mut lin_rate, mut ang_rate) = (0.0f64, 0.0f64);
@@ -133,9 +142,6 @@ pub fn settling(trace: &Trace, tau: Option<f64>) -> Settling {
             lin_rate = lin_rate.max(norm(&change, &linear) / dt);
             ang_rate = ang_rate.max(norm(&change, &angular) / dt);
         }
-        let last = trace.displacement.last().map(|d| &d[p]);
-        let (lin_moved, ang_moved) =
-            last.map_or((0.0, 0.0), |d| (norm(d, &linear), norm(d, &angular)));
         let point = PointSettling {
             name: name.clone(),
             linear_rate: lin_rate,
