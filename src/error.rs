@@ -58,6 +58,14 @@ pub enum Error {
         /// The geometry error (it names the mesh file, link or obstacle).
         source: Box<geometry::Error>,
     },
+    /// The static equilibrium could not be evaluated.
+    #[error("{file}: {source}")]
+    Statics {
+        /// The scenario file.
+        file: String,
+        /// The statics' error.
+        source: Box<statics::Error>,
+    },
     /// The dynamics simulation failed.
     #[error("{file}: {source}")]
     Dynamics {

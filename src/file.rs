@@ -18,6 +18,16 @@ pub enum MatrixSpec {
     Full(Vec<Vec<f64>>),
 }
 
+/// `[simulation] damping`: a matrix, or the name of a rule.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum DampingSpec {
+    /// `"modal"`: every mode of the linearised closed chain damped with `damping_ratio`.
+    Rule(String),
+    /// A number (times identity), a diagonal or full rows \[N m s/rad\].
+    Matrix(MatrixSpec),
+}
+
 /// `[robot]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -174,8 +184,21 @@ pub struct SimulationSection {
     pub duration: f64,
     /// Integration step \[s\] (default 1e-4).
     pub dt: Option<f64>,
-    /// Joint damping `B_j`: a scalar (times identity), diagonal or matrix \[N m s/rad\].
-    pub damping: Option<MatrixSpec>,
+    /// Joint damping `B_j`: a scalar (times identity), diagonal or matrix \[N m s/rad\],
+    /// or `"modal"`.
+    pub damping: Option<DampingSpec>,
+    /// With `damping = "modal"`: the damping ratio of every mode with stiffness
+    /// (default 0.7) \[-\].
+    pub damping_ratio: Option<f64>,
+    /// With `damping = "modal"`: the rate at which a mode without stiffness stops
+    /// \[1/s\] (default `2 damping_ratio ω_min`, ω_min the softest stiff mode's frequency).
+    pub free_mode_rate: Option<f64>,
+    /// Contact between the links and the `[[obstacle]]`s (default true).
+    pub contact: Option<bool>,
+    /// The contact's stiffness \[N/m\] (default 1e5).
+    pub contact_stiffness: Option<f64>,
+    /// The contact's damping \[N s/m\] (default 100).
+    pub contact_damping: Option<f64>,
     /// Gravity in the base frame \[m/s^2\] (default none).
     pub gravity: Option<[f64; 3]>,
     /// Add gravity compensation to the controller (default false).

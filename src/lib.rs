@@ -16,13 +16,16 @@
 //! # Ok::<(), multipoint::Error>(())
 //! ```
 
+pub use contact;
 pub use control;
 pub use dynamics;
 pub use geometry;
 pub use kinematics;
 pub use solver;
+pub use statics;
 pub use virtual_arm;
 
+pub mod equilibrium;
 pub mod error;
 pub mod file;
 pub mod obstacles;
@@ -30,8 +33,12 @@ pub mod report;
 pub mod scenario;
 pub mod simulate;
 
+pub use equilibrium::{SingularReport, StaticsPoint, StaticsReport};
 pub use error::{Error, Result};
 pub use file::ScenarioFile;
 pub use report::{ChosenPoint, SolveReport};
-pub use scenario::Scenario;
-pub use simulate::{Clearance, Outcome, PointSummary, Summary};
+pub use scenario::{Damping, Scenario};
+pub use simulate::{
+    Clearance, ContactSummary, ObstacleContact, Outcome, PointRates, PointSummary, SettlingSummary,
+    Summary,
+};

@@ -11,7 +11,7 @@ use kinematics::{Chain, LoadOptions, Robot, TaskSpace};
 use solver::{Method, Options};
 
 use crate::error::{Error, Result};
-use crate::file::{MatrixSpec, ScenarioFile};
+use crate::file::{DampingSpec, MatrixSpec, ScenarioFile};
 
 /// A scenario file, loaded and checked: the robot, the chain and its configuration, and
 /// the controller's model (points, targets, object, obstacles, method, gains) built and
@@ -36,6 +36,27 @@ pub struct Scenario {
     pub scene: Option<Scene>,
     /// Load warnings worth a look (URDF, geometry, points beyond the tip).
     pub warnings: Vec<String>,
+    /// How `B_j` was chosen.
+    pub damping: Damping,
+    /// With modal damping: `B_j` of each method (the modes depend on the method's
+    /// `K_theta`), computed at load so that [`Scenario::model_for`] cannot fail.
+    modal: Vec<(Method, DMatrix<f64>)>,
+}
+
+/// How the controller's damping `B_j` was chosen (`[simulation] damping`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Damping {
+    /// Given in the file as a number, a diagonal or a matrix (or absent: zero).
+    Given,
+    /// `"modal"`: chosen per method so that every mode of the closed chain linearised at
+    /// the scenario's `q` has the damping ratio `ratio` ([`control::modal_damping`]).
+    Modal {
+        /// The damping ratio of the modes with stiffness [-].
+        ratio: f64,
+        /// The rate at which a mode without stiffness stops [1/s] (`None`: the rule's
+        /// default, `2 ratio ω_min`).
+        free_rate: Option<f64>,
+    },
 }
 
 /// Resolves a path written in the scenario relative to the scenario's directory.
@@ -116,6 +137,45 @@ fn key(field: &Field) -> String {
         Field::Chain => "[robot]".into(),
         other => other.to_string(),
     }
+}
+
+/// The damping the chain has besides the controller's, at `q` (m × m) [N m s/rad]: the
+/// URDF joint damping, and the object's damper `E^T D_o E` with `E` the contact frame's
+/// task-frame Jacobian (the object error's Jacobian at rest).
+pub(crate) fn passive_damping(
+    chain: &Chain,
+    q: &[f64],
+    model: &ControlModel,
+    file: &ScenarioFile,
+    name: &str,
+) -> Result<DMatrix<f64>> {
+    let m = chain.nq();
+    let mut passive = DMatrix::from_diagonal(&DVector::from_iterator(
+        m,
+        chain.variables().iter().map(|v| v.damping),
+    ));
+    if let Some(d) = file.object.as_ref().and_then(|o| o.damping.as_ref()) {
+        let space = model.space();
+        let d = square(d, space.dim(), name, "[object] damping")?;
+        let mut data = kinematics::Data::new(chain);
+        let kin = |source| Error::Kinematics {
+            file: name.to_owned(),
+            source: Box::new(source),
+        };
+        let poses = kinematics::fk(chain, &mut data, q).map_err(kin)?;
+        let contact = model.contact().frame;
+        let j = kinematics::jacobian(
+            chain,
+            poses,
+            &contact.point,
+            kinematics::Frame::Oriented(contact.rotation),
+        )
+        .map_err(kin)?;
+        let rows = space.rows();
+        let e = DMatrix::from_fn(rows.len(), m, |r, c| j[(rows[r], c)]);
+        passive += e.transpose() * d * e;
+    }
+    Ok(passive)
 }
 
 impl Scenario {
@@ -252,9 +312,40 @@ impl Scenario {
         }
         options.null_space_stiffness = file.solver.null_space_stiffness;
         builder = builder.method(method).options(options);
+        let mut damping = Damping::Given;
         if let Some(sim) = &file.simulation {
-            if let Some(d) = &sim.damping {
-                builder = builder.damping(square(d, m, &name, "[simulation] damping")?);
+            match &sim.damping {
+                Some(DampingSpec::Matrix(d)) => {
+                    builder = builder.damping(square(d, m, &name, "[simulation] damping")?);
+                }
+                Some(DampingSpec::Rule(rule)) if rule == "modal" => {
+                    damping = Damping::Modal {
+                        ratio: sim.damping_ratio.unwrap_or(dynamics::DEFAULT_DAMPING_RATIO),
+                        free_rate: sim.free_mode_rate,
+                    };
+                }
+                Some(DampingSpec::Rule(other)) => {
+                    return Err(field(
+                        "[simulation] damping",
+                        format!(
+                            "must be a number, a diagonal, a matrix or \"modal\", got \"{other}\""
+                        ),
+                    ));
+                }
+                None => {}
+            }
+            if damping == Damping::Given {
+                for (key, given) in [
+                    ("damping_ratio", sim.damping_ratio.is_some()),
+                    ("free_mode_rate", sim.free_mode_rate.is_some()),
+                ] {
+                    if given {
+                        return Err(field(
+                            &format!("[simulation] {key}"),
+                            "applies only with damping = \"modal\"".into(),
+                        ));
+                    }
+                }
             }
             if let (true, Some(g)) = (sim.gravity_compensation, sim.gravity) {
                 builder = builder.gravity_compensation(Vector3::from(g));
@@ -272,6 +363,37 @@ impl Scenario {
             },
         })?;
         warnings.extend(crate::obstacles::beyond_tip(&robot, &model));
+        let mut modal = Vec::new();
+        let mut model = model;
+        if let Damping::Modal { ratio, free_rate } = damping {
+            let passive = passive_damping(&chain, &q, &model, &file, &name)?;
+            for method in Method::ALL {
+                let (b, _) = control::modal_damping(
+                    &model.clone().with_method(method),
+                    &q,
+                    ratio,
+                    free_rate,
+                    Some(&passive),
+                )
+                .map_err(|e| match e {
+                    control::Error::Field { message, .. } => field("[simulation] damping", message),
+                    other => Error::Control {
+                        file: name.clone(),
+                        source: Box::new(other),
+                    },
+                })?;
+                modal.push((method, b));
+            }
+            let own = model.method();
+            let b = modal
+                .iter()
+                .find(|(m, _)| *m == own)
+                .map(|(_, b)| b.clone())
+                .expect("every method was computed");
+            model = model
+                .with_damping(b)
+                .map_err(|e| field("[simulation] damping", e.to_string()))?;
+        }
         Ok(Scenario {
             path,
             file,
@@ -281,6 +403,8 @@ impl Scenario {
             model,
             scene,
             warnings,
+            damping,
+            modal,
         })
     }
 
@@ -299,11 +423,18 @@ impl Scenario {
         self.model.method()
     }
 
-    /// The model for `method` (default: the file's).
+    /// The model for `method` (default: the file's), with that method's modal damping
+    /// when the file asks for it.
     pub fn model_for(&self, method: Option<Method>) -> ControlModel {
-        match method {
+        let model = match method {
             Some(m) if m != self.model.method() => self.model.clone().with_method(m),
             _ => self.model.clone(),
+        };
+        match self.modal.iter().find(|(m, _)| *m == model.method()) {
+            Some((_, b)) => model
+                .with_damping(b.clone())
+                .expect("modal damping was checked m x m and finite at load"),
+            None => model,
         }
     }
 

@@ -1,18 +1,22 @@
 //! Closed-chain simulation of a scenario: `multipoint-control`'s [`Controller`] (eq. 32,
 //! `K_j` re-solved every control step) driving the dynamics, the object spring at the
-//! contact, the scenario's external forces.
+//! contact, the scenario's external forces, the contact with the obstacles; and whether
+//! the run settled.
 
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 
-use control::{ControlData, Controller, Point};
-use dynamics::{ExternalForce, Integrator, Model, Object, Simulation, Trace, TrackedPoint};
+use contact::{Contact, ContactModel};
+use control::{ControlData, ControlModel, Controller, Point};
+use dynamics::{
+    Decay, ExternalForce, Integrator, Model, Object, Settling, Simulation, Trace, TrackedPoint,
+};
 use geometry::Distances;
 use kinematics::fk;
 use solver::{Method, Solution};
 
 use crate::error::{Error, Result};
-use crate::scenario::{Scenario, square};
+use crate::scenario::{Scenario, passive_damping, square};
 
 /// Default integration step \[s\] (DESIGN.md's scenario example).
 pub const DEFAULT_DT: f64 = 1e-4;
@@ -31,6 +35,64 @@ pub struct PointSummary {
     pub min_distance: Option<f64>,
 }
 
+/// One point's rates over the last tenth of the run ([`dynamics::PointSettling`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct PointRates {
+    /// The point's name.
+    pub name: String,
+    /// Largest rate of change of its translation rows \[m/s\].
+    pub linear_rate: f64,
+    /// Its threshold \[m/s\].
+    pub linear_threshold: f64,
+    /// Largest rate of change of its rotation rows \[rad/s\].
+    pub angular_rate: f64,
+    /// Its threshold \[rad/s\].
+    pub angular_threshold: f64,
+}
+
+/// How `settled` was decided ([`dynamics::settling`]): the rates over the last tenth of
+/// the run against `0.001 max(motion made, 1e-6) / time_constant`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SettlingSummary {
+    /// The window the rates were measured over, `[start, end]` \[s\].
+    pub window: [f64; 2],
+    /// Largest joint speed in it [rad/s or m/s].
+    pub joint_speed: f64,
+    /// Its threshold [rad/s or m/s].
+    pub joint_speed_threshold: f64,
+    /// Per point, the contact last.
+    pub points: Vec<PointRates>,
+    /// Directions of the linearised chain without stiffness (neutral eigenvalues of its
+    /// state matrix): the chain comes to rest along them but is not brought back.
+    pub neutral_modes: usize,
+    /// Modes that oscillate without decaying (no damping on them).
+    pub undamped_modes: usize,
+    /// Modes that grow (an unstable linearised chain).
+    pub unstable_modes: usize,
+}
+
+/// One obstacle's contact over the run.
+#[derive(Debug, Clone, Serialize)]
+pub struct ObstacleContact {
+    /// The obstacle's name.
+    pub obstacle: String,
+    /// The largest sum of the links' normal forces on it over the recorded samples \[N\].
+    pub peak_force: f64,
+    /// The deepest penetration of a link into it over the recorded samples \[m\].
+    pub peak_penetration: f64,
+}
+
+/// The contact with the obstacles in `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ContactSummary {
+    /// Its stiffness \[N/m\].
+    pub stiffness: f64,
+    /// Its damping \[N s/m\].
+    pub damping: f64,
+    /// Per obstacle.
+    pub obstacles: Vec<ObstacleContact>,
+}
+
 /// `summary.json` of `multipoint simulate`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -40,6 +102,26 @@ pub struct Summary {
     pub points: Vec<PointSummary>,
     /// Whether any link touched an obstacle.
     pub collided: bool,
+    /// Whether the run reached a steady state: over its last tenth every point's
+    /// displacement and every joint changes slowly enough that, at the slowest time
+    /// constant, less than 0.1 % of the motion made is still to come
+    /// ([`dynamics::settling`]).
+    pub settled: bool,
+    /// The slowest time constant of the closed chain linearised at the start (`M`,
+    /// `B_j` plus passive damping, `K_theta`) \[s\]; null when nothing decays.
+    pub time_constant: Option<f64>,
+    /// The run's duration \[s\].
+    pub duration: f64,
+    /// The numbers behind `settled`.
+    pub settling: SettlingSummary,
+    /// The largest contact force on any obstacle over the run \[N\] (null without
+    /// contact).
+    pub peak_contact_force: Option<f64>,
+    /// The deepest penetration into any obstacle over the run \[m\] (null without
+    /// contact).
+    pub peak_penetration: Option<f64>,
+    /// The contact's settings and per-obstacle peaks (null without contact).
+    pub contact: Option<ContactSummary>,
 }
 
 /// What a simulation run returns.
@@ -59,6 +141,34 @@ pub struct Outcome {
     pub points: Vec<Point>,
     /// Distances to the obstacles over the run (`None` without obstacles).
     pub clearance: Option<Clearance>,
+    /// Whether and how the run settled.
+    pub settling: Settling,
+    /// The linearised closed chain's decay (eigenvalues, slowest time constant).
+    pub decay: Decay,
+    /// The controller's `B_j` used [N m s/rad].
+    pub damping: DMatrix<f64>,
+}
+
+/// What a scenario puts on its chain, shared by [`Scenario::simulate`] and
+/// [`Scenario::statics`].
+#[derive(Debug, Clone)]
+pub(crate) struct Setup {
+    /// The controller's model (method, damping).
+    pub model: ControlModel,
+    /// The solution at the start and the points it chose.
+    pub initial: Solution,
+    /// The points, contact last.
+    pub points: Vec<Point>,
+    /// The object spring.
+    pub object: Option<Object>,
+    /// The forces (point name, force), scaled.
+    pub forces: Vec<(String, ExternalForce)>,
+    /// Gravity on the arm.
+    pub gravity: Option<Vector3<f64>>,
+    /// Contact with the obstacles (on unless the file or the caller says otherwise).
+    pub contact: Option<ContactModel>,
+    /// `K_j` re-solved every control step.
+    pub resolve: bool,
 }
 
 /// Distances to the obstacles at every recorded time of a run.
@@ -180,7 +290,7 @@ impl Scenario {
     /// A missing `[simulation]`, bad simulation fields (naming them), solver and
     /// dynamics errors.
     pub fn simulate(&self, method: Option<Method>, progress: impl FnMut(f64)) -> Result<Outcome> {
-        self.simulate_scaled(method, 1.0, progress)
+        self.simulate_with(method, 1.0, None, progress)
     }
 
     /// As [`Scenario::simulate`], with every external force scaled by `scale` (the
@@ -192,6 +302,133 @@ impl Scenario {
         &self,
         method: Option<Method>,
         scale: f64,
+        progress: impl FnMut(f64),
+    ) -> Result<Outcome> {
+        self.simulate_with(method, scale, None, progress)
+    }
+
+    /// The scenario's setup: the model for `method`, the solution at `q` and the points
+    /// it chose, the object, the forces scaled by `scale`, gravity, the contact (on when
+    /// there are obstacles, unless `[simulation] contact = false` or `contact` says
+    /// otherwise), whether `K_j` is re-solved.
+    pub(crate) fn setup(
+        &self,
+        method: Option<Method>,
+        scale: f64,
+        contact: Option<bool>,
+    ) -> Result<Setup> {
+        let name = self.name();
+        let field = |field: &str, message: String| Error::Field {
+            file: name.clone(),
+            field: field.to_owned(),
+            message,
+        };
+        let dyn_err = |source| Error::Dynamics {
+            file: name.clone(),
+            source: Box::new(source),
+        };
+        let sim = self.file.simulation.as_ref();
+        let model = self.model_for(method);
+        let l = self.space().dim();
+        let mut data = ControlData::new(&model);
+        let initial =
+            control::solve(&model, &mut data, &self.q).map_err(|e| self.control_error(e))?;
+        let points = model.points_at(data.command().chosen_points());
+        let object = match model.object_stiffness() {
+            None => None,
+            Some(k_o) => {
+                let c = model.contact();
+                let mut object =
+                    Object::new(c.frame.point, c.frame.rotation, self.space(), k_o.clone())
+                        .map_err(dyn_err)?;
+                if let Some(d) = self.file.object.as_ref().and_then(|o| o.damping.as_ref()) {
+                    object = object
+                        .with_damping(square(d, l, &name, "[object] damping")?)
+                        .map_err(dyn_err)?;
+                }
+                Some(object)
+            }
+        };
+        let mut forces = Vec::new();
+        for (i, f) in sim.map_or(&[][..], |s| &s.forces[..]).iter().enumerate() {
+            let label = format!("[[simulation.force]] #{} ({})", i + 1, f.at);
+            let point = points.iter().find(|p| p.name == f.at).ok_or_else(|| {
+                field(
+                    &format!("{label} at"),
+                    format!("no point is named '{}'", f.at),
+                )
+            })?;
+            if f.value.len() != l || f.value.iter().any(|v| !v.is_finite()) {
+                return Err(field(
+                    &format!("{label} value"),
+                    format!("must be {l} finite values (the task dimension)"),
+                ));
+            }
+            if !f.start.is_finite() {
+                return Err(field(
+                    &format!("{label} start"),
+                    format!("must be finite, got {}", f.start),
+                ));
+            }
+            let value: Vec<f64> = f.value.iter().map(|v| v * scale).collect();
+            forces.push((
+                f.at.clone(),
+                ExternalForce {
+                    point: point.frame.point,
+                    rotation: point.frame.rotation,
+                    value: DVector::from_column_slice(&value),
+                    start: f.start,
+                },
+            ));
+        }
+        let contact_on = contact
+            .or_else(|| sim.and_then(|s| s.contact))
+            .unwrap_or(true);
+        let contact = match (&self.scene, contact_on) {
+            (Some(scene), true) => {
+                let stiffness = sim
+                    .and_then(|s| s.contact_stiffness)
+                    .unwrap_or(contact::DEFAULT_STIFFNESS);
+                let damping = sim
+                    .and_then(|s| s.contact_damping)
+                    .unwrap_or(contact::DEFAULT_DAMPING);
+                let key = if sim.and_then(|s| s.contact_stiffness).is_some()
+                    && !(stiffness.is_finite() && stiffness > 0.0)
+                {
+                    "[simulation] contact_stiffness"
+                } else {
+                    "[simulation] contact_damping"
+                };
+                Some(
+                    ContactModel::new(&self.robot, &self.chain, scene.clone(), stiffness, damping)
+                        .map_err(|e| field(key, e.to_string()))?,
+                )
+            }
+            _ => None,
+        };
+        Ok(Setup {
+            model,
+            initial,
+            points,
+            object,
+            forces,
+            gravity: sim.and_then(|s| s.gravity).map(Vector3::from),
+            contact,
+            resolve: sim.and_then(|s| s.resolve).unwrap_or(true),
+        })
+    }
+
+    /// [`Scenario::simulate`] with the forces scaled by `scale` and the contact with the
+    /// obstacles switched by `contact` (`None`: the file's `[simulation] contact`,
+    /// default on).
+    ///
+    /// # Errors
+    /// As [`Scenario::simulate`].
+    pub fn simulate_with(
+        &self,
+        method: Option<Method>,
+        scale: f64,
+        contact: Option<bool>,
         progress: impl FnMut(f64),
     ) -> Result<Outcome> {
         let name = self.name();
@@ -209,8 +446,6 @@ impl Scenario {
             .simulation
             .as_ref()
             .ok_or_else(|| field("[simulation]", "is missing: nothing to simulate".into()))?;
-        let model = self.model_for(method);
-        let l = self.space().dim();
         let dt = sim.dt.unwrap_or(DEFAULT_DT);
         if !(dt.is_finite() && dt > 0.0) {
             return Err(field(
@@ -234,62 +469,51 @@ impl Scenario {
                 ));
             }
         };
-        // The solution at the start (what `solve` reports) and the points it chose.
-        let mut data = ControlData::new(&model);
-        let initial =
-            control::solve(&model, &mut data, &self.q).map_err(|e| self.control_error(e))?;
-        let points = model.points_at(data.command().chosen_points());
+        let Setup {
+            model,
+            initial,
+            points,
+            object,
+            forces: setup_forces,
+            gravity,
+            contact,
+            resolve,
+        } = self.setup(method, scale, contact)?;
 
         let mut simulation =
             Simulation::new(Model::new(&self.chain), self.space()).with_integrator(integrator);
-        if let Some(g) = sim.gravity {
-            simulation = simulation.with_gravity(Vector3::from(g)).map_err(dyn_err)?;
+        if let Some(g) = gravity {
+            simulation = simulation.with_gravity(g).map_err(dyn_err)?;
         }
-        if let Some(k_o) = model.object_stiffness() {
-            let contact = model.contact();
-            let mut object = Object::new(
-                contact.frame.point,
-                contact.frame.rotation,
-                self.space(),
-                k_o.clone(),
-            )
-            .map_err(dyn_err)?;
-            if let Some(d) = self.file.object.as_ref().and_then(|o| o.damping.as_ref()) {
-                object = object
-                    .with_damping(square(d, l, &name, "[object] damping")?)
-                    .map_err(dyn_err)?;
-            }
+        let passive = passive_damping(&self.chain, &self.q, &model, &self.file, &name)?;
+        if let Some(object) = object {
             simulation = simulation.with_object(object).map_err(dyn_err)?;
         }
         let mut forces = Vec::new();
-        for (i, f) in sim.forces.iter().enumerate() {
-            let label = format!("[[simulation.force]] #{} ({})", i + 1, f.at);
-            let point = points.iter().find(|p| p.name == f.at).ok_or_else(|| {
-                field(
-                    &format!("{label} at"),
-                    format!("no point is named '{}'", f.at),
-                )
-            })?;
-            if f.value.len() != l || f.value.iter().any(|v| !v.is_finite()) {
-                return Err(field(
-                    &format!("{label} value"),
-                    format!("must be {l} finite values (the task dimension)"),
-                ));
-            }
-            let value: Vec<f64> = f.value.iter().map(|v| v * scale).collect();
-            simulation = simulation
-                .with_force(ExternalForce {
-                    point: point.frame.point,
-                    rotation: point.frame.rotation,
-                    value: DVector::from_column_slice(&value),
-                    start: f.start,
-                })
-                .map_err(dyn_err)?;
-            forces.push((f.at.clone(), value, f.start));
+        for (at, f) in setup_forces {
+            forces.push((at, f.value.iter().copied().collect(), f.start));
+            simulation = simulation.with_force(f).map_err(dyn_err)?;
         }
+        let contact_settings = contact.as_ref().map(|c| (c.stiffness(), c.damping()));
+        if let Some(c) = contact {
+            simulation = simulation.with_joint_force(Box::new(Contact::new(c)));
+        }
+        // The linearised closed chain at the start: the simulated masses (object's
+        // included), the controller's and the passive damping, K_theta.
+        let mut dd = dynamics::Data::new(simulation.model());
+        let mass = dynamics::crba(simulation.model(), &mut dd, &self.q)
+            .map_err(dyn_err)?
+            .clone();
+        let damping = model.damping().clone();
+        let decay = dynamics::decay(
+            &mass,
+            &(&damping + &passive),
+            &initial.evaluation.closed_chain_stiffness,
+        )
+        .map_err(dyn_err)?;
         let controller = Controller::new(model, &self.q)
             .map_err(|e| self.control_error(e))?
-            .with_held_gains(!sim.resolve.unwrap_or(true));
+            .with_held_gains(!resolve);
         simulation = simulation.with_controller(Box::new(controller));
         simulation = simulation.with_record_every(((RECORD_PERIOD / dt).round() as usize).max(1));
         for p in &points {
@@ -306,6 +530,38 @@ impl Scenario {
             .run(&self.q, &v0, sim.duration, dt, progress)
             .map_err(dyn_err)?;
         let clearance = self.clearance(&points, &trace)?;
+        let settling = dynamics::settling(&trace, decay.slowest);
+        let contact = contact_settings.map(|(stiffness, damping)| {
+            let obstacles = self
+                .scene
+                .as_ref()
+                .map_or(0, geometry::Scene::obstacle_count);
+            let column = |name: &str| trace.channels.iter().position(|c| c == name);
+            let peak = |k: Option<usize>| {
+                k.map_or(0.0, |k| {
+                    trace.channel_values.iter().fold(0.0f64, |m, v| m.max(v[k]))
+                })
+            };
+            ContactSummary {
+                stiffness,
+                damping,
+                obstacles: (0..obstacles)
+                    .map(|o| {
+                        let name = self
+                            .scene
+                            .as_ref()
+                            .expect("contact needs obstacles")
+                            .obstacle_name(o)
+                            .to_owned();
+                        ObstacleContact {
+                            peak_force: peak(column(&format!("force_{name}"))),
+                            peak_penetration: peak(column(&format!("pen_{name}"))),
+                            obstacle: name,
+                        }
+                    })
+                    .collect(),
+            }
+        });
         let summary = Summary {
             method: initial.method.name().to_owned(),
             points: points
@@ -323,6 +579,37 @@ impl Scenario {
                 })
                 .collect(),
             collided: clearance.as_ref().is_some_and(|c| c.collided),
+            settled: settling.settled,
+            time_constant: decay.slowest,
+            duration: settling.duration,
+            settling: SettlingSummary {
+                window: settling.window,
+                joint_speed: settling.joint_speed,
+                joint_speed_threshold: settling.joint_speed_threshold,
+                points: settling
+                    .points
+                    .iter()
+                    .map(|p| PointRates {
+                        name: p.name.clone(),
+                        linear_rate: p.linear_rate,
+                        linear_threshold: p.linear_threshold,
+                        angular_rate: p.angular_rate,
+                        angular_threshold: p.angular_threshold,
+                    })
+                    .collect(),
+                neutral_modes: decay.neutral,
+                undamped_modes: decay.undamped,
+                unstable_modes: decay.unstable,
+            },
+            peak_contact_force: contact
+                .as_ref()
+                .map(|c| c.obstacles.iter().fold(0.0f64, |m, o| m.max(o.peak_force))),
+            peak_penetration: contact.as_ref().map(|c| {
+                c.obstacles
+                    .iter()
+                    .fold(0.0f64, |m, o| m.max(o.peak_penetration))
+            }),
+            contact,
         };
         Ok(Outcome {
             method: initial.method,
@@ -332,6 +619,9 @@ impl Scenario {
             forces,
             points,
             clearance,
+            settling,
+            decay,
+            damping,
         })
     }
 }

@@ -9,6 +9,7 @@ mod plot;
 mod reproduce_cmd;
 mod simulate_cmd;
 mod solve_cmd;
+mod statics_cmd;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -41,6 +42,8 @@ enum Command {
     Solve(solve_cmd::Args),
     /// Simulate a scenario's closed chain: trace.csv, summary.json and SVG plots.
     Simulate(simulate_cmd::Args),
+    /// The closed chain's nonlinear static equilibrium under the scenario's forces.
+    Statics(statics_cmd::Args),
     /// Reproduce the paper's Figs. 4-7 from the shipped scenarios, with a table.
     Reproduce(reproduce_cmd::Args),
 }
@@ -55,6 +58,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Dynamics(args) => dynamics_cmd::run(&args),
         Command::Solve(args) => solve_cmd::run(&args),
         Command::Simulate(args) => simulate_cmd::run(&args),
+        Command::Statics(args) => statics_cmd::run(&args),
         Command::Reproduce(args) => reproduce_cmd::run(&args),
     }
 }

@@ -1,5 +1,7 @@
 //! `multipoint reproduce`: the paper's Figs. 4-7 from the shipped scenarios, with a table
-//! of steady-state displacements next to the paper's values and the linear statics.
+//! per figure of the simulated displacement at the end of the run (and whether it
+//! settled), the nonlinear static equilibrium, the linear statics and the deviation
+//! between the last two, next to the paper's values.
 
 use std::path::PathBuf;
 
@@ -77,16 +79,35 @@ struct Row {
     scenario: String,
     method: String,
     point: String,
-    /// Simulated steady-state displacement (x, y, rot z) in the point's frame.
+    /// Simulated displacement (x, y, rot z) in the point's frame at the end of the run.
     simulated: Vec<f64>,
+    /// The simulated time of `simulated` \[s\] (the run's duration).
+    time: f64,
+    /// Whether the run settled (summary.json's `settled`).
+    settled: bool,
+    /// The slowest time constant of the linearised closed chain \[s\].
+    time_constant: Option<f64>,
     /// The linear statics `C_true f` of the solver's evaluation (null: unbounded).
     statics: Option<Vec<f64>>,
-    /// ||simulated - statics|| / ||statics||: the nonlinear deviation at 10 N.
+    /// ||simulated - statics|| / ||statics||.
     nonlinear_deviation: Option<f64>,
+    /// The nonlinear static equilibrium's displacement (`multipoint statics`; null: none
+    /// found).
+    equilibrium: Option<Vec<f64>>,
+    /// Whether the equilibrium fixes the point's displacement (no direction without
+    /// stiffness moves it).
+    equilibrium_determined: bool,
+    /// ||equilibrium - statics|| / ||statics||: the nonlinear deviation at 10 N, measured
+    /// without time.
+    equilibrium_deviation: Option<f64>,
     paper: String,
     paper_values: Option<[f64; 2]>,
     collided: bool,
     min_distance: Option<f64>,
+    /// The largest contact force on an obstacle over the run \[N\] (null: no contact).
+    peak_contact_force: Option<f64>,
+    /// The deepest penetration into an obstacle over the run \[m\] (null: no contact).
+    peak_penetration: Option<f64>,
 }
 
 /// `C_true f` at the given point (all l rows; untargeted rows 0), `None` when unbounded.
@@ -120,11 +141,20 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             .ok_or("figure point missing")?;
         let simulated = out.summary.points[index].final_displacement.clone();
         let statics = statics(&s, &out, index);
-        let nonlinear_deviation = statics.as_ref().map(|st| {
-            let a = DVector::from_column_slice(&simulated);
-            let b = DVector::from_column_slice(st);
-            (a - &b).norm() / b.norm()
-        });
+        let deviation = |x: &[f64]| {
+            statics.as_ref().map(|st| {
+                let a = DVector::from_column_slice(x);
+                let b = DVector::from_column_slice(st);
+                (a - &b).norm() / b.norm()
+            })
+        };
+        let nonlinear_deviation = deviation(&simulated);
+        let eq = s.statics(Some(fig.method), 1.0, None)?;
+        let equilibrium = eq
+            .converged
+            .then(|| eq.points.get(index).map(|p| p.displacement.clone()))
+            .flatten();
+        let equilibrium_deviation = equilibrium.as_deref().and_then(deviation);
         eprintln!("{}: {} {:?}", fig.id, fig.point, simulated);
         rows.push(Row {
             figure: fig.id.into(),
@@ -132,12 +162,20 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             method: fig.method.name().into(),
             point: fig.point.into(),
             simulated,
+            time: out.summary.duration,
+            settled: out.summary.settled,
+            time_constant: out.summary.time_constant,
             statics,
             nonlinear_deviation,
+            equilibrium,
+            equilibrium_determined: eq.converged && eq.singular.iter().all(|d| d.points_determined),
+            equilibrium_deviation,
             paper: fig.paper.into(),
             paper_values: fig.paper_values,
             collided: out.summary.collided,
             min_distance: out.summary.points[index].min_distance,
+            peak_contact_force: out.summary.peak_contact_force,
+            peak_penetration: out.summary.peak_penetration,
         });
     }
     std::fs::write(
@@ -156,24 +194,44 @@ fn cm(v: &[f64]) -> String {
 
 fn markdown(rows: &[Row]) -> String {
     let mut s = String::from(
-        "# The paper's Figs. 4-7, reproduced\n\nSteady-state displacement of the reported point in its own frame (x, y) [cm] after 2 s.\n\
-         `statics` is the linear prediction `C_true f` of the solver's evaluation; the deviation is the\n\
-         nonlinear (large-motion) part at the paper's 10 N.\n\n\
-         | figure | method | point | simulated [cm] | statics C_true f [cm] | nonlinear deviation | paper | collided |\n\
-         |---|---|---|---|---|---|---|---|\n",
+        "# The paper's Figs. 4-7, reproduced\n\n\
+         Displacement of the reported point in its own frame (x, y) [cm]: simulated at the end of\n\
+         the run (and whether the run settled: rates over its last tenth against the slowest time\n\
+         constant, see summary.json), the nonlinear static equilibrium (`multipoint statics`: no\n\
+         time, so no damping and no settling), the linear statics `C_true f` of the solver's\n\
+         evaluation, and the nonlinear deviation between the last two, at the paper's 10 N.\n\
+         An equilibrium marked * has a direction without stiffness that moves the point: its\n\
+         displacement is one of a family, and the simulation may rest at another member.\n\
+         Contact with the obstacle is on: the peak force says whether the arm touched it.\n\n\
+         | figure | method | point | simulated [cm] | settled | equilibrium [cm] | linear C_true f [cm] | nonlinear deviation | paper | contact |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
+        let contact = match (r.peak_contact_force, r.peak_penetration) {
+            (Some(f), Some(p)) if f > 0.0 => format!("{f:.1} N, {:.2} mm in", 1e3 * p),
+            (Some(_), _) => "none".into(),
+            _ => "off".into(),
+        };
         s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} at {} s | {} | {} | {} | {} | {} | {} |\n",
             r.figure,
             r.method,
             r.point,
             cm(&r.simulated),
+            r.time,
+            if r.settled { "yes" } else { "no" },
+            r.equilibrium
+                .as_deref()
+                .map_or("none found".into(), |e| format!(
+                    "{}{}",
+                    cm(e),
+                    if r.equilibrium_determined { "" } else { " *" }
+                )),
             r.statics.as_deref().map_or("unbounded".into(), cm),
-            r.nonlinear_deviation
+            r.equilibrium_deviation
                 .map_or("-".into(), |d| format!("{:.1} %", 100.0 * d)),
             r.paper,
-            if r.collided { "yes" } else { "no" }
+            contact
         );
     }
     s

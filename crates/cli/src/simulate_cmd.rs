@@ -22,6 +22,9 @@ pub struct Args {
     /// Output directory (created): trace.csv, summary.json, configuration.svg, response.svg.
     #[arg(long)]
     out: PathBuf,
+    /// No contact with the obstacles (the default follows `[simulation] contact`, on).
+    #[arg(long)]
+    no_contact: bool,
 }
 
 /// A progress bar that appears only once a run has taken more than a second.
@@ -52,7 +55,8 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let scenario = Scenario::load(&args.scenario)?;
     let method: Option<Method> = args.method.as_deref().map(str::parse).transpose()?;
     let label = format!("simulating {}", args.scenario.display());
-    let outcome = scenario.simulate(method, progress(label))?;
+    let contact = args.no_contact.then_some(false);
+    let outcome = scenario.simulate_with(method, 1.0, contact, progress(label))?;
     write_outputs(
         &scenario,
         &outcome,
@@ -60,8 +64,52 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         &format!("{} ({})", scenario.name(), outcome.method.name()),
     )?;
     println!("{}", serde_json::to_string_pretty(&outcome.summary)?);
+    println!("{}", settled_line(&outcome));
     println!("wrote {}", args.out.display());
     Ok(())
+}
+
+/// One line on whether the run settled, with the slowest time constant next to the
+/// duration; a run that did not says so and why.
+pub fn settled_line(out: &Outcome) -> String {
+    let s = &out.summary;
+    let tau = s
+        .time_constant
+        .map_or_else(|| "none (nothing decays)".into(), |t| format!("{t:.3} s"));
+    if s.settled {
+        format!(
+            "settled: yes (slowest time constant {tau}, run {} s)",
+            s.duration
+        )
+    } else {
+        let mut why = Vec::new();
+        let r = &s.settling;
+        if r.joint_speed > r.joint_speed_threshold {
+            why.push(format!(
+                "joint speed {:.2e} > {:.2e}",
+                r.joint_speed, r.joint_speed_threshold
+            ));
+        }
+        for p in &r.points {
+            if p.linear_rate > p.linear_threshold {
+                why.push(format!(
+                    "{} moves at {:.2e} m/s > {:.2e}",
+                    p.name, p.linear_rate, p.linear_threshold
+                ));
+            }
+            if p.angular_rate > p.angular_threshold {
+                why.push(format!(
+                    "{} turns at {:.2e} rad/s > {:.2e}",
+                    p.name, p.angular_rate, p.angular_threshold
+                ));
+            }
+        }
+        format!(
+            "NOT SETTLED: over the last tenth of the run {} (slowest time constant {tau}, run {} s): the final displacements are not a steady state",
+            why.join(", "),
+            s.duration
+        )
+    }
 }
 
 fn io_err(path: &Path, e: std::io::Error) -> String {
@@ -97,10 +145,15 @@ pub fn write_outputs(
     Ok(())
 }
 
-/// The dynamics trace's columns, then one `dist_<obstacle>` column per obstacle.
+/// The dynamics trace's columns, then one `dist_<obstacle>` column per obstacle, then the
+/// contact's columns (`force_<obstacle>` [N], `pen_<obstacle>` [m]): new columns go last,
+/// so scripts that read the older ones by position still find them.
 fn write_trace(w: &mut impl Write, out: &Outcome) -> std::io::Result<()> {
+    let mut base = out.trace.clone();
+    base.channels.clear();
+    base.channel_values.clear();
     let mut text = Vec::new();
-    out.trace.write_csv(&mut text)?;
+    base.write_csv(&mut text)?;
     let text = String::from_utf8(text).map_err(std::io::Error::other)?;
     for (i, line) in text.lines().enumerate() {
         w.write_all(line.as_bytes())?;
@@ -113,6 +166,15 @@ fn write_trace(w: &mut impl Write, out: &Outcome) -> std::io::Result<()> {
                 for d in row {
                     write!(w, ",{d}")?;
                 }
+            }
+        }
+        if i == 0 {
+            for name in &out.trace.channels {
+                write!(w, ",{name}")?;
+            }
+        } else if let Some(row) = out.trace.channel_values.get(i - 1) {
+            for x in row.iter() {
+                write!(w, ",{x}")?;
             }
         }
         writeln!(w)?;

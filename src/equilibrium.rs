@@ -1,0 +1,340 @@
+//! The static equilibrium of a scenario: [`Scenario::statics`] builds a
+//! [`statics::StaticsModel`] from the same setup as the simulation and reports the
+//! answer ([`StaticsReport`], `multipoint statics --json`).
+
+use std::time::Instant;
+
+use nalgebra::DVector;
+use serde::Serialize;
+
+use control::Point;
+use dynamics::{ExternalForce, TrackedPoint};
+use solver::{Method, Solution};
+use statics::{Equilibrium, Gains, Options, StaticsData, StaticsModel};
+
+use crate::error::{Error, Result};
+use crate::scenario::Scenario;
+use crate::simulate::Setup;
+
+/// One point's line in the statics report.
+#[derive(Debug, Clone, Serialize)]
+pub struct StaticsPoint {
+    /// The point's name.
+    pub name: String,
+    /// Its displacement at the equilibrium from its pose at the scenario's `q`, in its
+    /// frame (l values) \[m, rad\].
+    pub displacement: Vec<f64>,
+    /// The linear statics `C_true f` at it (l values, untargeted rows 0) \[m, rad\]; null
+    /// when some point is unrestrained.
+    pub linear: Option<Vec<f64>>,
+}
+
+/// A direction without stiffness at the equilibrium ([`statics::SingularDirection`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct SingularReport {
+    /// The unit joint-space direction.
+    pub direction: Vec<f64>,
+    /// Its eigenvalue or singular value of the stiffness [N m/rad].
+    pub stiffness: f64,
+    /// How fast the points move along it [m/rad].
+    pub point_motion: f64,
+    /// The points stay put along it: their displacements are determined.
+    pub points_determined: bool,
+    /// A sentence naming it.
+    pub description: String,
+}
+
+/// `multipoint statics --json`: the closed chain's nonlinear static equilibrium under
+/// the scenario's forces.
+#[derive(Debug, Clone, Serialize)]
+pub struct StaticsReport {
+    /// The method whose `K_j` the controller uses.
+    pub method: String,
+    /// `held` (`K_j` solved at the scenario's `q`, `[simulation] resolve = false`) or
+    /// `resolved` (re-solved at every configuration, the default).
+    pub gains: String,
+    /// Whether an equilibrium was found.
+    pub converged: bool,
+    /// Why not, when not.
+    pub failure: Option<String>,
+    /// Joint names, in the order of `q`.
+    pub joints: Vec<String>,
+    /// The equilibrium configuration (the last iterate if not converged) [rad or m].
+    pub q: Vec<f64>,
+    /// Each point, the contact last.
+    pub points: Vec<StaticsPoint>,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Force evaluations.
+    pub evaluations: usize,
+    /// `|r|_∞`, the largest net joint torque left [N m].
+    pub residual: f64,
+    /// The threshold it was held to [N m].
+    pub residual_tolerance: f64,
+    /// Whether a potential was minimised (`K_j` held and symmetric, pure forces); else the
+    /// force balance `tau(q) = 0` was solved.
+    pub conservative: bool,
+    /// The stiffness at the equilibrium is positive semidefinite (a stable minimum when
+    /// conservative).
+    pub stable: bool,
+    /// The smallest eigenvalue of the symmetric part of the stiffness [N m/rad].
+    pub min_stiffness: f64,
+    /// Directions without stiffness at the equilibrium.
+    pub singular: Vec<SingularReport>,
+    /// Whether contact with the obstacles was on.
+    pub contact: bool,
+    /// The force scale applied to the scenario's forces [-].
+    pub scale: f64,
+    /// Wall-clock time of the solve \[s\].
+    pub seconds: f64,
+}
+
+/// The linear statics `C_true f` stacked over every targeted row of `points`, for
+/// `forces` (point name, value in the point's frame); `None` when some point is
+/// unbounded or a force acts at no point.
+pub(crate) fn linear_statics(
+    initial: &Solution,
+    points: &[Point],
+    forces: &[(String, Vec<f64>)],
+) -> Option<DVector<f64>> {
+    let c = initial.evaluation.true_compliance.as_ref()?;
+    let frames: Vec<_> = points.iter().map(|p| p.frame).collect();
+    let blocks: Vec<_> = virtual_arm::row_blocks(&frames).collect();
+    let mut f = DVector::zeros(c.nrows());
+    for (name, value) in forces {
+        let i = points.iter().position(|p| &p.name == name)?;
+        for (k, row) in points[i].frame.rows.iter().enumerate() {
+            f[blocks[i].start + k] += value[row];
+        }
+    }
+    Some(c * f)
+}
+
+/// The stacked linear statics spread back to each point's l rows (untargeted rows 0).
+pub(crate) fn per_point(stacked: &DVector<f64>, points: &[Point], l: usize) -> Vec<Vec<f64>> {
+    let frames: Vec<_> = points.iter().map(|p| p.frame).collect();
+    virtual_arm::row_blocks(&frames)
+        .zip(points)
+        .map(|(block, p)| {
+            let mut full = vec![0.0; l];
+            for (k, row) in p.frame.rows.iter().enumerate() {
+                full[row] = stacked[block.start + k];
+            }
+            full
+        })
+        .collect()
+}
+
+impl Scenario {
+    /// The static equilibrium of the scenario with `method` (default: the file's), its
+    /// forces scaled by `scale` and the contact switched by `contact` (`None`: the file's,
+    /// default on): the setup [`Scenario::simulate`] uses (the controller holding the
+    /// joints at the scenario's `q` with `K_j` re-solved or held as `[simulation]
+    /// resolve` says, the object spring, the forces, gravity, the contact), solved by
+    /// [`statics::equilibrium`] without time.
+    ///
+    /// # Errors
+    /// Bad simulation fields (naming them), the solver's and the statics' failures. Not
+    /// finding an equilibrium is no error: the report says so.
+    pub fn statics(
+        &self,
+        method: Option<Method>,
+        scale: f64,
+        contact: Option<bool>,
+    ) -> Result<StaticsReport> {
+        let (report, _) = self.equilibrium(method, scale, contact)?;
+        Ok(report)
+    }
+
+    /// [`Scenario::statics`], also returning the equilibrium itself (stiffness, `K_j`).
+    ///
+    /// # Errors
+    /// As [`Scenario::statics`].
+    pub fn equilibrium(
+        &self,
+        method: Option<Method>,
+        scale: f64,
+        contact: Option<bool>,
+    ) -> Result<(StaticsReport, Equilibrium)> {
+        let start = Instant::now();
+        let name = self.name();
+        let err = |source: statics::Error| Error::Statics {
+            file: name.clone(),
+            source: Box::new(source),
+        };
+        let setup: Setup = self.setup(method, scale, contact)?;
+        let gains = if setup.resolve {
+            Gains::Resolved
+        } else {
+            Gains::Held
+        };
+        let mut model = StaticsModel::new(setup.model.clone(), &self.q)
+            .map_err(err)?
+            .with_gains(gains);
+        if let Some(o) = &setup.object {
+            model = model.with_object(o.clone()).map_err(err)?;
+        }
+        for (_, f) in &setup.forces {
+            model = model.with_force(f).map_err(err)?;
+        }
+        if let Some(g) = setup.gravity {
+            model = model.with_gravity(g).map_err(err)?;
+        }
+        let contact_on = setup.contact.is_some();
+        if let Some(c) = setup.contact.clone() {
+            model = model.with_contact(c.without_damping());
+        }
+        for p in &setup.points {
+            model = model
+                .with_point(TrackedPoint {
+                    name: p.name.clone(),
+                    point: p.frame.point,
+                    rotation: p.frame.rotation,
+                })
+                .map_err(err)?;
+        }
+        let mut data = StaticsData::new(&model);
+        let equilibrium =
+            statics::equilibrium(&model, &mut data, &Options::default()).map_err(err)?;
+        let seconds = start.elapsed().as_secs_f64();
+        let forces: Vec<(String, Vec<f64>)> = setup
+            .forces
+            .iter()
+            .map(|(at, f): &(String, ExternalForce)| {
+                (at.clone(), f.value.iter().copied().collect())
+            })
+            .collect();
+        let l = self.space().dim();
+        let linear = linear_statics(&setup.initial, &setup.points, &forces)
+            .map(|d| per_point(&d, &setup.points, l));
+        let report = StaticsReport {
+            method: setup.initial.method.name().to_owned(),
+            gains: match gains {
+                Gains::Held => "held".into(),
+                Gains::Resolved => "resolved".into(),
+            },
+            converged: equilibrium.converged,
+            failure: equilibrium.failure.clone(),
+            joints: self
+                .chain
+                .joint_names()
+                .iter()
+                .map(|s| (*s).to_owned())
+                .collect(),
+            q: equilibrium.q.iter().copied().collect(),
+            points: equilibrium
+                .displacements
+                .iter()
+                .enumerate()
+                .map(|(i, (name, d))| StaticsPoint {
+                    name: name.clone(),
+                    displacement: d.iter().copied().collect(),
+                    linear: linear.as_ref().map(|l| l[i].clone()),
+                })
+                .collect(),
+            iterations: equilibrium.iterations,
+            evaluations: equilibrium.evaluations,
+            residual: equilibrium.residual,
+            residual_tolerance: equilibrium.residual_tolerance,
+            conservative: equilibrium.conservative,
+            stable: equilibrium.stable,
+            min_stiffness: equilibrium.min_stiffness,
+            singular: equilibrium
+                .singular
+                .iter()
+                .map(|s| SingularReport {
+                    direction: s.direction.iter().copied().collect(),
+                    stiffness: s.stiffness,
+                    point_motion: s.point_motion,
+                    points_determined: s.points_determined,
+                    description: s.description.clone(),
+                })
+                .collect(),
+            contact: contact_on,
+            scale,
+            seconds,
+        };
+        Ok((report, equilibrium))
+    }
+}
+
+impl StaticsReport {
+    /// A human-readable summary (the CLI's output without `--json`).
+    pub fn summary(&self) -> String {
+        let mut s = format!(
+            "method {}, K_j {}, contact {}: ",
+            self.method,
+            self.gains,
+            if self.contact { "on" } else { "off" }
+        );
+        if self.converged {
+            s += &format!(
+                "equilibrium found in {} iterations ({} evaluations, {:.2} ms), residual {:.2e} N m (tolerance {:.2e})\n",
+                self.iterations,
+                self.evaluations,
+                1e3 * self.seconds,
+                self.residual,
+                self.residual_tolerance
+            );
+        } else {
+            s += &format!(
+                "NO EQUILIBRIUM FOUND after {} iterations: {}\n",
+                self.iterations,
+                self.failure.as_deref().unwrap_or("")
+            );
+        }
+        s += if self.conservative {
+            "solved: the minimum of the potential (K_j held)\n"
+        } else {
+            "solved: the force balance tau(q) = 0 (no potential: K_j re-solved at every configuration, or a constant moment)\n"
+        };
+        for p in &self.points {
+            s += &format!(
+                "point {}: displacement {}",
+                p.name,
+                p.displacement
+                    .iter()
+                    .map(|v| format!("{v:+.6e}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
+            match &p.linear {
+                Some(l) => {
+                    s += &format!(
+                        " | linear C_true f {}\n",
+                        l.iter()
+                            .map(|v| format!("{v:+.6e}"))
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    );
+                }
+                None => s += " | linear statics unbounded\n",
+            }
+        }
+        s += &format!(
+            "q: {}\n",
+            self.joints
+                .iter()
+                .zip(&self.q)
+                .map(|(j, q)| format!("{j} {q:+.6}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        s += &format!(
+            "stiffness at the equilibrium: smallest eigenvalue {:.3e} N m/rad ({})\n",
+            self.min_stiffness,
+            if self.stable {
+                "stable"
+            } else {
+                "NOT stable: a saddle or a maximum"
+            }
+        );
+        if self.singular.is_empty() {
+            s += "no direction without stiffness\n";
+        }
+        for d in &self.singular {
+            s += &format!("SINGULAR: {}\n", d.description);
+        }
+        s
+    }
+}
