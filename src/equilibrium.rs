@@ -27,6 +27,8 @@ pub struct StaticsPoint {
     /// The linear statics `C_true f` at it (l values, untargeted rows 0) \[m, rad\]; null
     /// when some point is unrestrained.
     pub linear: Option<Vec<f64>>,
+    /// The rows of its frame the controller targets (the rows `linear` speaks of).
+    pub rows: Vec<usize>,
 }
 
 /// A direction without stiffness at the equilibrium ([`statics::SingularDirection`]).
@@ -57,6 +59,9 @@ pub struct StaticsReport {
     pub converged: bool,
     /// Why not, when not.
     pub failure: Option<String>,
+    /// A remark on how it converged (a residual that stopped decreasing once the
+    /// equilibrium was known well enough).
+    pub note: Option<String>,
     /// Joint names, in the order of `q`.
     pub joints: Vec<String>,
     /// The equilibrium configuration (the last iterate if not converged) [rad or m].
@@ -74,7 +79,8 @@ pub struct StaticsReport {
     /// Whether a potential was minimised (`K_j` held and symmetric, pure forces); else the
     /// force balance `tau(q) = 0` was solved.
     pub conservative: bool,
-    /// The stiffness at the equilibrium is positive semidefinite (a stable minimum when
+    /// No motion about the equilibrium grows (the linearised `M q̈ + B_j q̇ + S q = 0`
+    /// has no eigenvalue with a positive real part; a minimum of the potential when
     /// conservative).
     pub stable: bool,
     /// The smallest eigenvalue of the symmetric part of the stiffness [N m/rad].
@@ -215,6 +221,7 @@ impl Scenario {
             },
             converged: equilibrium.converged,
             failure: equilibrium.failure.clone(),
+            note: equilibrium.note.clone(),
             joints: self
                 .chain
                 .joint_names()
@@ -230,6 +237,7 @@ impl Scenario {
                     name: name.clone(),
                     displacement: d.iter().copied().collect(),
                     linear: linear.as_ref().map(|l| l[i].clone()),
+                    rows: setup.points[i].frame.rows.to_vec(),
                 })
                 .collect(),
             iterations: equilibrium.iterations,
@@ -278,8 +286,7 @@ impl StaticsReport {
             );
         } else {
             s += &format!(
-                "NO EQUILIBRIUM FOUND after {} iterations: {}\n",
-                self.iterations,
+                "NO EQUILIBRIUM FOUND: {}\n",
                 self.failure.as_deref().unwrap_or("")
             );
         }
@@ -321,14 +328,24 @@ impl StaticsReport {
                 .join(", ")
         );
         s += &format!(
-            "stiffness at the equilibrium: smallest eigenvalue {:.3e} N m/rad ({})\n",
-            self.min_stiffness,
-            if self.stable {
-                "stable"
+            "{}: {} (smallest eigenvalue of the symmetric part of the stiffness {:.3e} N m/rad)\n",
+            if self.converged {
+                "at the equilibrium"
             } else {
-                "NOT stable: a saddle or a maximum"
-            }
+                "at the last iterate"
+            },
+            if self.stable {
+                "stable, no motion about it grows"
+            } else if self.conservative {
+                "NOT STABLE: a saddle of the potential"
+            } else {
+                "NOT STABLE: a motion about it grows (flutter of the re-solved controller, or negative stiffness)"
+            },
+            self.min_stiffness
         );
+        if let Some(n) = &self.note {
+            s += &format!("note: {n}\n");
+        }
         if self.singular.is_empty() {
             s += "no direction without stiffness\n";
         }

@@ -108,7 +108,9 @@ pub struct Summary {
     /// ([`dynamics::settling`]).
     pub settled: bool,
     /// The slowest time constant of the closed chain linearised at the start (`M`,
-    /// `B_j` plus passive damping, `K_theta`) \[s\]; null when nothing decays.
+    /// `B_j` plus passive damping, `K_theta` of the initial solve) \[s\]; null when
+    /// nothing decays. An estimate: a loaded chain can be softer (slower) than at the
+    /// start.
     pub time_constant: Option<f64>,
     /// The run's duration \[s\].
     pub duration: f64,
@@ -530,7 +532,8 @@ impl Scenario {
             .run(&self.q, &v0, sim.duration, dt, progress)
             .map_err(dyn_err)?;
         let clearance = self.clearance(&points, &trace)?;
-        let settling = dynamics::settling(&trace, decay.slowest);
+        let slowest = decay.slowest;
+        let settling = dynamics::settling(&trace, slowest);
         let contact = contact_settings.map(|(stiffness, damping)| {
             let obstacles = self
                 .scene
@@ -580,7 +583,7 @@ impl Scenario {
                 .collect(),
             collided: clearance.as_ref().is_some_and(|c| c.collided),
             settled: settling.settled,
-            time_constant: decay.slowest,
+            time_constant: slowest,
             duration: settling.duration,
             settling: SettlingSummary {
                 window: settling.window,

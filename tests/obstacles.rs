@@ -147,3 +147,39 @@ fn penetrating_obstacle_is_a_warning() {
     );
     assert!(report.chosen_points[0].distance < 0.0);
 }
+
+/// Fig. 7 with contact: active stiffness leaves the link-4 point unrestrained and the
+/// push takes it onto the pillar, which stops it: a contact force of the order of the
+/// push, a penetration of the order of force over contact stiffness (20 N / 1e5 N/m =
+/// 0.2 mm; under 1 mm), the point resting about the 4 cm gap below its start. Fig. 6:
+/// the method keeps the arm off the pillar (no contact force at all).
+#[test]
+fn the_pillar_stops_active_stiffness_and_the_method_stays_off_it() {
+    let s = scenario("planar8_two_point.toml");
+    let active = s
+        .simulate(Some(Method::ActiveStiffness), |_| {})
+        .unwrap()
+        .summary;
+    let force = active.peak_contact_force.expect("contact is on by default");
+    let pen = active.peak_penetration.unwrap();
+    println!("active stiffness: {force:.2} N, {:.3} mm", 1e3 * pen);
+    assert!(active.collided);
+    assert!((5.0..100.0).contains(&force), "{force} N");
+    assert!(pen > 0.0 && pen < 1e-3, "{pen} m");
+    assert!(active.points[0].min_distance.unwrap() > -1e-3);
+    let toward = -active.points[0].final_displacement[1];
+    assert!(
+        (0.03..0.06).contains(&toward),
+        "stopped near the 4 cm gap: {toward} m"
+    );
+    let paper = s.simulate(Some(Method::Paper), |_| {}).unwrap().summary;
+    assert!(!paper.collided);
+    assert_eq!(paper.peak_contact_force, Some(0.0));
+    // Switched off, the arm goes through the pillar as before.
+    let through = s
+        .simulate_with(Some(Method::ActiveStiffness), 1.0, Some(false), |_| {})
+        .unwrap()
+        .summary;
+    assert!(through.peak_contact_force.is_none());
+    assert!(through.points[0].min_distance.unwrap() < -1e-2);
+}

@@ -121,3 +121,63 @@ fn paper_link_point_results() {
         "method {paper} vs active stiffness {active}"
     );
 }
+
+/// Every shipped scenario, run under its own method, reports `settled` with the slowest
+/// time constant of its linearised chain, and settles: these are steady-state
+/// experiments (2 s, or 1 s for the 3-link arm, against time constants of at most
+/// 0.23 s with the modal damping or the contact case's 0.5 N m s/rad).
+#[test]
+fn every_shipped_scenario_settles_under_its_own_method() {
+    for name in [
+        "planar8_contact.toml",
+        "planar8_two_point.toml",
+        "planar8_obstacle.toml",
+        "planar8_free_end.toml",
+        "planar3_overdetermined.toml",
+        "iiwa14_elbow.toml",
+        "iiwa14_obstacle.toml",
+    ] {
+        let out = scenario(name).simulate(None, |_| {}).unwrap();
+        let s = &out.summary;
+        let tau = s.time_constant.expect("damped modes decay");
+        println!(
+            "{name}: settled {}, time constant {tau:.3} s of {} s",
+            s.settled, s.duration
+        );
+        assert!(s.settled, "{name}: {:?}", s.settling);
+        assert!(tau < s.duration / 4.0, "{name}: {tau} s");
+    }
+}
+
+/// The issue's creeping case: the two-point scenario under `exact` with `K_j` held and a
+/// plain 0.5 N m s/rad, whose overdamped soft mode takes seconds (the issue measured
+/// about 4 s; the chain linearised at the start, before the load softens it, says
+/// 0.8 s): at 2 s the run is still moving, and says so.
+#[test]
+fn a_creeping_run_is_not_settled() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("robots/scenarios/planar8_two_point.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            if l.starts_with("damping = ") {
+                "damping = 0.5\nresolve = false\ncontact = false"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let s = Scenario::from_toml(&text, &path).unwrap();
+    let out = s.simulate(Some(Method::Exact), |_| {}).unwrap();
+    let summary = &out.summary;
+    let tau = summary.time_constant.unwrap();
+    println!("time constant {tau:.2} s, settling {:?}", summary.settling);
+    assert!(!summary.settled);
+    assert!(tau > 0.25 * summary.duration, "the slow mode: {tau} s");
+    assert!(summary.settling.joint_speed > summary.settling.joint_speed_threshold);
+    // And the equilibrium it creeps toward is the statics'.
+    let eq = s.statics(Some(Method::Exact), 1.0, None).unwrap();
+    assert!(eq.converged);
+}

@@ -269,6 +269,22 @@ fn simulate_writes_trace_summary_and_plots() {
         3
     );
     assert_eq!(summary["collided"], false);
+    // Added in issue 10: whether the run settled, against which time constant.
+    assert_eq!(summary["settled"], true);
+    assert!(summary["time_constant"].as_f64().unwrap() > 0.0);
+    assert_eq!(summary["duration"], 1.0);
+    for key in [
+        "settling",
+        "peak_contact_force",
+        "peak_penetration",
+        "contact",
+    ] {
+        assert!(summary.get(key).is_some(), "missing key {key}");
+    }
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("settled: yes"),
+        "the CLI says whether the run settled"
+    );
     let csv = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(header.starts_with("t,q_joint1"), "{header}");
@@ -281,4 +297,52 @@ fn simulate_writes_trace_summary_and_plots() {
         );
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn statics_json_reports_the_equilibrium() {
+    let v = json(&["statics", "robots/scenarios/planar8_contact.toml", "--json"]);
+    for key in [
+        "method",
+        "gains",
+        "converged",
+        "joints",
+        "q",
+        "points",
+        "iterations",
+        "residual",
+        "residual_tolerance",
+        "conservative",
+        "stable",
+        "singular",
+    ] {
+        assert!(v.get(key).is_some(), "missing key {key}");
+    }
+    assert_eq!(v["converged"], true);
+    assert_eq!(v["gains"], "resolved");
+    // The paper's Fig. 4: one point, C* = C_o in x and y, so the object's linear spring
+    // alone holds the contact and the equilibrium is exactly C* f = (+1, -5) cm.
+    let d = &v["points"][0]["displacement"];
+    assert!((d[0].as_f64().unwrap() - 0.01).abs() < 1e-9, "{d}");
+    assert!((d[1].as_f64().unwrap() + 0.05).abs() < 1e-9, "{d}");
+    // Five self-motions of the 8 joints without stiffness, along which the contact stays.
+    let singular = v["singular"].as_array().unwrap();
+    assert_eq!(singular.len(), 5);
+    assert!(singular.iter().all(|s| s["points_determined"] == true));
+}
+
+#[test]
+fn statics_without_an_equilibrium_says_so_and_exits_nonzero() {
+    // exact on the two-point case: the 10 N straighten links 6-8, where exact's K_j(q)
+    // jumps; no configuration balances the forces.
+    let out = run(&[
+        "statics",
+        "robots/scenarios/planar8_two_point.toml",
+        "--method",
+        "exact",
+    ]);
+    assert!(!out.status.success());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("NO EQUILIBRIUM FOUND"), "{stdout}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no equilibrium found"));
 }

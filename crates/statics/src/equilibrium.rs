@@ -98,8 +98,11 @@ pub struct Equilibrium {
     pub stiffness: DMatrix<f64>,
     /// The smallest eigenvalue of `sym(S)` [N m/rad]: non-negative at a stable minimum.
     pub min_stiffness: f64,
-    /// `sym(S)` positive semidefinite (to `rank_tolerance`): a minimum of the potential
-    /// when conservative (a saddle otherwise: an unstable equilibrium).
+    /// No motion about the equilibrium grows: no eigenvalue of the linearised
+    /// `M(q) q̈ + B q̇ + S q = 0` (B the controller's `B_j` plus the URDF joint damping) has
+    /// a positive real part ([`dynamics::decay`]). When conservative (S symmetric, B
+    /// positive semidefinite) this is `sym(S)` positive semidefinite, a minimum of the
+    /// potential; with a re-solved `K_j` (S not symmetric) it also rules out flutter.
     pub stable: bool,
     /// The directions without stiffness at `q`.
     pub singular: Vec<SingularDirection>,
@@ -459,7 +462,20 @@ pub fn equilibrium(
     let eigen = SymmetricEigen::new(sym);
     let largest = eigen.eigenvalues.amax();
     let min_stiffness = eigen.eigenvalues.min();
-    let stable = min_stiffness >= -options.rank_tolerance * largest;
+    let dm = dynamics::Model::new(chain);
+    let mut dd = dynamics::Data::new(&dm);
+    let mass = dynamics::crba(&dm, &mut dd, q.as_slice())
+        .map_err(|e| crate::Error::Invalid {
+            what: "mass matrix",
+            reason: e.to_string(),
+        })?
+        .clone();
+    let damping = model.control.damping() + DMatrix::from_diagonal(dm.damping());
+    let stable = match dynamics::decay(&mass, &damping, &e.stiffness) {
+        Ok(d) => d.unstable == 0,
+        // No decomposition (a pathological S): fall back to the symmetric test.
+        Err(_) => min_stiffness >= -options.rank_tolerance * largest,
+    };
     let conservative = e.potential.is_some();
     let mut directions: Vec<(f64, DVector<f64>)> = Vec::new();
     if conservative {

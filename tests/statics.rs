@@ -1,0 +1,213 @@
+//! The nonlinear static equilibrium (`Scenario::statics`) against the closed-chain
+//! simulation and the linear statics, on the shipped scenarios: agreement with every
+//! settled run whose equilibrium fixes the points, under every method, with `K_j`
+//! re-solved (the files' default) and held; the linear limit (first order equal to
+//! `C_true f`, the deviation growing like the force: a second-order term); and an
+//! equilibrium that does not depend on the damping.
+
+use multipoint::solver::Method;
+use multipoint::{Scenario, StaticsReport, Summary};
+use nalgebra::DVector;
+
+/// Agreement of a settled simulation with the equilibrium [-]: the 0.1 %, and
+/// what `settled` guarantees (less than 0.1 % of the motion still to come).
+const AGREEMENT: f64 = 1e-3;
+
+const SHIPPED: [&str; 7] = [
+    "planar8_contact.toml",
+    "planar8_two_point.toml",
+    "planar8_obstacle.toml",
+    "planar8_free_end.toml",
+    "planar3_overdetermined.toml",
+    "iiwa14_elbow.toml",
+    "iiwa14_obstacle.toml",
+];
+
+fn path(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("robots/scenarios")
+        .join(name)
+}
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(path(name)).unwrap()
+}
+
+/// The shipped scenario with `K_j` held (`[simulation] resolve = false`).
+fn held(name: &str) -> Scenario {
+    let text = std::fs::read_to_string(path(name)).unwrap();
+    let text = text.replace("[simulation]\n", "[simulation]\nresolve = false\n");
+    Scenario::from_toml(&text, &path(name)).unwrap()
+}
+
+/// Every point's displacement stacked, from the equilibrium and from the run's end.
+fn stacked(report: &StaticsReport, summary: &Summary) -> (DVector<f64>, DVector<f64>) {
+    let a: Vec<f64> = report
+        .points
+        .iter()
+        .flat_map(|p| p.displacement.clone())
+        .collect();
+    let b: Vec<f64> = summary
+        .points
+        .iter()
+        .flat_map(|p| p.final_displacement.clone())
+        .collect();
+    (DVector::from_vec(a), DVector::from_vec(b))
+}
+
+/// Statics against simulate for every method of `s`; returns how many pairs were
+/// compared (settled, converged, points determined) and asserts each to [`AGREEMENT`].
+/// The others are printed with what the statics says of them.
+fn compare(name: &str, s: &Scenario) -> usize {
+    let mut compared = 0;
+    for method in Method::ALL {
+        let eq = s.statics(Some(method), 1.0, None).unwrap();
+        let out = s.simulate(Some(method), |_| {}).unwrap();
+        let (equilibrium, simulated) = stacked(&eq, &out.summary);
+        let deviation = (&simulated - &equilibrium).norm() / equilibrium.norm();
+        let determined = eq.singular.iter().all(|d| d.points_determined);
+        let comparable = out.summary.settled && eq.converged && determined;
+        println!(
+            "{name} {} [{}]: settled {}, equilibrium {} ({} iterations), determined {determined}: deviation {deviation:.2e}",
+            method.name(),
+            eq.gains,
+            out.summary.settled,
+            if eq.converged { "found" } else { "not found" },
+            eq.iterations
+        );
+        if comparable {
+            assert!(
+                deviation <= AGREEMENT,
+                "{name} {}: the settled run ends {deviation:.2e} away from the equilibrium",
+                method.name()
+            );
+            compared += 1;
+        }
+    }
+    compared
+}
+
+/// Where the simulation settled and the equilibrium fixes the points, they agree to
+/// 0.1 % (the re-solved `K_j` of the files). Where the equilibrium does not fix them (a
+/// direction without stiffness moves them: a family of equilibria, and the run rests on
+/// one member) or no equilibrium exists (a `K_j(q)` that jumps, near a singular
+/// configuration), the statics says so, and the run is not held to it.
+#[test]
+fn statics_agrees_with_every_settled_run_where_the_points_are_determined() {
+    let compared: usize = SHIPPED.iter().map(|n| compare(n, &scenario(n))).sum();
+    // Of the 28 pairs 13 are settled with their points determined: on the 8-link cases
+    // with a link-4 point the re-solved paper and free-end K_j leave a direction without
+    // stiffness that moves the points, active stiffness leaves the points unrestrained
+    // (on the contact-only case too), exact's K_j jumps where the load straightens links
+    // 6-8; active stiffness on the iiwa creeps along the post past 2 s.
+    assert!(compared >= 13, "only {compared} pairs compared");
+}
+
+/// With `K_j` held (the same `K_j` in both), every method on the two-point and spatial
+/// cases has a potential, and the settled runs sit at its minimum.
+#[test]
+fn statics_agrees_with_settled_runs_with_held_gains() {
+    let mut compared = 0;
+    for name in [
+        "planar8_two_point.toml",
+        "iiwa14_elbow.toml",
+        "planar3_overdetermined.toml",
+    ] {
+        let s = held(name);
+        let eq = s.statics(Some(Method::Exact), 1.0, None).unwrap();
+        assert!(
+            eq.conservative,
+            "{name}: held K_j and pure forces have a potential"
+        );
+        compared += compare(name, &s);
+    }
+    assert!(compared >= 10, "only {compared} pairs compared");
+}
+
+/// As the force goes to zero the equilibrium approaches `C_true f` (first order), and
+/// the relative deviation shrinks in proportion to the force (the absolute one like its
+/// square: the second-order term). Doubling the force doubles the relative deviation,
+/// to 10 % (the third-order term at these forces).
+#[test]
+fn statics_tends_to_the_linear_statics_with_a_second_order_term() {
+    for (name, method, s) in [
+        (
+            "planar8_contact.toml",
+            Method::ActiveStiffness,
+            scenario("planar8_contact.toml"),
+        ),
+        (
+            "planar8_two_point.toml",
+            Method::Exact,
+            held("planar8_two_point.toml"),
+        ),
+        (
+            "iiwa14_elbow.toml",
+            Method::Paper,
+            scenario("iiwa14_elbow.toml"),
+        ),
+    ] {
+        let deviation = |scale: f64| {
+            let r = s.statics(Some(method), scale, None).unwrap();
+            assert!(r.converged, "{name} at {scale}");
+            let (mut num, mut den) = (0.0, 0.0);
+            for p in &r.points {
+                // The targeted rows: C_true f says nothing of the others.
+                let linear = p.linear.as_ref().expect("bounded");
+                for &row in &p.rows {
+                    let (a, b) = (p.displacement[row], linear[row]);
+                    num += (a - b) * (a - b);
+                    den += b * b;
+                }
+            }
+            (num / den).sqrt()
+        };
+        let (small, double) = (deviation(1e-3), deviation(2e-3));
+        println!(
+            "{name} {}: deviation {small:.3e} at 1e-3 of the force, {double:.3e} at 2e-3",
+            method.name()
+        );
+        assert!(small < 1e-2, "{name}: first order off by {small}");
+        let ratio = double / small;
+        assert!(
+            (1.8..2.2).contains(&ratio),
+            "{name}: ratio {ratio}, not a second-order term"
+        );
+    }
+}
+
+/// The damping changes how a run gets to its equilibrium, not where it is: modal
+/// damping at ratios 0.4, 0.7 and 1.5 (three different `B_j`) ends at the same
+/// displacements, the statics' (which knows no damping).
+#[test]
+fn equilibrium_does_not_depend_on_the_damping() {
+    let name = "iiwa14_elbow.toml";
+    let text = std::fs::read_to_string(path(name)).unwrap();
+    let eq = scenario(name)
+        .statics(Some(Method::Exact), 1.0, None)
+        .unwrap();
+    let mut ends = Vec::new();
+    let mut dampings = Vec::new();
+    for ratio in [0.4, 0.7, 1.5] {
+        let t = text.replace(
+            "[simulation]\n",
+            &format!("[simulation]\ndamping_ratio = {ratio}\n"),
+        );
+        let s = Scenario::from_toml(&t, &path(name)).unwrap();
+        let out = s.simulate(Some(Method::Exact), |_| {}).unwrap();
+        assert!(out.summary.settled, "ratio {ratio}: not settled");
+        let (e, sim) = stacked(&eq, &out.summary);
+        let d = (&sim - &e).norm() / e.norm();
+        println!("ratio {ratio}: {d:.2e} from the equilibrium");
+        assert!(d <= AGREEMENT, "ratio {ratio}: {d}");
+        ends.push(sim);
+        dampings.push(out.damping);
+    }
+    assert!(
+        (&dampings[0] - &dampings[2]).norm() > 0.5 * dampings[1].norm(),
+        "the three runs damp differently"
+    );
+    for end in &ends[1..] {
+        assert!((end - &ends[0]).norm() <= AGREEMENT * ends[0].norm());
+    }
+}
