@@ -361,7 +361,13 @@ impl Simulation {
         let mut q = DVector::from_column_slice(q0);
         let mut v = DVector::from_column_slice(v0);
         let mut stages = Stages::new(nv);
-        self.record(0.0, &q, &v, &mut trace)?;
+        // Each joint force's number of channels, asked once (not at every record).
+        let channel_counts: Vec<usize> = self
+            .joint_forces
+            .iter()
+            .map(|f| f.channels().len())
+            .collect();
+        self.record(0.0, &q, &v, &channel_counts, &mut trace)?;
         let report_every = (steps / 100).max(1);
         for step in 0..steps {
             let t = step as f64 * dt;
@@ -399,7 +405,7 @@ impl Simulation {
             }
             let done = step + 1;
             if done % self.record_every == 0 || done == steps {
-                self.record(done as f64 * dt, &q, &v, &mut trace)?;
+                self.record(done as f64 * dt, &q, &v, &channel_counts, &mut trace)?;
             }
             if done % report_every == 0 || done == steps {
                 progress(done as f64 / steps as f64);
@@ -413,6 +419,7 @@ impl Simulation {
         t: f64,
         q: &DVector<f64>,
         v: &DVector<f64>,
+        channel_counts: &[usize],
         trace: &mut Trace,
     ) -> Result<()> {
         let s = &self.setup;
@@ -456,8 +463,7 @@ impl Simulation {
         if !trace.channels.is_empty() {
             let mut values = DVector::zeros(trace.channels.len());
             let mut at = 0;
-            for f in &mut self.joint_forces {
-                let n = f.channels().len();
+            for (f, &n) in self.joint_forces.iter_mut().zip(channel_counts) {
                 f.record(
                     t,
                     q.as_slice(),

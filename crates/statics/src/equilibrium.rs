@@ -432,13 +432,6 @@ pub fn equilibrium(
             break;
         };
         walked = (&next - &q).amax() >= WALK * options.max_step;
-        if std::env::var("STATICS_DEBUG").is_ok() {
-            eprintln!(
-                "it {iterations} |r| {residual:.3e} step {:.3e} dt {dt:?} pen {:?}",
-                (&next - &q).amax(),
-                data.contact().map(|c| c.max_penetration())
-            );
-        }
         q = next;
         e = evaluate(model, data, q.as_slice(), true)?.clone();
     }

@@ -138,7 +138,9 @@ fn force(model: &StaticsModel, data: &mut StaticsData, q: &[f64]) -> DVector<f64
 
 /// S against central differences of the force; and, with a potential, the force
 /// against central differences of it and S's symmetry.
-fn check(model: &StaticsModel, q: &[f64]) {
+/// `symmetry`: the tolerance of S's symmetry relative to its largest entry (1e-12 where S
+/// is analytic; the contact's stiffness is central differences, good to `TOL`).
+fn check(model: &StaticsModel, q: &[f64], symmetry: f64) {
     let mut data = StaticsData::new(model);
     let e = evaluate(model, &mut data, q, true).unwrap().clone();
     let m = q.len();
@@ -173,7 +175,7 @@ fn check(model: &StaticsModel, q: &[f64]) {
         assert_relative_eq!(
             e.stiffness,
             e.stiffness.transpose(),
-            epsilon = 1e-12 * s_scale
+            epsilon = symmetry * s_scale
         );
     }
 }
@@ -191,14 +193,14 @@ fn planar_force_is_minus_the_gradient_and_stiffness_its_hessian() {
                 .potential
                 .is_some()
         );
-        check(&model, &q);
+        check(&model, &q, 1e-12);
     }
 }
 
 #[test]
 fn spatial_force_is_minus_the_gradient_and_stiffness_its_hessian() {
     let (model, q_d) = iiwa(Gains::Held);
-    check(&model, &away(&q_d));
+    check(&model, &away(&q_d), 1e-12);
 }
 
 /// With `K_j(q)` re-solved there is no potential; S (its `∂K_j/∂q` part itself by
@@ -215,12 +217,11 @@ fn resolved_gains_stiffness_is_the_jacobian_of_the_force_balance() {
         asymmetry > 1e-6,
         "a re-solved K_j gives an unsymmetric S: {asymmetry}"
     );
-    check(&model, &q);
+    check(&model, &q, 1e-12);
 }
 
-/// planar3 with a box whose top face a corner of link 2's box dips into: the witness is
-/// the corner (fixed on the link) and the normal the face's (fixed), where the contact's
-/// stiffness is exact.
+/// planar3 with a box whose top face the edges of links 2 and 3 dip into (the contact
+/// crate's tests check its stiffness against the closed form there).
 fn planar3_contact() -> (StaticsModel, Vec<f64>) {
     let robot = robot("planar3");
     let chain = robot.chain("base_link", "link3").unwrap();
@@ -254,7 +255,7 @@ fn planar3_contact() -> (StaticsModel, Vec<f64>) {
 }
 
 #[test]
-fn contact_force_is_minus_the_gradient_and_exact_on_a_flat_face() {
+fn contact_force_is_minus_the_gradient_of_its_potential() {
     let (model, q_d) = planar3_contact();
     let q: Vec<f64> = q_d.iter().map(|q| q + 0.01).collect();
     let mut data = StaticsData::new(&model);
@@ -266,5 +267,5 @@ fn contact_force_is_minus_the_gradient_and_exact_on_a_flat_face() {
     );
     let pen = data.contact().unwrap().max_penetration();
     assert!((1e-3..3e-3).contains(&pen), "penetration {pen} m");
-    check(&model, &q);
+    check(&model, &q, TOL);
 }
