@@ -145,10 +145,15 @@ fn distances_and_selection_with_a_moving_obstacle_do_not_allocate() {
     let policy = ObstaclePolicy::new(0.1, multipoint::kinematics::TaskSpace::Spatial);
     let mut selection = Selection::new(scene);
     let mut data = Data::new(&scenario.chain);
-    // The post slides away from the elbow along +y by up to 0.2 m and back.
-    let path: Vec<Isometry3<f64>> = (0..40)
+    // The post slides away from the elbow along +y by up to 0.2 m and back, and 6 cm
+    // the other way, into the arm (penetrating: EPA).
+    let path: Vec<Isometry3<f64>> = (0..60)
         .map(|k| {
-            let s = 0.2 * (std::f64::consts::PI * k as f64 / 20.0).sin().abs();
+            let s = if k < 40 {
+                0.2 * (std::f64::consts::PI * k as f64 / 20.0).sin().abs()
+            } else {
+                -0.003 * (k - 40) as f64
+            };
             Isometry3::translation(0.0, s, 0.0) * start
         })
         .collect();
@@ -171,6 +176,10 @@ fn distances_and_selection_with_a_moving_obstacle_do_not_allocate() {
     assert!(
         counts.contains(&0) && counts.contains(&1),
         "the selection changes along the path: {counts:?}"
+    );
+    assert!(
+        obstacles.distances.min_distance().unwrap() < 0.0,
+        "the post ends inside the arm"
     );
 }
 
@@ -222,6 +231,31 @@ fn mesh_distances_along_a_trajectory_do_not_allocate() {
         min > 0.0 && min < 0.05,
         "the trajectory passes near the mesh without touching it: {min}"
     );
+    // Then the mesh (a closed convex UV sphere: a solid) pushed onto the nearest link
+    // and on into it by up to 5 cm over 100 steps: penetration depths (EPA), no
+    // allocation.
+    let nearest = *out
+        .pairs()
+        .iter()
+        .min_by(|a, b| a.distance.total_cmp(&b.distance))
+        .unwrap();
+    let toward = -nearest.normal;
+    let mut deepest = f64::INFINITY;
+    let made = allocations(|| {
+        for k in 0..100 {
+            let push = Isometry3::from_parts(
+                nalgebra::Translation3::from(toward * (nearest.distance + 0.0005 * k as f64)),
+                nalgebra::UnitQuaternion::identity(),
+            );
+            out.set_obstacle_pose(0, &(push * start)).unwrap();
+            let poses = fk(&chain, &mut data, &q).unwrap();
+            distances(&scene, poses, &mut out).unwrap();
+            select_into(&scene, &out, &policy, &mut selection).unwrap();
+            deepest = deepest.min(out.min_distance().unwrap());
+        }
+    });
+    assert_eq!(made, 0, "mesh distances while penetrating");
+    assert!(deepest < -0.01, "the mesh penetrates the arm: {deepest}");
 }
 
 /// The scene's pose of obstacle 0 (where a fresh `Distances` starts).

@@ -189,6 +189,7 @@ impl<'a> Prepared<'a> {
         let axis = if len > TINY { d / len } else { V::z() };
         let centre = match query.core {
             Support::Box { centre, .. } => centre,
+            Support::AlignedBox(_) => V::zeros(),
             Support::Hull {
                 rotation,
                 translation,
@@ -298,6 +299,27 @@ impl<'a> Prepared<'a> {
         }
     }
 
+    /// A cylinder whose axis is nearest the triangle at the end `e` (`sign` +1 at `q`,
+    /// -1 at `p`): when the triangle lies wholly beyond that cap's plane with its lowest
+    /// corner over the disc, that corner's height is the distance (every point of the
+    /// triangle is at least that high, and the corner's foot is on the cap); else `None`.
+    fn cap_face(&self, e: &V, sign: f64, t: &MeshTriangle, index: u32) -> Option<Hit> {
+        let out = self.axis * sign;
+        let heights = [&t.tri.a, &t.tri.b, &t.tri.c].map(|v| (out.dot(&(v - e)), *v));
+        let (h, v) = heights
+            .into_iter()
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .expect("three corners");
+        let foot = v - out * h;
+        (h > 0.0 && (foot - e).norm() <= self.radius).then_some(Hit {
+            dist: h,
+            on_part: foot,
+            on_mesh: v,
+            normal: out,
+            triangle: index,
+        })
+    }
+
     /// The core that GJK sees (a cylinder is its own core: no radius to subtract).
     fn gjk_radius(&self) -> f64 {
         match self.kind {
@@ -308,10 +330,11 @@ impl<'a> Prepared<'a> {
 
     /// The part's signed distance to triangle `t` by GJK/EPA, or `None` if GJK proves
     /// it is not under `best` \[m\].
-    fn gjk_hit(&self, t: &MeshTriangle, index: u32, best: f64) -> Option<Hit> {
+    fn gjk_hit(&self, t: &MeshTriangle, index: u32, best: f64, start: Option<V>) -> Option<Hit> {
         let r = self.gjk_radius();
         let tri = Support::Triangle(t.tri.a, t.tri.b, t.tri.c);
-        let s = gjk::signed_distance_below(&self.core, &tri, best + r)?;
+        let start = start.unwrap_or_else(|| self.centre - t.centre);
+        let s = gjk::signed_distance_from(&self.core, &tri, best + r, &start)?;
         Some(Hit {
             dist: s.dist - r,
             on_part: s.on_a + s.normal * r,
@@ -473,7 +496,7 @@ impl MeshBvh {
                     if !prep.is_point() && prep.triangle_bound(t) > touch {
                         continue;
                     }
-                    if let Some(h) = prep.gjk_hit(t, i, touch)
+                    if let Some(h) = prep.gjk_hit(t, i, touch, None)
                         && best.is_none_or(|b| h.dist < b.dist)
                     {
                         best = Some(h);
@@ -717,11 +740,13 @@ impl Track {
         }
     }
 
-    /// The side of a solid the part is known to be on at `place` (`Some(inside)`), if
-    /// it has not moved enough since it was last certified to have crossed.
-    pub(crate) fn known_side(&self, place: &Placement) -> Option<bool> {
+    /// The side of a solid the part is known to be on at `place` (`inside`), with the
+    /// certified distance to the surface left `(inside, remaining)`, if it has not
+    /// moved enough since it was last certified to have crossed.
+    pub(crate) fn known_side(&self, place: &Placement) -> Option<(bool, f64)> {
         let (then, lower, inside) = self.side?;
-        (motion(&then, place) < lower).then_some(inside)
+        let remaining = lower - motion(&then, place);
+        (remaining > 0.0).then_some((inside, remaining))
     }
 }
 
@@ -763,7 +788,7 @@ fn exact(prep: &Prepared<'_>, t: &MeshTriangle, index: u32, best: f64) -> Option
             let x = closest::closest_point_triangle(&prep.p, &t.tri);
             Some(prep.round_hit(&prep.p, &x, index))
         }
-        CoreKind::Polytope => prep.gjk_hit(t, index, best),
+        CoreKind::Polytope => prep.gjk_hit(t, index, best, None),
         CoreKind::Capsule | CoreKind::Cylinder => {
             let (s, on_core, on_mesh) = closest::closest_segment_triangle(&prep.p, &prep.d, &t.tri);
             let round = prep.round_hit(&on_core, &on_mesh, index);
@@ -778,7 +803,16 @@ fn exact(prep: &Prepared<'_>, t: &MeshTriangle, index: u32, best: f64) -> Option
             if round.dist >= best {
                 return None;
             }
-            prep.gjk_hit(t, index, best)
+            let (end, sign) = if s >= 1.0 {
+                (prep.q, 1.0)
+            } else {
+                (prep.p, -1.0)
+            };
+            if let Some(hit) = prep.cap_face(&end, sign, t, index) {
+                return Some(hit);
+            }
+            // GJK from the capsule's witness direction (mesh toward part): close already.
+            prep.gjk_hit(t, index, best, Some(-round.normal))
         }
     }
 }

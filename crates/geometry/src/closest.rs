@@ -12,7 +12,7 @@ use nalgebra::Vector3;
 
 /// Below this squared length [m²] a segment counts as a point, and two segments as
 /// parallel when the squared sine of their angle times their squared lengths is below
-/// it: far under the f32 resolution of the meshes (1e-7 m at metre scale), far above
+/// it: far under the resolution of f32 mesh files (1e-7 m at metre scale), far above
 /// f64 round-off.
 const DEGENERATE: f64 = 1.0e-24;
 
@@ -157,6 +157,76 @@ pub(crate) fn closest_segment_triangle(
     (best.0, best.1, best.2)
 }
 
+/// Closest points of the segment `p + t d` (t in [0, 1]) and the axis-aligned box
+/// `[-half, half]`: `(t, squared distance)`. The squared distance from the segment's
+/// point to the box, `f(t) = sum_i max(|p_i + t d_i| - h_i, 0)^2`, is convex and
+/// piecewise quadratic, with breaks where a coordinate crosses a face plane; its slope
+/// is piecewise linear and non-decreasing, so the minimum is where the slope changes
+/// sign: found on the sorted breaks, then solved on its piece (exact, no iteration).
+pub(crate) fn closest_segment_box(
+    p: &Vector3<f64>,
+    d: &Vector3<f64>,
+    half: &Vector3<f64>,
+) -> (f64, f64) {
+    let slope = |t: f64| -> f64 {
+        (0..3)
+            .map(|i| {
+                let x = p[i] + t * d[i];
+                2.0 * d[i] * (x - x.clamp(-half[i], half[i]))
+            })
+            .sum()
+    };
+    let value = |t: f64| -> f64 {
+        (0..3)
+            .map(|i| {
+                let x = p[i] + t * d[i];
+                let out = x.abs() - half[i];
+                if out > 0.0 { out * out } else { 0.0 }
+            })
+            .sum()
+    };
+    let t = if slope(0.0) >= 0.0 {
+        0.0
+    } else if slope(1.0) <= 0.0 {
+        1.0
+    } else {
+        let mut breaks = [1.0f64; 8];
+        let mut n = 0;
+        for i in 0..3 {
+            if d[i] != 0.0 {
+                for h in [-half[i], half[i]] {
+                    let t = (h - p[i]) / d[i];
+                    if t > 0.0 && t < 1.0 {
+                        breaks[n] = t;
+                        n += 1;
+                    }
+                }
+            }
+        }
+        breaks[n] = 1.0;
+        let breaks = &mut breaks[..=n];
+        breaks.sort_unstable_by(f64::total_cmp);
+        // The first break with a non-negative slope ends the piece holding the root.
+        let mut lo = 0.0;
+        let mut hi = 1.0;
+        for &b in breaks.iter() {
+            if slope(b) >= 0.0 {
+                hi = b;
+                break;
+            }
+            lo = b;
+        }
+        // Linear on [lo, hi]: slope(t) = s0 + (t - lo) (s1 - s0) / (hi - lo).
+        let (s0, s1) = (slope(lo), slope(hi));
+        if s1 > s0 {
+            (lo - s0 * (hi - lo) / (s1 - s0)).clamp(lo, hi)
+        } else {
+            lo
+        }
+    };
+    (t, value(t))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -283,6 +353,34 @@ mod tests {
             let step = d.norm() / (GRID * 20) as f64;
             assert!(brute - dist <= step, "{brute} vs {dist}");
         }
+    }
+
+    /// Segment–box: the closed form is the minimum over a dense sampling of the segment
+    /// (each sample's exact point-box distance), within the sampling step, at random
+    /// segments around a box, and exact for one parallel to a face (distance = offset).
+    #[test]
+    fn segment_box_is_the_minimum() {
+        let mut rng = Lcg(23);
+        let half = Vector3::new(0.2, 0.1, 0.3);
+        let point_box = |x: &Vector3<f64>| (x.abs() - half).sup(&Vector3::zeros()).norm();
+        for _ in 0..300 {
+            let p = rng.vector(0.8);
+            let d = rng.vector(0.8);
+            let (t, d2) = closest_segment_box(&p, &d, &half);
+            assert!((0.0..=1.0).contains(&t));
+            let dist = d2.sqrt();
+            assert_relative_eq!(dist, point_box(&(p + d * t)), epsilon = 1e-12);
+            let samples = (0..=4000).map(|k| point_box(&(p + d * (k as f64 / 4000.0))));
+            let brute = samples.fold(f64::INFINITY, f64::min);
+            assert!(dist <= brute + 1e-12, "{dist} > {brute}");
+            assert!(brute - dist <= d.norm() / 4000.0, "{brute} vs {dist}");
+        }
+        let (_, d2) = closest_segment_box(
+            &Vector3::new(-0.5, 0.15, 0.0),
+            &Vector3::new(1.0, 0.0, 0.0),
+            &half,
+        );
+        assert_relative_eq!(d2.sqrt(), 0.05, epsilon = 1e-15);
     }
 
     /// Segment–segment: closed form on crossing perpendicular segments (distance = the

@@ -306,6 +306,30 @@ fn point_box(p: &V, half: &V) -> gjk::Signed {
     }
 }
 
+/// A segment `p + t d` against the box `[-half, half]` (closed form, `closest.rs`):
+/// `None` if it is provably not nearer than `bound` \[m\]; `Some(None)` when the closed
+/// form is not the answer (the segment touches the box; with `interior`, also when its
+/// nearest point is an end, where a cylinder's cap or rim decides).
+fn segment_box(p: &V, d: &V, half: &V, bound: f64, interior: bool) -> Option<Option<gjk::Signed>> {
+    let (t, d2) = closest::closest_segment_box(p, d, half);
+    let dist = d2.sqrt();
+    if dist >= bound {
+        return None;
+    }
+    if dist <= TOUCH || (interior && !(t > 0.0 && t < 1.0)) {
+        return Some(None);
+    }
+    let on_a = p + d * t;
+    let on_b = on_a.zip_map(half, |x, h| x.clamp(-h, h));
+    Some(Some(gjk::Signed {
+        dist,
+        on_a,
+        on_b,
+        normal: (on_b - on_a) / dist,
+        gap: 0.0,
+    }))
+}
+
 /// The cores' signed distance for a round pair (points and segments): closed form;
 /// `None` when the cores touch (no direction there: GJK/EPA decides) or a core is not
 /// a point or segment.
@@ -340,10 +364,51 @@ fn closest_convex(
     let (r1, r2) = (part.radius(), obstacle.radius());
     let a = part.core(pose);
     let b = obstacle.core(&Isometry3::identity());
-    let exact = if let (Support::Point(p), Convex::Cuboid { half }) = (&a, obstacle) {
-        Some(point_box(p, half))
-    } else {
-        round_cores(&a, &b)
+    let exact = match (&a, obstacle) {
+        (Support::Point(p), Convex::Cuboid { half }) => Some(point_box(p, half)),
+        (Support::Segment(p, q), Convex::Cuboid { half }) => {
+            segment_box(p, &(q - p), half, bound + r1, false)?
+        }
+        (
+            Support::Cylinder {
+                centre,
+                axis,
+                half: h,
+                radius,
+            },
+            Convex::Cuboid { half },
+        ) => {
+            // The capsule around the cylinder bounds it from below, and is exact where
+            // its witness lies on the cylinder's side (a point inside the axis) while
+            // the capsule is apart (overlapping, the flat caps may let the cylinder out
+            // by less than the capsule's depth).
+            let p = centre - axis * *h;
+            let d = axis * (2.0 * h);
+            let (t, d2) = closest::closest_segment_box(&p, &d, half);
+            let dist = d2.sqrt();
+            if dist - radius >= bound {
+                return None;
+            }
+            let x = p + d * t;
+            let y = x.zip_map(half, |x, h| x.clamp(-h, h));
+            if t > 0.0 && t < 1.0 && dist > *radius {
+                let normal = (y - x) / dist;
+                Some(gjk::Signed {
+                    dist: dist - radius,
+                    on_a: x + normal * *radius,
+                    on_b: y,
+                    normal,
+                    gap: 0.0,
+                })
+            } else {
+                // GJK from the axis' witness direction: near the answer already.
+                let start = if dist > TOUCH { x - y } else { *centre };
+                return gjk::signed_distance_from(&a, &b, bound + r1 + r2, &start)
+                    .map(|s| Closest::from_cores(&s, r1, r2))
+                    .filter(|c| c.dist < bound);
+            }
+        }
+        _ => round_cores(&a, &b),
     };
     match exact {
         Some(s) => Some(Closest::from_cores(&s, r1, r2)).filter(|c| c.dist < bound),
@@ -394,18 +459,21 @@ fn closest_mesh(
         Some(c).filter(|c| c.dist < bound)
     };
     let known = track.known_side(&place);
-    if known == Some(true) {
+    if let Some((true, _)) = known {
         return solid(track);
     }
     // An unknown side needs the nearest surface point, whatever the bound.
-    let walk_bound = if known == Some(false) {
+    let walk_bound = if known.is_some() {
         bound
     } else {
         f64::INFINITY
     };
     let Some(hit) = bvh.nearest(&query, walk_bound.max(TOUCH), track) else {
-        // Known to be outside, and farther than the bound from the surface.
-        track.side = Some((place, bound, false));
+        // Known to be outside, and at least the bound from the surface: keep whichever
+        // certificate lasts longer.
+        if known.is_none_or(|(_, remaining)| remaining < bound) {
+            track.side = Some((place, bound, false));
+        }
         return None;
     };
     if hit.dist > TOUCH {

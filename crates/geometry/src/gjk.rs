@@ -23,8 +23,8 @@ type V = Vector3<f64>;
 /// Certified gap at which GJK and EPA stop \[m\]: the answer lies between a lower and an
 /// upper bound this close (far under the 1e-6 m the crate promises, over f64 round-off
 /// at metre scale, ~1e-16 m). On a curved surface of radius r the witness direction is
-/// then good to about `sqrt(2 TOLERANCE / r)`: 4.5e-6 rad for r = 0.1 m.
-pub(crate) const TOLERANCE: f64 = 1.0e-12;
+/// then good to about `sqrt(2 TOLERANCE / r)`: 4.5e-5 rad for r = 0.1 m.
+pub(crate) const TOLERANCE: f64 = 1.0e-10;
 
 /// EPA's certified gap \[m\]: looser than GJK's, as EPA refines a curved surface by
 /// splitting faces (the sagitta of a face of angle t on radius r is r t² / 8), so each
@@ -37,7 +37,7 @@ const GJK_ROUNDS: usize = 128;
 
 /// EPA storage: polytope vertices and faces at most (an iteration adds one vertex and
 /// at most `2 * (vertices - 2)` faces live on a closed triangulated polytope).
-const EPA_VERTICES: usize = 132;
+const EPA_VERTICES: usize = 68;
 const EPA_FACES: usize = 2 * EPA_VERTICES;
 /// Horizon edges at most in one EPA step.
 const EPA_EDGES: usize = 3 * EPA_VERTICES;
@@ -55,6 +55,9 @@ pub(crate) enum Support<'a> {
     Segment(V, V),
     /// A triangle \[m\].
     Triangle(V, V, V),
+    /// A box centred at the origin of the common frame, along its axes: half extents
+    /// \[m\] (an obstacle box in its own frame).
+    AlignedBox(V),
     /// A box: centre, rotation (columns = its axes), half extents \[m\].
     Box {
         centre: V,
@@ -99,6 +102,11 @@ impl Support<'_> {
                     *c
                 }
             }
+            Support::AlignedBox(half) => V::new(
+                half.x.copysign(u.x),
+                half.y.copysign(u.y),
+                half.z.copysign(u.z),
+            ),
             Support::Box {
                 centre,
                 rotation,
@@ -124,9 +132,9 @@ impl Support<'_> {
                 // own axial part is as large as it (then any cap point is a support
                 // point, and the cap's centre is taken).
                 let radial = radial - axis * radial.dot(axis);
-                let len = radial.norm();
-                let rim = if len > PARALLEL * u.norm() {
-                    radial * (*radius / len)
+                let len2 = radial.norm_squared();
+                let rim = if len2 > PARALLEL * PARALLEL * u.norm_squared() {
+                    radial * (*radius / len2.sqrt())
                 } else {
                     V::zeros()
                 };
@@ -158,6 +166,7 @@ impl Support<'_> {
             Support::Point(p) => *p,
             Support::Segment(a, b) => 0.5 * (a + b),
             Support::Triangle(a, b, c) => (a + b + c) / 3.0,
+            Support::AlignedBox(_) => V::zeros(),
             Support::Box { centre, .. } | Support::Cylinder { centre, .. } => *centre,
             Support::Hull {
                 rotation,
@@ -365,7 +374,18 @@ pub(crate) fn signed_distance_below(
     b: &Support<'_>,
     bound: f64,
 ) -> Option<Signed> {
-    let mut u = a.centre() - b.centre();
+    signed_distance_from(a, b, bound, &(a.centre() - b.centre()))
+}
+
+/// [`signed_distance_below`], starting from the direction `start` (from B toward A; a
+/// good guess, such as a bounding core's witness direction, saves most rounds).
+pub(crate) fn signed_distance_from(
+    a: &Support<'_>,
+    b: &Support<'_>,
+    bound: f64,
+    start: &V,
+) -> Option<Signed> {
+    let mut u = *start;
     if u.norm_squared() == 0.0 {
         u = V::x();
     }
@@ -375,17 +395,18 @@ pub(crate) fn signed_distance_below(
         n: 1,
     };
     let mut v = first.w;
-    let mut weights = [1.0, 0.0, 0.0, 0.0];
+    // The witnesses of `v`, kept so that a stalled round can answer without a copy.
+    let (mut wa, mut wb) = (first.a, first.b);
     let scale = first
         .w
         .norm()
         .max(first.a.norm())
         .max(first.b.norm())
         .max(1.0);
+    let duplicate2 = (DUPLICATE * scale).powi(2);
     let mut lower = f64::NEG_INFINITY;
     for _ in 0..GJK_ROUNDS {
         let vn = v.norm();
-
         if vn <= DUPLICATE * scale {
             // The origin is on the simplex: touching or overlapping.
             return Some(penetration(a, b, &s));
@@ -396,57 +417,56 @@ pub(crate) fn signed_distance_below(
             return None;
         }
         if vn - lower <= TOLERANCE {
-            return Some(separated(&s, &weights, vn, vn - lower));
+            return Some(separated(vn, wa, wb, &v, vn - lower));
         }
         if s.v[..s.n]
             .iter()
-            .any(|x| (x.w - w.w).norm() <= DUPLICATE * scale)
+            .any(|x| (x.w - w.w).norm_squared() <= duplicate2)
         {
-            // No new direction: the bounds cannot move further. Apart only if a
-            // separating plane was found; else the origin is (numerically) in the set.
-            return Some(stalled(a, b, &s, &weights, vn, lower));
+            // No new direction: the bounds cannot move further.
+            return Some(stalled(a, b, &s, vn, wa, wb, &v, lower));
         }
         s.v[s.n] = w;
         s.n += 1;
-        let before = s;
         match reduce(&mut s) {
             None => return Some(penetration(a, b, &s)),
             Some(wts) => {
-                let (nv, _, _) = combine(&s, &wts);
-                if nv.norm() >= vn {
-                    // Round-off: no progress. Keep the previous simplex and its answer.
-                    s = before;
-                    s.n -= 1;
-                    return Some(stalled(a, b, &s, &weights, vn, lower));
+                let (nv, na, nb) = combine(&s, &wts);
+                if nv.norm_squared() >= vn * vn {
+                    // Round-off: no progress; the previous answer stands.
+                    return Some(stalled(a, b, &s, vn, wa, wb, &v, lower));
                 }
                 v = nv;
-                weights = wts;
+                wa = na;
+                wb = nb;
             }
         }
     }
     let vn = v.norm();
-    Some(stalled(a, b, &s, &weights, vn, lower))
+    Some(stalled(a, b, &s, vn, wa, wb, &v, lower))
 }
 
 /// GJK could not move its bounds further: apart (the upper bound, with its gap) if a
 /// separating plane was found (`lower > 0`), else overlapping or touching (EPA).
+#[allow(clippy::too_many_arguments)]
 fn stalled(
     a: &Support<'_>,
     b: &Support<'_>,
     s: &Simplex,
-    weights: &[f64; 4],
     vn: f64,
+    on_a: V,
+    on_b: V,
+    v: &V,
     lower: f64,
 ) -> Signed {
     if lower > 0.0 {
-        separated(s, weights, vn, vn - lower)
+        separated(vn, on_a, on_b, v, vn - lower)
     } else {
         penetration(a, b, s)
     }
 }
 
-fn separated(s: &Simplex, weights: &[f64; 4], dist: f64, gap: f64) -> Signed {
-    let (v, on_a, on_b) = combine(s, weights);
+fn separated(dist: f64, on_a: V, on_b: V, v: &V, gap: f64) -> Signed {
     Signed {
         dist,
         on_a,
@@ -744,8 +764,8 @@ mod tests {
             let t = signed_distance(&cyl, &Support::Point(p));
             assert_abs_diff_eq!(t.dist, s.dist, epsilon = 1e-9);
             // Directions on the curved side: sqrt(2 gap / r) each (see TOLERANCE), with
-            // EPA's gap (inside) 4.5e-5 rad at r = 0.1 m.
-            let angle = (2.0 * EPA_TOLERANCE / 0.1_f64).sqrt();
+            // gaps of 1e-10 m (GJK and EPA) 4.5e-5 rad at r = 0.1 m.
+            let angle = (2.0 * EPA_TOLERANCE.max(TOLERANCE) / 0.1_f64).sqrt();
             assert_abs_diff_eq!(t.normal, -s.normal, epsilon = 2.0 * angle);
             assert_abs_diff_eq!(s.on_b - s.on_a, s.normal * s.dist, epsilon = 1e-9);
         }

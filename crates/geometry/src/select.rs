@@ -12,11 +12,11 @@ use crate::scene::Scene;
 
 /// Default hysteresis margin \[m\]: a link keeps its point until another link is nearer
 /// by more than this, and a selected obstacle stays selected until it is farther than
-/// `within + margin`. 5 mm is well above the f32 noise of distances (about 1e-6 m) and
+/// `within + margin`. 5 mm is well above the precision of the distances (1e-6 m) and
 /// well below the link sizes of the sample robots (2 cm and more).
 pub const DEFAULT_MARGIN: f64 = 0.005;
 
-/// Distances closer than this count as a tie \[m\] (the f32 resolution of parry's
+/// Distances closer than this count as a tie \[m\] (the precision the crate states for
 /// distances at metre scale); ties go to the link listed first in [`Scene::links`]
 /// (base to tip, parents first).
 pub const TIE_TOLERANCE: f64 = 1e-6;

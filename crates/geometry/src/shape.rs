@@ -8,7 +8,7 @@
 //! convex proxy: distances to it are lower bounds of the true mesh's, exact where the
 //! mesh is convex, as collision meshes usually are).
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
 use kinematics::{Geometry, LinkId, Shape};
 
@@ -148,6 +148,11 @@ impl Convex {
                 half: *half,
                 radius: *radius,
             },
+            Convex::Cuboid { half }
+                if pose.rotation == UnitQuaternion::identity() && t == V::zeros() =>
+            {
+                Support::AlignedBox(*half)
+            }
             Convex::Cuboid { half } => Support::Box {
                 centre: t,
                 rotation: *pose.rotation.to_rotation_matrix().matrix(),
