@@ -5,7 +5,7 @@
 //! - convex obstacle: closed forms where they are exact (a sphere's centre against a
 //!   box; spheres and capsules against spheres and capsules: point and segment
 //!   distances), else the crate's f64 GJK, and EPA when the cores overlap
-//!   ([`crate::gjk`]). A sphere or capsule is its core (point, segment) plus a radius:
+//!   (`gjk.rs`). A sphere or capsule is its core (point, segment) plus a radius:
 //!   `sd = sd(cores) - r1 - r2`;
 //! - mesh obstacle: a walk of the crate's own f64 hierarchy of the mesh (`bvh.rs`)
 //!   with closed-form or GJK distances per triangle. The walk starts from the triangle
@@ -500,8 +500,8 @@ fn closest_mesh(
 ///
 /// Everything is f64 and exact to 1e-6 m for every pair (measured: see the crate
 /// README): closed forms where they exist, else GJK/EPA stopped at a certified gap of
-/// 1e-12 m / 1e-10 m. Witness points on curved parts are good to about `sqrt(2 r e)`
-/// for a distance gap `e` (under 5e-5 m).
+/// 1e-10 m (EPA with a cylinder: up to about 1e-6 m, see the README). Witness points on
+/// curved parts are good to about `sqrt(2 r e)` for a distance gap `e` (under 5e-6 m).
 ///
 /// `out` also keeps, per link part and mesh obstacle, what the walk learnt at the
 /// previous call (the nearest triangle; a candidate list while the part moves a few

@@ -179,6 +179,15 @@ pub(crate) fn topology(soup: &mut TriangleSoup) -> Topology {
             a.dot(&b.cross(&c)) / 6.0
         })
         .sum();
+    let size = soup
+        .vertices
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.amax()))
+        .max(f64::MIN_POSITIVE);
+    if volume.abs() <= CONVEX_TOLERANCE * size * size * size {
+        // Closed but enclosing nothing (two faces back to back): only a surface.
+        return Topology::Open;
+    }
     if volume < 0.0 {
         for t in &mut soup.triangles {
             t.swap(1, 2);
@@ -208,11 +217,6 @@ pub(crate) fn topology(soup: &mut TriangleSoup) -> Topology {
     }
     // Local convexity at every edge (a closed connected surface convex at every edge
     // bounds a convex solid).
-    let size = soup
-        .vertices
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.amax()))
-        .max(f64::MIN_POSITIVE);
     for tri in &soup.triangles {
         let [a, b, c] = tri.map(|i| soup.vertices[i as usize]);
         let normal = (b - a).cross(&(c - a)).normalize();
@@ -336,6 +340,15 @@ mod tests {
             clean(p.to_vec(), triangles, Path::new("o"), "o").unwrap()
         };
         assert_eq!(topology(&mut octahedron(1.0)), Topology::ClosedConvex);
+        // A triangle and its reverse: closed, but no volume: a surface.
+        let mut sheet = clean(
+            vec![v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0)],
+            vec![[0, 1, 2], [0, 2, 1]],
+            Path::new("s"),
+            "o",
+        )
+        .unwrap();
+        assert_eq!(topology(&mut sheet), Topology::Open);
         assert_eq!(topology(&mut octahedron(-0.2)), Topology::ClosedNonConvex);
     }
 }

@@ -11,15 +11,15 @@ use geometry::{Distances, Obstacle, ObstacleShape, Scene, distances};
 use nalgebra::{Point3, Vector3};
 use serde_json::Value;
 
-/// Agreement with coal \[m\]: both stop GJK at certified gaps of 1e-12 m (coal's
-/// tolerances as set by the script, and this crate's), EPA at 1e-12 / 1e-10 m on flat
-/// shapes, plus the fixture's 15 significant digits (1e-16 m here).
+/// Agreement with coal \[m\]: coal stops GJK and EPA at 1e-12 (as the script sets it),
+/// this crate at certified gaps of 1e-10 m (GJK, and EPA on flat shapes), plus the
+/// fixture's 15 significant digits (1e-16 m here): 1e-9 leaves a factor 10.
 const COAL_TOL: f64 = 1e-9;
 
 /// Agreement when a cylinder penetrates or is penetrated \[m\]: this crate's EPA stops
 /// when its faces on the curved side become slivers (round-off decides their normals),
-/// with a certified gap of about 1.2e-6 m at the worst fixture case (a 35 mm cylinder
-/// 16 mm into a box); coal's EPA, at 1e-12, is the reference.
+/// with a certified gap that reached 1.1e-6 m on one fixture case (a 35 mm cylinder 16 mm
+/// into a box) with an earlier GJK start; coal's EPA, at 1e-12, is the reference.
 const CYLINDER_EPA_TOL: f64 = 2e-6;
 
 fn v3(v: &Value) -> Vector3<f64> {
