@@ -73,10 +73,10 @@ pub(crate) fn fit_active_stiffness(
             .view((rows.start, rows.start), (k, k)),
     );
     joint_stiffness_from_fit(s, k_j);
-    s.fa.compute(&s.p, tol, "jm")?;
+    let rank = s.fa.rank_of(&s.p, tol, "jm")?;
     Ok(FitInfo {
         method: Method::ActiveStiffness,
-        rank: s.fa.rank(),
+        rank,
         fitted_rows: k,
         low_rank: true,
     })

@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::dense::transpose_into;
+use crate::dense::{copy_into, transpose_into};
 use crate::fit::fit_x;
 use crate::model::{finish, joint_stiffness_from_fit};
 use crate::workspace::{FitInfo, Scratch};
@@ -56,22 +56,31 @@ pub(crate) fn fit_free_end(
     method: Method,
 ) -> Result<FitInfo, Error> {
     let tol = problem.options().rank_tolerance;
-    // A = T U, so J_j = A^+ = U^+ T^+ factors as T' = U^+, U' = T^+:
-    // P = (T'^T)^+ = U^T (U has full row rank), V = U'^T = (T^+)^T.
-    s.fa.compute(arms.a, tol, "a")?;
-    transpose_into(&mut s.p, &s.fa.u);
-    transpose_into(&mut s.v, &s.fa.t_pinv);
-    fit_x(
-        &s.v,
-        problem.weights(),
-        problem.target_stiffness(),
-        &mut s.xfit,
-    )?;
+    let r = problem.target_rows();
+    let rank = s.fa.rank_of(arms.a, tol, "a")?;
+    if rank == r {
+        // A of full row rank r: J_j = A^+ has full column rank and K_j = A^T K* A;
+        // P = A^T, X = K*.
+        transpose_into(&mut s.p, arms.a);
+        copy_into(&mut s.xfit.x, problem.target_stiffness());
+    } else {
+        // A = T U, so J_j = A^+ = U^+ T^+ factors as T' = U^+, U' = T^+:
+        // P = (T'^T)^+ = U^T (U has full row rank), V = U'^T = (T^+)^T.
+        s.fa.compute(arms.a, tol, "a")?;
+        transpose_into(&mut s.p, &s.fa.u);
+        transpose_into(&mut s.v, &s.fa.t_pinv);
+        fit_x(
+            &s.v,
+            problem.weights(),
+            problem.target_stiffness(),
+            &mut s.xfit,
+        )?;
+    }
     joint_stiffness_from_fit(s, k_j);
     Ok(FitInfo {
         method,
-        rank: s.fa.rank(),
-        fitted_rows: problem.target_rows(),
+        rank,
+        fitted_rows: r,
         low_rank: true,
     })
 }

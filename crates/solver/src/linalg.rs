@@ -105,13 +105,15 @@ pub(crate) fn upper_triangular_inverse_into(r: &DMatrix<f64>, out: &mut DMatrix<
     }
     reshape_zeros(out, n, n);
     let id = out.as_mut_slice();
-    // Column j of R^-1 solves R x = e_j; x is zero below row j.
+    // Column j of R^-1 solves R x = e_j (x is zero below row j), by back substitution
+    // along the columns of R (contiguous): x_k /= r_kk, then x[..k] -= x_k R[..k, k].
     for j in 0..n {
         let col = &mut id[j * n..(j + 1) * n];
-        col[j] = 1.0 / rd[j * n + j];
-        for i in (0..j).rev() {
-            let s: f64 = (i + 1..=j).map(|k| rd[k * n + i] * col[k]).sum();
-            col[i] = -s / rd[i * n + i];
+        col[j] = 1.0;
+        for k in (0..=j).rev() {
+            col[k] /= rd[k * n + k];
+            let xk = col[k];
+            axpy(&mut col[..k], -xk, &rd[k * n..k * n + k]);
         }
     }
     true
@@ -287,6 +289,10 @@ pub(crate) struct Factors {
     pub u_pinv: DMatrix<f64>,
     /// `U` has orthonormal rows (`U^+ = U^T`).
     pub u_orthonormal: bool,
+    /// A lower bound on the smallest nonzero singular value of the last matrix when its QR
+    /// certified full rank (`1 / |R^-1|_F`); the smallest kept singular value when it went
+    /// through the SVD; 0 otherwise.
+    pub sigma_min: f64,
     scratch: FactorScratch,
 }
 
@@ -305,6 +311,8 @@ struct FactorScratch {
     order: Vec<usize>,
     left: DMatrix<f64>,
     right: DMatrix<f64>,
+    /// One row of a pseudo-inverse being built.
+    row: Vec<f64>,
 }
 
 impl Factors {
@@ -331,6 +339,7 @@ impl Factors {
         s.cod.reserve(d);
         s.norms.reserve(d);
         s.order.reserve(d);
+        s.row.reserve(d);
     }
 
     /// Factors `m` under `rank_tolerance`.
@@ -379,6 +388,7 @@ impl Factors {
     }
 
     fn set_empty(&mut self, rows: usize, cols: usize) {
+        self.sigma_min = 0.0;
         reshape(&mut self.t, rows, 0);
         reshape(&mut self.u, 0, cols);
         reshape(&mut self.t_pinv, 0, rows);
@@ -386,19 +396,30 @@ impl Factors {
         self.u_orthonormal = true;
     }
 
+    /// Whether R of `X P = Q R` certifies full rank, `1 / (|R|_F |R^-1|_F) > tol` (leaves
+    /// `R^-1` in the scratch).
+    fn certify(&mut self, rank_tolerance: f64) -> bool {
+        let s = &mut self.scratch;
+        if !upper_triangular_inverse_into(&s.qr.r, &mut s.r_inv) {
+            return false;
+        }
+        let r_inv_norm = norm(&s.r_inv);
+        let bound = norm(&s.qr.r) * r_inv_norm * rank_tolerance;
+        // `is_finite` also rejects a NaN or infinity from a near-singular R.
+        let certified = bound.is_finite() && bound < 1.0;
+        // sigma_min = 1 / |R^-1|_2 >= 1 / |R^-1|_F.
+        self.sigma_min = if certified { 1.0 / r_inv_norm } else { 0.0 };
+        certified
+    }
+
     /// The factors straight from `X P = Q R` when R certifies full rank.
     fn certified(&mut self, transposed: bool, rank_tolerance: f64) -> bool {
-        let s = &mut self.scratch;
+        if !self.certify(rank_tolerance) {
+            return false;
+        }
+        let s = &self.scratch;
         let qr = &s.qr;
         let n = qr.r.ncols();
-        if !upper_triangular_inverse_into(&qr.r, &mut s.r_inv) {
-            return false;
-        }
-        let bound = norm(&qr.r) * norm(&s.r_inv) * rank_tolerance;
-        // `is_finite` also rejects a NaN or infinity from a near-singular R.
-        if !bound.is_finite() || bound >= 1.0 {
-            return false;
-        }
         let (r, r_inv, perm) = (&qr.r, &s.r_inv, &qr.perm);
         if transposed {
             // M^T P = Q R, so M = P R^T Q^T: T = P R^T, U = Q^T.
@@ -428,6 +449,98 @@ impl Factors {
             self.u_orthonormal = false;
         }
         true
+    }
+
+    /// The rank of `m` (`m` itself is not kept): the certified QR's `min(rows, cols)` when
+    /// it certifies full rank, else [`Factors::compute`]'s (which then holds the factors).
+    ///
+    /// # Errors
+    /// As [`Factors::compute`].
+    pub fn rank_of(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+    ) -> Result<usize, Error> {
+        let (rows, cols) = m.shape();
+        if rows > 0 && cols > 0 && is_finite(m) {
+            self.scratch.qr.compute(m, cols > rows);
+            if self.certify(rank_tolerance) {
+                return Ok(rows.min(cols));
+            }
+        }
+        self.compute(m, rank_tolerance, what)?;
+        Ok(self.rank())
+    }
+
+    /// `out = m^+` and the rank, as [`Factors::compute`] then
+    /// [`Factors::pseudo_inverse_into`] would give, but when the QR certifies full rank
+    /// straight from `Q` and `R^-1` (`M^+ = P R^-1 Q^T`, or `Q R^-T P^T` for a wide M)
+    /// without forming the factors. The factors are left unset: use [`Factors::compute`]
+    /// when they are needed.
+    ///
+    /// # Errors
+    /// As [`Factors::compute`].
+    pub fn pseudo_inverse_of(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+        out: &mut DMatrix<f64>,
+    ) -> Result<usize, Error> {
+        let (rows, cols) = m.shape();
+        if rows == 0 || cols == 0 {
+            self.set_empty(rows, cols);
+            reshape_zeros(out, cols, rows);
+            return Ok(0);
+        }
+        if !is_finite(m) {
+            return Err(Error::NonFinite { what });
+        }
+        let transposed = cols > rows;
+        self.scratch.qr.compute(m, transposed);
+        {
+            if self.certify(rank_tolerance) {
+                let s = &mut self.scratch;
+                let (q, r_inv, perm, row) = (&s.qr.q, &s.r_inv, &s.qr.perm, &mut s.row);
+                let (p, n) = q.shape();
+                reshape(out, cols, rows);
+                let qd = q.as_slice();
+                let rd = r_inv.as_slice();
+                let od = out.as_mut_slice();
+                if transposed {
+                    // M^+ = Q R^-T P^T (p x n): its column perm[j] is Q (R^-1 row j)^T,
+                    // R^-1 upper triangular.
+                    for (j, &pj) in perm.iter().enumerate() {
+                        let col = &mut od[pj * p..(pj + 1) * p];
+                        col.fill(0.0);
+                        for k in j..n {
+                            axpy(col, rd[k * n + j], &qd[k * p..(k + 1) * p]);
+                        }
+                    }
+                } else {
+                    // M^+ = P R^-1 Q^T (n x p): its row perm[j] is
+                    // sum_{k >= j} R^-1[j, k] Q[:, k]^T, built contiguous, then scattered.
+                    row.clear();
+                    row.resize(p, 0.0);
+                    for (j, &pj) in perm.iter().enumerate() {
+                        row.fill(0.0);
+                        for k in j..n {
+                            axpy(row, rd[k * n + j], &qd[k * p..(k + 1) * p]);
+                        }
+                        for (c, &v) in row.iter().enumerate() {
+                            od[c * n + pj] = v;
+                        }
+                    }
+                }
+                return Ok(n);
+            }
+        }
+        if !self.certified_deficient(transposed, rank_tolerance) {
+            self.compute_svd(rows, cols, transposed, rank_tolerance, what)?;
+        }
+        self.pseudo_inverse_into(out);
+        Ok(self.rank())
     }
 
     /// Rank k < q certified from `X P = Q [R11 R12; 0 R22]`: with
@@ -558,6 +671,11 @@ impl Factors {
             .iter()
             .take_while(|&&i| norms[i] > threshold && norms[i] > 0.0)
             .count();
+        self.sigma_min = if rank > 0 {
+            norms[s.order[rank - 1]]
+        } else {
+            0.0
+        };
         // Right singular vectors of X: P U_y, row perm[j] of it = row j of U_y; left ones:
         // Q_k V_y.
         reshape(&mut s.right, q, rank);
@@ -957,12 +1075,9 @@ impl Symmetric {
 /// ```
 pub fn pseudo_inverse(m: &DMatrix<f64>, rank_tolerance: f64) -> (DMatrix<f64>, usize) {
     let mut f = Factors::default();
-    match f.compute(m, rank_tolerance, "matrix") {
-        Ok(()) => {
-            let mut p = DMatrix::zeros(0, 0);
-            f.pseudo_inverse_into(&mut p);
-            (p, f.rank())
-        }
+    let mut p = DMatrix::zeros(0, 0);
+    match f.pseudo_inverse_of(m, rank_tolerance, "matrix", &mut p) {
+        Ok(rank) => (p, rank),
         Err(_) => (DMatrix::from_element(m.ncols(), m.nrows(), f64::NAN), 0),
     }
 }

@@ -58,19 +58,29 @@ pub(crate) fn fit_paper(
         return fit_free_end(problem, arms, s, k_j, Method::Paper);
     }
     let tol = problem.options().rank_tolerance;
+    let r = problem.target_rows();
     paper_map(problem, arms, s)?;
-    // J_j = T U: P = (T^T)^+ = (T^+)^T, V = U^T; D = K* - J_o^T K_o J_o.
-    s.fj.compute(&s.jj, tol, "j_j")?;
+    // D = K* - J_o^T K_o J_o, the stiffness the arm must supply.
     copy_into(&mut s.d, problem.target_stiffness());
     s.d -= &s.object_term;
-    transpose_into(&mut s.p, &s.fj.t_pinv);
-    transpose_into(&mut s.v, &s.fj.u);
-    fit_x(&s.v, problem.weights(), &s.d, &mut s.xfit)?;
+    let rank = s.fj.pseudo_inverse_of(&s.jj, tol, "j_j", &mut s.v)?;
+    if rank == r {
+        // Realizable (J_j of full column rank r): eq. (30), K_j = (J_j^+)^T D J_j^+, the
+        // weighted optimum whatever W; P = (J_j^+)^T, X = D.
+        transpose_into(&mut s.p, &s.v);
+        copy_into(&mut s.xfit.x, &s.d);
+    } else {
+        // J_j = T U: P = (T^T)^+ = (T^+)^T, V = U^T, and eq. (27)-(28).
+        s.fj.compute(&s.jj, tol, "j_j")?;
+        transpose_into(&mut s.p, &s.fj.t_pinv);
+        transpose_into(&mut s.v, &s.fj.u);
+        fit_x(&s.v, problem.weights(), &s.d, &mut s.xfit)?;
+    }
     joint_stiffness_from_fit(s, k_j);
     Ok(FitInfo {
         method: Method::Paper,
-        rank: s.fj.rank(),
-        fitted_rows: problem.target_rows(),
+        rank,
+        fitted_rows: r,
         low_rank: true,
     })
 }

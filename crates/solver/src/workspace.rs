@@ -58,6 +58,11 @@ pub(crate) struct Scratch {
     pub nonzero: Vec<usize>,
     pub reduced: DMatrix<f64>,
     pub reduced_pinv: DMatrix<f64>,
+    /// The structured `J_1^+`: B', S, B'^+, B'^+ S.
+    pub b1: DMatrix<f64>,
+    pub s1: DMatrix<f64>,
+    pub b1_pinv: DMatrix<f64>,
+    pub b1s: DMatrix<f64>,
     /// `J = J_0^+ + J_1^+` ((m+l) x r), `J_j`, `J_o`.
     pub j: DMatrix<f64>,
     pub jj: DMatrix<f64>,
@@ -122,6 +127,10 @@ impl Workspace {
         for m in [
             &mut s.reduced,
             &mut s.reduced_pinv,
+            &mut s.b1,
+            &mut s.s1,
+            &mut s.b1_pinv,
+            &mut s.b1s,
             &mut s.j,
             &mut s.jj,
             &mut s.jo,

@@ -1,6 +1,6 @@
 //! The two virtual arms of every point and their stacks (METHOD.md section 2, eqs. 9-13).
 
-use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix6xX};
 
 use kinematics::{Chain, Frame, Poses, TaskSpace, jacobian_into, segment_twist};
 
@@ -52,25 +52,7 @@ fn zeros(m: &mut DMatrix<f64>, rows: usize, cols: usize) {
         storage.resize(rows * cols, 0.0);
         *m = DMatrix::from_vec(rows, cols, storage);
     }
-    m.fill(0.0);
-}
-
-/// `blockdiag(R, R)` for a 3 × 3 rotation.
-fn block_rotation(r: &Matrix3<f64>) -> Matrix6<f64> {
-    let mut b = Matrix6::zeros();
-    b.fixed_view_mut::<3, 3>(0, 0).copy_from(r);
-    b.fixed_view_mut::<3, 3>(3, 3).copy_from(r);
-    b
-}
-
-/// `Ad(c -> p)`: carries a small displacement `[dc; w]` of the contact frame to the
-/// point p rigidly attached to it, `dp = dc + w × (p − c)`, i.e.
-/// `[[I, −[p − c]×], [0, I]]` (METHOD.md section 2).
-fn displacement_transport(p_minus_c: &Vector3<f64>) -> Matrix6<f64> {
-    let mut ad = Matrix6::identity();
-    ad.fixed_view_mut::<3, 3>(0, 3)
-        .copy_from(&(-p_minus_c.cross_matrix()));
-    ad
+    m.as_mut_slice().fill(0.0);
 }
 
 /// Fills the virtual arms of `points` (in stacking order, the contact last) at the
@@ -106,7 +88,6 @@ pub fn compute_virtual_arms(
         source: Box::new(source),
     };
     let pose_c = poses.point(&contact.point);
-    let r_c = block_rotation(contact.rotation.matrix());
     let tip_segment = chain.link(contact.point.link).map_err(kin)?.segment;
     let r = target_rows(points);
     zeros(&mut out.j0, r, m + l);
@@ -134,39 +115,62 @@ pub fn compute_virtual_arms(
         }
     }
 
+    let r_c = contact.rotation.matrix();
+    let last = points.len() - 1;
     let mut start = 0;
-    for p in points {
+    for (index, p) in points.iter().enumerate() {
         let link = chain.link(p.point.link).map_err(kin)?;
         let point_world = poses.point(&p.point);
         let rt = p.rotation.matrix().transpose();
-        let rt6 = block_rotation(&rt);
-
-        // A's rows and J_Vh0: the point's own Jacobian in its frame.
-        jacobian_into(
-            chain,
-            poses,
-            &p.point,
-            Frame::Oriented(p.rotation),
-            &mut out.scratch,
-        )
-        .map_err(kin)?;
-        // Object part of J_Vh1: R_h^T Ad(c -> p) R_c.
-        let object = rt6 * displacement_transport(&(point_world - pose_c)) * r_c;
-
+        // A's rows and J_Vh0: the point's own Jacobian in its frame (for the contact, J_m's
+        // rows).
+        if index != last {
+            jacobian_into(
+                chain,
+                poses,
+                &p.point,
+                Frame::Oriented(p.rotation),
+                &mut out.scratch,
+            )
+            .map_err(kin)?;
+        }
+        // Object part of J_Vh1: R_h^T Ad(c -> p) R_c = [[R_h^T R_c, -R_h^T [p - c]x R_c],
+        // [0, R_h^T R_c]]; for the contact exactly I_l (eq. 10).
+        let (turn, arm) = if index == last {
+            (Matrix3::identity(), Matrix3::zeros())
+        } else {
+            let d = point_world - pose_c;
+            (rt * r_c, -(rt * d.cross_matrix() * r_c))
+        };
+        let object = |row: usize, col: usize| match (row < 3, col < 3) {
+            (true, true) => turn[(row, col)],
+            (true, false) => arm[(row, col - 3)],
+            (false, true) => 0.0,
+            (false, false) => turn[(row - 3, col - 3)],
+        };
         for (k, frame_row) in p.rows.iter().enumerate() {
             let row = start + k;
             let six_row = task_rows[frame_row];
             for c in 0..m {
-                let v = out.scratch[(six_row, c)];
+                let v = if index == last {
+                    out.jm[(frame_row, c)]
+                } else {
+                    out.scratch[(six_row, c)]
+                };
                 out.a[(row, c)] = v;
                 out.j0[(row, c)] = v;
             }
             for (oc, &task_col) in task_rows.iter().enumerate() {
-                out.j1[(row, m + oc)] = object[(six_row, task_col)];
+                out.j1[(row, m + oc)] = object(six_row, task_col);
             }
         }
+        if index == last {
+            // Every joint moves the contact as it moves the tip: no manipulator part.
+            break;
+        }
 
-        // Manipulator part of J_Vh1: coefficient [moves h] − [moves tip] per segment.
+        // Manipulator part of J_Vh1: coefficient [moves h] − [moves tip] per segment, the
+        // twist turned into the point's frame.
         for (s, seg) in chain.segments().iter().enumerate() {
             let moves_h = link.segment.is_some_and(|h| chain.segment_supports(s, h));
             let moves_tip = tip_segment.is_some_and(|t| chain.segment_supports(s, t));
@@ -174,11 +178,18 @@ pub fn compute_virtual_arms(
             if sign == 0 {
                 continue;
             }
-            let sign = f64::from(sign);
-            let twist = rt6 * segment_twist(chain, poses, s, &point_world);
+            let coefficient = f64::from(sign) * seg.multiplier;
+            let twist = segment_twist(chain, poses, s, &point_world);
+            let lin = rt * twist.fixed_rows::<3>(0);
+            let ang = rt * twist.fixed_rows::<3>(3);
             for (k, frame_row) in p.rows.iter().enumerate() {
-                out.j1[(start + k, seg.variable)] +=
-                    sign * seg.multiplier * twist[task_rows[frame_row]];
+                let six_row = task_rows[frame_row];
+                let value = if six_row < 3 {
+                    lin[six_row]
+                } else {
+                    ang[six_row - 3]
+                };
+                out.j1[(start + k, seg.variable)] += coefficient * value;
             }
         }
         start += p.rows.len();

@@ -66,13 +66,14 @@ fn check(chain: &Chain, space: TaskSpace, points: &[PointFrame], q: &[f64], dthe
     let blocks: Vec<_> = row_blocks(points).collect();
     let contact_block = blocks.last().unwrap();
     let contact = points.last().unwrap();
+    // Exactly, not to rounding: eq. (10) is set, not computed (the solver relies on it).
     for (k, row) in contact_block.clone().enumerate() {
         for c in 0..m {
-            assert!(arms.j1[(row, c)].abs() < 1e-12);
+            assert_eq!(arms.j1[(row, c)], 0.0);
         }
         for c in 0..l {
             let expected = if c == contact.rows.get(k) { 1.0 } else { 0.0 };
-            assert_relative_eq!(arms.j1[(row, m + c)], expected, epsilon = 1e-12);
+            assert_eq!(arms.j1[(row, m + c)], expected);
         }
     }
     // Perturbing do away from closure breaks the equality at the contact (so the test bites).

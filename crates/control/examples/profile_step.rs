@@ -1,0 +1,70 @@
+//! Runs one tick many times, for instruction counts under callgrind:
+//!
+//! ```text
+//! cargo build --release -p multipoint-control --example profile_step
+//! valgrind --tool=callgrind target/release/examples/profile_step kj 2000
+//! ```
+//!
+//! Arguments: `kj` ([`control::joint_stiffness`]) or `step` ([`control::step`]), and the
+//! repetitions (default 2000), on `robots/scenarios/iiwa14_elbow.toml`'s model (the
+//! contact and the elbow point, `paper`) built directly with the builder, at 16
+//! configurations near its `q`, cycled. Subtract a run with 0 repetitions to remove the
+//! set-up.
+
+use std::hint::black_box;
+
+use control::{ControlData, ControlModel, TargetSpec};
+use kinematics::{LoadOptions, Robot, TaskSpace};
+use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let what = args.get(1).map_or("kj", String::as_str).to_owned();
+    let reps: usize = args
+        .get(2)
+        .map_or(2000, |s| s.parse().expect("repetitions"));
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/iiwa14.urdf");
+    let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).expect("robot");
+    let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").expect("chain");
+    let diag = |v: &[f64]| DMatrix::from_diagonal(&DVector::from_column_slice(v));
+    let model = ControlModel::builder(chain, TaskSpace::Spatial)
+        .contact(
+            Vector3::zeros(),
+            Rotation3::identity(),
+            TargetSpec::diagonal(&[0.002, 0.002, 0.001, 0.1, 0.1, 0.1]),
+        )
+        .object_compliance(diag(&[0.004, 0.004, 0.002, 0.2, 0.2, 0.2]))
+        .point(
+            "elbow",
+            "iiwa_link_4",
+            Vector3::new(0.0, 0.0, 0.0),
+            Rotation3::identity(),
+            TargetSpec::diagonal(&[0.0005]).rows(&[0]),
+        )
+        .damping(DMatrix::identity(7, 7) * 2.0)
+        .build()
+        .expect("model");
+    let q0 = [0.0, 0.6, 0.0, -1.3, 0.0, 0.9, 0.0];
+    let qs: Vec<Vec<f64>> = (0..16)
+        .map(|k| {
+            q0.iter()
+                .enumerate()
+                .map(|(j, v)| v + 0.02 * ((3 * k + j) as f64).sin())
+                .collect()
+        })
+        .collect();
+    let mut data = ControlData::new(&model);
+    let qdot = [0.0; 7];
+    let mut sum = 0.0;
+    for i in 0..reps {
+        let q = black_box(&qs[i % qs.len()]);
+        sum += if what == "kj" {
+            control::joint_stiffness(&model, &mut data, q).expect("solve")[(0, 0)]
+        } else {
+            control::step(&model, &mut data, q, &qdot, &q0)
+                .expect("step")
+                .tau()[0]
+        };
+    }
+    println!("{sum}");
+}
