@@ -282,3 +282,85 @@ fn simulate_writes_trace_summary_and_plots() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Paths in a scenario are relative to the file however the file was named: a scenario
+/// named by a bare file name from its own directory, with a relative `package_paths` entry
+/// and a URDF whose collision meshes are `package://` URIs, loads its meshes (the scene
+/// needs them once there is an obstacle).
+#[test]
+fn a_scenario_named_relative_to_the_working_directory_finds_its_package_meshes() {
+    let dir = std::env::temp_dir().join(format!("multipoint-relative-{}", std::process::id()));
+    let pkg = dir.join("packages/my_robot");
+    std::fs::create_dir_all(pkg.join("meshes")).unwrap();
+    std::fs::copy(
+        root().join("robots/meshes/finger.stl"),
+        pkg.join("meshes/finger.stl"),
+    )
+    .unwrap();
+    let urdf = std::fs::read_to_string(root().join("robots/tree_mimic.urdf"))
+        .unwrap()
+        .replace(
+            "filename=\"meshes/finger.stl\"",
+            "filename=\"package://my_robot/meshes/finger.stl\"",
+        );
+    assert!(urdf.contains("package://my_robot"), "test setup");
+    std::fs::write(pkg.join("robot.urdf"), urdf).unwrap();
+    std::fs::write(
+        dir.join("case.toml"),
+        "[robot]\nurdf = \"packages/my_robot/robot.urdf\"\nbase = \"base_link\"\n\
+         tip = \"palm\"\npackage_paths = [\"packages\"]\n\n[task]\nspace = \"spatial\"\n\n\
+         [contact]\ncompliance = [0.01, 0.01, 0.01, 0.1, 0.1, 0.1]\n\n\
+         [[obstacle]]\nname = \"ball\"\nsphere = 0.05\nxyz = [0.5, 0.5, 0.5]\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_multipoint"))
+        .args(["solve", "case.toml", "--json"])
+        .current_dir(&dir)
+        .output()
+        .expect("the binary runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["points"], serde_json::json!(["contact"]));
+}
+
+/// A point on a link the chain carries beyond its tip (the joints in between locked) is
+/// solved, and the report says which link and which joints.
+#[test]
+fn a_point_beyond_the_tip_is_named_in_the_warnings() {
+    let text = std::fs::read_to_string(root().join("robots/scenarios/planar8_two_point.toml"))
+        .unwrap()
+        .replacen("tip = \"link8\"", "tip = \"link3\"", 1);
+    let path = std::env::temp_dir().join(format!("multipoint-beyond-{}.toml", std::process::id()));
+    // Paths in the file are relative to it: point the URDF at the shipped robot.
+    let text = text.replacen(
+        "urdf = \"../planar8.urdf\"",
+        &format!("urdf = {:?}", root().join("robots/planar8.urdf")),
+        1,
+    );
+    std::fs::write(&path, text).unwrap();
+    let out = run(&["solve", path.to_str().unwrap(), "--json"]);
+    let _ = std::fs::remove_file(&path);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let warnings: Vec<String> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap().to_owned())
+        .collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("'link4_mid'") && w.contains("'link4'") && w.contains("'joint4'")),
+        "{warnings:?}"
+    );
+}
