@@ -243,7 +243,7 @@ fn distances_and_selection_with_a_moving_obstacle_do_not_allocate() {
         "the selection changes along the path: {counts:?}"
     );
     assert!(
-        obstacles.distances.min_distance().unwrap() < 0.0,
+        out.min_distance().unwrap() < 0.0,
         "the post ends inside the arm"
     );
 }
