@@ -49,7 +49,7 @@ const SPREAD: f64 = 0.02;
 const SIZES: [usize; 5] = [8, 16, 32, 64, 128];
 
 fn robots() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("robots")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
 }
 
 /// Configurations within `SPREAD` of `q`.

@@ -17,7 +17,7 @@ use nalgebra::Vector3;
 use common::Lcg;
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
 fn load(path: &str, base: &str, tip: &str) -> Chain {
@@ -98,7 +98,7 @@ fn simulate(c: &mut Criterion) {
     use nalgebra::dvector;
 
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("robots/scenarios/planar8_contact.toml");
+        .join("../robots/scenarios/planar8_contact.toml");
     let scenario = multipoint::Scenario::load(&path).unwrap();
     let model = scenario.model_for(Some(solver::Method::ActiveStiffness));
     let contact = model.contact().frame;

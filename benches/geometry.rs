@@ -34,7 +34,7 @@ use common::Lcg;
 const SET: usize = 8;
 
 fn iiwa() -> (Robot, Chain) {
-    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/iiwa14.urdf");
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/iiwa14.urdf");
     let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).unwrap();
     let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").unwrap();
     (robot, chain)

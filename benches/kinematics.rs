@@ -21,7 +21,7 @@ use common::Lcg;
 const CONFIGURATIONS: usize = 64;
 
 fn models() -> Vec<(String, PathBuf, String)> {
-    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots");
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
     let mut m = vec![(
         "iiwa14".to_owned(),
         robots.join("iiwa14.urdf"),

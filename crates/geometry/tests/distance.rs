@@ -415,8 +415,8 @@ fn outside_round_part(local: &Point3<f64>, r: f64, h: f64, flat: bool) -> f64 {
 /// the capsule's axis gives 0.0032361 (this walk: 0.0032361).
 #[test]
 fn round_parts_against_meshes() {
-    use parry3d::math::{Pose, Rotation, Vector};
-    use parry3d::shape::{Ball, Capsule, Cylinder, Shape, Triangle};
+    use parry3d_f64::math::{Pose, Rotation, Vector};
+    use parry3d_f64::shape::{Ball, Capsule, Cylinder, Shape, Triangle};
     let ObstacleShape::Triangles {
         vertices,
         triangles,
@@ -452,16 +452,11 @@ fn round_parts_against_meshes() {
             size: Vector3::new(0.1, 0.1, 0.3),
         },
     );
-    let f32v = |p: &Point3<f64>| Vector::new(p.x as f32, p.y as f32, p.z as f32);
+    let f64v = |p: &Point3<f64>| Vector::new(p.x, p.y, p.z);
     let (roll, pitch) = (0.5_f64, -0.8_f64);
-    let rotation = Rotation::from_euler(
-        parry3d::glamx::EulerRot::ZYX,
-        0.0,
-        pitch as f32,
-        roll as f32,
-    );
+    let rotation = Rotation::from_euler(parry3d_f64::glamx::EulerRot::ZYX, 0.0, pitch, roll);
     // Parry cylinders run along y: turned onto the URDF's z.
-    let y_to_z = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    let y_to_z = Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2);
     // (URDF geometry, radius, half length, flat ends, parry shape and its rotation)
     type Case = (&'static str, f64, f64, bool, Box<dyn Shape>, Rotation);
     let cases: Vec<Case> = vec![
@@ -522,20 +517,16 @@ fn round_parts_against_meshes() {
             let data = poses_at(&chain, &q);
             distances(&scene, data.poses(), &mut out).unwrap();
             let pair = *out.pair(0, obstacle);
-            let pose = Pose::from_parts(
-                Vector::new(q[0] as f32, q[1] as f32, q[2] as f32),
-                *parry_rotation,
-            );
+            let pose = Pose::from_parts(Vector::new(q[0], q[1], q[2]), *parry_rotation);
             let gjk = world
                 .iter()
                 .map(|t| {
-                    let tri = Triangle::new(f32v(&t[0]), f32v(&t[1]), f32v(&t[2]));
-                    parry3d::query::distance(&pose, shape.as_ref(), &Pose::IDENTITY, &tri)
+                    let tri = Triangle::new(f64v(&t[0]), f64v(&t[1]), f64v(&t[2]));
+                    parry3d_f64::query::distance(&pose, shape.as_ref(), &Pose::IDENTITY, &tri)
                         .unwrap()
                         .distance
                 })
-                .fold(f32::INFINITY, |a: f32, b: f32| a.min(b));
-            let gjk = f64::from(gjk);
+                .fold(f64::INFINITY, f64::min);
             if gjk <= 1e-3 {
                 if gjk <= 0.0 {
                     assert!(
