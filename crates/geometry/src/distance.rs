@@ -539,6 +539,22 @@ pub fn distances<'d>(
     poses: &Poses,
     out: &'d mut Distances,
 ) -> Result<&'d Distances> {
+    distances_where(scene, poses, out, |_| true)
+}
+
+/// [`distances`] for the pairs `wanted` accepts only (by their index in
+/// [`Distances::pairs`], link-major); the other pairs keep what the last call that
+/// computed them wrote. For a caller that can tell a pair is far without a query (the
+/// contact's broad phase). No heap allocation.
+///
+/// # Errors
+/// As [`distances`].
+pub fn distances_where<'d>(
+    scene: &Scene,
+    poses: &Poses,
+    out: &'d mut Distances,
+    mut wanted: impl FnMut(usize) -> bool,
+) -> Result<&'d Distances> {
     let expected = scene.links.len() * scene.obstacles.len();
     if out.pairs.len() != expected || out.obstacles != scene.obstacles.len() {
         return Err(Error::Dimension {
@@ -560,6 +576,9 @@ pub fn distances<'d>(
     for (i, link) in scene.links.iter().enumerate() {
         let pose_base_link = poses.link(link.link);
         for (o, obstacle) in scene.obstacles.iter().enumerate() {
+            if !wanted(i * nobs + o) {
+                continue;
+            }
             let pose_base_obstacle = out.obstacle_poses[o];
             let pose_obstacle_link = pose_base_obstacle.inv_mul(pose_base_link);
             let mut best: Option<Closest> = None;

@@ -14,7 +14,7 @@ pub mod select;
 pub mod shape;
 pub mod warning;
 
-pub use distance::{Distances, PairDistance, TOUCH, distances};
+pub use distance::{Distances, PairDistance, TOUCH, distances, distances_where};
 pub use error::{Error, Result};
 pub use mesh::DEGENERATE_TRIANGLE_RATIO;
 pub use obstacle::{Obstacle, ObstacleShape};
