@@ -8,31 +8,33 @@ use crate::data::ContactData;
 use crate::error::{Error, Result};
 use crate::model::ContactModel;
 
-/// Whether the broad phase proves every pair apart at `q`: for each pair, its distance at
-/// the reference configuration minus the most its link can have moved since
-/// (`Σ_v reach[v] |q_v - q_ref,v|`, see [`ContactModel`]) is still positive.
-fn provably_apart(model: &ContactModel, data: &ContactData, q: &[f64]) -> bool {
-    if !data.has_reference {
-        return false;
-    }
+/// Marks in `data.wanted` the pairs the broad phase cannot prove apart at `q`: a pair is
+/// apart when its distance at its last query, less the most its link can have moved
+/// since (`Σ_v reach[v] |q_v - q_ref,v|`, see [`ContactModel`]), is still positive.
+/// Returns how many pairs are wanted.
+fn mark_candidates(model: &ContactModel, data: &mut ContactData, q: &[f64]) -> usize {
     let obstacles = model.scene.obstacle_count();
+    let nq = q.len();
+    let mut wanted = 0;
     for (i, reach) in model.reach.iter().enumerate() {
-        let Some(reach) = reach else {
-            return false;
-        };
-        let bound: f64 = reach
-            .iter()
-            .zip(q.iter().zip(&data.reference_q))
-            .map(|(r, (a, b))| r * (a - b).abs())
-            .sum();
         for o in 0..obstacles {
-            // Written so that a NaN distance never counts as apart.
-            if !(data.reference_distance[i * obstacles + o] - bound > 0.0) {
-                return false;
-            }
+            let pair = i * obstacles + o;
+            let apart = data.has_reference[pair]
+                && reach.as_ref().is_some_and(|reach| {
+                    let reference = &data.reference_q[pair * nq..(pair + 1) * nq];
+                    let bound: f64 = reach
+                        .iter()
+                        .zip(q.iter().zip(reference))
+                        .map(|(r, (a, b))| r * (a - b).abs())
+                        .sum();
+                    // Written so that a NaN distance never counts as apart.
+                    data.reference_distance[pair] - bound > 0.0
+                });
+            data.wanted[pair] = !apart;
+            wanted += usize::from(!apart);
         }
     }
-    true
+    wanted
 }
 
 /// The contact forces at joint positions `q` [rad or m] (with `poses` from
@@ -40,10 +42,10 @@ fn provably_apart(model: &ContactModel, data: &ContactData, q: &[f64]) -> bool {
 /// at rest), added as generalised forces `Σ_pairs -f J_w^T n` [N m or N] to `tau` if
 /// given. See [`ContactModel`] for the law.
 ///
-/// Broad phase: when the distances of the last query, less the most each link can have
-/// moved since, are all still positive, no pair can touch and no distance is queried
-/// (every force is then 0). Otherwise every pair's signed distance is queried
-/// ([`geometry::distances`]) and becomes the new reference. Allocates nothing.
+/// Broad phase: a pair whose distance at its last query, less the most its link can have
+/// moved since, is still positive cannot touch: it is not queried and has no force.
+/// The others are queried ([`geometry::distances_where`]), and their distances and the
+/// configuration become their new reference. Allocates nothing.
 ///
 /// # Errors
 /// [`Error::Dimension`] for `q`, `v` or `tau` of the wrong length; geometry and
@@ -101,30 +103,31 @@ pub fn compute<'d>(
     if let Some(t) = &tau {
         check("tau", t.len())?;
     }
-    if provably_apart(model, data, q) {
-        for p in &mut data.pairs {
-            p.distance = f64::INFINITY;
-            p.penetration = 0.0;
-            p.force = 0.0;
-        }
-        data.queried = false;
+    let wanted = mark_candidates(model, data, q);
+    data.queried = wanted > 0;
+    if wanted == 0 {
         data.counts[1] += 1;
-        return Ok(&data.pairs);
+    } else {
+        data.counts[0] += 1;
+        data.counts[2] += wanted as u64;
+        let flags = &data.wanted;
+        geometry::distances_where(&model.scene, poses, &mut data.distances, |i| flags[i])?;
     }
-    data.queried = true;
-    data.counts[0] += 1;
-    geometry::distances(&model.scene, poses, &mut data.distances)?;
-    data.reference_q.copy_from_slice(q);
-    data.has_reference = true;
     let mut tau = tau;
     for (i, d) in data.distances.pairs().iter().enumerate() {
-        data.reference_distance[i] = d.distance;
         let pair = &mut data.pairs[i];
+        pair.penetration = 0.0;
+        pair.force = 0.0;
+        if !data.wanted[i] {
+            pair.distance = f64::INFINITY;
+            continue;
+        }
+        data.reference_distance[i] = d.distance;
+        data.reference_q[i * nq..(i + 1) * nq].copy_from_slice(q);
+        data.has_reference[i] = true;
         pair.distance = d.distance;
         pair.point_link = d.point_link;
         pair.normal = d.normal;
-        pair.penetration = 0.0;
-        pair.force = 0.0;
         // Written so that a NaN distance never makes a force.
         if !(d.distance < 0.0) {
             continue;

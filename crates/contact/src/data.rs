@@ -36,17 +36,21 @@ pub struct PairContact {
 pub struct ContactData {
     pub(crate) distances: Distances,
     pub(crate) pairs: Vec<PairContact>,
-    /// The configuration of the last query, if one was made and is still valid.
+    /// Per pair, the configuration of its last query (pair-major, nq each).
     pub(crate) reference_q: Vec<f64>,
-    pub(crate) has_reference: bool,
-    /// The signed distance of every pair at `reference_q`.
+    /// Per pair, whether it has a reference (queried since the data was made or the
+    /// obstacles moved).
+    pub(crate) has_reference: Vec<bool>,
+    /// The signed distance of every pair at its reference configuration.
     pub(crate) reference_distance: Vec<f64>,
+    /// Per pair, whether this call queries it (scratch).
+    pub(crate) wanted: Vec<bool>,
     pub(crate) jac: Matrix6xX<f64>,
-    /// Whether the last [`crate::compute`] queried the distances (false: the broad phase
-    /// skipped them).
+    /// Whether the last [`crate::compute`] queried any distance.
     pub(crate) queried: bool,
-    /// Queries made and skipped since [`ContactData::new`].
-    pub(crate) counts: [u64; 2],
+    /// Calls that queried some pair, calls that queried none, and pairs queried, since
+    /// [`ContactData::new`].
+    pub(crate) counts: [u64; 3],
 }
 
 impl ContactData {
@@ -70,12 +74,13 @@ impl ContactData {
         ContactData {
             distances,
             pairs,
-            reference_q: vec![0.0; model.chain.nq()],
-            has_reference: false,
+            reference_q: vec![0.0; n * model.chain.nq()],
+            has_reference: vec![false; n],
             reference_distance: vec![f64::INFINITY; n],
+            wanted: vec![true; n],
             jac: Matrix6xX::zeros(model.chain.nq()),
             queried: false,
-            counts: [0, 0],
+            counts: [0, 0, 0],
         }
     }
 
@@ -85,14 +90,16 @@ impl ContactData {
         &self.pairs
     }
 
-    /// Whether the last [`crate::compute`] queried the distances (false: the broad phase
+    /// Whether the last [`crate::compute`] queried any distance (false: the broad phase
     /// proved every pair apart).
     pub fn queried(&self) -> bool {
         self.queried
     }
 
-    /// Distance queries made and skipped by the broad phase so far, `[made, skipped]`.
-    pub fn query_counts(&self) -> [u64; 2] {
+    /// The broad phase's record so far: `[calls that queried some pair, calls that
+    /// queried none, pairs queried]` (a call that queries every pair adds the scene's
+    /// pair count to the last).
+    pub fn query_counts(&self) -> [u64; 3] {
         self.counts
     }
 
@@ -113,7 +120,7 @@ impl ContactData {
     ) -> Result<()> {
         self.distances
             .set_obstacle_pose(obstacle, pose_base_obstacle)?;
-        self.has_reference = false;
+        self.has_reference.fill(false);
         Ok(())
     }
 }

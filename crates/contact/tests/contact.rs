@@ -82,7 +82,8 @@ fn energy_is_conserved_with_contact_to_the_integrators_order() {
 
 /// The broad phase changes no force: along a swing into the obstacles, a contact that
 /// skips queries gives the same generalised forces as one queried at every call (a new
-/// `ContactData` each time), and skips most calls while the arm is far.
+/// `ContactData` each time), skips whole calls while the arm is far, and the far pairs
+/// (links far from the obstacle one of them touches) while it touches.
 #[test]
 fn broad_phase_skips_far_calls_and_changes_no_force() {
     let (robot, chain) = planar3();
@@ -108,12 +109,19 @@ fn broad_phase_skips_far_calls_and_changes_no_force() {
             assert_eq!(x.to_bits(), y.to_bits(), "step {i}: {a:?} vs {b:?}");
         }
     }
-    let [made, skipped] = kept.query_counts();
-    println!("queries made {made}, skipped {skipped}, {touched} calls in contact");
+    let [made, skipped, pairs] = kept.query_counts();
+    let all = 400 * kept.pairs().len() as u64;
+    println!(
+        "calls querying {made}, querying nothing {skipped}; pairs queried {pairs} of {all}; {touched} calls in contact"
+    );
     assert!(touched > 10, "the sweep must reach the obstacles");
     assert!(
-        skipped > made,
-        "far from the obstacles most calls are skipped: {made} made, {skipped} skipped"
+        skipped > 0,
+        "far from the obstacles whole calls are skipped"
+    );
+    assert!(
+        4 * pairs < all,
+        "pairs far from the obstacles are skipped while others touch: {pairs} of {all}"
     );
 }
 
