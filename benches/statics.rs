@@ -9,7 +9,7 @@ use multipoint::solver::Method;
 
 fn scenario(name: &str) -> Scenario {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("robots/scenarios")
+        .join("../robots/scenarios")
         .join(name);
     Scenario::load(path).expect("shipped scenario")
 }
