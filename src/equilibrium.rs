@@ -137,7 +137,7 @@ impl Scenario {
     /// default on): the setup [`Scenario::simulate`] uses (the controller holding the
     /// joints at the scenario's `q` with `K_j` re-solved or held as `[simulation]
     /// resolve` says, the object spring, the forces, gravity, the contact), solved by
-    /// [`statics::equilibrium`] without time.
+    /// [`statics::equilibrium()`] without time.
     ///
     /// # Errors
     /// Bad simulation fields (naming them), the solver's and the statics' failures. Not

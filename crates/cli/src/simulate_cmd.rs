@@ -146,7 +146,7 @@ pub fn write_outputs(
 }
 
 /// The dynamics trace's columns, then one `dist_<obstacle>` column per obstacle, then the
-/// contact's columns (`force_<obstacle>` [N], `pen_<obstacle>` [m]): new columns go last,
+/// contact's columns (`force_<obstacle>` \[N\], `pen_<obstacle>` \[m\]): new columns go last,
 /// so scripts that read the older ones by position still find them.
 fn write_trace(w: &mut impl Write, out: &Outcome) -> std::io::Result<()> {
     let mut base = out.trace.clone();

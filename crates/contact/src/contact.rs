@@ -128,8 +128,8 @@ pub fn compute<'d>(
         pair.distance = d.distance;
         pair.point_link = d.point_link;
         pair.normal = d.normal;
-        // Written so that a NaN distance never makes a force.
-        if !(d.distance < 0.0) {
+        // A NaN distance makes no force.
+        if d.distance.is_nan() || d.distance >= 0.0 {
             continue;
         }
         let penetration = -d.distance;

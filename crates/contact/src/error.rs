@@ -24,10 +24,22 @@ pub enum Error {
     },
     /// A distance query failed.
     #[error(transparent)]
-    Geometry(#[from] geometry::Error),
+    Geometry(Box<geometry::Error>),
     /// A kinematics failure (a scene built for another chain).
     #[error(transparent)]
-    Kinematics(#[from] kinematics::Error),
+    Kinematics(Box<kinematics::Error>),
+}
+
+impl From<geometry::Error> for Error {
+    fn from(e: geometry::Error) -> Self {
+        Error::Geometry(Box::new(e))
+    }
+}
+
+impl From<kinematics::Error> for Error {
+    fn from(e: kinematics::Error) -> Self {
+        Error::Kinematics(Box::new(e))
+    }
 }
 
 /// Shorthand for results of this crate.

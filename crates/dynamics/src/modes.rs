@@ -1,5 +1,5 @@
 //! The linearised closed chain `M q̈ + B q̇ + K q = 0` about a configuration: its
-//! undamped modes ([`modes`]), a damping that gives every mode a stated damping ratio
+//! undamped modes ([`modes()`]), a damping that gives every mode a stated damping ratio
 //! ([`modal_damping`]), and how fast its free motion decays ([`decay`]).
 
 use nalgebra::{Complex, DMatrix, DVector, Schur, SymmetricEigen};
@@ -189,7 +189,7 @@ pub struct ModalDamping {
 }
 
 /// A joint damping `B` for which every mode of the linearised chain `M q̈ + B q̇ + K q = 0`
-/// (see [`modes`]) is damped with ratio `ratio` ζ: in modal coordinates (`q = Φ η`,
+/// (see [`modes()`]) is damped with ratio `ratio` ζ: in modal coordinates (`q = Φ η`,
 /// `Φ^T M Φ = I`, `Φ^T K Φ = diag(ω_i²)`) each mode reads `η̈_i + d_i η̇_i + ω_i² η_i = 0`
 /// with `d_i = 2 ζ ω_i`, so `B = M Φ diag(d) Φ^T M`. A free mode (no stiffness, or a
 /// negative one) gets `d_i = free_rate` [1/s], its speed decaying as `exp(-free_rate t)`;
@@ -197,7 +197,7 @@ pub struct ModalDamping {
 /// damping the softest stiff mode gets (and 1/s if no mode has stiffness).
 ///
 /// # Errors
-/// As [`modes`]; [`Error::InvalidSetting`] for a ratio or rate that is not positive and
+/// As [`modes()`]; [`Error::InvalidSetting`] for a ratio or rate that is not positive and
 /// finite.
 ///
 /// # Examples
@@ -275,7 +275,7 @@ pub struct Decay {
 /// neutral, undamped and unstable ones ([`Decay`]).
 ///
 /// # Errors
-/// As [`modes`]; [`Error::InvalidSetting`] if the Schur decomposition does not converge.
+/// As [`modes()`]; [`Error::InvalidSetting`] if the Schur decomposition does not converge.
 ///
 /// # Examples
 /// ```

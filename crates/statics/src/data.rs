@@ -7,7 +7,7 @@ use control::ControlData;
 
 use crate::model::StaticsModel;
 
-/// The force balance at one configuration ([`crate::evaluate`]).
+/// The force balance at one configuration ([`crate::evaluate()`]).
 #[derive(Debug, Clone)]
 pub struct Evaluation {
     /// The configuration [rad or m].

@@ -1,4 +1,4 @@
-//! [`equilibrium`]: Newton with a line search on the force balance, and what the
+//! [`equilibrium()`]: Newton with a line search on the force balance, and what the
 //! stiffness at the answer says about it ([`SingularDirection`]).
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
@@ -64,7 +64,7 @@ pub struct SingularDirection {
     pub description: String,
 }
 
-/// The answer of [`equilibrium`].
+/// The answer of [`equilibrium()`].
 #[derive(Debug, Clone)]
 pub struct Equilibrium {
     /// Whether `|r|_∞ <= tolerance · scale` was reached.
@@ -338,7 +338,7 @@ fn continuation(
 const MAX_PSEUDO_STEP: f64 = 1e15;
 
 /// The static equilibrium of `model` (see [`crate::StaticsModel`]): Newton from the
-/// desired configuration `q_d` on the force balance `r(q) = 0` ([`evaluate`]), with the
+/// desired configuration `q_d` on the force balance `r(q) = 0` ([`evaluate()`]), with the
 /// exact force and its Jacobian S. When the system has a potential V
 /// ([`Equilibrium::conservative`]) each step is `Σ_i (v_i · r) / max(|λ_i|, floor) v_i`
 /// over the eigenpairs of S (so it always goes downhill in V, also where S is
@@ -357,7 +357,7 @@ const MAX_PSEUDO_STEP: f64 = 1e15;
 /// [`Options::max_iterations`].
 ///
 /// # Errors
-/// The evaluation's failures ([`evaluate`]).
+/// The evaluation's failures ([`evaluate()`]).
 pub fn equilibrium(
     model: &StaticsModel,
     data: &mut StaticsData,

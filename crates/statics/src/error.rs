@@ -33,13 +33,31 @@ pub enum Error {
     },
     /// The controller's solve failed.
     #[error(transparent)]
-    Control(#[from] control::Error),
+    Control(Box<control::Error>),
     /// The contact failed.
     #[error(transparent)]
-    Contact(#[from] contact::Error),
+    Contact(Box<contact::Error>),
     /// Forward kinematics or a Jacobian failed.
     #[error(transparent)]
-    Kinematics(#[from] kinematics::Error),
+    Kinematics(Box<kinematics::Error>),
+}
+
+impl From<control::Error> for Error {
+    fn from(e: control::Error) -> Self {
+        Error::Control(Box::new(e))
+    }
+}
+
+impl From<contact::Error> for Error {
+    fn from(e: contact::Error) -> Self {
+        Error::Contact(Box::new(e))
+    }
+}
+
+impl From<kinematics::Error> for Error {
+    fn from(e: kinematics::Error) -> Self {
+        Error::Kinematics(Box::new(e))
+    }
 }
 
 /// Shorthand for results of this crate.

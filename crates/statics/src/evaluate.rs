@@ -1,4 +1,4 @@
-//! [`evaluate`]: the force balance `r(q)`, its Jacobian and the potential, term by term.
+//! [`evaluate()`]: the force balance `r(q)`, its Jacobian and the potential, term by term.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
@@ -33,7 +33,7 @@ fn col3(m: &nalgebra::Matrix6xX<f64>, from: usize, c: usize) -> Vector3<f64> {
 /// The net generalised force `r(q)` on the chain at rest at `q` [rad or m] (see
 /// [`Evaluation::force`]), its scale, the potential `V(q)` when the system has one, and,
 /// if `with_stiffness`, `S = -∂r/∂q`. Term by term (`dq = q - q_d`, `J_x` the
-/// `LocalWorldAligned` Jacobian of point x, `∂J_x/∂q_k` its [`kinematics::hessian`]):
+/// `LocalWorldAligned` Jacobian of point x, `∂J_x/∂q_k` its [`kinematics::hessian()`]):
 ///
 /// - controller (eq. 32 at rest): `r = -K_j dq`, `S = K_j`, `V = ½ dq^T K_j dq`; with
 ///   `K_j(q)` re-solved ([`Gains::Resolved`]) `S = K_j + [∂K_j/∂q_k dq]_k`, the

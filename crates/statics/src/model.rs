@@ -43,7 +43,7 @@ pub(crate) struct Load {
 /// reports (from their poses at `q_d`). Damping plays no part at rest.
 ///
 /// Built by [`StaticsModel::new`] and the `with_*` methods; never changed by
-/// [`crate::equilibrium`].
+/// [`crate::equilibrium()`].
 #[derive(Debug, Clone)]
 pub struct StaticsModel {
     pub(crate) control: ControlModel,
@@ -236,7 +236,7 @@ impl StaticsModel {
     /// Whether the loads have a potential: with `K_j` held, every constant wrench a pure
     /// force (a constant moment on a body that turns about several axes does work that
     /// depends on the path). The controller's `K_j` must then also be symmetric, which
-    /// [`crate::evaluate`] checks.
+    /// [`crate::evaluate()`] checks.
     pub(crate) fn conservative_loads(&self) -> bool {
         // An exact zero test on purpose: a moment the user wrote as 0 stays exactly 0
         // through `base_wrench`'s rotation, and any other moment is non-conservative.

@@ -29,6 +29,10 @@ fn diag(v: &[f64]) -> DMatrix<f64> {
 
 /// The planar 8-link two-point case (robots/scenarios/planar8_two_point.toml), with a
 /// 5 N push at link 4, 10 N at the contact, and gravity half compensated.
+#[allow(
+    clippy::approx_constant,
+    reason = "1.0472 is the scenario file's joint angle as written, not pi/3"
+)]
 fn planar8(method: solver::Method) -> (StaticsModel, Vec<f64>) {
     let robot = robot("planar8");
     let chain = robot.chain("base_link", "link8").unwrap();
