@@ -28,6 +28,10 @@ pub struct Evaluation {
     pub scale: f64,
     /// The `K_j` used [N m/rad] (held, or re-solved at `q`).
     pub joint_stiffness: DMatrix<f64>,
+    /// Whether `stiffness` holds central differences (the derivative of a re-solved
+    /// `K_j`, a penetrating contact's stiffness): then it is good to about 1e-6 of its
+    /// largest entry, not to round-off.
+    pub differenced: bool,
 }
 
 /// The statics' mutable state for one [`StaticsModel`]: kinematics data, the
@@ -70,6 +74,7 @@ impl StaticsData {
                 potential: None,
                 scale: 0.0,
                 joint_stiffness: DMatrix::zeros(m, m),
+                differenced: false,
             },
             evaluations: 0,
         }

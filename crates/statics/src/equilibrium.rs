@@ -27,7 +27,7 @@ pub struct Options {
     pub max_step: f64,
     /// A direction is without stiffness when its eigenvalue (or singular value) of S is
     /// at most this fraction of the largest [-] (default 1e-9, the solver's
-    /// `rank_tolerance`).
+    /// `rank_tolerance`; at least [`DIFFERENCED`] where S holds central differences).
     pub rank_tolerance: f64,
 }
 
@@ -41,6 +41,11 @@ impl Default for Options {
         }
     }
 }
+
+/// The relative accuracy of a stiffness that holds central differences (STYLE.md's
+/// central h = 1e-6 recipe, rel. tol. 1e-6) [-]: below it a direction counts as without
+/// stiffness whatever `Options::rank_tolerance` says.
+pub const DIFFERENCED: f64 = 1e-6;
 
 /// Armijo's sufficient-decrease constant [-] (the usual 1e-4).
 const ARMIJO: f64 = 1e-4;
@@ -470,10 +475,18 @@ pub fn equilibrium(
         Err(_) => min_stiffness >= -options.rank_tolerance * largest,
     };
     let conservative = e.potential.is_some();
+    // Where S holds central differences (a re-solved K_j's derivative, a contact's
+    // stiffness) it is known to about 1e-6 of its largest entry, and nothing smaller can
+    // be told from zero.
+    let without_stiffness = if e.differenced {
+        DIFFERENCED.max(options.rank_tolerance)
+    } else {
+        options.rank_tolerance
+    };
     let mut directions: Vec<(f64, DVector<f64>)> = Vec::new();
     if conservative {
         for (i, l) in eigen.eigenvalues.iter().enumerate() {
-            if l.abs() <= options.rank_tolerance * largest {
+            if l.abs() <= without_stiffness * largest {
                 directions.push((*l, eigen.eigenvectors.column(i).into_owned()));
             }
         }
@@ -482,7 +495,7 @@ pub fn equilibrium(
         let top = svd.singular_values.amax();
         let vt = svd.v_t.as_ref().expect("asked for V^T");
         for (i, sv) in svd.singular_values.iter().enumerate() {
-            if *sv <= options.rank_tolerance * top {
+            if *sv <= without_stiffness * top {
                 directions.push((*sv, vt.row(i).transpose()));
             }
         }

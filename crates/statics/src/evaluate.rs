@@ -94,6 +94,7 @@ pub fn evaluate<'d>(
     } else {
         DMatrix::zeros(0, 0)
     };
+    let mut differenced = with_stiffness && model.gains == Gains::Resolved;
     if with_stiffness && model.gains == Gains::Resolved {
         // The probe starts from the controller's selection history, so its points are
         // those of the iterate.
@@ -234,6 +235,7 @@ pub fn evaluate<'d>(
         potential += contact::potential(cm, cd);
         if with_stiffness {
             contact::add_stiffness(cm, cd, q, &mut s)?;
+            differenced |= cd.pairs().iter().any(|p| p.penetration > 0.0);
         }
     }
 
@@ -244,6 +246,7 @@ pub fn evaluate<'d>(
     evaluation.potential = conservative.then_some(potential);
     evaluation.scale = scale;
     evaluation.joint_stiffness = k_j;
+    evaluation.differenced = differenced;
     Ok(evaluation)
 }
 

@@ -7,7 +7,7 @@ pub mod evaluate;
 pub mod model;
 
 pub use data::{Evaluation, StaticsData};
-pub use equilibrium::{Equilibrium, Options, SingularDirection, equilibrium};
+pub use equilibrium::{DIFFERENCED, Equilibrium, Options, SingularDirection, equilibrium};
 pub use error::{Error, Result};
 pub use evaluate::{KJ_STEP, KJ_SYMMETRY, evaluate};
 pub use model::{Gains, StaticsModel};
