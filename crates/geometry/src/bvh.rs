@@ -1,6 +1,6 @@
 //! The crate's own bounding volume hierarchy over a mesh obstacle's triangles (f64,
-//! built once per scene), and the nearest-triangle walk for the round link parts
-//! (spheres, capsules, cylinders: a core point or segment plus a radius).
+//! built once per scene), the nearest-triangle walk for every link part kind, and the
+//! certified search from a guess on solids.
 //!
 //! Why not parry's BVH: its nodes' children are private, so a walk can only go through
 //! `find_best`/`traverse`, which neither re-check a postponed node against the bound
@@ -8,8 +8,9 @@
 //!
 //! Each node keeps an oriented box (the principal axes of its triangles' corners),
 //! which hugs a surface patch far closer than an axis-aligned box when the patch is
-//! tilted (an axis-aligned box bound on top of it saved nothing: measured). The walk is depth first, nearer child first, every
-//! postponed node re-checked against the best distance found since. Its lower bounds
+//! tilted (an axis-aligned box bound on top of it saved nothing: measured). The walk is
+//! depth first, nearer child first, every postponed node re-checked against the best
+//! distance found since. Its lower bounds
 //! for a part (a core segment `P Q` of radius `r`, a point when `P = Q`):
 //! - node, ball: the exact distance from the centre to the oriented box, minus `r`;
 //! - node, capsule or cylinder: the gap along the unit direction `u` from the part's
@@ -25,10 +26,26 @@
 //! Exact distances: a sphere is its centre plus its radius, a capsule its segment plus
 //! its radius ([`crate::closest`], closed forms). A cylinder's distance equals its
 //! axis segment's minus the radius whenever the segment's closest point is inside the
-//! segment (the capsule's witness then lies on the cylinder's side); when it is an end
-//! point (cap or rim nearest), and for boxes and hulls, the exact distance is the
-//! crate's f64 GJK ([`crate::gjk`]) between the part and the triangle, stopped early
-//! once its lower bound reaches the best distance found.
+//! segment (the capsule's witness then lies on the cylinder's side). When it is an end
+//! point (cap or rim nearest), and for boxes, closed forms each certified by the plane
+//! through the pair they find (the part on one side, the triangle on the other):
+//! - face: the part's lowest point toward the triangle's plane over the triangle;
+//! - cap (cylinders) or box face: the triangle's lowest corner over it;
+//! - corner: a corner of the triangle and its projection on the part;
+//! - edge: an edge and the part (segment–box closed form, segment–cylinder by
+//!   regula falsi on the convex squared distance), kept when the plane's lower bound
+//!   is within `EDGE_GAP` (1e-13 m) of the pair's distance.
+//!
+//! What none of these certifies (hulls; a part touching the triangle's plane) goes to
+//! the crate's f64 GJK ([`crate::gjk`]) between the part and the triangle, stopped
+//! early once its lower bound reaches the best distance found.
+//!
+//! Solids (closed convex meshes) are searched from a guess, the last call's nearest
+//! triangle and normal ([`MeshBvh::nearest_on_solid`]): a descent from triangle to
+//! triangle toward the one under the part's lowest point, then a certificate from the
+//! plane of the best pair: any triangle with every corner above that plane is no
+//! nearer, and the few with a corner under it (a vertex cap, [`crate::solid`]) get the
+//! exact distance. The answer is the walk's (below), found without it.
 //!
 //! Penetration (a part within [`crate::TOUCH`] of the surface): for a surface (open
 //! or non-convex mesh), the deepest of the per-triangle signed distances (EPA against
@@ -44,6 +61,7 @@ use nalgebra::{Matrix3, SymmetricEigen, UnitQuaternion, Vector3};
 
 use crate::closest::{self, Triangle};
 use crate::gjk::{self, Support};
+use crate::solid::Solid;
 
 type V = Vector3<f64>;
 
@@ -64,6 +82,32 @@ const MIN_MARGIN: f64 = 1.0e-3;
 /// Largest candidate-list margin \[m\]: a part moving more than `MAX_MARGIN /
 /// MARGIN_STEPS` per call gets plain walks (no list).
 const MAX_MARGIN: f64 = 0.02;
+
+/// Largest gap between the distance of an edge contact and the separating plane's lower
+/// bound that certifies it (`Prepared::edge_hit`) \[m\]: the closest points of an edge
+/// come to f64 round-off (~1e-16 m), far under the crate's GJK gap (1e-10 m).
+const EDGE_GAP: f64 = 1.0e-13;
+
+/// Steps at most of the descent toward a face contact in `MeshBvh::nearest_on_solid`
+/// (from the last nearest triangle, a step per triangle crossed).
+const DESCENT: usize = 8;
+
+/// Rounds at most of `MeshBvh::nearest_on_solid`: a guess whose plane has a vertex
+/// more than [`DEEP`] under it is replaced by a triangle around that vertex.
+const ROUNDS: usize = 3;
+
+/// How far under the certificate's plane the lowest vertex must be for
+/// `MeshBvh::nearest_on_solid` to start again from it rather than search the cap \[m\]:
+/// caps of exact contacts are empty or tied (within [`CAP_TIE`]).
+const DEEP: f64 = 1.0e-9;
+
+/// Ties of the certified search on a solid (`MeshBvh::nearest_on_solid`) \[m\]: a
+/// triangle whose corners all lie less than this under the certificate's plane (or
+/// above it) is left out, so the answer is the walk's to within this plus round-off
+/// (the heights' f64 round-off is ~1e-16 m at metre scale). Leaving out triangles that
+/// merely touch the plane, as the neighbours of a face contact do, keeps the search
+/// from opening every tied triangle.
+pub(crate) const CAP_TIE: f64 = 5.0e-16;
 
 /// Below this length \[m\] a direction is not normalised (its bound is skipped).
 const TINY: f64 = 1.0e-12;
@@ -90,6 +134,8 @@ struct Node {
 pub(crate) struct MeshTriangle {
     pub tri: Triangle,
     centre: V,
+    /// Unit normal, `(b - a) x (c - a)` normalised.
+    normal: V,
 }
 
 /// The outward pseudo-normals of a closed mesh's triangle: its face, its edges (ab, bc,
@@ -108,6 +154,8 @@ pub(crate) struct MeshBvh {
     triangles: Vec<MeshTriangle>,
     /// For a closed, outward-oriented mesh: per triangle (leaf order), for inside tests.
     normals: Option<Vec<PseudoNormals>>,
+    /// For a closed convex mesh: its vertex graph, for certified searches from a guess.
+    solid: Option<Box<Solid>>,
     /// Unique per build (clones share it: same triangles), so a [`Track`] filled
     /// against another mesh is never trusted.
     id: u64,
@@ -165,6 +213,17 @@ pub(crate) struct Hit {
     pub normal: V,
     /// Index of the triangle in [`MeshBvh`] order.
     pub triangle: u32,
+}
+
+/// What [`Prepared::face_probe`] finds on one triangle.
+enum Probe {
+    /// The part's lowest point toward the triangle's plane is over the triangle: the
+    /// exact distance.
+    Face(Hit),
+    /// The foot lies beyond this edge (0: `ab`, 1: `bc`, 2: `ca`).
+    Beyond(usize),
+    /// The part reaches across the triangle's plane.
+    Across,
 }
 
 /// Query data derived once per walk.
@@ -320,6 +379,233 @@ impl<'a> Prepared<'a> {
         })
     }
 
+    /// A point of the part maximising `u·x` (unit `u`).
+    fn support_point(&self, u: &V) -> V {
+        self.core.support(u) + u * self.gjk_radius()
+    }
+
+    /// The part wholly on one side of the triangle's plane with its lowest point toward
+    /// the plane over the triangle: that point's height is the distance (every point of
+    /// the part is at least that high, the triangle lies in the plane, and the foot is
+    /// on the triangle), with the triangle's normal, exactly: [`Probe::Face`]. When the
+    /// foot misses the triangle, the edge it lies beyond ([`Probe::Beyond`]: 0 for
+    /// `ab`, 1 for `bc`, 2 for `ca`; the way toward the triangle that holds it on a
+    /// convex mesh).
+    fn face_probe(&self, t: &MeshTriangle, index: u32) -> Probe {
+        let side = if t.normal.dot(&(self.centre - t.tri.a)) >= 0.0 {
+            t.normal
+        } else {
+            -t.normal
+        };
+        let p = self.support_point(&-side);
+        let h = side.dot(&(p - t.tri.a));
+        if h.is_nan() || h <= 0.0 {
+            return Probe::Across;
+        }
+        let foot = p - side * h;
+        let w = barycentric(&foot, &t.tri);
+        if w.iter().all(|&w| w >= 0.0) {
+            return Probe::Face(Hit {
+                dist: h,
+                on_part: p,
+                on_mesh: foot,
+                normal: -side,
+                triangle: index,
+            });
+        }
+        // The corner of the most negative weight faces the edge the foot lies beyond.
+        let k = (0..3)
+            .min_by(|&i, &j| w[i].total_cmp(&w[j]))
+            .expect("three");
+        Probe::Beyond((k + 1) % 3)
+    }
+
+    /// [`Self::face_probe`]'s exact hit, if the foot is on the triangle.
+    fn face_hit(&self, t: &MeshTriangle, index: u32) -> Option<Hit> {
+        match self.face_probe(t, index) {
+            Probe::Face(hit) => Some(hit),
+            _ => None,
+        }
+    }
+
+    /// The point of the part nearest `x` (a cylinder or a box; `None` for other kinds),
+    /// if `x` is outside it.
+    fn nearest_point(&self, x: &V) -> Option<V> {
+        let y = match (self.kind, self.core) {
+            (CoreKind::Cylinder, _) => self.cylinder().project(x),
+            (
+                CoreKind::Polytope,
+                Support::Box {
+                    centre,
+                    rotation,
+                    half,
+                },
+            ) => {
+                let local = rotation.tr_mul(&(x - centre));
+                centre + rotation * local.zip_map(&half, |v, h| v.clamp(-h, h))
+            }
+            (CoreKind::Polytope, Support::AlignedBox(half)) => {
+                x.zip_map(&half, |v, h| v.clamp(-h, h))
+            }
+            _ => return None,
+        };
+        ((x - y).norm_squared() > 0.0).then_some(y)
+    }
+
+    /// The part as a [`closest::Cylinder`] (meaningful for a cylinder only).
+    fn cylinder(&self) -> closest::Cylinder {
+        closest::Cylinder {
+            centre: self.centre,
+            axis: self.axis,
+            half: self.half,
+            radius: self.radius,
+        }
+    }
+
+    /// The part's closest points to an edge of the triangle (a cylinder or a box),
+    /// trying the edges from `first` (0: `ab`, 1: `bc`, 2: `ca`), accepted when the
+    /// plane through the pair certifies them: the triangle's lowest corner along their
+    /// join `n` minus the part's support value along `n` (a lower bound of the
+    /// distance) is within [`EDGE_GAP`] of their distance; else `None`.
+    fn edge_hit(&self, t: &MeshTriangle, index: u32, first: usize) -> Option<Hit> {
+        let corners = [t.tri.a, t.tri.b, t.tri.c];
+        for j in 0..3 {
+            let k = (first + j) % 3;
+            let (e0, e1) = (corners[k], corners[(k + 1) % 3]);
+            let d = e1 - e0;
+            let (s, y) = match (self.kind, self.core) {
+                (CoreKind::Cylinder, _) => {
+                    closest::closest_segment_cylinder(&e0, &d, &self.cylinder())
+                }
+                (
+                    CoreKind::Polytope,
+                    Support::Box {
+                        centre,
+                        rotation,
+                        half,
+                    },
+                ) => {
+                    let (s, _) = closest::closest_segment_box(
+                        &rotation.tr_mul(&(e0 - centre)),
+                        &rotation.tr_mul(&d),
+                        &half,
+                    );
+                    (s, self.nearest_point(&(e0 + d * s))?)
+                }
+                (CoreKind::Polytope, Support::AlignedBox(half)) => {
+                    let (s, _) = closest::closest_segment_box(&e0, &d, &half);
+                    (s, self.nearest_point(&(e0 + d * s))?)
+                }
+                _ => return None,
+            };
+            let x = e0 + d * s;
+            let v = x - y;
+            let dist = v.norm();
+            if dist.is_nan() || dist <= 0.0 {
+                return None;
+            }
+            let n = v / dist;
+            let lowest = corners
+                .iter()
+                .map(|c| n.dot(c))
+                .fold(f64::INFINITY, f64::min);
+            if dist - (lowest - self.support(&n)) <= EDGE_GAP {
+                return Some(Hit {
+                    dist,
+                    on_part: y,
+                    on_mesh: x,
+                    normal: n,
+                    triangle: index,
+                });
+            }
+        }
+        None
+    }
+
+    /// A corner of the triangle whose nearest point on the part has the whole triangle
+    /// beyond the plane through the corner normal to their join: that pair is the
+    /// closest (the part lies under the plane: it is the corner's projection on a convex
+    /// set), so its length is the distance; else `None`.
+    fn corner_hit(&self, t: &MeshTriangle, index: u32) -> Option<Hit> {
+        let corners = [t.tri.a, t.tri.b, t.tri.c];
+        for c in &corners {
+            let Some(y) = self.nearest_point(c) else {
+                continue;
+            };
+            let v = c - y;
+            if corners.iter().all(|x| v.dot(&(x - c)) >= 0.0) {
+                let dist = v.norm();
+                return Some(Hit {
+                    dist,
+                    on_part: y,
+                    on_mesh: *c,
+                    normal: v / dist,
+                    triangle: index,
+                });
+            }
+        }
+        None
+    }
+
+    /// A box part with the triangle wholly beyond one of its faces (the face of largest
+    /// clearance) and a lowest corner of the triangle over that face: the corner's
+    /// height is the distance (the box lies under the face's plane); else `None`.
+    fn box_face_hit(&self, t: &MeshTriangle, index: u32) -> Option<Hit> {
+        let (centre, rotation, half) = match self.core {
+            Support::Box {
+                centre,
+                rotation,
+                half,
+            } => (centre, rotation, half),
+            Support::AlignedBox(half) => (V::zeros(), Matrix3::identity(), half),
+            _ => return None,
+        };
+        let local = [t.tri.a, t.tri.b, t.tri.c].map(|v| rotation.tr_mul(&(v - centre)));
+        let mut face = (0, 1.0, f64::NEG_INFINITY);
+        for k in 0..3 {
+            for sign in [1.0, -1.0] {
+                let clearance = local
+                    .iter()
+                    .map(|x| sign * x[k] - half[k])
+                    .fold(f64::INFINITY, f64::min);
+                if clearance > face.2 {
+                    face = (k, sign, clearance);
+                }
+            }
+        }
+        let (k, sign, h) = face;
+        if h.is_nan() || h <= 0.0 {
+            return None;
+        }
+        // The corners at the lowest height (within round-off: a triangle parallel to the
+        // face) over the face; their centroid is on the triangle at that height, and
+        // over the face too (convex), so a parallel contact reports a point inside the
+        // triangle rather than one of its corners.
+        let mut sum = V::zeros();
+        let mut count = 0.0;
+        for x in &local {
+            if sign * x[k] - half[k] <= h + CAP_TIE {
+                if !(0..3).all(|j| j == k || x[j].abs() <= half[j]) {
+                    return None;
+                }
+                sum += x;
+                count += 1.0;
+            }
+        }
+        let x = sum / count;
+        let mut foot = x;
+        foot[k] = sign * half[k];
+        let mut normal = V::zeros();
+        normal[k] = sign;
+        Some(Hit {
+            dist: sign * x[k] - half[k],
+            on_part: centre + rotation * foot,
+            on_mesh: centre + rotation * x,
+            normal: rotation * normal,
+            triangle: index,
+        })
+    }
+
     /// The core that GJK sees (a cylinder is its own core: no radius to subtract).
     fn gjk_radius(&self) -> f64 {
         match self.kind {
@@ -348,9 +634,10 @@ impl<'a> Prepared<'a> {
 impl MeshBvh {
     /// The hierarchy of `triangles` (vertex indices into `vertices`, all in range:
     /// the mesh was cleaned) by median splits along the longest axis of the centroids;
-    /// with `closed`, the pseudo-normals for inside tests (the triangles must then form
-    /// a closed surface turned outward, see `mesh::topology`).
-    pub(crate) fn new(vertices: &[V], triangles: &[[u32; 3]], closed: bool) -> MeshBvh {
+    /// with `solid`, the pseudo-normals for inside tests and the vertex graph for
+    /// certified searches (the triangles must then form a closed convex surface turned
+    /// outward, see `mesh::topology`).
+    pub(crate) fn new(vertices: &[V], triangles: &[[u32; 3]], solid: bool) -> MeshBvh {
         let tris: Vec<MeshTriangle> = triangles
             .iter()
             .map(|t| {
@@ -358,6 +645,8 @@ impl MeshBvh {
                 MeshTriangle {
                     tri: Triangle { a, b, c },
                     centre: (a + b + c) / 3.0,
+                    // Cleaned meshes hold no degenerate triangles.
+                    normal: (b - a).cross(&(c - a)).normalize(),
                 }
             })
             .collect();
@@ -367,16 +656,18 @@ impl MeshBvh {
             let depth = build(&mut nodes, &tris, &mut order, 0);
             assert!(depth < STACK, "median splits keep the depth logarithmic");
         }
-        let normals = closed.then(|| {
+        let normals = solid.then(|| {
             let all = pseudo_normals(vertices, triangles);
             order.iter().map(|&i| all[i as usize]).collect()
         });
+        let solid = solid.then(|| Box::new(Solid::new(vertices, triangles, &order)));
         let triangles = order.iter().map(|&i| tris[i as usize]).collect();
         let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         MeshBvh {
             nodes,
             triangles,
             normals,
+            solid,
             id,
         }
     }
@@ -433,6 +724,7 @@ impl MeshBvh {
                 if best <= floor {
                     if let Some(h) = hit {
                         track.seed = h.triangle;
+                        track.normal = Some((h.normal, u32::MAX));
                     }
                     return hit;
                 }
@@ -470,8 +762,130 @@ impl MeshBvh {
         };
         if let Some(h) = hit {
             track.seed = h.triangle;
+            track.normal = Some((h.normal, u32::MAX));
         }
         hit
+    }
+
+    /// The triangle nearest the part of `query` on a solid (a closed convex mesh), if
+    /// nearer than `bound` \[m\], certified from a guess instead of a walk: the triangle
+    /// that was nearest at the previous call and the normal then (kept in `track`).
+    /// From the guess, a descent crosses to the neighbouring triangle the part's lowest
+    /// point toward the triangle's plane lies beyond ([`Prepared::face_probe`]) until
+    /// one holds it (a face contact, exact with the face's normal) or the way goes back
+    /// (an edge or corner contact: that triangle's exact distance then).
+    ///
+    /// With `n` the best triangle's normal (or the last one), `d` its distance (or
+    /// `bound`), and `h(n)` the part's support value along `n`, a triangle whose
+    /// corners all have `n·c >= d + h(n)` is at least `d` from the part (its nearest
+    /// point is at least that high along `n`, the part's at most `h(n)`). The triangles
+    /// with a corner under that plane (the cap, [`Solid::cap`]) get the walk's exact
+    /// distance (`consider`): the answer is the walk's, whatever the guess (to within
+    /// [`CAP_TIE`]). The lowest vertex along `n` minus `h(n)` is a
+    /// separating distance: when positive, the part is outside the solid.
+    ///
+    /// A lowest vertex more than [`DEEP`] under the plane means a poor guess: the search
+    /// starts again from a triangle around that vertex (at most [`ROUNDS`] times).
+    ///
+    /// Returns `Some((hit, separation))` when certified (`hit` is `None` when no
+    /// triangle is nearer than `bound`), `None` when the caller must walk: no guess
+    /// yet, the part not certified outside (crossing, inside, or a poor guess), a cap
+    /// too large, or a hit within [`crate::TOUCH`] of the surface (the caller
+    /// re-solves it as a penetration).
+    pub(crate) fn nearest_on_solid(
+        &self,
+        query: &Query<'_>,
+        bound: f64,
+        track: &mut Track,
+    ) -> Option<(Option<Hit>, f64)> {
+        let solid = self.solid.as_ref()?;
+        let (last_normal, last_low) = track.normal?;
+        if (track.seed as usize) >= self.triangles.len() {
+            return None;
+        }
+        let prep = Prepared::new(query);
+        track.last = Some(query.place);
+        let mut best = bound;
+        let mut hit: Option<Hit> = None;
+        let mut seed = track.seed;
+        let mut n = last_normal;
+        let mut start = if (last_low as usize) < solid.vertex_count() {
+            last_low
+        } else {
+            solid.corners(seed)[0]
+        };
+        for round in 0..ROUNDS {
+            // From the guess toward the triangle under the part's lowest point (a face
+            // contact, exact with the face's normal); stop at an edge or corner contact
+            // (the foot goes back and forth) or a part across a plane.
+            let mut path = [u32::MAX; DESCENT];
+            let mut face = None;
+            for step in 0..DESCENT {
+                path[step] = seed;
+                match prep.face_probe(&self.triangles[seed as usize], seed) {
+                    Probe::Face(h) => {
+                        face = Some(h);
+                        break;
+                    }
+                    Probe::Beyond(k) => {
+                        let next = solid.across(seed, k);
+                        if path.contains(&next) {
+                            break;
+                        }
+                        seed = next;
+                    }
+                    Probe::Across => break,
+                }
+            }
+            match face {
+                Some(h) if h.dist < best => {
+                    best = h.dist;
+                    hit = Some(h);
+                }
+                Some(_) => {}
+                None => {
+                    self.consider(&prep, seed, &mut best, &mut hit, false);
+                }
+            }
+            if let Some(h) = hit {
+                n = h.normal;
+                start = solid.corners(h.triangle)[0];
+            }
+            let (low, height) = solid.lowest(&n, start)?;
+            let support = prep.support(&n);
+            let separation = height - support;
+            if separation.is_nan() || separation <= 0.0 || !best.is_finite() {
+                return None;
+            }
+            let threshold = best + support - CAP_TIE;
+            if height < threshold {
+                if height < threshold - DEEP && round + 1 < ROUNDS {
+                    // The guess is poor: a vertex lies well under its plane. Start
+                    // again from a triangle around that vertex.
+                    seed = solid.fan_triangle(low);
+                    start = low;
+                    continue;
+                }
+                let seen = seed;
+                let complete = solid.cap(&n, threshold, low, |t| {
+                    if t != seen {
+                        self.consider(&prep, t, &mut best, &mut hit, false);
+                    }
+                });
+                if !complete {
+                    return None;
+                }
+            }
+            if hit.is_some_and(|h| h.dist <= crate::TOUCH) {
+                return None;
+            }
+            if let Some(h) = hit {
+                track.seed = h.triangle;
+            }
+            track.normal = Some((hit.map_or(n, |h| h.normal), low));
+            return Some((hit, separation));
+        }
+        unreachable!("the last round certifies or gives up")
     }
 
     /// The deepest per-triangle signed distance among the triangles within `touch` \[m\]
@@ -620,6 +1034,16 @@ impl MeshBvh {
     }
 }
 
+/// The edge of `t` nearest its point `x` (0: `ab`, 1: `bc`, 2: `ca`): the one facing
+/// the corner of least weight.
+fn nearest_edge(x: &V, t: &Triangle) -> usize {
+    let w = barycentric(x, t);
+    let k = (0..3)
+        .min_by(|&i, &j| w[i].total_cmp(&w[j]))
+        .expect("three");
+    (k + 1) % 3
+}
+
 /// Barycentric weights of `x` (a point on the triangle) \[-\].
 fn barycentric(x: &V, t: &Triangle) -> [f64; 3] {
     let (v0, v1, v2) = (t.b - t.a, t.c - t.a, x - t.a);
@@ -716,6 +1140,9 @@ fn motion(a: &Placement, b: &Placement) -> f64 {
 #[derive(Debug, Clone)]
 pub(crate) struct Track {
     seed: u32,
+    /// The last normal from the part toward the mesh (mesh frame) and the lowest vertex
+    /// of a solid along it: where the next certified search starts.
+    normal: Option<(V, u32)>,
     last: Option<Placement>,
     cache: Option<Cache>,
     /// The candidate list of `cache`: (triangle, lower bound then), sorted by bound.
@@ -733,6 +1160,7 @@ impl Track {
     pub(crate) fn new(capacity: usize) -> Track {
         Track {
             seed: u32::MAX,
+            normal: None,
             last: None,
             cache: None,
             candidates: Vec::with_capacity(capacity),
@@ -788,7 +1216,12 @@ fn exact(prep: &Prepared<'_>, t: &MeshTriangle, index: u32, best: f64) -> Option
             let x = closest::closest_point_triangle(&prep.p, &t.tri);
             Some(prep.round_hit(&prep.p, &x, index))
         }
-        CoreKind::Polytope => prep.gjk_hit(t, index, best, None),
+        CoreKind::Polytope => prep
+            .face_hit(t, index)
+            .or_else(|| prep.box_face_hit(t, index))
+            .or_else(|| prep.corner_hit(t, index))
+            .or_else(|| prep.edge_hit(t, index, 0))
+            .or_else(|| prep.gjk_hit(t, index, best, None)),
         CoreKind::Capsule | CoreKind::Cylinder => {
             let (s, on_core, on_mesh) = closest::closest_segment_triangle(&prep.p, &prep.d, &t.tri);
             let round = prep.round_hit(&on_core, &on_mesh, index);
@@ -808,7 +1241,12 @@ fn exact(prep: &Prepared<'_>, t: &MeshTriangle, index: u32, best: f64) -> Option
             } else {
                 (prep.p, -1.0)
             };
-            if let Some(hit) = prep.cap_face(&end, sign, t, index) {
+            if let Some(hit) = prep
+                .cap_face(&end, sign, t, index)
+                .or_else(|| prep.face_hit(t, index))
+                .or_else(|| prep.corner_hit(t, index))
+                .or_else(|| prep.edge_hit(t, index, nearest_edge(&on_mesh, &t.tri)))
+            {
                 return Some(hit);
             }
             // GJK from the capsule's witness direction (mesh toward part): close already.

@@ -227,6 +227,100 @@ pub(crate) fn closest_segment_box(
     (t, value(t))
 }
 
+/// A solid cylinder: centre, unit axis, half length and radius \[m\].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Cylinder {
+    pub centre: Vector3<f64>,
+    pub axis: Vector3<f64>,
+    pub half: f64,
+    pub radius: f64,
+}
+
+impl Cylinder {
+    /// The point of the solid cylinder nearest `x` (`x` itself inside).
+    pub(crate) fn project(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        let rel = x - self.centre;
+        let z = self.axis.dot(&rel);
+        let radial = rel - self.axis * z;
+        let rho = radial.norm();
+        let radial = if rho > self.radius {
+            radial * (self.radius / rho)
+        } else {
+            radial
+        };
+        self.centre + self.axis * z.clamp(-self.half, self.half) + radial
+    }
+}
+
+/// Regula-falsi steps at most of [`closest_segment_cylinder`]: the Illinois variant
+/// gains digits superlinearly on a smooth piece of the slope, so the bracket ends the
+/// search long before.
+const CYLINDER_STEPS: usize = 64;
+
+/// Closest points of the segment `p + t d` (t in [0, 1]) and a solid cylinder:
+/// `(t, point on the cylinder)`. The squared distance from the segment's point to the
+/// cylinder is convex in t (the squared distance to a convex set), with slope
+/// `2 d·(x - project(x))`, continuous and non-decreasing: its root is bracketed and
+/// narrowed by the Illinois variant of regula falsi until the bracket is a few ulps
+/// wide (or the slope is exactly zero). Then `t` is within that bracket of a minimiser,
+/// so the distance is within `|slope| * width` of the minimum (f64 round-off).
+pub(crate) fn closest_segment_cylinder(
+    p: &Vector3<f64>,
+    d: &Vector3<f64>,
+    cylinder: &Cylinder,
+) -> (f64, Vector3<f64>) {
+    let slope = |t: f64| {
+        let x = p + d * t;
+        d.dot(&(x - cylinder.project(&x)))
+    };
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let (mut f_lo, mut f_hi) = (slope(lo), slope(hi));
+    let t = if f_lo >= 0.0 {
+        0.0
+    } else if f_hi <= 0.0 {
+        1.0
+    } else {
+        // Which end the last step replaced (-1 lo, +1 hi): twice the same end halves the
+        // other end's value (Illinois), so the bracket shrinks from both sides.
+        let mut last = 0i8;
+        let mut t = 0.5;
+        for _ in 0..CYLINDER_STEPS {
+            t = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+            if !(t > lo && t < hi) {
+                t = 0.5 * (lo + hi);
+            }
+            if t <= lo || t >= hi {
+                // No representable point strictly inside: the bracket is one ulp.
+                break;
+            }
+            let f = slope(t);
+            if f == 0.0 {
+                break;
+            }
+            if f < 0.0 {
+                lo = t;
+                f_lo = f;
+                if last == -1 {
+                    f_hi *= 0.5;
+                }
+                last = -1;
+            } else {
+                hi = t;
+                f_hi = f;
+                if last == 1 {
+                    f_lo *= 0.5;
+                }
+                last = 1;
+            }
+            if hi - lo <= 4.0 * f64::EPSILON {
+                break;
+            }
+        }
+        t
+    };
+    (t, cylinder.project(&(p + d * t)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -381,6 +475,36 @@ mod tests {
             &half,
         );
         assert_relative_eq!(d2.sqrt(), 0.05, epsilon = 1e-15);
+    }
+
+    /// Segment–cylinder: never farther than a dense sampling of the segment (each
+    /// sample's exact point–cylinder distance) and within the sampling step of their
+    /// minimum, at random segments around a tilted cylinder (rim, cap, side and corner
+    /// regions, some crossing it); the point returned is on the cylinder.
+    #[test]
+    fn segment_cylinder_is_the_minimum() {
+        let mut rng = Lcg(41);
+        let cylinder = Cylinder {
+            centre: Vector3::new(0.1, -0.2, 0.05),
+            axis: Vector3::new(0.3, -0.4, 0.8).normalize(),
+            half: 0.15,
+            radius: 0.07,
+        };
+        let dist = |x: &Vector3<f64>| (cylinder.project(x) - x).norm();
+        for _ in 0..300 {
+            let p = cylinder.centre + rng.vector(0.5);
+            let d = rng.vector(0.6);
+            let (t, y) = closest_segment_cylinder(&p, &d, &cylinder);
+            assert!((0.0..=1.0).contains(&t));
+            let x = p + d * t;
+            assert_relative_eq!(cylinder.project(&y), y, epsilon = 1e-15);
+            let found = (x - y).norm();
+            assert_relative_eq!(found, dist(&x), epsilon = 1e-15);
+            let samples = (0..=4000).map(|k| dist(&(p + d * (k as f64 / 4000.0))));
+            let brute = samples.fold(f64::INFINITY, f64::min);
+            assert!(found <= brute + 1e-12, "{found} > {brute}");
+            assert!(brute - found <= d.norm() / 4000.0, "{brute} vs {found}");
+        }
     }
 
     /// Segment–segment: closed form on crossing perpendicular segments (distance = the

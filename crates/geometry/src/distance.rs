@@ -10,7 +10,10 @@
 //! - mesh obstacle: a walk of the crate's own f64 hierarchy of the mesh (`bvh.rs`)
 //!   with closed-form or GJK distances per triangle. The walk starts from the triangle
 //!   that was nearest at the previous call with the same [`Distances`] (temporal
-//!   coherence: only a tighter start, the answer does not depend on it).
+//!   coherence: only a tighter start, the answer does not depend on it). On a solid
+//!   (below) a part outside it is searched from that triangle and the normal then,
+//!   with a certificate instead of the walk (the same answer; the walk when the
+//!   certificate fails).
 //!
 //! A closed convex mesh (every edge shared by two triangles, consistently oriented,
 //! one piece, convex at every edge) is a **solid**: a part inside it, or crossing its
@@ -461,6 +464,13 @@ fn closest_mesh(
     let known = track.known_side(&place);
     if let Some((true, _)) = known {
         return solid(track);
+    }
+    // Certified from the last call's nearest triangle and normal, when they still hold.
+    if let Some((hit, separation)) = bvh.nearest_on_solid(&query, bound, track) {
+        if known.is_none_or(|(_, remaining)| remaining < separation) {
+            track.side = Some((place, separation, false));
+        }
+        return hit.map(Closest::from_hit).filter(|c| c.dist < bound);
     }
     // An unknown side needs the nearest surface point, whatever the bound.
     let walk_bound = if known.is_some() {

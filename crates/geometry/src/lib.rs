@@ -12,6 +12,7 @@ pub mod outline;
 pub mod scene;
 pub mod select;
 pub mod shape;
+mod solid;
 pub mod warning;
 
 pub use distance::{Distances, PairDistance, TOUCH, distances};

@@ -681,3 +681,76 @@ fn moving_mesh_obstacle_matches_fresh_distances() {
     }
     assert!(near < 0.1, "the obstacle passes near the arm: {near}");
 }
+
+/// The search on solids from the last call's nearest triangle and normal (descent by
+/// faces, a vertex cap under the certificate's plane, `bvh.rs`) gives the walk's
+/// answer: a reused `Distances` matches a fresh one (which walks the hierarchy) at
+/// every step, for a box, a cylinder, a flat cylinder, a capsule, a sphere and a link
+/// holding all of them, moving around the pillar mesh (coplanar triangles on its faces,
+/// turned) and a UV-sphere mesh (curved, poles of 40 triangles) in small steps (the
+/// memory holds) and jumps (it does not, and often holds a triangle on the far side:
+/// the lowest vertex along a far face's normal is then not found by plain descent),
+/// tilted. Same tolerances as
+/// `reused_distances_match_fresh_ones_along_a_trajectory`.
+#[test]
+fn solid_search_from_memory_matches_fresh_walks() {
+    let parts = [
+        r#"<box size="0.06 0.03 0.1"/>"#,
+        r#"<cylinder radius="0.04" length="0.12"/>"#,
+        r#"<cylinder radius="0.05" length="0.01"/>"#,
+        r#"<capsule radius="0.02" length="0.1"/>"#,
+        r#"<sphere radius="0.03"/>"#,
+    ];
+    let (roll, pitch) = (0.4, -0.7);
+    let one = |g: &str| {
+        format!(
+            r#"<collision><origin rpy="{roll} {pitch} 0.2"/><geometry>{g}</geometry></collision>"#
+        )
+    };
+    let mut links: Vec<String> = parts.iter().map(|g| one(g)).collect();
+    links.push(parts.iter().enumerate().map(|(k, g)| {
+        let z = 0.05 * k as f64;
+        format!(r#"<collision><origin xyz="0 0.02 {z}" rpy="{pitch} {roll} 0"/><geometry>{g}</geometry></collision>"#)
+    }).collect());
+    let pillar = Obstacle::new(
+        "pillar",
+        ObstacleShape::Mesh {
+            path: repo().join("robots/meshes/pillar.stl"),
+            scale: Vector3::repeat(1.0),
+        },
+    )
+    .at(Vector3::new(0.3, 0.0, 0.0), Vector3::new(0.0, 0.0, 0.5));
+    let ball = Obstacle::new("ball mesh", ObstacleShape::uv_sphere(0.15, 12, 20))
+        .at(Vector3::new(-0.3, 0.0, 0.0), Vector3::new(0.3, 0.2, 0.0));
+    let mut rng = Lcg(29);
+    let mut compared = 0;
+    for xml in &links {
+        let (robot, chain) = probe(xml);
+        let scene = Scene::new(&robot, &chain, &[pillar.clone(), ball.clone()]).unwrap();
+        let mut reused = Distances::new(&scene);
+        let mut q = [0.0, 0.25, 0.0];
+        for k in 0..400 {
+            // Small steps, a jump every tenth step, and from step 300 on a jump at
+            // every step (the memory is always of another place, often the far side).
+            if k % 10 == 0 || k >= 300 {
+                q = [(); 3].map(|_| rng.uniform(-0.6, 0.6));
+            } else {
+                for x in &mut q {
+                    *x = (*x + rng.uniform(-0.004, 0.004)).clamp(-0.6, 0.6);
+                }
+            }
+            let data = poses_at(&chain, &q);
+            distances(&scene, data.poses(), &mut reused).unwrap();
+            let mut fresh = Distances::new(&scene);
+            distances(&scene, data.poses(), &mut fresh).unwrap();
+            for (a, b) in reused.pairs().iter().zip(fresh.pairs()) {
+                assert_abs_diff_eq!(a.distance, b.distance, epsilon = 1e-12);
+                if (a.point_obstacle - b.point_obstacle).norm() > 1e-9 {
+                    assert_abs_diff_eq!(a.distance, b.distance, epsilon = 1e-15);
+                }
+                compared += usize::from(a.distance > 0.0);
+            }
+        }
+    }
+    assert!(compared > 3000, "most steps are apart: {compared}");
+}
