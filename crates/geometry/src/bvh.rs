@@ -34,7 +34,7 @@
 //! - corner: a corner of the triangle and its projection on the part;
 //! - edge: an edge and the part (segment–box closed form, segment–cylinder by
 //!   regula falsi on the convex squared distance), kept when the plane's lower bound
-//!   is within `EDGE_GAP` (1e-13 m) of the pair's distance.
+//!   is within `CERTIFIED_GAP` (1e-13 m) of the pair's distance.
 //!
 //! What none of these certifies (hulls; a part touching the triangle's plane) goes to
 //! the crate's f64 GJK ([`crate::gjk`]) between the part and the triangle, stopped
@@ -82,11 +82,6 @@ const MIN_MARGIN: f64 = 1.0e-3;
 /// Largest candidate-list margin \[m\]: a part moving more than `MAX_MARGIN /
 /// MARGIN_STEPS` per call gets plain walks (no list).
 const MAX_MARGIN: f64 = 0.02;
-
-/// Largest gap between the distance of an edge contact and the separating plane's lower
-/// bound that certifies it (`Prepared::edge_hit`) \[m\]: the closest points of an edge
-/// come to f64 round-off (~1e-16 m), far under the crate's GJK gap (1e-10 m).
-const EDGE_GAP: f64 = 1.0e-13;
 
 /// Steps at most of the descent toward a face contact in `MeshBvh::nearest_on_solid`
 /// (from the last nearest triangle, a step per triangle crossed).
@@ -466,7 +461,7 @@ impl<'a> Prepared<'a> {
     /// trying the edges from `first` (0: `ab`, 1: `bc`, 2: `ca`), accepted when the
     /// plane through the pair certifies them: the triangle's lowest corner along their
     /// join `n` minus the part's support value along `n` (a lower bound of the
-    /// distance) is within [`EDGE_GAP`] of their distance; else `None`.
+    /// distance) is within [`closest::CERTIFIED_GAP`] of their distance; else `None`.
     fn edge_hit(&self, t: &MeshTriangle, index: u32, first: usize) -> Option<Hit> {
         let corners = [t.tri.a, t.tri.b, t.tri.c];
         for j in 0..3 {
@@ -509,7 +504,7 @@ impl<'a> Prepared<'a> {
                 .iter()
                 .map(|c| n.dot(c))
                 .fold(f64::INFINITY, f64::min);
-            if dist - (lowest - self.support(&n)) <= EDGE_GAP {
+            if dist - (lowest - self.support(&n)) <= closest::CERTIFIED_GAP {
                 return Some(Hit {
                     dist,
                     on_part: y,

@@ -237,6 +237,26 @@ pub(crate) struct Cylinder {
 }
 
 impl Cylinder {
+    /// A point of the cylinder maximising `u·x` (unit `u`; along the axis, the cap's
+    /// centre).
+    pub(crate) fn support_point(&self, u: &Vector3<f64>) -> Vector3<f64> {
+        let ua = u.dot(&self.axis);
+        let radial = u - self.axis * ua;
+        let len = radial.norm();
+        let rim = if len > 0.0 {
+            radial * (self.radius / len)
+        } else {
+            Vector3::zeros()
+        };
+        self.centre + self.axis * self.half.copysign(ua) + rim
+    }
+
+    /// The support value `max u·x` over the cylinder (unit `u`).
+    pub(crate) fn support_value(&self, u: &Vector3<f64>) -> f64 {
+        let ua = u.dot(&self.axis);
+        u.dot(&self.centre) + self.half * ua.abs() + self.radius * (1.0 - ua * ua).max(0.0).sqrt()
+    }
+
     /// The point of the solid cylinder nearest `x` (`x` itself inside).
     pub(crate) fn project(&self, x: &Vector3<f64>) -> Vector3<f64> {
         let rel = x - self.centre;
@@ -250,6 +270,71 @@ impl Cylinder {
         };
         self.centre + self.axis * z.clamp(-self.half, self.half) + radial
     }
+}
+
+/// Largest gap between a pair's distance and the lower bound from the plane through it
+/// for the pair to count as the closest (`closest_cylinder_box`, and the mesh walk's
+/// edge contacts) \[m\]: a certified pair is exact to this; the closed forms come to
+/// f64 round-off (~1e-16 m at metre scale), far under the crate's GJK gap (1e-10 m).
+pub(crate) const CERTIFIED_GAP: f64 = 1.0e-13;
+
+/// Closest points of a solid cylinder and the box `[-half, half]` when apart, from a
+/// guess `toward` (unit, from the cylinder toward the box: the direction between their
+/// nearest points, roughly), by closed forms on the box's features facing that way:
+/// the face (the cylinder's lowest point toward its plane, over it), the corner (its
+/// projection on the cylinder), the corner's three edges (segment–cylinder). A pair is
+/// the answer when the plane through it, normal to their join, certifies it: the box's
+/// lowest value along the join minus the cylinder's highest is within
+/// [`CERTIFIED_GAP`] of their distance (both sets then lie on their sides of slabs
+/// that thin). `(point on the cylinder, point on the box)`, or `None` if no candidate
+/// certifies (the caller solves it iteratively).
+pub(crate) fn closest_cylinder_box(
+    cylinder: &Cylinder,
+    half: &Vector3<f64>,
+    toward: &Vector3<f64>,
+) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let certified = |p: &Vector3<f64>, q: &Vector3<f64>| {
+        let v = q - p;
+        let d = v.norm();
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let n = v / d;
+        let lowest = -half.dot(&n.abs());
+        d - (lowest - cylinder.support_value(&n)) <= CERTIFIED_GAP
+    };
+    // The face whose outward normal points back at the cylinder the most.
+    let k = toward.iamax();
+    let mut m = Vector3::zeros();
+    m[k] = -1.0f64.copysign(toward[k]);
+    let p = cylinder.support_point(&-m);
+    let h = m.dot(&p) - half[k];
+    if h > 0.0 {
+        let q = p - m * h;
+        if (0..3).all(|j| j == k || q[j].abs() <= half[j]) {
+            return Some((p, q));
+        }
+    }
+    // The corner facing the cylinder, then its edges.
+    let corner = half.zip_map(toward, |h, t| -h.copysign(t));
+    let p = cylinder.project(&corner);
+    if certified(&p, &corner) {
+        return Some((p, corner));
+    }
+    // An edge contact's edge is normal to the join: the edges most across `toward`
+    // first.
+    let mut axes = [0, 1, 2];
+    axes.sort_unstable_by(|&i, &j| toward[i].abs().total_cmp(&toward[j].abs()));
+    for j in axes {
+        let mut d = Vector3::zeros();
+        d[j] = -2.0 * corner[j];
+        let (t, p) = closest_segment_cylinder(&corner, &d, cylinder);
+        let q = corner + d * t;
+        if certified(&p, &q) {
+            return Some((p, q));
+        }
+    }
+    None
 }
 
 /// Regula-falsi steps at most of [`closest_segment_cylinder`]: the Illinois variant
@@ -505,6 +590,87 @@ mod tests {
             assert!(found <= brute + 1e-12, "{found} > {brute}");
             assert!(brute - found <= d.norm() / 4000.0, "{brute} vs {found}");
         }
+    }
+
+    /// Cylinder–box: where the closed forms certify a pair, the pair is on both sets,
+    /// no farther apart than the nearest of a dense sampling of the cylinder's surface
+    /// (each sample's exact point–box distance) and within the sampling's resolution of
+    /// it, at random poses beside the box; most poses certify (else the caller's GJK
+    /// runs), including face, corner and edge contacts.
+    #[test]
+    fn cylinder_box_is_the_minimum() {
+        let mut rng = Lcg(43);
+        let half = Vector3::new(0.15, 0.1, 0.2);
+        let point_box = |x: &Vector3<f64>| (x.abs() - half).sup(&Vector3::zeros()).norm();
+        let (mut certified, mut tried) = (0, 0);
+        let mut kinds = [0; 4];
+        while tried < 300 {
+            let cylinder = Cylinder {
+                centre: rng.vector(0.6),
+                axis: rng.vector(1.0).normalize(),
+                half: rng.uniform(0.005, 0.12),
+                radius: rng.uniform(0.01, 0.08),
+            };
+            // Apart from the box by more than the cylinder's size.
+            let reach = cylinder.half.hypot(cylinder.radius);
+            if point_box(&cylinder.centre) <= reach + 0.01 {
+                continue;
+            }
+            tried += 1;
+            let toward = (cylinder.centre.zip_map(&half, |x, h| x.clamp(-h, h)) - cylinder.centre)
+                .normalize();
+            let Some((p, q)) = closest_cylinder_box(&cylinder, &half, &toward) else {
+                continue;
+            };
+            certified += 1;
+            assert_relative_eq!(cylinder.project(&p), p, epsilon = 1e-15);
+            assert_relative_eq!(q.zip_map(&half, |x, h| x.clamp(-h, h)), q, epsilon = 1e-15);
+            let found = (q - p).norm();
+            kinds[(0..3).filter(|&k| q[k].abs() >= half[k] - 1e-15).count()] += 1;
+            // Samples: the two caps (rings every `step`) and the side (lines every
+            // `step` around); points of a surface grid with spacing `step` lie within
+            // `step` of every point of it.
+            let (u, w) = {
+                let u = cylinder.axis.cross(&Vector3::x());
+                let u = if u.norm() < 0.1 {
+                    cylinder.axis.cross(&Vector3::y())
+                } else {
+                    u
+                };
+                let u = u.normalize();
+                (u, cylinder.axis.cross(&u))
+            };
+            let step = 1e-3;
+            let turns = (std::f64::consts::TAU * cylinder.radius / step).ceil() as usize;
+            let mut brute = f64::INFINITY;
+            for i in 0..turns {
+                let angle = std::f64::consts::TAU * i as f64 / turns as f64;
+                let radial = u * angle.cos() + w * angle.sin();
+                let rings = (cylinder.radius / step).ceil() as usize;
+                for r in 0..=rings {
+                    let rho = cylinder.radius * r as f64 / rings as f64;
+                    for sign in [-1.0, 1.0] {
+                        let x =
+                            cylinder.centre + cylinder.axis * (sign * cylinder.half) + radial * rho;
+                        brute = brute.min(point_box(&x));
+                    }
+                }
+                let lines = (2.0 * cylinder.half / step).ceil() as usize;
+                for l in 0..=lines {
+                    let z = -cylinder.half + 2.0 * cylinder.half * l as f64 / lines as f64;
+                    let x = cylinder.centre + cylinder.axis * z + radial * cylinder.radius;
+                    brute = brute.min(point_box(&x));
+                }
+            }
+            assert!(found <= brute + 1e-12, "{found} > {brute}");
+            assert!(brute - found <= step, "{brute} vs {found}");
+        }
+        assert!(
+            certified >= 250,
+            "closed forms certify most poses: {certified} of {tried}"
+        );
+        // Contacts on a face (1 coordinate on the box's surface), an edge (2), a corner (3).
+        assert!(kinds[1] > 0 && kinds[2] > 0 && kinds[3] > 0, "{kinds:?}");
     }
 
     /// Segment–segment: closed form on crossing perpendicular segments (distance = the

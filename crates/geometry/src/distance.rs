@@ -403,6 +403,28 @@ fn closest_convex(
                     normal,
                     gap: 0.0,
                 })
+            } else if let Some((on_a, on_b)) = (dist > *radius)
+                .then(|| {
+                    let cylinder = closest::Cylinder {
+                        centre: *centre,
+                        axis: *axis,
+                        half: *h,
+                        radius: *radius,
+                    };
+                    closest::closest_cylinder_box(&cylinder, half, &((y - x) / dist))
+                })
+                .flatten()
+            {
+                // An end nearest, apart: closed forms on the box's features facing it.
+                let v = on_b - on_a;
+                let dist = v.norm();
+                Some(gjk::Signed {
+                    dist,
+                    on_a,
+                    on_b,
+                    normal: v / dist,
+                    gap: 0.0,
+                })
             } else {
                 // GJK from the axis' witness direction: near the answer already.
                 let start = if dist > TOUCH { x - y } else { *centre };
