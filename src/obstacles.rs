@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use control::{ChosenPoint, ControlModel};
+use control::ControlModel;
 use geometry::{Distances, Obstacle, ObstacleShape, Scene};
 use kinematics::{Chain, Robot, fk};
 
@@ -126,7 +126,7 @@ impl Scenario {
 pub(crate) fn chosen(
     model: &ControlModel,
     chain: &Chain,
-    chosen: &[ChosenPoint],
+    chosen: &[geometry::SelectedPoint],
 ) -> Vec<ChosenPointReport> {
     let Some(o) = model.obstacles() else {
         return Vec::new();

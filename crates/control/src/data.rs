@@ -1,33 +1,14 @@
 //! [`ControlData`]: a controller's scratch, sized once from its model, and the [`Command`]
 //! of the last tick.
 
-use nalgebra::{DMatrix, DVector, Isometry3, Rotation3, Vector3};
+use nalgebra::{DMatrix, DVector, Isometry3};
 
-use geometry::{Distances, Selection};
-use kinematics::LinkId;
+use geometry::{Distances, SelectedPoint, Selection};
 use solver::{Evaluation, Workspace};
 use virtual_arm::{PointFrame, VirtualArms};
 
 use crate::error::{Error, Result};
 use crate::model::ControlModel;
-
-/// A virtual end-point a tick chose near an obstacle.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ChosenPoint {
-    /// Index of the obstacle in the scene (its point is named
-    /// [`ControlModel::obstacle_point_name`]).
-    pub obstacle: usize,
-    /// The link the point is on.
-    pub link: LinkId,
-    /// The point in the link's frame \[m\].
-    pub offset: Vector3<f64>,
-    /// Signed distance from the link to the obstacle \[m\] (negative: penetration depth).
-    pub distance: f64,
-    /// Unit normal from the link toward the obstacle, base frame.
-    pub normal: Vector3<f64>,
-    /// The point frame's orientation relative to the base (first axis along `normal`).
-    pub rotation: Rotation3<f64>,
-}
 
 /// What a tick returns: the joint torques of eq. (32), the joint stiffness they came from,
 /// the points chosen near obstacles, and what the solve says of itself.
@@ -35,7 +16,7 @@ pub struct ChosenPoint {
 pub struct Command {
     pub(crate) tau: DVector<f64>,
     pub(crate) joint_stiffness: DMatrix<f64>,
-    pub(crate) chosen: Vec<ChosenPoint>,
+    pub(crate) chosen: Vec<SelectedPoint>,
     pub(crate) rank: usize,
     pub(crate) realizable: bool,
     pub(crate) bounded: bool,
@@ -56,8 +37,9 @@ impl Command {
         &self.joint_stiffness
     }
 
-    /// The points chosen near obstacles, in obstacle order.
-    pub fn chosen_points(&self) -> &[ChosenPoint] {
+    /// The points chosen near obstacles, in obstacle order (their names:
+    /// [`ControlModel::obstacle_point_name`]).
+    pub fn chosen_points(&self) -> &[SelectedPoint] {
         &self.chosen
     }
 

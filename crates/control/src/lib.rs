@@ -7,7 +7,7 @@ pub mod model;
 pub mod step;
 
 pub use controller::Controller;
-pub use data::{ChosenPoint, Command, ControlData};
+pub use data::{Command, ControlData};
 pub use error::{Error, Field, Part, Result};
 pub use model::{CONTACT, ControlModel, ControlModelBuilder, NEAR, Obstacles, Point, TargetSpec};
 pub use step::{apply, joint_stiffness, solve, step};

@@ -282,7 +282,7 @@ impl ControlModel {
     /// The points of a tick that chose `chosen` near obstacles, in stacking order: the
     /// explicit points, the chosen ones (named [`ControlModel::obstacle_point_name`], with
     /// the policy's target), the contact. For reports; a tick itself does not allocate.
-    pub fn points_at(&self, chosen: &[crate::ChosenPoint]) -> Vec<Point> {
+    pub fn points_at(&self, chosen: &[geometry::SelectedPoint]) -> Vec<Point> {
         let mut points = self.points.clone();
         if let Some(o) = &self.obstacles {
             points.extend(chosen.iter().map(|c| Point {

@@ -6,7 +6,7 @@ use solver::{Arms, Solution};
 use virtual_arm::{PointFrame, VirtualArms, compute_virtual_arms};
 
 use crate::Command;
-use crate::data::{ChosenPoint, ControlData};
+use crate::data::ControlData;
 use crate::error::{Error, Result};
 use crate::model::ControlModel;
 
@@ -46,14 +46,7 @@ fn prepare(model: &ControlModel, data: &mut ControlData, q: &[f64]) -> Result<us
                 rotation: p.rotation,
                 rows: o.rows,
             });
-            data.command.chosen.push(ChosenPoint {
-                obstacle: p.obstacle,
-                link: p.link,
-                offset: p.offset,
-                distance: p.distance,
-                normal: p.normal,
-                rotation: p.rotation,
-            });
+            data.command.chosen.push(*p);
         }
     }
     data.frames.push(model.contact().frame);
