@@ -8,7 +8,7 @@ pub mod model;
 pub mod step;
 
 pub use controller::Controller;
-pub use data::{ChosenPoint, Command, ControlData};
+pub use data::{Command, ControlData};
 pub use error::{Error, Field, Part, Result};
 pub use modal::{Linearised, linearise, modal_damping};
 pub use model::{CONTACT, ControlModel, ControlModelBuilder, NEAR, Obstacles, Point, TargetSpec};
