@@ -13,7 +13,7 @@ robots/scenarios/iiwa14_obstacle.toml describes:
 - a 1 kHz loop: every millisecond `Controller.step` (eq. 32, K_j re-solved from the
   current state, the elbow point chosen from the distance to the post) gives the joint
   torques MuJoCo applies; no gravity, as in the scenario; the damping of eq. (32) is
-  mass-proportional (see BETA below: the scenario's 2 I is not stable when sampled at
+  mass-proportional (see BETA below: a uniform 2 I, say, is not stable when sampled at
   1 kHz on the iiwa's wrist);
 - the push: 10 N toward the post at the elbow point the controller chose at the start,
   from t = 0.05 s (the scenario's [[simulation.force]]).
@@ -57,9 +57,9 @@ CONTACT = {"compliance": [0.002, 0.002, 0.001, 0.1, 0.1, 0.1]}
 OBJECT = [0.004, 0.004, 0.002, 0.2, 0.2, 0.2]
 POST = {"name": "post", "sphere": 0.05, "xyz": [0.237, 0.17, 0.71]}
 POLICY = {"within": 0.1, "compliance": [0.0005], "rows": [0]}
-# The damping of eq. (32). The scenario's B_j = 2 I suits its 0.1 ms RK4 simulation; a
-# 1 kHz loop applies it to the velocity sampled a period earlier, stable only while
-# T * lambda_max(M^-1 B_j) < 2, and the iiwa's wrist (3e-4 kg m^2 about joint 7) makes
+# The damping of eq. (32). A uniform B_j = 2 I suits the scenario's 0.1 ms RK4 simulation
+# (the file's own is modal, from M and K_theta at its q); a 1 kHz loop applies it to the
+# velocity sampled a period earlier, stable only while T * lambda_max(M^-1 B_j) < 2, and the iiwa's wrist (3e-4 kg m^2 about joint 7) makes
 # that 6.7 for 2 I. Mass-proportional damping B_j = BETA M(q0) puts T * BETA = 0.02
 # there, and a 50 ms time constant on every free mode.
 BETA = 20.0         # [1/s]

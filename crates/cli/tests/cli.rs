@@ -269,6 +269,22 @@ fn simulate_writes_trace_summary_and_plots() {
         3
     );
     assert_eq!(summary["collided"], false);
+    // Added in issue 10: whether the run settled, against which time constant.
+    assert_eq!(summary["settled"], true);
+    assert!(summary["time_constant"].as_f64().unwrap() > 0.0);
+    assert_eq!(summary["duration"], 1.0);
+    for key in [
+        "settling",
+        "peak_contact_force",
+        "peak_penetration",
+        "contact",
+    ] {
+        assert!(summary.get(key).is_some(), "missing key {key}");
+    }
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("settled: yes"),
+        "the CLI says whether the run settled"
+    );
     let csv = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(header.starts_with("t,q_joint1"), "{header}");
@@ -285,10 +301,28 @@ fn simulate_writes_trace_summary_and_plots() {
 
 #[test]
 fn step_json_is_eq_32_with_the_solved_stiffness() {
-    // iiwa14_obstacle: B_j = 2 I ([simulation] damping), no gravity compensation. At
-    // q = q_d eq. (32) leaves only the damping term, -B_j qdot = -2 qdot; K_j is the
-    // stiffness `solve` reports at the same configuration (the same solve, so to rounding).
-    let scenario = "robots/scenarios/iiwa14_obstacle.toml";
+    // iiwa14_obstacle with B_j = 2 I (the shipped file's modal damping replaced by a
+    // number, its URDF by an absolute path), no gravity compensation. At q = q_d eq. (32)
+    // leaves only the damping term, -B_j qdot = -2 qdot; K_j is the stiffness `solve`
+    // reports at the same configuration (the same solve, so to rounding).
+    let shipped =
+        std::fs::read_to_string(root().join("robots/scenarios/iiwa14_obstacle.toml")).unwrap();
+    let urdf = root().join("robots/iiwa14.urdf");
+    let text = shipped
+        .replace(
+            "urdf = \"../iiwa14.urdf\"",
+            &format!("urdf = {:?}", urdf.to_str().unwrap()),
+        )
+        .replace("damping = \"modal\"", "damping = 2.0");
+    assert!(
+        text.contains("damping = 2.0") && !text.contains("../iiwa14"),
+        "test setup"
+    );
+    let dir = std::env::temp_dir().join(format!("multipoint-step-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("iiwa14_obstacle.toml");
+    std::fs::write(&path, text).unwrap();
+    let scenario = path.to_str().unwrap();
     let qdot = [0.1, -0.2, 0.3, 0.0, 0.05, 0.0, -0.4];
     let qdot_arg = format!("--qdot={}", qdot.map(|v| v.to_string()).join(","));
     let v = json(&["step", scenario, &qdot_arg, "--json"]);
@@ -328,5 +362,136 @@ fn step_json_is_eq_32_with_the_solved_stiffness() {
     assert!(
         err.contains("iiwa14_obstacle.toml") && err.contains("q"),
         "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn statics_json_reports_the_equilibrium() {
+    let v = json(&["statics", "robots/scenarios/planar8_contact.toml", "--json"]);
+    for key in [
+        "method",
+        "gains",
+        "converged",
+        "joints",
+        "q",
+        "points",
+        "iterations",
+        "residual",
+        "residual_tolerance",
+        "conservative",
+        "stable",
+        "singular",
+    ] {
+        assert!(v.get(key).is_some(), "missing key {key}");
+    }
+    assert_eq!(v["converged"], true);
+    assert_eq!(v["gains"], "resolved");
+    // The paper's Fig. 4: one point, C* = C_o in x and y, so the object's linear spring
+    // alone holds the contact and the equilibrium is exactly C* f = (+1, -5) cm.
+    let d = &v["points"][0]["displacement"];
+    assert!((d[0].as_f64().unwrap() - 0.01).abs() < 1e-9, "{d}");
+    assert!((d[1].as_f64().unwrap() + 0.05).abs() < 1e-9, "{d}");
+    // Five self-motions of the 8 joints without stiffness, along which the contact stays.
+    let singular = v["singular"].as_array().unwrap();
+    assert_eq!(singular.len(), 5);
+    assert!(singular.iter().all(|s| s["points_determined"] == true));
+}
+
+#[test]
+fn statics_without_an_equilibrium_says_so_and_exits_nonzero() {
+    // exact on the two-point case: the 10 N straighten links 6-8, where exact's K_j(q)
+    // jumps; no configuration balances the forces.
+    let out = run(&[
+        "statics",
+        "robots/scenarios/planar8_two_point.toml",
+        "--method",
+        "exact",
+    ]);
+    assert!(!out.status.success());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("NO EQUILIBRIUM FOUND"), "{stdout}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no equilibrium found"));
+}
+
+/// Paths in a scenario are relative to the file however the file was named: a scenario
+/// named by a bare file name from its own directory, with a relative `package_paths` entry
+/// and a URDF whose collision meshes are `package://` URIs, loads its meshes (the scene
+/// needs them once there is an obstacle).
+#[test]
+fn a_scenario_named_relative_to_the_working_directory_finds_its_package_meshes() {
+    let dir = std::env::temp_dir().join(format!("multipoint-relative-{}", std::process::id()));
+    let pkg = dir.join("packages/my_robot");
+    std::fs::create_dir_all(pkg.join("meshes")).unwrap();
+    std::fs::copy(
+        root().join("robots/meshes/finger.stl"),
+        pkg.join("meshes/finger.stl"),
+    )
+    .unwrap();
+    let urdf = std::fs::read_to_string(root().join("robots/tree_mimic.urdf"))
+        .unwrap()
+        .replace(
+            "filename=\"meshes/finger.stl\"",
+            "filename=\"package://my_robot/meshes/finger.stl\"",
+        );
+    assert!(urdf.contains("package://my_robot"), "test setup");
+    std::fs::write(pkg.join("robot.urdf"), urdf).unwrap();
+    std::fs::write(
+        dir.join("case.toml"),
+        "[robot]\nurdf = \"packages/my_robot/robot.urdf\"\nbase = \"base_link\"\n\
+         tip = \"palm\"\npackage_paths = [\"packages\"]\n\n[task]\nspace = \"spatial\"\n\n\
+         [contact]\ncompliance = [0.01, 0.01, 0.01, 0.1, 0.1, 0.1]\n\n\
+         [[obstacle]]\nname = \"ball\"\nsphere = 0.05\nxyz = [0.5, 0.5, 0.5]\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_multipoint"))
+        .args(["solve", "case.toml", "--json"])
+        .current_dir(&dir)
+        .output()
+        .expect("the binary runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["points"], serde_json::json!(["contact"]));
+}
+
+/// A point on a link the chain carries beyond its tip (the joints in between locked) is
+/// solved, and the report says which link and which joints.
+#[test]
+fn a_point_beyond_the_tip_is_named_in_the_warnings() {
+    let text = std::fs::read_to_string(root().join("robots/scenarios/planar8_two_point.toml"))
+        .unwrap()
+        .replacen("tip = \"link8\"", "tip = \"link3\"", 1);
+    let path = std::env::temp_dir().join(format!("multipoint-beyond-{}.toml", std::process::id()));
+    // Paths in the file are relative to it: point the URDF at the shipped robot.
+    let text = text.replacen(
+        "urdf = \"../planar8.urdf\"",
+        &format!("urdf = {:?}", root().join("robots/planar8.urdf")),
+        1,
+    );
+    std::fs::write(&path, text).unwrap();
+    let out = run(&["solve", path.to_str().unwrap(), "--json"]);
+    let _ = std::fs::remove_file(&path);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let warnings: Vec<String> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap().to_owned())
+        .collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("'link4_mid'") && w.contains("'link4'") && w.contains("'joint4'")),
+        "{warnings:?}"
     );
 }

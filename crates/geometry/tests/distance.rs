@@ -208,8 +208,13 @@ fn box_link_beside_box_obstacle() {
 }
 
 /// Brute force: a sphere link's distance to a mesh is min over triangles of the
-/// point-triangle distance from its centre, minus the radius. Checked on the shipped
-/// pillar (convex, 432 triangles) and on a UV sphere mesh, at seeded random centres.
+/// point-triangle distance from its centre, minus the radius; both meshes here (the
+/// shipped pillar, convex, 432 triangles, and a UV sphere mesh) are closed and convex,
+/// so they are solids: a centre inside (ray parity, independent of the crate's
+/// pseudo-normals) gives minus (that distance plus the radius), the shortest
+/// translation that takes the ball out of a convex solid. At seeded random centres,
+/// inside, outside and crossing; f64 both sides, so to 1e-10 m (round-off of the
+/// closed forms, ~1e-16 m, far below).
 #[test]
 fn mesh_obstacle_matches_brute_force() {
     let r = 0.02;
@@ -254,6 +259,7 @@ fn mesh_obstacle_matches_brute_force() {
     assert_eq!(scene.obstacle_triangles(0), 432);
     let mut out = Distances::new(&scene);
     let mut rng = Lcg(42);
+    let mut insides = 0;
     for k in 0..60 {
         let (world, obstacle, around) = if k % 2 == 0 {
             (&pillar_triangles, 0, pillar_xyz)
@@ -270,26 +276,29 @@ fn mesh_obstacle_matches_brute_force() {
             .unwrap()
             .pair(0, obstacle);
         let c = Point3::from(q);
-        let (best, on_mesh) = world
+        let shift = if obstacle == 0 {
+            pillar_xyz
+        } else {
+            Vector3::zeros()
+        };
+        let shifted: Vec<[Point3<f64>; 3]> = world.iter().map(|t| t.map(|v| v + shift)).collect();
+        let (best, on_mesh) = shifted
             .iter()
             .map(|t| {
-                let shift = if obstacle == 0 {
-                    pillar_xyz
-                } else {
-                    Vector3::zeros()
-                };
-                let p = closest_on_triangle(&c, &(t[0] + shift), &(t[1] + shift), &(t[2] + shift));
+                let p = closest_on_triangle(&c, &t[0], &t[1], &t[2]);
                 ((p - c).norm(), p)
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .unwrap();
-        if best > r + 1e-3 {
-            assert_abs_diff_eq!(pair.distance, best - r, epsilon = TOL);
-            assert_abs_diff_eq!(pair.point_obstacle, on_mesh, epsilon = 1e-4);
-        } else if best < r - 1e-3 {
-            assert!(pair.distance < 0.0, "centre {c}: {}", pair.distance);
+        let inside = inside_by_ray(&c, &shifted);
+        insides += usize::from(inside);
+        let expected = if inside { -best - r } else { best - r };
+        assert_abs_diff_eq!(pair.distance, expected, epsilon = 1e-10);
+        if !inside {
+            assert_abs_diff_eq!(pair.point_obstacle, on_mesh, epsilon = 1e-9);
         }
     }
+    assert!(insides > 5, "some centres are inside: {insides}");
 }
 
 /// The same pillar as a mesh and as a box primitive gives the same distances for the
@@ -406,8 +415,8 @@ fn outside_round_part(local: &Point3<f64>, r: f64, h: f64, flat: bool) -> f64 {
 /// the capsule's axis gives 0.0032361 (this walk: 0.0032361).
 #[test]
 fn round_parts_against_meshes() {
-    use parry3d::math::{Pose, Rotation, Vector};
-    use parry3d::shape::{Ball, Capsule, Cylinder, Shape, Triangle};
+    use parry3d_f64::math::{Pose, Rotation, Vector};
+    use parry3d_f64::shape::{Ball, Capsule, Cylinder, Shape, Triangle};
     let ObstacleShape::Triangles {
         vertices,
         triangles,
@@ -443,11 +452,11 @@ fn round_parts_against_meshes() {
             size: Vector3::new(0.1, 0.1, 0.3),
         },
     );
-    let f32v = |p: &Point3<f64>| Vector::new(p.x as f32, p.y as f32, p.z as f32);
+    let f64v = |p: &Point3<f64>| Vector::new(p.x, p.y, p.z);
     let (roll, pitch) = (0.5_f64, -0.8_f64);
-    let rotation = Rotation::from_euler(glam::EulerRot::ZYX, 0.0, pitch as f32, roll as f32);
+    let rotation = Rotation::from_euler(parry3d_f64::glamx::EulerRot::ZYX, 0.0, pitch, roll);
     // Parry cylinders run along y: turned onto the URDF's z.
-    let y_to_z = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    let y_to_z = Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2);
     // (URDF geometry, radius, half length, flat ends, parry shape and its rotation)
     type Case = (&'static str, f64, f64, bool, Box<dyn Shape>, Rotation);
     let cases: Vec<Case> = vec![
@@ -508,20 +517,16 @@ fn round_parts_against_meshes() {
             let data = poses_at(&chain, &q);
             distances(&scene, data.poses(), &mut out).unwrap();
             let pair = *out.pair(0, obstacle);
-            let pose = Pose::from_parts(
-                Vector::new(q[0] as f32, q[1] as f32, q[2] as f32),
-                *parry_rotation,
-            );
+            let pose = Pose::from_parts(Vector::new(q[0], q[1], q[2]), *parry_rotation);
             let gjk = world
                 .iter()
                 .map(|t| {
-                    let tri = Triangle::new(f32v(&t[0]), f32v(&t[1]), f32v(&t[2]));
-                    parry3d::query::distance(&pose, shape.as_ref(), &Pose::IDENTITY, &tri)
+                    let tri = Triangle::new(f64v(&t[0]), f64v(&t[1]), f64v(&t[2]));
+                    parry3d_f64::query::distance(&pose, shape.as_ref(), &Pose::IDENTITY, &tri)
                         .unwrap()
                         .distance
                 })
-                .fold(f32::INFINITY, |a: f32, b: f32| a.min(b));
-            let gjk = f64::from(gjk);
+                .fold(f64::INFINITY, f64::min);
             if gjk <= 1e-3 {
                 if gjk <= 0.0 {
                     assert!(
@@ -540,7 +545,8 @@ fn round_parts_against_meshes() {
             let local = part_rotation.inverse() * pair.point_link;
             assert!(
                 outside_round_part(&local, *r, *h, *flat) < 1e-6,
-                "{geometry}: link witness {local} not in the part"
+                "{geometry}: link witness {local} not in the part: q {q:?} obstacle {obstacle} dist {} gjk {gjk}",
+                pair.distance
             );
             let on_mesh = world
                 .iter()
@@ -665,4 +671,77 @@ fn moving_mesh_obstacle_matches_fresh_distances() {
         near = near.min(reused.min_distance().unwrap());
     }
     assert!(near < 0.1, "the obstacle passes near the arm: {near}");
+}
+
+/// The search on solids from the last call's nearest triangle and normal (descent by
+/// faces, a vertex cap under the certificate's plane, `bvh.rs`) gives the walk's
+/// answer: a reused `Distances` matches a fresh one (which walks the hierarchy) at
+/// every step, for a box, a cylinder, a flat cylinder, a capsule, a sphere and a link
+/// holding all of them, moving around the pillar mesh (coplanar triangles on its faces,
+/// turned) and a UV-sphere mesh (curved, poles of 40 triangles) in small steps (the
+/// memory holds) and jumps (it does not, and often holds a triangle on the far side:
+/// the lowest vertex along a far face's normal is then not found by plain descent),
+/// tilted. Same tolerances as
+/// `reused_distances_match_fresh_ones_along_a_trajectory`.
+#[test]
+fn solid_search_from_memory_matches_fresh_walks() {
+    let parts = [
+        r#"<box size="0.06 0.03 0.1"/>"#,
+        r#"<cylinder radius="0.04" length="0.12"/>"#,
+        r#"<cylinder radius="0.05" length="0.01"/>"#,
+        r#"<capsule radius="0.02" length="0.1"/>"#,
+        r#"<sphere radius="0.03"/>"#,
+    ];
+    let (roll, pitch) = (0.4, -0.7);
+    let one = |g: &str| {
+        format!(
+            r#"<collision><origin rpy="{roll} {pitch} 0.2"/><geometry>{g}</geometry></collision>"#
+        )
+    };
+    let mut links: Vec<String> = parts.iter().map(|g| one(g)).collect();
+    links.push(parts.iter().enumerate().map(|(k, g)| {
+        let z = 0.05 * k as f64;
+        format!(r#"<collision><origin xyz="0 0.02 {z}" rpy="{pitch} {roll} 0"/><geometry>{g}</geometry></collision>"#)
+    }).collect());
+    let pillar = Obstacle::new(
+        "pillar",
+        ObstacleShape::Mesh {
+            path: repo().join("robots/meshes/pillar.stl"),
+            scale: Vector3::repeat(1.0),
+        },
+    )
+    .at(Vector3::new(0.3, 0.0, 0.0), Vector3::new(0.0, 0.0, 0.5));
+    let ball = Obstacle::new("ball mesh", ObstacleShape::uv_sphere(0.15, 12, 20))
+        .at(Vector3::new(-0.3, 0.0, 0.0), Vector3::new(0.3, 0.2, 0.0));
+    let mut rng = Lcg(29);
+    let mut compared = 0;
+    for xml in &links {
+        let (robot, chain) = probe(xml);
+        let scene = Scene::new(&robot, &chain, &[pillar.clone(), ball.clone()]).unwrap();
+        let mut reused = Distances::new(&scene);
+        let mut q = [0.0, 0.25, 0.0];
+        for k in 0..400 {
+            // Small steps, a jump every tenth step, and from step 300 on a jump at
+            // every step (the memory is always of another place, often the far side).
+            if k % 10 == 0 || k >= 300 {
+                q = [(); 3].map(|_| rng.uniform(-0.6, 0.6));
+            } else {
+                for x in &mut q {
+                    *x = (*x + rng.uniform(-0.004, 0.004)).clamp(-0.6, 0.6);
+                }
+            }
+            let data = poses_at(&chain, &q);
+            distances(&scene, data.poses(), &mut reused).unwrap();
+            let mut fresh = Distances::new(&scene);
+            distances(&scene, data.poses(), &mut fresh).unwrap();
+            for (a, b) in reused.pairs().iter().zip(fresh.pairs()) {
+                assert_abs_diff_eq!(a.distance, b.distance, epsilon = 1e-12);
+                if (a.point_obstacle - b.point_obstacle).norm() > 1e-9 {
+                    assert_abs_diff_eq!(a.distance, b.distance, epsilon = 1e-15);
+                }
+                compared += usize::from(a.distance > 0.0);
+            }
+        }
+    }
+    assert!(compared > 3000, "most steps are apart: {compared}");
 }

@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
 use multipoint::control::{self, ControlData, ControlModel, TargetSpec};
-use multipoint::geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+use multipoint::geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene, SelectedPoint};
 use multipoint::kinematics::TaskSpace;
 use multipoint::solver::{Evaluation, Method, Options};
 
@@ -893,7 +893,7 @@ pub fn _unpickle_controller(
 pub struct Command {
     tau: Vec<f64>,
     joint_stiffness: DMatrix<f64>,
-    chosen: Vec<control::ChosenPoint>,
+    chosen: Vec<SelectedPoint>,
     rank: usize,
     realizable: bool,
     bounded: bool,

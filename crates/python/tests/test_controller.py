@@ -71,7 +71,8 @@ def test_step_equals_the_rust_controller(path, method, evaluate, tmp_path):
 
 
 def iiwa_arguments(chain, **extra):
-    """The arguments that say what iiwa14_obstacle.toml says, key for key."""
+    """The arguments that say what iiwa14_obstacle.toml says, key for key (its
+    `damping = "modal"` is the matrix the scenario computed: pass it as `damping`)."""
     args = dict(
         contact={"offset": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0], "compliance": [0.002, 0.002, 0.001, 0.1, 0.1, 0.1]},
         object_compliance=[0.004, 0.004, 0.002, 0.2, 0.2, 0.2],
@@ -87,8 +88,8 @@ def iiwa_arguments(chain, **extra):
 def test_a_controller_from_arguments_is_the_scenarios():
     scenario = mp.Scenario.load(SCEN / "iiwa14_obstacle.toml")
     chain = scenario.robot.chain("iiwa_link_0", "iiwa_link_ee")
-    ours = mp.Controller(chain, "spatial", q_d=scenario.q, **iiwa_arguments(chain))
     ref = scenario.controller()
+    ours = mp.Controller(chain, "spatial", q_d=scenario.q, **iiwa_arguments(chain, damping=ref.damping))
     for s in states(scenario, np.random.default_rng(3), n=8):
         a, b = ours.step(s["q"], s["qdot"], s.get("q_d")), ref.step(s["q"], s["qdot"], s.get("q_d"))
         assert np.array_equal(a.tau, b.tau) and np.array_equal(a.joint_stiffness, b.joint_stiffness)
@@ -98,7 +99,7 @@ def test_a_controller_from_arguments_is_the_scenarios():
     two = mp.Scenario.load(SCEN / "planar8_two_point.toml")
     c2 = two.robot.chain("base_link", "link8")
     ours = mp.Controller(
-        c2, "planar", q_d=two.q, damping=0.1,
+        c2, "planar", q_d=two.q, damping=two.controller().damping,
         contact={"offset": [0.2, 0.0, 0.0], "rotation": np.eye(3), "compliance": [0.001, 0.005, 0.005]},
         points=[{"name": "link4_mid", "link": "link4", "offset": [0.1, 0.0, 0.0], "compliance": [0.005, 0.001, 0.001]}],
         object_compliance=np.diag([0.001, 0.005, 0.006]))
@@ -113,20 +114,22 @@ def test_eq_32():
     q = scenario.q
     # At q = q_d and at rest, no torque at all.
     assert np.all(ctl.step(q, np.zeros(7)).tau == 0.0)
-    # Off it: -K_j (q - q_d) - B_j qdot with B_j = 2 I ([simulation] damping), K_j re-solved at q.
+    # Off it: -K_j (q - q_d) - B_j qdot, K_j re-solved at q, B_j the scenario's modal damping
+    # (fixed at load: symmetric positive definite, from M and K_theta at the file's q).
+    B = ctl.damping
+    assert np.array_equal(B, B.T) and np.linalg.eigvalsh(B).min() > 0.0
     rng = np.random.default_rng(5)
     q1, qdot, q_d = q + rng.normal(scale=0.05, size=7), rng.normal(size=7), q + rng.normal(scale=0.05, size=7)
     cmd = ctl.step(q1, qdot, q_d)
     K = cmd.joint_stiffness
-    expected = -K @ (q1 - q_d) - 2.0 * qdot
-    # One matrix-vector product apart (summation order): a few ulps of the largest term.
-    scale = np.abs(K).max() * np.abs(q1 - q_d).max() * 7 + 2.0 * np.abs(qdot).max()
+    expected = -K @ (q1 - q_d) - B @ qdot
+    # Two matrix-vector products apart (summation order): a few ulps of the largest term.
+    scale = (np.abs(K).max() * np.abs(q1 - q_d).max() + np.abs(B).max() * np.abs(qdot).max()) * 7
     np.testing.assert_allclose(cmd.tau, expected, rtol=0, atol=1e-14 * scale)
     assert np.array_equal(ctl.joint_stiffness(q1), K)
-    assert np.array_equal(ctl.damping, 2.0 * np.eye(7))
     # apply holds the gains of the last step.
     q2 = q1 + 0.1
-    np.testing.assert_allclose(ctl.apply(q2, qdot, q_d), -K @ (q2 - q_d) - 2.0 * qdot, rtol=0, atol=1e-14 * scale * 3)
+    np.testing.assert_allclose(ctl.apply(q2, qdot, q_d), -K @ (q2 - q_d) - B @ qdot, rtol=0, atol=1e-14 * scale * 3)
 
 
 def test_gravity_compensation_is_the_chains_gravity_torque():
