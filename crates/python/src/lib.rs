@@ -2,7 +2,7 @@
 //!
 //! Each class wraps a Rust type and calls its crate; nothing of the method is implemented
 //! here. [`robot`]: `Robot` (a URDF model) and `Chain` (forward kinematics, Jacobians,
-//! RNEA, CRBA, ABA); [`scenario`]: `Scenario` (a scenario file: `solve`, `simulate`);
+//! RNEA, CRBA, ABA); [`scenario`]: `Scenario` (a scenario file: `solve`, `simulate`, `statics`);
 //! [`controller`]: `Controller` over `control::ControlModel` / `ControlData`, and the
 //! `Command` of a tick. [`convert`] turns numpy arrays, sequences and strings into the
 //! crates' types and back; [`error`] turns Rust errors and panics into Python exceptions.

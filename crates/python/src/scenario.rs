@@ -1,5 +1,6 @@
 //! `Scenario`: a scenario file through the facade (`multipoint::Scenario`): `solve` (the
-//! report of `multipoint solve --json`) and `simulate` (the closed-chain simulation).
+//! report of `multipoint solve --json`), `simulate` (the closed-chain simulation) and
+//! `statics` (its nonlinear equilibrium, the report of `multipoint statics --json`).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -310,6 +311,38 @@ impl Scenario {
                 }
             }
             Ok(out)
+        })
+    }
+
+    /// The closed chain's nonlinear static equilibrium (`multipoint statics`) with
+    /// `method` (default: the file's), the file's forces scaled by `scale`, and the
+    /// contact with the obstacles on or off (`contact`; default: the file's, on): a dict
+    /// with the keys of `multipoint statics --json` (`method`, `gains`, `converged`,
+    /// `failure`, `note`, `joints`, `q`, `points` (each with its `displacement` and
+    /// `linear` statics in its frame), `iterations`, `evaluations`, `residual`,
+    /// `residual_tolerance`, `conservative`, `stable`, `min_stiffness`, `singular`,
+    /// `contact`, `scale`, `seconds`), `None` for JSON's null. Not finding an equilibrium
+    /// is no exception: `converged` is false and `failure` says why. Releases the GIL.
+    #[pyo3(signature = (method = None, scale = 1.0, contact = None))]
+    fn statics<'py>(
+        &self,
+        py: Python<'py>,
+        method: Option<&str>,
+        scale: f64,
+        contact: Option<bool>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let method = method_in(method)?;
+            if !scale.is_finite() {
+                return Err(crate::error::Error::new_err(format!(
+                    "scale must be finite, got {scale}"
+                )));
+            }
+            let inner = &self.inner;
+            let report = py
+                .detach(|| inner.statics(method, scale, contact))
+                .map_err(to_py)?;
+            json_out(py, &serde_json::to_value(&report).map_err(to_py)?)
         })
     }
 
