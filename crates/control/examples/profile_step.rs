@@ -5,15 +5,19 @@
 //! valgrind --tool=callgrind target/release/examples/profile_step kj 2000
 //! ```
 //!
-//! Arguments: `kj` ([`control::joint_stiffness`]) or `step` ([`control::step`]), and the
-//! repetitions (default 2000), on `robots/scenarios/iiwa14_elbow.toml`'s model (the
-//! contact and the elbow point, `paper`) built directly with the builder, at 16
-//! configurations near its `q`, cycled. Subtract a run with 0 repetitions to remove the
-//! set-up.
+//! Arguments: `kj` ([`control::joint_stiffness`]), `step` ([`control::step`]) or `sphere`
+//! (`step` with an obstacle), and the repetitions (default 2000). `kj` and `step` run
+//! `robots/scenarios/iiwa14_elbow.toml`'s model (the contact and the elbow point,
+//! `paper`) built directly with the builder; `sphere` runs `iiwa14_obstacle.toml`'s (the
+//! contact and a 5 cm sphere post whose nearest link point the policy picks, its row
+//! toward the post targeted), as the benches' `step/iiwa14_sphere`. Each at 16
+//! configurations near the scenario's `q`, cycled. Subtract a run with 0 repetitions to
+//! remove the set-up.
 
 use std::hint::black_box;
 
 use control::{ControlData, ControlModel, TargetSpec};
+use geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene};
 use kinematics::{LoadOptions, Robot, TaskSpace};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 
@@ -27,23 +31,33 @@ fn main() {
     let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).expect("robot");
     let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").expect("chain");
     let diag = |v: &[f64]| DMatrix::from_diagonal(&DVector::from_column_slice(v));
-    let model = ControlModel::builder(chain, TaskSpace::Spatial)
+    let builder = ControlModel::builder(chain.clone(), TaskSpace::Spatial)
         .contact(
             Vector3::zeros(),
             Rotation3::identity(),
             TargetSpec::diagonal(&[0.002, 0.002, 0.001, 0.1, 0.1, 0.1]),
         )
         .object_compliance(diag(&[0.004, 0.004, 0.002, 0.2, 0.2, 0.2]))
-        .point(
+        .damping(DMatrix::identity(7, 7) * 2.0);
+    let builder = if what == "sphere" {
+        let post = Obstacle::new("post", ObstacleShape::Sphere { radius: 0.05 })
+            .at(Vector3::new(0.237, 0.17, 0.71), Vector3::zeros());
+        let scene = Scene::new(&robot, &chain, &[post]).expect("scene");
+        builder.obstacles(
+            scene,
+            ObstaclePolicy::new(0.1, TaskSpace::Spatial),
+            TargetSpec::diagonal(&[0.0005]).rows(&[0]),
+        )
+    } else {
+        builder.point(
             "elbow",
             "iiwa_link_4",
             Vector3::new(0.0, 0.0, 0.0),
             Rotation3::identity(),
             TargetSpec::diagonal(&[0.0005]).rows(&[0]),
         )
-        .damping(DMatrix::identity(7, 7) * 2.0)
-        .build()
-        .expect("model");
+    };
+    let model = builder.build().expect("model");
     let q0 = [0.0, 0.6, 0.0, -1.3, 0.0, 0.9, 0.0];
     let qs: Vec<Vec<f64>> = (0..16)
         .map(|k| {

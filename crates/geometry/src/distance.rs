@@ -356,6 +356,44 @@ fn round_cores(a: &Support<'_>, b: &Support<'_>) -> Option<gjk::Signed> {
     })
 }
 
+/// A point core (a sphere) against a solid cylinder core, either way round, apart by
+/// more than [`TOUCH`]: the nearest point of the cylinder is the point's projection on
+/// it ([`closest::Cylinder::project`], exact), so no GJK. `None` for other cores, or
+/// when the point is inside or on the cylinder (GJK and EPA then find the depth).
+fn point_cylinder(a: &Support<'_>, b: &Support<'_>) -> Option<gjk::Signed> {
+    let cylinder = |s: &Support<'_>| match *s {
+        Support::Cylinder {
+            centre,
+            axis,
+            half,
+            radius,
+        } => Some(closest::Cylinder {
+            centre,
+            axis,
+            half,
+            radius,
+        }),
+        _ => None,
+    };
+    let (on_a, on_b) = match (a, b) {
+        (Support::Point(p), other) => {
+            let y = cylinder(other)?.project(p);
+            (*p, y)
+        }
+        (other, Support::Point(p)) => (cylinder(other)?.project(p), *p),
+        _ => return None,
+    };
+    let v = on_b - on_a;
+    let dist = v.norm();
+    (dist > TOUCH).then(|| gjk::Signed {
+        dist,
+        on_a,
+        on_b,
+        normal: v / dist,
+        gap: 0.0,
+    })
+}
+
 /// A part (placed by `pose`, obstacle frame) against a convex obstacle at the origin
 /// of its frame, or `None` if it is provably not nearer than `bound` \[m\].
 fn closest_convex(
@@ -433,7 +471,7 @@ fn closest_convex(
                     .filter(|c| c.dist < bound);
             }
         }
-        _ => round_cores(&a, &b),
+        _ => round_cores(&a, &b).or_else(|| point_cylinder(&a, &b)),
     };
     match exact {
         Some(s) => Some(Closest::from_cores(&s, r1, r2)).filter(|c| c.dist < bound),

@@ -149,7 +149,7 @@ fn check_joint_stiffness(problem: &Problem, k_j: &DMatrix<f64>) -> Result<(), Er
             });
         }
     }
-    if k_j.iter().any(|x| !x.is_finite()) {
+    if !crate::dense::is_finite(k_j) {
         return Err(Error::NonFinite {
             what: "joint_stiffness",
         });
