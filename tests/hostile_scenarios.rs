@@ -43,26 +43,8 @@ fn scenarios() -> Vec<PathBuf> {
     files
 }
 
-/// splitmix64: a small deterministic generator, so every run mutates the same way.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-
-    fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
-        &items[self.below(items.len())]
-    }
-}
+// The seeded generator, so every run mutates the same way.
+use testkit::SplitMix64 as Rng;
 
 const NUMBERS: &[&str] = &[
     "1e308",
@@ -326,7 +308,7 @@ fn mutated_scenarios_never_panic() {
                 (format!("cut at {cut}"), text[..cut].to_owned())
             })
             .collect();
-        let mut rng = Rng(0x5ce7_a710 + k as u64);
+        let mut rng = Rng::new(0x5ce7_a710 + k as u64);
         cases.extend((0..MUTATIONS).map(|m| (format!("mutation {m}"), mutate(&text, &mut rng))));
         for (what, case) in cases {
             match catch_unwind(AssertUnwindSafe(|| exercise(&case, path))) {

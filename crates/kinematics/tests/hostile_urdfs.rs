@@ -39,26 +39,8 @@ const DEEP: usize = 100_000;
 /// limit, less one) [elements]: the robot element plus 498 more.
 const DEEPEST_READ: usize = 499;
 
-/// splitmix64: a small deterministic generator, so every run mutates the same way.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-
-    fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
-        &items[self.below(items.len())]
-    }
-}
+// The seeded generator, so every run mutates the same way.
+use testkit::SplitMix64 as Rng;
 
 const TAGS: &[&str] = &[
     "robot",
@@ -359,7 +341,7 @@ fn mutated_real_urdfs_never_panic() {
                 &mut broken,
             ));
         }
-        let mut rng = Rng(0x5eed_0000 + k as u64);
+        let mut rng = Rng::new(0x5eed_0000 + k as u64);
         for m in 0..MUTATIONS {
             let mutated = mutate(&text, &mut rng);
             tally(run_case(

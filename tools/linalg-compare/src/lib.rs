@@ -22,35 +22,34 @@ use faer::linalg::svd::ComputeSvdVectors;
 use faer::{ColMut, ColRef, Conj, MatMut, MatRef, Par, Side};
 use nalgebra::{DMatrix, DVector, SVD, SymmetricEigen};
 
+/// The inputs on which nalgebra's SVD is wrong: the solver's regression test's own file.
+#[path = "../../../crates/solver/tests/pinned/mod.rs"]
 pub mod pinned;
 
 /// The solver's default relative rank tolerance (`Options::rank_tolerance`).
 pub const TOL: f64 = 1e-9;
 
-/// SplitMix64, so that a seed fixes every matrix.
+/// SplitMix64 (`testkit::SplitMix64`, as the solver's tests), so that a seed fixes every
+/// matrix.
 #[derive(Debug, Clone)]
-pub struct Rng(u64);
+pub struct Rng(testkit::SplitMix64);
 
 impl Rng {
     /// A generator from a seed.
     pub fn new(seed: u64) -> Self {
-        Self(seed)
+        Self(testkit::SplitMix64::new(seed))
     }
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in [lo, hi).
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.uniform(lo, hi)
     }
     /// Uniform in lo..hi.
     pub fn index(&mut self, lo: usize, hi: usize) -> usize {
-        lo + (self.next_u64() % (hi - lo) as u64) as usize
+        self.0.index(lo, hi)
     }
     /// A rows x cols matrix of uniform [-1, 1) entries.
     pub fn matrix(&mut self, rows: usize, cols: usize) -> DMatrix<f64> {

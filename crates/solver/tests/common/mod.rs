@@ -10,28 +10,25 @@ use std::ops::Range;
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Unit, Vector3};
 use solver::{Options, Problem, Target};
 
-/// A small deterministic generator (SplitMix64), so a proptest seed fixes a whole problem.
+/// A small deterministic generator (`testkit::SplitMix64`), so a proptest seed fixes a
+/// whole problem, with the draws these tests need.
 #[derive(Debug, Clone)]
-pub struct Rng(u64);
+pub struct Rng(testkit::SplitMix64);
 
 impl Rng {
     pub fn new(seed: u64) -> Self {
-        Self(seed)
+        Self(testkit::SplitMix64::new(seed))
     }
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in [lo, hi).
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.uniform(lo, hi)
     }
     /// Uniform in lo..hi.
     pub fn index(&mut self, lo: usize, hi: usize) -> usize {
-        lo + (self.next_u64() % (hi - lo) as u64) as usize
+        self.0.index(lo, hi)
     }
     pub fn unit_vector(&mut self) -> Vector3<f64> {
         loop {

@@ -2,35 +2,15 @@
 //!
 //! `cargo run --release --bin report`
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use linalg_compare::{
     FaerEigen, FaerPinv, Rng, TOL, Thin, faer_eigen_alloc, faer_pinv_alloc, faer_qr_pinv_alloc,
     faer_svd, nalgebra_eigen, nalgebra_svd, penrose, pinned,
 };
 use nalgebra::{DMatrix, DVector};
 
-/// Counts every allocation (the report is single-threaded).
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
+/// Counts every allocation (`testkit::allocations`).
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
+static ALLOCATOR: testkit::Counting = testkit::Counting;
 
 /// A relative error above this is a wrong answer, not rounding.
 const WRONG: f64 = 1e-6;
@@ -451,11 +431,9 @@ fn eigen() {
 }
 
 /// Heap allocations of one call, after one warm-up call.
-fn count(mut f: impl FnMut()) -> usize {
+fn count(mut f: impl FnMut()) -> u64 {
     f();
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    f();
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    testkit::allocations(f)
 }
 
 fn allocations() {
@@ -469,7 +447,7 @@ fn allocations() {
     let mut ws_small = FaerPinv::new(7, 13);
     let mut ws_big = FaerPinv::new(30, 134);
     let mut ws_eig = FaerEigen::new(30);
-    let rows: [(&str, usize, usize, String); 7] = [
+    let rows: [(&str, u64, u64, String); 7] = [
         (
             "ours `pseudo_inverse`",
             count(|| {

@@ -1,12 +1,18 @@
-//! The four inputs of `crates/solver/tests/nalgebra_svd.rs` (the same numbers), on which
-//! nalgebra 0.35's SVD is wrong: name, matrix, rank.
+//! The inputs on which nalgebra 0.35's SVD is wrong (`tests/nalgebra_svd.rs` pins them),
+//! written out as exact `f64` literals, in one place: the solver's regression test and
+//! `tools/linalg-compare` (which includes this file by path) read the same numbers.
+#![allow(
+    dead_code,
+    reason = "the regression test uses the inputs one by one, the compare tool as a list"
+)]
 
 use nalgebra::{DMatrix, DVector};
 
-/// `(name, matrix, rank)` of each.
-pub fn inputs() -> Vec<(&'static str, DMatrix<f64>, usize)> {
-    #[rustfmt::skip]
-    let m95 = DMatrix::from_row_slice(9, 5, &[
+/// A random 9 x 5 of rank 3 (`a b`, a 9 x 3, b 3 x 5): the case proptest shrank to in
+/// `linalg.proptest-regressions`.
+#[rustfmt::skip]
+pub fn m9x5_rank3() -> DMatrix<f64> {
+    DMatrix::from_row_slice(9, 5, &[
         -0.1399107186249161, -0.12897965274739606, 0.3645707262940849, 0.7805917370861514, 0.08042892758905457,
         -0.1855542138512694, -0.6135996709560476, 0.8313879620979414, 0.5874949291007325, 0.1763920431342394,
         0.2724540222267709, -0.22010841509708243, -0.018447008960315203, -0.00665279082658482, 0.4424254205119385,
@@ -16,7 +22,11 @@ pub fn inputs() -> Vec<(&'static str, DMatrix<f64>, usize)> {
         0.14431883975198367, -0.007402908040482449, -0.23286806943536598, -0.7440340043969949, -0.007241054895117949,
         0.36822203962197153, 0.8301382249150239, -0.8549961416783993, 1.4812575186043708, 0.5123987106809605,
         -0.5488962438129064, 1.0774350602607656, -0.6655018666969033, -0.6116109236040886, -1.325164286747651,
-    ]);
+    ])
+}
+
+/// The factors `x` (30) and `y` (13) of the rank-one 30 x 13 `x y^T`.
+pub fn rank_one_factors() -> (DVector<f64>, DVector<f64>) {
     #[rustfmt::skip]
     let x = DVector::from_row_slice(&[
         -0.8813861927625657, -0.20457261095280743, -0.13026471928833083, 0.5628822609767732,
@@ -35,7 +45,17 @@ pub fn inputs() -> Vec<(&'static str, DMatrix<f64>, usize)> {
         -0.8636826556087684, -0.5041790353410098, 0.5637092574288833, 0.8383498989306974,
         -0.10210457375101645,
     ]);
-    let rank_one = DMatrix::from_fn(30, 13, |i, j| x[i] * y[j]);
+    (x, y)
+}
+
+/// The rank-one 30 x 13 `x y^T` of [`rank_one_factors`].
+pub fn rank_one_30x13() -> DMatrix<f64> {
+    let (x, y) = rank_one_factors();
+    DMatrix::from_fn(30, 13, |i, j| x[i] * y[j])
+}
+
+/// A `J_1`-shaped 12 x 18 of rank 4: only columns 14..18 are nonzero.
+pub fn j1_12x18() -> DMatrix<f64> {
     #[rustfmt::skip]
     let block = DMatrix::from_row_slice(12, 4, &[
         0.022514715338824765, -0.31195567386873213, 0.8750968212652102, -0.8274063392779885,
@@ -53,6 +73,11 @@ pub fn inputs() -> Vec<(&'static str, DMatrix<f64>, usize)> {
     ]);
     let mut j1 = DMatrix::zeros(12, 18);
     j1.columns_mut(14, 4).copy_from(&block);
+    j1
+}
+
+/// A `J_0 = [A | 0]`-shaped 6 x 17 of rank 4.
+pub fn j0_6x17() -> DMatrix<f64> {
     let mut j0 = DMatrix::zeros(6, 17);
     for (i, v) in [
         -0.9883029910299779,
@@ -80,10 +105,15 @@ pub fn inputs() -> Vec<(&'static str, DMatrix<f64>, usize)> {
         -0.770301480021427, -0.6783711996831183,
     ]);
     j0.view_mut((3, 0), (3, 14)).copy_from(&rows);
+    j0
+}
+
+/// `(name, matrix, rank)` of each.
+pub fn inputs() -> Vec<(&'static str, DMatrix<f64>, usize)> {
     vec![
-        ("9x5 rank 3 (README's case)", m95, 3),
-        ("30x13 rank 1", rank_one, 1),
-        ("J_1 12x18 rank 4", j1, 4),
-        ("J_0 6x17 rank 4", j0, 4),
+        ("9x5 rank 3 (README's case)", m9x5_rank3(), 3),
+        ("30x13 rank 1", rank_one_30x13(), 1),
+        ("J_1 12x18 rank 4", j1_12x18(), 4),
+        ("J_0 6x17 rank 4", j0_6x17(), 4),
     ]
 }
