@@ -50,7 +50,7 @@ fn round_trip(model: &Model, g: &Vector3<f64>, rng: &mut Rng) {
 
 #[test]
 fn rnea_inverts_aba() {
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     for robot in ["planar3", "planar8", "iiwa14", "ur5", "chain8"] {
         round_trip(
             &Model::new(&chain(robot)),
@@ -69,7 +69,7 @@ fn mimic_chain_uses_cholesky_and_inverts_rnea() {
     .unwrap();
     let model = Model::new(&robot.chain("base_link", "finger_left").unwrap());
     assert!(!model.one_segment_per_variable());
-    round_trip(&model, &Vector3::new(0.0, 0.0, -9.81), &mut Rng(3));
+    round_trip(&model, &Vector3::new(0.0, 0.0, -9.81), &mut Rng::new(3));
 }
 
 const MASSLESS: &str = r#"<robot name="massless">

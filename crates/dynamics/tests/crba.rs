@@ -56,7 +56,7 @@ fn columns_match_rnea(model: &Model, q: &[f64]) {
 
 #[test]
 fn crba_columns_are_rnea_of_unit_accelerations() {
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     for robot in ["planar3", "iiwa14", "ur5", "chain8"] {
         let model = Model::new(&chain(robot));
         let q = rng.vector(model.nv(), 2.0);

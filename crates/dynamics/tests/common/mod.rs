@@ -113,17 +113,17 @@ pub const FIXTURE_ROBOTS: [&str; 5] = ["planar8", "planar3", "iiwa14", "ur5", "c
 /// model, so they agree to rounding; 1e-9 relative (absolute near zero) is the brief's bar.
 pub const FIXTURE_TOL: f64 = 1e-9;
 
-/// A small deterministic generator (SplitMix64) for test inputs.
-pub struct Rng(pub u64);
+/// A small deterministic generator (`testkit::SplitMix64`) for test inputs.
+pub struct Rng(testkit::SplitMix64);
 
 impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(testkit::SplitMix64::new(seed))
+    }
+
+    /// Uniform in [-1, 1).
     pub fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        self.0.uniform(-1.0, 1.0)
     }
 
     pub fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
