@@ -213,6 +213,22 @@ fn point_jacobians(
     Ok(a)
 }
 
+/// Every tracked point's displacement from its rest pose at `q`, in its own frame.
+fn point_displacements(
+    model: &StaticsModel,
+    data: &mut StaticsData,
+    q: &[f64],
+) -> Result<Vec<DVector<f64>>> {
+    let space = model.control.space();
+    let poses = fk(model.control.chain(), &mut data.kin, q)?;
+    Ok(model
+        .points
+        .iter()
+        .zip(&model.point_rest)
+        .map(|(p, rest)| displacement(poses, &p.point, &p.rotation, rest, space))
+        .collect())
+}
+
 /// When the iteration stalls at `q` with Newton step `d`: `Some(note)` if the step moves
 /// the points by at most [`STALL_FRACTION`] of their displacement (or of 1 µm), so the
 /// equilibrium is known that well although the residual cannot be pushed further.
@@ -226,14 +242,9 @@ fn settled_to_step(
         return Ok(None);
     }
     let q = &e.q;
-    let chain = model.control.chain();
-    let space = model.control.space();
-    let poses = fk(chain, &mut data.kin, q.as_slice())?;
-    let moved = model
-        .points
+    let moved = point_displacements(model, data, q.as_slice())?
         .iter()
-        .zip(&model.point_rest)
-        .map(|(p, rest)| displacement(poses, &p.point, &p.rotation, rest, space).amax())
+        .map(DVector::amax)
         .fold(0.0f64, f64::max);
     let a = point_jacobians(model, data, q.as_slice())?;
     let remaining = (&a * d).amax();
@@ -442,18 +453,11 @@ pub fn equilibrium(
     }
     let residual = e.force.amax();
     let chain = model.control.chain();
-    let space = model.control.space();
-    let poses = fk(chain, &mut data.kin, q.as_slice())?;
     let displacements = model
         .points
         .iter()
-        .zip(&model.point_rest)
-        .map(|(p, rest)| {
-            (
-                p.name.clone(),
-                displacement(poses, &p.point, &p.rotation, rest, space),
-            )
-        })
+        .map(|p| p.name.clone())
+        .zip(point_displacements(model, data, q.as_slice())?)
         .collect();
     let a = point_jacobians(model, data, q.as_slice())?;
     let sym = (&e.stiffness + e.stiffness.transpose()) * 0.5;
