@@ -1122,22 +1122,32 @@ impl<'t> Reader<'t> {
         );
     }
 
-    fn link(&mut self, node: Node<'_, '_>, index: usize) -> Result<Link> {
-        let file = self.file;
-        let line = self.line(node);
+    /// The `Owner` of the `index`-th `<tag>` element (a link or a joint): its `name`
+    /// attribute, which it must have.
+    fn owner<'n>(
+        &self,
+        node: Node<'n, '_>,
+        tag: &'static str,
+        index: usize,
+        line: u32,
+    ) -> Result<Owner<'n>> {
         let name = node
             .attribute("name")
             .ok_or_else(|| Error::MissingAttribute {
-                file: file.to_owned(),
+                file: self.file.to_owned(),
                 line,
-                element: format!("link #{index}"),
-                tag: "link".into(),
+                element: format!("{tag} #{index}"),
+                tag: tag.into(),
                 attribute: "name",
             })?;
-        let owner = Owner {
-            element: "link",
-            name,
-        };
+        Ok(Owner { element: tag, name })
+    }
+
+    fn link(&mut self, node: Node<'_, '_>, index: usize) -> Result<Link> {
+        let file = self.file;
+        let line = self.line(node);
+        let owner = self.owner(node, "link", index, line)?;
+        let name = owner.name;
         let inertial = match self.single(node, "inertial", &owner) {
             Some(i) => Some(
                 self.inertial(i, &owner)
@@ -1371,19 +1381,8 @@ impl<'t> Reader<'t> {
     fn joint(&mut self, node: Node<'_, '_>, index: usize) -> Result<RawJoint> {
         let file = self.file;
         let line = self.line(node);
-        let name = node
-            .attribute("name")
-            .ok_or_else(|| Error::MissingAttribute {
-                file: file.to_owned(),
-                line,
-                element: format!("joint #{index}"),
-                tag: "joint".into(),
-                attribute: "name",
-            })?;
-        let owner = Owner {
-            element: "joint",
-            name,
-        };
+        let owner = self.owner(node, "joint", index, line)?;
+        let name = owner.name;
         self.read_joint(node, name, line, &owner)
             .map_err(|f| f.error(file, &owner))?
             .ok_or_else(|| {
