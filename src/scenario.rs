@@ -451,6 +451,23 @@ impl Scenario {
         }
     }
 
+    /// An error in the scenario's `field` (as `"[section] key"`).
+    pub(crate) fn field_error(&self, field: &str, message: String) -> Error {
+        Error::Field {
+            file: self.name(),
+            field: field.to_owned(),
+            message,
+        }
+    }
+
+    /// Maps a dynamics error of a simulation to the scenario.
+    pub(crate) fn dynamics_error(&self, source: dynamics::Error) -> Error {
+        Error::Dynamics {
+            file: self.name(),
+            source: Box::new(source),
+        }
+    }
+
     /// Maps a controller error of a solve or tick to the scenario.
     pub(crate) fn control_error(&self, source: control::Error) -> Error {
         Error::Control {

@@ -320,15 +320,8 @@ impl Scenario {
         contact: Option<bool>,
     ) -> Result<Setup> {
         let name = self.name();
-        let field = |field: &str, message: String| Error::Field {
-            file: name.clone(),
-            field: field.to_owned(),
-            message,
-        };
-        let dyn_err = |source| Error::Dynamics {
-            file: name.clone(),
-            source: Box::new(source),
-        };
+        let field = |field: &str, message: String| self.field_error(field, message);
+        let dyn_err = |source| self.dynamics_error(source);
         let sim = self.file.simulation.as_ref();
         let model = self.model_for(method);
         let l = self.space().dim();
@@ -434,15 +427,8 @@ impl Scenario {
         progress: impl FnMut(f64),
     ) -> Result<Outcome> {
         let name = self.name();
-        let field = |field: &str, message: String| Error::Field {
-            file: name.clone(),
-            field: field.to_owned(),
-            message,
-        };
-        let dyn_err = |source| Error::Dynamics {
-            file: name.clone(),
-            source: Box::new(source),
-        };
+        let field = |field: &str, message: String| self.field_error(field, message);
+        let dyn_err = |source| self.dynamics_error(source);
         let sim = self
             .file
             .simulation
