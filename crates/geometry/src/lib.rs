@@ -17,7 +17,7 @@ pub mod warning;
 
 pub use distance::{Distances, PairDistance, TOUCH, distances, distances_where};
 pub use error::{Error, Result};
-pub use mesh::DEGENERATE_TRIANGLE_RATIO;
+pub use mesh::{DEGENERATE_TRIANGLE_RATIO, MeshTriangles, read_mesh};
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use outline::obstacle_vertices;
 pub use scene::Scene;

@@ -34,6 +34,34 @@ pub(crate) struct TriangleSoup {
     pub dropped: usize,
 }
 
+/// A mesh file's triangles as the distance queries read them: scaled, welded, degenerate
+/// triangles dropped (for viewers, which must show the geometry the queries see).
+#[derive(Debug, Clone)]
+pub struct MeshTriangles {
+    /// Distinct vertices, scaled, in the mesh file's frame \[m\].
+    pub vertices: Vec<V>,
+    /// Vertex indices of each kept triangle, in the file's winding.
+    pub triangles: Vec<[u32; 3]>,
+    /// Triangles dropped as degenerate ([`DEGENERATE_TRIANGLE_RATIO`]).
+    pub dropped: usize,
+}
+
+/// Reads a mesh file (STL, OBJ, COLLADA) through `mesh-loader` with the same cleaning as
+/// the link and obstacle shapes: scaled per axis by `scale` \[-\], welded, degenerate
+/// triangles dropped. `element` names the URDF or scenario element for errors.
+///
+/// # Errors
+/// [`Error::MeshRead`] (I/O or parse error naming the file), [`Error::NonFiniteVertex`],
+/// [`Error::BadTriangle`], [`Error::EmptyMesh`].
+pub fn read_mesh(path: &Path, scale: &V, element: &str) -> Result<MeshTriangles> {
+    let soup = load(path, scale, element)?;
+    Ok(MeshTriangles {
+        vertices: soup.vertices,
+        triangles: soup.triangles,
+        dropped: soup.dropped,
+    })
+}
+
 /// Reads a mesh file, scales it per axis and cleans it (see [`clean`]).
 pub(crate) fn load(path: &Path, scale: &V, element: &str) -> Result<TriangleSoup> {
     let read_error = |source| Error::MeshRead {
