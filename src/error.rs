@@ -74,6 +74,14 @@ pub enum Error {
         /// The dynamics error.
         source: Box<dynamics::Error>,
     },
+    /// The replay page could not be built.
+    #[error("{file}: replay page: {source}")]
+    Replay {
+        /// The scenario file.
+        file: String,
+        /// The replay's error.
+        source: Box<replay::Error>,
+    },
 }
 
 /// Shorthand for results of the facade.

@@ -11,6 +11,7 @@ mod simulate_cmd;
 mod solve_cmd;
 mod statics_cmd;
 mod step_cmd;
+mod view_cmd;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -49,6 +50,8 @@ enum Command {
     Statics(statics_cmd::Args),
     /// Reproduce the paper's Figs. 4-7 from the shipped scenarios, with a table.
     Reproduce(reproduce_cmd::Args),
+    /// A 3D page of a robot at a configuration: link frames, joint axes, collision shapes.
+    View(view_cmd::Args),
 }
 
 fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
@@ -64,6 +67,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Simulate(args) => simulate_cmd::run(&args),
         Command::Statics(args) => statics_cmd::run(&args),
         Command::Reproduce(args) => reproduce_cmd::run(&args),
+        Command::View(args) => view_cmd::run(&args),
     }
 }
 

@@ -19,7 +19,8 @@ pub struct Args {
     /// paper | active-stiffness | free-end | exact (default: the scenario's `[solver]` method).
     #[arg(long)]
     method: Option<String>,
-    /// Output directory (created): trace.csv, summary.json, configuration.svg, response.svg.
+    /// Output directory (created): trace.csv, summary.json, configuration.svg, response.svg,
+    /// replay.html (the run in 3D, one file that opens offline).
     #[arg(long)]
     out: PathBuf,
     /// No contact with the obstacles (the default follows `[simulation] contact`, on).
@@ -56,8 +57,10 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let method: Option<Method> = args.method.as_deref().map(str::parse).transpose()?;
     let label = format!("simulating {}", args.scenario.display());
     let contact = args.no_contact.then_some(false);
+    let started = Instant::now();
     let outcome = scenario.simulate_with(method, 1.0, contact, progress(label))?;
-    write_outputs(
+    let simulated = started.elapsed();
+    let page = write_outputs(
         &scenario,
         &outcome,
         &args.out,
@@ -65,6 +68,12 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     )?;
     println!("{}", serde_json::to_string_pretty(&outcome.summary)?);
     println!("{}", settled_line(&outcome));
+    println!(
+        "replay.html: {:.2} MB, written in {:.3} s (the simulation took {:.3} s)",
+        page.bytes as f64 / 1e6,
+        page.seconds,
+        simulated.as_secs_f64()
+    );
     println!("wrote {}", args.out.display());
     Ok(())
 }
@@ -116,13 +125,22 @@ fn io_err(path: &Path, e: std::io::Error) -> String {
     format!("{}: {e}", path.display())
 }
 
-/// trace.csv, summary.json and the two plots.
+/// The replay page written by [`write_outputs`].
+#[derive(Debug, Clone, Copy)]
+pub struct PageStats {
+    /// Its size \[bytes\].
+    pub bytes: usize,
+    /// The time to build and write it \[s\].
+    pub seconds: f64,
+}
+
+/// trace.csv, summary.json, the two plots and replay.html.
 pub fn write_outputs(
     s: &Scenario,
     out: &Outcome,
     dir: &Path,
     title: &str,
-) -> Result<(), Box<dyn std::error::Error>> {
+) -> Result<PageStats, Box<dyn std::error::Error>> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
     let csv_path = dir.join("trace.csv");
     let mut csv = std::io::BufWriter::new(
@@ -142,7 +160,18 @@ pub fn write_outputs(
         .as_ref()
         .map(|c| (c.obstacles.as_slice(), c.per_obstacle.as_slice()));
     plot::responses(&dir.join("response.svg"), title, &out.trace, clearance)?;
-    Ok(())
+    let started = Instant::now();
+    let (scene, warnings) = s.replay_scene(out, title)?;
+    for w in &warnings {
+        eprintln!("warning: replay.html: {w}");
+    }
+    let page = dir.join("replay.html");
+    let html = multipoint::replay::html(&scene)?;
+    std::fs::write(&page, &html).map_err(|e| io_err(&page, e))?;
+    Ok(PageStats {
+        bytes: html.len(),
+        seconds: started.elapsed().as_secs_f64(),
+    })
 }
 
 /// The dynamics trace's columns, then one `dist_<obstacle>` column per obstacle, then the
