@@ -1,6 +1,7 @@
 """The multipoint controller driving a MuJoCo iiwa: the flange held by a compliant object,
 a push at the elbow next to a post, under the paper's method and under active stiffness.
 
+    pip install './crates/python[examples]'   # the module, matplotlib and mujoco, pinned
     python examples/python/mujoco_elbow.py [--horizon SECONDS] [--out mujoco_elbow.png]
 
 MuJoCo compiles robots/iiwa14.urdf (primitive collision shapes; inertias from its

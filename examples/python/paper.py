@@ -2,6 +2,7 @@
 robots/scenarios/planar8_two_point.toml under the method and under active stiffness, and
 plot each point's response. The Rust CLI draws the same run as response.svg:
 
+    pip install './crates/python[examples]'   # the module, matplotlib and mujoco, pinned
     python examples/python/paper.py [out.png]
     multipoint simulate robots/scenarios/planar8_two_point.toml --out out/two_point
 """

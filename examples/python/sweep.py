@@ -4,6 +4,7 @@ two shoulder angles (iiwa_joint_1, iiwa_joint_2: together they place the elbow o
 sphere about the shoulder), the rows of the grid mapped over a process pool (each task gets
 the pickled controller), then plotted.
 
+    pip install './crates/python[examples]'   # the module, matplotlib and mujoco, pinned
     python examples/python/sweep.py [--n 25] [--out sweep.png]
 
 Each cell is one controller tick with the closed-chain evaluation on: `realizable` (the

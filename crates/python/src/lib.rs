@@ -14,6 +14,7 @@ pub mod convert;
 pub mod error;
 pub mod robot;
 pub mod scenario;
+pub mod simulation;
 
 use pyo3::prelude::*;
 
@@ -36,6 +37,7 @@ fn multipoint_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::Robot>()?;
     m.add_class::<robot::Chain>()?;
     m.add_class::<scenario::Scenario>()?;
+    m.add_class::<simulation::Simulation>()?;
     m.add_class::<controller::Controller>()?;
     m.add_class::<controller::Command>()?;
     m.add_function(wrap_pyfunction!(robot::_unpickle_robot, m)?)?;

@@ -13,6 +13,7 @@ use crate::controller::Controller;
 use crate::convert::{cube_out, json_matrix_out, json_out, method_in, rows_out, vector_out};
 use crate::error::{guard, to_py};
 use crate::robot::{Chain, Robot, Source};
+use crate::simulation::Simulation;
 
 /// Keys of the `solve` report that hold matrices (numpy arrays here, rows in the JSON).
 pub const MATRIX_KEYS: [&str; 5] = [
@@ -240,20 +241,21 @@ impl Scenario {
 
     /// Simulates the closed chain (the controller of eq. 32 re-solving `K_j` every step,
     /// the object spring at the contact, the file's forces scaled by `scale`) with
-    /// `method` (default: the file's). Returns a dict: `method`, `joint_names`, `points`
+    /// `method` (default: the file's). Returns the keys `method`, `joint_names`, `points`
     /// (contact last), `time` (N), `q` and `v` (N x m), `displacement` (N x points x l, in
     /// each point's frame), `contact_force` (N x l, `None` without an object), `summary`
     /// (the `summary.json` of `multipoint simulate`), `statics` (`C_true f` over the
     /// targeted rows, `None` when unbounded), `forces` (name, value, start), `clearance`
-    /// (distances to the obstacles over the run, `None` without obstacles). Releases the
-    /// GIL while it runs.
+    /// (distances to the obstacles over the run, `None` without obstacles), in a
+    /// [`Simulation`]: a mapping of those keys with `replay_html(path)` (the run's 3D
+    /// page), shown inline in Jupyter. Releases the GIL while it runs.
     #[pyo3(signature = (method = None, scale = 1.0))]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
         method: Option<&str>,
         scale: f64,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, Simulation>> {
         guard(|| {
             let method = method_in(method)?;
             let inner = &self.inner;
@@ -310,7 +312,14 @@ impl Scenario {
                     out.set_item("clearance", d)?;
                 }
             }
-            Ok(out)
+            Bound::new(
+                py,
+                Simulation {
+                    scenario: self.inner.clone(),
+                    outcome,
+                    values: out.unbind(),
+                },
+            )
         })
     }
 
