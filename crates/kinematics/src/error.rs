@@ -109,7 +109,7 @@ pub enum Error {
     },
     /// A joint `type` that is none of URDF's.
     #[error(
-        "{file}:{line}: joint '{joint}': unknown type '{kind}' (expected revolute, continuous, prismatic, fixed, floating, planar or spherical)"
+        "{file}:{line}: joint '{joint}': unknown type '{kind}' (expected revolute, continuous, prismatic, fixed, floating or planar)"
     )]
     UnknownJointType {
         /// The file.

@@ -9,6 +9,7 @@ pub mod jacobian;
 pub mod model;
 pub mod task;
 pub mod urdf;
+mod xml;
 
 pub use chain::{Chain, ChainLink, Motion, Segment, Variable};
 pub use data::{Data, LinkPoint, Poses};

@@ -17,13 +17,13 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Translation3, Unit, UnitQuaternion, Vector3};
-use roxmltree::Node;
 
 use crate::error::{Error, Result};
 use crate::model::{
     Geometry, Inertial, Joint, JointId, JointKind, Limit, Link, LinkId, MeshSource, Mimic, Robot,
     Shape, Warning,
 };
+use crate::xml::{self, Node};
 
 /// Environment variable with extra package roots (`:`-separated), searched after
 /// [`LoadOptions::package_paths`] and before `ROS_PACKAGE_PATH`.
@@ -69,17 +69,33 @@ impl Robot {
     /// [`Robot::from_urdf_str`], naming this file.
     pub fn from_urdf_file(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Robot> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
             path: path.to_owned(),
             source,
         })?;
+        let file = path.display().to_string();
+        let (text, latin1) = decode(bytes, &file)?;
         let mut options = options.clone();
         options.base_dir = Some(
             path.parent()
                 .map(Path::to_owned)
                 .unwrap_or_else(|| PathBuf::from(".")),
         );
-        parse(&text, &path.display().to_string(), &options)
+        let mut robot = parse(&text, &file, &options)?;
+        if latin1 {
+            robot.warnings.insert(
+                0,
+                Warning {
+                    file,
+                    line: 1,
+                    element: "robot".into(),
+                    message: "the file is not UTF-8: its bytes are read as Latin-1 (TinyXML2 \
+                              ignores encodings and passes bytes through)"
+                        .into(),
+                },
+            );
+        }
+        Ok(robot)
     }
 
     /// Loads URDF text; errors name the file as `<string>`.
@@ -149,8 +165,32 @@ impl Robot {
     }
 }
 
+/// The text of a file's bytes, and whether they were not UTF-8. TinyXML2 reads bytes
+/// and ignores any `encoding=`: UTF-8 (with or without a byte order mark) and ASCII read
+/// as such; other bytes pass through into names and values, which here become the
+/// Latin-1 characters of those bytes (one character per byte, so distinct names stay
+/// distinct). UTF-16 text, which TinyXML2 cannot read (its NUL bytes end the text), is
+/// refused with a message saying so.
+fn decode(bytes: Vec<u8>, file: &str) -> Result<(String, bool)> {
+    if bytes.starts_with(&[0xff, 0xfe]) || bytes.starts_with(&[0xfe, 0xff]) {
+        return Err(Error::Xml {
+            file: file.to_owned(),
+            line: 1,
+            column: 1,
+            message: "UTF-16 text (TinyXML2, urdfdom's XML parser, reads UTF-8 only)".into(),
+        });
+    }
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok((text, false)),
+        Err(e) => Ok((
+            e.into_bytes().iter().map(|&b| char::from(b)).collect(),
+            true,
+        )),
+    }
+}
+
 /// 1-based line numbers of byte offsets (one pass over the text, then a binary search
-/// per query: `roxmltree::Document::text_pos_at` rescans the text on every call).
+/// per query, so that loading stays linear in the text).
 struct LineIndex {
     newlines: Vec<usize>,
 }
@@ -181,24 +221,6 @@ impl LineIndex {
     }
 }
 
-/// The byte offset of a roxmltree position (its column counts characters).
-fn offset_of(text: &str, lines: &LineIndex, pos: roxmltree::TextPos) -> usize {
-    let start = lines.line_start(pos.row, text.len());
-    let skip = pos.col.saturating_sub(1) as usize;
-    text[start..]
-        .char_indices()
-        .nth(skip)
-        .map_or(text.len(), |(i, _)| start + i)
-}
-
-/// Line and column just past the last character.
-fn end_position(text: &str, lines: &LineIndex) -> (u32, u32) {
-    let line = u32::try_from(lines.newlines.len() + 1).unwrap_or(u32::MAX);
-    let start = lines.newlines.last().map_or(0, |&n| n + 1);
-    let column = u32::try_from(text[start..].chars().count() + 1).unwrap_or(u32::MAX);
-    (line, column)
-}
-
 /// `value` for a message: cut after [`QUOTE_LIMIT`] characters, control characters
 /// escaped.
 fn quote(value: &str) -> String {
@@ -219,230 +241,49 @@ fn quote(value: &str) -> String {
     out
 }
 
-/// A roxmltree error in our words (its position is reported separately).
-fn xml_message(text: &str, lines: &LineIndex, e: &roxmltree::Error) -> String {
-    use roxmltree::Error as X;
-    match e {
-        X::UnexpectedCloseTag(expected, actual, _) => {
-            format!("closing tag </{actual}> does not match the open <{expected}>")
-        }
-        X::UnclosedRootNode => "the text ends before the root element is closed".into(),
-        X::UnexpectedEndOfStream => "the text ends in the middle of a tag".into(),
-        X::NoRootNode => "there is no XML element".into(),
-        X::UnexpectedDeclaration(_) => "an XML declaration that is not at the start".into(),
-        X::UnknownToken(pos) => match text[offset_of(text, lines, *pos)..].chars().next() {
-            Some('\0') => "a NUL character".into(),
-            Some(c) => format!("unexpected character {c:?}"),
-            None => "unexpected end of text".into(),
-        },
-        X::NonXmlChar(c, _) => format!("the character {c:?} is not allowed in XML"),
-        X::InvalidChar(expected, actual, _) => format!(
-            "expected {:?}, found {:?}",
-            char::from(*expected),
-            char::from(*actual)
-        ),
-        X::InvalidChar2(expected, actual, _) => {
-            format!("expected {expected}, found {:?}", char::from(*actual))
-        }
-        X::InvalidString(expected, _) => format!("expected '{expected}'"),
-        X::InvalidName(_) => "an invalid element or attribute name".into(),
-        X::DuplicatedAttribute(name, _) => format!("the attribute '{name}' appears twice"),
-        X::InvalidAttributeValue(_) => "a '<' inside an attribute value".into(),
-        X::UnknownEntityReference(name, _) => format!("unknown entity '&{name};'"),
-        X::MalformedEntityReference(_) => "a '&' that starts no entity (write &amp;)".into(),
-        X::EntityReferenceLoop(_) => "entities that expand into each other too deeply".into(),
-        X::UnexpectedEntityCloseTag(_) => "an entity that expands to a closing tag".into(),
-        X::UnknownNamespace(prefix, _) => {
-            format!("the namespace prefix '{prefix}' is not declared")
-        }
-        X::DuplicatedNamespace(prefix, _) => format!("the namespace '{prefix}' is declared twice"),
-        X::InvalidXmlPrefixUri(_)
-        | X::UnexpectedXmlUri(_)
-        | X::UnexpectedXmlnsUri(_)
-        | X::InvalidElementNamePrefix(_) => "a misuse of the reserved xml/xmlns namespaces".into(),
-        X::InvalidComment(_) => "a comment that contains '--'".into(),
-        X::InvalidCharacterData(_) => "']]>' inside text".into(),
-        X::InvalidExternalID(_) => "an invalid external ID in the DOCTYPE".into(),
-        X::DtdDetected => "a DOCTYPE".into(),
-        X::NodesLimitReached | X::AttributesLimitReached | X::NamespacesLimitReached => {
-            "more elements, attributes or namespaces than the XML parser can hold".into()
-        }
-    }
-}
-
-fn xml_error(text: &str, file: &str, e: &roxmltree::Error) -> Error {
+/// A TinyXML2-level error located by line and column.
+fn xml_error(text: &str, file: &str, e: &xml::XmlError) -> Error {
     let lines = LineIndex::new(text);
-    let (line, column) = match e {
-        roxmltree::Error::UnclosedRootNode | roxmltree::Error::UnexpectedEndOfStream => {
-            end_position(text, &lines)
-        }
-        _ => (e.pos().row, e.pos().col),
-    };
+    let line = lines.line(e.offset);
+    let start = lines.line_start(line, text.len());
+    let column = text
+        .get(start..e.offset.min(text.len()))
+        .map_or(0, |s| s.chars().count());
     Error::Xml {
         file: file.to_owned(),
         line,
-        column,
-        message: xml_message(text, &lines, e),
+        column: u32::try_from(column + 1).unwrap_or(u32::MAX),
+        message: e.message.clone(),
     }
-}
-
-fn xml_options() -> roxmltree::ParsingOptions {
-    // No DTD: its entities could nest elements past `check_depth`'s scan of the text.
-    roxmltree::ParsingOptions::default()
-}
-
-/// Element nesting at which the text is refused [levels]. roxmltree 0.20 recurses once
-/// per level, so a file nested 100 000 deep would overflow the stack (an abort, not an
-/// error); tinyxml2, urdfdom's XML parser, refuses this depth too. URDF needs about 6.
-const MAX_XML_DEPTH: usize = 500;
-
-/// Refuses text whose elements nest [`MAX_XML_DEPTH`] deep, by a linear scan of the tags
-/// (comments, CDATA, processing instructions and DOCTYPEs skipped; quoted attribute
-/// values may hold `>`). Anything else malformed is left to roxmltree to report.
-fn check_depth(text: &str, file: &str) -> Result<()> {
-    let bytes = text.as_bytes();
-    let skip_to = |from: usize, end: &str| {
-        text[from..]
-            .find(end)
-            .map_or(bytes.len(), |i| from + i + end.len())
-    };
-    let (mut i, mut depth) = (0, 0usize);
-    while let Some(lt) = memchr_lt(bytes, i) {
-        let rest = &text[lt..];
-        i = if rest.starts_with("<!--") {
-            skip_to(lt, "-->")
-        } else if rest.starts_with("<![CDATA[") {
-            skip_to(lt, "]]>")
-        } else if rest.starts_with("<?") {
-            skip_to(lt, "?>")
-        } else if rest.starts_with("<!") {
-            skip_to(lt, ">")
-        } else if rest.starts_with("</") {
-            depth = depth.saturating_sub(1);
-            skip_to(lt, ">")
-        } else {
-            let (mut j, mut quote) = (lt + 1, None);
-            while j < bytes.len() {
-                match (bytes[j], quote) {
-                    (b'"' | b'\'', None) => quote = Some(bytes[j]),
-                    (q, Some(open)) if q == open => quote = None,
-                    (b'>', None) => break,
-                    _ => {}
-                }
-                j += 1;
-            }
-            if j < bytes.len() && bytes[j - 1] != b'/' {
-                depth += 1;
-                if depth >= MAX_XML_DEPTH {
-                    let lines = LineIndex::new(text);
-                    let line = lines.line(lt);
-                    let start = lines.line_start(line, text.len());
-                    return Err(Error::Xml {
-                        file: file.to_owned(),
-                        line,
-                        column: u32::try_from(text[start..lt].chars().count() + 1)
-                            .unwrap_or(u32::MAX),
-                        message: format!("elements nested {MAX_XML_DEPTH} deep"),
-                    });
-                }
-            }
-            j + 1
-        };
-    }
-    Ok(())
-}
-
-/// The offset of the next `<` at or after `from`.
-fn memchr_lt(bytes: &[u8], from: usize) -> Option<usize> {
-    bytes
-        .get(from..)?
-        .iter()
-        .position(|&b| b == b'<')
-        .map(|k| from + k)
-}
-
-/// The text with every XML declaration that is not at its start, and any DOCTYPE,
-/// blanked out (newlines kept, so lines do not move), one warning each: tinyxml2 accepts
-/// declarations anywhere and skips a DOCTYPE; XML and roxmltree want the declaration first.
-fn blank_misplaced_declarations(
-    text: &str,
-    file: &str,
-    warnings: &mut Vec<Warning>,
-) -> Result<String> {
-    let mut fixed = text.to_owned();
-    // Each round blanks one declaration or DOCTYPE, so there are at most as many rounds.
-    for _ in 0..=text.matches("<?xml").count() + text.matches("<!DOCTYPE").count() {
-        let lines = LineIndex::new(&fixed);
-        let (start, end, what) =
-            match roxmltree::Document::parse_with_options(&fixed, xml_options()) {
-                Err(roxmltree::Error::UnexpectedDeclaration(pos)) => {
-                    let at = offset_of(&fixed, &lines, pos);
-                    let Some(start) = fixed[at..].find("<?").map(|i| at + i) else {
-                        return Ok(fixed);
-                    };
-                    let Some(end) = fixed[start..].find("?>").map(|i| start + i + 2) else {
-                        return Ok(fixed); // unterminated: the next parse reports it
-                    };
-                    (
-                        start,
-                        end,
-                        "XML declaration ignored: it is not at the start of the file",
-                    )
-                }
-                Err(roxmltree::Error::DtdDetected) => {
-                    let Some(start) = fixed.find("<!DOCTYPE") else {
-                        return Ok(fixed);
-                    };
-                    // `<!DOCTYPE name [ internal subset ]>` or `<!DOCTYPE name ...>`.
-                    let head_end = fixed[start..].find('>').map_or(fixed.len(), |i| start + i);
-                    let end = match fixed[start..head_end].find('[') {
-                        Some(_) => fixed[start..]
-                            .find("]")
-                            .and_then(|b| fixed[start + b..].find('>').map(|e| start + b + e + 1)),
-                        None => Some(head_end + 1),
-                    };
-                    let Some(end) = end.filter(|&e| e <= fixed.len()) else {
-                        return Ok(fixed);
-                    };
-                    (
-                        start,
-                        end,
-                        "DOCTYPE ignored (its entities are not expanded)",
-                    )
-                }
-                _ => return Ok(fixed),
-            };
-        let blank: String = fixed[start..end]
-            .chars()
-            .map(|c| if c == '\n' { '\n' } else { ' ' })
-            .collect();
-        // Replacing each character by one byte can only shorten the text; pad to keep
-        // every later offset.
-        let pad = (end - start) - blank.len();
-        fixed.replace_range(start..end, &(blank + &" ".repeat(pad)));
-        warnings.push(Warning {
-            file: file.to_owned(),
-            line: lines.line(start),
-            element: "robot".into(),
-            message: what.into(),
-        });
-    }
-    Ok(fixed)
 }
 
 fn parse(text: &str, file: &str, options: &LoadOptions) -> Result<Robot> {
-    check_depth(text, file)?;
-    let mut warnings = Vec::new();
-    match roxmltree::Document::parse_with_options(text, xml_options()) {
-        Ok(doc) => Reader::new(text, file, options, warnings).robot(&doc),
-        Err(roxmltree::Error::UnexpectedDeclaration(_) | roxmltree::Error::DtdDetected) => {
-            let fixed = blank_misplaced_declarations(text, file, &mut warnings)?;
-            let doc = roxmltree::Document::parse_with_options(&fixed, xml_options())
-                .map_err(|e| xml_error(&fixed, file, &e))?;
-            Reader::new(&fixed, file, options, warnings).robot(&doc)
-        }
-        Err(e) => Err(xml_error(text, file, &e)),
-    }
+    let doc = xml::parse(text).map_err(|e| xml_error(text, file, &e))?;
+    let lines = LineIndex::new(text);
+    let warnings = doc
+        .notices
+        .iter()
+        .map(|notice| {
+            let (offset, message) = match *notice {
+                xml::Notice::CutAtNul(at) => (
+                    at,
+                    "text after a NUL character ignored (urdfdom reads up to the first NUL)",
+                ),
+                xml::Notice::Skipped(at) => (at, "DOCTYPE ignored (its entities are not expanded)"),
+                xml::Notice::StrayClose(at) => (
+                    at,
+                    "text after a closing tag at the top level ignored (TinyXML2 stops there)",
+                ),
+            };
+            Warning {
+                file: file.to_owned(),
+                line: lines.line(offset),
+                element: "robot".into(),
+                message: message.into(),
+            }
+        })
+        .collect();
+    Reader::new(text, file, options, warnings).robot(&doc)
 }
 
 /// The URDF version a file declares (`<robot version="x.y">`, 1.0 when absent); urdfdom
@@ -642,7 +483,6 @@ struct RawJoint {
 }
 
 struct Reader<'t> {
-    text: &'t str,
     file: &'t str,
     lines: LineIndex,
     options: &'t LoadOptions,
@@ -650,19 +490,55 @@ struct Reader<'t> {
     version: Version,
 }
 
-/// Parses whitespace-separated numbers; `None` if any piece is not a number. At most
-/// `limit` pieces are read (a hostile attribute may hold millions).
+/// A number as urdfdom's `strToDouble` reads it (a C++ stream in the classic locale
+/// that must reach the end of the text): leading whitespace (C `isspace`) skipped, then
+/// `[+-]` digits with an optional `.` and fraction (or `.` and digits), an optional
+/// exponent, and nothing after; `inf`, `nan`, hexadecimal and out-of-range values
+/// (`1e400`) are not numbers. `None` when the text is not one.
+pub(crate) fn urdf_number(text: &str) -> Option<f64> {
+    let s = text.trim_start_matches([' ', '\t', '\n', '\u{b}', '\u{c}', '\r']);
+    let b = s.as_bytes();
+    let mut i = usize::from(matches!(b.first(), Some(b'+' | b'-')));
+    let digits = |from: usize| b[from..].iter().take_while(|c| c.is_ascii_digit()).count();
+    let whole = digits(i);
+    i += whole;
+    let mut fraction = 0;
+    if b.get(i) == Some(&b'.') {
+        fraction = digits(i + 1);
+        i += 1 + fraction;
+    }
+    if whole + fraction == 0 {
+        return None;
+    }
+    if matches!(b.get(i), Some(b'e' | b'E')) {
+        let sign = usize::from(matches!(b.get(i + 1), Some(b'+' | b'-')));
+        let exponent = digits(i + 1 + sign);
+        if exponent == 0 {
+            return None;
+        }
+        i += 1 + sign + exponent;
+    }
+    if i != b.len() {
+        return None;
+    }
+    s.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+/// The numbers of a vector attribute as urdfdom reads them: pieces between single
+/// spaces (empty pieces skipped; a tab or line end does not separate), each one
+/// [`urdf_number`]; `None` if any piece is not a number. At most `limit` pieces are read
+/// (a hostile attribute may hold millions).
 fn parse_numbers(text: &str, limit: usize) -> Option<Vec<f64>> {
-    text.split_whitespace()
+    text.split(' ')
+        .filter(|p| !p.is_empty())
         .take(limit)
-        .map(|p| p.parse::<f64>().ok())
+        .map(urdf_number)
         .collect()
 }
 
 impl<'t> Reader<'t> {
     fn new(text: &'t str, file: &'t str, options: &'t LoadOptions, warnings: Vec<Warning>) -> Self {
         Reader {
-            text,
             file,
             lines: LineIndex::new(text),
             options,
@@ -672,7 +548,7 @@ impl<'t> Reader<'t> {
     }
 
     fn line(&self, node: Node<'_, '_>) -> u32 {
-        self.lines.line(node.range().start)
+        self.lines.line(node.offset())
     }
 
     fn warn(&mut self, line: u32, element: String, message: String) {
@@ -684,18 +560,14 @@ impl<'t> Reader<'t> {
         });
     }
 
-    /// The element's name as written, prefix included (`xacro:include`); tinyxml2 and
-    /// so urdfdom match tags on this, not on the namespace-resolved local name.
-    fn tag(&self, node: Node<'_, '_>) -> &'t str {
-        let rest = self.text.get(node.range().start + 1..).unwrap_or("");
-        let end = rest
-            .find(|c: char| c.is_whitespace() || c == '>' || c == '/')
-            .unwrap_or(rest.len());
-        &rest[..end]
+    /// The element's name as written, prefix included (`xacro:include`): TinyXML2, and so
+    /// urdfdom, has no namespaces.
+    fn tag<'n>(&self, node: Node<'_, 'n>) -> &'n str {
+        node.tag()
     }
 
     fn is(&self, node: Node<'_, '_>, tag: &str) -> bool {
-        node.is_element() && self.tag(node) == tag
+        node.tag() == tag
     }
 
     fn children<'a, 'i>(
@@ -769,7 +641,19 @@ impl<'t> Reader<'t> {
         node: Node<'_, '_>,
         attribute: &'static str,
     ) -> std::result::Result<Option<f64>, Fault> {
-        Ok(self.numbers(node, attribute, 1, "a number")?.map(|v| v[0]))
+        let Some(text) = node.attribute(attribute) else {
+            return Ok(None);
+        };
+        match urdf_number(text) {
+            Some(v) => Ok(Some(v)),
+            None => Err(Fault::BadValue {
+                line: self.line(node),
+                tag: numeric_tag(self.tag(node)),
+                attribute,
+                value: quote(text),
+                expected: "a number",
+            }),
+        }
     }
 
     fn required_number(
@@ -865,8 +749,12 @@ impl<'t> Reader<'t> {
         Ok(Isometry3::from_parts(Translation3::from(xyz), rotation))
     }
 
-    fn robot(mut self, doc: &roxmltree::Document<'_>) -> Result<Robot> {
-        let root = doc.root_element();
+    fn robot(mut self, doc: &xml::Document<'_>) -> Result<Robot> {
+        // urdfdom reads the first top-level <robot> element, whatever comes before it.
+        let root = doc
+            .top_level()
+            .find(|e| self.is(*e, "robot"))
+            .unwrap_or_else(|| doc.top_level().next().expect("a document has an element"));
         let file = self.file;
         let root_line = self.line(root);
         if !self.is(root, "robot") {
@@ -1057,19 +945,31 @@ impl<'t> Reader<'t> {
                 format!("<mimic> of '{leader}' dropped: {why}; the joint moves on its own"),
             );
         }
-        // Mimic relations must end at a joint that mimics none.
-        for (index, joint) in joints.iter().enumerate() {
-            let Some(mimic) = joint.mimic else { continue };
+        // Mimic relations must end at a joint that mimics none: the first joint found on
+        // a circle (a joint mimicking itself included) loses its mimic, with a warning,
+        // and moves on its own, as in Pinocchio's default model (urdfdom does not check).
+        for index in 0..joints.len() {
+            let Some(mimic) = joints[index].mimic else {
+                continue;
+            };
             let mut cur = mimic.leader;
             for _ in 0..=joints.len() {
                 if cur.0 == index {
-                    return Err(Error::BadMimic {
-                        file: file.to_owned(),
-                        joint: joint.name.clone(),
-                        leader: joints[mimic.leader.0].name.clone(),
-                        reason: "mimic joints follow each other in a circle",
-                        line: joint.line,
-                    });
+                    joints[index].mimic = None;
+                    let leader = &joints[mimic.leader.0].name;
+                    let line = raw[index]
+                        .mimic
+                        .as_ref()
+                        .map_or(joints[index].line, |m| m.3);
+                    let owner = format!("joint '{}'", joints[index].name);
+                    self.warn(
+                        line,
+                        owner,
+                        format!(
+                            "<mimic> of '{leader}' dropped: mimic joints follow each other in a circle; the joint moves on its own"
+                        ),
+                    );
+                    break;
                 }
                 match joints[cur.0].mimic {
                     Some(m) => cur = m.leader,
@@ -1097,16 +997,24 @@ impl<'t> Reader<'t> {
         })
     }
 
-    /// One warning for elements of the xacro namespace (`<xacro:include>`, ...): the file
-    /// was not run through xacro, so parts of it may be missing.
+    /// One warning for xacro elements (`<xacro:include>`, or any prefix the root binds to
+    /// a xacro namespace with `xmlns:P="..."`): the file was not run through xacro, so
+    /// parts of it may be missing. Names are plain text, as in TinyXML2: the prefix is
+    /// matched as written.
     fn xacro_leftovers(&mut self, root: Node<'_, '_>) {
-        let mut found = root.descendants().filter(|n| {
-            n.is_element()
-                && (self.tag(*n).starts_with("xacro:")
-                    || n.tag_name()
-                        .namespace()
-                        .is_some_and(|ns| ns.contains("xacro")))
-        });
+        let mut prefixes = vec!["xacro:".to_owned()];
+        for name in root.attribute_names() {
+            if let Some(prefix) = name.strip_prefix("xmlns:")
+                && root
+                    .attribute(name)
+                    .is_some_and(|uri| uri.contains("xacro"))
+            {
+                prefixes.push(format!("{prefix}:"));
+            }
+        }
+        let mut found = root
+            .descendants()
+            .filter(|n| prefixes.iter().any(|p| n.tag().starts_with(p.as_str())));
         let Some(first) = found.next() else { return };
         let more = found.count();
         let (line, tag) = (self.line(first), self.tag(first));
@@ -1144,24 +1052,59 @@ impl<'t> Reader<'t> {
     }
 
     fn link(&mut self, node: Node<'_, '_>, index: usize) -> Result<Link> {
-        let file = self.file;
         let line = self.line(node);
         let owner = self.owner(node, "link", index, line)?;
         let name = owner.name;
-        let inertial = match self.single(node, "inertial", &owner) {
-            Some(i) => Some(
-                self.inertial(i, &owner)
-                    .map_err(|f| f.error(file, &owner))?,
-            ),
-            None => None,
-        };
+        // urdfdom 6 reads the inertial, then every visual, then every collision (whatever
+        // their order in the text), and stops reading the link at the first defect: the
+        // inertial keeps what it had read, and the visuals (or collisions) of the group
+        // hit are dropped together with every later group; the file still loads.
         let mut visuals = Vec::new();
-        for v in self.children(node, "visual").collect::<Vec<_>>() {
-            visuals.extend(self.shape_element(v, "visual", &owner)?);
-        }
         let mut collisions = Vec::new();
-        for c in self.children(node, "collision").collect::<Vec<_>>() {
-            collisions.extend(self.shape_element(c, "collision", &owner)?);
+        let (inertial, mut stopped) = match self.single(node, "inertial", &owner) {
+            Some(i) => {
+                let (inertial, complete) = self.inertial(i, &owner);
+                (Some(inertial), !complete)
+            }
+            None => (None, false),
+        };
+        for (kind, out) in [("visual", &mut visuals), ("collision", &mut collisions)] {
+            let elements: Vec<_> = self.children(node, kind).collect();
+            if stopped {
+                if let Some(first) = elements.first() {
+                    let line = self.line(*first);
+                    self.warn(
+                        line,
+                        owner.to_string(),
+                        format!(
+                            "{} <{kind}> element(s) dropped: urdfdom stops reading the link at its first defect",
+                            elements.len()
+                        ),
+                    );
+                }
+                continue;
+            }
+            for e in elements {
+                match self.shape_element(e, kind, &owner)? {
+                    Some(g) => out.push(g),
+                    None => {
+                        let dropped = out.len();
+                        out.clear();
+                        if dropped > 0 {
+                            let line = self.line(e);
+                            self.warn(
+                                line,
+                                owner.to_string(),
+                                format!(
+                                    "{dropped} earlier <{kind}> element(s) dropped with it, as urdfdom does"
+                                ),
+                            );
+                        }
+                        stopped = true;
+                        break;
+                    }
+                }
+            }
         }
         Ok(Link {
             name: name.to_owned(),
@@ -1174,15 +1117,57 @@ impl<'t> Reader<'t> {
         })
     }
 
-    /// An `<inertial>`. A malformed one is an error here (urdfdom keeps the link with
-    /// whatever it had read, often zero mass: a dynamics model should not).
-    fn inertial(
+    /// An `<inertial>` as urdfdom 6 reads it: origin, then `<mass value>`, then the six
+    /// `<inertia>` moments; at the first defect it stops with a logged error and the link
+    /// keeps what was read so far (the file still loads, and Pinocchio builds that
+    /// model). So a `<mass>` without `<inertia>` keeps its mass with zero rotational
+    /// inertia, and a bad origin or mass leaves zero mass. Each such stop is a warning
+    /// here naming the defect and what was kept.
+    /// Returns the inertial and whether it was read whole.
+    fn inertial(&mut self, node: Node<'_, '_>, owner: &Owner<'_>) -> (Inertial, bool) {
+        let mut read = Inertial {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        };
+        let result = self.read_inertial(node, owner, &mut read);
+        if let Err(fault) = &result {
+            let kept = format!(
+                "the link keeps mass {} kg with zero rotational inertia, as in urdfdom",
+                read.mass
+            );
+            let at = self.line(node);
+            let also = if fault.line() == at {
+                String::new()
+            } else {
+                format!(" (line {})", fault.line())
+            };
+            self.warn(
+                at,
+                owner.to_string(),
+                format!(
+                    "<inertial> read in part: {}{also}; {kept}",
+                    fault.describe()
+                ),
+            );
+        }
+        (read, result.is_ok())
+    }
+
+    /// Reads `node` into `out` in urdfdom's order, stopping at the first [`Fault`].
+    fn read_inertial(
         &mut self,
         node: Node<'_, '_>,
         owner: &Owner<'_>,
-    ) -> std::result::Result<Inertial, Fault> {
+        out: &mut Inertial,
+    ) -> std::result::Result<(), Fault> {
         let origin_node = self.single(node, "origin", owner);
+        // urdfdom reads xyz before rpy: a bad rpy still leaves the position read.
+        if let Some(Ok(Some(xyz))) = origin_node.map(|o| self.vector3(o, "xyz")) {
+            out.com = xyz;
+        }
         let origin = self.pose(origin_node, "inertial origin", owner)?;
+        out.com = origin.translation.vector;
         let line = self.line(node);
         let missing = |child| Fault::MissingElement {
             line,
@@ -1195,6 +1180,7 @@ impl<'t> Reader<'t> {
             .ok_or_else(|| missing("mass"))?;
         let mass = self.required_number(mass_node, "value")?;
         self.finite(mass_node, "inertial mass", &[mass])?;
+        out.mass = mass;
         let tensor = self
             .single(node, "inertia", owner)
             .ok_or_else(|| missing("inertia"))?;
@@ -1206,7 +1192,7 @@ impl<'t> Reader<'t> {
         let [ixx, ixy, ixz, iyy, iyz, izz] = t;
         let local = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
         let r = origin.rotation.to_rotation_matrix();
-        let inertia = r.matrix() * local * r.matrix().transpose();
+        out.inertia = r.matrix() * local * r.matrix().transpose();
         let element = owner.to_string();
         if mass < 0.0 {
             self.warn(line, element.clone(), format!("negative mass {mass}"));
@@ -1237,16 +1223,12 @@ impl<'t> Reader<'t> {
                 ),
             );
         }
-        Ok(Inertial {
-            mass,
-            com: origin.translation.vector,
-            inertia,
-        })
+        Ok(())
     }
 
-    /// A `<visual>` or `<collision>`; one that cannot be read is dropped with a warning
-    /// (urdfdom drops it too, and with it the link's later visuals and collisions, which
-    /// are kept here), except for non-finite numbers, which are errors.
+    /// A `<visual>` or `<collision>`; `None`, with a warning, for one that cannot be read
+    /// (urdfdom logs it and loads the file), except for non-finite numbers, which are
+    /// errors.
     fn shape_element(
         &mut self,
         node: Node<'_, '_>,
@@ -1292,14 +1274,13 @@ impl<'t> Reader<'t> {
                     why: "",
                 })?;
         // urdfdom takes the first child element, whatever its name.
-        let shape_node =
-            geometry
-                .children()
-                .find(Node::is_element)
-                .ok_or_else(|| ShapeFault::Unreadable {
-                    line: self.line(geometry),
-                    reason: "<geometry> is empty".into(),
-                })?;
+        let shape_node = geometry
+            .children()
+            .next()
+            .ok_or_else(|| ShapeFault::Unreadable {
+                line: self.line(geometry),
+                reason: "<geometry> is empty".into(),
+            })?;
         let field = |what: &str| format!("{kind} {what}");
         let shape = match self.tag(shape_node) {
             "box" => {
@@ -1310,12 +1291,26 @@ impl<'t> Reader<'t> {
                     attribute: "size",
                 })?;
                 self.finite(shape_node, &field("box size"), size.as_slice())?;
+                self.positive(shape_node, "box size", size.as_slice())?;
                 Shape::Box { size }
             }
             tag @ ("cylinder" | "capsule") => {
+                if tag == "capsule" && self.version < Version(1, 1) {
+                    return Err(ShapeFault::Unreadable {
+                        line: self.line(shape_node),
+                        reason: "<capsule> needs URDF version 1.1 (urdfdom ignores it in 1.0)"
+                            .into(),
+                    });
+                }
                 let radius = self.required_number(shape_node, "radius")?;
                 let length = self.required_number(shape_node, "length")?;
                 self.finite(shape_node, &field(tag), &[radius, length])?;
+                let what = if tag == "cylinder" {
+                    "cylinder radius and length"
+                } else {
+                    "capsule radius and length"
+                };
+                self.positive(shape_node, what, &[radius, length])?;
                 if tag == "cylinder" {
                     Shape::Cylinder { radius, length }
                 } else {
@@ -1325,6 +1320,7 @@ impl<'t> Reader<'t> {
             "sphere" => {
                 let radius = self.required_number(shape_node, "radius")?;
                 self.finite(shape_node, &field("sphere radius"), &[radius])?;
+                self.positive(shape_node, "sphere radius", &[radius])?;
                 Shape::Sphere { radius }
             }
             "mesh" => {
@@ -1371,11 +1367,39 @@ impl<'t> Reader<'t> {
                 });
             }
         };
+        // A visual's first <material> must be named (urdfdom drops the visual otherwise).
+        if kind == "visual"
+            && let Some(material) = self.children(node, "material").next()
+            && material.attribute("name").is_none()
+        {
+            return Err(Fault::MissingAttribute {
+                line: self.line(material),
+                tag: "material".into(),
+                attribute: "name",
+            }
+            .into());
+        }
         Ok(Geometry {
             name: node.attribute("name").map(str::to_owned),
             origin,
             shape,
         })
+    }
+
+    /// From URDF 1.2 on urdfdom drops a shape whose sizes are not all positive.
+    fn positive(
+        &self,
+        node: Node<'_, '_>,
+        what: &str,
+        values: &[f64],
+    ) -> std::result::Result<(), ShapeFault> {
+        if self.version >= Version(1, 2) && values.iter().any(|&v| v <= 0.0) {
+            return Err(ShapeFault::Unreadable {
+                line: self.line(node),
+                reason: format!("the {what} must be positive (URDF 1.2)"),
+            });
+        }
+        Ok(())
     }
 
     fn joint(&mut self, node: Node<'_, '_>, index: usize) -> Result<RawJoint> {
@@ -1426,11 +1450,11 @@ impl<'t> Reader<'t> {
             "fixed" => JointKind::Fixed,
             "floating" => JointKind::Floating,
             "planar" => JointKind::Planar,
-            "spherical" => JointKind::Spherical,
+            // urdfdom knows no `spherical` joint and refuses the file, so do we.
             _ => return Ok(None),
         };
-        // urdfdom reads no axis for fixed and floating joints (spherical, which it does
-        // not know, has none either); `<axis>` without `xyz` is the zero vector there.
+        // urdfdom reads no axis for fixed and floating joints; `<axis>` without `xyz` is
+        // the zero vector for the others.
         let axis = if kind.is_one_dof() || kind == JointKind::Planar {
             match self.single(node, "axis", owner) {
                 None => Vector3::x(),

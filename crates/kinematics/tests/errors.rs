@@ -250,32 +250,37 @@ fn zero_axis() {
     load(&text).unwrap();
 }
 
-/// One NaN or infinity per place a number appears; each must name the element, field
-/// and line.
+/// NaN, infinity and out-of-range numbers, one per place a number appears: urdfdom's
+/// number reader (a C++ stream) takes none of them, so they are malformed numbers. In a
+/// joint that refuses the file, naming the element, attribute and line; in an
+/// `<inertial>` the link keeps what was read before (urdfdom 6), in a shape the shape
+/// is dropped; each with a warning naming the line.
 #[test]
 fn non_finite_numbers() {
     let joint_cases = [
-        (r#"<origin xyz="0 nan 0"/>"#, "origin xyz"),
-        (r#"<origin rpy="0 0 inf"/>"#, "origin rpy"),
-        (r#"<axis xyz="NaN 0 1"/>"#, "axis xyz"),
-        (r#"<axis xyz="0 -inf 1"/>"#, "axis xyz"),
+        (r#"<origin xyz="0 nan 0"/>"#, "origin", "xyz"),
+        (r#"<origin rpy="0 0 inf"/>"#, "origin", "rpy"),
+        (r#"<axis xyz="NaN 0 1"/>"#, "axis", "xyz"),
+        (r#"<axis xyz="0 -inf 1"/>"#, "axis", "xyz"),
         (
             r#"<limit lower="nan" upper="1" effort="1" velocity="1"/>"#,
-            "limit lower/upper",
+            "limit",
+            "lower",
         ),
         (
             r#"<limit lower="-1" upper="1" effort="inf" velocity="1"/>"#,
-            "limit effort/velocity",
+            "limit",
+            "effort",
         ),
         (
-            r#"<limit lower="-1" upper="1" effort="1" velocity="nan"/>"#,
-            "limit effort/velocity",
+            r#"<limit lower="-1" upper="1" effort="1" velocity="1e400"/>"#,
+            "limit",
+            "velocity",
         ),
-        (r#"<dynamics damping="nan"/>"#, "dynamics"),
+        (r#"<dynamics damping="nan"/>"#, "dynamics", "damping"),
     ];
-    for (extra, field) in joint_cases {
-        let has_limit = extra.starts_with("<limit");
-        let extra = if has_limit {
+    for (extra, tag, attribute) in joint_cases {
+        let extra = if extra.starts_with("<limit") {
             extra.to_owned()
         } else {
             format!("{extra}{LIMIT}")
@@ -287,45 +292,65 @@ fn non_finite_numbers() {
         ]);
         let (e, msg) = load_err(&text);
         assert!(
-            matches!(&e, Error::NonFinite { element: "joint", name, field: f, line: 4, .. } if name == "j" && f == field),
+            matches!(&e, Error::BadValue { element, tag: t, attribute: a, line: 4, .. }
+                if element == "joint 'j'" && *t == tag && *a == attribute),
             "{extra}: {e:?}"
         );
-        assert!(
-            msg.contains(":4:") && msg.contains("joint 'j'") && msg.contains(field),
-            "{msg}"
-        );
+        assert!(msg.starts_with("<string>:4: joint 'j': "), "{msg}");
     }
     let inertial = |mass: &str, ixx: &str, origin: &str| {
         format!(
             r#"<link name="b"><inertial>{origin}<mass value="{mass}"/><inertia ixx="{ixx}" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#
         )
     };
-    let link_cases = [
-        (inertial("1", "nan", ""), "inertia"),
-        (inertial("1", "-inf", ""), "inertia"),
-        (inertial("inf", "1", ""), "inertial mass"),
-        (inertial("1", "1", r#"<origin xyz="nan 0 0"/>"#), "inertial origin xyz"),
-        (r#"<link name="b"><collision><origin xyz="0 0 inf"/><geometry><sphere radius="1"/></geometry></collision></link>"#.to_owned(), "collision origin xyz"),
-        (r#"<link name="b"><visual><geometry><box size="1 nan 1"/></geometry></visual></link>"#.to_owned(), "visual box size"),
+    // (link body, mass kept, what the warning names)
+    let inertial_cases = [
+        (inertial("1", "nan", ""), 1.0, "ixx=\"nan\""),
+        (inertial("1", "-inf", ""), 1.0, "ixx=\"-inf\""),
+        (inertial("inf", "1", ""), 0.0, "value=\"inf\""),
+        (
+            inertial("1", "1", r#"<origin xyz="nan 0 0"/>"#),
+            0.0,
+            "xyz=\"nan 0 0\"",
+        ),
     ];
-    for (body, field) in link_cases {
+    for (body, mass, named) in inertial_cases {
         let text = robot(&[&link("a"), &body, &rev("j", "a", "b")]);
-        let (e, msg) = load_err(&text);
+        let robot = load(&text).unwrap_or_else(|e| panic!("{body}: {e}"));
+        let i = robot.links[1]
+            .inertial
+            .expect("urdfdom keeps the inertial it started");
+        assert_eq!(i.mass, mass, "{body}");
+        assert_eq!(i.inertia, nalgebra::Matrix3::zeros(), "{body}");
+        let w = &robot.warnings[0];
         assert!(
-            matches!(&e, Error::NonFinite { element: "link", name, field: f, line: 3, .. } if name == "b" && f == field),
-            "{body}: {e:?}"
+            w.line == 3 && w.element == "link 'b'" && w.message.contains(named),
+            "{body}: {w:?}"
         );
+    }
+    let shape_cases = [
+        r#"<link name="b"><collision><origin xyz="0 0 inf"/><geometry><sphere radius="1"/></geometry></collision></link>"#,
+        r#"<link name="b"><visual><geometry><box size="1 nan 1"/></geometry></visual></link>"#,
+    ];
+    for body in shape_cases {
+        let text = robot(&[&link("a"), body, &rev("j", "a", "b")]);
+        let robot = load(&text).unwrap_or_else(|e| panic!("{body}: {e}"));
+        assert!(robot.links[1].collisions.is_empty() && robot.links[1].visuals.is_empty());
+        let w = &robot.warnings[0];
         assert!(
-            msg.contains(":3:") && msg.contains("link 'b'") && msg.contains(field),
-            "{msg}"
+            w.line == 3 && w.message.contains("dropped"),
+            "{body}: {w:?}"
         );
     }
 }
 
+/// A mimic circle (two joints following each other, or a joint following itself)
+/// cannot be folded into a chain: the first joint found on it loses its mimic with a
+/// warning and moves on its own, as every joint does in Pinocchio's default model
+/// (urdfdom does not check, and Pinocchio loads the file).
 #[test]
-fn mimic_circles_are_errors() {
+fn mimic_circles_are_broken_with_a_warning() {
     let mimic = |leader: &str| format!(r#"<axis xyz="0 0 1"/>{LIMIT}<mimic joint="{leader}"/>"#);
-    // Two joints following each other.
     let text = robot(&[
         &link("a"),
         &link("b"),
@@ -333,23 +358,23 @@ fn mimic_circles_are_errors() {
         &joint("j1", "revolute", "a", "b", &mimic("j2")),
         &joint("j2", "revolute", "b", "c", &mimic("j1")),
     ]);
-    let (e, msg) = load_err(&text);
+    let robot2 = load(&text).unwrap();
+    assert!(robot2.joints[0].mimic.is_none());
+    assert_eq!(robot2.joints[1].mimic.map(|m| m.leader.0), Some(0));
+    let w = &robot2.warnings[0];
     assert!(
-        matches!(&e, Error::BadMimic { joint, leader, line: 5, .. } if joint == "j1" && leader == "j2"),
-        "{e:?}"
+        w.line == 5 && w.element == "joint 'j1'" && w.message.contains("circle"),
+        "{w:?}"
     );
-    assert!(msg.contains("circle") && msg.contains(":5:"), "{msg}");
-    // A joint following itself.
     let text = robot(&[
         &link("a"),
         &link("b"),
         &joint("j", "revolute", "a", "b", &mimic("j")),
     ]);
-    let (e, _) = load_err(&text);
-    assert!(
-        matches!(&e, Error::BadMimic { joint, .. } if joint == "j"),
-        "{e:?}"
-    );
+    let robot1 = load(&text).unwrap();
+    assert!(robot1.joints[0].mimic.is_none());
+    assert!(robot1.warnings[0].message.contains("circle"));
+    robot1.chain("a", "b").unwrap();
 }
 
 fn three_link_tree() -> Robot {
@@ -410,15 +435,15 @@ fn chain_errors() {
         matches!(&e, Error::UnsupportedJoint { kind: "planar", .. }),
         "{e:?}"
     );
-    let e = robot_with_joint("spherical").chain("a", "b").unwrap_err();
+    // urdfdom knows no spherical joint: the file is refused (Pinocchio refuses it too).
+    let text = self::robot(&[
+        &link("a"),
+        &link("b"),
+        &joint("j", "spherical", "a", "b", ""),
+    ]);
+    let e = load(&text).unwrap_err();
     assert!(
-        matches!(
-            &e,
-            Error::UnsupportedJoint {
-                kind: "spherical",
-                ..
-            }
-        ),
+        matches!(&e, Error::UnknownJointType { kind, line: 4, .. } if kind == "spherical"),
         "{e:?}"
     );
 }
@@ -710,14 +735,6 @@ fn malformed_elements_name_file_line_and_element() {
             "<string>:5: joint 'j': <safety_controller> needs the attribute k_velocity",
         ),
         (
-            "<robot name=\"r\">\n<link name=\"a\"><inertial>\n<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n</robot>".into(),
-            "<string>:2: link 'a': <inertial> needs a <mass> element",
-        ),
-        (
-            "<robot name=\"r\">\n<link name=\"a\"><inertial><mass value=\"1\"/>\n<inertia ixx=\"1\" ixy=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n</robot>".into(),
-            "<string>:3: link 'a': <inertia> needs the attribute ixz",
-        ),
-        (
             "<robot name=\"r\">\n<link/>\n</robot>".into(),
             "<string>:2: link #1: <link> needs the attribute name",
         ),
@@ -743,11 +760,11 @@ fn malformed_elements_name_file_line_and_element() {
         ),
         (
             "<robot name=\"r\">\n<link name=\"a\"/>\n".into(),
-            "<string>:3:1: malformed XML: the text ends before the root element is closed",
+            "<string>:3:1: malformed XML: the text ends before <robot> is closed",
         ),
         (
-            "<robot name=\"r\">\n<link name=\"a\"/>\n</robot>\n\0".into(),
-            "<string>:4:1: malformed XML: a NUL character",
+            "<robot name=\"r\">\n<link name=\"a\"/>\0\n</robot>\n".into(),
+            "<string>:2:17: malformed XML: the text ends before <robot> is closed (it stops at a NUL character: urdfdom reads up to the first one)",
         ),
     ];
     for (text, expected) in cases {

@@ -35,9 +35,10 @@ const TRUNCATIONS: usize = 200;
 /// Depth of the deep nesting cases [elements]: the 100 000-link test's size.
 const DEEP: usize = 100_000;
 
-/// The deepest nesting the crate reads (`MAX_XML_DEPTH` in `src/urdf.rs`, tinyxml2's
-/// limit, less one) [elements]: the robot element plus 498 more.
-const DEEPEST_READ: usize = 499;
+/// The deepest nesting the crate reads, as TinyXML2 (`TINYXML2_MAX_ELEMENT_DEPTH` = 500
+/// counts the document and each open element; reaching it is an error) [elements]: the
+/// robot element plus 497 more. Checked against urdfdom 6: 497 load, 498 are refused.
+const DEEPEST_READ: usize = 498;
 
 // The seeded generator, so every run mutates the same way.
 use testkit::SplitMix64 as Rng;
@@ -374,14 +375,14 @@ fn mutated_real_urdfs_never_panic() {
             &panics,
             &mut broken,
         ));
-        // At the limit: the robot (depth 1) holding 498 nested unknown elements loads,
+        // At the limit: the robot (depth 1) holding 497 nested unknown elements loads,
         // one more is refused, naming the line.
         let at_limit = nested(&text, body, DEEPEST_READ - 1);
         let e = Robot::from_urdf_str(&at_limit, &LoadOptions::default()).map(|_| ());
         assert!(e.is_ok(), "{source}: {e:?}");
         let over = nested(&text, body, DEEPEST_READ);
         let e = Robot::from_urdf_str(&over, &LoadOptions::default()).unwrap_err();
-        assert!(e.to_string().contains("elements nested 500 deep"), "{e}");
+        assert!(e.to_string().contains("elements nested 499 deep"), "{e}");
     }
     std::panic::set_hook(previous);
     assert!(

@@ -75,10 +75,12 @@ fn mimic_of_a_missing_or_fixed_joint_is_dropped_and_the_joint_moves_on_its_own()
     }
 }
 
-/// iCub, Romeo: a `<mesh>` without `filename`. urdfdom drops the visual (and, unlike here,
-/// every later visual and collision of the link); the link and its other shapes stay.
+/// iCub, Romeo: a `<mesh>` without `filename`. urdfdom 6 stops reading the link there:
+/// its visuals (the good one before included) and its collisions are dropped, each
+/// with a warning; the link and the file stay (checked against Pinocchio's geometry
+/// model: no visual, no collision).
 #[test]
-fn mesh_without_filename_drops_its_visual_only() {
+fn mesh_without_filename_stops_the_links_shapes() {
     let text = "<robot name=\"r\">\n<link name=\"a\">\n\
                 <visual><geometry><box size=\"1 1 1\"/></geometry></visual>\n\
                 <visual>\n<geometry>\n<mesh scale=\"1 1 1\"/>\n</geometry>\n</visual>\n\
@@ -86,15 +88,15 @@ fn mesh_without_filename_drops_its_visual_only() {
                 </link>\n</robot>\n";
     let robot = load(text);
     let link = &robot.links[0];
-    assert_eq!(link.visuals.len(), 1);
-    assert!(matches!(link.visuals[0].shape, Shape::Box { .. }));
-    assert_eq!(link.collisions.len(), 1, "later shapes are kept");
-    assert_eq!(robot.warnings.len(), 1, "{:?}", robot.warnings);
-    let w = &robot.warnings[0];
-    assert_eq!((w.line, w.element.as_str()), (4, "link 'a'"));
+    assert!(link.visuals.is_empty() && link.collisions.is_empty());
+    let messages: Vec<String> = robot.warnings.iter().map(ToString::to_string).collect();
     assert_eq!(
-        w.message,
-        "<visual> dropped: <mesh> needs the attribute filename (line 6)"
+        messages,
+        [
+            "<string>:4: link 'a': <visual> dropped: <mesh> needs the attribute filename (line 6)",
+            "<string>:4: link 'a': 1 earlier <visual> element(s) dropped with it, as urdfdom does",
+            "<string>:9: link 'a': 1 <collision> element(s) dropped: urdfdom stops reading the link at its first defect",
+        ]
     );
 }
 
@@ -140,25 +142,28 @@ fn second_axis_is_ignored_and_the_first_used() {
 }
 
 /// `differential/diff_ring.urdf` (whitespace first) and `biped/biped2d_pybullet.urdf`
-/// (blank lines first), or a comment first: an XML declaration not at the start, which
-/// XML forbids and tinyxml2 accepts. It is ignored; the lines of what follows stay.
+/// (blank lines first): an XML declaration after whitespace, which XML forbids and
+/// TinyXML2 accepts (it skips leading whitespace). After a comment TinyXML2 refuses it
+/// (declarations must come before any other node), and so does this reader, naming the
+/// declaration's line.
 #[test]
-fn xml_declaration_not_at_the_start_is_ignored() {
-    for lead in [" \n", "\n\n", "<!-- generated -->\n"] {
+fn xml_declaration_after_whitespace_loads_after_a_comment_is_refused() {
+    for lead in [" \n", "\n\n", "\u{feff}\n"] {
         let text = format!(
             "{lead}<?xml version=\"1.0\" ?>\n<robot name=\"r\">\n<link name=\"a\"/>\n</robot>\n"
         );
         let robot = load(&text);
         let decl_line = 1 + lead.matches('\n').count() as u32;
         assert_eq!(robot.links[0].line, decl_line + 2, "{lead:?}");
-        assert_eq!(robot.warnings.len(), 1, "{:?}", robot.warnings);
-        assert_eq!(robot.warnings[0].line, decl_line);
-        assert!(
-            robot.warnings[0]
-                .message
-                .contains("XML declaration ignored")
-        );
+        assert!(robot.warnings.is_empty(), "{:?}", robot.warnings);
     }
+    let text = "<!-- generated -->\n<?xml version=\"1.0\" ?>\n<robot name=\"r\">\n<link name=\"a\"/>\n</robot>\n";
+    let e = Robot::from_urdf_str(text, &LoadOptions::default()).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("<string>:2:1: malformed XML: an XML declaration"),
+        "{e}"
+    );
 }
 
 /// `racecar/racecar.urdf`, `racecar_differential.urdf`: xacro left-overs (a `<material>`
@@ -174,14 +179,15 @@ fn xacro_leftovers_and_a_four_value_scale() {
                 </link>\n</robot>\n";
     let robot = load(text);
     let link = &robot.links[0];
-    assert!(link.visuals.is_empty());
-    assert_eq!(link.collisions.len(), 1, "an unknown child is ignored");
+    // The bad visual ends urdfdom's reading of the link: the collision goes too.
+    assert!(link.visuals.is_empty() && link.collisions.is_empty());
     let messages: Vec<String> = robot.warnings.iter().map(ToString::to_string).collect();
     assert_eq!(
         messages,
         [
             "<string>:2: robot: xacro element <xacro:property> ignored: the file has not been through xacro",
             "<string>:4: link 'chassis': <visual> dropped: <mesh> scale=\"1 1 1 1\" is not 1 or 3 numbers",
+            "<string>:5: link 'chassis': 1 <collision> element(s) dropped: urdfdom stops reading the link at its first defect",
         ]
     );
 }
@@ -211,8 +217,8 @@ fn what_urdfdom_refuses_is_an_error_naming_the_line() {
     );
 }
 
-/// tinyxml2 also skips a DOCTYPE; its entities are not expanded here (they could nest
-/// elements past the depth check), so a reference to one is an error naming its line.
+/// TinyXML2 skips a DOCTYPE (up to its first `>`) and defines none of its entities: a
+/// reference to one is plain text, so here the robot has no link, as in urdfdom.
 #[test]
 fn doctype_is_ignored_and_its_entities_not_expanded() {
     let robot = load("<!DOCTYPE robot>\n<robot name=\"r\">\n<link name=\"a\"/>\n</robot>\n");
@@ -224,6 +230,6 @@ fn doctype_is_ignored_and_its_entities_not_expanded() {
     let e = Robot::from_urdf_str(text, &LoadOptions::default()).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "<string>:5:1: malformed XML: unknown entity '&l;'"
+        "<string>:4: robot: <robot> has no <link> element"
     );
 }
