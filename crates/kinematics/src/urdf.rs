@@ -1,16 +1,16 @@
-//! URDF → [`Robot`], read from a `roxmltree` document the way urdfdom (the parser behind
-//! ROS and Pinocchio) reads it: the first `<origin>`, `<axis>`, `<limit>`, ... of an
-//! element counts, unknown elements are ignored, and what urdfdom drops with a message
-//! (a visual or collision it cannot read, a mimic on a joint that does not move) is
-//! dropped here with a [`Warning`] naming it and its line. Everything urdfdom refuses is
-//! an [`Error`] naming the file, the line and the element, in our own words.
+//! URDF → [`Robot`], read the way urdfdom 6 (the parser behind ROS and Pinocchio 4.1)
+//! reads it: the XML as TinyXML2 reads it (`xml.rs`: no namespaces, prefixed names are
+//! plain names), numbers as urdfdom's `strToDouble`, the first `<origin>`, `<axis>`,
+//! `<limit>`, ... of an element counts, unknown elements and attributes are ignored, and
+//! what urdfdom logs and loads anyway (an `<inertial>` it reads in part, a link whose
+//! shapes it stops reading, a mimic that cannot be followed) loads here with a
+//! [`Warning`] naming the part and its line. Everything urdfdom refuses is an [`Error`]
+//! naming the file, the line and the element, in our own words. The rules, one per row
+//! with its test, are the table in the crate's README.
 //!
-//! Where this reader differs from urdfdom on purpose (each stated at the place): NaN and
-//! infinite numbers are refused; a `<visual>` or `<collision>` that cannot be read drops
-//! only itself (urdfdom also drops the link's later visuals and collisions); a malformed
-//! `<inertial>` is an error (urdfdom keeps the link with zero mass); a nameless link and a
-//! link with two parents are errors; `spherical` joints, `capsule` shapes and a one-value
-//! mesh `scale` are accepted; numbers may carry surrounding whitespace.
+//! Where this reader differs from urdfdom on purpose (each stated at the place and in the
+//! table): a zero axis, a nameless link and a link with two parents are errors; a
+//! one-value mesh `scale` is a uniform scale.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -100,13 +100,15 @@ impl Robot {
 
     /// Loads URDF text; errors name the file as `<string>`.
     ///
-    /// What urdfdom tolerates loads, with a [`Warning`] for each part dropped: an XML
-    /// declaration that is not at the start of the text, a second `<axis>` (or `<origin>`,
-    /// `<limit>`, ...) in one element (the first counts), a `<visual>` or `<collision>`
-    /// whose geometry cannot be read (unknown type such as `plane`, a `<mesh>` without
-    /// `filename`, a `scale` of four values), a mimic on a joint that does not move or
-    /// naming a joint that does not exist or does not move (the joint then moves on its
-    /// own, as in Pinocchio's default model), and left-over xacro elements.
+    /// What urdfdom tolerates loads, with a [`Warning`] for each part dropped: a second
+    /// `<axis>` (or `<origin>`, `<limit>`, ...) in one element (the first counts), an
+    /// `<inertial>` read in part (the link keeps what was read, as in urdfdom 6), a
+    /// `<visual>` or `<collision>` that cannot be read (unknown geometry such as `plane`,
+    /// a `<mesh>` without `filename`, a `scale` of four values: urdfdom stops reading the
+    /// link's shapes there), a mimic on a joint that does not move, naming a joint that
+    /// does not exist or does not move, or closing a circle (the joint then moves on its
+    /// own, as in Pinocchio's default model), a DOCTYPE, text after a NUL byte, and
+    /// left-over xacro elements.
     ///
     /// # Errors
     /// Malformed XML ([`Error::Xml`]); a root other than `<robot>`; missing required
@@ -792,6 +794,7 @@ impl<'t> Reader<'t> {
             }
         }
         self.xacro_leftovers(root);
+        self.unread_attributes(root);
 
         // Top-level materials must have unique names (urdfdom refuses the file otherwise).
         let mut materials: HashMap<&str, u32> = HashMap::new();
@@ -997,6 +1000,149 @@ impl<'t> Reader<'t> {
         })
     }
 
+    /// A warning for each attribute without a namespace prefix that urdfdom does not read,
+    /// on the URDF elements it reads (`<limit lowr="-1">` is a typo whose limit silently
+    /// stays 0). Prefixed names (`drake:acceleration`, `xmlns:xacro`) are extensions on
+    /// purpose and pass silently, as do the contents of `<gazebo>`, `<transmission>` and
+    /// any other element urdfdom does not read.
+    fn unread_attributes(&mut self, root: Node<'_, '_>) {
+        let mut found: Vec<(u32, String, String, String)> = Vec::new();
+        let mut check = |this: &Self, owner: &str, node: Node<'_, '_>, known: &[&str]| {
+            for name in node.attribute_names() {
+                if !name.contains(':') && !known.contains(&name) {
+                    found.push((
+                        this.line(node),
+                        owner.to_owned(),
+                        node.tag().to_owned(),
+                        name.to_owned(),
+                    ));
+                }
+            }
+        };
+        let shape = |tag: &str| -> Option<&'static [&'static str]> {
+            Some(match tag {
+                "box" => &["size"],
+                "cylinder" | "capsule" => &["radius", "length"],
+                "sphere" => &["radius"],
+                "mesh" => &["filename", "scale"],
+                _ => return None,
+            })
+        };
+        let material =
+            |this: &Self,
+             owner: &str,
+             m: Node<'_, '_>,
+             check: &mut dyn FnMut(&Self, &str, Node<'_, '_>, &[&str])| {
+                check(this, owner, m, &["name"]);
+                for c in m.children() {
+                    match c.tag() {
+                        "color" => check(this, owner, c, &["rgba"]),
+                        "texture" => check(this, owner, c, &["filename"]),
+                        _ => {}
+                    }
+                }
+            };
+        check(self, "robot", root, &["name", "version"]);
+        for top in root.children() {
+            match top.tag() {
+                "material" => material(self, "robot", top, &mut check),
+                "link" => {
+                    let owner = format!("link '{}'", top.attribute("name").unwrap_or("?"));
+                    let owner = owner.as_str();
+                    check(self, owner, top, &["name"]);
+                    for part in top.children() {
+                        match part.tag() {
+                            "inertial" => {
+                                check(self, owner, part, &[]);
+                                for c in part.children() {
+                                    match c.tag() {
+                                        "origin" => {
+                                            check(self, owner, c, &["xyz", "rpy", "quat_xyzw"])
+                                        }
+                                        "mass" => check(self, owner, c, &["value"]),
+                                        "inertia" => check(
+                                            self,
+                                            owner,
+                                            c,
+                                            &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"],
+                                        ),
+                                        _ => {}
+                                    }
+                                }
+                            }
+                            "visual" | "collision" => {
+                                check(self, owner, part, &["name"]);
+                                for c in part.children() {
+                                    match c.tag() {
+                                        "origin" => {
+                                            check(self, owner, c, &["xyz", "rpy", "quat_xyzw"])
+                                        }
+                                        "material" if part.tag() == "visual" => {
+                                            material(self, owner, c, &mut check);
+                                        }
+                                        "geometry" => {
+                                            check(self, owner, c, &[]);
+                                            for g in c.children() {
+                                                if let Some(known) = shape(g.tag()) {
+                                                    check(self, owner, g, known);
+                                                }
+                                            }
+                                        }
+                                        _ => {}
+                                    }
+                                }
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+                "joint" => {
+                    let owner = format!("joint '{}'", top.attribute("name").unwrap_or("?"));
+                    let owner = owner.as_str();
+                    check(self, owner, top, &["name", "type"]);
+                    for c in top.children() {
+                        let known: &[&str] = match c.tag() {
+                            "parent" | "child" => &["link"],
+                            "origin" => &["xyz", "rpy", "quat_xyzw"],
+                            "axis" => &["xyz"],
+                            "limit" => &[
+                                "lower",
+                                "upper",
+                                "effort",
+                                "velocity",
+                                "acceleration",
+                                "deceleration",
+                                "jerk",
+                            ],
+                            "dynamics" => &["damping", "friction"],
+                            "safety_controller" => &[
+                                "soft_lower_limit",
+                                "soft_upper_limit",
+                                "k_position",
+                                "k_velocity",
+                            ],
+                            "calibration" => &["rising", "falling"],
+                            "mimic" => &["joint", "multiplier", "offset"],
+                            _ => continue,
+                        };
+                        check(self, owner, c, known);
+                    }
+                }
+                _ => {}
+            }
+        }
+        for (line, owner, tag, name) in found {
+            self.warn(
+                line,
+                owner,
+                format!(
+                    "attribute '{}' of <{tag}> ignored: urdfdom does not read it",
+                    quote(&name)
+                ),
+            );
+        }
+    }
+
     /// One warning for xacro elements (`<xacro:include>`, or any prefix the root binds to
     /// a xacro namespace with `xmlns:P="..."`): the file was not run through xacro, so
     /// parts of it may be missing. Names are plain text, as in TinyXML2: the prefix is
@@ -1084,26 +1230,26 @@ impl<'t> Reader<'t> {
                 }
                 continue;
             }
-            for e in elements {
-                match self.shape_element(e, kind, &owner)? {
-                    Some(g) => out.push(g),
-                    None => {
-                        let dropped = out.len();
-                        out.clear();
-                        if dropped > 0 {
-                            let line = self.line(e);
-                            self.warn(
-                                line,
-                                owner.to_string(),
-                                format!(
-                                    "{dropped} earlier <{kind}> element(s) dropped with it, as urdfdom does"
-                                ),
-                            );
-                        }
-                        stopped = true;
-                        break;
-                    }
+            for (k, e) in elements.iter().enumerate() {
+                if let Some(g) = self.shape_element(*e, kind, &owner)? {
+                    out.push(g);
+                    continue;
                 }
+                let (earlier, later) = (out.len(), elements.len() - k - 1);
+                out.clear();
+                if earlier + later > 0 {
+                    let line = self.line(*e);
+                    self.warn(
+                        line,
+                        owner.to_string(),
+                        format!(
+                            "{} other <{kind}> element(s) of the link dropped with it ({earlier} before, {later} after), as urdfdom does",
+                            earlier + later
+                        ),
+                    );
+                }
+                stopped = true;
+                break;
             }
         }
         Ok(Link {

@@ -1,5 +1,6 @@
-//! The URDF corpus check: every URDF of the example-robot-data and pybullet_data wheels
-//! against Pinocchio 4.1 (reference written by `tools/corpus/reference.py`; run it all
+//! The URDF corpus check: every URDF of the pinned wheels (example-robot-data,
+//! pybullet_data and five robot-description packages) and of the rule table's fixtures
+//! (`tests/urdfdom_rules/`) against Pinocchio 4.1 (reference written by `tools/corpus/reference.py`; run it all
 //! with `tools/corpus/run`). Per file: whether it loads (ours and Pinocchio's must agree),
 //! the movable joints (names, count, and each one's parent movable joint, which fixes the
 //! tree order whatever the sibling order), the mimic relations where Pinocchio builds its
@@ -33,8 +34,12 @@ const POSE_TOL: f64 = 1e-9;
 /// to the last bit; this leaves one unit in the last place near 1.
 const MIMIC_TOL: f64 = 1e-15;
 
-/// Files Pinocchio loads and we refuse on purpose, with the reason (none today).
-const DELIBERATE_REFUSALS: &[(&str, &str)] = &[];
+/// Files Pinocchio loads and we refuse on purpose, with the reason: only the rule table's
+/// fixture for it (no real file does this).
+const DELIBERATE_REFUSALS: &[(&str, &str)] = &[(
+    "urdfdom-rules/j24_zero_axis.urdf",
+    "a zero axis gives a joint no direction to move in (Pinocchio builds one that cannot turn)",
+)];
 
 fn pose_of(v: &Value) -> Isometry3<f64> {
     let a: Vec<f64> = v

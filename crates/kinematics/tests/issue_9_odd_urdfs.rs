@@ -8,7 +8,7 @@
 //! Pinocchio 4.1's `buildModelFromUrdf`, and for mimic joints Pinocchio's default model
 //! (which moves every joint on its own).
 
-use kinematics::{JointKind, LoadOptions, Robot, Shape, Warning};
+use kinematics::{JointKind, LoadOptions, Robot, Warning};
 
 fn load(text: &str) -> Robot {
     Robot::from_urdf_str(text, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
@@ -94,7 +94,7 @@ fn mesh_without_filename_stops_the_links_shapes() {
         messages,
         [
             "<string>:4: link 'a': <visual> dropped: <mesh> needs the attribute filename (line 6)",
-            "<string>:4: link 'a': 1 earlier <visual> element(s) dropped with it, as urdfdom does",
+            "<string>:4: link 'a': 1 other <visual> element(s) of the link dropped with it (1 before, 0 after), as urdfdom does",
             "<string>:9: link 'a': 1 <collision> element(s) dropped: urdfdom stops reading the link at its first defect",
         ]
     );

@@ -1,0 +1,16 @@
+<robot name="rules">
+  <link name="base"/>
+  <link name="arm">
+    <visual><geometry><box size="1 1 1"/></geometry></visual>
+    <visual><geometry><plane normal="0 0 1"/></geometry></visual>
+    <collision><geometry><sphere radius="0.5"/></geometry></collision>
+  </link>
+  <joint name="j" type="revolute">
+    <parent link="base"/>
+    <child link="arm"/>
+    <origin xyz="0 0 0.5" rpy="0 0 0.3"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="2"/>
+    
+  </joint>
+</robot>

@@ -1,0 +1,1 @@
+<model name="rules"><link name="base"/></model>

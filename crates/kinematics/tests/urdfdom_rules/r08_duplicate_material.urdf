@@ -1,0 +1,14 @@
+<robot name="rules">
+  <material name="grey"><color rgba="0.5 0.5 0.5 1"/></material>
+  <material name="grey"><color rgba="0.5 0.5 0.5 1"/></material>
+  <link name="base"/>
+  <link name="arm"/>
+  <joint name="j" type="revolute">
+    <parent link="base"/>
+    <child link="arm"/>
+    <origin xyz="0 0 0.5" rpy="0 0 0.3"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="2"/>
+    
+  </joint>
+</robot>

@@ -1,0 +1,5 @@
+<robot name="rules">
+  <link name="base"/>
+  <link name="arm"/>
+
+</robot>
