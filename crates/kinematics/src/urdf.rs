@@ -10,7 +10,7 @@
 //!
 //! Where this reader differs from urdfdom on purpose (each stated at the place and in the
 //! table): a zero axis, a nameless link and a link with two parents are errors; a
-//! one-value mesh `scale` is a uniform scale.
+//! one-value mesh `scale` is a uniform scale; a `<capsule>` is read in URDF 1.0 too.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -1005,6 +1005,7 @@ impl<'t> Reader<'t> {
     /// stays 0). Prefixed names (`drake:acceleration`, `xmlns:xacro`) are extensions on
     /// purpose and pass silently, as do the contents of `<gazebo>`, `<transmission>` and
     /// any other element urdfdom does not read.
+    #[allow(clippy::type_complexity)] // the `check` closure passed to `material`
     fn unread_attributes(&mut self, root: Node<'_, '_>) {
         let mut found: Vec<(u32, String, String, String)> = Vec::new();
         let mut check = |this: &Self, owner: &str, node: Node<'_, '_>, known: &[&str]| {
@@ -1441,13 +1442,9 @@ impl<'t> Reader<'t> {
                 Shape::Box { size }
             }
             tag @ ("cylinder" | "capsule") => {
-                if tag == "capsule" && self.version < Version(1, 1) {
-                    return Err(ShapeFault::Unreadable {
-                        line: self.line(shape_node),
-                        reason: "<capsule> needs URDF version 1.1 (urdfdom ignores it in 1.0)"
-                            .into(),
-                    });
-                }
+                // urdfdom reads a capsule from URDF 1.1 on and drops it (and the link's
+                // other shapes) in 1.0; it is read in every version here, on purpose: the
+                // collision models of this workspace use capsule links in 1.0 files.
                 let radius = self.required_number(shape_node, "radius")?;
                 let length = self.required_number(shape_node, "length")?;
                 self.finite(shape_node, &field(tag), &[radius, length])?;

@@ -432,21 +432,25 @@ fn l07_a_visual_material_needs_a_name() {
 }
 
 #[test]
-fn l08_l09_capsules_from_version_1_1() {
-    let robot = load("l08");
-    assert!(arm(&robot).collisions.is_empty());
-    warned(&robot, 4, &["<capsule> needs URDF version 1.1"]);
-    let robot = load("l09");
-    assert!(matches!(
-        arm(&robot).collisions[..],
-        [kinematics::Geometry {
-            shape: Shape::Capsule {
-                radius: 0.1,
-                length: 0.5
-            },
-            ..
-        }]
-    ));
+fn l08_l09_capsules_in_every_version_on_purpose() {
+    // urdfdom ignores a capsule in a 1.0 file (l08) and reads it from 1.1 (l09); both are
+    // read here (the workspace's collision models use capsules in 1.0 files).
+    for id in ["l08", "l09"] {
+        let robot = load(id);
+        assert!(
+            matches!(
+                arm(&robot).collisions[..],
+                [kinematics::Geometry {
+                    shape: Shape::Capsule {
+                        radius: 0.1,
+                        length: 0.5
+                    },
+                    ..
+                }]
+            ),
+            "{id}"
+        );
+    }
 }
 
 #[test]
