@@ -33,8 +33,8 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group};
 
 use common::Lcg;
-use control::{ControlData, ControlModel, TargetSpec};
-use geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+use control::{ControlData, ControlModel, ObstaclePolicy, TargetSpec};
+use geometry::{Obstacle, ObstacleShape, Scene};
 use kinematics::{Frame, LinkPoint, LoadOptions, Robot, TaskSpace, fk, jacobian_into};
 use multipoint::Scenario;
 use nalgebra::{Matrix6xX, Vector3};

@@ -94,8 +94,9 @@ fn algorithms(c: &mut Criterion) {
 /// stage. (`benches/simulate.rs` times the scenario with `K_j` re-solved every step.)
 fn simulate(c: &mut Criterion) {
     use control::Controller;
-    use dynamics::{ExternalForce, Object, Simulation, TrackedPoint};
+    use dynamics::ExternalForce;
     use nalgebra::dvector;
+    use simulation::{Object, Simulation, TrackedPoint};
 
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../robots/scenarios/planar8_contact.toml");

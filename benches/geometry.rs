@@ -21,10 +21,9 @@ mod common;
 
 use std::hint::black_box;
 
+use control::{ObstaclePolicy, Selection, select_into};
 use criterion::{Criterion, criterion_group, criterion_main};
-use geometry::{
-    Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances, select_into,
-};
+use geometry::{Distances, Obstacle, ObstacleShape, Scene, distances};
 use kinematics::{Chain, Data, Frame, LoadOptions, Robot, TaskSpace, fk, jacobian_into};
 use nalgebra::{Matrix6xX, Vector3};
 

@@ -8,7 +8,8 @@ use nalgebra::DVector;
 use serde::Serialize;
 
 use control::Point;
-use dynamics::{ExternalForce, TrackedPoint};
+use dynamics::ExternalForce;
+use simulation::TrackedPoint;
 use solver::{Method, Solution};
 use statics::{Equilibrium, Gains, Options, StaticsData, StaticsModel};
 

@@ -71,8 +71,8 @@ pub enum Error {
     Dynamics {
         /// The scenario file.
         file: String,
-        /// The dynamics error.
-        source: Box<dynamics::Error>,
+        /// The simulation's error (the dynamics' passed on).
+        source: Box<simulation::Error>,
     },
 }
 

@@ -1,6 +1,7 @@
 //! `multipoint`: multi-point compliance control of manipulators constrained by task
 //! objects (Tsuji, Takahashi and Ito). This facade re-exports the crates
-//! ([`kinematics`], [`virtual_arm`], [`solver`], [`dynamics`], [`geometry`], [`control`]) and runs
+//! ([`kinematics`], [`virtual_arm`], [`solver`], [`dynamics`], [`modes`], [`simulation`],
+//! [`geometry`], [`control`], [`contact`], [`statics`]) and runs
 //! scenario files end to end: [`Scenario::load`], [`Scenario::solve`] (the `solve --json`
 //! report), [`Scenario::simulate`] (the closed-chain simulation). See the repository's
 //! README for the command line and the results.
@@ -21,6 +22,8 @@ pub use control;
 pub use dynamics;
 pub use geometry;
 pub use kinematics;
+pub use modes;
+pub use simulation;
 pub use solver;
 pub use statics;
 pub use virtual_arm;

@@ -126,7 +126,7 @@ impl Scenario {
 pub(crate) fn chosen(
     model: &ControlModel,
     chain: &Chain,
-    chosen: &[geometry::SelectedPoint],
+    chosen: &[control::SelectedPoint],
 ) -> Vec<ChosenPointReport> {
     let Some(o) = model.obstacles() else {
         return Vec::new();

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 
-use control::{ControlData, ControlModel, Field, Part, TargetSpec};
-use geometry::{ObstaclePolicy, Scene};
+use control::{ControlData, ControlModel, Field, ObstaclePolicy, Part, TargetSpec};
+use geometry::Scene;
 use kinematics::{Chain, LoadOptions, Robot, TaskSpace};
 use solver::{Method, Options};
 
@@ -326,7 +326,7 @@ impl Scenario {
                 }
                 Some(DampingSpec::Rule(rule)) if rule == "modal" => {
                     damping = Damping::Modal {
-                        ratio: sim.damping_ratio.unwrap_or(dynamics::DEFAULT_DAMPING_RATIO),
+                        ratio: sim.damping_ratio.unwrap_or(modes::DEFAULT_DAMPING_RATIO),
                         free_rate: sim.free_mode_rate,
                     };
                 }
@@ -460,11 +460,11 @@ impl Scenario {
         }
     }
 
-    /// Maps a dynamics error of a simulation to the scenario.
-    pub(crate) fn dynamics_error(&self, source: dynamics::Error) -> Error {
+    /// Maps a dynamics or simulation error of a simulation to the scenario.
+    pub(crate) fn dynamics_error(&self, source: impl Into<simulation::Error>) -> Error {
         Error::Dynamics {
             file: self.name(),
-            source: Box::new(source),
+            source: Box::new(source.into()),
         }
     }
 

@@ -8,11 +8,11 @@ use serde::Serialize;
 
 use contact::{Contact, ContactModel};
 use control::{ControlData, ControlModel, Controller, Point};
-use dynamics::{
-    Decay, ExternalForce, Integrator, Model, Object, Settling, Simulation, Trace, TrackedPoint,
-};
+use dynamics::{ExternalForce, Model};
 use geometry::Distances;
 use kinematics::fk;
+use modes::Decay;
+use simulation::{Integrator, Object, Settling, Simulation, Trace, TrackedPoint};
 use solver::{Method, Solution};
 
 use crate::error::{Error, Result};
@@ -35,7 +35,7 @@ pub struct PointSummary {
     pub min_distance: Option<f64>,
 }
 
-/// One point's rates over the last tenth of the run ([`dynamics::PointSettling`]).
+/// One point's rates over the last tenth of the run ([`simulation::PointSettling`]).
 #[derive(Debug, Clone, Serialize)]
 pub struct PointRates {
     /// The point's name.
@@ -50,7 +50,7 @@ pub struct PointRates {
     pub angular_threshold: f64,
 }
 
-/// How `settled` was decided ([`dynamics::settling`]): the rates over the last tenth of
+/// How `settled` was decided ([`simulation::settling`]): the rates over the last tenth of
 /// the run against `0.001 max(motion made, 1e-6) / time_constant`.
 #[derive(Debug, Clone, Serialize)]
 pub struct SettlingSummary {
@@ -105,7 +105,7 @@ pub struct Summary {
     /// Whether the run reached a steady state: over its last tenth every point's
     /// displacement and every joint changes slowly enough that, at the slowest time
     /// constant, less than 0.1 % of the motion made is still to come
-    /// ([`dynamics::settling`]).
+    /// ([`simulation::settling`]).
     pub settled: bool,
     /// The slowest time constant of the closed chain linearised at the start (`M`,
     /// `B_j` plus passive damping, `K_theta` of the initial solve) \[s\]; null when
@@ -321,7 +321,7 @@ impl Scenario {
     ) -> Result<Setup> {
         let name = self.name();
         let field = |field: &str, message: String| self.field_error(field, message);
-        let dyn_err = |source| self.dynamics_error(source);
+        let dyn_err = |source: simulation::Error| self.dynamics_error(source);
         let sim = self.file.simulation.as_ref();
         let model = self.model_for(method);
         let l = self.space().dim();
@@ -428,7 +428,7 @@ impl Scenario {
     ) -> Result<Outcome> {
         let name = self.name();
         let field = |field: &str, message: String| self.field_error(field, message);
-        let dyn_err = |source| self.dynamics_error(source);
+        let dyn_err = |source: simulation::Error| self.dynamics_error(source);
         let sim = self
             .file
             .simulation
@@ -490,15 +490,15 @@ impl Scenario {
         // included), the controller's and the passive damping, K_theta.
         let mut dd = dynamics::Data::new(simulation.model());
         let mass = dynamics::crba(simulation.model(), &mut dd, &self.q)
-            .map_err(dyn_err)?
+            .map_err(|e| self.dynamics_error(e))?
             .clone();
         let damping = model.damping().clone();
-        let decay = dynamics::decay(
+        let decay = modes::decay(
             &mass,
             &(&damping + &passive),
             &initial.evaluation.closed_chain_stiffness,
         )
-        .map_err(dyn_err)?;
+        .map_err(|e| self.dynamics_error(e))?;
         let controller = Controller::new(model, &self.q)
             .map_err(|e| self.control_error(e))?
             .with_held_gains(!resolve);
@@ -519,7 +519,7 @@ impl Scenario {
             .map_err(dyn_err)?;
         let clearance = self.clearance(&points, &trace)?;
         let slowest = decay.slowest;
-        let settling = dynamics::settling(&trace, slowest);
+        let settling = simulation::settling(&trace, slowest);
         let contact = contact_settings.map(|(stiffness, damping)| {
             let obstacles = self
                 .scene

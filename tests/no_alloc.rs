@@ -160,7 +160,8 @@ fn a_control_tick_does_not_allocate_when_obstacle_points_come_and_go() {
 /// `within + margin`) and back in, so the selection empties and refills in place.
 #[test]
 fn distances_and_selection_with_a_moving_obstacle_do_not_allocate() {
-    use multipoint::geometry::{ObstaclePolicy, Selection, distances, select_into};
+    use multipoint::control::{ObstaclePolicy, Selection, select_into};
+    use multipoint::geometry::distances;
     let scenario = multipoint::Scenario::load(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("robots/scenarios/iiwa14_obstacle.toml"),
@@ -217,10 +218,8 @@ fn distances_and_selection_with_a_moving_obstacle_do_not_allocate() {
 /// by `Distances::new`): one 5 s period of the trajectory warms up, the next is counted.
 #[test]
 fn mesh_distances_along_a_trajectory_do_not_allocate() {
-    use multipoint::geometry::{
-        Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection, distances,
-        select_into,
-    };
+    use multipoint::control::{ObstaclePolicy, Selection, select_into};
+    use multipoint::geometry::{Distances, Obstacle, ObstacleShape, Scene, distances};
     let robot = iiwa();
     let chain = robot.chain("iiwa_link_0", "iiwa_link_ee").unwrap();
     let mesh = Obstacle::new("mesh10k", ObstacleShape::uv_sphere(0.2, 50, 100))

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use multipoint::dynamics::Trace;
 use multipoint::kinematics::TaskSpace;
+use multipoint::simulation::Trace;
 use nalgebra::{Matrix2, Point3, SymmetricEigen};
 use plotters::prelude::*;
 
@@ -232,7 +232,7 @@ pub fn responses(
     trace: &Trace,
     clearance: Option<(&[String], &[Vec<f64>])>,
 ) -> PlotResult {
-    let rows = multipoint::dynamics::row_names(trace.space);
+    let rows = multipoint::simulation::row_names(trace.space);
     let l = rows.len();
     let translational: Vec<usize> = (0..l).filter(|&r| !rows[r].starts_with("r")).collect();
     let rotational: Vec<usize> = (0..l).filter(|&r| rows[r].starts_with("r")).collect();

@@ -1,13 +1,13 @@
-//! [`Contact`]: the contact as a force on the simulated arm ([`dynamics::JointForce`]).
+//! [`Contact`]: the contact as a force on the simulated arm ([`simulation::JointForce`]).
 
-use dynamics::{ControlError, JointForce};
 use kinematics::Poses;
+use simulation::{ControlError, JointForce};
 
 use crate::contact::{compute, potential};
 use crate::data::ContactData;
 use crate::model::ContactModel;
 
-/// A [`ContactModel`] with its [`ContactData`], for [`dynamics::Simulation::with_joint_force`]:
+/// A [`ContactModel`] with its [`ContactData`], for [`simulation::Simulation::with_joint_force`]:
 /// at every integrator stage it adds the contact forces of [`crate::compute`] (the
 /// forward pass shared with the simulator), reports `Σ ½ k p²` as its energy, and records
 /// two trace columns per obstacle: `force_<obstacle>`, the sum of the normal forces of the

@@ -3,10 +3,11 @@
 //! changes no force), and the stiffness against its flat-face closed form.
 
 use contact::{Contact, ContactData, ContactModel};
-use dynamics::{Integrator, Model, Simulation};
+use dynamics::Model;
 use geometry::{Obstacle, ObstacleShape, Scene};
 use kinematics::{Chain, Data, LoadOptions, Robot, TaskSpace, fk};
 use nalgebra::Vector3;
+use simulation::{Integrator, Simulation};
 
 fn planar3() -> (Robot, Chain) {
     let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");

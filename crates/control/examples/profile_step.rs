@@ -16,8 +16,8 @@
 
 use std::hint::black_box;
 
-use control::{ControlData, ControlModel, TargetSpec};
-use geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+use control::{ControlData, ControlModel, ObstaclePolicy, TargetSpec};
+use geometry::{Obstacle, ObstacleShape, Scene};
 use kinematics::{LoadOptions, Robot, TaskSpace};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 

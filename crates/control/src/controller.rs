@@ -1,10 +1,10 @@
 //! [`Controller`]: a model, its data and the desired configuration in one value, for a
-//! loop of your own or for [`dynamics::Simulation`].
+//! loop of your own or for [`simulation::Simulation`].
 
 use nalgebra::DVector;
 
-use dynamics::{ControlError, ControlLaw};
 use kinematics::Poses;
+use simulation::{ControlError, ControlLaw};
 
 use crate::data::{Command, ControlData};
 use crate::error::{Error, Result};

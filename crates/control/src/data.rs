@@ -3,12 +3,13 @@
 
 use nalgebra::{DMatrix, DVector, Isometry3};
 
-use geometry::{Distances, SelectedPoint, Selection};
+use geometry::Distances;
 use solver::{Evaluation, Workspace};
 use virtual_arm::{PointFrame, VirtualArms};
 
 use crate::error::{Error, Result};
 use crate::model::ControlModel;
+use crate::select::{SelectedPoint, Selection};
 
 /// What a tick returns: the joint torques of eq. (32), the joint stiffness they came from,
 /// the points chosen near obstacles, and what the solve says of itself.

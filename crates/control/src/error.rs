@@ -98,10 +98,11 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
-    /// A vector handed to a tick has the wrong length.
+    /// A vector handed to a tick has the wrong length (or a selection or distances made
+    /// for another scene).
     #[error("{what} has {got} entries, expected {expected}")]
     Dimension {
-        /// `q`, `qdot` or `q_d`.
+        /// `q`, `qdot`, `q_d`, `selection slots`, ....
         what: &'static str,
         /// The number of joints.
         expected: usize,
@@ -116,6 +117,14 @@ pub enum Error {
         /// The first bad entry.
         index: usize,
     },
+    /// An obstacle policy value is out of range ([`crate::ObstaclePolicy::check`]).
+    #[error("obstacle policy: {what} must be finite and non-negative, got {value}")]
+    InvalidPolicy {
+        /// The field (`within`, `margin`).
+        what: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// No obstacle of the model has this name.
     #[error("no obstacle is named '{name}'")]
     UnknownObstacle {
@@ -128,7 +137,7 @@ pub enum Error {
     /// The virtual arms could not be built.
     #[error(transparent)]
     VirtualArm(Box<virtual_arm::Error>),
-    /// Distances or the selection failed.
+    /// The distances failed.
     #[error(transparent)]
     Geometry(Box<geometry::Error>),
     /// The solver failed (a decomposition that did not converge, a NaN).

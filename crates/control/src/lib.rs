@@ -5,6 +5,7 @@ pub mod data;
 pub mod error;
 pub mod modal;
 pub mod model;
+pub mod select;
 pub mod step;
 
 pub use controller::Controller;
@@ -12,4 +13,8 @@ pub use data::{Command, ControlData};
 pub use error::{Error, Field, Part, Result};
 pub use modal::{Linearised, linearise, modal_damping};
 pub use model::{CONTACT, ControlModel, ControlModelBuilder, NEAR, Obstacles, Point, TargetSpec};
+pub use select::{
+    DEFAULT_MARGIN, ObstaclePolicy, SelectedPoint, Selection, TIE_TOLERANCE, point_frame, select,
+    select_into,
+};
 pub use step::{apply, joint_stiffness, solve, step};

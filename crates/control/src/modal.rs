@@ -57,7 +57,7 @@ pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
 
 /// The controller's damping `B_j` for which every mode of its closed chain linearised at
 /// `q0` ([`linearise`]) has the damping ratio `ratio`, modes without stiffness damped at
-/// `free_rate` [1/s] (default: `2 ζ ω_min`): the rule of [`dynamics::modal_damping`]
+/// `free_rate` [1/s] (default: `2 ζ ω_min`): the rule of [`modes::modal_damping`]
 /// (simultaneous diagonalisation of `M` and `K_theta`), less the damping the chain already
 /// has from elsewhere, `passive` (m × m: the URDF joint damping, the object's damper
 /// `J_m^T D_o J_m`), so that the total is the modal one. Returns `B_j` and the modal
@@ -84,7 +84,7 @@ pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
 /// let (b, modal) = control::modal_damping(&model, &q0, 0.7, None, None)?;
 /// // Every mode of M q'' + B q' + K q = 0 decays at ζ ω: the slowest at 0.7 ω_min.
 /// let lin = control::linearise(&model, &q0)?;
-/// let decay = dynamics::decay(&lin.mass, &b, &lin.stiffness)?;
+/// let decay = modes::decay(&lin.mass, &b, &lin.stiffness)?;
 /// let w_min = modal.modes.lowest_stiff_frequency().unwrap();
 /// assert!((decay.slowest.unwrap() - 1.0 / (0.7 * w_min)).abs() < 1e-9 * decay.slowest.unwrap());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -95,7 +95,7 @@ pub fn modal_damping(
     ratio: f64,
     free_rate: Option<f64>,
     passive: Option<&DMatrix<f64>>,
-) -> Result<(DMatrix<f64>, dynamics::ModalDamping)> {
+) -> Result<(DMatrix<f64>, modes::ModalDamping)> {
     let m = model.dof();
     let bad = |message: String| Error::Field {
         field: Field::Damping,
@@ -111,12 +111,11 @@ pub fn modal_damping(
         )));
     }
     let lin = linearise(model, q0)?;
-    let modal = dynamics::modal_damping(&lin.mass, &lin.stiffness, ratio, free_rate).map_err(
-        |e| match e {
+    let modal =
+        modes::modal_damping(&lin.mass, &lin.stiffness, ratio, free_rate).map_err(|e| match e {
             dynamics::Error::InvalidSetting { .. } => bad(e.to_string()),
             other => Error::from(other),
-        },
-    )?;
+        })?;
     let mut b = modal.damping.clone();
     if let Some(p) = passive {
         b -= p;

@@ -3,12 +3,13 @@
 
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 
-use geometry::{ObstaclePolicy, Scene};
+use geometry::Scene;
 use kinematics::{Chain, LinkPoint, TaskSpace};
 use solver::{Method, Options, Problem, Target};
 use virtual_arm::{PointFrame, Rows};
 
 use crate::error::{Error, Field, Part, Result};
+use crate::select::ObstaclePolicy;
 
 /// The name of the contact point (the last point, on the chain's tip).
 pub const CONTACT: &str = "contact";
@@ -294,7 +295,7 @@ impl ControlModel {
     /// The points of a tick that chose `chosen` near obstacles, in stacking order: the
     /// explicit points, the chosen ones (named [`ControlModel::obstacle_point_name`], with
     /// the policy's target), the contact. For reports; a tick itself does not allocate.
-    pub fn points_at(&self, chosen: &[geometry::SelectedPoint]) -> Vec<Point> {
+    pub fn points_at(&self, chosen: &[crate::SelectedPoint]) -> Vec<Point> {
         let mut points = self.points.clone();
         if let Some(o) = &self.obstacles {
             points.extend(chosen.iter().map(|c| Point {
@@ -491,7 +492,7 @@ impl ControlModelBuilder {
                 let field = |part| Field::ObstaclePolicy(part);
                 policy.check().map_err(|e| {
                     let part = match e {
-                        geometry::Error::InvalidPolicy { what: "margin", .. } => Part::Margin,
+                        Error::InvalidPolicy { what: "margin", .. } => Part::Margin,
                         _ => Part::Within,
                     };
                     bad(field(part), e.to_string())

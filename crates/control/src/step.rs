@@ -39,7 +39,7 @@ fn prepare(model: &ControlModel, data: &mut ControlData, q: &[f64]) -> Result<us
         data.selection.as_mut(),
     ) {
         geometry::distances(&o.scene, poses, distances)?;
-        geometry::select_into(&o.scene, distances, &o.policy, selection)?;
+        crate::select::select_into(&o.scene, distances, &o.policy, selection)?;
         for p in selection.points() {
             data.frames.push(PointFrame {
                 point: p.link_point(),

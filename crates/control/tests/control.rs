@@ -3,8 +3,10 @@
 //! statics it promises.
 
 use approx::assert_relative_eq;
-use control::{ControlData, ControlModel, Controller, Error, Field, Part, TargetSpec};
-use geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+use control::{
+    ControlData, ControlModel, Controller, Error, Field, ObstaclePolicy, Part, TargetSpec,
+};
+use geometry::{Obstacle, ObstacleShape, Scene};
 use kinematics::{Chain, Frame, LinkPoint, LoadOptions, Robot, TaskSpace, fk, jacobian};
 use nalgebra::{DMatrix, DVector, Isometry3, Rotation3, Vector3};
 use solver::{Arms, Method};
@@ -424,7 +426,8 @@ fn the_builder_names_the_input_at_fault() {
 /// active stiffness `K_j = J^T K* J` on this 3-joint arm, `C_true = C*`).
 #[test]
 fn a_small_force_settles_at_the_linear_prediction() {
-    use dynamics::{ExternalForce, Model, Simulation, TrackedPoint};
+    use dynamics::{ExternalForce, Model};
+    use simulation::{Simulation, TrackedPoint};
     let chain = robot("planar3.urdf").chain("base_link", "link3").unwrap();
     let q0 = [0.4, 0.9, -0.6];
     let frame = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.5);

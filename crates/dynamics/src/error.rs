@@ -1,6 +1,6 @@
 //! The one error type of the dynamics crate.
 
-/// Everything that can go wrong in the dynamics algorithms and the simulation.
+/// Everything that can go wrong in the dynamics algorithms.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -35,37 +35,13 @@ pub enum Error {
         /// The smallest pivot accepted [kg m^2 or kg].
         tolerance: f64,
     },
-    /// An invalid simulation setting (non-positive time step, a task space mismatch, ...).
+    /// An invalid setting (a damping ratio out of range, ...).
     #[error("invalid {what}: {reason}")]
     InvalidSetting {
         /// The setting.
         what: &'static str,
         /// Why it is refused.
         reason: String,
-    },
-    /// The state became NaN or infinite during a simulation (unstable gains or a step too
-    /// large for them).
-    #[error("the simulation diverged at t = {time} s (state not finite)")]
-    Diverged {
-        /// Simulated time of the failed step \[s\].
-        time: f64,
-    },
-    /// The controller failed (its solve, its inputs).
-    #[error("the controller failed at t = {time} s")]
-    Controller {
-        /// Simulated time of the failure \[s\].
-        time: f64,
-        /// The controller's own error.
-        source: crate::ControlError,
-    },
-    /// An extra joint force ([`crate::JointForce`]) failed.
-    #[error("a joint force failed at t = {time} s")]
-    JointForce {
-        /// Simulated time of the failure \[s\] (NaN outside a run, e.g. in an energy
-        /// evaluation).
-        time: f64,
-        /// The force's own error.
-        source: crate::ControlError,
     },
     /// A kinematics failure (a point on a link the chain does not carry, ...).
     #[error(transparent)]
@@ -75,8 +51,12 @@ pub enum Error {
 /// Shorthand for results of this crate.
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// Checks that `x` has `expected` entries, all finite.
-pub(crate) fn check_vector(what: &'static str, x: &[f64], expected: usize) -> Result<()> {
+/// Checks that `x` has `expected` entries, all finite: [`Error::Dimension`] naming `what`
+/// otherwise, or [`Error::NonFiniteInput`] with the first bad index.
+///
+/// # Errors
+/// As above.
+pub fn check_vector(what: &'static str, x: &[f64], expected: usize) -> Result<()> {
     if x.len() != expected {
         return Err(Error::Dimension {
             what,

@@ -33,7 +33,7 @@ impl ExternalForce {
     }
 
     /// Adds `J^T w` to `tau` for the base-frame wrench `w` and Jacobian `jac`.
-    pub(crate) fn add_torque(jac: &Matrix6xX<f64>, w: &Vector6<f64>, tau: &mut DVector<f64>) {
+    pub fn add_torque(jac: &Matrix6xX<f64>, w: &Vector6<f64>, tau: &mut DVector<f64>) {
         for (c, col) in jac.column_iter().enumerate() {
             tau[c] += col.dot(w);
         }

@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong while building a [`crate::Scene`], computing distances or
-/// selecting virtual end-points. Every variant names the link, obstacle or file at fault.
+/// Everything that can go wrong while building a [`crate::Scene`] or computing distances.
+/// Every variant names the link, obstacle or file at fault.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -98,14 +98,6 @@ pub enum Error {
         expected: usize,
         /// The length given.
         got: usize,
-    },
-    /// An obstacle policy value is out of range.
-    #[error("obstacle policy: {what} must be finite and non-negative, got {value}")]
-    InvalidPolicy {
-        /// The field (`within`, `margin`, `compliance`, `weight`).
-        what: &'static str,
-        /// The value given.
-        value: f64,
     },
     /// The chain does not carry a link (the kinematics crate's error).
     #[error(transparent)]

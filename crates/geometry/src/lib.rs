@@ -4,13 +4,13 @@ mod bvh;
 mod closest;
 mod convert;
 pub mod distance;
+mod epa;
 pub mod error;
 mod gjk;
 mod mesh;
 pub mod obstacle;
 pub mod outline;
 pub mod scene;
-pub mod select;
 pub mod shape;
 mod solid;
 pub mod warning;
@@ -21,9 +21,5 @@ pub use mesh::DEGENERATE_TRIANGLE_RATIO;
 pub use obstacle::{Obstacle, ObstacleShape};
 pub use outline::obstacle_vertices;
 pub use scene::Scene;
-pub use select::{
-    DEFAULT_MARGIN, ObstaclePolicy, SelectedPoint, Selection, TIE_TOLERANCE, point_frame, select,
-    select_into,
-};
 pub use shape::{LinkShape, PartKind};
 pub use warning::Warning;

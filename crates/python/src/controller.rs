@@ -12,8 +12,10 @@ use pyo3::exceptions::{PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use multipoint::control::{self, ControlData, ControlModel, TargetSpec};
-use multipoint::geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene, SelectedPoint};
+use multipoint::control::{
+    self, ControlData, ControlModel, ObstaclePolicy, SelectedPoint, TargetSpec,
+};
+use multipoint::geometry::{Obstacle, ObstacleShape, Scene};
 use multipoint::kinematics::TaskSpace;
 use multipoint::solver::{Evaluation, Method, Options};
 

@@ -105,7 +105,7 @@ pub struct Equilibrium {
     pub min_stiffness: f64,
     /// No motion about the equilibrium grows: no eigenvalue of the linearised
     /// `M(q) q̈ + B q̇ + S q = 0` (B the controller's `B_j` plus the URDF joint damping) has
-    /// a positive real part ([`dynamics::decay`]). When conservative (S symmetric, B
+    /// a positive real part ([`modes::decay`]). When conservative (S symmetric, B
     /// positive semidefinite) this is `sym(S)` positive semidefinite, a minimum of the
     /// potential; with a re-solved `K_j` (S not symmetric) it also rules out flutter.
     pub stable: bool,
@@ -248,7 +248,7 @@ fn settled_to_step(
         .fold(0.0f64, f64::max);
     let a = point_jacobians(model, data, q.as_slice())?;
     let remaining = (&a * d).amax();
-    let bound = STALL_FRACTION * moved.max(dynamics::SETTLED_FLOOR);
+    let bound = STALL_FRACTION * moved.max(simulation::SETTLED_FLOOR);
     Ok((remaining <= bound).then(|| {
         format!(
             "the residual stopped decreasing (the force balance is not smooth here, e.g. K_j \
@@ -473,7 +473,7 @@ pub fn equilibrium(
         })?
         .clone();
     let damping = model.control.damping() + DMatrix::from_diagonal(dm.damping());
-    let stable = match dynamics::decay(&mass, &damping, &e.stiffness) {
+    let stable = match modes::decay(&mass, &damping, &e.stiffness) {
         Ok(d) => d.unstable == 0,
         // No decomposition (a pathological S): fall back to the symmetric test.
         Err(_) => min_stiffness >= -options.rank_tolerance * largest,

@@ -2,8 +2,8 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
-use dynamics::{log_jacobian_inverse, log_jacobian_inverse_derivative, pose_error, rotation_log};
 use kinematics::{Frame, LinkPoint, Poses, fk, hessian_into, jacobian_into};
+use simulation::{log_jacobian_inverse, log_jacobian_inverse_derivative, pose_error, rotation_log};
 
 use crate::data::{Evaluation, StaticsData};
 use crate::error::Result;

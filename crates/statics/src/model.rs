@@ -4,8 +4,9 @@ use nalgebra::{DVector, Isometry3, Point3, Translation3, Vector3, Vector6};
 
 use contact::ContactModel;
 use control::ControlModel;
-use dynamics::{ExternalForce, Object, TrackedPoint};
+use dynamics::ExternalForce;
 use kinematics::{Data, LinkPoint, Poses, fk};
+use simulation::{Object, TrackedPoint};
 
 use crate::error::{Error, Result};
 
@@ -36,7 +37,7 @@ pub(crate) struct Load {
 /// Everything that acts on the closed chain at rest (the scenario's setup, without time):
 /// the controller of eq. (32) (its model, holding the joints at `q_d`, with `K_j` held or
 /// re-solved: [`Gains`], and its gravity compensation), the task object's nonlinear
-/// spring at the contact ([`dynamics::Object`], rest pose the contact frame at `q_d`),
+/// spring at the contact ([`simulation::Object`], rest pose the contact frame at `q_d`),
 /// constant wrenches at link points (their start times do not matter at rest), a gravity
 /// field on the links' masses (and the object's), the unilateral contact with obstacles
 /// ([`contact::ContactModel`]), and the points whose displacements the equilibrium

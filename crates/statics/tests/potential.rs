@@ -7,10 +7,11 @@
 
 use approx::assert_relative_eq;
 use control::{ControlModel, TargetSpec};
-use dynamics::{ExternalForce, Object};
+use dynamics::ExternalForce;
 use geometry::{Obstacle, ObstacleShape, Scene};
 use kinematics::{LinkPoint, LoadOptions, Robot, TaskSpace};
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+use simulation::Object;
 use statics::{Gains, StaticsData, StaticsModel, evaluate};
 
 const H: f64 = 1e-6;

@@ -1,11 +1,11 @@
 //! The object spring: first-order force, and the rotation error near π.
 
 use approx::assert_relative_eq;
-use dynamics::{Object, pose_error, rotation_log};
 use kinematics::{LinkId, LinkPoint, TaskSpace};
 use nalgebra::{
     DMatrix, DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3, Vector6,
 };
+use simulation::{Object, pose_error, rotation_log};
 use std::f64::consts::PI;
 
 fn stiffness6() -> DMatrix<f64> {

@@ -4,14 +4,11 @@
 use kinematics::{Frame, LinkPoint, Poses, TaskSpace, fk, jacobian_into};
 use nalgebra::{DVector, Isometry3, Matrix6xX, Rotation3, Translation3, Vector3};
 
-use crate::aba::aba_unchecked;
-use crate::controller::ControlLaw;
-use crate::data::{Configuration, Data};
-use crate::energy::energy;
-use crate::error::{Error, Result, check_vector};
-use crate::force::ExternalForce;
+use dynamics::{Data, ExternalForce, Model, aba_at, check_vector, energy};
+
+use crate::error::{Error, Result};
 use crate::joint_force::JointForce;
-use crate::model::Model;
+use crate::law::ControlLaw;
 use crate::object::{Object, SpringScratch, rotation_log};
 use crate::trace::Trace;
 
@@ -396,7 +393,7 @@ impl Simulation {
                         q.as_slice(),
                         v.as_slice(),
                     )?;
-                    v.axpy(dt, &self.work.data.ddq, 1.0);
+                    v.axpy(dt, self.work.data.ddq(), 1.0);
                     q.axpy(dt, &v, 1.0);
                 }
             }
@@ -538,14 +535,8 @@ fn acceleration(
             ExternalForce::add_torque(&w.jac, wrench, &mut w.tau);
         }
     }
-    aba_unchecked(
-        model,
-        &mut w.data,
-        Configuration::Poses(poses),
-        v,
-        w.tau.as_slice(),
-        &s.gravity,
-    )
+    aba_at(model, &mut w.data, poses, v, w.tau.as_slice(), &s.gravity)?;
+    Ok(())
 }
 
 /// RK4 stage storage, sized once per run.
@@ -601,7 +592,7 @@ impl Stages {
                 self.v.as_slice(),
             )?;
             self.kq[stage].copy_from(&self.v);
-            self.kv[stage].copy_from(&w.data.ddq);
+            self.kv[stage].copy_from(w.data.ddq());
         }
         for (x, k) in [(q, &self.kq), (v, &self.kv)] {
             x.axpy(h / 6.0, &k[0], 1.0);

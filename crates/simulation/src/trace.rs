@@ -80,7 +80,7 @@ impl Trace {
     /// ```
     /// use kinematics::TaskSpace;
     /// use nalgebra::dvector;
-    /// let trace = dynamics::Trace {
+    /// let trace = simulation::Trace {
     ///     space: TaskSpace::Planar,
     ///     joint_names: vec!["j1".into()],
     ///     point_names: vec!["tip".into()],

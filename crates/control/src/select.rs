@@ -6,9 +6,9 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use kinematics::{LinkId, LinkPoint, TaskSpace};
 
-use crate::distance::Distances;
+use geometry::{Distances, Scene};
+
 use crate::error::{Error, Result};
-use crate::scene::Scene;
 
 /// Default hysteresis margin \[m\]: a link keeps its point until another link is nearer
 /// by more than this, and a selected obstacle stays selected until it is farther than
@@ -101,7 +101,7 @@ impl Selection {
     /// An empty selection with one slot per obstacle of `scene`.
     pub fn new(scene: &Scene) -> Self {
         Selection {
-            slots: vec![None; scene.obstacles.len()],
+            slots: vec![None; scene.obstacle_count()],
         }
     }
 
@@ -141,7 +141,7 @@ impl Selection {
 ///
 /// # Examples
 /// ```
-/// use geometry::point_frame;
+/// use control::point_frame;
 /// use kinematics::TaskSpace;
 /// use nalgebra::Vector3;
 /// let r = point_frame(&Vector3::new(0.0, 1.0, 0.0), TaskSpace::Planar).unwrap();
@@ -180,7 +180,7 @@ pub fn point_frame(normal: &Vector3<f64>, space: TaskSpace) -> Option<Rotation3<
 ///
 /// For each obstacle: among the scene's links that a chain joint moves (links rigid with
 /// the base are ignored: no joint stiffness can move them, so a point there adds
-/// nothing the solver can act on), take the nearest, by [`crate::PairDistance::distance`];
+/// nothing the solver can act on), take the nearest, by [`geometry::PairDistance::distance`];
 /// if it is closer than `policy.within`, place one point at its witness point, with
 /// [`point_frame`] of the pair's normal.
 ///
@@ -198,7 +198,8 @@ pub fn point_frame(normal: &Vector3<f64>, space: TaskSpace) -> Option<Rotation3<
 ///
 /// # Examples
 /// ```
-/// use geometry::{distances, select_into, Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, Selection};
+/// use control::{select_into, ObstaclePolicy, Selection};
+/// use geometry::{distances, Distances, Obstacle, ObstacleShape, Scene};
 /// use kinematics::{fk, Data, LoadOptions, Robot, TaskSpace};
 /// use nalgebra::Vector3;
 /// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar8.urdf");
@@ -229,7 +230,7 @@ pub fn select_into(
     selection: &mut Selection,
 ) -> Result<()> {
     policy.check()?;
-    let expected = scene.links.len() * scene.obstacles.len();
+    let expected = scene.links().len() * scene.obstacle_count();
     if distances.pairs().len() != expected {
         return Err(Error::Dimension {
             what: "distances pairs (made for another scene?)",
@@ -237,10 +238,10 @@ pub fn select_into(
             got: distances.pairs().len(),
         });
     }
-    if selection.slots.len() != scene.obstacles.len() {
+    if selection.slots.len() != scene.obstacle_count() {
         return Err(Error::Dimension {
             what: "selection slots (made for another scene?)",
-            expected: scene.obstacles.len(),
+            expected: scene.obstacle_count(),
             got: selection.slots.len(),
         });
     }
@@ -248,10 +249,10 @@ pub fn select_into(
         let before = slot.take();
         let candidates = || {
             scene
-                .links
+                .links()
                 .iter()
                 .enumerate()
-                .filter(|(_, l)| l.moves)
+                .filter(|(_, l)| l.moves())
                 .map(|(i, _)| distances.pair(i, obstacle))
                 .filter(|p| p.distance.is_finite())
         };
@@ -297,7 +298,8 @@ pub fn select_into(
 ///
 /// # Examples
 /// ```
-/// use geometry::{distances, select, Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+/// use control::{select, ObstaclePolicy};
+/// use geometry::{distances, Distances, Obstacle, ObstacleShape, Scene};
 /// use kinematics::{fk, Data, LoadOptions, Robot, TaskSpace};
 /// use nalgebra::Vector3;
 /// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar8.urdf");

@@ -5,10 +5,8 @@ mod common;
 
 use approx::assert_abs_diff_eq;
 use common::*;
-use geometry::{
-    Distances, Error, Obstacle, ObstaclePolicy, ObstacleShape, Scene, SelectedPoint, Selection,
-    distances, select, select_into,
-};
+use control::{Error, ObstaclePolicy, SelectedPoint, Selection, select, select_into};
+use geometry::{Distances, Obstacle, ObstacleShape, Scene, distances};
 use kinematics::{Chain, Robot, TaskSpace};
 use nalgebra::Vector3;
 
@@ -175,7 +173,7 @@ fn spatial_frames() {
         Vector3::new(0.0, 0.0, -1.0),
     ] {
         let n = n.normalize();
-        let r = geometry::point_frame(&n, TaskSpace::Spatial).unwrap();
+        let r = control::point_frame(&n, TaskSpace::Spatial).unwrap();
         assert_abs_diff_eq!(r * Vector3::x(), n, epsilon = 1e-12);
         assert_abs_diff_eq!(r.matrix().determinant(), 1.0, epsilon = 1e-12);
         assert_abs_diff_eq!(
@@ -185,7 +183,7 @@ fn spatial_frames() {
         );
     }
     // A normal along z has no planar direction.
-    assert!(geometry::point_frame(&Vector3::z(), TaskSpace::Planar).is_none());
+    assert!(control::point_frame(&Vector3::z(), TaskSpace::Planar).is_none());
 }
 
 /// Bad policies are typed errors.
@@ -261,11 +259,11 @@ fn select_into_follows_a_moving_obstacle_in_place() {
     // Obstacle index and non-finite poses are typed errors naming the obstacle.
     assert!(matches!(
         out.set_obstacle_pose(1, &nalgebra::Isometry3::identity()),
-        Err(Error::ObstacleIndex { index: 1, count: 1 })
+        Err(geometry::Error::ObstacleIndex { index: 1, count: 1 })
     ));
     let bad = nalgebra::Isometry3::translation(f64::NAN, 0.0, 0.0);
     match out.set_obstacle_pose(0, &bad) {
-        Err(Error::NonFinitePose { obstacle, what }) => {
+        Err(geometry::Error::NonFinitePose { obstacle, what }) => {
             assert_eq!(obstacle, "ball");
             assert_eq!(what, "translation");
         }

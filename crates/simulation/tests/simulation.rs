@@ -1,14 +1,25 @@
 //! Energy conservation of the unforced, undamped simulation, with and without the object
 //! spring, and the simulation's bookkeeping (schedule calls, CSV columns, errors).
 
-mod common;
-
-use common::chain;
-use dynamics::{
-    ControlError, ControlLaw, Error, Integrator, Model, Object, Simulation, TrackedPoint,
-};
-use kinematics::{Inertial, LinkPoint, TaskSpace};
+use dynamics::Model;
+use kinematics::{Chain, Inertial, LinkPoint, LoadOptions, Robot, TaskSpace};
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3, dvector};
+use simulation::{ControlError, ControlLaw, Error, Integrator, Object, Simulation, TrackedPoint};
+
+/// The chain of a robot in `robots/` from its base to its tip link.
+fn chain(robot: &str) -> Chain {
+    let (base, tip) = match robot {
+        "planar3" => ("base_link", "link3"),
+        "iiwa14" => ("iiwa_link_0", "iiwa_link_ee"),
+        other => panic!("no chain ends known for test robot {other}"),
+    };
+    let urdf =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../robots/{robot}.urdf"));
+    Robot::from_urdf_file(urdf, &LoadOptions::default())
+        .unwrap_or_else(|e| panic!("loading {robot}: {e}"))
+        .chain(base, tip)
+        .unwrap()
+}
 
 /// The brief's bar: total energy within 1e-6 of the energy exchanged (the largest kinetic
 /// energy seen), RK4 at dt = 1e-4 over 1 s.
@@ -245,7 +256,10 @@ fn bad_settings_are_errors() {
     ));
     assert!(matches!(
         sim.run(&[0.0; 2], &[0.0; 3], 1.0, 0.1, |_| {}),
-        Err(Error::Dimension { what: "q0", .. })
+        Err(Error::Dynamics(dynamics::Error::Dimension {
+            what: "q0",
+            ..
+        }))
     ));
     assert!(matches!(
         Object::new(
@@ -254,10 +268,10 @@ fn bad_settings_are_errors() {
             TaskSpace::Planar,
             DMatrix::identity(2, 2)
         ),
-        Err(Error::Dimension {
+        Err(Error::Dynamics(dynamics::Error::Dimension {
             what: "object stiffness",
             expected: 3,
             got: 2
-        })
+        }))
     ));
 }

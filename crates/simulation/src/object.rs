@@ -6,8 +6,10 @@ use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Rotation3, UnitQuaternion, Vector3, Vector6,
 };
 
-use crate::error::{Error, Result};
-use crate::spatial::skew;
+use dynamics::Error;
+use dynamics::spatial::skew;
+
+use crate::error::Result;
 
 /// Below this rotation angle \[rad\] the logarithm and its Jacobian use their Taylor series
 /// (the closed forms divide by the angle); the series' first dropped terms are
@@ -23,11 +25,11 @@ const SMALL_ANGLE: f64 = 1e-4;
 /// ```
 /// use nalgebra::{UnitQuaternion, Vector3};
 /// let q = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.3);
-/// let phi = dynamics::rotation_log(&q);
+/// let phi = simulation::rotation_log(&q);
 /// assert!((phi - Vector3::new(0.0, 0.0, 0.3)).norm() < 1e-15);
 /// // The same rotation written as -q.
 /// let minus = UnitQuaternion::new_unchecked(-q.into_inner());
-/// assert!((dynamics::rotation_log(&minus) - phi).norm() < 1e-15);
+/// assert!((simulation::rotation_log(&minus) - phi).norm() < 1e-15);
 /// ```
 pub fn rotation_log(q: &UnitQuaternion<f64>) -> Vector3<f64> {
     let (w, v) = if q.w < 0.0 {
@@ -78,9 +80,9 @@ const SMALL_ANGLE_DERIVATIVE: f64 = 0.1;
 /// use nalgebra::Vector3;
 /// let (phi, delta) = (Vector3::new(0.3, -0.2, 0.9), Vector3::new(0.1, 0.4, -0.2));
 /// let h = 1e-6;
-/// let fd = (dynamics::log_jacobian_inverse(&(phi + delta * h))
-///     - dynamics::log_jacobian_inverse(&(phi - delta * h))) / (2.0 * h);
-/// let d = dynamics::log_jacobian_inverse_derivative(&phi, &delta);
+/// let fd = (simulation::log_jacobian_inverse(&(phi + delta * h))
+///     - simulation::log_jacobian_inverse(&(phi - delta * h))) / (2.0 * h);
+/// let d = simulation::log_jacobian_inverse_derivative(&phi, &delta);
 /// assert!((d - fd).amax() < 1e-9);
 /// ```
 pub fn log_jacobian_inverse_derivative(phi: &Vector3<f64>, delta: &Vector3<f64>) -> Matrix3<f64> {
@@ -124,7 +126,7 @@ fn coefficients_closed(theta: f64) -> (f64, f64) {
 /// let moved = Isometry3::new(Vector3::new(0.01, 0.0, 0.0), Vector3::new(0.0, 0.0, 0.2));
 /// // A task frame turned 90° about z sees the +x move along its -y axis.
 /// let rt = Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
-/// let e = dynamics::pose_error(&rest, &moved, &rt);
+/// let e = simulation::pose_error(&rest, &moved, &rt);
 /// assert!((e[1] + 0.01).abs() < 1e-15 && (e[5] - 0.2).abs() < 1e-15);
 /// ```
 pub fn pose_error(
@@ -220,7 +222,7 @@ impl Object {
     /// use kinematics::{LinkId, LinkPoint, TaskSpace};
     /// use nalgebra::{DMatrix, Isometry3, Rotation3, Vector3};
     /// let k = DMatrix::from_diagonal(&nalgebra::dvector![1000.0, 200.0, 50.0]);
-    /// let object = dynamics::Object::new(
+    /// let object = simulation::Object::new(
     ///     LinkPoint::new(LinkId(3), Vector3::zeros()), Rotation3::identity(), TaskSpace::Planar, k,
     /// ).unwrap();
     /// let moved = Isometry3::translation(0.01, -0.02, 0.0);
@@ -245,11 +247,12 @@ fn check_square(what: &'static str, m: &DMatrix<f64>, l: usize) -> Result<()> {
                 what,
                 expected: l,
                 got,
-            });
+            }
+            .into());
         }
     }
     match m.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(Error::NonFiniteInput { what, index }),
+        Some(index) => Err(Error::NonFiniteInput { what, index }.into()),
         None => Ok(()),
     }
 }

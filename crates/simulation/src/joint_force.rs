@@ -4,7 +4,7 @@
 
 use kinematics::Poses;
 
-use crate::controller::ControlError;
+use crate::law::ControlError;
 
 /// A generalised force [N m or N per joint] that depends on the state, added to the
 /// joint torques at every integrator stage, next to the controller's, the object's and

@@ -1,10 +1,14 @@
 //! The linearised closed chain `M q̈ + B q̇ + K q = 0` about a configuration: its
 //! undamped modes ([`modes()`]), a damping that gives every mode a stated damping ratio
 //! ([`modal_damping`]), and how fast its free motion decays ([`decay`]).
+//!
+//! Its own crate, beside `multipoint-statics`: the statics (stability of an equilibrium),
+//! the controller (its modal joint damping) and the facade (the settling time constant)
+//! use it. Errors are `multipoint-dynamics`' (`dynamics::Error`).
 
 use nalgebra::{Complex, DMatrix, DVector, Schur, SymmetricEigen};
 
-use crate::error::{Error, Result};
+use dynamics::{Error, Result};
 
 /// Default damping ratio of [`modal_damping`] [-]: 0.7, just below critical (1), the
 /// classic choice that settles a second-order mode in about one period with a 5 %
@@ -124,7 +128,7 @@ fn check_square(what: &'static str, a: &DMatrix<f64>, m: usize) -> Result<()> {
 /// // second: one mode at 2 rad/s, one free.
 /// let m = dmatrix![1.0, 0.0; 0.0, 1.0];
 /// let k = dmatrix![4.0, 0.0; 0.0, 0.0];
-/// let modes = dynamics::modes(&m, &k).unwrap();
+/// let modes = modes::modes(&m, &k).unwrap();
 /// assert_eq!(modes.free, [true, false]);
 /// assert!((modes.lowest_stiff_frequency().unwrap() - 2.0).abs() < 1e-12);
 /// ```
@@ -204,7 +208,7 @@ pub struct ModalDamping {
 /// ```
 /// use nalgebra::dmatrix;
 /// // A 2 kg mass on an 8 N/m spring: ω = 2 rad/s; ζ = 0.7 needs B = 2 ζ ω m = 5.6 N s/m.
-/// let b = dynamics::modal_damping(&dmatrix![2.0], &dmatrix![8.0], 0.7, None).unwrap();
+/// let b = modes::modal_damping(&dmatrix![2.0], &dmatrix![8.0], 0.7, None).unwrap();
 /// assert!((b.damping[(0, 0)] - 5.6).abs() < 1e-12);
 /// ```
 pub fn modal_damping(
@@ -281,11 +285,11 @@ pub struct Decay {
 /// ```
 /// use nalgebra::dmatrix;
 /// // 1 kg, 4 N/m, 1 N s/m: λ = -0.5 ± i 1.94, time constant 2 s.
-/// let d = dynamics::decay(&dmatrix![1.0], &dmatrix![1.0], &dmatrix![4.0]).unwrap();
+/// let d = modes::decay(&dmatrix![1.0], &dmatrix![1.0], &dmatrix![4.0]).unwrap();
 /// assert!((d.slowest.unwrap() - 2.0).abs() < 1e-9);
 /// // Without the spring the position is not restored: one neutral eigenvalue, and the
 /// // speed decays at 1/s.
-/// let free = dynamics::decay(&dmatrix![1.0], &dmatrix![1.0], &dmatrix![0.0]).unwrap();
+/// let free = modes::decay(&dmatrix![1.0], &dmatrix![1.0], &dmatrix![0.0]).unwrap();
 /// assert_eq!(free.neutral, 1);
 /// assert!((free.slowest.unwrap() - 1.0).abs() < 1e-9);
 /// ```

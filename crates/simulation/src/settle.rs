@@ -1,5 +1,5 @@
 //! Whether a run reached a steady state: [`settling`] of a [`Trace`] against the slowest
-//! time constant of the linearised chain ([`crate::decay`]).
+//! time constant of the linearised chain (`modes::decay`).
 
 use crate::trace::Trace;
 
@@ -53,7 +53,7 @@ pub struct Settling {
 }
 
 /// Whether `trace` ends in a steady state, given the slowest time constant `tau` \[s\] of
-/// the linearised chain ([`crate::Decay::slowest`]).
+/// the linearised chain (`modes::Decay::slowest`).
 ///
 /// A motion that dies out as `exp(-t/τ)` still has `τ |ẋ(t)|` to go at time t, and the
 /// slowest τ bounds that for every decaying mode (an oscillating one, `τ = 1/(ζ ω)`, has
@@ -79,7 +79,7 @@ pub struct Settling {
 ///     let time: Vec<f64> = (0..=2000).map(|k| k as f64 * 1e-3).collect();
 ///     let x = |t: f64| 0.01 * (1.0 - (-t / tau).exp());
 ///     let v = |t: f64| 0.01 / tau * (-t / tau).exp();
-///     dynamics::Trace {
+///     simulation::Trace {
 ///         space: TaskSpace::Planar,
 ///         joint_names: vec!["j".into()],
 ///         point_names: vec!["p".into()],
@@ -93,9 +93,9 @@ pub struct Settling {
 ///     }
 /// };
 /// // 20 time constants of 0.1 s have passed: settled.
-/// assert!(dynamics::settling(&relaxing(0.1), Some(0.1)).settled);
+/// assert!(simulation::settling(&relaxing(0.1), Some(0.1)).settled);
 /// // Two of 1 s have not: 13 % of the motion is still to come.
-/// let slow = dynamics::settling(&relaxing(1.0), Some(1.0));
+/// let slow = simulation::settling(&relaxing(1.0), Some(1.0));
 /// assert!(!slow.settled && slow.points[0].linear_rate > slow.points[0].linear_threshold);
 /// ```
 pub fn settling(trace: &Trace, tau: Option<f64>) -> Settling {

@@ -12,7 +12,8 @@
 mod common;
 
 use common::*;
-use geometry::{Distances, Obstacle, ObstaclePolicy, ObstacleShape, Scene, distances, select};
+use control::{ObstaclePolicy, select};
+use geometry::{Distances, Obstacle, ObstacleShape, Scene, distances};
 use kinematics::{Chain, Frame, Robot, TaskSpace, jacobian};
 use nalgebra::{DVector, Vector3};
 
@@ -54,7 +55,7 @@ fn check(
     // In the planar case the frame's first axis is the normal's XY projection; the
     // normal is in the plane here (the pillar stands through it), so row 0 is n . v.
     // The steepest direction (along J_0^T, rate -|J_0|) and seeded random ones.
-    let mut rng = Lcg(seed);
+    let mut rng = testkit::SplitMix64::new(seed);
     let steepest = j.row(0).transpose().normalize();
     let random =
         DVector::from_iterator(q0.len(), (0..q0.len()).map(|_| rng.uniform(-1.0, 1.0))).normalize();
