@@ -15,7 +15,6 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::{Arc, Mutex};
 
 use multipoint::Scenario;
 
@@ -269,35 +268,9 @@ fn exercise(text: &str, path: &Path) -> Result<bool, String> {
     }
 }
 
-/// The place and message of each panic, recorded by the panic hook.
-type Panics = Arc<Mutex<Vec<String>>>;
-
-fn install_hook() -> Panics {
-    let panics: Panics = Arc::default();
-    let seen = Arc::clone(&panics);
-    std::panic::set_hook(Box::new(move |info| {
-        let place = info
-            .location()
-            .map(|l| format!("at {}:{}", l.file(), l.line()))
-            .unwrap_or_default();
-        let message = info
-            .payload()
-            .downcast_ref::<String>()
-            .cloned()
-            .or_else(|| {
-                info.payload()
-                    .downcast_ref::<&str>()
-                    .map(|s| (*s).to_owned())
-            })
-            .unwrap_or_default();
-        seen.lock().unwrap().push(format!("{place}: {message}"));
-    }));
-    panics
-}
-
 #[test]
 fn mutated_scenarios_never_panic() {
-    let panics = install_hook();
+    let panics = testkit::PanicLog::install();
     let mut broken = Vec::new();
     let (mut loaded, mut refused) = (0usize, 0usize);
     for (k, path) in scenarios().iter().enumerate() {
@@ -316,7 +289,7 @@ fn mutated_scenarios_never_panic() {
                 Ok(Ok(false)) => refused += 1,
                 Ok(Err(rule)) => broken.push(format!("{}: {what}: {rule}", path.display())),
                 Err(_) => {
-                    let place = panics.lock().unwrap().last().cloned().unwrap_or_default();
+                    let place = panics.last();
                     broken.push(format!(
                         "{}: {what}: PANIC {place}\n--- input ---\n{case}\n---",
                         path.display()

@@ -11,7 +11,6 @@
 mod common;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::{Arc, Mutex};
 
 use kinematics::{Data, Frame, LinkPoint, LoadOptions, Robot, fk, jacobian};
 use nalgebra::Vector3;
@@ -283,9 +282,8 @@ fn exercise(text: &str) -> Result<bool, String> {
 }
 
 /// Panics caught by `catch_unwind`, with the place the panic hook saw.
-type Panics = Arc<Mutex<Vec<String>>>;
 
-fn run_case(what: &str, text: &str, panics: &Panics, broken: &mut Vec<String>) -> Option<bool> {
+fn run_case(what: &str, text: &str, panics: &testkit::PanicLog, broken: &mut Vec<String>) -> Option<bool> {
     match catch_unwind(AssertUnwindSafe(|| exercise(text))) {
         Ok(Ok(loaded)) => Some(loaded),
         Ok(Err(rule)) => {
@@ -293,7 +291,7 @@ fn run_case(what: &str, text: &str, panics: &Panics, broken: &mut Vec<String>) -
             None
         }
         Err(_) => {
-            let place = panics.lock().unwrap().last().cloned().unwrap_or_default();
+            let place = panics.last();
             broken.push(format!("{what}: PANIC {place}\n--- input ---\n{text}"));
             None
         }
@@ -302,26 +300,7 @@ fn run_case(what: &str, text: &str, panics: &Panics, broken: &mut Vec<String>) -
 
 #[test]
 fn mutated_real_urdfs_never_panic() {
-    let panics: Panics = Arc::default();
-    let seen = Arc::clone(&panics);
-    let previous = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        let place = info
-            .location()
-            .map(|l| format!("at {}:{}", l.file(), l.line()))
-            .unwrap_or_default();
-        let message = info
-            .payload()
-            .downcast_ref::<String>()
-            .cloned()
-            .or_else(|| {
-                info.payload()
-                    .downcast_ref::<&str>()
-                    .map(|s| (*s).to_owned())
-            })
-            .unwrap_or_default();
-        seen.lock().unwrap().push(format!("{place}: {message}"));
-    }));
+    let panics = testkit::PanicLog::install();
     let mut broken = Vec::new();
     let (mut loaded, mut refused) = (0usize, 0usize);
     let mut tally = |outcome: Option<bool>| match outcome {
@@ -383,7 +362,7 @@ fn mutated_real_urdfs_never_panic() {
         let e = Robot::from_urdf_str(&over, &LoadOptions::default()).unwrap_err();
         assert!(e.to_string().contains("elements nested 500 deep"), "{e}");
     }
-    std::panic::set_hook(previous);
+    drop(panics);
     assert!(
         broken.is_empty(),
         "{} cases broke a rule:\n{}",

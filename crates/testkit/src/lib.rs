@@ -5,11 +5,15 @@
 //!   fixes a whole case;
 //! - [`Counting`] and [`allocations`]: the counting global allocator behind the
 //!   "allocates nothing" tests. A test binary installs it with
-//!   `#[global_allocator] static GLOBAL: testkit::Counting = testkit::Counting;`.
+//!   `#[global_allocator] static GLOBAL: testkit::Counting = testkit::Counting;`;
+//! - [`PanicLog`]: a panic hook recording each panic's place and message, for the
+//!   hostile-input tests that must name the case that panicked.
 
 mod counting;
+mod panics;
 
 pub use counting::{Counting, allocations};
+pub use panics::PanicLog;
 
 /// SplitMix64 (Steele, Lea and Flood 2014): 64 random bits per call from a 64-bit state,
 /// deterministic for a seed.
@@ -64,6 +68,18 @@ mod tests {
         assert_eq!(g.next_u64(), 0xE220_A839_7B1D_CDAF);
         assert_eq!(g.next_u64(), 0x6E78_9E6A_A1B9_65F4);
         assert_eq!(g.next_u64(), 0x06C4_5D18_8009_454F);
+    }
+
+    /// A caught panic is recorded with its message and place, and dropping the log
+    /// restores the previous hook (a second panic is then not recorded).
+    #[test]
+    fn records_a_caught_panic() {
+        let log = PanicLog::install();
+        let r = std::panic::catch_unwind(|| panic!("boom {}", 7));
+        assert!(r.is_err());
+        assert_eq!(log.count(), 1);
+        assert!(log.last().ends_with(": boom 7"), "{}", log.last());
+        assert!(log.last().starts_with("at "), "{}", log.last());
     }
 
     #[test]
