@@ -23,7 +23,7 @@ impl Scene {
     /// [`Chain::carried_links`] order, parents first) that has collision geometry, and
     /// the obstacles in the given order. Links without `<collision>` are skipped and
     /// listed in [`Scene::skipped_links`]. Links rigid with the base are kept (their
-    /// distances are reported) but flagged ([`LinkShape::moves`]) so [`crate::select()`]
+    /// distances are reported) but flagged ([`LinkShape::moves`]) so the selection
     /// never picks them: no joint can move them away from an obstacle.
     ///
     /// # Errors
