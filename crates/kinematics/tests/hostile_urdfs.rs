@@ -281,9 +281,14 @@ fn exercise(text: &str) -> Result<bool, String> {
     Ok(true)
 }
 
-/// Panics caught by `catch_unwind`, with the place the panic hook saw.
-
-fn run_case(what: &str, text: &str, panics: &testkit::PanicLog, broken: &mut Vec<String>) -> Option<bool> {
+/// One case, a panic caught by `catch_unwind` and reported with the place the panic log
+/// saw.
+fn run_case(
+    what: &str,
+    text: &str,
+    panics: &testkit::PanicLog,
+    broken: &mut Vec<String>,
+) -> Option<bool> {
     match catch_unwind(AssertUnwindSafe(|| exercise(text))) {
         Ok(Ok(loaded)) => Some(loaded),
         Ok(Err(rule)) => {

@@ -4,11 +4,14 @@
 use std::panic::PanicHookInfo;
 use std::sync::{Arc, Mutex};
 
+/// A panic hook, as `std::panic::take_hook` returns it.
+type Hook = Box<dyn Fn(&PanicHookInfo<'_>) + Sync + Send + 'static>;
+
 /// The hook installed by [`PanicLog::install`]: every panic on any thread is recorded as
 /// `"at file:line: message"`. Dropping the log puts the previous hook back.
 pub struct PanicLog {
     seen: Arc<Mutex<Vec<String>>>,
-    previous: Option<Box<dyn Fn(&PanicHookInfo<'_>) + Sync + Send + 'static>>,
+    previous: Option<Hook>,
 }
 
 impl std::fmt::Debug for PanicLog {
