@@ -142,7 +142,7 @@ impl Simulation {
     /// With gravity [m/s^2, base frame].
     ///
     /// # Errors
-    /// [`Error::NonFiniteInput`].
+    /// [`dynamics::Error::NonFiniteInput`].
     pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
         check_vector("gravity", gravity.as_slice(), 3)?;
         self.setup.gravity = gravity;
@@ -177,7 +177,7 @@ impl Simulation {
     /// With an external wrench.
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFiniteInput`] for its value,
+    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for its value,
     /// [`Error::Kinematics`] for a link the chain does not carry.
     pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
         check_vector(
@@ -254,7 +254,7 @@ impl Simulation {
     /// `q0` ([`Simulation::run`] does this itself).
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFiniteInput`].
+    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
     pub fn set_rest(&mut self, q0: &[f64]) -> Result<()> {
         let poses = fk(self.setup.model.chain(), &mut self.work.kin, q0)?;
         if let Some(o) = &self.setup.object {
@@ -273,7 +273,7 @@ impl Simulation {
     /// pose of the last [`Simulation::set_rest`] or [`Simulation::run`].
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFiniteInput`].
+    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
     pub fn energy(&mut self, q: &[f64], v: &[f64]) -> Result<SystemEnergy> {
         let s = &self.setup;
         let e = energy(&s.model, &mut self.work.data, q, v, &s.gravity)?;
@@ -303,10 +303,10 @@ impl Simulation {
     /// `q0`.
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFiniteInput`] for `q0`, `v0`;
+    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for `q0`, `v0`;
     /// [`Error::InvalidSetting`] for a non-positive `dt` or negative `duration`;
     /// [`Error::Diverged`] if the state stops being finite; [`Error::Controller`] if the
-    /// controller fails; [`Error::SingularMassMatrix`].
+    /// controller fails; [`dynamics::Error::SingularMassMatrix`].
     pub fn run(
         &mut self,
         q0: &[f64],
