@@ -26,11 +26,7 @@ pub struct Simulation {
 impl Simulation {
     /// The page's HTML.
     fn html(&self, py: Python<'_>) -> PyResult<String> {
-        let title = format!(
-            "{} ({})",
-            self.scenario.name(),
-            self.outcome.method.name()
-        );
+        let title = format!("{} ({})", self.scenario.name(), self.outcome.method.name());
         py.detach(|| self.scenario.replay_html(&self.outcome, &title))
             .map_err(to_py)
     }
@@ -54,7 +50,13 @@ impl Simulation {
     }
 
     fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(self.values.bind(py).keys().into_any().try_iter()?.into_any())
+        Ok(self
+            .values
+            .bind(py)
+            .keys()
+            .into_any()
+            .try_iter()?
+            .into_any())
     }
 
     /// The keys, as a dict's.
