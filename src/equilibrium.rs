@@ -46,6 +46,40 @@ pub struct SingularReport {
     pub description: String,
 }
 
+impl SingularReport {
+    fn of(s: &statics::SingularDirection) -> Self {
+        SingularReport {
+            direction: s.direction.iter().copied().collect(),
+            stiffness: s.stiffness,
+            point_motion: s.point_motion,
+            points_determined: s.points_determined,
+            description: s.description.clone(),
+        }
+    }
+}
+
+/// One equilibrium found from the scenario's `q` ([`statics::Found`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct EquilibriumReport {
+    /// The search that reached it: `newton` (the branch from `q`, stable or not) or
+    /// `relaxation` (downhill, where a damped motion rests).
+    pub search: String,
+    /// Its configuration [rad or m].
+    pub q: Vec<f64>,
+    /// `|r|_∞` at it [N m].
+    pub residual: f64,
+    /// No motion about it grows.
+    pub stable: bool,
+    /// The smallest eigenvalue of the symmetric part of its stiffness [N m/rad].
+    pub min_stiffness: f64,
+    /// Its directions of negative stiffness (the keys of `singular`).
+    pub negative: Vec<SingularReport>,
+    /// Its directions without stiffness.
+    pub singular: Vec<SingularReport>,
+    /// Each point's displacement at it, in the order of `points` \[m, rad\].
+    pub displacements: Vec<Vec<f64>>,
+}
+
 /// `multipoint statics --json`: the closed chain's nonlinear static equilibrium under
 /// the scenario's forces.
 #[derive(Debug, Clone, Serialize)]
@@ -87,6 +121,25 @@ pub struct StaticsReport {
     pub min_stiffness: f64,
     /// Directions without stiffness at the equilibrium.
     pub singular: Vec<SingularReport>,
+    /// Directions of negative stiffness at the equilibrium (eigenvalue of the symmetric
+    /// part of the stiffness below `-without_stiffness` times the largest), most
+    /// negative first: non-empty at a saddle, along which the chain buckles.
+    pub negative: Vec<SingularReport>,
+    /// The search that reached the reported equilibrium: `newton` (the branch from `q`,
+    /// reported when it converged) or `relaxation`.
+    pub search: String,
+    /// Every distinct equilibrium found (the reported one first): with a saddle near
+    /// `q`, also the stable one a damped motion from it ends at.
+    pub equilibria: Vec<EquilibriumReport>,
+    /// Whether the equilibrium is unique: the unloaded closed chain's `K_theta` at `q`
+    /// has no direction without stiffness that the load acts along, and the searches
+    /// found one equilibrium.
+    pub unique: bool,
+    /// Why not, when not unique.
+    pub uniqueness: Option<String>,
+    /// The relative threshold for "without stiffness" [-]: an eigenvalue (or singular
+    /// value) at most this fraction of the largest; the solver's `rank_tolerance`.
+    pub without_stiffness: f64,
     /// Whether contact with the obstacles was on.
     pub contact: bool,
     /// The force scale applied to the scenario's forces [-].
@@ -250,14 +303,35 @@ impl Scenario {
             singular: equilibrium
                 .singular
                 .iter()
-                .map(|s| SingularReport {
-                    direction: s.direction.iter().copied().collect(),
-                    stiffness: s.stiffness,
-                    point_motion: s.point_motion,
-                    points_determined: s.points_determined,
-                    description: s.description.clone(),
+                .map(SingularReport::of)
+                .collect(),
+            negative: equilibrium
+                .negative
+                .iter()
+                .map(SingularReport::of)
+                .collect(),
+            search: equilibrium.search.name().to_owned(),
+            equilibria: equilibrium
+                .equilibria
+                .iter()
+                .map(|f| EquilibriumReport {
+                    search: f.search.name().to_owned(),
+                    q: f.q.iter().copied().collect(),
+                    residual: f.residual,
+                    stable: f.stable,
+                    min_stiffness: f.min_stiffness,
+                    negative: f.negative.iter().map(SingularReport::of).collect(),
+                    singular: f.singular.iter().map(SingularReport::of).collect(),
+                    displacements: f
+                        .displacements
+                        .iter()
+                        .map(|(_, d)| d.iter().copied().collect())
+                        .collect(),
                 })
                 .collect(),
+            unique: equilibrium.unique,
+            uniqueness: equilibrium.uniqueness.clone(),
+            without_stiffness: equilibrium.without_stiffness,
             contact: contact_on,
             scale,
             seconds,
@@ -328,29 +402,57 @@ impl StaticsReport {
                 .join(", ")
         );
         s += &format!(
-            "{}: {} (smallest eigenvalue of the symmetric part of the stiffness {:.3e} N m/rad)\n",
+            "{} ({}): {} (smallest eigenvalue of the symmetric part of the stiffness {:.3e} N m/rad)\n",
             if self.converged {
                 "at the equilibrium"
             } else {
                 "at the last iterate"
             },
+            self.search,
             if self.stable {
                 "stable, no motion about it grows"
-            } else if self.conservative {
-                "NOT STABLE: a saddle of the potential"
+            } else if !self.negative.is_empty() {
+                "NOT STABLE: a saddle, with negative stiffness"
             } else {
-                "NOT STABLE: a motion about it grows (flutter of the re-solved controller, or negative stiffness)"
+                "NOT STABLE: a motion about it grows (flutter of the re-solved controller)"
             },
             self.min_stiffness
         );
         if let Some(n) = &self.note {
             s += &format!("note: {n}\n");
         }
+        for d in &self.negative {
+            s += &format!("NEGATIVE STIFFNESS: {}\n", d.description);
+        }
         if self.singular.is_empty() {
-            s += "no direction without stiffness\n";
+            s += &format!(
+                "no direction without stiffness (none at most {:.0e} of the largest)\n",
+                self.without_stiffness
+            );
         }
         for d in &self.singular {
             s += &format!("SINGULAR: {}\n", d.description);
+        }
+        for (i, e) in self.equilibria.iter().enumerate().skip(1) {
+            s += &format!(
+                "another equilibrium ({}, #{}): {}, {:.3} rad from this one (smallest stiffness {:.3e} N m/rad), q: {}\n",
+                e.search,
+                i + 1,
+                if e.stable { "stable" } else { "NOT STABLE" },
+                e.q.iter()
+                    .zip(&self.q)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0f64, f64::max),
+                e.min_stiffness,
+                e.q.iter()
+                    .map(|v| format!("{v:+.6}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
+        }
+        match &self.uniqueness {
+            Some(why) => s += &format!("NOT UNIQUE: {why}\n"),
+            None => s += "unique: the closed chain's own stiffness decides the equilibrium\n",
         }
         s
     }

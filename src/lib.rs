@@ -33,7 +33,7 @@ pub mod report;
 pub mod scenario;
 pub mod simulate;
 
-pub use equilibrium::{SingularReport, StaticsPoint, StaticsReport};
+pub use equilibrium::{EquilibriumReport, SingularReport, StaticsPoint, StaticsReport};
 pub use error::{Error, Result};
 pub use file::ScenarioFile;
 pub use report::{ChosenPoint, SolveReport};

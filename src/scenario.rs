@@ -372,14 +372,14 @@ impl Scenario {
         let mut modal = Vec::new();
         let mut model = model;
         if let Damping::Modal { ratio, free_rate } = damping {
-            let passive = passive_damping(&chain, &q, &model, &file, &name)?;
+            // B_j alone gives every mode its ratio: the URDF's joint damping and the
+            // object's damper are not counted on (control::modal_damping's rule).
             for method in Method::ALL {
                 let (b, _) = control::modal_damping(
                     &model.clone().with_method(method),
                     &q,
                     ratio,
                     free_rate,
-                    Some(&passive),
                 )
                 .map_err(|e| match e {
                     control::Error::Field { message, .. } => field("[simulation] damping", message),

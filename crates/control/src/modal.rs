@@ -58,17 +58,25 @@ pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
 /// The controller's damping `B_j` for which every mode of its closed chain linearised at
 /// `q0` ([`linearise`]) has the damping ratio `ratio`, modes without stiffness damped at
 /// `free_rate` [1/s] (default: `2 ζ ω_min`): the rule of [`dynamics::modal_damping`]
-/// (simultaneous diagonalisation of `M` and `K_theta`), less the damping the chain already
-/// has from elsewhere, `passive` (m × m: the URDF joint damping, the object's damper
-/// `J_m^T D_o J_m`), so that the total is the modal one. Returns `B_j` and the modal
-/// analysis behind it.
+/// (simultaneous diagonalisation of `M` and `K_theta`, `B_j = M Φ diag(d_i) Φ^T M` with
+/// `d_i = 2 ζ ω_i >= 0`). Returns `B_j` and the modal analysis behind it.
+///
+/// `B_j` is positive semidefinite by construction (a congruence of a non-negative
+/// diagonal), and it is all the damping the controller counts on: the damping the chain
+/// may have from elsewhere (the URDF's joint `<dynamics damping>`, an object's damper) is
+/// not subtracted. A URDF's joint damping is a guess at friction that a real robot may not
+/// have, and subtracting it could leave `B_j` indefinite (on pybullet's iiwa, 0.5 N m s/rad
+/// per joint, the modal rule less that damping had a smallest eigenvalue of -0.25 to -0.31
+/// N m s/rad for every method): a controller that injects energy. Where the chain does
+/// have such damping `B_total = B_j + B_passive ⪰ B_j`, so it can only add to the decay,
+/// never make a mode grow (with `K_theta` positive semidefinite).
 ///
 /// The modes are those of `q0`: as the chain moves and `K_j` is re-solved they drift a
 /// little, and so do their damping ratios.
 ///
 /// # Errors
 /// As [`linearise`]; [`Error::Field`] on [`Field::Damping`] for a ratio or rate that is not
-/// positive and finite, or a `passive` that is not m × m.
+/// positive and finite.
 ///
 /// # Examples
 /// ```
@@ -81,12 +89,14 @@ pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
 ///     .contact(Vector3::new(0.2, 0.0, 0.0), Rotation3::identity(), TargetSpec::diagonal(&[0.01, 0.01, 0.1]))
 ///     .build()?;
 /// let q0 = [0.6, -0.9, 0.7];
-/// let (b, modal) = control::modal_damping(&model, &q0, 0.7, None, None)?;
+/// let (b, modal) = control::modal_damping(&model, &q0, 0.7, None)?;
 /// // Every mode of M q'' + B q' + K q = 0 decays at ζ ω: the slowest at 0.7 ω_min.
 /// let lin = control::linearise(&model, &q0)?;
 /// let decay = dynamics::decay(&lin.mass, &b, &lin.stiffness)?;
 /// let w_min = modal.modes.lowest_stiff_frequency().unwrap();
 /// assert!((decay.slowest.unwrap() - 1.0 / (0.7 * w_min)).abs() < 1e-9 * decay.slowest.unwrap());
+/// // Positive semidefinite.
+/// assert!(b.symmetric_eigenvalues().min() >= -1e-12 * b.amax());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn modal_damping(
@@ -94,32 +104,16 @@ pub fn modal_damping(
     q0: &[f64],
     ratio: f64,
     free_rate: Option<f64>,
-    passive: Option<&DMatrix<f64>>,
 ) -> Result<(DMatrix<f64>, dynamics::ModalDamping)> {
-    let m = model.dof();
-    let bad = |message: String| Error::Field {
-        field: Field::Damping,
-        message,
-    };
-    if let Some(p) = passive
-        && p.shape() != (m, m)
-    {
-        return Err(bad(format!(
-            "passive damping is {} x {}, expected {m} x {m}",
-            p.nrows(),
-            p.ncols()
-        )));
-    }
     let lin = linearise(model, q0)?;
     let modal = dynamics::modal_damping(&lin.mass, &lin.stiffness, ratio, free_rate).map_err(
         |e| match e {
-            dynamics::Error::InvalidSetting { .. } => bad(e.to_string()),
+            dynamics::Error::InvalidSetting { .. } => Error::Field {
+                field: Field::Damping,
+                message: e.to_string(),
+            },
             other => Error::from(other),
         },
     )?;
-    let mut b = modal.damping.clone();
-    if let Some(p) = passive {
-        b -= p;
-    }
-    Ok((b, modal))
+    Ok((modal.damping.clone(), modal))
 }

@@ -1,5 +1,6 @@
-//! [`equilibrium()`]: Newton with a line search on the force balance, and what the
-//! stiffness at the answer says about it ([`SingularDirection`]).
+//! [`equilibrium()`]: the equilibria reached from `q_d` by Newton on the force balance
+//! and by a relaxation (a descent of the potential, or pseudo-transient continuation),
+//! and what the stiffness at each says about it ([`SingularDirection`]).
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
@@ -9,6 +10,7 @@ use crate::data::StaticsData;
 use crate::error::Result;
 use crate::evaluate::{displacement, evaluate};
 use crate::model::StaticsModel;
+use crate::stability::{Analysis, analyse};
 
 /// Newton's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,10 +27,15 @@ pub struct Options {
     /// the answer, or along a direction without stiffness, Newton's step is trusted only
     /// that far.
     pub max_step: f64,
-    /// A direction is without stiffness when its eigenvalue (or singular value) of S is
-    /// at most this fraction of the largest [-] (default 1e-9, the solver's
-    /// `rank_tolerance`; at least [`DIFFERENCED`] where S holds central differences).
-    pub rank_tolerance: f64,
+    /// The one relative threshold for "without stiffness" [-]: a direction is without
+    /// stiffness when its eigenvalue (or singular value) of S is at most this fraction of
+    /// the largest in magnitude, and of negative stiffness when its eigenvalue is below
+    /// minus this fraction. `None` (the default): the controller's solver
+    /// `rank_tolerance` ([`solver::Options::rank_tolerance`], default
+    /// [`solver::DEFAULT_RANK_TOLERANCE`] = 1e-9), the threshold of every rank decision of
+    /// the solver (`K_theta^+`, `C_true`, `bounded`), so the statics and the solver call
+    /// the same directions free.
+    pub rank_tolerance: Option<f64>,
 }
 
 impl Default for Options {
@@ -37,27 +44,39 @@ impl Default for Options {
             max_iterations: 100,
             tolerance: 1e-10,
             max_step: 0.2,
-            rank_tolerance: solver::DEFAULT_RANK_TOLERANCE,
+            rank_tolerance: None,
         }
     }
 }
 
-/// The relative accuracy of a stiffness that holds central differences (STYLE.md's
-/// central h = 1e-6 recipe, rel. tol. 1e-6) [-]: below it a direction counts as without
-/// stiffness whatever `Options::rank_tolerance` says.
-pub const DIFFERENCED: f64 = 1e-6;
+impl Options {
+    /// The relative threshold for "without stiffness" used on `model`
+    /// ([`Options::rank_tolerance`]).
+    pub fn without_stiffness(&self, model: &StaticsModel) -> f64 {
+        self.rank_tolerance
+            .unwrap_or_else(|| model.control.options().rank_tolerance)
+    }
+}
+
+/// Two equilibria are the same when their configurations differ by at most this much
+/// in every joint [rad or m]: a converged Newton iterate is within `|S^-1| r`, about
+/// 1e-10 of the displacement, of the exact equilibrium, and distinct equilibria worth
+/// telling apart are far more than a micro-radian apart.
+pub const SAME_EQUILIBRIUM: f64 = 1e-6;
 
 /// Armijo's sufficient-decrease constant [-] (the usual 1e-4).
 const ARMIJO: f64 = 1e-4;
 /// Step halvings tried by the line search before giving up (2^-40 ≈ 1e-12).
 const HALVINGS: usize = 40;
 
-/// A direction of joint space along which the stiffness S at the answer vanishes.
+/// A direction of joint space along which the stiffness S at an equilibrium vanishes
+/// ([`Equilibrium::singular`]) or is negative ([`Equilibrium::negative`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SingularDirection {
     /// The unit joint-space direction n.
     pub direction: DVector<f64>,
-    /// Its eigenvalue (potential) or singular value (force balance) of S [N m/rad].
+    /// Without stiffness: its eigenvalue (potential) or singular value (force balance) of
+    /// S; negative: its eigenvalue of `sym(S)`, `n^T S n < 0` [N m/rad].
     pub stiffness: f64,
     /// `|A n|`: how fast the reported points move along it, A their stacked Jacobians
     /// in their frames [m/rad].
@@ -69,7 +88,54 @@ pub struct SingularDirection {
     pub description: String,
 }
 
-/// The answer of [`equilibrium()`].
+/// How an equilibrium was reached from `q_d`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Search {
+    /// Newton on the force balance `r(q) = 0` (the truncated pseudo-inverse step `S^+ r`,
+    /// a line search on `½ |r|²`): the equilibrium on the branch that starts at `q_d`
+    /// without load, stable or not (it converges to a saddle as well as to a minimum).
+    Newton,
+    /// A relaxation: a descent of the potential (Armijo on V, each eigen-component of the
+    /// step divided by `max(|λ|, floor)`), or pseudo-transient continuation of the force
+    /// balance through the damper: it goes downhill, away from a saddle, to where a
+    /// damped motion would come to rest.
+    Relaxation,
+}
+
+impl Search {
+    /// `newton` or `relaxation`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Search::Newton => "newton",
+            Search::Relaxation => "relaxation",
+        }
+    }
+}
+
+/// One equilibrium found from `q_d` ([`Equilibrium::equilibria`]).
+#[derive(Debug, Clone)]
+pub struct Found {
+    /// The search that reached it.
+    pub search: Search,
+    /// The configuration [rad or m].
+    pub q: DVector<f64>,
+    /// `|r|_∞` at `q` [N m].
+    pub residual: f64,
+    /// No motion about it grows ([`Equilibrium::stable`]).
+    pub stable: bool,
+    /// The smallest eigenvalue of `sym(S)` at `q` [N m/rad].
+    pub min_stiffness: f64,
+    /// Its directions of negative stiffness ([`Equilibrium::negative`]).
+    pub negative: Vec<SingularDirection>,
+    /// Its directions without stiffness.
+    pub singular: Vec<SingularDirection>,
+    /// Each reported point's displacement from its pose at `q_d` [m, rad].
+    pub displacements: Vec<(String, DVector<f64>)>,
+}
+
+/// The answer of [`equilibrium()`]: the reported equilibrium (the Newton branch from
+/// `q_d` when it converged, else the relaxation's), every distinct equilibrium found,
+/// and whether the equilibrium is unique.
 #[derive(Debug, Clone)]
 pub struct Equilibrium {
     /// Whether `|r|_∞ <= tolerance · scale` was reached.
@@ -79,12 +145,15 @@ pub struct Equilibrium {
     /// A remark on how it converged, if worth one (a residual that stopped decreasing
     /// once the equilibrium was known to 1e-4 of the displacement).
     pub note: Option<String>,
+    /// The search that reached the reported equilibrium (the relaxation's last iterate
+    /// when neither converged).
+    pub search: Search,
     /// The last iterate (the equilibrium if converged) [rad or m].
     pub q: DVector<f64>,
-    /// Newton iterations made.
+    /// Iterations of the search reported.
     pub iterations: usize,
-    /// Force evaluations made (with the line search's, and a re-solved `K_j`'s
-    /// finite-difference probes counted as one each).
+    /// Force evaluations made by both searches and the uniqueness test (with the line
+    /// search's, and a re-solved `K_j`'s finite-difference probes counted as one each).
     pub evaluations: usize,
     /// `|r|_∞` at `q` [N m].
     pub residual: f64,
@@ -105,14 +174,33 @@ pub struct Equilibrium {
     pub min_stiffness: f64,
     /// No motion about the equilibrium grows: no eigenvalue of the linearised
     /// `M(q) q̈ + B q̇ + S q = 0` (B the controller's `B_j` plus the URDF joint damping) has
-    /// a positive real part ([`dynamics::decay`]). When conservative (S symmetric, B
+    /// a positive real part ([`dynamics::decay`]), and, with a potential, no direction of
+    /// negative stiffness (a saddle is unstable). When conservative (S symmetric, B
     /// positive semidefinite) this is `sym(S)` positive semidefinite, a minimum of the
     /// potential; with a re-solved `K_j` (S not symmetric) it also rules out flutter.
     pub stable: bool,
+    /// The directions of negative stiffness at `q`: eigenvectors of `sym(S)` with an
+    /// eigenvalue below `-without_stiffness · max|λ|`, most negative first. Non-empty at
+    /// a saddle (the chain buckles along them).
+    pub negative: Vec<SingularDirection>,
     /// The directions without stiffness at `q`.
     pub singular: Vec<SingularDirection>,
     /// The `K_j` at `q` [N m/rad].
     pub joint_stiffness: DMatrix<f64>,
+    /// The relative threshold for "without stiffness" used ([`Options::rank_tolerance`])
+    /// [-].
+    pub without_stiffness: f64,
+    /// Every distinct equilibrium the two searches reached (configurations more than
+    /// [`SAME_EQUILIBRIUM`] apart), the reported one first.
+    pub equilibria: Vec<Found>,
+    /// Whether the equilibrium is unique: no direction without stiffness of the unloaded
+    /// `K_theta` that the load acts along ([`crate::uniqueness()`]), and one equilibrium
+    /// found.
+    pub unique: bool,
+    /// Why not, when not unique.
+    pub uniqueness: Option<String>,
+    /// The unloaded `K_theta`'s directions without stiffness that the load acts along.
+    pub loaded_free: Vec<crate::LoadedFreeDirection>,
 }
 
 /// The step of one iteration: Newton's, each eigen- (or singular) component divided by
@@ -122,12 +210,13 @@ fn newton_step(
     s: &DMatrix<f64>,
     r: &DVector<f64>,
     conservative: bool,
+    without_stiffness: f64,
     o: &Options,
 ) -> DVector<f64> {
     let mut d = if conservative {
         let eigen = SymmetricEigen::new((s + s.transpose()) * 0.5);
         let largest = eigen.eigenvalues.amax();
-        let floor = (o.rank_tolerance * largest).max(f64::MIN_POSITIVE);
+        let floor = (without_stiffness * largest).max(f64::MIN_POSITIVE);
         let mut d = DVector::zeros(r.len());
         for (i, l) in eigen.eigenvalues.iter().enumerate() {
             let v = eigen.eigenvectors.column(i);
@@ -137,7 +226,7 @@ fn newton_step(
     } else {
         let svd = s.clone().svd(true, true);
         let largest = svd.singular_values.amax();
-        let floor = o.rank_tolerance * largest;
+        let floor = without_stiffness * largest;
         let (u, vt) = (
             svd.u.as_ref().expect("asked for U"),
             svd.v_t.as_ref().expect("asked for V^T"),
@@ -185,7 +274,7 @@ const STALL_FRACTION: f64 = 1e-4;
 const STALL_RESIDUAL: f64 = 1e-6;
 
 /// The stacked Jacobians of the reported points in their frames (task rows) at `q`.
-fn point_jacobians(
+pub(crate) fn point_jacobians(
     model: &StaticsModel,
     data: &mut StaticsData,
     q: &[f64],
@@ -214,7 +303,7 @@ fn point_jacobians(
 }
 
 /// Every tracked point's displacement from its rest pose at `q`, in its own frame.
-fn point_displacements(
+pub(crate) fn point_displacements(
     model: &StaticsModel,
     data: &mut StaticsData,
     q: &[f64],
@@ -269,7 +358,13 @@ fn descend(
     options: &Options,
 ) -> Result<Option<DVector<f64>>> {
     let residual = e.force.amax();
-    let d = newton_step(&e.stiffness, &e.force, true, options);
+    let d = newton_step(
+        &e.stiffness,
+        &e.force,
+        true,
+        options.without_stiffness(model),
+        options,
+    );
     let m0 = merit(e.potential, &e.force);
     // The potential's slope along d: ∇V = -r.
     let slope = -e.force.dot(&d);
@@ -323,7 +418,13 @@ fn continuation(
         let system = &e.stiffness + &metric / step;
         let mut d = match system.clone().lu().solve(&e.force) {
             Some(d) if d.iter().all(|x| x.is_finite()) => d,
-            _ => newton_step(&system, &e.force, false, options),
+            _ => newton_step(
+                &system,
+                &e.force,
+                false,
+                options.without_stiffness(model),
+                options,
+            ),
         };
         let big = d.amax();
         if big > options.max_step {
@@ -353,24 +454,33 @@ fn continuation(
 /// here, the step is Newton's.
 const MAX_PSEUDO_STEP: f64 = 1e15;
 
-/// The static equilibrium of `model` (see [`crate::StaticsModel`]): Newton from the
-/// desired configuration `q_d` on the force balance `r(q) = 0` ([`evaluate()`]), with the
-/// exact force and its Jacobian S. When the system has a potential V
-/// ([`Equilibrium::conservative`]) each step is `Σ_i (v_i · r) / max(|λ_i|, floor) v_i`
-/// over the eigenpairs of S (so it always goes downhill in V, also where S is
-/// indefinite or singular) and the line search asks V to decrease (Armijo); otherwise
-/// the step is the truncated pseudo-inverse `S^+ r` and the merit `½ |r|²`. Steps are
-/// capped at [`Options::max_step`]; a step that shrinks `|r|` by half is accepted even
-/// when the merit's decrease is lost in round-off (close to the answer).
+/// The static equilibrium of `model` (see [`crate::StaticsModel`]), sought from the
+/// desired configuration `q_d` on the force balance `r(q) = 0` ([`evaluate()`], with the
+/// exact force and its Jacobian S) by two searches ([`Search`]):
 ///
-/// At the last iterate it reports each point's displacement, `sym(S)`'s smallest
-/// eigenvalue, and the directions without stiffness ([`SingularDirection`]): a
-/// self-motion (the points stay put: their displacements are still determined) or a
-/// direction that moves a point with nothing to restore it (they are not).
+/// - Newton: the truncated pseudo-inverse step `S^+ r` with a line search on `½ |r|²`,
+///   which follows the branch of equilibria that starts at `q_d` under no load, stable
+///   or not;
+/// - a relaxation: when the system has a potential V ([`Equilibrium::conservative`]) each
+///   step is `Σ_i (v_i · r) / max(|λ_i|, floor) v_i` over the eigenpairs of S (so it
+///   always goes downhill in V, also where S is indefinite or singular) and the line
+///   search asks V to decrease (Armijo); otherwise pseudo-transient continuation through
+///   the damper. It goes downhill, away from a saddle, to where a damped motion rests.
+///
+/// Steps are capped at [`Options::max_step`]; a step that shrinks `|r|` by half is
+/// accepted even when the merit's decrease is lost in round-off (close to the answer).
+///
+/// The equilibrium reported is Newton's when it converged (the one the linear statics
+/// `C_true f` approximates), else the relaxation's; [`Equilibrium::equilibria`] lists
+/// both when they differ. At each it reports the points' displacements, `sym(S)`'s
+/// smallest eigenvalue, whether it is stable, its directions of negative stiffness and
+/// without stiffness ([`SingularDirection`]: a self-motion, along which the points stay
+/// put, or a direction that moves a point). Whether the equilibrium is unique is decided
+/// at `q_d` ([`crate::uniqueness()`]) and by the searches finding two.
 ///
 /// No equilibrium found (`converged = false`, with the reason in
-/// [`Equilibrium::failure`]) when the line search cannot decrease the merit, or after
-/// [`Options::max_iterations`].
+/// [`Equilibrium::failure`]) when neither search converges: the line search cannot
+/// decrease the merit, or [`Options::max_iterations`] are spent.
 ///
 /// # Errors
 /// The evaluation's failures ([`evaluate()`]).
@@ -380,6 +490,201 @@ pub fn equilibrium(
     options: &Options,
 ) -> Result<Equilibrium> {
     let start_evaluations = data.evaluations;
+    let without_stiffness = options.without_stiffness(model);
+    let mut newton_data = StaticsData::new(model);
+    let newton = newton(model, &mut newton_data, options)?;
+    let relaxed = relax(model, data, options)?;
+    let uniqueness = crate::uniqueness(
+        model,
+        without_stiffness,
+        options.tolerance * relaxed.evaluation.scale,
+    )?;
+    // The uniqueness test's evaluations: one unloaded and one loaded at q_d.
+    let evaluations =
+        data.evaluations - start_evaluations + newton_data.evaluations + UNIQUENESS_EVALUATIONS;
+    let mut found: Vec<(Outcome, Analysis)> = Vec::new();
+    for (outcome, d) in [(newton, &mut newton_data), (relaxed, &mut *data)] {
+        if !outcome.converged
+            || found
+                .iter()
+                .any(|(o, _)| (&o.q - &outcome.q).amax() <= SAME_EQUILIBRIUM)
+        {
+            // Keep a failed relaxation as the last iterate to report when nothing converged.
+            if found.is_empty() && !outcome.converged && outcome.search == Search::Relaxation {
+                let analysis = analyse(model, d, &outcome.evaluation, without_stiffness)?;
+                return Ok(report(
+                    model,
+                    options,
+                    outcome,
+                    analysis,
+                    Vec::new(),
+                    &uniqueness,
+                    without_stiffness,
+                    evaluations,
+                ));
+            }
+            continue;
+        }
+        let analysis = analyse(model, d, &outcome.evaluation, without_stiffness)?;
+        found.push((outcome, analysis));
+    }
+    let equilibria: Vec<Found> = found
+        .iter()
+        .map(|(o, a)| Found {
+            search: o.search,
+            q: o.q.clone(),
+            residual: o.evaluation.force.amax(),
+            stable: a.stable,
+            min_stiffness: a.min_stiffness,
+            negative: a.negative.clone(),
+            singular: a.singular.clone(),
+            displacements: a.displacements.clone(),
+        })
+        .collect();
+    let (outcome, analysis) = found.swap_remove(0);
+    Ok(report(
+        model,
+        options,
+        outcome,
+        analysis,
+        equilibria,
+        &uniqueness,
+        without_stiffness,
+        evaluations,
+    ))
+}
+
+/// Evaluations [`crate::uniqueness()`] makes (the unloaded and the loaded chain at `q_d`).
+const UNIQUENESS_EVALUATIONS: usize = 2;
+
+/// The answer from the reported search's outcome and analysis.
+#[allow(clippy::too_many_arguments)]
+fn report(
+    model: &StaticsModel,
+    options: &Options,
+    outcome: Outcome,
+    analysis: Analysis,
+    equilibria: Vec<Found>,
+    uniqueness: &crate::Uniqueness,
+    without_stiffness: f64,
+    evaluations: usize,
+) -> Equilibrium {
+    let names = model.control.chain().joint_names();
+    let several = equilibria.len() > 1;
+    let unique = uniqueness.unique() && !several;
+    let why = uniqueness.describe(&names).or_else(|| {
+        several.then(|| {
+            format!(
+                "the equilibrium is not unique: the searches from q_d reached {} distinct \
+                 equilibria (listed in `equilibria`)",
+                equilibria.len()
+            )
+        })
+    });
+    let e = outcome.evaluation;
+    Equilibrium {
+        converged: outcome.converged,
+        failure: outcome.failure,
+        note: outcome.note,
+        search: outcome.search,
+        q: outcome.q,
+        iterations: outcome.iterations,
+        evaluations,
+        residual: e.force.amax(),
+        residual_tolerance: options.tolerance * e.scale,
+        conservative: e.potential.is_some(),
+        potential: e.potential,
+        displacements: analysis.displacements,
+        stiffness: e.stiffness,
+        min_stiffness: analysis.min_stiffness,
+        stable: analysis.stable,
+        negative: analysis.negative,
+        singular: analysis.singular,
+        joint_stiffness: e.joint_stiffness,
+        without_stiffness,
+        equilibria,
+        unique,
+        uniqueness: why,
+        loaded_free: uniqueness.directions.clone(),
+    }
+}
+
+/// Where one search ended.
+#[derive(Debug, Clone)]
+struct Outcome {
+    search: Search,
+    converged: bool,
+    failure: Option<String>,
+    note: Option<String>,
+    q: DVector<f64>,
+    iterations: usize,
+    /// The evaluation at `q`, with its stiffness.
+    evaluation: crate::Evaluation,
+}
+
+/// Newton on the force balance from `q_d` ([`Search::Newton`]): `d = S^+ r` (singular
+/// values under [`Options::without_stiffness`] of the largest dropped), capped at
+/// [`Options::max_step`], halved until `|r|²` falls by Armijo's fraction (`d` is a
+/// descent direction of `½ |r|²` wherever `S S^+ r` has a component along r). Stops,
+/// unconverged, when no halving decreases `|r|`, or after [`Options::max_iterations`].
+fn newton(model: &StaticsModel, data: &mut StaticsData, options: &Options) -> Result<Outcome> {
+    let without_stiffness = options.without_stiffness(model);
+    let mut q = model.q_d.clone();
+    let mut e = evaluate(model, data, q.as_slice(), true)?.clone();
+    let mut iterations = 0;
+    let mut failure = None;
+    let mut converged = false;
+    loop {
+        let residual = e.force.amax();
+        if residual <= options.tolerance * e.scale {
+            converged = true;
+            break;
+        }
+        if iterations >= options.max_iterations {
+            failure = Some(format!(
+                "Newton from q_d: |r| = {residual:.3e} N m after {iterations} iterations"
+            ));
+            break;
+        }
+        iterations += 1;
+        let d = newton_step(&e.stiffness, &e.force, false, without_stiffness, options);
+        let m0 = e.force.norm_squared();
+        let mut alpha = 1.0;
+        let mut next = None;
+        for _ in 0..=HALVINGS {
+            let trial = &q + &d * alpha;
+            let t = evaluate(model, data, trial.as_slice(), false)?;
+            if t.force.norm_squared() <= (1.0 - 2.0 * ARMIJO * alpha) * m0 {
+                next = Some(trial);
+                break;
+            }
+            alpha *= 0.5;
+        }
+        let Some(next) = next else {
+            failure = Some(format!(
+                "Newton from q_d: no step decreases |r| = {residual:.3e} N m"
+            ));
+            break;
+        };
+        q = next;
+        e = evaluate(model, data, q.as_slice(), true)?.clone();
+    }
+    Ok(Outcome {
+        search: Search::Newton,
+        converged,
+        failure,
+        note: None,
+        q,
+        iterations,
+        evaluation: e,
+    })
+}
+
+/// The relaxation from `q_d` ([`Search::Relaxation`]): [`descend`] on the potential, or
+/// [`continuation`] on the force balance, with the stall rules ([`STALL_ITERATIONS`],
+/// [`WALK`], [`settled_to_step`]).
+fn relax(model: &StaticsModel, data: &mut StaticsData, options: &Options) -> Result<Outcome> {
+    let without_stiffness = options.without_stiffness(model);
     let mut q = model.q_d.clone();
     let mut iterations = 0;
     let mut failure = None;
@@ -403,7 +708,13 @@ pub fn equilibrium(
         }
         let stalled = iterations >= best.1 + STALL_ITERATIONS;
         if iterations >= options.max_iterations || stalled {
-            let d = newton_step(&e.stiffness, &e.force, e.potential.is_some(), options);
+            let d = newton_step(
+                &e.stiffness,
+                &e.force,
+                e.potential.is_some(),
+                without_stiffness,
+                options,
+            );
             if let Some(n) = settled_to_step(model, data, &e, &d)? {
                 converged = true;
                 note = Some(n);
@@ -429,7 +740,13 @@ pub fn equilibrium(
             continuation(model, data, &q, &e, options, &mut dt)?
         };
         let Some(next) = next else {
-            let d = newton_step(&e.stiffness, &e.force, e.potential.is_some(), options);
+            let d = newton_step(
+                &e.stiffness,
+                &e.force,
+                e.potential.is_some(),
+                without_stiffness,
+                options,
+            );
             if let Some(n) = settled_to_step(model, data, &e, &d)? {
                 converged = true;
                 note = Some(n);
@@ -451,136 +768,13 @@ pub fn equilibrium(
         q = next;
         e = evaluate(model, data, q.as_slice(), true)?.clone();
     }
-    let residual = e.force.amax();
-    let chain = model.control.chain();
-    let displacements = model
-        .points
-        .iter()
-        .map(|p| p.name.clone())
-        .zip(point_displacements(model, data, q.as_slice())?)
-        .collect();
-    let a = point_jacobians(model, data, q.as_slice())?;
-    let sym = (&e.stiffness + e.stiffness.transpose()) * 0.5;
-    let eigen = SymmetricEigen::new(sym);
-    let largest = eigen.eigenvalues.amax();
-    let min_stiffness = eigen.eigenvalues.min();
-    let dm = dynamics::Model::new(chain);
-    let mut dd = dynamics::Data::new(&dm);
-    let mass = dynamics::crba(&dm, &mut dd, q.as_slice())
-        .map_err(|e| crate::Error::Invalid {
-            what: "mass matrix",
-            reason: e.to_string(),
-        })?
-        .clone();
-    let damping = model.control.damping() + DMatrix::from_diagonal(dm.damping());
-    let stable = match dynamics::decay(&mass, &damping, &e.stiffness) {
-        Ok(d) => d.unstable == 0,
-        // No decomposition (a pathological S): fall back to the symmetric test.
-        Err(_) => min_stiffness >= -options.rank_tolerance * largest,
-    };
-    let conservative = e.potential.is_some();
-    // Where S holds central differences (a re-solved K_j's derivative, a contact's
-    // stiffness) it is known to about 1e-6 of its largest entry, and nothing smaller can
-    // be told from zero.
-    let without_stiffness = if e.differenced {
-        DIFFERENCED.max(options.rank_tolerance)
-    } else {
-        options.rank_tolerance
-    };
-    let mut directions: Vec<(f64, DVector<f64>)> = Vec::new();
-    if conservative {
-        for (i, l) in eigen.eigenvalues.iter().enumerate() {
-            if l.abs() <= without_stiffness * largest {
-                directions.push((*l, eigen.eigenvectors.column(i).into_owned()));
-            }
-        }
-    } else {
-        let svd = e.stiffness.clone().svd(false, true);
-        let top = svd.singular_values.amax();
-        let vt = svd.v_t.as_ref().expect("asked for V^T");
-        for (i, sv) in svd.singular_values.iter().enumerate() {
-            if *sv <= without_stiffness * top {
-                directions.push((*sv, vt.row(i).transpose()));
-            }
-        }
-    }
-    let a_norm = a.norm();
-    let names = chain.joint_names();
-    let singular = directions
-        .into_iter()
-        .map(|(stiffness, direction)| {
-            let point_motion = (&a * &direction).norm();
-            let points_determined = point_motion <= solver::BOUNDED_TOLERANCE * a_norm;
-            let description = describe(
-                &direction,
-                &names,
-                stiffness,
-                point_motion,
-                points_determined,
-            );
-            SingularDirection {
-                direction,
-                stiffness,
-                point_motion,
-                points_determined,
-                description,
-            }
-        })
-        .collect();
-    Ok(Equilibrium {
+    Ok(Outcome {
+        search: Search::Relaxation,
         converged,
         failure,
         note,
         q,
         iterations,
-        evaluations: data.evaluations - start_evaluations,
-        residual,
-        residual_tolerance: options.tolerance * e.scale,
-        conservative,
-        potential: e.potential,
-        displacements,
-        stiffness: e.stiffness,
-        min_stiffness,
-        stable,
-        singular,
-        joint_stiffness: e.joint_stiffness,
+        evaluation: e,
     })
-}
-
-/// A sentence for a direction without stiffness: its largest joint components, and
-/// whether the points move along it.
-fn describe(
-    n: &DVector<f64>,
-    names: &[&str],
-    stiffness: f64,
-    point_motion: f64,
-    determined: bool,
-) -> String {
-    let mut order: Vec<usize> = (0..n.len()).collect();
-    order.sort_by(|&a, &b| n[b].abs().total_cmp(&n[a].abs()));
-    // Flip the sign so the largest component reads positive.
-    let sign = if n[order[0]] < 0.0 { -1.0 } else { 1.0 };
-    let joints: Vec<String> = order
-        .iter()
-        .take(4)
-        .filter(|&&i| n[i].abs() >= 0.05)
-        .map(|&i| format!("{} {:+.2}", names[i], sign * n[i]))
-        .collect();
-    if determined {
-        format!(
-            "a self-motion without stiffness ({:.1e} N m/rad) moving {}: the points stay \
-             put along it ({point_motion:.1e} m/rad), so their displacements are determined \
-             but q is not (it rests wherever the motion stopped)",
-            stiffness,
-            joints.join(", ")
-        )
-    } else {
-        format!(
-            "a direction without stiffness ({:.1e} N m/rad) moving {} that moves the points \
-             ({point_motion:.2e} m/rad): nothing restores them along it, so their \
-             displacements are not determined",
-            stiffness,
-            joints.join(", ")
-        )
-    }
 }

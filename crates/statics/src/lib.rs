@@ -5,9 +5,14 @@ pub mod equilibrium;
 pub mod error;
 pub mod evaluate;
 pub mod model;
+pub(crate) mod stability;
+pub mod uniqueness;
 
 pub use data::{Evaluation, StaticsData};
-pub use equilibrium::{DIFFERENCED, Equilibrium, Options, SingularDirection, equilibrium};
+pub use equilibrium::{
+    Equilibrium, Found, Options, SAME_EQUILIBRIUM, Search, SingularDirection, equilibrium,
+};
 pub use error::{Error, Result};
 pub use evaluate::{KJ_STEP, KJ_SYMMETRY, evaluate};
 pub use model::{Gains, StaticsModel};
+pub use uniqueness::{LoadedFreeDirection, Uniqueness, uniqueness};
