@@ -211,3 +211,101 @@ fn equilibrium_does_not_depend_on_the_damping() {
         assert!((end - &ends[0]).norm() <= AGREEMENT * ends[0].norm());
     }
 }
+
+/// The contact-only spatial case: the iiwa presses its flange on the object (6 task rows
+/// on 7 joints, so the paper's `K_j` has rank 6 and the unloaded `K_theta` leaves the
+/// elbow's self-motion without stiffness), `K_j` held, a 10 N pull off the object with
+/// 1 N sideways at the flange: the load preloads `K_j`, and the self-motion's curvature
+/// turns that preload into a negative stiffness.
+fn contact_only(scale_note: &str) -> Scenario {
+    let text = std::fs::read_to_string(path("iiwa14_elbow.toml")).unwrap();
+    let cut = text.find("[[point]]").unwrap();
+    let solver = text.find("[solver]").unwrap();
+    let text = format!(
+        "{}{}",
+        &text[..cut],
+        &text[solver..].replace(
+            "[[simulation.force]]\nat = \"elbow\"\nvalue = [10.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+            "resolve = false\n[[simulation.force]]\nat = \"contact\"\nvalue = [0.0, 1.0, 10.0, 0.0, 0.0, 0.0]",
+        )
+    );
+    assert!(
+        text.contains("at = \"contact\""),
+        "{scale_note}: the force is moved"
+    );
+    Scenario::from_toml(&text, &path("iiwa14_contact_only.toml")).unwrap()
+}
+
+/// Near `q_d` the force balance of [`contact_only`] is a saddle (the case): the
+/// statics find it (Newton from `q_d`, residual at the tolerance) at every force scale,
+/// call it unstable with its negative-stiffness direction, list the stable equilibrium the
+/// relaxation goes down to, and say that the equilibrium is not unique.
+#[test]
+fn a_saddle_near_q_d_is_an_unstable_equilibrium_and_the_equilibrium_is_not_unique() {
+    let s = contact_only("saddle");
+    let mut negative = Vec::new();
+    for scale in [1.0, 0.1, 0.01] {
+        let (r, eq) = s.equilibrium(Some(Method::Paper), scale, None).unwrap();
+        println!("{}", r.summary());
+        assert!(
+            r.converged && r.conservative,
+            "scale {scale}: {:?}",
+            r.failure
+        );
+        assert!(r.residual <= r.residual_tolerance);
+        assert_eq!(r.search, "newton", "scale {scale}: the branch from q_d");
+        assert!(!r.stable, "scale {scale}: a saddle is not stable");
+        let n = &r.negative[0];
+        assert!(n.stiffness < 0.0 && r.min_stiffness == n.stiffness);
+        // The direction without stiffness of the unloaded K_theta that the load acts on.
+        assert!(!r.unique && r.uniqueness.is_some(), "scale {scale}");
+        assert_eq!(eq.loaded_free.len(), 1, "scale {scale}: one self-motion");
+        let free = &eq.loaded_free[0];
+        assert!(free.unloaded_stiffness.abs() <= r.without_stiffness * eq.joint_stiffness.amax());
+        // The saddle's buckling direction is that self-motion, turned by the load (by
+        // O(load): at 0.01 of it, 0.2 % of the joint displacement, cos > 0.99).
+        let cos = DVector::from_column_slice(&n.direction)
+            .dot(&free.direction)
+            .abs();
+        println!("scale {scale}: cos(negative, unloaded free) = {cos:.5}");
+        if scale <= 0.01 {
+            assert!(cos >= 0.99, "scale {scale}: cos {cos}");
+        }
+        // The relaxation went downhill to a distinct, stable equilibrium.
+        assert!(r.equilibria.len() >= 2, "scale {scale}");
+        assert_eq!(r.equilibria[0].q, r.q);
+        let other = &r.equilibria[1];
+        assert!(other.stable && other.negative.is_empty(), "scale {scale}");
+        assert!(other.residual <= r.residual_tolerance);
+        negative.push(n.stiffness);
+    }
+    // The negative stiffness is the preload `K_j dq` (linear in the load) times the
+    // self-motion's curvature: proportional to the load, up to a second-order term of the
+    // relative size of the joint displacement (at most 1e-2 rad at 0.1 of the load, so
+    // 10 % of the ratio is a bound a second-order term cannot reach, a first-order law
+    // can).
+    let ratio = negative[1] / negative[2];
+    assert!(
+        (ratio - 10.0).abs() <= 1.0,
+        "negative stiffness at 0.1 / at 0.01 of the load: {ratio}"
+    );
+}
+
+/// Where the 6 contact rows and the elbow row fix all 7 joints (the shipped spatial
+/// case), the unloaded `K_theta` has full rank under the paper's and the exact method:
+/// one equilibrium, stable, with no direction of negative stiffness, and unique.
+#[test]
+fn a_fully_restrained_chain_has_one_stable_equilibrium() {
+    let s = held("iiwa14_elbow.toml");
+    for method in [Method::Paper, Method::Exact] {
+        let r = s.statics(Some(method), 1.0, None).unwrap();
+        assert!(r.converged && r.stable, "{method}");
+        assert!(r.negative.is_empty() && r.singular.is_empty(), "{method}");
+        assert!(
+            r.unique && r.uniqueness.is_none(),
+            "{method}: {:?}",
+            r.uniqueness
+        );
+        assert_eq!(r.equilibria.len(), 1, "{method}");
+    }
+}

@@ -321,6 +321,7 @@ impl Scenario {
     /// `failure`, `note`, `joints`, `q`, `points` (each with its `displacement` and
     /// `linear` statics in its frame), `iterations`, `evaluations`, `residual`,
     /// `residual_tolerance`, `conservative`, `stable`, `min_stiffness`, `singular`,
+    /// `negative`, `search`, `equilibria`, `unique`, `uniqueness`, `without_stiffness`,
     /// `contact`, `scale`, `seconds`), `None` for JSON's null. Not finding an equilibrium
     /// is no exception: `converged` is false and `failure` says why. Releases the GIL.
     #[pyo3(signature = (method = None, scale = 1.0, contact = None))]
