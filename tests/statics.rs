@@ -63,9 +63,20 @@ fn compare(name: &str, s: &Scenario) -> usize {
     for method in Method::ALL {
         let eq = s.statics(Some(method), 1.0, None).unwrap();
         let out = s.simulate(Some(method), |_| {}).unwrap();
-        let (equilibrium, simulated) = stacked(&eq, &out.summary);
+        let (mut equilibrium, simulated) = stacked(&eq, &out.summary);
+        let mut determined = eq.singular.iter().all(|d| d.points_determined);
+        // A run cannot rest at an unstable equilibrium (a saddle Newton found near q):
+        // it is held to the stable one the statics list beside it.
+        if !eq.stable
+            && let Some(stable) = eq.equilibria.iter().find(|e| e.stable)
+        {
+            equilibrium = DVector::from_iterator(
+                equilibrium.len(),
+                stable.displacements.iter().flatten().copied(),
+            );
+            determined = stable.singular.iter().all(|d| d.points_determined);
+        }
         let deviation = (&simulated - &equilibrium).norm() / equilibrium.norm();
-        let determined = eq.singular.iter().all(|d| d.points_determined);
         let comparable = out.summary.settled && eq.converged && determined;
         println!(
             "{name} {} [{}]: settled {}, equilibrium {} ({} iterations), determined {determined}: deviation {deviation:.2e}",
@@ -74,6 +85,16 @@ fn compare(name: &str, s: &Scenario) -> usize {
             out.summary.settled,
             if eq.converged { "found" } else { "not found" },
             eq.iterations
+        );
+        println!(
+            "  stable {}, negative {:?}, unique {}, equilibria {:?}",
+            eq.stable,
+            eq.negative.iter().map(|d| d.stiffness).collect::<Vec<_>>(),
+            eq.unique,
+            eq.equilibria
+                .iter()
+                .map(|e| (e.search.clone(), e.stable, e.min_stiffness))
+                .collect::<Vec<_>>()
         );
         if comparable {
             assert!(

@@ -5,7 +5,7 @@ pub mod equilibrium;
 pub mod error;
 pub mod evaluate;
 pub mod model;
-pub(crate) mod stability;
+pub mod stability;
 pub mod uniqueness;
 
 pub use data::{Evaluation, StaticsData};
@@ -15,4 +15,5 @@ pub use equilibrium::{
 pub use error::{Error, Result};
 pub use evaluate::{KJ_STEP, KJ_SYMMETRY, evaluate};
 pub use model::{Gains, StaticsModel};
+pub use stability::DIFFERENCED;
 pub use uniqueness::{LoadedFreeDirection, Uniqueness, uniqueness};

@@ -8,6 +8,17 @@ use crate::equilibrium::{SingularDirection, point_displacements, point_jacobians
 use crate::error::Result;
 use crate::model::StaticsModel;
 
+/// The relative accuracy of a stiffness that holds central differences [-]: the
+/// derivative of a re-solved `K_j(q)` ([`crate::KJ_STEP`]) and a penetrating contact's
+/// stiffness are good to about 1e-13 of the largest entry where `K_j(q)` is smooth, but
+/// near a singular configuration, where the solver's rank decisions make `K_j(q)` kink,
+/// only to about 1e-6 (planar8_obstacle under the paper's re-solved `K_j`: a soft
+/// direction of 4.6e-3 N m/rad, 1e-6 of the largest, along which the settled run rests
+/// 1.4 % away). Not a second threshold: the error bar of the stiffness the one threshold
+/// ([`crate::Options::rank_tolerance`]) is applied to, so a direction is without
+/// stiffness there when `|λ| <= max(rank_tolerance, DIFFERENCED) · max|λ|`.
+pub const DIFFERENCED: f64 = 1e-6;
+
 /// An equilibrium's stability, directions and point displacements.
 #[derive(Debug, Clone)]
 pub(crate) struct Analysis {
@@ -37,6 +48,14 @@ pub(crate) fn analyse(
     e: &Evaluation,
     without_stiffness: f64,
 ) -> Result<Analysis> {
+    // Where S holds central differences (a re-solved K_j's derivative, a penetrating
+    // contact's stiffness) it is known only to DIFFERENCED of its largest entry: nothing
+    // smaller can be told from zero, in either sign.
+    let without_stiffness = if e.differenced {
+        without_stiffness.max(DIFFERENCED)
+    } else {
+        without_stiffness
+    };
     let chain = model.control.chain();
     let q = &e.q;
     let displacements = model
