@@ -1,4 +1,4 @@
-//! What the stiffness S at an equilibrium says of it ([`analyse`]): whether it is stable,
+//! What the stiffness S at an equilibrium says of it (`analyse`): whether it is stable,
 //! and its directions with negative stiffness and without stiffness ([`SingularDirection`]).
 
 use nalgebra::{DMatrix, DVector, Schur, SymmetricEigen};
@@ -107,7 +107,7 @@ pub(crate) fn analyse(
         // No decomposition (a pathological S): fall back to the symmetric test.
         Err(_) => !negative.is_empty(),
     };
-    let stable = !grows && !(conservative && !negative.is_empty());
+    let stable = !grows && (!conservative || negative.is_empty());
     let names = chain.joint_names();
     let a_norm = a.norm();
     let direction = |(stiffness, direction): (f64, DVector<f64>), kind: Kind| {
