@@ -70,12 +70,12 @@ fn modal_damping_is_positive_semidefinite_and_does_not_count_on_urdf_friction() 
         // eigenvalue round-off).
         let q = with.q.clone();
         let lin = multipoint::control::linearise(&model, &q).unwrap();
-        let decay = multipoint::dynamics::decay(&lin.mass, &b, &lin.stiffness).unwrap();
+        let decay = multipoint::modes::decay(&lin.mass, &b, &lin.stiffness).unwrap();
         assert_eq!(
             decay.unstable, 0,
             "{method}: a mode grows without URDF damping"
         );
-        let modes = multipoint::dynamics::modes(&lin.mass, &lin.stiffness).unwrap();
+        let modes = multipoint::modes::modes(&lin.mass, &lin.stiffness).unwrap();
         if let Some(w) = modes.lowest_stiff_frequency() {
             let expected = 1.0 / (0.7 * w);
             let slowest = decay.slowest.unwrap();

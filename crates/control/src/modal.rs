@@ -57,7 +57,7 @@ pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
 
 /// The controller's damping `B_j` for which every mode of its closed chain linearised at
 /// `q0` ([`linearise`]) has the damping ratio `ratio`, modes without stiffness damped at
-/// `free_rate` [1/s] (default: `2 ζ ω_min`): the rule of [`dynamics::modal_damping`]
+/// `free_rate` [1/s] (default: `2 ζ ω_min`): the rule of [`modes::modal_damping`]
 /// (simultaneous diagonalisation of `M` and `K_theta`, `B_j = M Φ diag(d_i) Φ^T M` with
 /// `d_i = 2 ζ ω_i >= 0`). Returns `B_j` and the modal analysis behind it.
 ///
@@ -92,7 +92,7 @@ pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
 /// let (b, modal) = control::modal_damping(&model, &q0, 0.7, None)?;
 /// // Every mode of M q'' + B q' + K q = 0 decays at ζ ω: the slowest at 0.7 ω_min.
 /// let lin = control::linearise(&model, &q0)?;
-/// let decay = dynamics::decay(&lin.mass, &b, &lin.stiffness)?;
+/// let decay = modes::decay(&lin.mass, &b, &lin.stiffness)?;
 /// let w_min = modal.modes.lowest_stiff_frequency().unwrap();
 /// assert!((decay.slowest.unwrap() - 1.0 / (0.7 * w_min)).abs() < 1e-9 * decay.slowest.unwrap());
 /// // Positive semidefinite.
@@ -104,16 +104,15 @@ pub fn modal_damping(
     q0: &[f64],
     ratio: f64,
     free_rate: Option<f64>,
-) -> Result<(DMatrix<f64>, dynamics::ModalDamping)> {
+) -> Result<(DMatrix<f64>, modes::ModalDamping)> {
     let lin = linearise(model, q0)?;
-    let modal = dynamics::modal_damping(&lin.mass, &lin.stiffness, ratio, free_rate).map_err(
-        |e| match e {
+    let modal =
+        modes::modal_damping(&lin.mass, &lin.stiffness, ratio, free_rate).map_err(|e| match e {
             dynamics::Error::InvalidSetting { .. } => Error::Field {
                 field: Field::Damping,
                 message: e.to_string(),
             },
             other => Error::from(other),
-        },
-    )?;
+        })?;
     Ok((modal.damping.clone(), modal))
 }

@@ -40,7 +40,7 @@ pub(crate) struct Analysis {
 ///   S symmetric) or singular value `σ <= without_stiffness · σ_max` (force balance);
 /// - stable: no eigenvalue of the linearised `M(q) q̈ + B q̇ + S q = 0` (B the
 ///   controller's `B_j` plus the URDF joint damping) has a positive real part
-///   ([`dynamics::decay`]), and, with a potential, no negative-stiffness direction (a
+///   ([`modes::decay`]), and, with a potential, no negative-stiffness direction (a
 ///   saddle or a maximum is unstable whatever the damping).
 pub(crate) fn analyse(
     model: &StaticsModel,
@@ -102,7 +102,7 @@ pub(crate) fn analyse(
         })?
         .clone();
     let damping = model.control.damping() + DMatrix::from_diagonal(dm.damping());
-    let grows = match dynamics::decay(&mass, &damping, &e.stiffness) {
+    let grows = match modes::decay(&mass, &damping, &e.stiffness) {
         Ok(d) => d.unstable > 0,
         // No decomposition (a pathological S): fall back to the symmetric test.
         Err(_) => !negative.is_empty(),
