@@ -63,7 +63,7 @@ int main(int argc, char **argv) {
         if ((s = mp_step(ctl, q, qdot, q_d, tau, n)) != MP_OK) fail(ctl, "mp_step", s);
         /* ... send tau to the robot here ... */
 
-        mp_command_info info = {sizeof info};
+        mp_command_info info = {.size = sizeof info};
         if ((s = mp_get_command_info(ctl, &info)) != MP_OK) fail(ctl, "mp_get_command_info", s);
         if (!info.bounded) {
             fprintf(stderr, "tick %d: the closed chain does not restrain every point\n", tick);
@@ -76,7 +76,7 @@ int main(int argc, char **argv) {
             printf("t = %.3f s  tau =", t);
             for (size_t j = 0; j < n; j++) printf(" %+.3f", tau[j]);
             if (info.chosen_points > 0) {
-                mp_chosen_point point = {sizeof point};
+                mp_chosen_point point = {.size = sizeof point};
                 char link[64];
                 if ((s = mp_get_chosen_point(ctl, 0, &point)) != MP_OK)
                     fail(ctl, "mp_get_chosen_point", s);

@@ -85,7 +85,10 @@ unsafe fn write_matrix(
     if len != n * n {
         return Err(Failure::new(
             mp_status::MP_ERR_LENGTH,
-            format!("len is {len}, but the matrix is {n} x {n} = {} doubles", n * n),
+            format!(
+                "len is {len}, but the matrix is {n} x {n} = {} doubles",
+                n * n
+            ),
         ));
     }
     for i in 0..n {
@@ -364,7 +367,15 @@ pub unsafe extern "C" fn mp_obstacle_name(
 ) -> mp_status {
     let body = |c: &Controller| {
         // SAFETY: forwarded from the caller.
-        unsafe { name_of(c.obstacles.iter().map(String::as_str), index, "obstacle", buf, len) }
+        unsafe {
+            name_of(
+                c.obstacles.iter().map(String::as_str),
+                index,
+                "obstacle",
+                buf,
+                len,
+            )
+        }
     };
     // SAFETY: the caller promises a live handle used by this thread alone.
     unsafe { read_controller(ctl, body) }

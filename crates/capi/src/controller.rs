@@ -11,9 +11,7 @@ use multipoint::Scenario;
 use multipoint::control::{ControlData, ControlModel};
 use multipoint::solver::Method;
 
-use crate::status::{
-    Failure, Outcome, guard, message, mp_status, panic_message, record_on_thread,
-};
+use crate::status::{Failure, Outcome, guard, message, mp_status, panic_message, record_on_thread};
 
 /// A controller: the model built from a scenario and validated once, its data (every
 /// buffer sized once: `mp_step` allocates nothing), and the scenario's configuration.
@@ -65,7 +63,9 @@ static HANDLES: Mutex<BTreeSet<usize>> = Mutex::new(BTreeSet::new());
 /// The live-handle set (a panic while it was held cannot leave it inconsistent: inserts
 /// and removes are single operations).
 fn handles() -> std::sync::MutexGuard<'static, BTreeSet<usize>> {
-    HANDLES.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    HANDLES
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 /// Options of a new controller. Make one with `mp_options_default()` and change the
@@ -130,9 +130,7 @@ unsafe fn read_options(options: *const mp_options) -> Outcome<mp_options> {
         ));
     }
     // SAFETY: the caller promises `size` readable bytes at `options`, and `size >= ours`.
-    let extra = unsafe {
-        std::slice::from_raw_parts(options.cast::<u8>().add(ours), size - ours)
-    };
+    let extra = unsafe { std::slice::from_raw_parts(options.cast::<u8>().add(ours), size - ours) };
     if extra.iter().any(|b| *b != 0) {
         return Err(Failure::new(
             mp_status::MP_ERR_INVALID,
@@ -196,7 +194,12 @@ impl Controller {
             magic: LIVE,
             model,
             data,
-            links: scenario.robot.links.iter().map(|l| l.name.clone()).collect(),
+            links: scenario
+                .robot
+                .links
+                .iter()
+                .map(|l| l.name.clone())
+                .collect(),
             q: scenario.q,
             obstacles,
             last_error: String::new(),

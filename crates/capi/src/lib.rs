@@ -6,8 +6,8 @@ mod status;
 mod tick;
 
 pub use access::{
-    mp_chosen_point, mp_command_info, mp_damping, mp_dof, mp_get_chosen_point,
-    mp_get_command_info, mp_get_obstacle_pose, mp_joint_name, mp_joint_stiffness, mp_link_name, mp_obstacle_count,
+    mp_chosen_point, mp_command_info, mp_damping, mp_dof, mp_get_chosen_point, mp_get_command_info,
+    mp_get_obstacle_pose, mp_joint_name, mp_joint_stiffness, mp_link_name, mp_obstacle_count,
     mp_obstacle_name, mp_scenario_q, mp_version,
 };
 pub use controller::{

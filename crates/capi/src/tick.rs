@@ -98,7 +98,11 @@ unsafe fn tick(
     let body = |c: &mut Controller| -> Outcome {
         // Every pointer is checked before the length, so a NULL is named even when `n`
         // is wrong too.
-        let (q, qdot, q_d) = (pointer(q, "q")?, pointer(qdot, "qdot")?, pointer(q_d, "q_d")?);
+        let (q, qdot, q_d) = (
+            pointer(q, "q")?,
+            pointer(qdot, "qdot")?,
+            pointer(q_d, "q_d")?,
+        );
         let tau_out = output(tau_out, "tau_out")?;
         joints(c, n)?;
         // SAFETY: checked non-NULL and aligned; the caller promises `n` readable doubles
@@ -246,7 +250,9 @@ pub unsafe extern "C" fn mp_set_obstacle_pose(
         // SAFETY: non-NULL, and the caller promises a NUL-terminated string.
         let name = unsafe { std::ffi::CStr::from_ptr(name) }
             .to_str()
-            .map_err(|e| Failure::new(mp_status::MP_ERR_INVALID, format!("name is not UTF-8: {e}")))?;
+            .map_err(|e| {
+                Failure::new(mp_status::MP_ERR_INVALID, format!("name is not UTF-8: {e}"))
+            })?;
         // SAFETY: the caller promises 3 readable doubles.
         let p = unsafe { array::<3>(position, "position") }?;
         let index = c.obstacles.iter().position(|o| o == name).ok_or_else(|| {
@@ -315,6 +321,9 @@ mod tests {
         assert!((near.matrix()[(0, 1)] + s).abs() < 1e-12);
         // A reflection (det -1) is not a rotation.
         let mirror = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0];
-        assert_eq!(rotation(&mirror).unwrap_err().status, mp_status::MP_ERR_INVALID);
+        assert_eq!(
+            rotation(&mirror).unwrap_err().status,
+            mp_status::MP_ERR_INVALID
+        );
     }
 }

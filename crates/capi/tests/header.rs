@@ -24,7 +24,10 @@ fn the_committed_header_is_the_generated_one() {
     }
     let committed = std::fs::read(&header).unwrap_or_default();
     if committed != generated {
-        let (a, b) = (String::from_utf8_lossy(&committed), String::from_utf8_lossy(&generated));
+        let (a, b) = (
+            String::from_utf8_lossy(&committed),
+            String::from_utf8_lossy(&generated),
+        );
         let first = a
             .lines()
             .zip(b.lines())

@@ -32,7 +32,10 @@ fn static_library() -> PathBuf {
             return lib;
         }
     }
-    panic!("libmultipoint_capi.a is not in {} nor its parent", deps.display());
+    panic!(
+        "libmultipoint_capi.a is not in {} nor its parent",
+        deps.display()
+    );
 }
 
 /// Compiles `tests/c/replay.c` (C99, warnings as errors) against the static library.
@@ -40,7 +43,15 @@ fn compile() -> PathBuf {
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("replay");
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_owned());
     let status = Command::new(&cc)
-        .args(["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2", "-I"])
+        .args([
+            "-std=c99",
+            "-pedantic",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-O2",
+            "-I",
+        ])
         .arg(root().join("include"))
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/c/replay.c"))
         .arg(static_library())
@@ -66,7 +77,11 @@ impl Record {
 
 /// Replays one recorded walk; returns how often the number of chosen points changed.
 fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
-    let label = format!("{} {}", scenario.display(), method.map_or("-", |m| m.name()));
+    let label = format!(
+        "{} {}",
+        scenario.display(),
+        method.map_or("-", |m| m.name())
+    );
     let record = Path::new(env!("CARGO_TARGET_TMPDIR")).join("replay.bin");
     let status = Command::new(replay)
         .arg(scenario)
@@ -122,7 +137,10 @@ fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
         let command = match result {
             Ok(c) => c,
             Err(e) => {
-                assert_ne!(c_status, 0.0, "{label} tick {tick}: Rust failed ({e}), C did not");
+                assert_ne!(
+                    c_status, 0.0,
+                    "{label} tick {tick}: Rust failed ({e}), C did not"
+                );
                 continue;
             }
         };
@@ -146,16 +164,26 @@ fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
             }
         }
         let chosen = command.chosen_points().len();
-        assert_eq!(c_chosen, chosen as f64, "{label} tick {tick}: chosen points");
+        assert_eq!(
+            c_chosen, chosen as f64,
+            "{label} tick {tick}: chosen points"
+        );
         assert_eq!(c_rank, command.rank() as f64, "{label} tick {tick}: rank");
-        assert_eq!(c_realizable == 1.0, command.realizable(), "{label} tick {tick}");
+        assert_eq!(
+            c_realizable == 1.0,
+            command.realizable(),
+            "{label} tick {tick}"
+        );
         assert_eq!(c_bounded == 1.0, command.bounded(), "{label} tick {tick}");
         if last_chosen.is_some_and(|l| l != chosen) {
             changes += 1;
         }
         last_chosen = Some(chosen);
     }
-    assert!(r.0.next().is_none(), "{label}: the record is longer than its ticks");
+    assert!(
+        r.0.next().is_none(),
+        "{label}: the record is longer than its ticks"
+    );
     changes
 }
 
@@ -171,7 +199,11 @@ fn the_c_tick_is_control_step_bit_for_bit_on_every_shipped_scenario() {
     assert!(scenarios.len() >= 7, "the shipped scenarios are found");
     let mut with_policy = 0;
     for scenario in &scenarios {
-        let policy = Scenario::load(scenario).unwrap().model.obstacles().is_some();
+        let policy = Scenario::load(scenario)
+            .unwrap()
+            .model
+            .obstacles()
+            .is_some();
         for method in [None].into_iter().chain(Method::ALL.map(Some)) {
             let changes = check(scenario, method, &replay);
             if policy {

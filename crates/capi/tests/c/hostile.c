@@ -114,7 +114,7 @@ int main(int argc, char **argv) {
     EXPECT(mp_get_command_info(ctl, &info), MP_ERR_INVALID);
     info.size = sizeof info;
     EXPECT(mp_get_command_info(ctl, &info), MP_OK);
-    mp_chosen_point point = {sizeof point};
+    mp_chosen_point point = {.size = sizeof point};
     EXPECT(mp_get_chosen_point(ctl, info.chosen_points, &point), MP_ERR_RANGE);
     char small[4];
     EXPECT(mp_last_error(ctl, small, sizeof small), MP_ERR_TRUNCATED);

@@ -64,11 +64,11 @@ int main(int argc, char **argv) {
         mp_status s = tick % 4 == 3 ? mp_apply(ctl, q, qdot, q_d, tau, n)
                                     : mp_step(ctl, q, qdot, q_d, tau, n);
         if (s != MP_OK) return 1;
-        mp_command_info info = {sizeof info};
+        mp_command_info info = {.size = sizeof info};
         if (mp_get_command_info(ctl, &info) != MP_OK) return 1;
         if (mp_joint_stiffness(ctl, k, n * n) != MP_OK) return 1;
         for (size_t i = 0; i < info.chosen_points; i++) {
-            mp_chosen_point point = {sizeof point};
+            mp_chosen_point point = {.size = sizeof point};
             if (mp_get_chosen_point(ctl, i, &point) != MP_OK) return 1;
         }
         if (tick == 0) first = allocations - at;
