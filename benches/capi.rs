@@ -11,6 +11,10 @@
 //!
 //! Inputs: 16 configurations within 0.02 rad of the scenario's `q` (fixed-seed LCG),
 //! cycled; both sides get the same ones. The overhead is `mp_* - control::*`.
+//!
+//! Calling a C ABI is `unsafe` in Rust whoever calls it, so this file (the C API's bench,
+//! nothing else of the package) allows it, each block with its `// SAFETY:` line.
+#![allow(unsafe_code)]
 
 mod common;
 

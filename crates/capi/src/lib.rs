@@ -1,4 +1,8 @@
 #![doc = include_str!("../README.md")]
+// The doc comments here are also the C header's (cbindgen copies them): units are written
+// `[m]`, `[rad]` as in the rest of the project, unescaped so that the header reads
+// cleanly; rustdoc would take them for links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 mod access;
 mod controller;
