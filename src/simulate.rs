@@ -204,15 +204,22 @@ impl Outcome {
     /// [`Outcome::points`], for the forces applied (`None` when some point is unbounded).
     pub fn statics(&self) -> Option<DVector<f64>> {
         let c = self.initial.evaluation.true_compliance.as_ref()?;
-        let mut f = DVector::zeros(c.nrows());
+        Some(c * self.stacked_forces()?)
+    }
+
+    /// The forces applied, stacked over every targeted row of [`Outcome::points`] (in
+    /// each point's frame) \[N, N m\]; `None` when a force is at a point the run does not
+    /// have.
+    pub fn stacked_forces(&self) -> Option<DVector<f64>> {
         let blocks = self.row_blocks();
+        let mut f = DVector::zeros(blocks.last().map_or(0, |b| b.end));
         for (name, value, _) in &self.forces {
             let i = self.points.iter().position(|p| &p.name == name)?;
             for (k, row) in self.points[i].frame.rows.iter().enumerate() {
                 f[blocks[i].start + k] += value[row];
             }
         }
-        Some(c * f)
+        Some(f)
     }
 }
 

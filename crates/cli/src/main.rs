@@ -11,6 +11,7 @@ mod simulate_cmd;
 mod solve_cmd;
 mod statics_cmd;
 mod step_cmd;
+mod sweep_cmd;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -49,6 +50,9 @@ enum Command {
     Statics(statics_cmd::Args),
     /// Reproduce the paper's Figs. 4-7 from the shipped scenarios, with a table.
     Reproduce(reproduce_cmd::Args),
+    /// Solve (or simulate) a scenario at every sample of a grid, in parallel: samples.csv,
+    /// summary.json, heatmaps.
+    Sweep(sweep_cmd::Args),
 }
 
 fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
@@ -64,6 +68,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Simulate(args) => simulate_cmd::run(&args),
         Command::Statics(args) => statics_cmd::run(&args),
         Command::Reproduce(args) => reproduce_cmd::run(&args),
+        Command::Sweep(args) => sweep_cmd::run(&args),
     }
 }
 

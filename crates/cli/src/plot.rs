@@ -339,3 +339,130 @@ pub fn responses(
     root.present()?;
     Ok(())
 }
+
+/// Viridis, sampled at nine stops (matplotlib's `viridis` at 0, 1/8, ..., 1), linearly
+/// interpolated: perceptually uniform and readable in grey.
+fn viridis(t: f64) -> RGBColor {
+    const STOPS: [(u8, u8, u8); 9] = [
+        (68, 1, 84),
+        (71, 44, 122),
+        (59, 81, 139),
+        (44, 113, 142),
+        (33, 144, 141),
+        (39, 173, 129),
+        (92, 200, 99),
+        (170, 220, 50),
+        (253, 231, 37),
+    ];
+    let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let f = x - i as f64;
+    let mix = |a: u8, b: u8| (f64::from(a) + (f64::from(b) - f64::from(a)) * f).round() as u8;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// A metric over a grid of two joints: `cells[iy][ix]` at `xs[ix]`, `ys[iy]`, coloured
+/// from its smallest to its largest finite value (grey where a cell has none), with a
+/// colour bar.
+pub struct Heatmap<'a> {
+    pub title: String,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub xs: &'a [f64],
+    pub ys: &'a [f64],
+    pub cells: &'a [Vec<f64>],
+    pub value_label: &'a str,
+}
+
+/// The cell edges around grid values: midpoints, the ends half a step out (a lone value
+/// gets a unit-wide cell).
+fn edges(values: &[f64]) -> Vec<f64> {
+    match values {
+        [] => vec![],
+        [v] => vec![v - 0.5, v + 0.5],
+        _ => {
+            let n = values.len();
+            let mut e = vec![values[0] - (values[1] - values[0]) / 2.0];
+            e.extend(values.windows(2).map(|w| (w[0] + w[1]) / 2.0));
+            e.push(values[n - 1] + (values[n - 1] - values[n - 2]) / 2.0);
+            e
+        }
+    }
+}
+
+/// Writes a heatmap as SVG.
+pub fn heatmap(path: &Path, map: &Heatmap<'_>) -> PlotResult {
+    let root = SVGBackend::new(path, (760, 600)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(&map.title, ("sans-serif", 18))?;
+    let (area, bar) = root.split_horizontally(640);
+    let (ex, ey) = (edges(map.xs), edges(map.ys));
+    let range = |e: &[f64]| {
+        let (a, b) = (e[0], e[e.len() - 1]);
+        a.min(b)..a.max(b)
+    };
+    let finite = map
+        .cells
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|v| v.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let scale = |v: f64| {
+        if hi > lo { (v - lo) / (hi - lo) } else { 0.5 }
+    };
+    let mut chart = ChartBuilder::on(&area)
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(range(&ex), range(&ey))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(map.x_label)
+        .y_desc(map.y_label)
+        .draw()?;
+    chart.draw_series(map.cells.iter().enumerate().flat_map(|(iy, row)| {
+        let (ex, ey) = (&ex, &ey);
+        row.iter().enumerate().map(move |(ix, v)| {
+            let color = if v.is_finite() {
+                viridis(scale(*v))
+            } else {
+                RGBColor(200, 200, 200)
+            };
+            Rectangle::new([(ex[ix], ey[iy]), (ex[ix + 1], ey[iy + 1])], color.filled())
+        })
+    }))?;
+    // The colour bar: lo at the bottom, hi at the top.
+    if lo <= hi {
+        let top = if hi > lo { hi } else { lo + 1.0 };
+        let mut legend = ChartBuilder::on(&bar)
+            .margin(10)
+            .margin_left(0)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..1.0, lo..top)?;
+        legend
+            .configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc(map.value_label)
+            .label_style(("sans-serif", 12))
+            .axis_desc_style(("sans-serif", 14))
+            .y_label_formatter(&|v| format!("{v:.3}"))
+            .draw()?;
+        let steps = 64;
+        legend.draw_series((0..steps).map(|k| {
+            let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
+            Rectangle::new(
+                [(0.0, lo + (top - lo) * a), (1.0, lo + (top - lo) * b)],
+                viridis(a).filled(),
+            )
+        }))?;
+    }
+    root.present()?;
+    Ok(())
+}

@@ -495,3 +495,70 @@ fn a_point_beyond_the_tip_is_named_in_the_warnings() {
         "{warnings:?}"
     );
 }
+
+#[test]
+fn sweep_writes_samples_summary_and_heatmaps() {
+    let out = std::env::temp_dir().join(format!("multipoint-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = run(&[
+        "sweep",
+        "robots/scenarios/iiwa14_obstacle.toml",
+        "--grid",
+        "iiwa_joint_1=-0.6:0.6:4 iiwa_joint_2=0.2:1.0:3 object_scale=1,2",
+        "--threads",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(lines.len(), 1 + 24, "a header and 4 x 3 x 2 samples");
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["samples"], 24);
+    assert_eq!(summary["columns"].as_array().unwrap().len(), header.len());
+    // The summary counts what the CSV says.
+    let count = |name: &str| {
+        lines[1..]
+            .iter()
+            .filter(|l| l.split(',').nth(col(name)) == Some("true"))
+            .count()
+    };
+    for key in ["realizable", "bounded", "stable"] {
+        assert_eq!(summary[key].as_u64().unwrap() as usize, count(key), "{key}");
+    }
+    // Rows in index order, the last axis fastest: object_scale alternates.
+    for (i, l) in lines[1..].iter().enumerate() {
+        let cells: Vec<&str> = l.split(',').collect();
+        assert_eq!(cells[col("index")], i.to_string());
+        assert_eq!(
+            cells[col("object_scale")],
+            if i % 2 == 0 { "1" } else { "2" }
+        );
+    }
+    for metric in ["realizable", "compliance_error", "min_eigenvalue"] {
+        let svg = std::fs::read_to_string(out.join(format!("heatmap_{metric}.svg"))).unwrap();
+        // 4 x 3 cells, and the colour bar's 64 steps.
+        assert!(svg.matches("<rect").count() >= 12 + 64, "{metric}");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+
+    // A bad grid item is named, with the joints there are.
+    let o = run(&[
+        "sweep",
+        "robots/scenarios/iiwa14_obstacle.toml",
+        "--grid",
+        "iiwa_joint_9=0:1:3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("--grid: 'iiwa_joint_9=0:1:3'") && err.contains("iiwa_joint_1"),
+        "{err}"
+    );
+}

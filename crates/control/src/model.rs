@@ -291,6 +291,36 @@ impl ControlModel {
         Ok(self)
     }
 
+    /// The same model with another object compliance `C_o` (l × l) [m/N, rad/(N m)]: a
+    /// stiffer or softer object in a design study. Everything else, validated, is kept;
+    /// the solver problems are rebuilt with the new `K_o = C_o^-1`.
+    ///
+    /// # Errors
+    /// [`Error::Field`] on [`Field::Object`] for a model without an object, or a
+    /// compliance not l × l symmetric positive definite.
+    pub fn with_object_compliance(mut self, compliance: DMatrix<f64>) -> Result<Self> {
+        if self.object_compliance.is_none() {
+            return Err(Error::Field {
+                field: Field::Object,
+                message: "is not given: the model has no object to change".into(),
+            });
+        }
+        let (m, l) = (self.dof(), self.space.dim());
+        let k = object_stiffness(&compliance, l)?;
+        self.problems = problems(
+            m,
+            l,
+            &self.points,
+            &self.contact,
+            self.obstacles.as_ref(),
+            Some(&k),
+            self.options,
+        )?;
+        self.object_compliance = Some(compliance);
+        self.object_stiffness = Some(k);
+        Ok(self)
+    }
+
     /// The points of a tick that chose `chosen` near obstacles, in stacking order: the
     /// explicit points, the chosen ones (named [`ControlModel::obstacle_point_name`], with
     /// the policy's target), the contact. For reports; a tick itself does not allocate.
@@ -474,14 +504,7 @@ impl ControlModelBuilder {
         let (object_compliance, object_stiffness) = match self.object_compliance {
             None => (None, None),
             Some(c) => {
-                if c.shape() != (l, l) {
-                    return Err(bad(
-                        Field::Object,
-                        format!("is {} x {}, expected {l} x {l}", c.nrows(), c.ncols()),
-                    ));
-                }
-                let k =
-                    solver::object_stiffness(&c).map_err(|e| bad(Field::Object, e.to_string()))?;
+                let k = object_stiffness(&c, l)?;
                 (Some(c), Some(k))
             }
         };
@@ -525,26 +548,15 @@ impl ControlModelBuilder {
             }
             Some(_) => return Err(bad(Field::Gravity, "has a non-finite entry".into())),
         };
-        let max_obstacle_points = obstacles.as_ref().map_or(0, |o| o.scene.obstacle_count());
-        let mut problems = Vec::with_capacity(max_obstacle_points + 1);
-        for k in 0..=max_obstacle_points {
-            let mut targets: Vec<Target> = points.iter().map(|p| p.target.clone()).collect();
-            if let Some(o) = &obstacles {
-                targets.extend(std::iter::repeat_n(o.target.clone(), k));
-            }
-            targets.push(contact.target.clone());
-            let contact_rows = contact.frame.rows.to_vec();
-            let problem = Problem::new(
-                m,
-                l,
-                &targets,
-                &contact_rows,
-                object_stiffness.as_ref(),
-                self.options,
-            )
-            .map_err(|e| bad(Field::Object, e.to_string()))?;
-            problems.push(problem);
-        }
+        let problems = problems(
+            m,
+            l,
+            &points,
+            &contact,
+            obstacles.as_ref(),
+            object_stiffness.as_ref(),
+            self.options,
+        )?;
         Ok(ControlModel {
             chain: self.chain,
             space,
@@ -560,6 +572,56 @@ impl ControlModelBuilder {
             problems,
         })
     }
+}
+
+/// `K_o = C_o^-1` of an object compliance that must be l x l symmetric positive definite.
+fn object_stiffness(c: &DMatrix<f64>, l: usize) -> Result<DMatrix<f64>> {
+    let bad = |message: String| Error::Field {
+        field: Field::Object,
+        message,
+    };
+    if c.shape() != (l, l) {
+        return Err(bad(format!(
+            "is {} x {}, expected {l} x {l}",
+            c.nrows(),
+            c.ncols()
+        )));
+    }
+    solver::object_stiffness(c).map_err(|e| bad(e.to_string()))
+}
+
+/// The solver problem of every number of obstacle points a tick can meet: `problems[k]`
+/// stacks the explicit points, k obstacle points and the contact.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the parts of the model a problem stacks, each distinct"
+)]
+fn problems(
+    m: usize,
+    l: usize,
+    points: &[Point],
+    contact: &Point,
+    obstacles: Option<&Obstacles>,
+    object_stiffness: Option<&DMatrix<f64>>,
+    options: Options,
+) -> Result<Vec<Problem>> {
+    let max_obstacle_points = obstacles.map_or(0, |o| o.scene.obstacle_count());
+    let mut problems = Vec::with_capacity(max_obstacle_points + 1);
+    for k in 0..=max_obstacle_points {
+        let mut targets: Vec<Target> = points.iter().map(|p| p.target.clone()).collect();
+        if let Some(o) = obstacles {
+            targets.extend(std::iter::repeat_n(o.target.clone(), k));
+        }
+        targets.push(contact.target.clone());
+        let contact_rows = contact.frame.rows.to_vec();
+        let problem = Problem::new(m, l, &targets, &contact_rows, object_stiffness, options)
+            .map_err(|e| Error::Field {
+                field: Field::Object,
+                message: e.to_string(),
+            })?;
+        problems.push(problem);
+    }
+    Ok(problems)
 }
 
 /// Checks that a damping matrix is m × m and finite.
