@@ -283,6 +283,23 @@ impl<'s> Sweep<'s> {
         }
     }
 
+    /// The records of samples `range` that never came back (a chunk lost on a cluster):
+    /// their samples, no metrics, and `why` as the failure, so a caller reports them
+    /// instead of leaving a hole.
+    ///
+    /// # Panics
+    /// If `range` reaches past `len()`.
+    pub fn lost(&self, range: Range<usize>, why: &str) -> Vec<Record> {
+        range
+            .map(|i| Record {
+                sample: self.grid.sample(i, &self.space),
+                metrics: None,
+                simulation: None,
+                failure: Some(why.to_owned()),
+            })
+            .collect()
+    }
+
     /// One sample with `worker`'s scratch.
     pub fn run_one(&self, index: usize, worker: &mut Worker) -> Record {
         let sample = self.grid.sample(index, &self.space);
