@@ -22,13 +22,13 @@ pub struct Args {
     /// paper | active-stiffness | free-end | exact (default: the scenario's `[solver]` method).
     #[arg(long)]
     method: Option<String>,
-    /// Output directory (created): samples.csv, summary.json, heatmap_<metric>.svg.
+    /// Output directory (created): samples.csv, summary.json, heatmap_METRIC.svg.
     #[arg(long)]
     out: PathBuf,
     /// A simulation per sample (settled, peak contact force, displacement error) besides the solve.
     #[arg(long)]
     simulate: bool,
-    /// With --simulate: the simulated time per sample [s] (default: `[simulation] duration`).
+    /// With --simulate: the simulated time per sample, in seconds (default: `[simulation] duration`).
     #[arg(long)]
     duration: Option<f64>,
     /// Worker threads (default: one per core).

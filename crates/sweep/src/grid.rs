@@ -48,7 +48,7 @@ impl Values {
 /// What an axis varies.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Target {
-    /// The chain's joint at this index (in [`kinematics::Chain::joint_names`] order).
+    /// The chain's joint at this index (in [`multipoint::kinematics::Chain::joint_names`] order).
     Joint(usize),
     /// The object stiffness scale.
     ObjectScale,
