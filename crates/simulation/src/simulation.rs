@@ -4,14 +4,11 @@
 use kinematics::{Frame, LinkPoint, Poses, TaskSpace, fk, jacobian_into};
 use nalgebra::{DVector, Isometry3, Matrix6xX, Rotation3, Translation3, Vector3};
 
-use crate::aba::aba_unchecked;
-use crate::controller::ControlLaw;
-use crate::data::{Configuration, Data};
-use crate::energy::energy;
-use crate::error::{Error, Result, check_vector};
-use crate::force::ExternalForce;
+use dynamics::{Data, ExternalForce, Model, aba_at, check_vector, energy};
+
+use crate::error::{Error, Result};
 use crate::joint_force::JointForce;
-use crate::model::Model;
+use crate::law::ControlLaw;
 use crate::object::{Object, SpringScratch, rotation_log};
 use crate::trace::Trace;
 
@@ -145,7 +142,7 @@ impl Simulation {
     /// With gravity [m/s^2, base frame].
     ///
     /// # Errors
-    /// [`Error::NonFiniteInput`].
+    /// [`dynamics::Error::NonFiniteInput`].
     pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
         check_vector("gravity", gravity.as_slice(), 3)?;
         self.setup.gravity = gravity;
@@ -180,7 +177,7 @@ impl Simulation {
     /// With an external wrench.
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFiniteInput`] for its value,
+    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for its value,
     /// [`Error::Kinematics`] for a link the chain does not carry.
     pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
         check_vector(
@@ -257,7 +254,7 @@ impl Simulation {
     /// `q0` ([`Simulation::run`] does this itself).
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFiniteInput`].
+    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
     pub fn set_rest(&mut self, q0: &[f64]) -> Result<()> {
         let poses = fk(self.setup.model.chain(), &mut self.work.kin, q0)?;
         if let Some(o) = &self.setup.object {
@@ -276,7 +273,7 @@ impl Simulation {
     /// pose of the last [`Simulation::set_rest`] or [`Simulation::run`].
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFiniteInput`].
+    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
     pub fn energy(&mut self, q: &[f64], v: &[f64]) -> Result<SystemEnergy> {
         let s = &self.setup;
         let e = energy(&s.model, &mut self.work.data, q, v, &s.gravity)?;
@@ -306,10 +303,10 @@ impl Simulation {
     /// `q0`.
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFiniteInput`] for `q0`, `v0`;
+    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for `q0`, `v0`;
     /// [`Error::InvalidSetting`] for a non-positive `dt` or negative `duration`;
     /// [`Error::Diverged`] if the state stops being finite; [`Error::Controller`] if the
-    /// controller fails; [`Error::SingularMassMatrix`].
+    /// controller fails; [`dynamics::Error::SingularMassMatrix`].
     pub fn run(
         &mut self,
         q0: &[f64],
@@ -396,7 +393,7 @@ impl Simulation {
                         q.as_slice(),
                         v.as_slice(),
                     )?;
-                    v.axpy(dt, &self.work.data.ddq, 1.0);
+                    v.axpy(dt, self.work.data.ddq(), 1.0);
                     q.axpy(dt, &v, 1.0);
                 }
             }
@@ -538,14 +535,8 @@ fn acceleration(
             ExternalForce::add_torque(&w.jac, wrench, &mut w.tau);
         }
     }
-    aba_unchecked(
-        model,
-        &mut w.data,
-        Configuration::Poses(poses),
-        v,
-        w.tau.as_slice(),
-        &s.gravity,
-    )
+    aba_at(model, &mut w.data, poses, v, w.tau.as_slice(), &s.gravity)?;
+    Ok(())
 }
 
 /// RK4 stage storage, sized once per run.
@@ -601,7 +592,7 @@ impl Stages {
                 self.v.as_slice(),
             )?;
             self.kq[stage].copy_from(&self.v);
-            self.kv[stage].copy_from(&w.data.ddq);
+            self.kv[stage].copy_from(w.data.ddq());
         }
         for (x, k) in [(q, &self.kq), (v, &self.kv)] {
             x.axpy(h / 6.0, &k[0], 1.0);
