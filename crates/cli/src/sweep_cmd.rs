@@ -85,8 +85,6 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
 
     let table = Table::new(&sweep, &records);
     sweep::write_csv(&table, &args.out.join("samples.csv"))?;
-    #[cfg(feature = "parquet")]
-    sweep::output::write_parquet(&table, &args.out.join("samples.parquet"))?;
     let summary = Summary::new(&sweep, &records, threads, seconds);
     sweep::write_summary(&summary, &args.out.join("summary.json"))?;
     if let Some([x, y]) = &axes {

@@ -1,5 +1,5 @@
 //! The sweep's files: `samples.csv` (one line per sample, [`Table`]'s columns),
-//! `summary.json` ([`Summary`]) and, with the `parquet` feature, `samples.parquet`.
+//! `summary.json` ([`Summary`]).
 
 use std::fmt::Write as _;
 use std::path::Path;
