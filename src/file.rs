@@ -163,6 +163,72 @@ pub struct SolverSection {
     pub null_space_stiffness: Option<f64>,
 }
 
+/// A number or a word (`[command] torque_limit = "urdf"` or a list,
+/// `self_motion_stiffness = "default"` or a number).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum ValueOrWord {
+    /// A word.
+    Word(String),
+    /// One number.
+    Number(f64),
+    /// One number per joint.
+    List(Vec<f64>),
+}
+
+/// `[command]`: what a real robot needs of the command (issue 16; README "On a real
+/// robot"). Every key is optional; absent keys keep `control::RobotOptions::default()`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommandSection {
+    /// `"default"` (transition and ramp on, the rest off), `"robot"` (everything on:
+    /// tank, URDF torque limits, 1000 N m/s rate limit, self-motion stiffness) or `"off"`
+    /// (the bare law of eq. 32); the other keys then change single options.
+    pub preset: Option<String>,
+    /// The tick period of `multipoint step --states` \[s\] (default 1e-3).
+    pub period: Option<f64>,
+    /// The stiffness transition (default true).
+    pub transition: Option<bool>,
+    /// Largest change of an entry of the applied `K_j` \[N m/rad per s\] (default 2000).
+    pub stiffness_rate: Option<f64>,
+    /// Largest change of the torque the stiffness change makes \[N m/s\] (default 300).
+    pub transition_torque_rate: Option<f64>,
+    /// Start from the gravity-compensation command (default true).
+    pub ramp: Option<bool>,
+    /// The energy tank (default false).
+    pub tank: Option<bool>,
+    /// Tank level at start, on top of what the ramp draws \[J\] (default 0.5).
+    pub tank_initial: Option<f64>,
+    /// Tank cap \[J\] (default 2).
+    pub tank_max: Option<f64>,
+    /// Tank level below which it pays nothing \[J\] (default 0).
+    pub tank_min: Option<f64>,
+    /// Share of the damping's dissipation that fills the tank \[-\] (default 0.9).
+    pub tank_fill: Option<f64>,
+    /// `"urdf"` (the joints' `<limit effort>`) or one limit per joint \[N m or N\]
+    /// (default none).
+    pub torque_limit: Option<ValueOrWord>,
+    /// Torque-rate limit \[N m/s\] (default none).
+    pub torque_rate_limit: Option<f64>,
+    /// Margin to a URDF position limit that is reported \[rad or m\] (default 0.05).
+    pub position_margin: Option<f64>,
+    /// Gain of the spring pushing a joint out of that margin \[N m/rad\] (default none).
+    pub position_repulsion: Option<f64>,
+    /// `"given"` (default: in contact; `multipoint step` states may say `"contact"`) or
+    /// `"wrench"` (from a measured force with hysteresis).
+    pub contact_detection: Option<String>,
+    /// With `"wrench"`: force at which the contact counts as made \[N\].
+    pub contact_make: Option<f64>,
+    /// With `"wrench"`: force at which it counts as lost \[N\] (below `contact_make`).
+    pub contact_lose: Option<f64>,
+    /// The free arm's smallest stiffness eigenvalue \[N m/rad\] (default a tenth of the
+    /// targets' mean joint stiffness).
+    pub free_arm_floor: Option<f64>,
+    /// The self-motion stiffness `P^T K_n P`: a number \[N m/rad\] or `"default"` (the
+    /// targets' mean joint stiffness); default none.
+    pub self_motion_stiffness: Option<ValueOrWord>,
+}
+
 /// `[[simulation.force]]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -241,4 +307,7 @@ pub struct ScenarioFile {
     pub solver: SolverSection,
     /// `[simulation]`.
     pub simulation: Option<SimulationSection>,
+    /// `[command]`.
+    #[serde(default)]
+    pub command: CommandSection,
 }

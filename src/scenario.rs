@@ -148,6 +148,7 @@ fn key(field: &Field) -> String {
         Field::Gravity => "[simulation] gravity".into(),
         Field::Options => "[solver]".into(),
         Field::Chain => "[robot]".into(),
+        Field::Robot => "[command]".into(),
         other => other.to_string(),
     }
 }
@@ -357,7 +358,9 @@ impl Scenario {
                 builder = builder.gravity_compensation(Vector3::from(g));
             }
         }
-        let model = builder.build().map_err(|e| match e {
+        let robot_options = crate::command::robot_options(&file.command)
+            .map_err(|(key, message)| field(&key, message))?;
+        let model = builder.robot(robot_options).build().map_err(|e| match e {
             control::Error::Field { field, message } => Error::Field {
                 file: name.clone(),
                 field: key(&field),

@@ -124,6 +124,33 @@ pub struct Summary {
     pub peak_penetration: Option<f64>,
     /// The contact's settings and per-obstacle peaks (null without contact).
     pub contact: Option<ContactSummary>,
+    /// What the controller commanded over the run: the peak per-sample `|d tau|`, the
+    /// tank's minimum, the saturations (README "On a real robot").
+    pub command: CommandSummary,
+}
+
+/// `summary.json`'s `command`: [`control::CommandStats`] of the run's control samples
+/// (one per integration step).
+#[derive(Debug, Clone, Serialize)]
+pub struct CommandSummary {
+    /// Control samples.
+    pub ticks: usize,
+    /// The largest per-sample `max_i |d tau_i|` \[N m or N\].
+    pub peak_tau_step: f64,
+    /// The largest per-sample `|d tau|` divided by the sample period \[N m/s or N/s\].
+    pub peak_torque_rate: f64,
+    /// The largest per-sample change of an entry of the applied `K_j` \[N m/rad or N/m\].
+    pub peak_stiffness_step: f64,
+    /// The tank's lowest level \[J\] (null without a tank).
+    pub tank_min: Option<f64>,
+    /// Samples at which the tank held a stiffness change back.
+    pub held_back: usize,
+    /// Per joint, the samples at which it saturated.
+    pub saturated: Vec<usize>,
+    /// Per joint, the largest saturation `|tau_law - tau|` \[N m or N\].
+    pub peak_saturation: Vec<f64>,
+    /// Samples without contact.
+    pub free: usize,
 }
 
 /// What a simulation run returns.
@@ -502,6 +529,7 @@ impl Scenario {
         let controller = Controller::new(model, &self.q)
             .map_err(|e| self.control_error(e))?
             .with_held_gains(!resolve);
+        let stats = controller.stats();
         simulation = simulation.with_controller(Box::new(controller));
         simulation = simulation.with_record_every(((RECORD_PERIOD / dt).round() as usize).max(1));
         for p in &points {
@@ -599,6 +627,20 @@ impl Scenario {
                     .fold(0.0f64, |m, o| m.max(o.peak_penetration))
             }),
             contact,
+            command: {
+                let s = stats.lock().expect("the run is over").clone();
+                CommandSummary {
+                    ticks: s.ticks,
+                    peak_tau_step: s.peak_tau_step,
+                    peak_torque_rate: s.peak_torque_rate,
+                    peak_stiffness_step: s.peak_stiffness_step,
+                    tank_min: s.tank_min,
+                    held_back: s.held_back,
+                    saturated: s.saturated,
+                    peak_saturation: s.peak_saturation,
+                    free: s.free,
+                }
+            },
         };
         Ok(Outcome {
             method: initial.method,

@@ -25,9 +25,13 @@ pub struct Args {
     /// Desired joint positions (default: the scenario's q) [rad or m].
     #[arg(long = "q-d", value_delimiter = ',', allow_negative_numbers = true)]
     q_d: Option<Vec<f64>>,
-    /// A JSON file with a list of states `{"q": [...], "qdot": [...], "q_d": [...]}`
-    /// (qdot and q_d optional, defaults as above) run through one controller in order, so
-    /// the point selection's hysteresis carries from tick to tick; prints a list.
+    /// A JSON file with a list of states `{"q": [...], "qdot": [...], "q_d": [...],
+    /// "contact": bool, "force": [...]}` (all but q optional, defaults as above; contact:
+    /// the caller's contact state, force: the measured contact force [N] for
+    /// `[command] contact_detection = "wrench"`) run through one controller in order, one
+    /// tick of `[command] period` each: the selection's hysteresis, the stiffness
+    /// transition, the start ramp and the tank carry from tick to tick; prints a list.
+    /// A single state (without --states) is the law's value there: no start ramp.
     #[arg(long, conflicts_with_all = ["q", "qdot", "q_d"])]
     states: Option<PathBuf>,
     /// Also evaluate the closed chain at every tick (`C_true`, stability).
@@ -45,6 +49,8 @@ struct State {
     q: Vec<f64>,
     qdot: Option<Vec<f64>>,
     q_d: Option<Vec<f64>>,
+    contact: Option<bool>,
+    force: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Serialize)]
@@ -80,9 +86,20 @@ struct Tick {
     bounded: bool,
     chosen_points: Vec<Chosen>,
     evaluation: Option<Evaluation>,
+    /// `K_g`, the stiffness the applied `joint_stiffness` moves toward.
+    target_stiffness: Vec<Vec<f64>>,
+    /// `max_i |tau_i - tau_i(previous tick)|` [N m] (null on the first tick).
+    tau_step: Option<f64>,
+    tank_level: Option<f64>,
+    held_back: bool,
+    /// Per joint, `tau_law - tau` taken off by the torque and torque-rate limits.
+    saturation: Vec<f64>,
+    near_position_limit: Vec<bool>,
+    in_contact: bool,
+    self_motion_directions: usize,
 }
 
-fn tick(model: &ControlModel, command: &control::Command) -> Tick {
+fn tick(model: &ControlModel, command: &control::Command, previous: Option<&[f64]>) -> Tick {
     let chain = model.chain();
     let chosen_points = command
         .chosen_points()
@@ -119,13 +136,33 @@ fn tick(model: &ControlModel, command: &control::Command) -> Tick {
             free_arm_stable: e.free_arm_stable,
             compliance_error: e.compliance_error,
         }),
+        target_stiffness: rows(command.target_stiffness()),
+        tau_step: previous.map(|p| {
+            p.iter()
+                .zip(command.tau().iter())
+                .fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()))
+        }),
+        tank_level: command.tank_level(),
+        held_back: command.held_back(),
+        saturation: command.saturation().iter().copied().collect(),
+        near_position_limit: command.near_position_limit().to_vec(),
+        in_contact: command.in_contact(),
+        self_motion_directions: command.self_motion_directions(),
     }
 }
 
 pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let scenario = Scenario::load(&args.scenario)?;
     let method: Option<Method> = args.method.as_deref().map(str::parse).transpose()?;
-    let model = scenario.model_for(method);
+    let mut model = scenario.model_for(method);
+    if args.states.is_none() {
+        // One state: the law's value there, not the first tick of a start.
+        let mut robot = model.robot().clone();
+        if let Some(t) = &mut robot.transition {
+            t.ramp = false;
+        }
+        model = model.with_robot(robot)?;
+    }
     let mut data = ControlData::new(&model);
     data.set_evaluation(args.evaluate);
     let zeros = vec![0.0; model.dof()];
@@ -139,10 +176,22 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             q: args.q.clone().unwrap_or_else(|| scenario.q.clone()),
             qdot: args.qdot.clone(),
             q_d: args.q_d.clone(),
+            contact: None,
+            force: None,
         }],
     };
-    let mut ticks = Vec::with_capacity(states.len());
+    let mut ticks: Vec<Tick> = Vec::with_capacity(states.len());
+    let control_error = |source| multipoint::Error::Control {
+        file: scenario.name(),
+        source: Box::new(source),
+    };
     for state in &states {
+        if let Some(c) = state.contact {
+            data.set_contact(c);
+        }
+        if let Some(f) = &state.force {
+            data.set_measured_force(f).map_err(control_error)?;
+        }
         let command = control::step(
             &model,
             &mut data,
@@ -150,11 +199,10 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             state.qdot.as_deref().unwrap_or(&zeros),
             state.q_d.as_deref().unwrap_or(&scenario.q),
         )
-        .map_err(|source| multipoint::Error::Control {
-            file: scenario.name(),
-            source: Box::new(source),
-        })?;
-        ticks.push(tick(&model, command));
+        .map_err(control_error)?;
+        let previous = ticks.last().map(|t| t.tau.as_slice());
+        let t = tick(&model, command, previous);
+        ticks.push(t);
     }
     if args.json {
         if args.states.is_some() {

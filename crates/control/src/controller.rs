@@ -1,6 +1,8 @@
 //! [`Controller`]: a model, its data and the desired configuration in one value, for a
 //! loop of your own or for [`dynamics::Simulation`].
 
+use std::sync::{Arc, Mutex};
+
 use nalgebra::DVector;
 
 use dynamics::{ControlError, ControlLaw};
@@ -10,6 +12,30 @@ use crate::data::{Command, ControlData};
 use crate::error::{Error, Result};
 use crate::model::ControlModel;
 use crate::step::{apply_at, step};
+
+/// What a [`Controller`] saw of its commands over a run (its samples as a simulator's
+/// law): for `summary.json` and for tests of a real robot's limits.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CommandStats {
+    /// Samples taken.
+    pub ticks: usize,
+    /// The largest `max_i |tau_i(k) - tau_i(k-1)|` between consecutive samples [N m or N].
+    pub peak_tau_step: f64,
+    /// The largest `peak_tau_step / dt` of a sample [N m/s or N/s].
+    pub peak_torque_rate: f64,
+    /// The largest entry of `|K_a(k) - K_a(k-1)|` between samples [N m/rad or N/m].
+    pub peak_stiffness_step: f64,
+    /// The tank's lowest level [J] (`None` without a tank).
+    pub tank_min: Option<f64>,
+    /// Samples at which the tank held a stiffness change back.
+    pub held_back: usize,
+    /// Per joint, samples at which it saturated.
+    pub saturated: Vec<usize>,
+    /// Per joint, the largest `|saturation|` [N m or N].
+    pub peak_saturation: Vec<f64>,
+    /// Samples without contact.
+    pub free: usize,
+}
 
 /// The controller of eq. (32) with everything it needs: its [`ControlModel`], its
 /// [`ControlData`] and the desired joint positions `q_d`. As a [`ControlLaw`] it is sampled
@@ -23,6 +49,10 @@ pub struct Controller {
     q_d: DVector<f64>,
     hold_gains: bool,
     started: bool,
+    last_sample: Option<f64>,
+    stats: Arc<Mutex<CommandStats>>,
+    last_stiffness: nalgebra::DMatrix<f64>,
+    last_tau: DVector<f64>,
 }
 
 impl Controller {
@@ -43,12 +73,21 @@ impl Controller {
             return Err(Error::NonFinite { what: "q_d", index });
         }
         let data = ControlData::new(&model);
+        let stats = CommandStats {
+            saturated: vec![0; m],
+            peak_saturation: vec![0.0; m],
+            ..CommandStats::default()
+        };
         Ok(Controller {
             model,
             data,
             q_d: DVector::from_column_slice(q_d),
             hold_gains: false,
             started: false,
+            last_sample: None,
+            stats: Arc::new(Mutex::new(stats)),
+            last_stiffness: nalgebra::DMatrix::zeros(m, m),
+            last_tau: DVector::zeros(m),
         })
     }
 
@@ -84,6 +123,12 @@ impl Controller {
         &mut self.data
     }
 
+    /// A handle on the statistics of this controller's samples, updated at every sample
+    /// (readable after the simulator that owns the controller has run).
+    pub fn stats(&self) -> Arc<Mutex<CommandStats>> {
+        self.stats.clone()
+    }
+
     /// The desired joint positions.
     pub fn desired(&self) -> &DVector<f64> {
         &self.q_d
@@ -91,9 +136,55 @@ impl Controller {
 }
 
 impl ControlLaw for Controller {
-    fn sample(&mut self, _t: f64, q: &[f64], v: &[f64]) -> std::result::Result<(), ControlError> {
+    /// A full tick at the sample time `t`; the tick period (the rates of
+    /// [`crate::RobotOptions`]) is the time since the last sample.
+    fn sample(&mut self, t: f64, q: &[f64], v: &[f64]) -> std::result::Result<(), ControlError> {
+        if let Some(last) = self.last_sample
+            && t > last
+        {
+            self.data.shaping.period = t - last;
+        }
+        self.last_sample = Some(t);
+        self.last_tau.copy_from(&self.data.command.tau);
+        self.last_stiffness
+            .copy_from(&self.data.command.joint_stiffness);
+        let first = !self.started;
         if !(self.hold_gains && self.started) {
             self.step(q, v)?;
+        } else {
+            crate::step::apply(&self.model, &mut self.data, q, v, self.q_d.as_slice())?;
+        }
+        let c = &self.data.command;
+        let mut stats = self
+            .stats
+            .lock()
+            .expect("only this controller writes its stats");
+        stats.ticks += 1;
+        if !first {
+            let step = c
+                .tau
+                .iter()
+                .zip(self.last_tau.iter())
+                .fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
+            stats.peak_tau_step = stats.peak_tau_step.max(step);
+            stats.peak_torque_rate = stats.peak_torque_rate.max(step / self.data.shaping.period);
+            stats.peak_stiffness_step = stats.peak_stiffness_step.max(
+                c.joint_stiffness
+                    .iter()
+                    .zip(self.last_stiffness.iter())
+                    .fold(0.0_f64, |a, (x, y)| a.max((x - y).abs())),
+            );
+        }
+        if let Some(t) = c.tank {
+            stats.tank_min = Some(stats.tank_min.map_or(t, |m| m.min(t)));
+        }
+        stats.held_back += usize::from(c.held_back);
+        stats.free += usize::from(!c.in_contact);
+        for (i, s) in c.saturation.iter().enumerate() {
+            if *s != 0.0 {
+                stats.saturated[i] += 1;
+                stats.peak_saturation[i] = stats.peak_saturation[i].max(s.abs());
+            }
         }
         Ok(())
     }

@@ -9,6 +9,7 @@ use virtual_arm::{PointFrame, VirtualArms};
 
 use crate::error::{Error, Result};
 use crate::model::ControlModel;
+use crate::shaping::Shaping;
 
 /// What a tick returns: the joint torques of eq. (32), the joint stiffness they came from,
 /// the points chosen near obstacles, and what the solve says of itself.
@@ -24,6 +25,13 @@ pub struct Command {
     pub(crate) evaluation: Evaluation,
     /// Storage of `C_true` while the evaluation reports it unbounded.
     pub(crate) spare_compliance: DMatrix<f64>,
+    pub(crate) target_stiffness: DMatrix<f64>,
+    pub(crate) tank: Option<f64>,
+    pub(crate) held_back: bool,
+    pub(crate) saturation: DVector<f64>,
+    pub(crate) near_limit: Vec<bool>,
+    pub(crate) in_contact: bool,
+    pub(crate) self_motion_directions: usize,
 }
 
 impl Command {
@@ -32,9 +40,57 @@ impl Command {
         &self.tau
     }
 
-    /// `K_j` (m x m) [N m/rad or N/m] of the last solve.
+    /// `K_j` (m x m) [N m/rad or N/m] that `tau` applies: the solve's, or, with a
+    /// [`Transition`](crate::Transition) or a [`Tank`](crate::Tank), the applied
+    /// stiffness `K_a` on its way to [`Command::target_stiffness`].
     pub fn joint_stiffness(&self) -> &DMatrix<f64> {
         &self.joint_stiffness
+    }
+
+    /// `K_g` (m x m) [N m/rad or N/m], the stiffness the applied one moves toward: the
+    /// solve's `K_j` in contact (with the self-motion stiffness if asked), the free-arm
+    /// stiffness while the contact is lost ([`solver::free_arm_stiffness_with`]).
+    pub fn target_stiffness(&self) -> &DMatrix<f64> {
+        &self.target_stiffness
+    }
+
+    /// The energy tank's level after this tick [J] (`None` without a tank).
+    pub fn tank_level(&self) -> Option<f64> {
+        self.tank
+    }
+
+    /// The tank held a stiffness change back this tick (it would have injected more
+    /// energy than the tank held).
+    pub fn held_back(&self) -> bool {
+        self.held_back
+    }
+
+    /// Per joint, how much the torque and torque-rate limits took off `tau`:
+    /// `tau_law - tau` [N m or N] (zero where the joint did not saturate).
+    pub fn saturation(&self) -> &DVector<f64> {
+        &self.saturation
+    }
+
+    /// Some joint saturated this tick.
+    pub fn saturated(&self) -> bool {
+        self.saturation.iter().any(|x| *x != 0.0)
+    }
+
+    /// Per joint, whether it is within [`RobotOptions::position_margin`](crate::RobotOptions)
+    /// of a URDF position limit.
+    pub fn near_position_limit(&self) -> &[bool] {
+        &self.near_limit
+    }
+
+    /// The contact state this tick used (see [`ContactDetection`](crate::ContactDetection)).
+    pub fn in_contact(&self) -> bool {
+        self.in_contact
+    }
+
+    /// The number of self-motion directions that got the self-motion stiffness
+    /// ([`SelfMotion`](crate::SelfMotion); 0 when off).
+    pub fn self_motion_directions(&self) -> usize {
+        self.self_motion_directions
     }
 
     /// The points chosen near obstacles, in obstacle order (their names:
@@ -82,6 +138,7 @@ pub struct ControlData {
     pub(crate) workspace: Workspace,
     pub(crate) command: Command,
     pub(crate) evaluate: bool,
+    pub(crate) shaping: Shaping,
 }
 
 impl ControlData {
@@ -122,8 +179,16 @@ impl ControlData {
                 evaluated: false,
                 evaluation,
                 spare_compliance: DMatrix::zeros(0, 0),
+                target_stiffness: DMatrix::zeros(m, m),
+                tank: None,
+                held_back: false,
+                saturation: DVector::zeros(m),
+                near_limit: vec![false; m],
+                in_contact: true,
+                self_motion_directions: 0,
             },
             evaluate: false,
+            shaping: Shaping::new(model),
         }
     }
 
@@ -167,6 +232,52 @@ impl ControlData {
     /// The distances of the last tick (`None` without obstacles).
     pub fn distances(&self) -> Option<&Distances> {
         self.distances.as_ref()
+    }
+
+    /// Tells the tick whether the contact is made ([`ContactDetection::Given`](crate::ContactDetection));
+    /// in contact until told otherwise. When it is lost the stiffness moves to the free
+    /// arm's, continuously and through the tank; when it is made again, back.
+    pub fn set_contact(&mut self, in_contact: bool) {
+        self.shaping.contact_given = in_contact;
+    }
+
+    /// The measured contact force [N] ([`ContactDetection::Wrench`](crate::ContactDetection)):
+    /// its Euclidean norm is compared with the hysteresis thresholds at the next tick.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] for a NaN or infinite entry.
+    pub fn set_measured_force(&mut self, force: &[f64]) -> Result<()> {
+        if let Some(index) = force.iter().position(|x| !x.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "measured force",
+                index,
+            });
+        }
+        self.shaping.measured_force = force.iter().map(|x| x * x).sum::<f64>().sqrt();
+        Ok(())
+    }
+
+    /// The period of the next ticks [s] (default [`RobotOptions::period`](crate::RobotOptions)):
+    /// the rates of the transition, the tank's filling and the torque-rate limit are per
+    /// second.
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`] unless `dt` is finite and positive.
+    pub fn set_period(&mut self, dt: f64) -> Result<()> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::NonFinite {
+                what: "period",
+                index: 0,
+            });
+        }
+        self.shaping.period = dt;
+        Ok(())
+    }
+
+    /// Starts again: the next tick is a first tick (start ramp, tank refilled to its
+    /// initial level, no torque-rate band), as after [`ControlData::new`].
+    pub fn restart(&mut self) {
+        self.shaping.started = false;
     }
 
     /// Forgets the selection history: the next tick chooses points without hysteresis.

@@ -28,6 +28,8 @@ pub enum Field {
     Gravity,
     /// The solver options.
     Options,
+    /// The robot options ([`crate::RobotOptions`]).
+    Robot,
 }
 
 /// A part of a point or policy.
@@ -82,6 +84,7 @@ impl fmt::Display for Field {
             Field::Damping => f.write_str("damping"),
             Field::Gravity => f.write_str("gravity"),
             Field::Options => f.write_str("solver options"),
+            Field::Robot => f.write_str("robot options"),
         }
     }
 }

@@ -5,11 +5,14 @@ pub mod data;
 pub mod error;
 pub mod modal;
 pub mod model;
+pub mod robot;
+mod shaping;
 pub mod step;
 
-pub use controller::Controller;
+pub use controller::{CommandStats, Controller};
 pub use data::{Command, ControlData};
 pub use error::{Error, Field, Part, Result};
 pub use modal::{Linearised, linearise, modal_damping};
 pub use model::{CONTACT, ControlModel, ControlModelBuilder, NEAR, Obstacles, Point, TargetSpec};
+pub use robot::{ContactDetection, RobotOptions, SelfMotion, Tank, TorqueLimit, Transition};
 pub use step::{apply, joint_stiffness, solve, step};

@@ -9,6 +9,7 @@ use solver::{Method, Options, Problem, Target};
 use virtual_arm::{PointFrame, Rows};
 
 use crate::error::{Error, Field, Part, Result};
+use crate::robot::RobotOptions;
 
 /// The name of the contact point (the last point, on the chain's tip).
 pub const CONTACT: &str = "contact";
@@ -148,6 +149,12 @@ pub struct ControlModel {
     pub(crate) gravity: Option<(Vector3<f64>, dynamics::Model)>,
     /// `problems[k]`: the explicit points, k obstacle points, the contact.
     pub(crate) problems: Vec<Problem>,
+    /// What a real robot needs of the command (issue 16).
+    pub(crate) robot: RobotOptions,
+    /// Per joint: the torque limit (`inf`: none) [N m or N].
+    pub(crate) torque_limits: Vec<f64>,
+    /// Per joint: the URDF position limits `(lower, upper)` (`None`: continuous or none).
+    pub(crate) position_limits: Vec<Option<(f64, f64)>>,
 }
 
 /// An explicit point as given to the builder, before [`ControlModelBuilder::build`] checks it.
@@ -174,6 +181,7 @@ pub struct ControlModelBuilder {
     options: Options,
     damping: Option<DMatrix<f64>>,
     gravity: Option<Vector3<f64>>,
+    robot: RobotOptions,
 }
 
 impl ControlModel {
@@ -190,6 +198,7 @@ impl ControlModel {
             options: Options::default(),
             damping: None,
             gravity: None,
+            robot: RobotOptions::default(),
         }
     }
 
@@ -277,6 +286,26 @@ impl ControlModel {
     pub fn with_method(mut self, method: Method) -> Self {
         self.method = method;
         self
+    }
+
+    /// The robot options (transition, tank, limits, contact, self-motion).
+    pub fn robot(&self) -> &RobotOptions {
+        &self.robot
+    }
+
+    /// Per joint, the torque limit the command saturates at (`inf`: none) [N m or N].
+    pub fn torque_limits(&self) -> &[f64] {
+        &self.torque_limits
+    }
+
+    /// The same model with other robot options.
+    ///
+    /// # Errors
+    /// [`Error::Field`] on [`Field::Robot`] for options out of range.
+    pub fn with_robot(mut self, robot: RobotOptions) -> Result<Self> {
+        self.torque_limits = robot.check(&self.chain)?;
+        self.robot = robot;
+        Ok(self)
     }
 
     /// The same model with another joint damping `B_j` (m × m) [N m s/rad or N s/m], e.g.
@@ -384,6 +413,14 @@ impl ControlModelBuilder {
     /// The joint damping `B_j` of eq. (32) (m x m) [N m s/rad or N s/m]; default zero.
     pub fn damping(mut self, damping: DMatrix<f64>) -> Self {
         self.damping = Some(damping);
+        self
+    }
+
+    /// What a real robot needs of the command: the stiffness transition and start ramp,
+    /// the energy tank, torque and position limits, the contact state, the self-motion
+    /// stiffness ([`RobotOptions`]; default [`RobotOptions::default`]).
+    pub fn robot(mut self, robot: RobotOptions) -> Self {
+        self.robot = robot;
         self
     }
 
@@ -525,6 +562,17 @@ impl ControlModelBuilder {
             }
             Some(_) => return Err(bad(Field::Gravity, "has a non-finite entry".into())),
         };
+        let torque_limits = self.robot.check(&self.chain)?;
+        let position_limits = self
+            .chain
+            .variables()
+            .iter()
+            .map(|v| match (v.kind, v.limit) {
+                (kinematics::JointKind::Continuous, _) | (_, None) => None,
+                (_, Some(l)) if l.lower < l.upper => Some((l.lower, l.upper)),
+                _ => None,
+            })
+            .collect();
         let max_obstacle_points = obstacles.as_ref().map_or(0, |o| o.scene.obstacle_count());
         let mut problems = Vec::with_capacity(max_obstacle_points + 1);
         for k in 0..=max_obstacle_points {
@@ -558,6 +606,9 @@ impl ControlModelBuilder {
             damping,
             gravity,
             problems,
+            robot: self.robot,
+            torque_limits,
+            position_limits,
         })
     }
 }

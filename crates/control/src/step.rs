@@ -9,6 +9,8 @@ use crate::Command;
 use crate::data::ControlData;
 use crate::error::{Error, Result};
 use crate::model::ControlModel;
+use crate::robot::SelfMotion;
+use crate::shaping::{limit, rate_band, transition};
 
 /// Checks that `v` has one finite entry per joint.
 fn check(what: &'static str, v: &[f64], m: usize) -> Result<()> {
@@ -117,6 +119,7 @@ pub fn step<'d>(
     let m = model.dof();
     check("qdot", qdot, m)?;
     check("q_d", q_d, m)?;
+    data.shaping.update_contact(model.robot().contact);
     let chosen = resolve(model, data, q)?;
     let problem = model.problem(chosen);
     {
@@ -140,8 +143,45 @@ pub fn step<'d>(
             )?;
         }
     }
+    shape(model, data, chosen, q, qdot, q_d)?;
     law(model, data, None, q, qdot, q_d)?;
+    data.shaping.tau_prev.copy_from(&data.command.tau);
     Ok(&data.command)
+}
+
+/// From the solve's `K_j` to the stiffness eq. (32) applies ([`crate::RobotOptions`]): the
+/// goal (the solve's `K_j` in contact, the free arm's when the contact is lost), the
+/// torque-rate band of this tick, and the transition with the tank.
+fn shape(
+    model: &ControlModel,
+    data: &mut ControlData,
+    chosen: usize,
+    q: &[f64],
+    qdot: &[f64],
+    q_d: &[f64],
+) -> Result<()> {
+    let s = &mut data.shaping;
+    let command = &mut data.command;
+    if s.in_contact {
+        s.goal.copy_from(&command.joint_stiffness);
+    } else {
+        solver::free_arm_stiffness_with(
+            model.problem(chosen),
+            &arms(&data.arms),
+            &command.joint_stiffness,
+            model.robot().free_arm_floor,
+            &mut s.goal,
+            &mut data.workspace,
+        )?;
+    }
+    rate_band(model, s);
+    let moved = transition(model, s, q, qdot, q_d);
+    command.target_stiffness.copy_from(&s.goal);
+    command.joint_stiffness.copy_from(&s.applied);
+    command.held_back = moved.held_back;
+    command.tank = model.robot().tank.map(|_| s.tank);
+    command.in_contact = s.in_contact;
+    Ok(())
 }
 
 /// The re-solve of a tick without the torque: forward kinematics, the obstacle points, the
@@ -162,6 +202,21 @@ fn resolve(model: &ControlModel, data: &mut ControlData, q: &[f64]) -> Result<us
     command.rank = fit.rank;
     command.realizable = fit.realizable;
     command.evaluated = false;
+    let k_n = match model.robot().self_motion {
+        SelfMotion::Off => {
+            command.self_motion_directions = 0;
+            return Ok(chosen);
+        }
+        SelfMotion::Default => None,
+        SelfMotion::Stiffness(k) => Some(k),
+    };
+    command.self_motion_directions = solver::self_motion_stiffness_with(
+        model.problem(chosen),
+        &arms(&data.arms),
+        &mut command.joint_stiffness,
+        k_n,
+        &mut data.workspace,
+    )?;
     Ok(chosen)
 }
 
@@ -253,6 +308,14 @@ fn law(
             *t += gi;
         }
     }
+    limit(
+        model,
+        &data.shaping,
+        q,
+        tau,
+        command.saturation.as_mut_slice(),
+        &mut command.near_limit,
+    );
     Ok(())
 }
 

@@ -3,7 +3,9 @@
 //! statics it promises.
 
 use approx::assert_relative_eq;
-use control::{ControlData, ControlModel, Controller, Error, Field, Part, TargetSpec};
+use control::{
+    ControlData, ControlModel, Controller, Error, Field, Part, RobotOptions, TargetSpec,
+};
 use geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene};
 use kinematics::{Chain, Frame, LinkPoint, LoadOptions, Robot, TaskSpace, fk, jacobian};
 use nalgebra::{DMatrix, DVector, Isometry3, Rotation3, Vector3};
@@ -37,7 +39,9 @@ fn iiwa_model(method: Method, post: bool) -> (Robot, ControlModel) {
         .object_compliance(diagonal(&[0.004, 0.004, 0.002, 0.2, 0.2, 0.2]))
         .method(method)
         .damping(DMatrix::identity(7, 7) * 2.0)
-        .gravity_compensation(Vector3::new(0.0, 0.0, -9.81));
+        .gravity_compensation(Vector3::new(0.0, 0.0, -9.81))
+        // The bare law of eq. (32): these tests check it against its parts.
+        .robot(RobotOptions::off());
     if post {
         let post = Obstacle::new("post", ObstacleShape::Sphere { radius: 0.05 })
             .at(Vector3::new(0.237, 0.17, 0.71), Vector3::zeros());

@@ -13,6 +13,7 @@ mod paper;
 mod problem;
 mod solution;
 mod solve;
+mod stiffen;
 mod workspace;
 
 pub use active_stiffness::active_stiffness;
@@ -31,4 +32,5 @@ pub use solution::{Evaluation, Solution};
 pub use solve::{
     Fit, bounded_with, evaluate, evaluate_with, joint_stiffness_with, solve, solve_with,
 };
+pub use stiffen::{free_arm_stiffness_with, self_motion_stiffness_with};
 pub use workspace::Workspace;

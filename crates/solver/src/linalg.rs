@@ -801,7 +801,7 @@ fn lower_triangular_inverse_into(l: &DMatrix<f64>, out: &mut DMatrix<f64>) {
 /// left. `None` if that takes more than [`MAX_SWEEPS`]. Jacobi is the most accurate
 /// symmetric eigensolver there is (Demmel and Veselic) and, at the sizes of a solve, no
 /// slower than tridiagonal QR.
-fn symmetric_eigen_into(
+pub(crate) fn symmetric_eigen_into(
     a: &DMatrix<f64>,
     work: &mut DMatrix<f64>,
     values: &mut Vec<f64>,

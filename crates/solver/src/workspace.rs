@@ -90,6 +90,8 @@ pub(crate) struct Scratch {
     pub aq_scaled: DMatrix<f64>,
     /// Storage of `C_true` while an evaluation reports it unbounded.
     pub spare_compliance: DMatrix<f64>,
+    /// The self-motion and free-arm stiffness ([`crate::stiffen`]).
+    pub stiffen: crate::stiffen::StiffenScratch,
 }
 
 /// The buffers of [`fit_x`](crate::fit::fit_x) and its result `X`.
@@ -165,6 +167,7 @@ impl Workspace {
         for y in [&mut s.sym, &mut s.sym_j] {
             y.reserve(d);
         }
+        s.stiffen.reserve(d);
         self.evaluation.reserve(d);
     }
 }
