@@ -171,6 +171,23 @@ fn headline() -> Vec<Case> {
         }
         cases.push(stepping(id, s.model.clone(), qs, s.q.clone(), false));
     }
+    // Issue 16: the same tick as the bare law of eq. (32) and with everything on
+    // (transition, tank, URDF torque limits, rate limit, position repulsion, self-motion).
+    let s = load("iiwa14_obstacle.toml");
+    let qs = near(&s.q, 0x6f62_7374_3134);
+    for (id, robot) in [
+        ("step_bare/iiwa14_sphere", control::RobotOptions::off()),
+        (
+            "step_robot/iiwa14_sphere",
+            control::RobotOptions {
+                position_repulsion: Some(10.0),
+                ..control::RobotOptions::robot()
+            },
+        ),
+    ] {
+        let model = s.model.clone().with_robot(robot).unwrap();
+        cases.push(stepping(id, model, qs.clone(), s.q.clone(), false));
+    }
     cases.push(mesh_track());
     cases
 }

@@ -5,9 +5,13 @@ use control::{ContactDetection, RobotOptions, SelfMotion, Tank, TorqueLimit, Tra
 
 use crate::file::{CommandSection, ValueOrWord};
 
-/// The options `[command]` asks for; errors name the key (`"[command] <key>"`) and say
-/// what is wrong. Ranges are checked by the control crate's builder.
-pub(crate) fn robot_options(c: &CommandSection) -> Result<RobotOptions, (String, String)> {
+/// The options `[command]` asks for (also the Python `Controller(command={...})`); errors
+/// name the key (`"[command] <key>"`) and say what is wrong. Ranges are checked by the
+/// control crate's builder.
+///
+/// # Errors
+/// `(key, message)` for an unknown preset or word, or a key that needs another.
+pub fn robot_options(c: &CommandSection) -> Result<RobotOptions, (String, String)> {
     let key = |k: &str| format!("[command] {k}");
     let mut o = match c.preset.as_deref() {
         None | Some("default") => RobotOptions::default(),

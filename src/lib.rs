@@ -25,7 +25,7 @@ pub use solver;
 pub use statics;
 pub use virtual_arm;
 
-mod command;
+pub mod command;
 pub mod equilibrium;
 pub mod error;
 pub mod file;

@@ -102,13 +102,33 @@ fn distances_to_primitives_do_not_allocate() {
 /// A tick along a trajectory on which the obstacle's point comes and goes (the post is
 /// moved out of `within` and back by `set_obstacle_pose`, as perception would), with the
 /// per-tick evaluation off and on: once warm, nothing is allocated, and the selection did
-/// change (so the test covers the tick whose row count changes).
+/// change (so the test covers the tick whose row count changes). Twice: with the default
+/// command options, and with everything of issue 16 on (transition, tank, torque and
+/// rate limits, position repulsion, self-motion stiffness) and the contact lost and made
+/// again every few ticks (the free-arm stiffness).
 #[test]
 fn a_control_tick_does_not_allocate_when_obstacle_points_come_and_go() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/scenarios");
-    for name in ["iiwa14_obstacle.toml", "planar8_obstacle.toml"] {
+    let everything = multipoint::control::RobotOptions {
+        position_repulsion: Some(10.0),
+        ..multipoint::control::RobotOptions::robot()
+    };
+    for (name, all_on) in [
+        ("iiwa14_obstacle.toml", false),
+        ("planar8_obstacle.toml", false),
+        ("iiwa14_obstacle.toml", true),
+        ("planar8_obstacle.toml", true),
+    ] {
         let scenario = multipoint::Scenario::load(root.join(name)).unwrap();
-        let model = &scenario.model;
+        let model = &if all_on {
+            scenario
+                .model
+                .clone()
+                .with_robot(everything.clone())
+                .unwrap()
+        } else {
+            scenario.model.clone()
+        };
         let scene = &model.obstacles().unwrap().scene;
         let obstacle = scene.obstacle_name(0).to_owned();
         let home = scenario.scene.as_ref().unwrap();
@@ -131,6 +151,7 @@ fn a_control_tick_does_not_allocate_when_obstacle_points_come_and_go() {
             };
             data.set_obstacle_pose(&obstacle, pose).unwrap();
             data.set_evaluation(k % 2 == 1);
+            data.set_contact(k % 5 >= 2);
             for (j, (qj, q0j)) in q.iter_mut().zip(&q0).enumerate() {
                 *qj = q0j + 1e-3 * ((k + j) as f64).sin();
             }

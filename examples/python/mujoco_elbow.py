@@ -19,7 +19,12 @@ robots/scenarios/iiwa14_obstacle.toml describes:
   from t = 0.05 s (the scenario's [[simulation.force]]).
 
 It prints how far the elbow moved toward the post under each method and saves a plot of
-the elbow link's distance to the post. What the physics predicts, and what `check`
+the elbow link's distance to the post. `--contact-loss` runs the contact lost and
+regained instead (`run_contact_loss`, `check_contact_loss`): the object presses the flange
+(its z spring preloaded by PRELOAD), the weld is switched off at t = 1 s and on again at
+t = 2 s, and the controller is told so (`Controller.set_contact`); its stiffness moves to
+the free arm's, which holds q_d in every direction, and back, through the stiffness
+transition and the energy tank. What the physics predicts, and what `check`
 asserts (crates/python/tests/test_mujoco_elbow.py runs it):
 
 - paper: the closed chain restrains the elbow point with the compliance c = C_true[0,0]
@@ -63,6 +68,8 @@ POLICY = {"within": 0.1, "compliance": [0.0005], "rows": [0]}
 # that 6.7 for 2 I. Mass-proportional damping B_j = BETA M(q0) puts T * BETA = 0.02
 # there, and a 50 ms time constant on every free mode.
 BETA = 20.0         # [1/s]
+PRELOAD = 0.01      # [m] the object's z spring rest below the flange (--contact-loss): 5 N of press
+LOSE, REGAIN = 1.0, 2.0  # [s] the contact is lost and made again (--contact-loss)
 
 
 def rotation_to_quat(r):
@@ -74,7 +81,7 @@ def rotation_to_quat(r):
 class Setup:
     """The MuJoCo model of the scenario and the controller's view of the start."""
 
-    def __init__(self, method):
+    def __init__(self, method, preload=0.0, command=None):
         self.scenario = mp.Scenario.load(SCENARIO)
         self.q0 = self.scenario.q
         self.method = method
@@ -101,7 +108,8 @@ class Setup:
         obj = spec.worldbody.add_body(name="object", pos=flange[:3, 3], mass=OBJECT_MASS,
                                       inertia=[0.4 * OBJECT_MASS * 0.05**2] * 3, explicitinertial=True)
         for i, axis in enumerate(np.eye(3)):
-            obj.add_joint(name=f"object_x{i}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis, stiffness=1 / compliance[i])
+            obj.add_joint(name=f"object_x{i}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis, stiffness=1 / compliance[i],
+                          springref=-preload if i == 2 else 0.0)
         for i, axis in enumerate(np.eye(3)):
             obj.add_joint(name=f"object_r{i}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis, stiffness=1 / compliance[3 + i])
         obj.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.05, 0, 0], contype=0, conaffinity=0)
@@ -136,7 +144,7 @@ class Setup:
         assert "compliance = [0.002, 0.002, 0.001, 0.1, 0.1, 0.1]" in text and "within = 0.1" in text
         self.controller = mp.Controller(
             self.chain, "spatial", CONTACT, object_compliance=OBJECT, obstacles=[POST], policy=POLICY,
-            method=method, damping=BETA * self.chain.crba(self.q0), q_d=self.q0)
+            method=method, damping=BETA * self.chain.crba(self.q0), q_d=self.q0, command=command)
         self.controller.evaluate = True
         first = self.controller.step(self.q0, np.zeros(7))
         self.controller.evaluate = False
@@ -212,6 +220,47 @@ def run(method, horizon):
             "touched": touched, "unstable": unstable}
 
 
+def run_contact_loss(horizon=3.0):
+    """The object presses the flange; its weld is off in [LOSE, REGAIN): returns the time
+    series of |q - q_d|_inf, the tank's level and MuJoCo's count of unstable steps."""
+    s = Setup("paper", preload=PRELOAD, command={"tank": True, "tank_initial": 1.0, "tank_max": 5.0})
+    s.controller.restart()
+    m, d = s.model, s.data
+    weld = 0
+    time, error, tank = [], [], []
+    for k in range(int(round(horizon / DT))):
+        t = k * DT
+        contact = not (LOSE <= t < REGAIN)
+        d.eq_active[weld] = int(contact)
+        s.controller.set_contact(contact)
+        cmd = s.controller.step(d.qpos[s.arm_q], d.qvel[s.arm_v])
+        d.qfrc_applied[:] = 0.0
+        d.qfrc_applied[s.arm_v] = cmd.tau
+        mujoco.mj_step(m, d)
+        time.append(t + DT)
+        error.append(np.abs(d.qpos[s.arm_q] - s.q0).max())
+        tank.append(cmd.tank_level)
+    unstable = int(d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number)
+    return {"time": np.array(time), "error": np.array(error), "tank": np.array(tank), "unstable": unstable}
+
+
+def check_contact_loss(r):
+    """Pressed off q_d in contact; free, the error decays toward q_d (halving from
+    [1.4, 1.6) s to [1.7, 2) s: no growing oscillation); in contact again, the spread about
+    the final state shrinks; the tank never goes negative; MuJoCo stays stable."""
+    t, e = r["time"], r["error"]
+    window = lambda a, b: e[(t >= a) & (t < b)]
+    assert r["unstable"] == 0, "MuJoCo reported an unstable step"
+    pressed = window(0.9, LOSE).max()
+    assert pressed > 1e-4, pressed
+    late, later = window(1.4, 1.6).max(), window(1.7, REGAIN).max()
+    assert later <= 0.5 * late + 1e-9 and later < 0.25 * pressed, (pressed, late, later)
+    last = e[-1]
+    spread = lambda a, b: np.abs(window(a, b) - last).max()
+    assert spread(2.7, 3.0) <= spread(2.4, 2.7) + 1e-9, (spread(2.4, 2.7), spread(2.7, 3.0))
+    assert np.nanmin(r["tank"].astype(float)) >= 0.0
+
+
 def predictions():
     """What the physics predicts for both methods (see the module docstring)."""
     paper, active = Setup("paper"), Setup("active-stiffness")
@@ -252,7 +301,17 @@ def main(argv=None):
     parser.add_argument("--horizon", type=float, default=None,
                         help="simulated time [s] (default: twice the predicted time of contact under active stiffness)")
     parser.add_argument("--out", default="mujoco_elbow.png", help="the plot (PNG)")
+    parser.add_argument("--contact-loss", action="store_true",
+                        help="run the contact lost at 1 s and regained at 2 s instead")
     args = parser.parse_args(argv)
+    if args.contact_loss:
+        r = run_contact_loss()
+        check_contact_loss(r)
+        t, e = r["time"], r["error"]
+        for a, b, what in ((0.9, LOSE, "pressed"), (1.7, REGAIN, "free"), (2.7, 3.0, "pressed again")):
+            print(f"{what:>14}: max |q - q_d| {1000 * e[(t >= a) & (t < b)].max():.3f} mrad")
+        print(f"tank: lowest {np.nanmin(r['tank'].astype(float)):.3f} J")
+        return r
     pred = predictions()
     horizon = args.horizon or horizon_for(pred)
     print(f"gap between the elbow link and the post at the start: {1000 * pred['gap0']:.1f} mm")

@@ -6,7 +6,9 @@
 //! ```
 //!
 //! Arguments: `kj` ([`control::joint_stiffness`]), `step` ([`control::step`]) or `sphere`
-//! (`step` with an obstacle), and the repetitions (default 2000). `kj` and `step` run
+//! (`step` with an obstacle), `sphere_off` (the same with the bare law of eq. 32,
+//! `RobotOptions::off`) or `sphere_robot` (everything of issue 16 on:
+//! `RobotOptions::robot` plus the position repulsion), and the repetitions (default 2000). `kj` and `step` run
 //! `robots/scenarios/iiwa14_elbow.toml`'s model (the contact and the elbow point,
 //! `paper`) built directly with the builder; `sphere` runs `iiwa14_obstacle.toml`'s (the
 //! contact and a 5 cm sphere post whose nearest link point the policy picks, its row
@@ -39,7 +41,15 @@ fn main() {
         )
         .object_compliance(diag(&[0.004, 0.004, 0.002, 0.2, 0.2, 0.2]))
         .damping(DMatrix::identity(7, 7) * 2.0);
-    let builder = if what == "sphere" {
+    let builder = builder.robot(match what.as_str() {
+        "sphere_off" => control::RobotOptions::off(),
+        "sphere_robot" => control::RobotOptions {
+            position_repulsion: Some(10.0),
+            ..control::RobotOptions::robot()
+        },
+        _ => control::RobotOptions::default(),
+    });
+    let builder = if what.starts_with("sphere") {
         let post = Obstacle::new("post", ObstacleShape::Sphere { radius: 0.05 })
             .at(Vector3::new(0.237, 0.17, 0.71), Vector3::zeros());
         let scene = Scene::new(&robot, &chain, &[post]).expect("scene");

@@ -26,6 +26,10 @@ fn diagonal(v: &[f64]) -> DMatrix<f64> {
     DMatrix::from_diagonal(&DVector::from_column_slice(v))
 }
 
+#[allow(
+    clippy::approx_constant,
+    reason = "the paper's configuration, as typed in its scenarios"
+)]
 const PLANAR_Q: [f64; 8] = [
     1.0472, -0.3491, -0.3491, -0.3491, -0.3491, -0.3491, -0.3491, -0.3491,
 ];
@@ -219,6 +223,10 @@ impl JointForce for Removable {
 }
 
 /// Runs `controller` under `drive` from `q0` at rest for `duration` s (RK4, 0.1 ms).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the parts of one run, each distinct"
+)]
 fn run(
     chain: &Chain,
     space: TaskSpace,
@@ -253,8 +261,7 @@ fn run(
     }
     sim.run(q0, &vec![0.0; q0.len()], duration, 1e-4, |_| {})
         .unwrap();
-    let log = log.lock().unwrap().clone();
-    log
+    log.lock().unwrap().clone()
 }
 
 /// The worst case of issue 16 sec. 2: the obstacle point switches in at every turning
@@ -497,10 +504,9 @@ fn self_motion_stiffness_leaves_c_true_unchanged() {
         let c = |model: &ControlModel| {
             let mut data = ControlData::new(model);
             data.set_evaluation(true);
-            let c = control::step(model, &mut data, &PLANAR_Q, &[0.0; 8], &PLANAR_Q)
+            control::step(model, &mut data, &PLANAR_Q, &[0.0; 8], &PLANAR_Q)
                 .unwrap()
-                .clone();
-            c
+                .clone()
         };
         let (a, b) = (c(&off), c(&on));
         assert!(

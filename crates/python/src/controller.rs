@@ -267,7 +267,7 @@ fn obstacle(dict: &Bound<'_, PyDict>, index: usize) -> PyResult<Obstacle> {
 }
 
 /// The keyword arguments of `Controller(...)`, as stored for pickling.
-const ARGUMENTS: [&str; 11] = [
+const ARGUMENTS: [&str; 12] = [
     "space",
     "contact",
     "points",
@@ -279,6 +279,7 @@ const ARGUMENTS: [&str; 11] = [
     "gravity",
     "rank_tolerance",
     "null_space_stiffness",
+    "command",
 ];
 
 /// Builds the model from the chain and `kwargs` (the keys of [`ARGUMENTS`]), through
@@ -385,7 +386,24 @@ fn model_from_arguments(chain: &Chain, kwargs: &Bound<'_, PyDict>) -> PyResult<C
     if let Some(g) = optional(kwargs, "gravity")? {
         builder = builder.gravity_compensation(vector3(&vector_in(&g, "gravity")?, "gravity")?);
     }
+    if let Some(c) = optional(kwargs, "command")? {
+        builder = builder.robot(command_options(&c)?);
+    }
     builder.build().map_err(to_py)
+}
+
+/// `command={...}`: the keys of a scenario's `[command]` section (README "On a real
+/// robot"), read by the same code.
+fn command_options(c: &Bound<'_, PyAny>) -> PyResult<control::RobotOptions> {
+    let json: String = c
+        .py()
+        .import("json")?
+        .call_method1("dumps", (c,))?
+        .extract()?;
+    let section: multipoint::file::CommandSection =
+        serde_json::from_str(&json).map_err(|e| PyValueError::new_err(format!("command: {e}")))?;
+    multipoint::command::robot_options(&section)
+        .map_err(|(key, message)| PyValueError::new_err(format!("command: {key} {message}")))
 }
 
 /// A deep copy (pickling must not see later changes to the caller's lists and arrays).
@@ -483,7 +501,7 @@ impl Controller {
     #[new]
     #[pyo3(signature = (chain, space, contact, *, points = None, object_compliance = None,
         obstacles = None, policy = None, method = None, damping = None, gravity = None,
-        q_d = None, rank_tolerance = None, null_space_stiffness = None))]
+        q_d = None, rank_tolerance = None, null_space_stiffness = None, command = None))]
     #[allow(
         clippy::too_many_arguments,
         reason = "the keyword arguments of the Python constructor"
@@ -503,6 +521,7 @@ impl Controller {
         q_d: Option<Floats>,
         rank_tolerance: Option<f64>,
         null_space_stiffness: Option<f64>,
+        command: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Self> {
         guard(|| {
             let kwargs = PyDict::new(py);
@@ -515,6 +534,7 @@ impl Controller {
                 ("policy", policy),
                 ("damping", damping),
                 ("gravity", gravity),
+                ("command", command),
             ] {
                 if let Some(v) = value {
                     kwargs.set_item(key, deep_copy(v)?)?;
@@ -620,6 +640,28 @@ impl Controller {
             let pose = Isometry3::from_parts(Translation3::from(translation), rotation);
             self.data.set_obstacle_pose(name, &pose).map_err(to_py)
         })
+    }
+
+    /// Tells the next ticks whether the contact is made (`[command] contact_detection =
+    /// "given"`, the default): when lost, the stiffness moves to the free arm's.
+    fn set_contact(&mut self, in_contact: bool) {
+        self.data.set_contact(in_contact);
+    }
+
+    /// The measured contact force [N] for `contact_detection = "wrench"` (its norm is
+    /// compared with `contact_make` / `contact_lose`).
+    fn set_measured_force(&mut self, force: Floats) -> PyResult<()> {
+        guard(|| self.data.set_measured_force(&force).map_err(to_py))
+    }
+
+    /// The period of the next ticks [s] (default `[command] period`, 1 ms).
+    fn set_period(&mut self, dt: f64) -> PyResult<()> {
+        guard(|| self.data.set_period(dt).map_err(to_py))
+    }
+
+    /// Starts again: the next tick ramps from gravity compensation and refills the tank.
+    fn restart(&mut self) {
+        self.data.restart();
     }
 
     /// The pose the next tick uses for obstacle `name`: `(position, rotation)`.
@@ -899,6 +941,13 @@ pub struct Command {
     bounded: bool,
     evaluation: Option<Evaluation>,
     names: Arc<Names>,
+    target_stiffness: DMatrix<f64>,
+    tank_level: Option<f64>,
+    held_back: bool,
+    saturation: Vec<f64>,
+    near_position_limit: Vec<bool>,
+    in_contact: bool,
+    self_motion_directions: usize,
 }
 
 impl Command {
@@ -912,6 +961,13 @@ impl Command {
             bounded: command.bounded(),
             evaluation: command.evaluation().cloned(),
             names: names.clone(),
+            target_stiffness: command.target_stiffness().clone(),
+            tank_level: command.tank_level(),
+            held_back: command.held_back(),
+            saturation: command.saturation().as_slice().to_vec(),
+            near_position_limit: command.near_position_limit().to_vec(),
+            in_contact: command.in_contact(),
+            self_motion_directions: command.self_motion_directions(),
         }
     }
 }
@@ -924,10 +980,61 @@ impl Command {
         vector_out(py, &self.tau)
     }
 
-    /// `K_j` (m x m) [N m/rad or N/m] of this tick's solve.
+    /// `K_j` (m x m) [N m/rad or N/m] that `tau` applies: the solve's, or with the
+    /// stiffness transition (on by default) the applied one on its way to
+    /// `target_stiffness`.
     #[getter]
     fn joint_stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         matrix_out(py, &self.joint_stiffness)
+    }
+
+    /// The stiffness the applied one moves toward (m x m): the solve's `K_j` in contact,
+    /// the free arm's while the contact is lost.
+    #[getter]
+    fn target_stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix_out(py, &self.target_stiffness)
+    }
+
+    /// The energy tank's level [J] (`None` without a tank).
+    #[getter]
+    fn tank_level(&self) -> Option<f64> {
+        self.tank_level
+    }
+
+    /// Whether the tank held a stiffness change back this tick.
+    #[getter]
+    fn held_back(&self) -> bool {
+        self.held_back
+    }
+
+    /// Per joint, what the torque and torque-rate limits took off `tau` [N m or N].
+    #[getter]
+    fn saturation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector_out(py, &self.saturation)
+    }
+
+    /// Whether some joint saturated.
+    #[getter]
+    fn saturated(&self) -> bool {
+        self.saturation.iter().any(|x| *x != 0.0)
+    }
+
+    /// Per joint, whether it is within `position_margin` of a URDF position limit.
+    #[getter]
+    fn near_position_limit(&self) -> Vec<bool> {
+        self.near_position_limit.clone()
+    }
+
+    /// The contact state this tick used.
+    #[getter]
+    fn in_contact(&self) -> bool {
+        self.in_contact
+    }
+
+    /// The self-motion directions that got the self-motion stiffness.
+    #[getter]
+    fn self_motion_directions(&self) -> usize {
+        self.self_motion_directions
     }
 
     /// The points chosen near obstacles, in obstacle order: dicts with `name`

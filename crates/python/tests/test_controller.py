@@ -126,7 +126,9 @@ def test_eq_32():
     # Two matrix-vector products apart (summation order): a few ulps of the largest term.
     scale = (np.abs(K).max() * np.abs(q1 - q_d).max() + np.abs(B).max() * np.abs(qdot).max()) * 7
     np.testing.assert_allclose(cmd.tau, expected, rtol=0, atol=1e-14 * scale)
-    assert np.array_equal(ctl.joint_stiffness(q1), K)
+    # joint_stiffness(q) is the solve's K_j: the goal the applied K moves toward (the
+    # stiffness transition, on by default, moves it at most 2 N m/rad per tick).
+    assert np.array_equal(ctl.joint_stiffness(q1), cmd.target_stiffness)
     # apply holds the gains of the last step.
     q2 = q1 + 0.1
     np.testing.assert_allclose(ctl.apply(q2, qdot, q_d), -K @ (q2 - q_d) - B @ qdot, rtol=0, atol=1e-14 * scale * 3)
