@@ -27,7 +27,7 @@ pub struct Args {
     q_d: Option<Vec<f64>>,
     /// A JSON file with a list of states `{"q": [...], "qdot": [...], "q_d": [...],
     /// "contact": bool, "force": [...]}` (all but q optional, defaults as above; contact:
-    /// the caller's contact state, force: the measured contact force [N] for
+    /// the caller's contact state, force: the measured contact force \[N\] for
     /// `[command] contact_detection = "wrench"`) run through one controller in order, one
     /// tick of `[command] period` each: the selection's hysteresis, the stiffness
     /// transition, the start ramp and the tank carry from tick to tick; prints a list.

@@ -25,7 +25,7 @@ pub struct CommandStats {
     pub peak_torque_rate: f64,
     /// The largest entry of `|K_a(k) - K_a(k-1)|` between samples [N m/rad or N/m].
     pub peak_stiffness_step: f64,
-    /// The tank's lowest level [J] (`None` without a tank).
+    /// The tank's lowest level \[J\] (`None` without a tank).
     pub tank_min: Option<f64>,
     /// Samples at which the tank held a stiffness change back.
     pub held_back: usize,

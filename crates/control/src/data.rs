@@ -54,7 +54,7 @@ impl Command {
         &self.target_stiffness
     }
 
-    /// The energy tank's level after this tick [J] (`None` without a tank).
+    /// The energy tank's level after this tick \[J\] (`None` without a tank).
     pub fn tank_level(&self) -> Option<f64> {
         self.tank
     }
@@ -241,7 +241,7 @@ impl ControlData {
         self.shaping.contact_given = in_contact;
     }
 
-    /// The measured contact force [N] ([`ContactDetection::Wrench`](crate::ContactDetection)):
+    /// The measured contact force \[N\] ([`ContactDetection::Wrench`](crate::ContactDetection)):
     /// its Euclidean norm is compared with the hysteresis thresholds at the next tick.
     ///
     /// # Errors
@@ -257,7 +257,7 @@ impl ControlData {
         Ok(())
     }
 
-    /// The period of the next ticks [s] (default [`RobotOptions::period`](crate::RobotOptions)):
+    /// The period of the next ticks \[s\] (default [`RobotOptions::period`](crate::RobotOptions)):
     /// the rates of the transition, the tank's filling and the torque-rate limit are per
     /// second.
     ///

@@ -7,7 +7,7 @@ use kinematics::Chain;
 
 use crate::error::{Error, Field, Result};
 
-/// Default [`RobotOptions::period`]: a 1 kHz torque loop [s].
+/// Default [`RobotOptions::period`]: a 1 kHz torque loop \[s\].
 pub const DEFAULT_PERIOD: f64 = 1e-3;
 
 /// Default [`Transition::stiffness_rate`] [N m/rad per s]: 2 N m/rad per 1 ms tick.
@@ -60,7 +60,7 @@ impl Default for Transition {
 /// The energy tank of Ferraguti et al. (ICRA 2013), in energy form.
 ///
 /// A stiffness change `dK` at displacement `e` stores `1/2 e^T dK e` in the arm's spring
-/// (positive when it injects energy). The tank pays for it: its level `T` [J] becomes
+/// (positive when it injects energy). The tank pays for it: its level `T` \[J\] becomes
 /// `T - 1/2 e^T dK e`, and a change that would take `T` below `min` is scaled down (the
 /// rest waits: [`Command::held_back`](crate::Command::held_back)). The damping fills it:
 /// `T += fill * qdot^T B_j qdot * dt` per tick, capped at `max`. Changes that release
@@ -69,12 +69,12 @@ impl Default for Transition {
 /// (`fill <= 1` takes no more from the damping than it dissipates).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tank {
-    /// The level at the first tick [J], on top of what the start ramp draws (the tank
+    /// The level at the first tick \[J\], on top of what the start ramp draws (the tank
     /// starts with `initial + 1/2 e_0^T K_g e_0`, so the ramp is always paid for).
     pub initial: f64,
-    /// The cap [J].
+    /// The cap \[J\].
     pub max: f64,
-    /// The level below which the tank pays nothing [J].
+    /// The level below which the tank pays nothing \[J\].
     pub min: f64,
     /// The share of the damping's dissipated power that fills the tank [-], in `[0, 1]`.
     pub fill: f64,
@@ -112,11 +112,11 @@ pub enum ContactDetection {
     Given,
     /// From the measured contact force ([`ControlData::set_measured_force`](crate::ControlData::set_measured_force)):
     /// contact made when `|f| >= make`, lost when `|f| <= lose` (hysteresis, `lose < make`)
-    /// [N].
+    /// \[N\].
     Wrench {
-        /// Force magnitude at which the contact counts as made [N].
+        /// Force magnitude at which the contact counts as made \[N\].
         make: f64,
-        /// Force magnitude at which it counts as lost [N].
+        /// Force magnitude at which it counts as lost \[N\].
         lose: f64,
     },
 }
@@ -140,7 +140,7 @@ pub enum SelfMotion {
 /// from rest at `q_d`) and everything else off; [`RobotOptions::off`] is the bare law.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotOptions {
-    /// The tick period `dt` of [`crate::step`] [s] ([`crate::Controller`] as a simulator's
+    /// The tick period `dt` of [`crate::step()`] \[s\] ([`crate::Controller`] as a simulator's
     /// law measures it from the sample times instead).
     pub period: f64,
     /// The stiffness transition and start ramp; `None`: `K_a = K_g` at every tick.

@@ -12,11 +12,11 @@ use crate::robot::ContactDetection;
 pub(crate) struct Shaping {
     /// A tick has run since the start (or [`crate::ControlData::restart`]).
     pub started: bool,
-    /// The period of the next tick [s].
+    /// The period of the next tick \[s\].
     pub period: f64,
     /// The contact state the caller gave ([`ContactDetection::Given`]).
     pub contact_given: bool,
-    /// The last measured force magnitude [N] ([`ContactDetection::Wrench`]).
+    /// The last measured force magnitude \[N\] ([`ContactDetection::Wrench`]).
     pub measured_force: f64,
     /// The contact state the tick uses.
     pub in_contact: bool,
@@ -27,7 +27,7 @@ pub(crate) struct Shaping {
     /// Scratch: `K_g - K_a` and `(K_g - K_a) e`.
     pub delta: DMatrix<f64>,
     pub delta_e: DVector<f64>,
-    /// The tank level [J].
+    /// The tank level \[J\].
     pub tank: f64,
     /// The command of the last tick, for the torque-rate limit.
     pub tau_prev: DVector<f64>,

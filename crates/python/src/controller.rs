@@ -648,13 +648,13 @@ impl Controller {
         self.data.set_contact(in_contact);
     }
 
-    /// The measured contact force [N] for `contact_detection = "wrench"` (its norm is
+    /// The measured contact force \[N\] for `contact_detection = "wrench"` (its norm is
     /// compared with `contact_make` / `contact_lose`).
     fn set_measured_force(&mut self, force: Floats) -> PyResult<()> {
         guard(|| self.data.set_measured_force(&force).map_err(to_py))
     }
 
-    /// The period of the next ticks [s] (default `[command] period`, 1 ms).
+    /// The period of the next ticks \[s\] (default `[command] period`, 1 ms).
     fn set_period(&mut self, dt: f64) -> PyResult<()> {
         guard(|| self.data.set_period(dt).map_err(to_py))
     }
@@ -995,7 +995,7 @@ impl Command {
         matrix_out(py, &self.target_stiffness)
     }
 
-    /// The energy tank's level [J] (`None` without a tank).
+    /// The energy tank's level \[J\] (`None` without a tank).
     #[getter]
     fn tank_level(&self) -> Option<f64> {
         self.tank_level
