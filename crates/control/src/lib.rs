@@ -6,6 +6,7 @@ pub mod error;
 pub mod modal;
 pub mod model;
 pub mod robot;
+pub mod select;
 mod shaping;
 pub mod step;
 
@@ -15,4 +16,8 @@ pub use error::{Error, Field, Part, Result};
 pub use modal::{Linearised, linearise, modal_damping};
 pub use model::{CONTACT, ControlModel, ControlModelBuilder, NEAR, Obstacles, Point, TargetSpec};
 pub use robot::{ContactDetection, RobotOptions, SelfMotion, Tank, TorqueLimit, Transition};
+pub use select::{
+    DEFAULT_MARGIN, ObstaclePolicy, SelectedPoint, Selection, TIE_TOLERANCE, point_frame, select,
+    select_into,
+};
 pub use step::{apply, joint_stiffness, solve, step};

@@ -6,13 +6,14 @@ use std::sync::{Arc, Mutex};
 
 use approx::assert_relative_eq;
 use control::{
-    ContactDetection, ControlData, ControlModel, Controller, RobotOptions, SelfMotion, Tank,
-    TargetSpec, TorqueLimit,
+    ContactDetection, ControlData, ControlModel, Controller, ObstaclePolicy, RobotOptions,
+    SelfMotion, Tank, TargetSpec, TorqueLimit,
 };
-use dynamics::{ControlError, ControlLaw, JointForce, Model, Object, Simulation};
-use geometry::{Obstacle, ObstaclePolicy, ObstacleShape, Scene};
+use dynamics::Model;
+use geometry::{Obstacle, ObstacleShape, Scene};
 use kinematics::{Chain, Frame, LoadOptions, Poses, Robot, TaskSpace, jacobian};
 use nalgebra::{DMatrix, DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use simulation::{ControlError, ControlLaw, JointForce, Object, Simulation};
 use solver::Method;
 
 fn robot(name: &str) -> Robot {
