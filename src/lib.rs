@@ -29,6 +29,7 @@ pub use solver;
 pub use statics;
 pub use virtual_arm;
 
+pub mod command;
 pub mod equilibrium;
 pub mod error;
 pub mod file;
