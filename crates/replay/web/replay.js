@@ -61,7 +61,7 @@
 
   // ---- the three.js scene ----------------------------------------------------------
   const view = document.getElementById('view');
-  const renderer = new THREE.WebGLRenderer({ antialias: true });
+  const renderer = new THREE.WebGLRenderer({ antialias: false });
   renderer.setPixelRatio(1);
   renderer.setClearColor(COLOR.background);
   view.appendChild(renderer.domElement);
