@@ -289,7 +289,7 @@ impl Grid {
                 a.key
             )));
         }
-        if grid.len() == 0 {
+        if grid.is_empty() {
             return Err(bad("the grid has no sample".into()));
         }
         Ok(grid)

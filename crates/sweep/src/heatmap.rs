@@ -35,15 +35,15 @@ pub fn metrics(simulate: bool) -> Vec<&'static str> {
     m
 }
 
+/// A joint axis of a heatmap: the joint's index in the chain and its listed values [rad or m].
+pub type JointAxis = (usize, Vec<f64>);
+
 /// The two joint axes a heatmap spans: `pair` if given (joint names), else the grid's
 /// first two joint axes of listed values; `None` when the grid has fewer than two.
 ///
 /// # Errors
 /// [`Error::Options`] for a named joint that is not a listed axis of the grid.
-pub fn axes(
-    sweep: &Sweep<'_>,
-    pair: Option<(&str, &str)>,
-) -> Result<Option<[(usize, Vec<f64>); 2]>> {
+pub fn axes(sweep: &Sweep<'_>, pair: Option<(&str, &str)>) -> Result<Option<[JointAxis; 2]>> {
     let axis = |name: &str| {
         sweep
             .grid()
