@@ -281,6 +281,9 @@ fn law(
 ) -> Result<()> {
     let m = model.dof();
     let command = &mut data.command;
+    // The gains are the stiffness applied at the last step (the shaping's `K_a`), not
+    // whatever a query since (`joint_stiffness`, `solve`) left in the command.
+    command.joint_stiffness.copy_from(&data.shaping.applied);
     let (k, b) = (
         command.joint_stiffness.as_slice(),
         model.damping().as_slice(),
