@@ -160,7 +160,9 @@ def test_moving_the_obstacle_changes_the_points():
     assert far.chosen_points == []
     contact_only = mp.Controller(scenario.chain, "spatial", q_d=q, **iiwa_arguments(
         scenario.chain, obstacles=None, policy=None))
-    assert np.array_equal(far.joint_stiffness, contact_only.step(q, z).joint_stiffness)
+    # The solve without the point is the contact-only solve; the applied stiffness moves
+    # there over ticks (the transition, on by default, bounds its change per tick).
+    assert np.array_equal(far.target_stiffness, contact_only.step(q, z).target_stiffness)
     # Rotation kept unless given; a given rotation is used (stored as a unit quaternion:
     # back as a matrix to a few ulps).
     rz = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
