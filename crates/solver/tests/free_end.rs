@@ -43,6 +43,13 @@ proptest! {
         // The free end's own model, even with an object: K = A^{+T} K_j A^+, no object term.
         let a_pinv = solver::pseudo_inverse(&arms.a, 1e-9).0;
         let model = a_pinv.transpose() * &s.joint_stiffness * &a_pinv;
-        prop_assert!((&s.model_stiffness - &model).norm() <= 1e-9 * model.norm().max(1.0));
+        // The solver forms the model from its own factors of A, this test from an SVD: two
+        // roundings of the same product differ by up to ~eps |A^+|^2 |K_j| <= eps kappa^2 |K|,
+        // kappa = sigma_max / sigma_min over the singular values kept at the rank (CI stop 20
+        // found kappa = 6e4, a relative difference of 4.5e-9 against eps kappa^2 = 7.8e-7).
+        let sv = arms.a.clone().svd(false, false).singular_values;
+        let kappa = sv[0] / sv[s.rank.max(1) - 1];
+        let bound = 64.0 * f64::EPSILON * kappa * kappa;
+        prop_assert!((&s.model_stiffness - &model).norm() <= bound * model.norm().max(1.0));
     }
 }
