@@ -44,6 +44,12 @@ pub struct QuantisedMesh {
     pub indices: String,
     /// 2 or 4.
     pub index_bytes: u8,
+    /// Triangles in the mesh as read, before [`crate::decimate::cluster`].
+    pub source_triangles: usize,
+    /// Every drawn point is within this distance of the surface as read \[m\] (the
+    /// clustering's bound, 0 when not simplified); quantisation adds at most half a step
+    /// per axis ([`QuantisedMesh::positions`]).
+    pub simplified_within: f64,
 }
 
 /// Quantises a mesh (see [`QuantisedMesh::positions`]). An empty vertex list gives an
@@ -90,6 +96,8 @@ pub fn quantise(vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> QuantisedM
         positions: STANDARD.encode(positions),
         indices: STANDARD.encode(indices),
         index_bytes: if small { 2 } else { 4 },
+        source_triangles: triangles.len(),
+        simplified_within: 0.0,
     }
 }
 

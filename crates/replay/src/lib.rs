@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod decimate;
 mod ellipsoid;
 pub mod encode;
 pub mod error;

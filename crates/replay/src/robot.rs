@@ -1,6 +1,7 @@
 //! The robot's and the obstacles' shapes for the page: URDF primitives as they are,
-//! meshes read by the geometry crate's loader ([`geometry::read_mesh`]) and quantised,
-//! each file and scale stored once.
+//! meshes read by the geometry crate's loader ([`geometry::read_mesh`]), simplified
+//! within [`MESH_TOLERANCE`] ([`crate::decimate`]) and quantised, each file and scale
+//! stored once.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -9,6 +10,7 @@ use geometry::{Obstacle, ObstacleShape};
 use kinematics::{Chain, Geometry, LinkId, Robot, Shape as UrdfShape};
 use nalgebra::{Isometry3, Vector3};
 
+use crate::decimate::{MESH_TOLERANCE, cluster};
 use crate::encode::{QuantisedMesh, quantise};
 use crate::error::{Error, Result};
 use crate::scene::{self, Link, Shape, pose7};
@@ -35,9 +37,13 @@ impl MeshTable {
         Ok(i)
     }
 
-    /// Adds an in-memory mesh.
+    /// Adds an in-memory mesh, simplified within [`MESH_TOLERANCE`] ([`cluster`]).
     fn add(&mut self, vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> usize {
-        self.meshes.push(quantise(vertices, triangles));
+        let c = cluster(vertices, triangles, MESH_TOLERANCE);
+        let mut mesh = quantise(&c.vertices, &c.triangles);
+        mesh.source_triangles = triangles.len();
+        mesh.simplified_within = MESH_TOLERANCE;
+        self.meshes.push(mesh);
         self.meshes.len() - 1
     }
 

@@ -16,6 +16,7 @@
     collision: 0x2faa55,
     obstacle: 0x3a6fd8,
     point: 0xd0206a,
+    pointMarker: 0x80103c,
     target: 0x555555,
     object: 0x7a4fc9,
     force: 0xc0392b,
@@ -79,7 +80,10 @@
     return new THREE.MeshLambertMaterial(Object.assign({ color, flatShading: true }, options));
   }
   const robotMaterial = material(COLOR.robot);
-  const collisionMaterial = material(COLOR.collision, { transparent: true, opacity: 0.45, depthWrite: false });
+  // Collision shapes are opaque (transparent ones cost a blended, sorted pass), and
+  // pulled a little toward the camera so that they win over a visual shape they
+  // coincide with (a link drawn from its collision shapes).
+  const collisionMaterial = material(COLOR.collision, { polygonOffset: true, polygonOffsetFactor: -1, polygonOffsetUnits: -4 });
   const obstacleMaterial = material(COLOR.obstacle);
 
   function setPose(object, p, offset) {
@@ -116,11 +120,12 @@
     return c.applyQuaternion(new THREE.Quaternion(o[3], o[4], o[5], o[6])).add(new THREE.Vector3(o[0], o[1], o[2]));
   }
 
-  // Frames and axes sit inside the links: drawn over everything so that they show.
-  function onTop(object) {
+  // Frames, axes, the chosen points and their ellipsoids sit inside the links: drawn
+  // over everything (after the opaque scene, in `order`) so that they show.
+  function onTop(object, order) {
     object.traverse((o) => {
       if (o.material) { o.material.depthTest = false; o.material.transparent = true; }
-      o.renderOrder = 10;
+      o.renderOrder = order || 10;
     });
     return object;
   }
@@ -163,15 +168,31 @@
     layers.frames.push(arrow);
   });
 
-  // The chosen points: a marker, the C_true ellipsoid (solid) and the target's (wire).
-  const unitSphere = new THREE.SphereGeometry(1, 32, 16);
-  const marker = new THREE.SphereGeometry(extent * 0.012, 16, 8);
+  // The chosen points: a dark marker, the C_true ellipsoid (translucent, over the
+  // marker) and the target's (its principal ellipses), all drawn over the links (they sit
+  // on or in them).
+  const unitSphere = new THREE.SphereGeometry(1, 24, 12);
+  // The target's ellipsoid as its three principal ellipses (a wire sphere costs
+  // SwiftShader a thousand lines a frame).
+  const unitCircle = new THREE.BufferGeometry().setFromPoints(
+    Array.from({ length: 64 }, (_, k) => new THREE.Vector3(Math.cos(k * Math.PI / 32), Math.sin(k * Math.PI / 32), 0)));
+  function principalEllipses(material) {
+    const g = new THREE.Group();
+    [[0, 0, 0], [Math.PI / 2, 0, 0], [0, Math.PI / 2, 0]].forEach((r) => {
+      const loop = new THREE.LineLoop(unitCircle, material);
+      loop.rotation.set(r[0], r[1], r[2]);
+      g.add(loop);
+    });
+    return g;
+  }
+  const marker = new THREE.SphereGeometry(extent * 0.006, 16, 8);
+  const objectMarker = new THREE.SphereGeometry(extent * 0.012, 16, 8);
   const POINT_STRIDE = 18;
   const points = data.points.map((p) => {
     const frames = f32(p.frames);
-    const dot = new THREE.Mesh(marker, new THREE.MeshBasicMaterial({ color: COLOR.point }));
-    const truth = new THREE.Mesh(unitSphere, material(COLOR.point, { transparent: true, opacity: 0.35, depthWrite: false }));
-    const target = new THREE.Mesh(unitSphere, new THREE.MeshBasicMaterial({ color: COLOR.target, wireframe: true, transparent: true, opacity: 0.5 }));
+    const dot = onTop(new THREE.Mesh(marker, new THREE.MeshBasicMaterial({ color: COLOR.pointMarker })), 11);
+    const truth = onTop(new THREE.Mesh(unitSphere, material(COLOR.point, { opacity: 0.5, depthWrite: false })), 12);
+    const target = onTop(principalEllipses(new THREE.LineBasicMaterial({ color: COLOR.target })), 13);
     scene.add(dot, truth, target);
     layers.ellipsoids.push(truth, target);
     return { name: p.name, frames, dot, truth, target };
@@ -191,7 +212,7 @@
   if (data.object) {
     const rest = new THREE.AxesHelper(extent * 0.1);
     setPose(rest, data.object.rest);
-    const contact = new THREE.Mesh(marker, new THREE.MeshBasicMaterial({ color: COLOR.object }));
+    const contact = new THREE.Mesh(objectMarker, new THREE.MeshBasicMaterial({ color: COLOR.object }));
     const arrow = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 1, COLOR.object);
     scene.add(rest, contact, arrow);
     object = { contact, arrow, at: f32(data.object.contact), force: f32(data.object.force) };
@@ -304,8 +325,8 @@
     legend.appendChild(s);
   }
   if (points.length) {
-    swatch(COLOR.point, 'chosen point; solid: C_true ellipsoid, grey wire: target C*; ' +
-      'both {C f : |f| = ' + data.scales.ellipsoid_force.toPrecision(3) + ' N}');
+    swatch(COLOR.point, 'chosen point (dark dot); translucent: C_true ellipsoid, grey rings: target C*; ' +
+      'both {C f : |f| = ' + data.scales.ellipsoid_force.toPrecision(3) + ' N}, drawn over the links');
   }
   if (object) swatch(COLOR.object, 'object: rest frame, contact point, force on the contact');
   if (contacts) swatch(COLOR.contact, 'obstacle contact forces on the links');
@@ -433,6 +454,12 @@
     probes: () => (scene.updateMatrixWorld(), {
       robot: links.flatMap((l) => l.probes.map((p) => p.clone().applyMatrix4(l.group.matrixWorld).toArray())),
       obstacles: data.obstacles.map((o) => shapeProbe(o.shape).toArray()),
+      // The chosen points shown at the current frame, and the largest semi-axis of
+      // their C_true ellipsoids [m].
+      points: points.filter((p) => p.dot.visible).map((p) => ({
+        at: p.dot.position.toArray(),
+        semiAxis: p.truth.visible ? Math.max(p.truth.scale.x, p.truth.scale.y, p.truth.scale.z) : 0,
+      })),
     }),
     colors: COLOR,
   };
