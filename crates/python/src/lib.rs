@@ -4,7 +4,8 @@
 //! here. [`robot`]: `Robot` (a URDF model) and `Chain` (forward kinematics, Jacobians,
 //! RNEA, CRBA, ABA); [`scenario`]: `Scenario` (a scenario file: `solve`, `simulate`, `statics`);
 //! [`controller`]: `Controller` over `control::ControlModel` / `ControlData`, and the
-//! `Command` of a tick. [`convert`] turns numpy arrays, sequences and strings into the
+//! `Command` of a tick; [`sweep`]: `multipoint.sweep` over crates/sweep, in-process or through
+//! any `map`-like executor. [`convert`] turns numpy arrays, sequences and strings into the
 //! crates' types and back; [`error`] turns Rust errors and panics into Python exceptions.
 //! The package's README (`crates/python/README.md`) has the tour, the install command
 //! and the speed figures.
@@ -14,6 +15,7 @@ pub mod convert;
 pub mod error;
 pub mod robot;
 pub mod scenario;
+pub mod sweep;
 
 use pyo3::prelude::*;
 
@@ -42,6 +44,8 @@ fn multipoint_python(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::_unpickle_chain, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::_unpickle_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(controller::_unpickle_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_chunk, m)?)?;
     m.add_function(wrap_pyfunction!(error::_panic_for_test, m)?)?;
     Ok(())
 }

@@ -67,6 +67,11 @@ impl Scenario {
         &self.robot
     }
 
+    /// The scenario's TOML text.
+    pub(crate) fn toml_text(&self) -> &str {
+        &self.text
+    }
+
     /// What `_unpickle_scenario` takes back.
     pub(crate) fn state(&self) -> (String, PathBuf) {
         (self.text.clone(), self.inner.path.clone())
