@@ -304,10 +304,19 @@ pub fn sweep<'py>(
                                 why[k..].fill(message_of(py, &e));
                                 break;
                             }
-                            Ok(item) => match check(&item, ranges[k]) {
-                                Ok(cols) => results[k] = Some(cols),
-                                Err(m) => why[k] = m,
-                            },
+                            Ok(item) => {
+                                // Placed by the chunk it says it is, not by its position:
+                                // an executor that drops one result shifts the rest.
+                                let at = item
+                                    .extract::<(usize, usize, Bound<'py, PyAny>)>()
+                                    .ok()
+                                    .and_then(|(a, b, _)| ranges.iter().position(|r| *r == (a, b)))
+                                    .unwrap_or(k);
+                                match check(&item, ranges[at]) {
+                                    Ok(cols) => results[at] = Some(cols),
+                                    Err(m) => why[at] = m,
+                                }
+                            }
                         }
                     }
                 }
