@@ -85,7 +85,7 @@ def ray_pool():
     # Loopback only: without this Ray binds the node to the machine's external address.
     os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
-    ray = pytest.importorskip("ray")
+    import ray  # pinned in requirements.txt: a missing install fails, it does not skip
     from ray.util.multiprocessing import Pool
 
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
