@@ -126,7 +126,9 @@ def test_eq_32():
     # Two matrix-vector products apart (summation order): a few ulps of the largest term.
     scale = (np.abs(K).max() * np.abs(q1 - q_d).max() + np.abs(B).max() * np.abs(qdot).max()) * 7
     np.testing.assert_allclose(cmd.tau, expected, rtol=0, atol=1e-14 * scale)
-    assert np.array_equal(ctl.joint_stiffness(q1), K)
+    # joint_stiffness(q) is the solve's K_j: the goal the applied K moves toward (the
+    # stiffness transition, on by default, moves it at most 2 N m/rad per tick).
+    assert np.array_equal(ctl.joint_stiffness(q1), cmd.target_stiffness)
     # apply holds the gains of the last step.
     q2 = q1 + 0.1
     np.testing.assert_allclose(ctl.apply(q2, qdot, q_d), -K @ (q2 - q_d) - B @ qdot, rtol=0, atol=1e-14 * scale * 3)
@@ -158,7 +160,9 @@ def test_moving_the_obstacle_changes_the_points():
     assert far.chosen_points == []
     contact_only = mp.Controller(scenario.chain, "spatial", q_d=q, **iiwa_arguments(
         scenario.chain, obstacles=None, policy=None))
-    assert np.array_equal(far.joint_stiffness, contact_only.step(q, z).joint_stiffness)
+    # The solve without the point is the contact-only solve; the applied stiffness moves
+    # there over ticks (the transition, on by default, bounds its change per tick).
+    assert np.array_equal(far.target_stiffness, contact_only.step(q, z).target_stiffness)
     # Rotation kept unless given; a given rotation is used (stored as a unit quaternion:
     # back as a matrix to a few ulps).
     rz = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
