@@ -4,6 +4,7 @@ on a grid, the post moved at random, chunks of samples shipped to the cluster's 
 
     python examples/python/ray_sweep.py --address ray://HEAD:10001 [--n 21] [--draws 4]
     python examples/python/ray_sweep.py --local     # a local two-CPU cluster
+    python examples/python/ray_sweep.py --address 127.0.0.1:6379 --out rows.npy   # the rows saved
 
 A worker lost mid-sweep is restarted by Ray (max_restarts) and its chunk retried; a chunk
 that still fails comes back as rows whose `failure` says so.
@@ -12,6 +13,8 @@ that still fails comes back as rows whose `failure` says so.
 import argparse
 import os
 from pathlib import Path
+
+import numpy as np
 
 import multipoint as mp
 
@@ -25,6 +28,7 @@ def main(argv=None):
     where.add_argument("--local", action="store_true", help="start a local cluster on this machine")
     parser.add_argument("--n", type=int, default=21, help="grid points per joint")
     parser.add_argument("--draws", type=int, default=4, help="random post positions per grid point")
+    parser.add_argument("--out", help="save the rows (a numpy record array) to this .npy file")
     args = parser.parse_args(argv)
     if args.local:
         os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # loopback only
@@ -43,6 +47,8 @@ def main(argv=None):
         rows = mp.sweep(scenario, grid, map=pool.map, frame=False)
     print(f"{len(rows)} samples: {rows['realizable'].sum()} realizable, {rows['stable'].sum()} stable, "
           f"{(rows['failure'] != '').sum()} with a failure reason")
+    if args.out:
+        np.save(args.out, rows)
     ray.shutdown()
     return rows
 

@@ -1,22 +1,29 @@
 """How realizable the 7-joint target is across elbow positions: robots/scenarios/
 iiwa14_elbow.toml (6 contact rows and 1 elbow row on 7 joints) solved over a grid of the
 two shoulder angles (iiwa_joint_1, iiwa_joint_2: together they place the elbow on a
-sphere about the shoulder), the rows of the grid mapped over a process pool (each task gets
-the pickled controller), then plotted.
+sphere about the shoulder) by `multipoint.sweep`, then plotted.
 
     pip install './crates/python[examples]'   # the module, matplotlib and mujoco, pinned
-    python examples/python/sweep.py [--n 25] [--out sweep.png]
+    python examples/python/sweep.py [--n 25] [--workers 2] [--out sweep.png]
 
-Each cell is one controller tick with the closed-chain evaluation on: `realizable` (the
-paper's model meets the target exactly: rank 7), `bounded`, the largest joint stiffness it
-takes, and how far the closed chain's true compliance is from the target,
-||C_true - C*||_F / ||C*||_F (the paper's model meets C* while the closed chain does not:
-README "What the paper's model gets wrong"). Both panels colour that distance.
+By default the sweep runs in this process on one thread per core (rayon, the GIL
+released). With --workers N the samples go out in chunks to a spawn process pool
+(`map=pool.map`; each task gets the pickled scenario and the grid's text): the rows are
+the same bit for bit, since a sample depends on its index alone. A cluster is the same
+call with Ray's pool: examples/python/ray_sweep.py.
+
+Each sample is one solve with the closed-chain evaluation: `realizable` (the paper's
+model meets the target exactly: rank 7), `bounded`, `stable` with the smallest eigenvalue
+of sym(K_theta) (the stability margin), and how far the closed chain's true compliance is
+from the target, ||C_true - C*||_F / ||C*||_F (the paper's model meets C* while the closed
+chain does not: README "What the paper's model gets wrong"). Both panels colour that
+distance.
 """
 
 import argparse
 import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import nullcontext
 from pathlib import Path
 
 import numpy as np
@@ -26,39 +33,33 @@ import multipoint as mp
 SCENARIO = Path(__file__).resolve().parents[2] / "robots" / "scenarios" / "iiwa14_elbow.toml"
 
 
-def solve_row(controller, q1, q2_values):
-    """One row of the grid: the tick at each (q1, q2), the other joints as in the scenario."""
-    controller.evaluate = True
-    chain = controller.chain
-    out = []
-    for q2 in q2_values:
-        q = controller.q_d.copy()
-        q[0], q[1] = q1, q2
-        cmd = controller.step(q, np.zeros(7), q)
-        e = cmd.evaluation["compliance_error"]
-        elbow = chain.fk(q, "iiwa_link_4")[:3, 3]
-        k = np.abs(cmd.joint_stiffness).max()
-        out.append((cmd.realizable, cmd.bounded, np.nan if e is None else e, k, elbow[0], elbow[1]))
-    return out
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--n", type=int, default=25, help="grid points per angle")
     parser.add_argument("--out", default="sweep.png")
-    parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--workers", type=int, default=None,
+                        help="a spawn process pool of this many workers (default: in-process)")
     args = parser.parse_args(argv)
-    controller = mp.Scenario.load(SCENARIO).controller()
+    scenario = mp.Scenario.load(SCENARIO)
     q1s = np.linspace(-1.0, 1.0, args.n)
     q2s = np.linspace(-0.3, 1.4, args.n)
-    # spawn: each worker starts a fresh interpreter and gets the controller by pickle.
-    with ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        rows = list(pool.map(solve_row, [controller] * len(q1s), q1s, [q2s] * len(q1s)))
-    grid = np.array(rows)  # n x n x (realizable, bounded, error, max |K_j|, elbow x, elbow y)
-    realizable, bounded, error = grid[..., 0] > 0, grid[..., 1] > 0, grid[..., 2]
-    stiffness = grid[..., 3]
-    print(f"{realizable.sum()} of {realizable.size} configurations realizable, {bounded.sum()} bounded; "
-          f"max |K_j| from {stiffness.min():.3g} to {stiffness.max():.3g} N m/rad; "
+    grid = {"iiwa_joint_1": q1s, "iiwa_joint_2": q2s}  # the last axis varies fastest
+    pool = (ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("spawn"))
+            if args.workers else nullcontext())
+    with pool:
+        rows = mp.sweep(scenario, grid, map=pool.map if args.workers else None, frame=False)
+    shape = (args.n, args.n)
+    realizable = rows["realizable"].reshape(shape)
+    error = rows["compliance_error"].reshape(shape)  # NaN where unbounded
+    margin = rows["min_eigenvalue"].reshape(shape)
+    # Where the elbow is at each sample (the other joints as in the scenario).
+    chain = scenario.chain
+    joints = scenario.joint_names
+    elbow = np.array([chain.fk(np.array([r[j] for j in joints]), "iiwa_link_4")[:3, 3]
+                      for r in rows]).reshape(*shape, 3)
+    print(f"{realizable.sum()} of {realizable.size} configurations realizable, "
+          f"{rows['bounded'].sum()} bounded, {rows['stable'].sum()} stable; "
+          f"smallest eigenvalue of sym(K_theta) from {np.nanmin(margin):.3g} to {np.nanmax(margin):.3g} N m/rad; "
           f"||C_true - C*|| / ||C*|| from {np.nanmin(error):.3f} to {np.nanmax(error):.3f}")
 
     import matplotlib
@@ -69,21 +70,22 @@ def main(argv=None):
     im = a.pcolormesh(q2s, q1s, error, shading="nearest", cmap="viridis")
     fig.colorbar(im, ax=a, label=label)
     bad = ~realizable
-    a.scatter(np.broadcast_to(q2s, error.shape)[bad], np.broadcast_to(q1s[:, None], error.shape)[bad],
+    a.scatter(np.broadcast_to(q2s, shape)[bad], np.broadcast_to(q1s[:, None], shape)[bad],
               marker="x", color="red", label="not realizable")
     a.set(xlabel="iiwa_joint_2 [rad]", ylabel="iiwa_joint_1 [rad]", title="over the joint grid")
     if bad.any():
         a.legend(loc="lower right")
-    sc = b.scatter(grid[..., 4].ravel(), grid[..., 5].ravel(), c=error.ravel(), cmap="viridis", s=18)
-    b.scatter(grid[..., 4][bad], grid[..., 5][bad], marker="x", color="red")
+    sc = b.scatter(elbow[..., 0].ravel(), elbow[..., 1].ravel(), c=error.ravel(), cmap="viridis", s=18)
+    b.scatter(elbow[..., 0][bad], elbow[..., 1][bad], marker="x", color="red")
     fig.colorbar(sc, ax=b, label=label)
-    b.set(xlabel="elbow x [m]", ylabel="elbow y [m]", title="at the elbow's position (base frame, from above)", aspect="equal")
+    b.set(xlabel="elbow x [m]", ylabel="elbow y [m]", title="at the elbow's position (base frame, from above)",
+          aspect="equal")
     fig.suptitle(f"iiwa14_elbow: how far the closed chain is from the target "
                  f"({realizable.sum()} of {realizable.size} configurations realizable in the paper's model)")
     fig.tight_layout()
     fig.savefig(args.out, dpi=120)
     print(f"wrote {args.out}")
-    return grid
+    return rows
 
 
 if __name__ == "__main__":

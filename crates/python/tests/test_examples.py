@@ -29,6 +29,9 @@ def test_sweep_on_a_process_pool(tmp_path):
     out = run("sweep.py", "--n", 4, "--workers", 2, "--out", tmp_path / "sweep.png", cwd=tmp_path)
     assert "of 16 configurations realizable" in out
     assert png(tmp_path / "sweep.png")
+    # In-process the same samples give the same summary to the last printed digit.
+    local = run("sweep.py", "--n", 4, "--out", tmp_path / "local.png", cwd=tmp_path)
+    assert local.splitlines()[0] == out.splitlines()[0]
 
 
 def test_mujoco_elbow_prints_and_plots(tmp_path):
