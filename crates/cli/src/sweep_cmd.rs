@@ -22,7 +22,7 @@ pub struct Args {
     /// paper | active-stiffness | free-end | exact (default: the scenario's `[solver]` method).
     #[arg(long)]
     method: Option<String>,
-    /// Output directory (created): samples.csv, summary.json, heatmap_METRIC.svg.
+    /// Output directory (created): samples.csv, summary.json, heatmap_METRIC.svg (and samples.parquet).
     #[arg(long)]
     out: PathBuf,
     /// A simulation per sample (settled, peak contact force, displacement error) besides the solve.
@@ -37,9 +37,19 @@ pub struct Args {
     /// The two joints the heatmaps span, `X,Y` (default: the grid's first two joint axes).
     #[arg(long)]
     heatmap: Option<String>,
+    /// Also write samples.parquet, the same columns (needs the `parquet` cargo feature).
+    #[arg(long)]
+    parquet: bool,
 }
 
 pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    if args.parquet && !cfg!(feature = "parquet") {
+        return Err(
+            "--parquet: this multipoint was built without the `parquet` feature \
+             (cargo build --release -p multipoint-cli --features parquet)"
+                .into(),
+        );
+    }
     let text = std::fs::read_to_string(&args.scenario).map_err(|source| multipoint::Error::Io {
         path: args.scenario.clone(),
         source,
@@ -85,6 +95,10 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
 
     let table = Table::new(&sweep, &records);
     sweep::write_csv(&table, &args.out.join("samples.csv"))?;
+    #[cfg(feature = "parquet")]
+    if args.parquet {
+        sweep::write_parquet(&table, &args.out.join("samples.parquet"))?;
+    }
     let summary = Summary::new(&sweep, &records, threads, seconds);
     sweep::write_summary(&summary, &args.out.join("summary.json"))?;
     if let Some([x, y]) = &axes {

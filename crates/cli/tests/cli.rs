@@ -562,3 +562,35 @@ fn sweep_writes_samples_summary_and_heatmaps() {
         "{err}"
     );
 }
+
+#[test]
+fn sweep_parquet_is_written_or_refused_by_the_feature() {
+    let out = std::env::temp_dir().join(format!("multipoint-sweep-pq-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = run(&[
+        "sweep",
+        "robots/scenarios/iiwa14_obstacle.toml",
+        "--grid",
+        "iiwa_joint_1=-0.6:0.6:3",
+        "--parquet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    if cfg!(feature = "parquet") {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // A Parquet file opens and closes with its magic number (its content is checked
+        // by crates/sweep/tests/parquet.rs).
+        let bytes = std::fs::read(out.join("samples.parquet")).unwrap();
+        assert!(bytes.len() > 8 && bytes.starts_with(b"PAR1") && bytes.ends_with(b"PAR1"));
+        std::fs::remove_dir_all(&out).unwrap();
+    } else {
+        // Refused before any work: no output directory, and the way to get the feature.
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("--parquet") && err.contains("--features parquet"),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+}

@@ -4,6 +4,8 @@ pub mod error;
 pub mod grid;
 pub mod heatmap;
 pub mod output;
+#[cfg(feature = "parquet")]
+pub mod parquet;
 pub mod run;
 pub mod table;
 pub mod variant;
@@ -12,5 +14,7 @@ pub use error::{Error, Result};
 pub use grid::{Axis, Grid, Sample, Space, Target, Values};
 pub use heatmap::Heatmap;
 pub use output::{Range, Summary, write_csv, write_summary};
+#[cfg(feature = "parquet")]
+pub use parquet::write_parquet;
 pub use run::{Chosen, Metrics, Options, Record, Simulated, Sweep, Worker, min_eigenvalue};
 pub use table::{Column, Table};
