@@ -9,7 +9,7 @@ use simulation::{ControlError, ControlLaw};
 use crate::data::{Command, ControlData};
 use crate::error::{Error, Result};
 use crate::model::ControlModel;
-use crate::step::{apply_at, step};
+use crate::step::{apply_at, step, step_at};
 
 /// The controller of eq. (32) with everything it needs: its [`ControlModel`], its
 /// [`ControlData`] and the desired joint positions `q_d`. As a [`ControlLaw`] it is sampled
@@ -94,6 +94,28 @@ impl ControlLaw for Controller {
     fn sample(&mut self, _t: f64, q: &[f64], v: &[f64]) -> std::result::Result<(), ControlError> {
         if !(self.hold_gains && self.started) {
             self.step(q, v)?;
+        }
+        Ok(())
+    }
+
+    /// The tick on the simulator's forward pass ([`step_at`]): no forward pass of its own.
+    fn sample_at(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+    ) -> std::result::Result<(), ControlError> {
+        if !(self.hold_gains && self.started) {
+            self.started = true;
+            step_at(
+                &self.model,
+                &mut self.data,
+                poses,
+                q,
+                v,
+                self.q_d.as_slice(),
+            )?;
         }
         Ok(())
     }

@@ -17,4 +17,4 @@ pub use select::{
     DEFAULT_MARGIN, ObstaclePolicy, SelectedPoint, Selection, TIE_TOLERANCE, point_frame, select,
     select_into,
 };
-pub use step::{apply, joint_stiffness, solve, step};
+pub use step::{apply, joint_stiffness, solve, step, step_at};

@@ -1,5 +1,6 @@
-//! One control tick: [`step`] (select, re-solve, eq. 32), [`apply`] (eq. 32 with the gains
-//! held), [`solve`] (the full solution at a configuration, for reports).
+//! One control tick: [`step`] (select, re-solve, eq. 32), [`step_at`] (the same on the
+//! caller's forward pass), [`apply`] (eq. 32 with the gains held), [`solve`] (the full
+//! solution at a configuration, for reports).
 
 use kinematics::{Poses, fk};
 use solver::{Arms, Solution};
@@ -29,14 +30,59 @@ fn check(what: &'static str, v: &[f64], m: usize) -> Result<()> {
 /// obstacle points (hysteresis against the last tick's), the point list (explicit points,
 /// chosen points, the contact) and its virtual arms. Returns the number of chosen points.
 fn prepare(model: &ControlModel, data: &mut ControlData, q: &[f64]) -> Result<usize> {
-    let poses = fk(model.chain(), &mut data.kinematics, q)?;
+    let (kinematics, tick) = Tick::of(data);
+    let poses = fk(model.chain(), kinematics, q)?;
+    prepare_at(model, tick, poses)
+}
+
+/// The parts of [`ControlData`] a tick writes after its forward pass (borrowed apart from
+/// the kinematics data that may hold the poses).
+struct Tick<'a> {
+    frames: &'a mut Vec<PointFrame>,
+    command: &'a mut Command,
+    distances: Option<&'a mut geometry::Distances>,
+    selection: Option<&'a mut crate::Selection>,
+    arms: &'a mut VirtualArms,
+}
+
+impl<'a> Tick<'a> {
+    fn of(data: &'a mut ControlData) -> (&'a mut kinematics::Data, Tick<'a>) {
+        (
+            &mut data.kinematics,
+            Tick {
+                frames: &mut data.frames,
+                command: &mut data.command,
+                distances: data.distances.as_mut(),
+                selection: data.selection.as_mut(),
+                arms: &mut data.arms,
+            },
+        )
+    }
+}
+
+/// Checks that `poses` come from a forward pass on the model's chain (its segment count).
+fn check_poses(model: &ControlModel, poses: &Poses) -> Result<()> {
+    let expected = model.chain().segments().len();
+    if poses.segment_count() == expected {
+        Ok(())
+    } else {
+        Err(Error::Dimension {
+            what: "poses (segments)",
+            expected,
+            got: poses.segment_count(),
+        })
+    }
+}
+
+/// [`prepare`] at the configuration of `poses` (no forward pass of its own).
+fn prepare_at(model: &ControlModel, mut data: Tick<'_>, poses: &Poses) -> Result<usize> {
     data.frames.clear();
     data.frames.extend(model.points().iter().map(|p| p.frame));
     data.command.chosen.clear();
     if let (Some(o), Some(distances), Some(selection)) = (
         model.obstacles(),
-        data.distances.as_mut(),
-        data.selection.as_mut(),
+        data.distances,
+        data.selection,
     ) {
         geometry::distances(&o.scene, poses, distances)?;
         crate::select::select_into(&o.scene, distances, &o.policy, selection)?;
@@ -114,10 +160,44 @@ pub fn step<'d>(
     qdot: &[f64],
     q_d: &[f64],
 ) -> Result<&'d Command> {
+    step_with(model, data, None, q, qdot, q_d)
+}
+
+/// [`step`] at the configuration of `poses`, the forward pass at `q` the caller already
+/// ran ([`kinematics::fk()`] on the model's chain): the selection, the virtual arms and
+/// the gravity compensation read those poses, so the tick runs no forward pass of its own
+/// (a simulator shares one per state with the dynamics and the contact). Allocates
+/// nothing.
+///
+/// # Errors
+/// As [`step`]; [`Error::Dimension`] (`poses (segments)`) for poses of another chain.
+/// Poses of this chain at another `q` cannot be told apart: they are the caller's to get
+/// right.
+pub fn step_at<'d>(
+    model: &ControlModel,
+    data: &'d mut ControlData,
+    poses: &Poses,
+    q: &[f64],
+    qdot: &[f64],
+    q_d: &[f64],
+) -> Result<&'d Command> {
+    check_poses(model, poses)?;
+    step_with(model, data, Some(poses), q, qdot, q_d)
+}
+
+/// [`step`] on its own forward pass (`poses` `None`) or the caller's.
+fn step_with<'d>(
+    model: &ControlModel,
+    data: &'d mut ControlData,
+    poses: Option<&Poses>,
+    q: &[f64],
+    qdot: &[f64],
+    q_d: &[f64],
+) -> Result<&'d Command> {
     let m = model.dof();
     check("qdot", qdot, m)?;
     check("q_d", q_d, m)?;
-    let chosen = resolve(model, data, q)?;
+    let chosen = resolve(model, data, poses, q)?;
     let problem = model.problem(chosen);
     {
         let arms = arms(&data.arms);
@@ -140,17 +220,25 @@ pub fn step<'d>(
             )?;
         }
     }
-    law(model, data, None, q, qdot, q_d)?;
+    law(model, data, poses, q, qdot, q_d)?;
     Ok(&data.command)
 }
 
-/// The re-solve of a tick without the torque: forward kinematics, the obstacle points, the
-/// virtual arms and `K_j` (what [`step`] does before its boundedness test and eq. (32)).
+/// The re-solve of a tick without the torque: forward kinematics (unless `poses` are
+/// given), the obstacle points, the virtual arms and `K_j` (what [`step`] does before its boundedness test and eq. (32)).
 /// Returns the number of obstacle points chosen; `K_j`, its rank and realizability are in
 /// [`ControlData::command`]. Allocates nothing.
-fn resolve(model: &ControlModel, data: &mut ControlData, q: &[f64]) -> Result<usize> {
+fn resolve(
+    model: &ControlModel,
+    data: &mut ControlData,
+    poses: Option<&Poses>,
+    q: &[f64],
+) -> Result<usize> {
     check("q", q, model.dof())?;
-    let chosen = prepare(model, data, q)?;
+    let chosen = match poses {
+        Some(p) => prepare_at(model, Tick::of(data).1, p)?,
+        None => prepare(model, data, q)?,
+    };
     let fit = solver::joint_stiffness_with(
         model.problem(chosen),
         &arms(&data.arms),
@@ -175,7 +263,7 @@ pub fn joint_stiffness<'d>(
     data: &'d mut ControlData,
     q: &[f64],
 ) -> Result<&'d nalgebra::DMatrix<f64>> {
-    resolve(model, data, q)?;
+    resolve(model, data, None, q)?;
     Ok(&data.command.joint_stiffness)
 }
 

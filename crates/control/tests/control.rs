@@ -111,6 +111,59 @@ fn a_tick_is_the_virtual_arms_the_solver_and_eq_32() {
 }
 
 /// `apply` holds the gains of the last step; `joint_stiffness` is the step's `K_j`.
+/// `step_at` on the caller's forward pass is `step`: the same points, `K_j` (the same
+/// arithmetic on the same poses: bit for bit) and torque (the gravity compensation reads
+/// the pass's sines and cosines, made by double-angle formulas: equal to a few ulps of
+/// the largest torque, bound 1e-12 N m on gravity torques of ~10 N m). And it reads those
+/// poses, not a pass of its own: handed the poses of another configuration, it answers
+/// for that one (the selection and `K_j` of `step` there). The simulator's sample
+/// (`ControlLaw::sample_at`) is that tick.
+#[test]
+fn step_at_is_step_on_the_callers_forward_pass() {
+    use simulation::ControlLaw;
+    let (_, model) = iiwa_model(Method::Paper, true);
+    let chain = model.chain().clone();
+    let q = [0.1, 0.7, -0.1, -1.2, 0.1, 0.8, 0.1];
+    let other_q = [0.0, 0.65, 0.0, -1.25, 0.0, 0.85, 0.0];
+    let qdot = [0.1, -0.2, 0.3, 0.0, 0.1, -0.1, 0.2];
+    let expect = |at: &[f64]| {
+        let mut own = ControlData::new(&model);
+        control::step(&model, &mut own, at, &qdot, &IIWA_Q).unwrap().clone()
+    };
+    let (expected, expected_other) = (expect(&q), expect(&other_q));
+    assert_ne!(expected.joint_stiffness(), expected_other.joint_stiffness());
+    let mut kin = kinematics::Data::new(&chain);
+    let mut shared = ControlData::new(&model);
+    let poses = fk(&chain, &mut kin, &q).unwrap();
+    let got = control::step_at(&model, &mut shared, poses, &q, &qdot, &IIWA_Q).unwrap();
+    assert_eq!(got.joint_stiffness(), expected.joint_stiffness());
+    assert_eq!(got.chosen_points(), expected.chosen_points());
+    assert!(!got.chosen_points().is_empty(), "the post is within 0.1 m");
+    assert_relative_eq!(got.tau(), expected.tau(), epsilon = 1e-12);
+    // The poses of `other_q` with `q` as the configuration: K_j and the points are
+    // other_q's (only eq. 32's `q - q_d` reads `q`).
+    let mut other_kin = kinematics::Data::new(&chain);
+    let other = fk(&chain, &mut other_kin, &other_q).unwrap();
+    let got = control::step_at(&model, &mut shared, other, &q, &qdot, &IIWA_Q).unwrap();
+    assert_eq!(got.joint_stiffness(), expected_other.joint_stiffness());
+    assert_eq!(got.chosen_points(), expected_other.chosen_points());
+    // Poses of another chain are refused, naming them.
+    let short = robot("iiwa14.urdf").chain("iiwa_link_0", "iiwa_link_3").unwrap();
+    let mut short_kin = kinematics::Data::new(&short);
+    let wrong = fk(&short, &mut short_kin, &[0.0; 3]).unwrap();
+    assert!(matches!(
+        control::step_at(&model, &mut shared, wrong, &q, &qdot, &IIWA_Q),
+        Err(Error::Dimension { what: "poses (segments)", .. })
+    ));
+    // The controller's sample on the simulator's pass is that tick.
+    let mut controller = Controller::new(model.clone(), &IIWA_Q).unwrap();
+    controller.sample_at(0.0, &q, &qdot, other).unwrap();
+    assert_eq!(
+        controller.data().command().joint_stiffness(),
+        expected_other.joint_stiffness()
+    );
+}
+
 #[test]
 fn apply_holds_the_last_gains() {
     let (_, model) = iiwa_model(Method::Paper, false);

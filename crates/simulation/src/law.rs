@@ -19,6 +19,24 @@ pub trait ControlLaw: std::fmt::Debug {
     /// [`crate::Error::Controller`].
     fn sample(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<(), ControlError>;
 
+    /// [`ControlLaw::sample`] with `poses`, the forward pass at `q` the simulator made
+    /// for the state (shared with the dynamics, the joint forces and the recording): what
+    /// the simulator calls. By default it forgets the poses and calls `sample`; a
+    /// controller that runs its own forward pass overrides it to reuse them.
+    ///
+    /// # Errors
+    /// As [`ControlLaw::sample`].
+    fn sample_at(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+    ) -> Result<(), ControlError> {
+        let _ = poses;
+        self.sample(t, q, v)
+    }
+
     /// Adds the controller's joint torques [N m or N] at a state within the step to `tau`;
     /// `poses` is the forward pass at `q` (shared with the dynamics).
     ///

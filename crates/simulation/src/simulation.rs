@@ -69,11 +69,40 @@ struct Setup {
     tracked_rest: Vec<Isometry3<f64>>,
 }
 
-/// Scratch of one dynamics evaluation.
+/// The forward passes of a run: one at each state the integrator steps from (shared by
+/// the controller's sample, the first stage and the recording of that state), one at
+/// each later stage.
 #[derive(Debug)]
 struct Work {
+    /// At the state of the step (`q` of [`Simulation::run`]'s loop).
+    state: kinematics::Data,
+    /// At the stages after the first (and for [`Simulation::energy`] and
+    /// [`Simulation::set_rest`]).
+    stage: kinematics::Data,
+    scratch: Scratch,
+    /// Forward passes run so far ([`Simulation::forward_passes`]).
+    passes: u64,
+}
+
+impl Work {
+    /// The forward pass at `q` into the state's data.
+    fn state_at(&mut self, chain: &kinematics::Chain, q: &[f64]) -> Result<()> {
+        self.passes += 1;
+        fk(chain, &mut self.state, q)?;
+        Ok(())
+    }
+
+    /// The forward pass at `q` into the stages' data.
+    fn stage_at(&mut self, chain: &kinematics::Chain, q: &[f64]) -> Result<&Poses> {
+        self.passes += 1;
+        Ok(fk(chain, &mut self.stage, q)?)
+    }
+}
+
+/// Scratch of one dynamics evaluation.
+#[derive(Debug)]
+struct Scratch {
     data: Data,
-    kin: kinematics::Data,
     jac: Matrix6xX<f64>,
     tau: DVector<f64>,
     spring: SpringScratch,
@@ -88,7 +117,9 @@ struct Work {
 /// re-solve its gains there: zero-order hold), then the integrator evaluates
 /// `a = ABA(q, v, tau_ctrl(q, v) - damping v + tau_object(q, v) + Σ J_p^T w_p)` at each
 /// stage (a force acts from its `start` time on, judged at the stage time), with one
-/// forward pass per stage serving the controller, the Jacobians and ABA.
+/// forward pass per state evaluated serving the controller (its sample at the step's
+/// start: [`ControlLaw::sample_at`]), the joint forces, the Jacobians, ABA and the
+/// recording: 4 per RK4 step, 1 per semi-implicit Euler step.
 #[derive(Debug)]
 pub struct Simulation {
     setup: Setup,
@@ -113,11 +144,15 @@ impl Simulation {
         let nv = model.nv();
         let l = space.dim();
         let work = Work {
-            data: Data::new(&model),
-            kin: kinematics::Data::new(model.chain()),
-            jac: Matrix6xX::zeros(nv),
-            tau: DVector::zeros(nv),
-            spring: SpringScratch::new(l, nv),
+            state: kinematics::Data::new(model.chain()),
+            stage: kinematics::Data::new(model.chain()),
+            scratch: Scratch {
+                data: Data::new(&model),
+                jac: Matrix6xX::zeros(nv),
+                tau: DVector::zeros(nv),
+                spring: SpringScratch::new(l, nv),
+            },
+            passes: 0,
         };
         Simulation {
             setup: Setup {
@@ -168,7 +203,7 @@ impl Simulation {
         self.setup.model.chain().link(object.contact.link)?;
         if let Some(body) = &object.mass {
             self.setup.model.add_body(&object.contact, body)?;
-            self.work.data = Data::new(&self.setup.model);
+            self.work.scratch.data = Data::new(&self.setup.model);
         }
         self.setup.object = Some(object);
         Ok(self)
@@ -250,13 +285,21 @@ impl Simulation {
         self.controller.take()
     }
 
+    /// The forward passes ([`kinematics::fk()`]) the simulation ran so far: one per state
+    /// its integrator evaluates (RK4: 4 per step, the step's start shared by the
+    /// controller's sample, the first stage and the recording), plus one at the start of
+    /// a run and one per [`Simulation::set_rest`] and [`Simulation::energy`].
+    pub fn forward_passes(&self) -> u64 {
+        self.work.passes
+    }
+
     /// Sets the rest pose of the object and the initial poses of the tracked points from
     /// `q0` ([`Simulation::run`] does this itself).
     ///
     /// # Errors
     /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
     pub fn set_rest(&mut self, q0: &[f64]) -> Result<()> {
-        let poses = fk(self.setup.model.chain(), &mut self.work.kin, q0)?;
+        let poses = self.work.stage_at(self.setup.model.chain(), q0)?;
         if let Some(o) = &self.setup.object {
             self.setup.object_rest = frame_pose(poses, &o.contact);
         }
@@ -276,8 +319,8 @@ impl Simulation {
     /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
     pub fn energy(&mut self, q: &[f64], v: &[f64]) -> Result<SystemEnergy> {
         let s = &self.setup;
-        let e = energy(&s.model, &mut self.work.data, q, v, &s.gravity)?;
-        let poses = fk(s.model.chain(), &mut self.work.kin, q)?;
+        let e = energy(&s.model, &mut self.work.scratch.data, q, v, &s.gravity)?;
+        let poses = self.work.stage_at(s.model.chain(), q)?;
         let spring = match &s.object {
             Some(o) => o.potential(&s.object_rest, &frame_pose(poses, &o.contact)),
             None => 0.0,
@@ -364,12 +407,13 @@ impl Simulation {
             .iter()
             .map(|f| f.channels().len())
             .collect();
+        self.work.state_at(self.setup.model.chain(), q0)?;
         self.record(0.0, &q, &v, &channel_counts, &mut trace)?;
         let report_every = (steps / 100).max(1);
         for step in 0..steps {
             let t = step as f64 * dt;
             if let Some(c) = &mut self.controller {
-                c.sample(t, q.as_slice(), v.as_slice())
+                c.sample_at(t, q.as_slice(), v.as_slice(), self.work.state.poses())
                     .map_err(|source| Error::Controller { time: t, source })?;
             }
             match self.integrator {
@@ -388,18 +432,21 @@ impl Simulation {
                         &self.setup,
                         self.controller.as_deref_mut(),
                         &mut self.joint_forces,
-                        &mut self.work,
+                        &mut self.work.scratch,
+                        self.work.state.poses(),
                         t,
                         q.as_slice(),
                         v.as_slice(),
                     )?;
-                    v.axpy(dt, self.work.data.ddq(), 1.0);
+                    v.axpy(dt, self.work.scratch.data.ddq(), 1.0);
                     q.axpy(dt, &v, 1.0);
                 }
             }
             if q.iter().chain(v.iter()).any(|x| !x.is_finite()) {
                 return Err(Error::Diverged { time: t + dt });
             }
+            // The next state's forward pass: its recording and the next step share it.
+            self.work.state_at(self.setup.model.chain(), q.as_slice())?;
             let done = step + 1;
             if done % self.record_every == 0 || done == steps {
                 self.record(done as f64 * dt, &q, &v, &channel_counts, &mut trace)?;
@@ -420,8 +467,8 @@ impl Simulation {
         trace: &mut Trace,
     ) -> Result<()> {
         let s = &self.setup;
-        let w = &mut self.work;
-        let poses = fk(s.model.chain(), &mut w.kin, q.as_slice())?;
+        let poses = self.work.state.poses();
+        let w = &mut self.work.scratch;
         let rows = s.space.rows();
         let mut disp = Vec::with_capacity(s.tracked.len());
         for (tp, rest) in s.tracked.iter().zip(&s.tracked_rest) {
@@ -481,20 +528,22 @@ impl Simulation {
     }
 }
 
-/// One dynamics evaluation: leaves the accelerations in `work.data.ddq`. One forward pass
-/// serves the controller, the object's and the forces' Jacobians and ABA.
+/// One dynamics evaluation at (`q`, `v`), `poses` the forward pass at `q`: leaves the
+/// accelerations in `w.data.ddq`. The one forward pass serves the controller, the joint
+/// forces, the object's and the forces' Jacobians and ABA.
+#[allow(clippy::too_many_arguments)]
 fn acceleration(
     s: &Setup,
     controller: Option<&mut (dyn ControlLaw + Send + 'static)>,
     joint_forces: &mut [Box<dyn JointForce + Send>],
-    w: &mut Work,
+    w: &mut Scratch,
+    poses: &Poses,
     t: f64,
     q: &[f64],
     v: &[f64],
 ) -> Result<()> {
     let model = &s.model;
     w.tau.fill(0.0);
-    let poses = fk(model.chain(), &mut w.kin, q)?;
     if let Some(c) = controller {
         c.torque(t, q, v, poses, w.tau.as_mut_slice())
             .map_err(|source| Error::Controller { time: t, source })?;
@@ -582,17 +631,25 @@ impl Stages {
                 self.v.copy_from(v);
                 self.v.axpy(c, &self.kv[stage - 1], 1.0);
             }
+            // The first stage is the step's state, whose forward pass is made.
+            let poses = if stage == 0 {
+                w.state.poses()
+            } else {
+                w.passes += 1;
+                fk(s.model.chain(), &mut w.stage, self.q.as_slice())?
+            };
             acceleration(
                 s,
                 ctrl.as_deref_mut(),
                 joint_forces,
-                w,
+                &mut w.scratch,
+                poses,
                 t + node * h,
                 self.q.as_slice(),
                 self.v.as_slice(),
             )?;
             self.kq[stage].copy_from(&self.v);
-            self.kv[stage].copy_from(w.data.ddq());
+            self.kv[stage].copy_from(w.scratch.data.ddq());
         }
         for (x, k) in [(q, &self.kq), (v, &self.kv)] {
             x.axpy(h / 6.0, &k[0], 1.0);

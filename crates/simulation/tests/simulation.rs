@@ -193,6 +193,71 @@ fn controller_is_sampled_once_per_step_and_its_error_stops_the_run() {
     assert!(matches!(err, Error::Controller { .. }), "{err}");
 }
 
+/// A controller that checks the sample receives the state's own forward pass (the
+/// poses' joint positions are `q`'s) and never asks for a pass of its own (`sample`).
+#[derive(Debug, Default)]
+struct SharedPoses;
+
+impl ControlLaw for SharedPoses {
+    fn sample(&mut self, _t: f64, _q: &[f64], _v: &[f64]) -> Result<(), ControlError> {
+        Err("the simulator samples with the state's poses (sample_at)".into())
+    }
+
+    fn sample_at(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        _v: &[f64],
+        poses: &kinematics::Poses,
+    ) -> Result<(), ControlError> {
+        for (k, qk) in q.iter().enumerate() {
+            if poses.segment_position(k) != *qk {
+                return Err(format!("poses of another state at joint {k}").into());
+            }
+        }
+        Ok(())
+    }
+
+    fn torque(
+        &mut self,
+        _t: f64,
+        _q: &[f64],
+        _v: &[f64],
+        _poses: &kinematics::Poses,
+        _tau: &mut [f64],
+    ) -> Result<(), ControlError> {
+        Ok(())
+    }
+}
+
+/// One forward pass per state the integrator evaluates: RK4 evaluates four per step (the
+/// step's start, whose pass the controller's sample, the first stage and the recording
+/// share, and three more stages), semi-implicit Euler one; a run adds one for the rest
+/// poses and one for the initial state. Before this counter, the start state alone got
+/// three passes (the sample's, the first stage's, the recording's).
+#[test]
+fn one_forward_pass_per_state_evaluated() {
+    for (integrator, per_step) in [(Integrator::Rk4, 4), (Integrator::SemiImplicitEuler, 1)] {
+        let mut sim = Simulation::new(Model::new(&chain("planar3")), TaskSpace::Planar)
+            .with_gravity(Vector3::new(0.0, -9.81, 0.0))
+            .unwrap()
+            .with_integrator(integrator)
+            .with_record_every(7)
+            .with_controller(Box::new(SharedPoses));
+        let before = sim.forward_passes();
+        let trace = sim
+            .run(&[0.1, 0.2, 0.3], &[0.0; 3], 0.004, 1e-4, |_| {})
+            .unwrap();
+        // Steps 0, 7, ..., 35 and the last: the recording adds no pass.
+        assert_eq!(trace.len(), 7);
+        assert_eq!(
+            sim.forward_passes() - before,
+            2 + per_step * 40,
+            "{integrator:?}"
+        );
+    }
+}
+
 #[test]
 fn csv_has_the_documented_columns() {
     let c = chain("planar3");
