@@ -79,11 +79,9 @@ fn prepare_at(model: &ControlModel, mut data: Tick<'_>, poses: &Poses) -> Result
     data.frames.clear();
     data.frames.extend(model.points().iter().map(|p| p.frame));
     data.command.chosen.clear();
-    if let (Some(o), Some(distances), Some(selection)) = (
-        model.obstacles(),
-        data.distances,
-        data.selection,
-    ) {
+    if let (Some(o), Some(distances), Some(selection)) =
+        (model.obstacles(), data.distances, data.selection)
+    {
         geometry::distances(&o.scene, poses, distances)?;
         crate::select::select_into(&o.scene, distances, &o.policy, selection)?;
         for p in selection.points() {

@@ -128,7 +128,9 @@ fn step_at_is_step_on_the_callers_forward_pass() {
     let qdot = [0.1, -0.2, 0.3, 0.0, 0.1, -0.1, 0.2];
     let expect = |at: &[f64]| {
         let mut own = ControlData::new(&model);
-        control::step(&model, &mut own, at, &qdot, &IIWA_Q).unwrap().clone()
+        control::step(&model, &mut own, at, &qdot, &IIWA_Q)
+            .unwrap()
+            .clone()
     };
     let (expected, expected_other) = (expect(&q), expect(&other_q));
     assert_ne!(expected.joint_stiffness(), expected_other.joint_stiffness());
@@ -148,12 +150,17 @@ fn step_at_is_step_on_the_callers_forward_pass() {
     assert_eq!(got.joint_stiffness(), expected_other.joint_stiffness());
     assert_eq!(got.chosen_points(), expected_other.chosen_points());
     // Poses of another chain are refused, naming them.
-    let short = robot("iiwa14.urdf").chain("iiwa_link_0", "iiwa_link_3").unwrap();
+    let short = robot("iiwa14.urdf")
+        .chain("iiwa_link_0", "iiwa_link_3")
+        .unwrap();
     let mut short_kin = kinematics::Data::new(&short);
     let wrong = fk(&short, &mut short_kin, &[0.0; 3]).unwrap();
     assert!(matches!(
         control::step_at(&model, &mut shared, wrong, &q, &qdot, &IIWA_Q),
-        Err(Error::Dimension { what: "poses (segments)", .. })
+        Err(Error::Dimension {
+            what: "poses (segments)",
+            ..
+        })
     ));
     // The controller's sample on the simulator's pass is that tick.
     let mut controller = Controller::new(model.clone(), &IIWA_Q).unwrap();
