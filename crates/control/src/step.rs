@@ -75,7 +75,7 @@ fn check_poses(model: &ControlModel, poses: &Poses) -> Result<()> {
 }
 
 /// [`prepare`] at the configuration of `poses` (no forward pass of its own).
-fn prepare_at(model: &ControlModel, mut data: Tick<'_>, poses: &Poses) -> Result<usize> {
+fn prepare_at(model: &ControlModel, data: Tick<'_>, poses: &Poses) -> Result<usize> {
     data.frames.clear();
     data.frames.extend(model.points().iter().map(|p| p.frame));
     data.command.chosen.clear();
@@ -94,13 +94,7 @@ fn prepare_at(model: &ControlModel, mut data: Tick<'_>, poses: &Poses) -> Result
         }
     }
     data.frames.push(model.contact().frame);
-    compute_virtual_arms(
-        model.chain(),
-        poses,
-        model.space(),
-        &data.frames,
-        &mut data.arms,
-    )?;
+    compute_virtual_arms(model.chain(), poses, model.space(), data.frames, data.arms)?;
     Ok(data.command.chosen.len())
 }
 
