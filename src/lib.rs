@@ -23,20 +23,23 @@ pub use dynamics;
 pub use geometry;
 pub use kinematics;
 pub use modes;
+pub use replay;
 pub use simulation;
 pub use solver;
 pub use statics;
 pub use virtual_arm;
 
+pub mod command;
 pub mod equilibrium;
 pub mod error;
 pub mod file;
 pub mod obstacles;
+mod page;
 pub mod report;
 pub mod scenario;
 pub mod simulate;
 
-pub use equilibrium::{SingularReport, StaticsPoint, StaticsReport};
+pub use equilibrium::{EquilibriumReport, SingularReport, StaticsPoint, StaticsReport};
 pub use error::{Error, Result};
 pub use file::ScenarioFile;
 pub use report::{ChosenPoint, SolveReport};

@@ -148,6 +148,7 @@ fn key(field: &Field) -> String {
         Field::Gravity => "[simulation] gravity".into(),
         Field::Options => "[solver]".into(),
         Field::Chain => "[robot]".into(),
+        Field::Robot => "[command]".into(),
         other => other.to_string(),
     }
 }
@@ -357,7 +358,9 @@ impl Scenario {
                 builder = builder.gravity_compensation(Vector3::from(g));
             }
         }
-        let model = builder.build().map_err(|e| match e {
+        let robot_options = crate::command::robot_options(&file.command)
+            .map_err(|(key, message)| field(&key, message))?;
+        let model = builder.robot(robot_options).build().map_err(|e| match e {
             control::Error::Field { field, message } => Error::Field {
                 file: name.clone(),
                 field: key(&field),
@@ -372,14 +375,14 @@ impl Scenario {
         let mut modal = Vec::new();
         let mut model = model;
         if let Damping::Modal { ratio, free_rate } = damping {
-            let passive = passive_damping(&chain, &q, &model, &file, &name)?;
+            // B_j alone gives every mode its ratio: the URDF's joint damping and the
+            // object's damper are not counted on (control::modal_damping's rule).
             for method in Method::ALL {
                 let (b, _) = control::modal_damping(
                     &model.clone().with_method(method),
                     &q,
                     ratio,
                     free_rate,
-                    Some(&passive),
                 )
                 .map_err(|e| match e {
                     control::Error::Field { message, .. } => field("[simulation] damping", message),

@@ -9,6 +9,7 @@ use solver::{Method, Options, Problem, Target};
 use virtual_arm::{PointFrame, Rows};
 
 use crate::error::{Error, Field, Part, Result};
+use crate::robot::RobotOptions;
 use crate::select::ObstaclePolicy;
 
 /// The name of the contact point (the last point, on the chain's tip).
@@ -149,6 +150,12 @@ pub struct ControlModel {
     pub(crate) gravity: Option<(Vector3<f64>, dynamics::Model)>,
     /// `problems[k]`: the explicit points, k obstacle points, the contact.
     pub(crate) problems: Vec<Problem>,
+    /// What a real robot needs of the command (issue 16).
+    pub(crate) robot: RobotOptions,
+    /// Per joint: the torque limit (`inf`: none) [N m or N].
+    pub(crate) torque_limits: Vec<f64>,
+    /// Per joint: the URDF position limits `(lower, upper)` (`None`: continuous or none).
+    pub(crate) position_limits: Vec<Option<(f64, f64)>>,
 }
 
 /// An explicit point as given to the builder, before [`ControlModelBuilder::build`] checks it.
@@ -175,6 +182,7 @@ pub struct ControlModelBuilder {
     options: Options,
     damping: Option<DMatrix<f64>>,
     gravity: Option<Vector3<f64>>,
+    robot: RobotOptions,
 }
 
 impl ControlModel {
@@ -191,6 +199,7 @@ impl ControlModel {
             options: Options::default(),
             damping: None,
             gravity: None,
+            robot: RobotOptions::default(),
         }
     }
 
@@ -280,6 +289,26 @@ impl ControlModel {
         self
     }
 
+    /// The robot options (transition, tank, limits, contact, self-motion).
+    pub fn robot(&self) -> &RobotOptions {
+        &self.robot
+    }
+
+    /// Per joint, the torque limit the command saturates at (`inf`: none) [N m or N].
+    pub fn torque_limits(&self) -> &[f64] {
+        &self.torque_limits
+    }
+
+    /// The same model with other robot options.
+    ///
+    /// # Errors
+    /// [`Error::Field`] on [`Field::Robot`] for options out of range.
+    pub fn with_robot(mut self, robot: RobotOptions) -> Result<Self> {
+        self.torque_limits = robot.check(&self.chain)?;
+        self.robot = robot;
+        Ok(self)
+    }
+
     /// The same model with another joint damping `B_j` (m × m) [N m s/rad or N s/m], e.g.
     /// [`crate::modal_damping`]'s.
     ///
@@ -289,6 +318,36 @@ impl ControlModel {
     pub fn with_damping(mut self, damping: DMatrix<f64>) -> Result<Self> {
         check_damping(&damping, self.dof())?;
         self.damping = damping;
+        Ok(self)
+    }
+
+    /// The same model with another object compliance `C_o` (l × l) [m/N, rad/(N m)]: a
+    /// stiffer or softer object in a design study. Everything else, validated, is kept;
+    /// the solver problems are rebuilt with the new `K_o = C_o^-1`.
+    ///
+    /// # Errors
+    /// [`Error::Field`] on [`Field::Object`] for a model without an object, or a
+    /// compliance not l × l symmetric positive definite.
+    pub fn with_object_compliance(mut self, compliance: DMatrix<f64>) -> Result<Self> {
+        if self.object_compliance.is_none() {
+            return Err(Error::Field {
+                field: Field::Object,
+                message: "is not given: the model has no object to change".into(),
+            });
+        }
+        let (m, l) = (self.dof(), self.space.dim());
+        let k = object_stiffness(&compliance, l)?;
+        self.problems = problems(
+            m,
+            l,
+            &self.points,
+            &self.contact,
+            self.obstacles.as_ref(),
+            Some(&k),
+            self.options,
+        )?;
+        self.object_compliance = Some(compliance);
+        self.object_stiffness = Some(k);
         Ok(self)
     }
 
@@ -388,6 +447,14 @@ impl ControlModelBuilder {
         self
     }
 
+    /// What a real robot needs of the command: the stiffness transition and start ramp,
+    /// the energy tank, torque and position limits, the contact state, the self-motion
+    /// stiffness ([`RobotOptions`]; default [`RobotOptions::default`]).
+    pub fn robot(mut self, robot: RobotOptions) -> Self {
+        self.robot = robot;
+        self
+    }
+
     /// Adds the gravity torque `g(q)` for `gravity` [m/s^2, base frame] to eq. (32), from
     /// the chain's URDF inertias.
     pub fn gravity_compensation(mut self, gravity: Vector3<f64>) -> Self {
@@ -475,14 +542,7 @@ impl ControlModelBuilder {
         let (object_compliance, object_stiffness) = match self.object_compliance {
             None => (None, None),
             Some(c) => {
-                if c.shape() != (l, l) {
-                    return Err(bad(
-                        Field::Object,
-                        format!("is {} x {}, expected {l} x {l}", c.nrows(), c.ncols()),
-                    ));
-                }
-                let k =
-                    solver::object_stiffness(&c).map_err(|e| bad(Field::Object, e.to_string()))?;
+                let k = object_stiffness(&c, l)?;
                 (Some(c), Some(k))
             }
         };
@@ -526,26 +586,26 @@ impl ControlModelBuilder {
             }
             Some(_) => return Err(bad(Field::Gravity, "has a non-finite entry".into())),
         };
-        let max_obstacle_points = obstacles.as_ref().map_or(0, |o| o.scene.obstacle_count());
-        let mut problems = Vec::with_capacity(max_obstacle_points + 1);
-        for k in 0..=max_obstacle_points {
-            let mut targets: Vec<Target> = points.iter().map(|p| p.target.clone()).collect();
-            if let Some(o) = &obstacles {
-                targets.extend(std::iter::repeat_n(o.target.clone(), k));
-            }
-            targets.push(contact.target.clone());
-            let contact_rows = contact.frame.rows.to_vec();
-            let problem = Problem::new(
-                m,
-                l,
-                &targets,
-                &contact_rows,
-                object_stiffness.as_ref(),
-                self.options,
-            )
-            .map_err(|e| bad(Field::Object, e.to_string()))?;
-            problems.push(problem);
-        }
+        let torque_limits = self.robot.check(&self.chain)?;
+        let position_limits = self
+            .chain
+            .variables()
+            .iter()
+            .map(|v| match (v.kind, v.limit) {
+                (kinematics::JointKind::Continuous, _) | (_, None) => None,
+                (_, Some(l)) if l.lower < l.upper => Some((l.lower, l.upper)),
+                _ => None,
+            })
+            .collect();
+        let problems = problems(
+            m,
+            l,
+            &points,
+            &contact,
+            obstacles.as_ref(),
+            object_stiffness.as_ref(),
+            self.options,
+        )?;
         Ok(ControlModel {
             chain: self.chain,
             space,
@@ -559,8 +619,61 @@ impl ControlModelBuilder {
             damping,
             gravity,
             problems,
+            robot: self.robot,
+            torque_limits,
+            position_limits,
         })
     }
+}
+
+/// `K_o = C_o^-1` of an object compliance that must be l x l symmetric positive definite.
+fn object_stiffness(c: &DMatrix<f64>, l: usize) -> Result<DMatrix<f64>> {
+    let bad = |message: String| Error::Field {
+        field: Field::Object,
+        message,
+    };
+    if c.shape() != (l, l) {
+        return Err(bad(format!(
+            "is {} x {}, expected {l} x {l}",
+            c.nrows(),
+            c.ncols()
+        )));
+    }
+    solver::object_stiffness(c).map_err(|e| bad(e.to_string()))
+}
+
+/// The solver problem of every number of obstacle points a tick can meet: `problems[k]`
+/// stacks the explicit points, k obstacle points and the contact.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the parts of the model a problem stacks, each distinct"
+)]
+fn problems(
+    m: usize,
+    l: usize,
+    points: &[Point],
+    contact: &Point,
+    obstacles: Option<&Obstacles>,
+    object_stiffness: Option<&DMatrix<f64>>,
+    options: Options,
+) -> Result<Vec<Problem>> {
+    let max_obstacle_points = obstacles.map_or(0, |o| o.scene.obstacle_count());
+    let mut problems = Vec::with_capacity(max_obstacle_points + 1);
+    for k in 0..=max_obstacle_points {
+        let mut targets: Vec<Target> = points.iter().map(|p| p.target.clone()).collect();
+        if let Some(o) = obstacles {
+            targets.extend(std::iter::repeat_n(o.target.clone(), k));
+        }
+        targets.push(contact.target.clone());
+        let contact_rows = contact.frame.rows.to_vec();
+        let problem = Problem::new(m, l, &targets, &contact_rows, object_stiffness, options)
+            .map_err(|e| Error::Field {
+                field: Field::Object,
+                message: e.to_string(),
+            })?;
+        problems.push(problem);
+    }
+    Ok(problems)
 }
 
 /// Checks that a damping matrix is m × m and finite.
