@@ -142,7 +142,7 @@ class Setup:
         self.controller.evaluate = False
         self.controller.reset_selection()
         (point,) = first.chosen_points
-        self.point_link, self.point_offset, self.normal = point["link"], point["offset"], point["normal"]
+        self.point_link, self.point_offset, self.normal = point["link"], point["point"], point["normal"]
         self.body = m.body(self.point_link).id
         self.link_geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == self.body]
         self.bounded = first.bounded

@@ -154,6 +154,15 @@ enum Drive {
     Locked(f64),
 }
 
+/// What chain construction does with a locked value it cannot apply.
+#[derive(Clone, Copy)]
+enum Unlockable {
+    /// [`Error::CannotLock`] (values the caller chose to lock).
+    Refuse,
+    /// Pass it over (a full joint state, which names every joint).
+    Skip,
+}
+
 impl Robot {
     /// The chain from `base` to `tip`, with every joint off the path locked at 0.
     ///
@@ -175,21 +184,60 @@ impl Robot {
     }
 
     /// The chain from `base` to `tip`; joints off the chain take the values in `locked`
-    /// (0 for those not named). Values named for the chain's own variables are ignored
-    /// here: they are `q`.
+    /// (0 for those not named), as Pinocchio's `buildReducedModel` locks joints at a
+    /// reference configuration.
+    ///
+    /// Only a one-dof joint below the base, off the path and not a mimic follower can be
+    /// locked: the path's joints are `q`, a follower's value is set by its leader, and a
+    /// joint above the base or in another branch moves nothing the chain carries.
     ///
     /// # Errors
     /// As [`Robot::chain`], and [`Error::UnknownJoint`] for a locked name the robot
-    /// does not have, [`Error::NonFiniteInput`] for a NaN value.
+    /// does not have, [`Error::NonFiniteInput`] for a NaN value, [`Error::CannotLock`] for
+    /// a joint the chain cannot lock (see above) or a name given twice.
     pub fn chain_with_locked(
         &self,
         base: &str,
         tip: &str,
         locked: &[(String, f64)],
     ) -> Result<Chain> {
+        self.build_chain(base, tip, locked, Unlockable::Refuse)
+    }
+
+    /// Why the chain whose path joints are `on_path` and whose carried links are
+    /// `carried` cannot lock joint `jid` (`None`: it can).
+    fn lock_refusal(&self, jid: JointId, on_path: &[bool], carried: &[bool]) -> Option<String> {
+        let joint = &self.joints[jid.0];
+        Some(if joint.kind == JointKind::Fixed {
+            "it is a fixed joint: it has no value to lock".to_owned()
+        } else if !joint.kind.is_one_dof() {
+            format!(
+                "it is a {} joint, which one value cannot lock",
+                joint.kind.name()
+            )
+        } else if let Some(m) = joint.mimic {
+            let leader = &self.joints[m.leader.0].name;
+            format!("it mimics '{leader}', which sets its value (lock '{leader}' instead)")
+        } else if on_path[jid.0] {
+            "it is a joint of the chain: its value is a variable of q".to_owned()
+        } else if !carried[joint.parent.0] {
+            "it is not below the base link, so it moves nothing the chain carries".to_owned()
+        } else {
+            return None;
+        })
+    }
+
+    /// [`Robot::chain_with_locked`], with the joints it cannot lock refused or skipped.
+    fn build_chain(
+        &self,
+        base: &str,
+        tip: &str,
+        locked: &[(String, f64)],
+        unlockable: Unlockable,
+    ) -> Result<Chain> {
         let base_id = self.link_id(base)?;
         let tip_id = self.link_id(tip)?;
-        let mut locked_values = vec![0.0; self.joints.len()];
+        let mut ids = Vec::with_capacity(locked.len());
         for (index, (name, value)) in locked.iter().enumerate() {
             if !value.is_finite() {
                 return Err(Error::NonFiniteInput {
@@ -197,7 +245,7 @@ impl Robot {
                     index,
                 });
             }
-            locked_values[self.joint_id(name)?.0] = *value;
+            ids.push(self.joint_id(name)?);
         }
 
         // The path, tip → base.
@@ -217,6 +265,43 @@ impl Robot {
             path.push(cur);
         }
         path.reverse();
+
+        // The links below the base (those the chain carries), then the locked values.
+        let mut below = vec![false; self.links.len()];
+        let mut stack = vec![base_id];
+        while let Some(lid) = stack.pop() {
+            below[lid.0] = true;
+            stack.extend(
+                self.links[lid.0]
+                    .child_joints
+                    .iter()
+                    .map(|j| self.joints[j.0].child),
+            );
+        }
+        let mut locked_values = vec![0.0; self.joints.len()];
+        let mut named = vec![None; self.joints.len()];
+        for (index, (&jid, (_, value))) in ids.iter().zip(locked).enumerate() {
+            let refusal = self.lock_refusal(jid, &on_path, &below).or_else(|| {
+                named[jid.0]
+                    .replace(index)
+                    .map(|first| format!("it is named twice (entries {first} and {index})"))
+            });
+            match (refusal, unlockable) {
+                (None, _) => locked_values[jid.0] = *value,
+                (Some(_), Unlockable::Skip) => {}
+                (Some(reason), Unlockable::Refuse) => {
+                    let joint = &self.joints[jid.0];
+                    return Err(Error::CannotLock {
+                        file: self.source.clone(),
+                        line: joint.line,
+                        joint: joint.name.clone(),
+                        base: base.to_owned(),
+                        tip: tip.to_owned(),
+                        reason,
+                    });
+                }
+            }
+        }
 
         // Variables: independent movable joints on the path, base → tip.
         let mut variables = Vec::new();
@@ -382,19 +467,21 @@ impl Robot {
     }
 
     /// The chain from `base` to `tip` at a full named joint state (as ROS publishes it):
-    /// names of chain joints give `q` (missing ones are 0), all other names lock their
-    /// joints at the given value. Returns the chain and `q`.
+    /// names of chain joints give `q` (missing ones are 0), the names of joints the chain
+    /// can lock (see [`Robot::chain_with_locked`]) lock them at the given value, and the
+    /// rest (mimic followers, joints above the base) are not needed and are passed over.
+    /// Returns the chain and `q`.
     ///
     /// # Errors
-    /// As [`Robot::chain_with_locked`]; a name the URDF does not have is
-    /// [`Error::UnknownJoint`].
+    /// As [`Robot::chain`]; a name the URDF does not have is [`Error::UnknownJoint`], a
+    /// NaN value [`Error::NonFiniteInput`].
     pub fn chain_at(
         &self,
         base: &str,
         tip: &str,
         state: &[(String, f64)],
     ) -> Result<(Chain, Vec<f64>)> {
-        let chain = self.chain_with_locked(base, tip, state)?;
+        let chain = self.build_chain(base, tip, state, Unlockable::Skip)?;
         let mut q = vec![0.0; chain.nq()];
         for (name, value) in state {
             if let Some(k) = chain.variables.iter().position(|v| &v.name == name) {

@@ -94,6 +94,8 @@ impl Poses {
 #[derive(Debug, Clone)]
 pub struct Data {
     pub(crate) poses: Poses,
+    /// Scratch of [`crate::fk::fk_link`]: a link's supporting segments (capacity: all).
+    pub(crate) support: Vec<usize>,
 }
 
 impl Data {
@@ -106,6 +108,7 @@ impl Data {
                 segment_q: vec![0.0; chain.segments.len()],
                 segment_sin_cos: vec![(0.0, 1.0); chain.segments.len()],
             },
+            support: Vec::with_capacity(chain.segments.len()),
         }
     }
 

@@ -274,6 +274,27 @@ pub enum Error {
         /// Line of the joint.
         line: u32,
     },
+    /// A joint named among a chain's locked values that the chain cannot lock: a joint of
+    /// the chain itself (its value is `q`), a mimic follower (its leader sets it), a joint
+    /// with no single value (fixed, floating, planar, spherical), a joint not below the
+    /// base (it moves nothing the chain carries), or a name given twice.
+    #[error(
+        "{file}:{line}: joint '{joint}' cannot be locked on the chain {base} -> {tip}: {reason}"
+    )]
+    CannotLock {
+        /// The file.
+        file: String,
+        /// Line of the joint.
+        line: u32,
+        /// The joint.
+        joint: String,
+        /// The chain's base.
+        base: String,
+        /// The chain's tip.
+        tip: String,
+        /// Why, e.g. `it mimics 'j1' (lock 'j1' instead)`.
+        reason: String,
+    },
     /// A link that the chain does not carry (not below the base).
     #[error("link '{link}' is not carried by the chain {base} -> {tip}")]
     LinkNotOnChain {

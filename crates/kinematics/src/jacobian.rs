@@ -3,7 +3,7 @@
 use nalgebra::{Matrix6xX, Point3, Rotation3, Vector3, Vector6};
 
 use crate::chain::{Chain, Motion};
-use crate::data::{LinkPoint, Poses};
+use crate::data::{Data, LinkPoint, Poses};
 use crate::error::{Error, Result};
 
 /// Reference point and basis of a Jacobian (rows `[linear; angular]`).
@@ -151,4 +151,23 @@ pub fn jacobian_into(
         col.fixed_rows_mut::<3>(3).copy_from(&ang);
     }
     Ok(())
+}
+
+/// The Jacobian of `point` at `q` from the forward pass on the point's support only
+/// ([`crate::fk_link`]), as Pinocchio's `computeFrameJacobian`: [`jacobian_into`] without
+/// placing the links the point does not need. Allocates nothing; `data`'s other poses are
+/// left as they were.
+///
+/// # Errors
+/// As [`crate::fk()`] for `q` and `data`, and as [`jacobian_into`].
+pub fn frame_jacobian_into(
+    chain: &Chain,
+    data: &mut Data,
+    q: &[f64],
+    point: &LinkPoint,
+    frame: Frame,
+    out: &mut Matrix6xX<f64>,
+) -> Result<()> {
+    crate::fk::fk_link(chain, data, q, point.link)?;
+    jacobian_into(chain, data.poses(), point, frame, out)
 }

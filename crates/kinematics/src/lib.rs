@@ -13,9 +13,9 @@ pub mod urdf;
 pub use chain::{Chain, ChainLink, Motion, Segment, Variable};
 pub use data::{Data, LinkPoint, Poses};
 pub use error::{Error, Result};
-pub use fk::fk;
+pub use fk::{fk, fk_link};
 pub use hessian::{hessian, hessian_into};
-pub use jacobian::{Frame, jacobian, jacobian_into, segment_twist};
+pub use jacobian::{Frame, frame_jacobian_into, jacobian, jacobian_into, segment_twist};
 pub use model::{
     Geometry, Inertial, Joint, JointId, JointKind, Limit, Link, LinkId, MeshSource, Mimic, Robot,
     Shape, Warning,

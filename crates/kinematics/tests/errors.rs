@@ -453,6 +453,92 @@ fn chain_at_and_locked_errors() {
     assert!(matches!(e, Error::NonFiniteInput { index: 1, .. }), "{e:?}");
 }
 
+/// A joint the chain cannot lock is refused, naming the joint, its line and why, rather
+/// than reported as locked while it changes nothing (issue 14): the chain's own joints, a
+/// mimic follower, joints without one value, a joint above the base, a repeated name. A
+/// full named state (`chain_at`) names all of these and passes over them instead.
+#[test]
+fn joints_the_chain_cannot_lock_are_refused() {
+    // Line 2 + k holds element k: a b c d e g f, then j1 (9) j2 (10) jd (11) jm (12)
+    // jfix (13) jf (14).
+    let mimic = r#"<axis xyz="0 0 1"/><mimic joint="jd" multiplier="2"/>"#;
+    let robot = load(&robot(&[
+        &link("a"),
+        &link("b"),
+        &link("c"),
+        &link("d"),
+        &link("e"),
+        &link("g"),
+        &link("f"),
+        &rev("j1", "a", "b"),
+        &rev("j2", "b", "c"),
+        &rev("jd", "a", "d"),
+        &joint("jm", "continuous", "d", "e", mimic),
+        &joint("jfix", "fixed", "a", "g", ""),
+        &joint("jf", "floating", "d", "f", ""),
+    ]))
+    .unwrap();
+    let refused = |base: &str, locked: &[(&str, f64)]| {
+        let locked: Vec<(String, f64)> = locked.iter().map(|(n, v)| ((*n).into(), *v)).collect();
+        robot.chain_with_locked(base, "c", &locked).unwrap_err()
+    };
+    for (base, locked, joint_name, line, why) in [
+        ("a", &[("j2", 0.1)][..], "j2", 10, "joint of the chain"),
+        ("a", &[("jm", 0.1)][..], "jm", 12, "mimics 'jd'"),
+        ("a", &[("jfix", 0.1)][..], "jfix", 13, "fixed joint"),
+        ("a", &[("jf", 0.1)][..], "jf", 14, "floating joint"),
+        ("b", &[("j1", 0.1)][..], "j1", 9, "not below the base"),
+        (
+            "a",
+            &[("jd", 0.1), ("jd", 0.2)][..],
+            "jd",
+            11,
+            "entries 0 and 1",
+        ),
+    ] {
+        let e = refused(base, locked);
+        assert!(
+            matches!(&e, Error::CannotLock { joint, line: l, .. } if joint == joint_name && *l == line),
+            "{joint_name}: {e:?}"
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.starts_with(&format!(
+                "<string>:{line}: joint '{joint_name}' cannot be locked"
+            )),
+            "{msg}"
+        );
+        assert!(msg.contains(why), "{msg}");
+    }
+    // What can be locked is, and moves what hangs below it: d turns by jd, e by 2 jd.
+    let chain = robot
+        .chain_with_locked("a", "c", &[("jd".into(), 0.5)])
+        .unwrap();
+    let free = robot.chain("a", "c").unwrap();
+    let (mut data, mut free_data) = (Data::new(&chain), Data::new(&free));
+    let e_pose = fk(&chain, &mut data, &[0.0, 0.0])
+        .unwrap()
+        .link(chain.link_id("e").unwrap());
+    let e_free = fk(&free, &mut free_data, &[0.0, 0.0])
+        .unwrap()
+        .link(free.link_id("e").unwrap());
+    let turned = e_free.rotation.rotation_to(&e_pose.rotation).angle();
+    assert!((turned - 1.5).abs() < 1e-12, "{turned}");
+    // A full state names every joint: chain_at takes q from the path and locks jd only.
+    let state: Vec<(String, f64)> = [("j1", 0.1), ("j2", 0.2), ("jd", 0.5), ("jm", 9.0)]
+        .iter()
+        .chain(&[("jfix", 9.0), ("jf", 9.0)])
+        .map(|(n, v)| ((*n).into(), *v))
+        .collect();
+    let (at, q) = robot.chain_at("a", "c", &state).unwrap();
+    assert_eq!(q, [0.1, 0.2]);
+    let mut at_data = Data::new(&at);
+    let e_at = fk(&at, &mut at_data, &q)
+        .unwrap()
+        .link(at.link_id("e").unwrap());
+    assert_eq!(e_at.rotation, e_pose.rotation);
+}
+
 #[test]
 fn evaluation_errors() {
     let robot = three_link_tree();

@@ -7,7 +7,10 @@ mod common;
 
 use approx::assert_relative_eq;
 use common::{FD_TOL, TreeSpec, fd_jacobian, planar_urdf, tree_spec};
-use kinematics::{Data, Frame, LinkId, LinkPoint, LoadOptions, Robot, fk, jacobian, jacobian_into};
+use kinematics::{
+    Data, Frame, LinkId, LinkPoint, LoadOptions, Robot, fk, fk_link, frame_jacobian_into, jacobian,
+    jacobian_into,
+};
 use nalgebra::{Matrix6xX, Rotation3, Vector3};
 use proptest::prelude::*;
 
@@ -112,6 +115,19 @@ fn check_tree(spec: &TreeSpec) -> Result<(), TestCaseError> {
         let mut out = Matrix6xX::from_element(chain.nq(), 7.0);
         jacobian_into(&chain, poses, &point, Frame::Local, &mut out).unwrap();
         assert_relative_eq!(out, local, epsilon = 0.0);
+        // The forward pass on the point's support alone (fresh data: nothing else placed)
+        // does the same arithmetic as the full one on what the point needs: equal bits.
+        let mut support = Data::new(&chain);
+        let pose = fk_link(&chain, &mut support, q, id).unwrap();
+        prop_assert_eq!(pose, poses.link(id));
+        for (frame, full) in [
+            (Frame::LocalWorldAligned, &j),
+            (Frame::Local, &local),
+            (Frame::World, &world),
+        ] {
+            frame_jacobian_into(&chain, &mut support, q, &point, frame, &mut out).unwrap();
+            prop_assert_eq!(&out, full);
+        }
     }
     Ok(())
 }

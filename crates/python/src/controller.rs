@@ -931,7 +931,7 @@ impl Command {
     }
 
     /// The points chosen near obstacles, in obstacle order: dicts with `name`
-    /// (`near_<obstacle>`), `obstacle`, `link`, `offset` (in the link's frame) [m],
+    /// (`near_<obstacle>`), `obstacle`, `link`, `point` (in the link's frame) [m],
     /// `distance` (signed: negative is penetration) [m], `normal` (unit, from the link
     /// toward the obstacle, base frame) and `rotation` (the point frame, first axis along
     /// the normal).
@@ -943,7 +943,7 @@ impl Command {
             d.set_item("name", &self.names.points[c.obstacle])?;
             d.set_item("obstacle", &self.names.obstacles[c.obstacle])?;
             d.set_item("link", &self.names.links[c.link.0])?;
-            d.set_item("offset", vector_out(py, c.offset.as_slice()))?;
+            d.set_item("point", vector_out(py, c.offset.as_slice()))?;
             d.set_item("distance", c.distance)?;
             d.set_item("normal", vector_out(py, c.normal.as_slice()))?;
             d.set_item("rotation", rotation_out(py, &c.rotation))?;

@@ -11,7 +11,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
 
 use multipoint::dynamics;
-use multipoint::kinematics::{self, Frame, LinkPoint, LoadOptions, fk, jacobian_into};
+use multipoint::kinematics::{
+    self, Frame, LinkPoint, LoadOptions, fk, fk_link, frame_jacobian_into,
+};
 
 use crate::convert::{Floats, columns_out, columns_out_with, frame_in, matrix_out, vector_out};
 use crate::error::{guard, to_py};
@@ -445,15 +447,19 @@ impl Chain {
         link: Option<&str>,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
-            let id = link.map(|l| self.link_id(l)).transpose()?;
+            if let Some(link) = link {
+                // One link: the forward pass on its support only.
+                let id = self.link_id(link)?;
+                let h = fk_link(&self.chain, &mut self.kinematics, &q, id)
+                    .map_err(to_py)?
+                    .to_homogeneous();
+                return Ok(columns_out(py, 4, 4, h.as_slice()).into_any());
+            }
             let poses = fk(&self.chain, &mut self.kinematics, &q).map_err(to_py)?;
             let pose = |l| {
                 let h = poses.link(l).to_homogeneous();
                 columns_out(py, 4, 4, h.as_slice())
             };
-            if let Some(id) = id {
-                return Ok(pose(id).into_any());
-            }
             let out = PyDict::new(py);
             for l in link_ids(&self.chain) {
                 out.set_item(self.chain.link_name(l), pose(l))?;
@@ -483,8 +489,17 @@ impl Chain {
                 Some(f) => frame_in(f)?,
             };
             let point = LinkPoint::new(self.link_id_of(link)?, Vector3::from(point));
-            let poses = fk(&self.chain, &mut self.kinematics, &q).map_err(to_py)?;
-            jacobian_into(&self.chain, poses, &point, frame, &mut self.jacobian).map_err(to_py)?;
+            // The forward pass on the point's support only (Pinocchio's
+            // computeFrameJacobian does the same), not every carried link.
+            frame_jacobian_into(
+                &self.chain,
+                &mut self.kinematics,
+                &q,
+                &point,
+                frame,
+                &mut self.jacobian,
+            )
+            .map_err(to_py)?;
             Ok(columns_out_with(
                 py,
                 6,
@@ -574,11 +589,10 @@ impl Chain {
             let point = LinkPoint::new(self.link_id(link)?, Vector3::from(point));
             let start = std::time::Instant::now();
             for i in 0..n {
-                let poses =
-                    fk(&self.chain, &mut self.kinematics, &rows[i % rows.len()]).map_err(to_py)?;
-                jacobian_into(
+                frame_jacobian_into(
                     &self.chain,
-                    poses,
+                    &mut self.kinematics,
+                    &rows[i % rows.len()],
                     &point,
                     Frame::LocalWorldAligned,
                     &mut self.jacobian,

@@ -36,7 +36,7 @@ def assert_tick(cmd, ref, names):
     assert len(cmd.chosen_points) == len(ref["chosen_points"])
     for c, r in zip(cmd.chosen_points, ref["chosen_points"]):
         assert (c["name"], c["obstacle"], c["link"]) == (r["name"], r["obstacle"], r["link"])
-        assert np.array_equal(c["offset"], r["point"]) and np.array_equal(c["normal"], r["normal"])
+        assert np.array_equal(c["point"], r["point"]) and np.array_equal(c["normal"], r["normal"])
         assert c["distance"] == r["distance"] and np.array_equal(c["rotation"], np.array(r["rotation"]))
     e, re = cmd.evaluation, ref["evaluation"]
     assert (e is None) == (re is None)

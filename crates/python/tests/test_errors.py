@@ -44,6 +44,24 @@ def test_chain_errors(chain):
         robot.chain("iiwa_link_ee", "iiwa_link_0")  # not an ancestor
 
 
+def test_joints_a_chain_cannot_lock_are_refused():
+    """A locked entry that would change nothing is an error naming the joint and why, not
+    an entry of `chain.locked` while `fk` equals the unlocked chain's."""
+    robot = mp.Robot.from_urdf(ROBOTS / "tree_mimic.urdf")
+    for joint, why in [("elbow_joint", "joint of the chain"), ("finger_right_joint", "mimics 'finger_left_joint'"),
+                       ("camera_joint", "fixed joint")]:
+        with pytest.raises(mp.Error, match=rf"tree_mimic.urdf:\d+: joint '{joint}' cannot be locked.*{why}"):
+            robot.chain("base_link", "palm", locked={joint: 0.01})
+    with pytest.raises(mp.Error, match="shoulder_joint' cannot be locked.*not below the base"):
+        robot.chain("upper_arm", "palm", locked={"shoulder_joint": 0.3})
+    # The leader can be locked, and its follower moves with it.
+    chain = robot.chain("base_link", "palm", locked={"finger_left_joint": 0.02})
+    free = robot.chain("base_link", "palm")
+    q = np.zeros(3)
+    assert abs(chain.fk(q, "finger_right")[1, 3] - free.fk(q, "finger_right")[1, 3] + 0.02) < 1e-15
+
+
+
 def test_vector_errors(chain):
     z = np.zeros(7)
     with pytest.raises(mp.Error, match=r"q: expected length 7, got 3"):
