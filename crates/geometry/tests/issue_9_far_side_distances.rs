@@ -227,6 +227,75 @@ fn panda_hull_against_rotated_boxes() {
     assert_eq!(checked, 16);
 }
 
+/// parry3d-f64's GJK (the f64 build of the library whose f32 build caused issue 9: its
+/// duplicate tolerance is `10 f64::EPSILON` m², and it stops when its bounds are within
+/// `sqrt(10 f64::EPSILON)` = 4.7e-8 of the distance, relative) on the same hull and boxes
+/// as `panda_hull_against_rotated_boxes`, against the same brute-force reference as ours.
+/// What it pins, case by case where they are apart: ours within 1e-10 m (its certified gap
+/// is 1e-12 m), parry's within its relative stop rule (so no longer millimetres off).
+/// Overlapping, `parry3d_f64::query::distance` says 0 and gives no depth (ours: EPA).
+/// Speed: `examples/gjk_vs_parry.rs`, figures in the crate's README.
+#[test]
+fn parry_f64_gjk_on_the_issue_9_cases() {
+    use parry3d_f64::math::{Pose, Rotation, Vector as PVector};
+    use parry3d_f64::shape::{ConvexPolyhedron, Cuboid};
+    let (vertices, triangles) = panda_link4();
+    let stl = write_binary_stl("issue9_parry_link4.stl", &vertices, &triangles);
+    let (robot, chain) = probe(&format!(
+        r#"<collision><origin rpy="0.3 -0.5 1.1"/><geometry><mesh filename="{}"/></geometry></collision>"#,
+        stl.display()
+    ));
+    let part_rotation = Rotation3::from_euler_angles(0.3, -0.5, 1.1);
+    let hull: Vec<[P; 3]> = hull_by_brute_force(&vertices)
+        .iter()
+        .map(|t| t.map(|i| P::from(part_rotation * vertices[i as usize].coords)))
+        .collect();
+    let rotated: Vec<PVector> = vertices
+        .iter()
+        .map(|v| {
+            let r = part_rotation * v.coords;
+            PVector::new(r.x, r.y, r.z)
+        })
+        .collect();
+    let parry_hull = ConvexPolyhedron::from_convex_hull(&rotated).unwrap();
+    let size = Vector3::new(0.06, 0.12, 0.04);
+    let cuboid = Cuboid::new(PVector::new(size.x / 2.0, size.y / 2.0, size.z / 2.0));
+    let mut rng = Lcg(99);
+    let (mut apart, mut worst_ours, mut worst_parry) = (0, 0.0f64, 0.0f64);
+    for _ in 0..64 {
+        let rpy = Vector3::new(rng.uniform(-3.0, 3.0), rng.uniform(-1.5, 1.5), rng.uniform(-3.0, 3.0));
+        let centre = Vector3::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+        let obstacle = Obstacle::new("box", ObstacleShape::Box { size }).at(centre, rpy);
+        let scene = Scene::new(&robot, &chain, &[obstacle]).unwrap();
+        let data = poses_at(&chain, &[0.0; 3]);
+        let mut out = Distances::new(&scene);
+        let ours = distances(&scene, data.poses(), &mut out).unwrap().pair(0, 0).distance;
+        let rotation = Rotation3::from_euler_angles(rpy.x, rpy.y, rpy.z);
+        let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rotation);
+        let box_pose = Pose::from_parts(
+            PVector::new(centre.x, centre.y, centre.z),
+            Rotation::from_xyzw(q.i, q.j, q.k, q.w),
+        );
+        let parry = parry3d_f64::query::distance(&Pose::IDENTITY, &parry_hull, &box_pose, &cuboid)
+            .unwrap()
+            .distance;
+        if ours <= 0.0 {
+            assert_eq!(parry, 0.0, "overlapping: parry's distance is 0");
+            continue;
+        }
+        let reference = surfaces_apart(&hull, &box_triangles(&size, &rotation, &centre));
+        let (e_ours, e_parry) = ((ours - reference).abs(), (parry - reference).abs());
+        assert!(e_ours <= 1e-10, "ours {ours} vs {reference}");
+        // parry's stop rule, plus the reference's own 1e-15-level error.
+        assert!(e_parry <= 4.7e-8 * reference + 1e-12, "parry {parry} vs {reference}");
+        worst_ours = worst_ours.max(e_ours);
+        worst_parry = worst_parry.max(e_parry);
+        apart += 1;
+    }
+    assert!(apart >= 16, "{apart} of 64 poses apart");
+    eprintln!("apart {apart}/64: worst error ours {worst_ours:.1e} m, parry3d-f64 {worst_parry:.1e} m");
+}
+
 /// The faces of the convex hull of `points`, independent of the crate's hull (parry3d-
 /// f64's quickhull): every triple of points whose plane has all points on one side
 /// (coplanar quadruples give overlapping faces, harmless for distances and axes).

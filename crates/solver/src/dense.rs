@@ -1,12 +1,14 @@
 //! Dense column-major kernels on nalgebra `DMatrix` buffers that never allocate once the
 //! buffers have grown to their working size.
 //!
-//! nalgebra's `*` on dynamic matrices allocates its result, and its `gemm` hands anything
-//! above 5 x 5 to `matrixmultiply`, which allocates packing buffers per call; a control
-//! tick must not allocate, so every product of a solve goes through these loops (measured
-//! in `benches/README.md`: at the solver's 6..30-sized matrices they are as fast as
-//! nalgebra's). Each kernel shapes its output with [`reshape`], which reuses the output's
-//! storage when it is large enough.
+//! nalgebra's `*` on dynamic matrices allocates its result, and its `gemm` (and `mul_to`,
+//! which calls it) hands every product with all dimensions above 5 to `matrixmultiply`,
+//! which allocates its packing buffer per call; a control tick must not allocate, so every
+//! product of a solve goes through these loops. `tests/dense_vs_nalgebra.rs` pins both
+//! facts (nalgebra allocates at the solver's 6..30 sizes, these kernels do not, the results
+//! agree to rounding); `examples/gemm_calls.rs` times them against `gemm` and the
+//! allocation-free `tr_mul_to`. Each kernel shapes its output with [`reshape`], which
+//! reuses the output's storage when it is large enough.
 
 use nalgebra::DMatrix;
 
