@@ -21,7 +21,9 @@ fn main() {
             std::process::exit(2)
         })
     });
-    let n: usize = args.get(3).map_or(20_000, |s| s.parse().expect("N: a count"));
+    let n: usize = args
+        .get(3)
+        .map_or(20_000, |s| s.parse().expect("N: a count"));
     let robot = Robot::from_urdf_file(&urdf, &LoadOptions::default())
         .unwrap_or_else(|e| panic!("{urdf}: {e}"));
     let chain = robot.chain(&base, &tip).unwrap_or_else(|e| panic!("{e}"));

@@ -100,7 +100,11 @@ fn main() {
         cases.push((scene, out, pose));
     }
     cases.retain_mut(|(scene, out, _)| {
-        distances(scene, data.poses(), out).unwrap().pair(0, 0).distance > 0.0
+        distances(scene, data.poses(), out)
+            .unwrap()
+            .pair(0, 0)
+            .distance
+            > 0.0
     });
     let n = cases.len();
     let (mut ours, mut parry) = (Vec::new(), Vec::new());
@@ -108,7 +112,12 @@ fn main() {
         let start = Instant::now();
         for _ in 0..200 {
             for (scene, out, _) in cases.iter_mut() {
-                black_box(distances(scene, data.poses(), out).unwrap().pair(0, 0).distance);
+                black_box(
+                    distances(scene, data.poses(), out)
+                        .unwrap()
+                        .pair(0, 0)
+                        .distance,
+                );
             }
         }
         ours.push(start.elapsed().as_secs_f64() * 1e9 / (200 * n) as f64);

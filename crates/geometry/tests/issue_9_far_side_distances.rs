@@ -263,13 +263,24 @@ fn parry_f64_gjk_on_the_issue_9_cases() {
     let mut rng = Lcg(99);
     let (mut apart, mut worst_ours, mut worst_parry) = (0, 0.0f64, 0.0f64);
     for _ in 0..64 {
-        let rpy = Vector3::new(rng.uniform(-3.0, 3.0), rng.uniform(-1.5, 1.5), rng.uniform(-3.0, 3.0));
-        let centre = Vector3::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+        let rpy = Vector3::new(
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-1.5, 1.5),
+            rng.uniform(-3.0, 3.0),
+        );
+        let centre = Vector3::new(
+            rng.uniform(-0.2, 0.2),
+            rng.uniform(-0.2, 0.2),
+            rng.uniform(-0.2, 0.2),
+        );
         let obstacle = Obstacle::new("box", ObstacleShape::Box { size }).at(centre, rpy);
         let scene = Scene::new(&robot, &chain, &[obstacle]).unwrap();
         let data = poses_at(&chain, &[0.0; 3]);
         let mut out = Distances::new(&scene);
-        let ours = distances(&scene, data.poses(), &mut out).unwrap().pair(0, 0).distance;
+        let ours = distances(&scene, data.poses(), &mut out)
+            .unwrap()
+            .pair(0, 0)
+            .distance;
         let rotation = Rotation3::from_euler_angles(rpy.x, rpy.y, rpy.z);
         let q = nalgebra::UnitQuaternion::from_rotation_matrix(&rotation);
         let box_pose = Pose::from_parts(
@@ -287,13 +298,18 @@ fn parry_f64_gjk_on_the_issue_9_cases() {
         let (e_ours, e_parry) = ((ours - reference).abs(), (parry - reference).abs());
         assert!(e_ours <= 1e-10, "ours {ours} vs {reference}");
         // parry's stop rule, plus the reference's own 1e-15-level error.
-        assert!(e_parry <= 4.7e-8 * reference + 1e-12, "parry {parry} vs {reference}");
+        assert!(
+            e_parry <= 4.7e-8 * reference + 1e-12,
+            "parry {parry} vs {reference}"
+        );
         worst_ours = worst_ours.max(e_ours);
         worst_parry = worst_parry.max(e_parry);
         apart += 1;
     }
     assert!(apart >= 16, "{apart} of 64 poses apart");
-    eprintln!("apart {apart}/64: worst error ours {worst_ours:.1e} m, parry3d-f64 {worst_parry:.1e} m");
+    eprintln!(
+        "apart {apart}/64: worst error ours {worst_ours:.1e} m, parry3d-f64 {worst_parry:.1e} m"
+    );
 }
 
 /// The faces of the convex hull of `points`, independent of the crate's hull (parry3d-

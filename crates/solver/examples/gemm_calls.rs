@@ -11,7 +11,10 @@
 //! does not decide it for `gemm`.
 
 #[path = "../src/dense.rs"]
-#[allow(dead_code, reason = "the file as the solver compiles it; only the products are used")]
+#[allow(
+    dead_code,
+    reason = "the file as the solver compiles it; only the products are used"
+)]
 mod dense;
 
 use std::hint::black_box;
@@ -20,8 +23,14 @@ use std::time::Instant;
 use nalgebra::DMatrix;
 use testkit::SplitMix64;
 
-const SHAPES: [(usize, usize, usize); 5] = [(6, 7, 7), (7, 6, 7), (12, 7, 12), (20, 20, 20), (30, 8, 30)];
-const KERNELS: [&str; 4] = ["ours_mul", "nalgebra_gemm", "ours_tr_mul", "nalgebra_tr_mul_to"];
+const SHAPES: [(usize, usize, usize); 5] =
+    [(6, 7, 7), (7, 6, 7), (12, 7, 12), (20, 20, 20), (30, 8, 30)];
+const KERNELS: [&str; 4] = [
+    "ours_mul",
+    "nalgebra_gemm",
+    "ours_tr_mul",
+    "nalgebra_tr_mul_to",
+];
 
 /// `n` calls of `kernel` on `p x k` by `k x q` operands (`k x p` for the transposed ones).
 #[inline(never)]
@@ -47,11 +56,16 @@ fn run_kernel(kernel: &str, (p, k, q): (usize, usize, usize), n: usize) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if let [kernel, shape, n] = &args[..] {
-        let s: Vec<usize> = shape.split(',').map(|x| x.parse().expect("SHAPE: p,k,q")).collect();
+        let s: Vec<usize> = shape
+            .split(',')
+            .map(|x| x.parse().expect("SHAPE: p,k,q"))
+            .collect();
         run_kernel(kernel, (s[0], s[1], s[2]), n.parse().expect("N: a count"));
         return;
     }
-    println!("| shape p x k x q | ours mul_into | nalgebra gemm | ratio | ours tr_mul_into | nalgebra tr_mul_to | ratio |");
+    println!(
+        "| shape p x k x q | ours mul_into | nalgebra gemm | ratio | ours tr_mul_into | nalgebra tr_mul_to | ratio |"
+    );
     println!("|---|---|---|---|---|---|---|");
     for shape in SHAPES {
         let mut t = [[0.0; 15]; 4];
@@ -69,7 +83,15 @@ fn main() {
             .collect();
         println!(
             "| {} x {} x {} | {:.0} ns | {:.0} ns | {:.2} | {:.0} ns | {:.0} ns | {:.2} |",
-            shape.0, shape.1, shape.2, m[0], m[1], m[1] / m[0], m[2], m[3], m[3] / m[2]
+            shape.0,
+            shape.1,
+            shape.2,
+            m[0],
+            m[1],
+            m[1] / m[0],
+            m[2],
+            m[3],
+            m[3] / m[2]
         );
     }
 }

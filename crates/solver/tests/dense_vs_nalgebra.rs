@@ -10,7 +10,10 @@
 //! measured again against it.
 
 #[path = "../src/dense.rs"]
-#[allow(dead_code, reason = "the file as the solver compiles it; only the products are used")]
+#[allow(
+    dead_code,
+    reason = "the file as the solver compiles it; only the products are used"
+)]
 mod dense;
 
 use nalgebra::DMatrix;
@@ -21,7 +24,8 @@ static GLOBAL: testkit::Counting = testkit::Counting;
 
 /// `(p, k, q)`: `p x k` times `k x q`, the shapes of a solve (6 task rows, 7 to 20 joints,
 /// 12 to 30 stacked point rows).
-const SHAPES: [(usize, usize, usize); 5] = [(6, 7, 7), (7, 6, 7), (12, 7, 12), (20, 20, 20), (30, 8, 30)];
+const SHAPES: [(usize, usize, usize); 5] =
+    [(6, 7, 7), (7, 6, 7), (12, 7, 12), (20, 20, 20), (30, 8, 30)];
 
 fn random(rng: &mut SplitMix64, r: usize, c: usize) -> DMatrix<f64> {
     DMatrix::from_fn(r, c, |_, _| rng.uniform(-1.0, 1.0))
@@ -29,7 +33,12 @@ fn random(rng: &mut SplitMix64, r: usize, c: usize) -> DMatrix<f64> {
 
 /// |x - y| <= k eps sum_l |a_il| |b_lj| entry by entry: the classical bound on two ways of
 /// summing the same k products in floating point (Higham, Accuracy and Stability, 3.5).
-fn assert_same_product(x: &DMatrix<f64>, y: &DMatrix<f64>, abs_a: &DMatrix<f64>, abs_b: &DMatrix<f64>) {
+fn assert_same_product(
+    x: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+    abs_a: &DMatrix<f64>,
+    abs_b: &DMatrix<f64>,
+) {
     let k = abs_a.ncols() as f64;
     let bound = abs_a * abs_b * (2.0 * k * f64::EPSILON);
     for ((x, y), b) in x.iter().zip(y.iter()).zip(bound.iter()) {
@@ -52,7 +61,10 @@ fn nalgebra_gemm_allocates_at_the_solvers_sizes_and_ours_does_not() {
         let n_ours = allocations(|| dense::mul_into(&mut ours, &a, &b));
         assert_eq!(n_ours, 0, "{p}x{k}x{q}: ours allocated");
         if p.min(k).min(q) > 5 {
-            assert!(n_gemm >= 1 && n_mul_to >= 1, "{p}x{k}x{q}: gemm {n_gemm}, mul_to {n_mul_to}");
+            assert!(
+                n_gemm >= 1 && n_mul_to >= 1,
+                "{p}x{k}x{q}: gemm {n_gemm}, mul_to {n_mul_to}"
+            );
         }
         assert_same_product(&ours, &theirs, &a.abs(), &b.abs());
     }
