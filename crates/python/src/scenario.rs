@@ -77,14 +77,17 @@ impl Scenario {
         Scenario::new(text, path)
     }
 
-    /// The `[state] q` entries, as locked values for chains made from the scenario's
-    /// robot (entries of chain joints are ignored there).
+    /// The `[state] q` entries off the chain, as locked values for chains made from the
+    /// scenario's robot.
     fn locked(&self) -> Vec<(String, f64)> {
+        // `[state] q` names the chain's own joints too: those are `q`, not locked.
+        let variables = self.inner.chain.joint_names();
         self.inner
             .file
             .state
             .q
             .iter()
+            .filter(|(k, _)| !variables.contains(&k.as_str()))
             .map(|(k, v)| (k.clone(), *v))
             .collect()
     }
