@@ -95,6 +95,8 @@ pub struct Chain {
     pub(crate) fk_segments: Vec<FkSegment>,
     /// Per carried link (same order as `carried`), how [`crate::fk()`] places it.
     pub(crate) fk_links: Vec<FkLink>,
+    /// The joints off the path locked at a value, as given (see [`Chain::locked`]).
+    pub(crate) locked: Vec<(String, f64)>,
 }
 
 /// A segment's constants for forward kinematics, precomputed once so that each fk step
@@ -279,6 +281,7 @@ impl Robot {
             );
         }
         let mut locked_values = vec![0.0; self.joints.len()];
+        let mut applied = Vec::with_capacity(locked.len());
         let mut named = vec![None; self.joints.len()];
         for (index, (&jid, (_, value))) in ids.iter().zip(locked).enumerate() {
             let refusal = self.lock_refusal(jid, &on_path, &below).or_else(|| {
@@ -287,7 +290,10 @@ impl Robot {
                     .map(|first| format!("it is named twice (entries {first} and {index})"))
             });
             match (refusal, unlockable) {
-                (None, _) => locked_values[jid.0] = *value,
+                (None, _) => {
+                    locked_values[jid.0] = *value;
+                    applied.push((self.joints[jid.0].name.clone(), *value));
+                }
                 (Some(_), Unlockable::Skip) => {}
                 (Some(reason), Unlockable::Refuse) => {
                     let joint = &self.joints[jid.0];
@@ -295,8 +301,7 @@ impl Robot {
                         file: self.source.clone(),
                         line: joint.line,
                         joint: joint.name.clone(),
-                        base: base.to_owned(),
-                        tip: tip.to_owned(),
+                        chain: format!("{base} -> {tip}"),
                         reason,
                     });
                 }
@@ -463,6 +468,7 @@ impl Robot {
             path,
             fk_segments,
             fk_links,
+            locked: applied,
         })
     }
 
@@ -506,6 +512,16 @@ impl Chain {
     /// The chain variables, base → tip.
     pub fn variables(&self) -> &[Variable] {
         &self.variables
+    }
+
+    /// The joints off the path this chain locked, with their values [rad or m], in the
+    /// order they were given: every entry of [`Robot::chain_with_locked`]'s `locked`, and
+    /// of [`Robot::chain_at`]'s state the entries it could lock (not the chain's own
+    /// joints, mimic followers or joints above the base, which it passes over). Joints
+    /// off the path not listed are locked at 0. Handing this list to
+    /// [`Robot::chain_with_locked`] rebuilds the same chain.
+    pub fn locked(&self) -> &[(String, f64)] {
+        &self.locked
     }
 
     /// Names of the chain variables, base → tip.

@@ -279,7 +279,7 @@ pub enum Error {
     /// with no single value (fixed, floating, planar, spherical), a joint not below the
     /// base (it moves nothing the chain carries), or a name given twice.
     #[error(
-        "{file}:{line}: joint '{joint}' cannot be locked on the chain {base} -> {tip}: {reason}"
+        "{file}:{line}: joint '{joint}' cannot be locked on the chain {chain}: {reason}"
     )]
     CannotLock {
         /// The file.
@@ -288,10 +288,9 @@ pub enum Error {
         line: u32,
         /// The joint.
         joint: String,
-        /// The chain's base.
-        base: String,
-        /// The chain's tip.
-        tip: String,
+        /// The chain, `base -> tip` (one string: the variant stays within clippy's
+        /// error-size bound).
+        chain: String,
         /// Why, e.g. `it mimics 'j1' (lock 'j1' instead)`.
         reason: String,
     },

@@ -788,32 +788,16 @@ impl Controller {
 
     /// A new `Chain` of the controller's chain.
     #[getter]
-    fn chain(&self) -> PyResult<Chain> {
-        let (base, tip, locked) = match &self.origin {
-            Origin::Arguments { chain, .. } => Python::attach(|py| {
-                let state = chain.bind(py);
-                Ok::<_, PyErr>((
-                    state.get_item(1)?.extract::<String>()?,
-                    state.get_item(2)?.extract::<String>()?,
-                    state.get_item(3)?.extract::<Vec<(String, f64)>>()?,
-                ))
-            })?,
-            Origin::Scenario { .. } => {
-                let c = self.model.chain();
-                (
-                    c.link_name(c.base()).to_owned(),
-                    c.link_name(c.tip()).to_owned(),
-                    Vec::new(),
-                )
-            }
-        };
-        Ok(Chain::from_chain(
+    fn chain(&self) -> Chain {
+        // The model's chain knows its base, tip and locked joints, whichever way the
+        // controller was made (a scenario's `[state]` locks joints too).
+        let c = self.model.chain();
+        Chain::from_chain(
             self.robot.clone(),
-            base,
-            tip,
-            locked,
-            self.model.chain().clone(),
-        ))
+            c.link_name(c.base()).to_owned(),
+            c.link_name(c.tip()).to_owned(),
+            c.clone(),
+        )
     }
 
     fn __reduce__<'py>(

@@ -282,7 +282,6 @@ pub struct Chain {
     robot: Arc<Source>,
     base: String,
     tip: String,
-    locked: Vec<(String, f64)>,
     pub(crate) chain: kinematics::Chain,
     kinematics: kinematics::Data,
     dynamics_model: dynamics::Model,
@@ -311,15 +310,15 @@ impl Chain {
             .robot
             .chain_with_locked(&base, &tip, &locked)
             .map_err(to_py)?;
-        Ok(Self::from_chain(robot, base, tip, locked, chain))
+        Ok(Self::from_chain(robot, base, tip, chain))
     }
 
-    /// Wraps a chain already made from `robot`.
+    /// Wraps a chain already made from `robot` (its locked joints are
+    /// [`kinematics::Chain::locked`]).
     pub fn from_chain(
         robot: Arc<Source>,
         base: String,
         tip: String,
-        locked: Vec<(String, f64)>,
         chain: kinematics::Chain,
     ) -> Self {
         let dynamics_model = dynamics::Model::new(&chain);
@@ -333,7 +332,6 @@ impl Chain {
             robot,
             base,
             tip,
-            locked,
             chain,
         }
     }
@@ -349,7 +347,7 @@ impl Chain {
             self.robot.state(py)?,
             &self.base,
             &self.tip,
-            self.locked.clone(),
+            self.chain.locked().to_vec(),
         )
             .into_pyobject(py)
     }
@@ -426,7 +424,7 @@ impl Chain {
     /// The locked joints off the chain and their values (joint name → value).
     #[getter]
     fn locked(&self) -> BTreeMap<String, f64> {
-        self.locked.iter().cloned().collect()
+        self.chain.locked().iter().cloned().collect()
     }
 
     /// The robot the chain belongs to.

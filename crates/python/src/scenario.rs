@@ -77,21 +77,6 @@ impl Scenario {
     pub(crate) fn from_state(text: String, path: PathBuf) -> PyResult<Self> {
         Scenario::new(text, path)
     }
-
-    /// The `[state] q` entries off the chain, as locked values for chains made from the
-    /// scenario's robot.
-    fn locked(&self) -> Vec<(String, f64)> {
-        // `[state] q` names the chain's own joints too: those are `q`, not locked.
-        let variables = self.inner.chain.joint_names();
-        self.inner
-            .file
-            .state
-            .q
-            .iter()
-            .filter(|(k, _)| !variables.contains(&k.as_str()))
-            .map(|(k, v)| (k.clone(), *v))
-            .collect()
-    }
 }
 
 #[pymethods]
@@ -211,7 +196,6 @@ impl Scenario {
             self.robot.clone(),
             self.inner.file.robot.base.clone(),
             self.inner.file.robot.tip.clone(),
-            self.locked(),
             self.inner.chain.clone(),
         )
     }

@@ -68,10 +68,11 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|");
     for shape in SHAPES {
+        // 15 rounds, the kernels interleaved within each round (so load drifts hit all).
         let mut t = [[0.0; 15]; 4];
-        for r in 0..15 {
-            for (i, kernel) in KERNELS.iter().enumerate() {
-                t[i][r] = run_kernel(kernel, shape, 20_000);
+        for round in 0..15 {
+            for (runs, kernel) in t.iter_mut().zip(KERNELS) {
+                runs[round] = run_kernel(kernel, shape, 20_000);
             }
         }
         let m: Vec<f64> = t
