@@ -135,10 +135,18 @@ impl Controller {
     }
 }
 
-impl ControlLaw for Controller {
-    /// A full tick at the sample time `t`; the tick period (the rates of
-    /// [`crate::RobotOptions`]) is the time since the last sample.
-    fn sample(&mut self, t: f64, q: &[f64], v: &[f64]) -> std::result::Result<(), ControlError> {
+impl Controller {
+    /// A sample as a simulator's law at time `t`: a full tick ([`step`], or [`step_at`]
+    /// on the caller's `poses`), or eq. (32) alone with the gains held; the tick period
+    /// (the rates of [`crate::RobotOptions`]) is the time since the last sample; the
+    /// statistics are updated.
+    fn sample_with(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: Option<&Poses>,
+    ) -> Result<()> {
         if let Some(last) = self.last_sample
             && t > last
         {
@@ -149,10 +157,25 @@ impl ControlLaw for Controller {
         self.last_stiffness
             .copy_from(&self.data.command.joint_stiffness);
         let first = !self.started;
-        if !(self.hold_gains && self.started) {
-            self.step(q, v)?;
-        } else {
-            crate::step::apply(&self.model, &mut self.data, q, v, self.q_d.as_slice())?;
+        let q_d = self.q_d.as_slice();
+        match (self.hold_gains && self.started, poses) {
+            (false, None) => {
+                self.step(q, v)?;
+            }
+            (false, Some(p)) => {
+                self.started = true;
+                step_at(&self.model, &mut self.data, p, q, v, q_d)?;
+            }
+            (true, None) => {
+                crate::step::apply(&self.model, &mut self.data, q, v, q_d)?;
+            }
+            (true, Some(p)) => {
+                let m = self.model.dof();
+                crate::step::check("q", q, m)?;
+                crate::step::check("qdot", v, m)?;
+                crate::step::check_poses(&self.model, p)?;
+                apply_at(&self.model, &mut self.data, p, q, v, q_d)?;
+            }
         }
         let c = &self.data.command;
         let mut stats = self
@@ -188,27 +211,25 @@ impl ControlLaw for Controller {
         }
         Ok(())
     }
+}
 
-    /// The tick on the simulator's forward pass ([`step_at`]): no forward pass of its own.
+impl ControlLaw for Controller {
+    /// A full tick at the sample time `t`; the tick period (the rates of
+    /// [`crate::RobotOptions`]) is the time since the last sample.
+    fn sample(&mut self, t: f64, q: &[f64], v: &[f64]) -> std::result::Result<(), ControlError> {
+        Ok(self.sample_with(t, q, v, None)?)
+    }
+
+    /// [`ControlLaw::sample`] on the simulator's forward pass ([`step_at`]): no forward
+    /// pass of its own.
     fn sample_at(
         &mut self,
-        _t: f64,
+        t: f64,
         q: &[f64],
         v: &[f64],
         poses: &Poses,
     ) -> std::result::Result<(), ControlError> {
-        if !(self.hold_gains && self.started) {
-            self.started = true;
-            step_at(
-                &self.model,
-                &mut self.data,
-                poses,
-                q,
-                v,
-                self.q_d.as_slice(),
-            )?;
-        }
-        Ok(())
+        Ok(self.sample_with(t, q, v, Some(poses))?)
     }
 
     fn torque(

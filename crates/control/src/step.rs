@@ -14,7 +14,7 @@ use crate::robot::SelfMotion;
 use crate::shaping::{limit, rate_band, transition};
 
 /// Checks that `v` has one finite entry per joint.
-fn check(what: &'static str, v: &[f64], m: usize) -> Result<()> {
+pub(crate) fn check(what: &'static str, v: &[f64], m: usize) -> Result<()> {
     if v.len() != m {
         return Err(Error::Dimension {
             what,
@@ -63,7 +63,7 @@ impl<'a> Tick<'a> {
 }
 
 /// Checks that `poses` come from a forward pass on the model's chain (its segment count).
-fn check_poses(model: &ControlModel, poses: &Poses) -> Result<()> {
+pub(crate) fn check_poses(model: &ControlModel, poses: &Poses) -> Result<()> {
     let expected = model.chain().segments().len();
     if poses.segment_count() == expected {
         Ok(())
