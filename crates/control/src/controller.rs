@@ -140,13 +140,7 @@ impl Controller {
     /// on the caller's `poses`), or eq. (32) alone with the gains held; the tick period
     /// (the rates of [`crate::RobotOptions`]) is the time since the last sample; the
     /// statistics are updated.
-    fn sample_with(
-        &mut self,
-        t: f64,
-        q: &[f64],
-        v: &[f64],
-        poses: Option<&Poses>,
-    ) -> Result<()> {
+    fn sample_with(&mut self, t: f64, q: &[f64], v: &[f64], poses: Option<&Poses>) -> Result<()> {
         if let Some(last) = self.last_sample
             && t > last
         {

@@ -278,9 +278,7 @@ pub enum Error {
     /// the chain itself (its value is `q`), a mimic follower (its leader sets it), a joint
     /// with no single value (fixed, floating, planar, spherical), a joint not below the
     /// base (it moves nothing the chain carries), or a name given twice.
-    #[error(
-        "{file}:{line}: joint '{joint}' cannot be locked on the chain {chain}: {reason}"
-    )]
+    #[error("{file}:{line}: joint '{joint}' cannot be locked on the chain {chain}: {reason}")]
     CannotLock {
         /// The file.
         file: String,
