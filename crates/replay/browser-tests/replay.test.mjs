@@ -164,8 +164,9 @@ for (const { name, file } of pages) {
     assert.deepEqual(notRobot.map((px) => [px, pixel(robotOnly, px)]), [], 'robot colour at its projected shapes');
 
     // The chosen points show over the meshes: the marker's colour at each projected
-    // point (ellipsoids off), and turning the ellipsoids on changes that pixel (drawn over
-    // the marker and the links) when the ellipsoid spans 2 px or more.
+    // point (ellipsoids off), and turning the ellipsoids on changes a pixel within 1 px of
+    // it (drawn over the marker and the links; 1 px because a flat ellipsoid, an
+    // untargeted axis, can be thinner than a pixel) when the ellipsoid spans 2 px or more.
     for (const p of probes0.points) {
       const px = project(cam, p.at);
       if (!px) continue;
@@ -180,8 +181,15 @@ for (const { name, file } of pages) {
         const px = project(cam, p.at);
         const span = p.semiAxis * (px ? pixelsPerMetre(cam, p.at) : 0);
         if (!px || span < 2) continue;
-        const [u, v] = [pixel(robotOnly, px), pixel(withEllipsoids, px)];
-        assert.ok(u.some((c, k) => c !== v[k]), `the ellipsoid (${span.toFixed(1)} px) does not show at ${px}`);
+        let changed = false;
+        for (let dy = -1; dy <= 1; dy++) {
+          for (let dx = -1; dx <= 1; dx++) {
+            const q = [px[0] + dx, px[1] + dy];
+            const [u, v] = [pixel(robotOnly, q), pixel(withEllipsoids, q)];
+            changed ||= u.some((c, k) => c !== v[k]);
+          }
+        }
+        assert.ok(changed, `the ellipsoid (${span.toFixed(1)} px) does not show at ${px}`);
       }
       console.log(`# ${name}: chosen points' ellipsoids span ${shown.map((p) => (p.semiAxis * pixelsPerMetre(cam, p.at)).toFixed(1)).join(', ')} px`);
       await setToggles(page, { ellipsoids: false });
