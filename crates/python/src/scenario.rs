@@ -82,18 +82,6 @@ impl Scenario {
     pub(crate) fn from_state(text: String, path: PathBuf) -> PyResult<Self> {
         Scenario::new(text, path)
     }
-
-    /// The `[state] q` entries, as locked values for chains made from the scenario's
-    /// robot (entries of chain joints are ignored there).
-    fn locked(&self) -> Vec<(String, f64)> {
-        self.inner
-            .file
-            .state
-            .q
-            .iter()
-            .map(|(k, v)| (k.clone(), *v))
-            .collect()
-    }
 }
 
 #[pymethods]
@@ -213,7 +201,6 @@ impl Scenario {
             self.robot.clone(),
             self.inner.file.robot.base.clone(),
             self.inner.file.robot.tip.clone(),
-            self.locked(),
             self.inner.chain.clone(),
         )
     }
