@@ -9,6 +9,8 @@
 //!   sample built from its index, every obstacle's pose set, the selection's hysteresis
 //!   reset, the same `control::solve`, the smallest eigenvalue of `sym(K_theta)` and the
 //!   chosen points named (the bound: within 1.2x of `solve/`);
+//! - `worker/iiwa14_obstacle`: `Sweep::worker`, a worker's scratch (a `ControlData`), what
+//!   the parallel loop builds per piece of work it splits off;
 //! - `sweep/threads_1/iiwa14_obstacle`, `sweep/threads_2/iiwa14_obstacle`: all 256
 //!   samples through `Sweep::run` with `Options::threads` 1 and 2, as the CLI's
 //!   `--threads` and Python's `threads=` run them (the pool built in each call; the
@@ -56,6 +58,9 @@ fn benches(c: &mut Criterion) {
             k = (k + 1) % n;
             black_box(control::solve(&model, &mut data, black_box(&qs[k])).expect("solves"))
         });
+    });
+    c.bench_function("worker/iiwa14_obstacle", |b| {
+        b.iter(|| black_box(one.worker()));
     });
     let mut worker = one.worker();
     let mut k = 0;

@@ -5,14 +5,14 @@ makes (it has the wheel and the pinned Ray):
     ~/.cache/multipoint-python/venv-*/bin/python crates/python/bench/sweep_overhead.py [--repeat 3]
 
 What it times (the best of --repeat runs each, wall clock; robots/scenarios/iiwa14_obstacle.toml
-over iiwa_joint_1 x iiwa_joint_2, 20 x 20 = 400 samples):
+over iiwa_joint_1 x iiwa_joint_2, 40 x 40 = 1600 samples):
 
 - in-process on 1 and 2 threads (rayon, the GIL released), and their ratio;
 - a chunk's fixed cost where it runs, without any transport: `multipoint._sweep_chunk` of a
   one-sample chunk called in this process, which unpickles nothing but parses the scenario's
   grid and builds the sweep (the model is already loaded), plus the unpickling of the
   scenario alone (the URDF and meshes read again: what every chunk pays on a worker);
-- through a local Ray cluster (`ray.init(num_cpus=2)`, loopback, `Pool(2)`) the same 400
+- through a local Ray cluster (`ray.init(num_cpus=2)`, loopback, `Pool(2)`) the same 1600
   samples in 2, 8, 32 and 128 chunks. The wall time is about T/2 + m o / 2 on 2 workers for m
   chunks of overhead o each (T the samples' own work), so o is twice the slope of a
   least-squares line through (m, wall). It also times the round trip of a pool.map of one
@@ -36,8 +36,8 @@ import numpy as np
 import multipoint as mp
 
 SCENARIO = Path(__file__).resolve().parents[3] / "robots" / "scenarios" / "iiwa14_obstacle.toml"
-GRID = "iiwa_joint_1=-1:1:20 iiwa_joint_2=-0.3:1.4:20"
-N = 400
+GRID = "iiwa_joint_1=-1:1:40 iiwa_joint_2=-0.3:1.4:40"
+N = 1600
 
 
 def best(repeat, f):
