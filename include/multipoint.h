@@ -51,7 +51,12 @@
  *
  * VERSIONED STRUCTS: mp_options, mp_command_info and mp_chosen_point start with a size
  * field (set it to sizeof, or use mp_options_default()): later versions append fields,
- * and the library reads or writes only the bytes the caller's size covers.
+ * and the library reads or writes only the bytes the caller's size covers. An output
+ * struct's size comes back as the bytes the library filled (smaller than yours when the
+ * library is older than your header; the fields beyond are zeroed). The second versions
+ * of mp_options (command) and mp_command_info (tank_level .. in_contact) carry what a
+ * real robot needs (README "On a real robot"); a program compiled with the first keeps
+ * working unchanged.
  */
 
 #ifndef MULTIPOINT_H
@@ -112,11 +117,14 @@ typedef enum mp_status {
 // not `Sync`: a tick mutates its data). Different controllers are independent.
 typedef struct mp_controller mp_controller;
 
-// What the last tick says of itself (`control::Command`'s flags; `mp_get_command_info`). The caller sets
-// `size = sizeof(mp_command_info)` and the library fills the fields that fit in it, so
-// fields added later (appended at the end) do not break older callers.
+// What the last tick says of itself (`control::Command`'s flags; `mp_get_command_info`).
+// The caller sets `size = sizeof(mp_command_info)`; the library fills the fields that
+// fit in it, zeroes any bytes beyond its own version's, and sets `size` to the bytes it
+// filled. Fields added later are appended at the end, so a caller compiled with an
+// earlier header (the first version ends at `compliance_error`) keeps working.
 typedef struct mp_command_info {
-    // `sizeof(mp_command_info)` as the caller compiled it (set by the caller, kept).
+    // `sizeof(mp_command_info)` as the caller compiled it (set by the caller; the
+    // library sets it to the bytes it filled, the smaller of that and its own size).
     size_t size;
     // The rank of what the method inverts (`solver::Solution::rank`).
     size_t rank;
@@ -136,13 +144,31 @@ typedef struct mp_command_info {
     bool free_arm_stable;
     // `||C_true - C*||_F / ||C*||_F` [-]; NaN when unbounded or not evaluated.
     double compliance_error;
+    // The energy tank's level after the tick [J]; NaN without a tank.
+    double tank_level;
+    // The number of self-motion directions that got the self-motion stiffness (0 when
+    // it is off).
+    size_t self_motion_directions;
+    // The tank held a stiffness change back this tick (it would have injected more
+    // energy than the tank held): the applied stiffness waits.
+    bool held_back;
+    // Some joint saturated (torque or torque-rate limit): `mp_saturation` says by how
+    // much.
+    bool saturated;
+    // Some joint is within the position margin of a URDF limit:
+    // `mp_near_position_limit` says which.
+    bool near_position_limit;
+    // The contact state the tick used (`mp_set_contact`, or decided from
+    // `mp_set_measured_force` with hysteresis).
+    bool in_contact;
 } mp_command_info;
 
 // A point the last tick chose near an obstacle (`control::Command::chosen_points`).
 // The caller sets `size = sizeof(mp_chosen_point)`, as for `mp_command_info`
 // (`mp_get_chosen_point` fills it).
 typedef struct mp_chosen_point {
-    // `sizeof(mp_chosen_point)` as the caller compiled it (set by the caller, kept).
+    // `sizeof(mp_chosen_point)` as the caller compiled it (set by the caller; the
+    // library sets it to the bytes it filled, as for `mp_command_info`).
     size_t size;
     // The obstacle's index (`mp_obstacle_name`).
     size_t obstacle;
@@ -161,7 +187,8 @@ typedef struct mp_chosen_point {
 
 // Options of a new controller. Make one with `mp_options_default()` and change the
 // fields you need; `size` tells the library which version of this struct the caller was
-// compiled with, so fields added later (appended at the end) do not break older callers.
+// compiled with, so fields added later (appended at the end) do not break older callers:
+// a caller compiled with the first version (without `command`) keeps working.
 typedef struct mp_options {
     // `sizeof(mp_options)` as the caller compiled it (set by `mp_options_default`).
     size_t size;
@@ -172,6 +199,17 @@ typedef struct mp_options {
     // Whether every tick also evaluates the closed chain (`C_true`, stability: costs
     // about as much as the tick again; `mp_get_command_info` reports it). Default false.
     bool evaluate;
+    // What a real robot needs of the command: the keys of a scenario's `[command]`
+    // section as TOML text, without the header (README "On a real robot"), e.g.
+    // `"preset = \"robot\"\ntorque_limit = [320, 320, 176, 176, 110, 40, 40]\n"`. They
+    // set the stiffness transition and start ramp, the energy tank, the torque limits
+    // [N m] and the torque-rate limit [N m/s], the position-limit margin and repulsion,
+    // how contact is detected (`contact_detection = "wrench"` with `contact_make` and
+    // `contact_lose` [N]), the free-arm floor and the self-motion stiffness. The text
+    // replaces the scenario's `[command]` section as a whole; NULL keeps the scenario's.
+    // A bad key or value is `MP_ERR_SCENARIO`, and the message names `[command] <key>`.
+    // Copied. (Added in the second version of this struct.)
+    const char *command;
 } mp_options;
 
 #ifdef __cplusplus
@@ -196,14 +234,43 @@ enum mp_status mp_dof(const struct mp_controller *ctl, size_t *n);
 // writable doubles.
 enum mp_status mp_scenario_q(const struct mp_controller *ctl, double *out, size_t n);
 
-// The joint stiffness `K_j` of the last `mp_step` (`n x n` [N m/rad, or N/m for a
+// The joint stiffness `K_j` the last tick applied (`n x n` [N m/rad, or N/m for a
 // prismatic joint]; zero before the first), written ROW-major to `out`
-// (`out[i * n + j]` = row i, column j), which holds `len = n * n` doubles.
+// (`out[i * n + j]` = row i, column j), which holds `len = n * n` doubles. With the
+// stiffness transition or the tank (`[command]`; the transition is on by default) it is
+// the applied stiffness on its way to `mp_target_stiffness`'s, which it equals once the
+// target moves slower than the transition's rates.
 //
 // # Safety
 // `ctl` is a live handle that no other thread is using; `out` is NULL or points to
 // `len` writable doubles.
 enum mp_status mp_joint_stiffness(const struct mp_controller *ctl, double *out, size_t len);
+
+// The target stiffness `K_g` of the last tick (`n x n`, ROW-major as
+// `mp_joint_stiffness`): the solve's `K_j` in contact (with the self-motion stiffness
+// if `[command]` asks), the free arm's while the contact is lost; the applied stiffness
+// moves toward it by at most `stiffness_rate * dt` per entry and tick.
+//
+// # Safety
+// As `mp_joint_stiffness`.
+enum mp_status mp_target_stiffness(const struct mp_controller *ctl, double *out, size_t len);
+
+// Per joint, how much the last tick's torque and torque-rate limits took off its
+// torque: `tau_law - tau` [N m or N] (`n` doubles; zero where the joint did not
+// saturate, and everywhere without limits).
+//
+// # Safety
+// `ctl` is a live handle that no other thread is using; `out` is NULL or points to `n`
+// writable doubles.
+enum mp_status mp_saturation(const struct mp_controller *ctl, double *out, size_t n);
+
+// Per joint, whether the last tick found it within `[command] position_margin` of a
+// URDF position limit (`n` bools).
+//
+// # Safety
+// `ctl` is a live handle that no other thread is using; `out` is NULL or points to `n`
+// writable bools.
+enum mp_status mp_near_position_limit(const struct mp_controller *ctl, bool *out, size_t n);
 
 // The joint damping `B_j` of eq. (32) (`n x n` [N m s/rad]), ROW-major as
 // `mp_joint_stiffness`.
@@ -391,6 +458,51 @@ enum mp_status mp_set_obstacle_pose(struct mp_controller *ctl,
 // # Safety
 // `ctl` is a live handle that no other thread is using.
 enum mp_status mp_reset_selection(struct mp_controller *ctl);
+
+// Tells the next ticks whether the contact is made, for `contact_detection = "given"`
+// (the default of `[command]`; in contact until told otherwise). When the contact is
+// lost the applied stiffness moves, continuously and through the energy tank, to the
+// free arm's stiffness that holds `q_d` in every direction; when it is made again, back
+// (`mp_command_info.in_contact` reports the state a tick used). Allocates nothing.
+//
+// # Safety
+// `ctl` is a live handle that no other thread is using.
+enum mp_status mp_set_contact(struct mp_controller *ctl, bool in_contact);
+
+// The measured contact force [N] for `contact_detection = "wrench"`: `len` doubles
+// (1 to 3: the force's components in any frame; not a wrench's moment, whose unit
+// differs), whose Euclidean norm the next tick compares with `contact_make` and
+// `contact_lose` (hysteresis). With `contact_detection = "given"` it is kept and has no
+// effect. Allocates nothing.
+//
+// Errors: `MP_ERR_NULL`, `MP_ERR_LENGTH` (`len` not 1 to 3), `MP_ERR_NOT_FINITE`.
+//
+// # Safety
+// `ctl` is a live handle that no other thread is using; `force` is NULL or points to
+// `len` readable doubles.
+enum mp_status mp_set_measured_force(struct mp_controller *ctl, const double *force, size_t len);
+
+// The period `dt` [s] of the next ticks (default `[command] period`, 1 ms): the rates
+// of the stiffness transition [N m/rad per s, N m/s], the tank's filling and the
+// torque-rate limit [N m/s] are per second, so a loop whose period varies (ros2_control's
+// `update(time, period)`, a libfranka callback's `Duration`) passes it before each tick.
+// Allocates nothing.
+//
+// Errors: `MP_ERR_NOT_FINITE` (NaN, infinity), `MP_ERR_INVALID` (zero or negative).
+//
+// # Safety
+// `ctl` is a live handle that no other thread is using.
+enum mp_status mp_set_period(struct mp_controller *ctl, double dt);
+
+// Starts again: the next `mp_step` is a first tick, as after the constructor (the
+// applied stiffness ramps from the gravity-compensation command, the tank is refilled
+// to its initial level, the torque-rate limit has no previous command). For a loop that
+// was stopped (ros2_control's `on_activate`, a libfranka `control` call after an error
+// recovery). The selection's history is kept (`mp_reset_selection` forgets it).
+//
+// # Safety
+// `ctl` is a live handle that no other thread is using.
+enum mp_status mp_restart(struct mp_controller *ctl);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -3,7 +3,31 @@
 
 use control::{ContactDetection, RobotOptions, SelfMotion, Tank, TorqueLimit, Transition};
 
+use crate::error::Error;
 use crate::file::{CommandSection, ValueOrWord};
+
+/// The options of a `[command]` section written as TOML text on its own (the section's
+/// keys, e.g. `preset = "robot"` and `torque_limit = [...]`, without the `[command]`
+/// header): what the C API's `mp_options.command` passes. The result replaces the
+/// scenario's section as a whole, as Python's `Controller(command={...})` does; the
+/// ranges are checked when the options meet a model
+/// ([`control::ControlModel::with_robot`]). `origin` names the text in messages.
+///
+/// # Errors
+/// [`Error::Toml`] for text that is not TOML or names an unknown key (the parser's line
+/// and column); [`Error::Field`] naming `[command] <key>` for a bad word or a key that
+/// needs another.
+pub fn robot_options_from_toml(text: &str, origin: &str) -> crate::Result<RobotOptions> {
+    let section: CommandSection = toml::from_str(text).map_err(|e| Error::Toml {
+        file: origin.to_owned(),
+        message: format!("[command]: {e}"),
+    })?;
+    robot_options(&section).map_err(|(field, message)| Error::Field {
+        file: origin.to_owned(),
+        field,
+        message,
+    })
+}
 
 /// The options `[command]` asks for (also the Python `Controller(command={...})`); errors
 /// name the key (`"[command] <key>"`) and say what is wrong. Ranges are checked by the

@@ -84,5 +84,37 @@ pub enum Error {
     },
 }
 
+/// The causes of `e` (its `source()` chain, nearest first) whose text the error and the
+/// causes before them do not already quote: a facade error such as `file: <source>`
+/// quotes its source, so printing every source would repeat it. The CLI prints these as
+/// its `caused by:` lines.
+pub fn causes(e: &(dyn std::error::Error + 'static)) -> Vec<String> {
+    let mut text = e.to_string();
+    let mut out = Vec::new();
+    let mut source = e.source();
+    while let Some(s) = source {
+        let cause = s.to_string();
+        if !text.contains(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+            out.push(cause);
+        }
+        source = s.source();
+    }
+    out
+}
+
+/// The error's text followed by its [`causes`], joined by `": "`: the one message of an
+/// error (what the Python bindings raise and the C API's `mp_last_error` gives; it names
+/// the file, line, element or field that the crates name).
+pub fn message(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    for cause in causes(e) {
+        text.push_str(": ");
+        text.push_str(&cause);
+    }
+    text
+}
+
 /// Shorthand for results of the facade.
 pub type Result<T> = std::result::Result<T, Error>;

@@ -4,6 +4,13 @@
 // measured state; here a small mock robot (a unit-inertia double integrator per joint,
 // integrated at 1 kHz) stands in for the arm, so the example runs anywhere.
 //
+// As on a Franka arm, the callback passes the period libfranka measured (mp_set_period)
+// and the estimated external wrench O_F_ext_hat_K (its force part, mp_set_measured_force),
+// from which the controller decides the contact with hysteresis (contact_detection =
+// "wrench" in mp_options.command). The mock's wrench drops at 2.5 s: the object is gone,
+// and the stiffness moves to the free arm's. libfranka refuses a torque rate above
+// 1000 N m/s; the "robot" preset keeps the command inside it.
+//
 //     c++ -std=c++17 franka_style.cpp $(pkg-config --cflags --libs multipoint) -o franka_style
 //     ./franka_style robots/scenarios/iiwa14_obstacle.toml
 #include <array>
@@ -25,6 +32,7 @@ constexpr std::size_t kJoints = 7;
 struct RobotState {
     std::array<double, kJoints> q{};   // measured joint positions [rad]
     std::array<double, kJoints> dq{};  // measured joint velocities [rad/s]
+    std::array<double, 6> O_F_ext_hat_K{};  // estimated external wrench [N, N m]
 };
 struct Duration {
     double seconds;  // since the last call
@@ -41,7 +49,9 @@ public:
     explicit Robot(const std::array<double, kJoints>& q0) { state_.q = q0; }
     void control(const std::function<Torques(const RobotState&, Duration)>& callback) {
         const double dt = 1e-3;
-        for (;;) {
+        for (double time = 0.0;; time += dt) {
+            // The object pushes back with 10 N along z until it is taken away at 2.5 s.
+            state_.O_F_ext_hat_K = {0.0, 0.0, time < 2.5 ? 10.0 : 0.0, 0.0, 0.0, 0.0};
             Torques t = callback(state_, Duration{dt});
             for (std::size_t j = 0; j < kJoints; j++) {
                 state_.dq[j] += dt * t.tau_J[j];  // symplectic Euler
@@ -76,6 +86,9 @@ int main(int argc, char** argv) {
     try {
         mp_options options = mp_options_default();
         options.method = "paper";
+        options.command =
+            "preset = \"robot\"\n"
+            "contact_detection = \"wrench\"\ncontact_make = 5\ncontact_lose = 2\n";
         mp_controller* raw = nullptr;
         check(nullptr, mp_controller_from_file(scenario, &options, &raw), "load");
         Controller ctl(raw);
@@ -89,22 +102,36 @@ int main(int argc, char** argv) {
         std::array<double, mock::kJoints> q0 = q_d;
         for (double& x : q0) x += 0.05;
         mock::Robot robot(q0);
-        double time = 0.0;
+        double time = 0.0, peak_step = 0.0;
+        std::array<double, mock::kJoints> last{};
+        bool first = true, lost = false, failed = false;
         robot.control([&](const mock::RobotState& state, mock::Duration period) -> mock::Torques {
             time += period.toSec();
             mock::Torques out;
-            // No allocation and no exception in the 1 kHz path: a failed tick commands
+            // No allocation and no exception in the 1 kHz path: a failed call commands
             // zero torque and stops the motion.
-            mp_status s = mp_step(ctl.get(), state.q.data(), state.dq.data(), q_d.data(),
-                                  out.tau_J.data(), n);
+            mp_status s = mp_set_period(ctl.get(), period.toSec());
+            if (s == MP_OK) s = mp_set_measured_force(ctl.get(), state.O_F_ext_hat_K.data(), 3);
+            if (s == MP_OK)
+                s = mp_step(ctl.get(), state.q.data(), state.dq.data(), q_d.data(),
+                            out.tau_J.data(), n);
+            mp_command_info info{};
+            info.size = sizeof info;
+            if (s == MP_OK) s = mp_get_command_info(ctl.get(), &info);
             if (s != MP_OK) {
                 out.tau_J.fill(0.0);
-                out.motion_finished = true;
+                out.motion_finished = failed = true;
                 return out;
             }
+            for (std::size_t j = 0; j < n && !first; j++)
+                peak_step = std::fmax(peak_step, std::fabs(out.tau_J[j] - last[j]));
+            last = out.tau_J;
+            first = false;
+            lost = lost || !info.in_contact;
             out.motion_finished = time >= 5.0;
             return out;
         });
+        if (failed) check(ctl.get(), MP_ERR_CONTROL, "the callback");
         // The mock arm has no damping of its own beyond B_j: after 5 s the error must have
         // shrunk well below the initial 0.05 rad (the slowest closed-loop mode of a unit
         // inertia under K_j, B_j decays much faster than 5 s at these gains).
@@ -113,7 +140,10 @@ int main(int argc, char** argv) {
             worst = std::fmax(worst, std::fabs(robot.state().q[j] - q_d[j]));
         std::printf("after %.2f s: largest |q - q_d| = %.2e rad (started at 5.0e-02)\n", time,
                     worst);
-        return worst < 0.05 ? 0 : 1;
+        std::printf("peak per-tick |d tau| %.3f N m (libfranka: 1 N m), contact lost: %s\n",
+                    peak_step, lost ? "yes" : "no");
+        // 1000 N m/s over 1 ms ticks, plus rounding.
+        return worst < 0.05 && peak_step <= 1.0 + 1e-9 && lost ? 0 : 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "franka_style: %s\n", e.what());
         return 1;

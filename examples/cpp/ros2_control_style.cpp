@@ -2,7 +2,11 @@
 // ros2_control controller (controller_interface::ControllerInterface): on_configure
 // loads the scenario, on_activate reads the state once and holds it as q_d, and
 // update(time, period) runs one tick from the state interfaces into the command
-// interfaces. Without ROS (ROS 2 is not installed here): the interfaces are plain
+// interfaces, passing the period the controller manager measured (mp_set_period: the
+// stiffness transition, the tank and the torque-rate limit are rates per second). Each
+// activation restarts the command from gravity compensation (mp_restart), as a
+// controller that is switched in while the arm is held must. Without ROS (ROS 2 is not
+// installed here): the interfaces are plain
 // arrays, and main() plays the controller manager at 1 kHz over a mock hardware.
 // Built with CMake through the installed package (examples/cpp/CMakeLists.txt):
 //
@@ -58,13 +62,16 @@ public:
         hw_ = &hw;
         q_d_ = hw.position;
         if (mp_reset_selection(ctl_) != MP_OK) return report(ctl_, "on_activate");
+        if (mp_restart(ctl_) != MP_OK) return report(ctl_, "on_activate");
         return CallbackReturn::SUCCESS;
     }
 
     // The real-time path: no allocation, no exception, no lock.
-    ReturnType update(const Time& /*time*/, const Duration& /*period*/) {
-        mp_status s = mp_step(ctl_, hw_->position.data(), hw_->velocity.data(), q_d_.data(),
-                              hw_->effort.data(), n_);
+    ReturnType update(const Time& /*time*/, const Duration& period) {
+        mp_status s = mp_set_period(ctl_, period.seconds);
+        if (s == MP_OK)
+            s = mp_step(ctl_, hw_->position.data(), hw_->velocity.data(), q_d_.data(),
+                        hw_->effort.data(), n_);
         if (s != MP_OK) {
             for (double& e : hw_->effort) e = 0.0;
             return ReturnType::ERROR;
@@ -105,9 +112,12 @@ int main(int argc, char** argv) {
     // The controller manager's loop at 1 kHz; the mock hardware is a unit inertia per
     // joint, kicked at t = 0 by a velocity of 0.1 rad/s on every joint.
     for (double& v : hw.velocity) v = 0.1;
-    const double dt = 1e-3;
+    // The period jitters by up to 10 % about 1 ms, as a non-real-time host's does.
+    double time = 0.0;
     for (int tick = 0; tick < 3000; tick++) {
-        if (controller.update(Time{tick * dt}, Duration{dt}) != ReturnType::OK) {
+        const double dt = 1e-3 * (1.0 + 0.1 * std::sin(0.37 * tick));
+        time += dt;
+        if (controller.update(Time{time}, Duration{dt}) != ReturnType::OK) {
             char message[1024];
             mp_last_error(controller.handle(), message, sizeof message);
             std::fprintf(stderr, "update failed at tick %d: %s\n", tick, message);
@@ -123,8 +133,8 @@ int main(int argc, char** argv) {
         worst = std::fmax(worst, std::fabs(hw.position[j] - controller.desired()[j]));
         speed = std::fmax(speed, std::fabs(hw.velocity[j]));
     }
-    std::printf("after 3 s: largest |q - q_d| = %.2e rad, largest |qdot| = %.2e rad/s\n", worst,
-                speed);
+    std::printf("after %.3f s: largest |q - q_d| = %.2e rad, largest |qdot| = %.2e rad/s\n", time,
+                worst, speed);
     // The kick's energy is damped by B_j: the arm must be slower than it was kicked.
     return speed < 0.1 ? 0 : 1;
 }

@@ -5,32 +5,13 @@
 use std::ffi::c_char;
 
 use crate::controller::{Controller, mp_controller, read_controller};
+use crate::ffi::{checked_mut, put, put_versioned, row_major3, write, write_matrix};
 use crate::status::{Failure, Outcome, mp_status, write_text};
-use crate::tick::{joints, output, write};
 
 /// The library's version, `MAJOR.MINOR.PATCH`, NUL-terminated, static.
 #[unsafe(no_mangle)]
 pub extern "C" fn mp_version() -> *const c_char {
     concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()
-}
-
-/// Writes `value` to the caller's `out`.
-///
-/// # Safety
-/// `out` is NULL or writable.
-unsafe fn put<T>(out: *mut T, value: T, what: &str) -> Outcome {
-    if out.is_null() {
-        return Err(Failure::null(what));
-    }
-    if !out.is_aligned() {
-        return Err(Failure::new(
-            mp_status::MP_ERR_INVALID,
-            format!("{what} is misaligned"),
-        ));
-    }
-    // SAFETY: non-NULL, aligned, and the caller promises it is writable.
-    unsafe { out.write(value) };
-    Ok(())
 }
 
 /// The number of joints `n` of the controller's chain: the length of every joint vector
@@ -58,52 +39,32 @@ pub unsafe extern "C" fn mp_scenario_q(
     out: *mut f64,
     n: usize,
 ) -> mp_status {
-    let body = |c: &Controller| -> Outcome {
-        let out = output(out, "out")?;
-        joints(c, n)?;
-        // SAFETY: checked non-NULL and aligned; the caller promises `n` doubles of room.
-        unsafe { write(&c.q, out) };
-        Ok(())
-    };
+    // SAFETY: the caller promises `n` writable doubles at `out`.
+    let body = |c: &Controller| unsafe { write_joints(c, &c.q, out, n) };
     // SAFETY: the caller promises a live handle used by this thread alone.
     unsafe { read_controller(ctl, body) }
 }
 
-/// Writes an `n x n` column-major nalgebra matrix to the caller's buffer of `len`
-/// doubles, ROW-major (C's order: `out[i * n + j]` is row i, column j).
+/// A joint vector (one value per joint) to the caller's `out` of `n` values: checked
+/// not NULL, aligned, and `n` the number of joints.
 ///
 /// # Safety
-/// `out` is NULL or points to `len` writable doubles.
-unsafe fn write_matrix(
-    c: &Controller,
-    m: &nalgebra::DMatrix<f64>,
-    out: *mut f64,
-    len: usize,
-) -> Outcome {
-    let out = output(out, "out")?;
-    let n = c.model.dof();
-    if len != n * n {
-        return Err(Failure::new(
-            mp_status::MP_ERR_LENGTH,
-            format!(
-                "len is {len}, but the matrix is {n} x {n} = {} doubles",
-                n * n
-            ),
-        ));
-    }
-    for i in 0..n {
-        for j in 0..n {
-            // SAFETY: `i * n + j < n * n = len`, and the caller promises `len` doubles of
-            // room at the aligned, non-NULL `out`.
-            unsafe { out.add(i * n + j).write(m[(i, j)]) };
-        }
-    }
+/// `out` is NULL or points to `n` writable values.
+unsafe fn write_joints<T: Copy>(c: &Controller, values: &[T], out: *mut T, n: usize) -> Outcome {
+    let out = checked_mut(out, "out")?;
+    c.check_joints(n)?;
+    // SAFETY: checked non-NULL and aligned; the caller promises `n` values of room, and
+    // `n` is the number of joints, `values.len()`.
+    unsafe { write(values, out) };
     Ok(())
 }
 
-/// The joint stiffness `K_j` of the last `mp_step` (`n x n` [N m/rad, or N/m for a
+/// The joint stiffness `K_j` the last tick applied (`n x n` [N m/rad, or N/m for a
 /// prismatic joint]; zero before the first), written ROW-major to `out`
-/// (`out[i * n + j]` = row i, column j), which holds `len = n * n` doubles.
+/// (`out[i * n + j]` = row i, column j), which holds `len = n * n` doubles. With the
+/// stiffness transition or the tank (`[command]`; the transition is on by default) it is
+/// the applied stiffness on its way to `mp_target_stiffness`'s, which it equals once the
+/// target moves slower than the transition's rates.
 ///
 /// # Safety
 /// `ctl` is a live handle that no other thread is using; `out` is NULL or points to
@@ -116,7 +77,71 @@ pub unsafe extern "C" fn mp_joint_stiffness(
 ) -> mp_status {
     let body = |c: &Controller| {
         // SAFETY: forwarded from the caller.
-        unsafe { write_matrix(c, c.data.command().joint_stiffness(), out, len) }
+        unsafe { write_matrix(c.data.command().joint_stiffness(), out, len) }
+    };
+    // SAFETY: the caller promises a live handle used by this thread alone.
+    unsafe { read_controller(ctl, body) }
+}
+
+/// The target stiffness `K_g` of the last tick (`n x n`, ROW-major as
+/// `mp_joint_stiffness`): the solve's `K_j` in contact (with the self-motion stiffness
+/// if `[command]` asks), the free arm's while the contact is lost; the applied stiffness
+/// moves toward it by at most `stiffness_rate * dt` per entry and tick.
+///
+/// # Safety
+/// As `mp_joint_stiffness`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mp_target_stiffness(
+    ctl: *const mp_controller,
+    out: *mut f64,
+    len: usize,
+) -> mp_status {
+    let body = |c: &Controller| {
+        // SAFETY: forwarded from the caller.
+        unsafe { write_matrix(c.data.command().target_stiffness(), out, len) }
+    };
+    // SAFETY: the caller promises a live handle used by this thread alone.
+    unsafe { read_controller(ctl, body) }
+}
+
+/// Per joint, how much the last tick's torque and torque-rate limits took off its
+/// torque: `tau_law - tau` [N m or N] (`n` doubles; zero where the joint did not
+/// saturate, and everywhere without limits).
+///
+/// # Safety
+/// `ctl` is a live handle that no other thread is using; `out` is NULL or points to `n`
+/// writable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mp_saturation(
+    ctl: *const mp_controller,
+    out: *mut f64,
+    n: usize,
+) -> mp_status {
+    let body = |c: &Controller| {
+        let saturation = c.data.command().saturation().as_slice();
+        // SAFETY: the caller promises `n` writable doubles at `out`.
+        unsafe { write_joints(c, saturation, out, n) }
+    };
+    // SAFETY: the caller promises a live handle used by this thread alone.
+    unsafe { read_controller(ctl, body) }
+}
+
+/// Per joint, whether the last tick found it within `[command] position_margin` of a
+/// URDF position limit (`n` bools).
+///
+/// # Safety
+/// `ctl` is a live handle that no other thread is using; `out` is NULL or points to `n`
+/// writable bools.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mp_near_position_limit(
+    ctl: *const mp_controller,
+    out: *mut bool,
+    n: usize,
+) -> mp_status {
+    let body = |c: &Controller| {
+        let near = c.data.command().near_position_limit();
+        // SAFETY: the caller promises `n` writable bools at `out`.
+        unsafe { write_joints(c, near, out, n) }
     };
     // SAFETY: the caller promises a live handle used by this thread alone.
     unsafe { read_controller(ctl, body) }
@@ -135,20 +160,23 @@ pub unsafe extern "C" fn mp_damping(
 ) -> mp_status {
     let body = |c: &Controller| {
         // SAFETY: forwarded from the caller.
-        unsafe { write_matrix(c, c.model.damping(), out, len) }
+        unsafe { write_matrix(c.model.damping(), out, len) }
     };
     // SAFETY: the caller promises a live handle used by this thread alone.
     unsafe { read_controller(ctl, body) }
 }
 
-/// What the last tick says of itself (`control::Command`'s flags; `mp_get_command_info`). The caller sets
-/// `size = sizeof(mp_command_info)` and the library fills the fields that fit in it, so
-/// fields added later (appended at the end) do not break older callers.
+/// What the last tick says of itself (`control::Command`'s flags; `mp_get_command_info`).
+/// The caller sets `size = sizeof(mp_command_info)`; the library fills the fields that
+/// fit in it, zeroes any bytes beyond its own version's, and sets `size` to the bytes it
+/// filled. Fields added later are appended at the end, so a caller compiled with an
+/// earlier header (the first version ends at `compliance_error`) keeps working.
 #[repr(C)]
 #[allow(non_camel_case_types)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct mp_command_info {
-    /// `sizeof(mp_command_info)` as the caller compiled it (set by the caller, kept).
+    /// `sizeof(mp_command_info)` as the caller compiled it (set by the caller; the
+    /// library sets it to the bytes it filled, the smaller of that and its own size).
     pub size: usize,
     /// The rank of what the method inverts (`solver::Solution::rank`).
     pub rank: usize,
@@ -168,46 +196,28 @@ pub struct mp_command_info {
     pub free_arm_stable: bool,
     /// `||C_true - C*||_F / ||C*||_F` [-]; NaN when unbounded or not evaluated.
     pub compliance_error: f64,
+    // The second version: what a real robot needs (`mp_options.command`).
+    /// The energy tank's level after the tick [J]; NaN without a tank.
+    pub tank_level: f64,
+    /// The number of self-motion directions that got the self-motion stiffness (0 when
+    /// it is off).
+    pub self_motion_directions: usize,
+    /// The tank held a stiffness change back this tick (it would have injected more
+    /// energy than the tank held): the applied stiffness waits.
+    pub held_back: bool,
+    /// Some joint saturated (torque or torque-rate limit): `mp_saturation` says by how
+    /// much.
+    pub saturated: bool,
+    /// Some joint is within the position margin of a URDF limit:
+    /// `mp_near_position_limit` says which.
+    pub near_position_limit: bool,
+    /// The contact state the tick used (`mp_set_contact`, or decided from
+    /// `mp_set_measured_force` with hysteresis).
+    pub in_contact: bool,
 }
 
-/// Copies the part of `value` that fits in the caller's `out->size` bytes, keeping
-/// `out->size` (a versioned output struct whose first field is its size).
-///
-/// # Safety
-/// `out` is NULL or points to `out->size` writable bytes starting with a `size_t`.
-unsafe fn put_versioned<T: Copy>(out: *mut T, value: &T, what: &str) -> Outcome {
-    if out.is_null() {
-        return Err(Failure::null(what));
-    }
-    if !out.is_aligned() {
-        return Err(Failure::new(
-            mp_status::MP_ERR_INVALID,
-            format!("{what} is misaligned"),
-        ));
-    }
-    // SAFETY: non-NULL and aligned for T, whose first field is a usize (repr(C)).
-    let size = unsafe { out.cast::<usize>().read() };
-    let ours = std::mem::size_of::<T>();
-    // This is the first version: nothing smaller was ever published.
-    if size < ours {
-        return Err(Failure::new(
-            mp_status::MP_ERR_INVALID,
-            format!("{what}->size is {size}; set it to sizeof (at least {ours} bytes here)"),
-        ));
-    }
-    let skip = std::mem::size_of::<usize>();
-    // SAFETY: the caller promises `size >= ours` writable bytes; we copy bytes
-    // `skip .. ours` of our value over theirs (the size field stays), and the two cannot
-    // overlap (ours is on our stack).
-    unsafe {
-        std::ptr::copy_nonoverlapping(
-            std::ptr::from_ref(value).cast::<u8>().add(skip),
-            out.cast::<u8>().add(skip),
-            ours - skip,
-        );
-    }
-    Ok(())
-}
+/// The size of the first published `mp_command_info` (up to `compliance_error`).
+const COMMAND_INFO_V1: usize = std::mem::offset_of!(mp_command_info, tank_level);
 
 /// The last tick's flags, into `*out` (set `out->size` first).
 ///
@@ -234,9 +244,15 @@ pub unsafe extern "C" fn mp_get_command_info(
             compliance_error: evaluation
                 .and_then(|e| e.compliance_error)
                 .unwrap_or(f64::NAN),
+            tank_level: command.tank_level().unwrap_or(f64::NAN),
+            self_motion_directions: command.self_motion_directions(),
+            held_back: command.held_back(),
+            saturated: command.saturated(),
+            near_position_limit: command.near_position_limit().iter().any(|x| *x),
+            in_contact: command.in_contact(),
         };
         // SAFETY: forwarded from the caller.
-        unsafe { put_versioned(out, &info, "out") }
+        unsafe { put_versioned(out, &info, COMMAND_INFO_V1, "out") }
     };
     // SAFETY: the caller promises a live handle used by this thread alone.
     unsafe { read_controller(ctl, body) }
@@ -249,7 +265,8 @@ pub unsafe extern "C" fn mp_get_command_info(
 #[allow(non_camel_case_types)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct mp_chosen_point {
-    /// `sizeof(mp_chosen_point)` as the caller compiled it (set by the caller, kept).
+    /// `sizeof(mp_chosen_point)` as the caller compiled it (set by the caller; the
+    /// library sets it to the bytes it filled, as for `mp_command_info`).
     pub size: usize,
     /// The obstacle's index (`mp_obstacle_name`).
     pub obstacle: usize,
@@ -289,7 +306,6 @@ pub unsafe extern "C" fn mp_get_chosen_point(
                 ),
             )
         })?;
-        let r = p.rotation.matrix();
         let point = mp_chosen_point {
             size: std::mem::size_of::<mp_chosen_point>(),
             obstacle: p.obstacle,
@@ -297,10 +313,10 @@ pub unsafe extern "C" fn mp_get_chosen_point(
             offset: [p.offset.x, p.offset.y, p.offset.z],
             distance: p.distance,
             normal: [p.normal.x, p.normal.y, p.normal.z],
-            rotation: std::array::from_fn(|k| r[(k / 3, k % 3)]),
+            rotation: row_major3(p.rotation.matrix()),
         };
         // SAFETY: forwarded from the caller.
-        unsafe { put_versioned(out, &point, "out") }
+        unsafe { put_versioned(out, &point, size_of::<mp_chosen_point>(), "out") }
     };
     // SAFETY: the caller promises a live handle used by this thread alone.
     unsafe { read_controller(ctl, body) }
@@ -449,14 +465,13 @@ pub unsafe extern "C" fn mp_get_obstacle_pose(
         };
         let pose = distances.obstacle_pose(index);
         if !position.is_null() {
-            let out = output(position, "position")?;
+            let out = checked_mut(position, "position")?;
             // SAFETY: non-NULL, aligned, and the caller promises 3 writable doubles.
             unsafe { write(pose.translation.vector.as_slice(), out) };
         }
         if !rotation.is_null() {
-            let out = output(rotation, "rotation")?;
-            let r = pose.rotation.to_rotation_matrix();
-            let rows: [f64; 9] = std::array::from_fn(|k| r[(k / 3, k % 3)]);
+            let out = checked_mut(rotation, "rotation")?;
+            let rows = row_major3(pose.rotation.to_rotation_matrix().matrix());
             // SAFETY: non-NULL, aligned, and the caller promises 9 writable doubles.
             unsafe { write(&rows, out) };
         }

@@ -2,7 +2,7 @@
 //! freed, and how every other call reaches it.
 
 use std::collections::BTreeSet;
-use std::ffi::{CStr, c_char};
+use std::ffi::c_char;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::sync::Mutex;
@@ -11,7 +11,10 @@ use multipoint::Scenario;
 use multipoint::control::{ControlData, ControlModel};
 use multipoint::solver::Method;
 
-use crate::status::{Failure, Outcome, guard, message, mp_status, panic_message, record_on_thread};
+use multipoint::error::message;
+
+use crate::ffi::{read_versioned, text};
+use crate::status::{Failure, Outcome, guard, mp_status, panic_message, record_on_thread};
 
 /// A controller: the model built from a scenario and validated once, its data (every
 /// buffer sized once: `mp_step` allocates nothing), and the scenario's configuration.
@@ -70,7 +73,8 @@ fn handles() -> std::sync::MutexGuard<'static, BTreeSet<usize>> {
 
 /// Options of a new controller. Make one with `mp_options_default()` and change the
 /// fields you need; `size` tells the library which version of this struct the caller was
-/// compiled with, so fields added later (appended at the end) do not break older callers.
+/// compiled with, so fields added later (appended at the end) do not break older callers:
+/// a caller compiled with the first version (without `command`) keeps working.
 #[repr(C)]
 #[allow(non_camel_case_types)]
 #[derive(Debug, Clone, Copy)]
@@ -84,7 +88,21 @@ pub struct mp_options {
     /// Whether every tick also evaluates the closed chain (`C_true`, stability: costs
     /// about as much as the tick again; `mp_get_command_info` reports it). Default false.
     pub evaluate: bool,
+    /// What a real robot needs of the command: the keys of a scenario's `[command]`
+    /// section as TOML text, without the header (README "On a real robot"), e.g.
+    /// `"preset = \"robot\"\ntorque_limit = [320, 320, 176, 176, 110, 40, 40]\n"`. They
+    /// set the stiffness transition and start ramp, the energy tank, the torque limits
+    /// [N m] and the torque-rate limit [N m/s], the position-limit margin and repulsion,
+    /// how contact is detected (`contact_detection = "wrench"` with `contact_make` and
+    /// `contact_lose` [N]), the free-arm floor and the self-motion stiffness. The text
+    /// replaces the scenario's `[command]` section as a whole; NULL keeps the scenario's.
+    /// A bad key or value is `MP_ERR_SCENARIO`, and the message names `[command] <key>`.
+    /// Copied. (Added in the second version of this struct.)
+    pub command: *const c_char,
 }
+
+/// The size of the first published `mp_options` (without `command`).
+const OPTIONS_V1: usize = std::mem::offset_of!(mp_options, command);
 
 impl Default for mp_options {
     fn default() -> Self {
@@ -92,6 +110,7 @@ impl Default for mp_options {
             size: std::mem::size_of::<mp_options>(),
             method: std::ptr::null(),
             evaluate: false,
+            command: std::ptr::null(),
         }
     }
 }
@@ -102,76 +121,11 @@ pub extern "C" fn mp_options_default() -> mp_options {
     mp_options::default()
 }
 
-/// Reads the caller's options (NULL: the defaults). A struct of an older, smaller size
-/// keeps the defaults of the fields it lacks; a larger one (a newer header) is accepted
-/// only if the fields this library does not know are zero.
-///
-/// # Safety
-/// `options` is NULL or points to `options->size` readable bytes.
-unsafe fn read_options(options: *const mp_options) -> Outcome<mp_options> {
-    let mut out = mp_options::default();
-    if options.is_null() {
-        return Ok(out);
-    }
-    if !options.is_aligned() {
-        return Err(Failure::new(
-            mp_status::MP_ERR_INVALID,
-            "options is not aligned for mp_options",
-        ));
-    }
-    // SAFETY: non-NULL and aligned; the caller promises at least the `size` field.
-    let size = unsafe { (*options).size };
-    let ours = std::mem::size_of::<mp_options>();
-    // The first version of the struct is this one: nothing smaller was ever published.
-    if size < ours {
-        return Err(Failure::new(
-            mp_status::MP_ERR_INVALID,
-            format!("options->size is {size}, smaller than any mp_options ({ours} bytes)"),
-        ));
-    }
-    // SAFETY: the caller promises `size` readable bytes at `options`, and `size >= ours`.
-    let extra = unsafe { std::slice::from_raw_parts(options.cast::<u8>().add(ours), size - ours) };
-    if extra.iter().any(|b| *b != 0) {
-        return Err(Failure::new(
-            mp_status::MP_ERR_INVALID,
-            format!(
-                "options->size is {size}: it sets fields this library ({} bytes of mp_options, version {}) does not know",
-                ours,
-                env!("CARGO_PKG_VERSION")
-            ),
-        ));
-    }
-    // SAFETY: `size >= ours` readable, aligned bytes hold a whole `mp_options`, which is
-    // `Copy` (plain fields; the caller's `bool` is 0 or 1 as C's `bool` always is).
-    out = unsafe { *options };
-    out.size = ours;
-    Ok(out)
-}
-
-/// A NUL-terminated UTF-8 string argument.
-///
-/// # Safety
-/// `s` is NULL or points to a NUL-terminated string.
-unsafe fn text<'a>(s: *const c_char, what: &str) -> Outcome<&'a str> {
-    if s.is_null() {
-        return Err(Failure::null(what));
-    }
-    // SAFETY: non-NULL, and the caller promises a NUL-terminated string that outlives the
-    // call (we copy what we keep).
-    let c = unsafe { CStr::from_ptr(s) };
-    c.to_str().map_err(|e| {
-        Failure::new(
-            mp_status::MP_ERR_INVALID,
-            format!("{what} is not UTF-8: {e}"),
-        )
-    })
-}
-
 impl Controller {
     /// A controller of `scenario` with `options`.
     ///
     /// # Safety
-    /// `options.method` is NULL or a NUL-terminated string.
+    /// `options.method` and `options.command` are NULL or NUL-terminated strings.
     unsafe fn new(scenario: Scenario, options: &mp_options) -> Outcome<Controller> {
         let method = if options.method.is_null() {
             None
@@ -182,7 +136,20 @@ impl Controller {
                 Failure::new(mp_status::MP_ERR_INVALID, format!("options->method: {e}"))
             })?)
         };
-        let model = scenario.model_for(method);
+        let mut model = scenario.model_for(method);
+        if !options.command.is_null() {
+            // SAFETY: the caller promises a NUL-terminated string.
+            let command = unsafe { text(options.command, "options->command") }?;
+            let origin = format!("{} options->command", scenario.name());
+            let robot = multipoint::command::robot_options_from_toml(command, &origin)
+                .map_err(|e| scenario_failure(&e))?;
+            model = model.with_robot(robot).map_err(|e| {
+                Failure::new(
+                    mp_status::MP_ERR_SCENARIO,
+                    format!("{origin}: [command]: {}", message(&e)),
+                )
+            })?;
+        }
         let mut data = ControlData::new(&model);
         data.set_evaluation(options.evaluate);
         let obstacles = model.obstacles().map_or_else(Vec::new, |o| {
@@ -214,6 +181,18 @@ impl Controller {
         // SAFETY: `out` was checked non-NULL and aligned by the constructor, and the caller
         // promises it is writable.
         unsafe { *out = ptr.cast::<mp_controller>() };
+    }
+
+    /// Checks that a joint vector's length `n` is the model's number of joints.
+    pub(crate) fn check_joints(&self, n: usize) -> Outcome {
+        let m = self.model.dof();
+        if n != m {
+            return Err(Failure::new(
+                mp_status::MP_ERR_LENGTH,
+                format!("n is {n}, but the controller's chain has {m} joints"),
+            ));
+        }
+        Ok(())
     }
 
     /// The controller's last error.
@@ -268,9 +247,9 @@ pub unsafe extern "C" fn mp_controller_from_file(
         // SAFETY: as above.
         let path = unsafe { text(path, "path") }?;
         // SAFETY: as above.
-        let options = unsafe { read_options(options) }?;
+        let options = unsafe { read_versioned(options, OPTIONS_V1, "options") }?;
         let scenario = Scenario::load(path).map_err(|e| scenario_failure(&e))?;
-        // SAFETY: `read_options` kept the caller's `method`, a string or NULL.
+        // SAFETY: `read_versioned` kept the caller's `method` and `command`, strings or NULL.
         unsafe { Controller::new(scenario, &options) }?.publish(out);
         Ok(())
     })
@@ -304,10 +283,10 @@ pub unsafe extern "C" fn mp_controller_from_toml(
             unsafe { text(path, "path") }?
         };
         // SAFETY: as above.
-        let options = unsafe { read_options(options) }?;
+        let options = unsafe { read_versioned(options, OPTIONS_V1, "options") }?;
         let scenario =
             Scenario::from_toml(toml, Path::new(path)).map_err(|e| scenario_failure(&e))?;
-        // SAFETY: `read_options` kept the caller's `method`, a string or NULL.
+        // SAFETY: `read_versioned` kept the caller's `method` and `command`, strings or NULL.
         unsafe { Controller::new(scenario, &options) }?.publish(out);
         Ok(())
     })
@@ -346,13 +325,13 @@ pub unsafe extern "C" fn mp_controller_free(ctl: *mut mp_controller) -> mp_statu
     })
 }
 
-/// The controller behind `ctl`, checked: not NULL, aligned, marked live, not broken by a
-/// panic.
+/// The controller behind `ctl`, checked: not NULL, aligned, marked live (a controller
+/// broken by a panic included: its message can still be read).
 ///
 /// # Safety
 /// `ctl` is NULL or a live handle (calls on a freed handle are undefined behaviour; the
-/// marker catches some).
-unsafe fn resolve<'a>(ctl: *const mp_controller) -> Outcome<&'a mut Controller> {
+/// marker catches some) that no other thread is using.
+unsafe fn live<'a>(ctl: *const mp_controller) -> Outcome<&'a mut Controller> {
     if ctl.is_null() {
         return Err(Failure::null("ctl"));
     }
@@ -373,6 +352,16 @@ unsafe fn resolve<'a>(ctl: *const mp_controller) -> Outcome<&'a mut Controller> 
             format!("{ctl:p} is not a live controller"),
         ));
     }
+    Ok(c)
+}
+
+/// [`live`], and not broken by a panic.
+///
+/// # Safety
+/// As [`live`].
+unsafe fn resolve<'a>(ctl: *const mp_controller) -> Outcome<&'a mut Controller> {
+    // SAFETY: forwarded from the caller.
+    let c = unsafe { live(ctl) }?;
     if c.broken {
         return Err(Failure::new(
             mp_status::MP_ERR_INTERNAL,
@@ -448,8 +437,8 @@ pub unsafe extern "C" fn mp_last_error(
     if ctl.is_null() {
         return crate::status::with_thread_error(write);
     }
-    // SAFETY: the caller promises a live handle; a broken one still has its message.
-    match unsafe { resolve_any(ctl) } {
+    // SAFETY: the caller promises a live handle (a broken one still has its message).
+    match unsafe { live(ctl) } {
         Ok(c) => write(c.last_error()),
         Err(f) => record_on_thread(f),
     }
@@ -471,7 +460,7 @@ pub unsafe extern "C" fn mp_last_error_length(
         crate::status::with_thread_error(str::len)
     } else {
         // SAFETY: the caller promises a live handle.
-        match unsafe { resolve_any(ctl) } {
+        match unsafe { live(ctl) } {
             Ok(c) => c.last_error().len(),
             Err(f) => return record_on_thread(f),
         }
@@ -479,28 +468,4 @@ pub unsafe extern "C" fn mp_last_error_length(
     // SAFETY: non-NULL, aligned, and the caller promises it is writable.
     unsafe { *len = n };
     mp_status::MP_OK
-}
-
-/// [`resolve`] that also accepts a controller broken by a panic (to read its message).
-///
-/// # Safety
-/// As [`resolve`].
-unsafe fn resolve_any<'a>(ctl: *const mp_controller) -> Outcome<&'a Controller> {
-    let ptr = ctl.cast::<Controller>();
-    if !ptr.is_aligned() {
-        return Err(Failure::new(
-            mp_status::MP_ERR_HANDLE,
-            format!("{ctl:p} is not a controller (misaligned)"),
-        ));
-    }
-    // SAFETY: non-NULL (checked by the callers) and aligned; the caller promises a live
-    // handle with no other call in flight.
-    let c = unsafe { &*ptr };
-    if c.magic != LIVE {
-        return Err(Failure::new(
-            mp_status::MP_ERR_HANDLE,
-            format!("{ctl:p} is not a live controller"),
-        ));
-    }
-    Ok(c)
 }

@@ -73,28 +73,12 @@ impl Failure {
             Error::UnknownObstacle { .. } => mp_status::MP_ERR_UNKNOWN_NAME,
             _ => mp_status::MP_ERR_CONTROL,
         };
-        Failure::new(status, message(e))
+        Failure::new(status, multipoint::error::message(e))
     }
 }
 
 /// Shorthand for the calls' bodies.
 pub(crate) type Outcome<T = ()> = Result<T, Failure>;
-
-/// The error's text and every cause whose text it does not already contain (what the CLI
-/// prints and the Python bindings raise).
-pub(crate) fn message(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut text = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        let cause = s.to_string();
-        if !text.contains(&cause) {
-            text.push_str(": ");
-            text.push_str(&cause);
-        }
-        source = s.source();
-    }
-    text
-}
 
 /// The text of a panic's payload.
 pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {

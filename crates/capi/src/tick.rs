@@ -7,6 +7,7 @@ use std::ffi::c_char;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::controller::{Controller, mp_controller, with_controller};
+use crate::ffi::{array, checked_mut, row_major3, slice, text, write};
 use crate::status::{Failure, Outcome, mp_status};
 
 /// Largest deviation from orthonormality accepted in a rotation matrix (no unit; the Python
@@ -14,66 +15,6 @@ use crate::status::{Failure, Outcome, mp_status};
 /// 5e-7) has `R^T R - I` up to about 3e-6; anything further is not a rotation. An
 /// accepted matrix is replaced by the nearest rotation.
 pub const MP_ROTATION_TOLERANCE: f64 = 1e-5;
-
-/// Checks an input buffer of doubles: not NULL, aligned.
-pub(crate) fn pointer(p: *const f64, what: &str) -> Outcome<*const f64> {
-    if p.is_null() {
-        return Err(Failure::null(what));
-    }
-    if !p.is_aligned() {
-        return Err(Failure::new(
-            mp_status::MP_ERR_INVALID,
-            format!("{what} is not aligned for double"),
-        ));
-    }
-    Ok(p)
-}
-
-/// `N` doubles at `p`, checked not NULL and aligned.
-///
-/// # Safety
-/// `p` is NULL or points to `N` readable doubles.
-pub(crate) unsafe fn array<const N: usize>(p: *const f64, what: &str) -> Outcome<[f64; N]> {
-    let p = pointer(p, what)?;
-    // SAFETY: non-NULL and aligned; the caller promises `N` readable doubles.
-    Ok(unsafe { p.cast::<[f64; N]>().read() })
-}
-
-/// Checks an output buffer of doubles: not NULL, aligned.
-pub(crate) fn output(p: *mut f64, what: &str) -> Outcome<*mut f64> {
-    if p.is_null() {
-        return Err(Failure::null(what));
-    }
-    if !p.is_aligned() {
-        return Err(Failure::new(
-            mp_status::MP_ERR_INVALID,
-            format!("{what} is not aligned for double"),
-        ));
-    }
-    Ok(p)
-}
-
-/// Checks that a joint vector's length `n` is the model's number of joints.
-pub(crate) fn joints(c: &Controller, n: usize) -> Outcome {
-    let m = c.model.dof();
-    if n != m {
-        return Err(Failure::new(
-            mp_status::MP_ERR_LENGTH,
-            format!("n is {n}, but the controller's chain has {m} joints"),
-        ));
-    }
-    Ok(())
-}
-
-/// Copies `values` to the caller's `out` (memmove: `out` may be one of the inputs).
-///
-/// # Safety
-/// `out` is non-NULL, aligned and has room for `values.len()` doubles.
-pub(crate) unsafe fn write(values: &[f64], out: *mut f64) {
-    // SAFETY: the caller's promise; `values` lives in the controller, and `copy` allows
-    // overlap anyway.
-    unsafe { std::ptr::copy(values.as_ptr(), out, values.len()) };
-}
 
 /// Which law a tick runs.
 #[derive(Debug, Clone, Copy)]
@@ -98,22 +39,17 @@ unsafe fn tick(
     let body = |c: &mut Controller| -> Outcome {
         // Every pointer is checked before the length, so a NULL is named even when `n`
         // is wrong too.
-        let (q, qdot, q_d) = (
-            pointer(q, "q")?,
-            pointer(qdot, "qdot")?,
-            pointer(q_d, "q_d")?,
-        );
-        let tau_out = output(tau_out, "tau_out")?;
-        joints(c, n)?;
-        // SAFETY: checked non-NULL and aligned; the caller promises `n` readable doubles
-        // at each, unchanged during the call.
+        // SAFETY: the caller promises `n` readable doubles at each, unchanged during the
+        // call.
         let (q, qdot, q_d) = unsafe {
             (
-                std::slice::from_raw_parts(q, n),
-                std::slice::from_raw_parts(qdot, n),
-                std::slice::from_raw_parts(q_d, n),
+                slice(q, n, "q")?,
+                slice(qdot, n, "qdot")?,
+                slice(q_d, n, "q_d")?,
             )
         };
+        let tau_out = checked_mut(tau_out, "tau_out")?;
+        c.check_joints(n)?;
         let command = match law {
             Law::Step => multipoint::control::step(&c.model, &mut c.data, q, qdot, q_d),
             Law::Apply => multipoint::control::apply(&c.model, &mut c.data, q, qdot, q_d),
@@ -244,15 +180,8 @@ pub unsafe extern "C" fn mp_set_obstacle_pose(
     rotation: *const f64,
 ) -> mp_status {
     let body = |c: &mut Controller| -> Outcome {
-        if name.is_null() {
-            return Err(Failure::null("name"));
-        }
-        // SAFETY: non-NULL, and the caller promises a NUL-terminated string.
-        let name = unsafe { std::ffi::CStr::from_ptr(name) }
-            .to_str()
-            .map_err(|e| {
-                Failure::new(mp_status::MP_ERR_INVALID, format!("name is not UTF-8: {e}"))
-            })?;
+        // SAFETY: the caller promises a NUL-terminated string.
+        let name = unsafe { text(name, "name") }?;
         // SAFETY: the caller promises 3 readable doubles.
         let p = unsafe { array::<3>(position, "position") }?;
         let index = c.obstacles.iter().position(|o| o == name).ok_or_else(|| {
@@ -269,8 +198,7 @@ pub unsafe extern "C" fn mp_set_obstacle_pose(
                 .obstacle_pose(index)
                 .rotation
                 .to_rotation_matrix();
-            let m = current.matrix();
-            std::array::from_fn(|k| m[(k / 3, k % 3)])
+            row_major3(current.matrix())
         } else {
             // SAFETY: the caller promises 9 readable doubles.
             unsafe { array::<9>(rotation, "rotation") }?
@@ -293,6 +221,105 @@ pub unsafe extern "C" fn mp_set_obstacle_pose(
 pub unsafe extern "C" fn mp_reset_selection(ctl: *mut mp_controller) -> mp_status {
     let body = |c: &mut Controller| -> Outcome {
         c.data.reset_selection();
+        Ok(())
+    };
+    // SAFETY: the caller promises a live handle used by this thread alone.
+    unsafe { with_controller(ctl, body) }
+}
+
+/// Tells the next ticks whether the contact is made, for `contact_detection = "given"`
+/// (the default of `[command]`; in contact until told otherwise). When the contact is
+/// lost the applied stiffness moves, continuously and through the energy tank, to the
+/// free arm's stiffness that holds `q_d` in every direction; when it is made again, back
+/// (`mp_command_info.in_contact` reports the state a tick used). Allocates nothing.
+///
+/// # Safety
+/// `ctl` is a live handle that no other thread is using.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mp_set_contact(ctl: *mut mp_controller, in_contact: bool) -> mp_status {
+    let body = |c: &mut Controller| -> Outcome {
+        c.data.set_contact(in_contact);
+        Ok(())
+    };
+    // SAFETY: the caller promises a live handle used by this thread alone.
+    unsafe { with_controller(ctl, body) }
+}
+
+/// The measured contact force [N] for `contact_detection = "wrench"`: `len` doubles
+/// (1 to 3: the force's components in any frame; not a wrench's moment, whose unit
+/// differs), whose Euclidean norm the next tick compares with `contact_make` and
+/// `contact_lose` (hysteresis). With `contact_detection = "given"` it is kept and has no
+/// effect. Allocates nothing.
+///
+/// Errors: `MP_ERR_NULL`, `MP_ERR_LENGTH` (`len` not 1 to 3), `MP_ERR_NOT_FINITE`.
+///
+/// # Safety
+/// `ctl` is a live handle that no other thread is using; `force` is NULL or points to
+/// `len` readable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mp_set_measured_force(
+    ctl: *mut mp_controller,
+    force: *const f64,
+    len: usize,
+) -> mp_status {
+    let body = |c: &mut Controller| -> Outcome {
+        // SAFETY: the caller promises `len` readable doubles.
+        let force = unsafe { slice(force, len, "force") }?;
+        if !(1..=3).contains(&len) {
+            return Err(Failure::new(
+                mp_status::MP_ERR_LENGTH,
+                format!("len is {len}, but a force has 1 to 3 components"),
+            ));
+        }
+        c.data
+            .set_measured_force(force)
+            .map_err(|e| Failure::control(&e))
+    };
+    // SAFETY: the caller promises a live handle used by this thread alone.
+    unsafe { with_controller(ctl, body) }
+}
+
+/// The period `dt` [s] of the next ticks (default `[command] period`, 1 ms): the rates
+/// of the stiffness transition [N m/rad per s, N m/s], the tank's filling and the
+/// torque-rate limit [N m/s] are per second, so a loop whose period varies (ros2_control's
+/// `update(time, period)`, a libfranka callback's `Duration`) passes it before each tick.
+/// Allocates nothing.
+///
+/// Errors: `MP_ERR_NOT_FINITE` (NaN, infinity), `MP_ERR_INVALID` (zero or negative).
+///
+/// # Safety
+/// `ctl` is a live handle that no other thread is using.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mp_set_period(ctl: *mut mp_controller, dt: f64) -> mp_status {
+    let body = |c: &mut Controller| -> Outcome {
+        let status = if !dt.is_finite() {
+            mp_status::MP_ERR_NOT_FINITE
+        } else if dt <= 0.0 {
+            mp_status::MP_ERR_INVALID
+        } else {
+            return c.data.set_period(dt).map_err(|e| Failure::control(&e));
+        };
+        Err(Failure::new(
+            status,
+            format!("dt is {dt}, expected a finite positive period [s]"),
+        ))
+    };
+    // SAFETY: the caller promises a live handle used by this thread alone.
+    unsafe { with_controller(ctl, body) }
+}
+
+/// Starts again: the next `mp_step` is a first tick, as after the constructor (the
+/// applied stiffness ramps from the gravity-compensation command, the tank is refilled
+/// to its initial level, the torque-rate limit has no previous command). For a loop that
+/// was stopped (ros2_control's `on_activate`, a libfranka `control` call after an error
+/// recovery). The selection's history is kept (`mp_reset_selection` forgets it).
+///
+/// # Safety
+/// `ctl` is a live handle that no other thread is using.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn mp_restart(ctl: *mut mp_controller) -> mp_status {
+    let body = |c: &mut Controller| -> Outcome {
+        c.data.restart();
         Ok(())
     };
     // SAFETY: the caller promises a live handle used by this thread alone.

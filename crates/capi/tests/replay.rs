@@ -75,12 +75,53 @@ impl Record {
     }
 }
 
-/// Replays one recorded walk; returns how often the number of chosen points changed.
-fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
+/// `replay.c`'s `mp_options.command` text for `variant` on a chain of `n` joints (the
+/// same text, so that both sides build the same options).
+fn command_text(variant: &str, n: usize) -> String {
+    match variant {
+        "limits" => {
+            let limits: Vec<&str> = (0..n).map(|j| if j % 2 == 1 { "1000" } else { "3" }).collect();
+            format!(
+                "preset = \"robot\"\ntorque_rate_limit = 200\nposition_margin = 2.9\nposition_repulsion = 5\ntorque_limit = [{}]\n",
+                limits.join(", ")
+            )
+        }
+        "wrench" => {
+            "tank = true\ntank_initial = 0\ntank_fill = 0.1\ncontact_detection = \"wrench\"\ncontact_make = 5\ncontact_lose = 2\n".into()
+        }
+        other => panic!("no command variant {other}"),
+    }
+}
+
+/// What a replayed walk saw, for the test's coverage checks.
+#[derive(Debug, Default)]
+struct Seen {
+    /// Changes of the number of chosen points.
+    changes: usize,
+    /// Ticks with a saturated joint, with the tank holding back, out of contact, with a
+    /// joint near a position limit.
+    saturated: usize,
+    held_back: usize,
+    free: usize,
+    near: usize,
+}
+
+/// Compares a C value with Rust's bit for bit.
+fn same(label: &str, what: &str, c: f64, rust: f64) {
+    assert_eq!(
+        c.to_bits(),
+        rust.to_bits(),
+        "{label}: {what} is {c:e} through C, {rust:e} in Rust"
+    );
+}
+
+/// Replays one recorded walk.
+fn check(scenario: &Path, method: Option<Method>, variant: Option<&str>, replay: &Path) -> Seen {
     let label = format!(
-        "{} {}",
+        "{} {} {}",
         scenario.display(),
-        method.map_or("-", |m| m.name())
+        method.map_or("-", |m| m.name()),
+        variant.unwrap_or("")
     );
     let record = Path::new(env!("CARGO_TARGET_TMPDIR")).join("replay.bin");
     let status = Command::new(replay)
@@ -88,6 +129,7 @@ fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
         .arg(method.map_or("-", |m| m.name()))
         .arg(TICKS.to_string())
         .arg(&record)
+        .args(variant)
         .status()
         .unwrap();
     assert!(status.success(), "{label}: the C walk failed");
@@ -101,7 +143,12 @@ fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
     assert_eq!(ticks, TICKS);
 
     let s = Scenario::load(scenario).unwrap();
-    let model = s.model_for(method);
+    let mut model = s.model_for(method);
+    if let Some(v) = variant {
+        let robot = multipoint::command::robot_options_from_toml(&command_text(v, n), "C")
+            .unwrap_or_else(|e| panic!("{label}: {e}"));
+        model = model.with_robot(robot).unwrap();
+    }
     assert_eq!(model.dof(), n, "{label}");
     let names: Vec<String> = model.obstacles().map_or_else(Vec::new, |o| {
         (0..o.scene.obstacle_count())
@@ -114,11 +161,20 @@ fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
     control::step(&model, &mut data, &s.q, &vec![0.0; n], &s.q).unwrap();
     data.reset_selection();
 
-    let mut changes = 0;
+    let mut seen = Seen::default();
     let mut last_chosen = None;
     for tick in 0..ticks {
         let apply = r.next() == 1.0;
         let (q, qdot, q_d) = (r.take(n), r.take(n), r.take(n));
+        let contact = r.next() == 1.0;
+        let force = r.take(3);
+        let (period, restart) = (r.next(), r.next() == 1.0);
+        data.set_contact(contact);
+        data.set_measured_force(&force).unwrap();
+        data.set_period(period).unwrap();
+        if restart {
+            data.restart();
+        }
         for name in &names {
             let p: [f64; 3] = r.take(3).try_into().unwrap();
             let rot: [f64; 9] = r.take(9).try_into().unwrap();
@@ -129,6 +185,10 @@ fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
         let c_status = r.next();
         let (c_tau, c_k) = (r.take(n), r.take(n * n));
         let (c_chosen, c_rank, c_realizable, c_bounded) = (r.next(), r.next(), r.next(), r.next());
+        let c_kg = r.take(n * n);
+        let (c_tank, c_held, c_saturated, c_near, c_contact, c_self) =
+            (r.next(), r.next(), r.next(), r.next(), r.next(), r.next());
+        let (c_saturation, c_near_joint) = (r.take(n), r.take(n));
         let result = if apply {
             control::apply(&model, &mut data, &q, &qdot, &q_d)
         } else {
@@ -145,24 +205,35 @@ fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
             }
         };
         assert_eq!(c_status, 0.0, "{label} tick {tick}: C failed, Rust did not");
+        let at = format!("{label} tick {tick}");
         for (j, (c, rust)) in c_tau.iter().zip(command.tau().iter()).enumerate() {
-            assert_eq!(
-                c.to_bits(),
-                rust.to_bits(),
-                "{label} tick {tick}: tau[{j}] is {c:e} through C, {rust:e} in Rust"
-            );
+            same(&at, &format!("tau[{j}]"), *c, *rust);
         }
-        let k = command.joint_stiffness();
+        let (k, kg) = (command.joint_stiffness(), command.target_stiffness());
         for i in 0..n {
             for j in 0..n {
                 // Row-major on the C side.
-                assert_eq!(
-                    c_k[i * n + j].to_bits(),
-                    k[(i, j)].to_bits(),
-                    "{label} tick {tick}: K_j[{i}][{j}]"
-                );
+                same(&at, &format!("K_j[{i}][{j}]"), c_k[i * n + j], k[(i, j)]);
+                same(&at, &format!("K_g[{i}][{j}]"), c_kg[i * n + j], kg[(i, j)]);
             }
         }
+        same(&at, "tank level", c_tank, command.tank_level().unwrap_or(f64::NAN));
+        assert_eq!(c_held == 1.0, command.held_back(), "{at}: held back");
+        assert_eq!(c_saturated == 1.0, command.saturated(), "{at}: saturated");
+        assert_eq!(c_contact == 1.0, command.in_contact(), "{at}: in contact");
+        assert_eq!(c_self, command.self_motion_directions() as f64, "{at}");
+        for (j, (c, rust)) in c_saturation.iter().zip(command.saturation().iter()).enumerate() {
+            same(&at, &format!("saturation[{j}]"), *c, *rust);
+        }
+        let near = command.near_position_limit();
+        for (j, (c, rust)) in c_near_joint.iter().zip(near).enumerate() {
+            assert_eq!(*c == 1.0, *rust, "{at}: near_position_limit[{j}]");
+        }
+        assert_eq!(c_near == 1.0, near.iter().any(|x| *x), "{at}: near a limit");
+        seen.saturated += usize::from(command.saturated());
+        seen.held_back += usize::from(command.held_back());
+        seen.free += usize::from(!command.in_contact());
+        seen.near += usize::from(c_near == 1.0);
         let chosen = command.chosen_points().len();
         assert_eq!(
             c_chosen, chosen as f64,
@@ -176,7 +247,7 @@ fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
         );
         assert_eq!(c_bounded == 1.0, command.bounded(), "{label} tick {tick}");
         if last_chosen.is_some_and(|l| l != chosen) {
-            changes += 1;
+            seen.changes += 1;
         }
         last_chosen = Some(chosen);
     }
@@ -184,7 +255,7 @@ fn check(scenario: &Path, method: Option<Method>, replay: &Path) -> usize {
         r.0.next().is_none(),
         "{label}: the record is longer than its ticks"
     );
-    changes
+    seen
 }
 
 #[test]
@@ -197,7 +268,7 @@ fn the_c_tick_is_control_step_bit_for_bit_on_every_shipped_scenario() {
         .collect();
     scenarios.sort();
     assert!(scenarios.len() >= 7, "the shipped scenarios are found");
-    let mut with_policy = 0;
+    let (mut with_policy, mut near, mut held_back) = (0, 0, 0);
     for scenario in &scenarios {
         let policy = Scenario::load(scenario)
             .unwrap()
@@ -205,7 +276,7 @@ fn the_c_tick_is_control_step_bit_for_bit_on_every_shipped_scenario() {
             .obstacles()
             .is_some();
         for method in [None].into_iter().chain(Method::ALL.map(Some)) {
-            let changes = check(scenario, method, &replay);
+            let changes = check(scenario, method, None, &replay).changes;
             if policy {
                 // A point leaves as the obstacle sweeps away and comes back as it
                 // returns (the arm's own swing shifts when): at least leave, come
@@ -218,6 +289,24 @@ fn the_c_tick_is_control_step_bit_for_bit_on_every_shipped_scenario() {
             }
         }
         with_policy += usize::from(policy);
+        // The real robot's options set through `mp_options.command`, with the file's
+        // method: the limits (saturation, near-limit flags, the tank of the robot preset)
+        // and the contact decided from the measured force.
+        let limits = check(scenario, None, Some("limits"), &replay);
+        // 3 N m on every other joint, at 0.2 N m per tick: the walk's torques exceed it.
+        assert!(limits.saturated > 0, "{}: nothing saturated", scenario.display());
+        // A margin of 2.9 rad reaches every joint with limits tighter than +-2.9 rad
+        // once it swings; the test only needs one tick of it somewhere.
+        near += limits.near;
+        let wrench = check(scenario, None, Some("wrench"), &replay);
+        // The force is 0 .. 8 N against thresholds 2 / 5 N: the contact is lost on
+        // part of every 0.7 s period.
+        assert!(wrench.free > 0, "{}: the contact was never lost", scenario.display());
+        held_back += limits.held_back + wrench.held_back;
     }
     assert!(with_policy >= 2, "the obstacle scenarios are among them");
+    assert!(near > 0, "no joint came near a position limit on any walk");
+    // The tank held a change back somewhere (the contact lost at a displacement): the
+    // flag is reached, not only its default.
+    assert!(held_back > 0, "the tank never held a change back");
 }

@@ -82,10 +82,8 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            let mut source = e.source();
-            while let Some(s) = source {
-                eprintln!("  caused by: {s}");
-                source = s.source();
+            for cause in multipoint::error::causes(e.as_ref()) {
+                eprintln!("  caused by: {cause}");
             }
             ExitCode::FAILURE
         }

@@ -28,20 +28,9 @@ create_exception!(
     "A panic inside multipoint (a broken internal invariant, a bug): the message is the panic's. The object that raised it may hold half-updated scratch: build a new one."
 );
 
-/// The error's text and every cause whose text it does not already contain.
-pub fn message(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut text = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        let cause = s.to_string();
-        if !text.contains(&cause) {
-            text.push_str(": ");
-            text.push_str(&cause);
-        }
-        source = s.source();
-    }
-    text
-}
+/// The error's text and every cause whose text it does not already contain (the
+/// facade's one rule).
+pub use multipoint::error::message;
 
 /// `multipoint.Error` carrying [`message`] of `e`.
 pub fn to_py(e: impl std::error::Error + 'static) -> PyErr {

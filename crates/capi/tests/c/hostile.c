@@ -6,6 +6,8 @@
  *     hostile SCENARIO
  */
 #include <math.h>
+#include <stdbool.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -51,9 +53,45 @@ int main(int argc, char **argv) {
     options = mp_options_default();
     options.size = 3;
     EXPECT(mp_controller_from_file(argv[1], &options, &ctl), MP_ERR_INVALID);
+    /* A size between the two published versions cuts the command pointer: refused. */
+    options.size = offsetof(mp_options, command) + 4;
+    EXPECT(mp_controller_from_file(argv[1], &options, &ctl), MP_ERR_INVALID);
+    /* [command] text: bad TOML, an unknown key, a bad word, a range the model refuses. */
+    options = mp_options_default();
+    options.command = "preset = ";
+    EXPECT(mp_controller_from_file(argv[1], &options, &ctl), MP_ERR_SCENARIO);
+    expect_message(NULL, "options->command");
+    options.command = "torque_limmit = 3\n";
+    EXPECT(mp_controller_from_file(argv[1], &options, &ctl), MP_ERR_SCENARIO);
+    expect_message(NULL, "torque_limmit");
+    options.command = "preset = \"fast\"\n";
+    EXPECT(mp_controller_from_file(argv[1], &options, &ctl), MP_ERR_SCENARIO);
+    expect_message(NULL, "[command] preset");
+    options.command = "torque_limit = [1, 2]\n";
+    EXPECT(mp_controller_from_file(argv[1], &options, &ctl), MP_ERR_SCENARIO);
+    expect_message(NULL, "torque_limit");
+    options.command = "tank = true\ntank_fill = 2\n";
+    EXPECT(mp_controller_from_file(argv[1], &options, &ctl), MP_ERR_SCENARIO);
+    expect_message(NULL, "fill");
     if (ctl != NULL) {
         fprintf(stderr, "a failed constructor left a handle\n");
         failures++;
+    }
+
+    /* A caller compiled with the first mp_options (no command field): whatever follows
+     * its struct is never read (the garbage pointer would crash, or trip ASan). */
+    {
+        union {
+            mp_options options;
+            unsigned char bytes[sizeof(mp_options)];
+        } v1;
+        memset(v1.bytes, 0, sizeof v1.bytes);
+        v1.options = mp_options_default();
+        v1.options.size = offsetof(mp_options, command);
+        v1.options.command = (const char *)(void *)(unsigned long)1;
+        EXPECT(mp_controller_from_file(argv[1], &v1.options, &ctl), MP_OK);
+        EXPECT(mp_controller_free(ctl), MP_OK);
+        ctl = NULL;
     }
 
     EXPECT(mp_controller_from_file(argv[1], NULL, &ctl), MP_OK);
@@ -106,14 +144,60 @@ int main(int argc, char **argv) {
         EXPECT(mp_set_obstacle_pose(ctl, name, position, NULL), MP_ERR_NOT_FINITE);
     }
 
+    /* The real robot's inputs: NULL, wrong lengths, NaN, a period that is no period. */
+    double force[4] = {1.0, 2.0, 3.0, 4.0};
+    EXPECT(mp_set_contact(NULL, false), MP_ERR_NULL);
+    EXPECT(mp_set_measured_force(ctl, NULL, 3), MP_ERR_NULL);
+    EXPECT(mp_set_measured_force(ctl, force, 0), MP_ERR_LENGTH);
+    EXPECT(mp_set_measured_force(ctl, force, 4), MP_ERR_LENGTH);
+    expect_message(ctl, "1 to 3");
+    force[1] = NAN;
+    EXPECT(mp_set_measured_force(ctl, force, 3), MP_ERR_NOT_FINITE);
+    EXPECT(mp_set_period(ctl, NAN), MP_ERR_NOT_FINITE);
+    EXPECT(mp_set_period(ctl, INFINITY), MP_ERR_NOT_FINITE);
+    EXPECT(mp_set_period(ctl, 0.0), MP_ERR_INVALID);
+    EXPECT(mp_set_period(ctl, -1e-3), MP_ERR_INVALID);
+    expect_message(ctl, "period");
+    EXPECT(mp_restart(NULL), MP_ERR_NULL);
+    EXPECT(mp_set_contact(ctl, false), MP_OK);
+    EXPECT(mp_set_period(ctl, 1e-3), MP_OK);
+    EXPECT(mp_restart(ctl), MP_OK);
+    EXPECT(mp_step(ctl, q, qdot, q, tau, n), MP_OK);
+
     /* Accessors: wrong lengths, versioned structs of a bad size, out of range. */
     double k[32 * 32];
     EXPECT(mp_joint_stiffness(ctl, k, n * n - 1), MP_ERR_LENGTH);
     EXPECT(mp_joint_stiffness(ctl, NULL, n * n), MP_ERR_NULL);
+    EXPECT(mp_target_stiffness(ctl, k, n * n + 1), MP_ERR_LENGTH);
+    EXPECT(mp_target_stiffness(ctl, NULL, n * n), MP_ERR_NULL);
+    double saturation[32];
+    bool near[32];
+    EXPECT(mp_saturation(ctl, saturation, n + 1), MP_ERR_LENGTH);
+    EXPECT(mp_saturation(ctl, NULL, n), MP_ERR_NULL);
+    EXPECT(mp_near_position_limit(ctl, near, n - 1), MP_ERR_LENGTH);
+    EXPECT(mp_near_position_limit(ctl, NULL, n), MP_ERR_NULL);
+    EXPECT(mp_near_position_limit(ctl, near, n), MP_OK);
     mp_command_info info = {0};
     EXPECT(mp_get_command_info(ctl, &info), MP_ERR_INVALID);
+    info.size = offsetof(mp_command_info, tank_level) - 1;
+    EXPECT(mp_get_command_info(ctl, &info), MP_ERR_INVALID);
+    /* A caller of the first version: filled up to compliance_error, nothing beyond. */
+    info.size = offsetof(mp_command_info, tank_level);
+    info.tank_level = 12345.0;
+    info.in_contact = true;
+    EXPECT(mp_get_command_info(ctl, &info), MP_OK);
+    if (info.size != offsetof(mp_command_info, tank_level) || info.tank_level != 12345.0 ||
+        !info.in_contact) {
+        fprintf(stderr, "a first-version mp_command_info was written beyond its size\n");
+        failures++;
+    }
     info.size = sizeof info;
     EXPECT(mp_get_command_info(ctl, &info), MP_OK);
+    if (info.size != sizeof info || info.in_contact) {
+        fprintf(stderr, "mp_command_info: size %zu, in_contact %d after losing the contact\n",
+                info.size, (int)info.in_contact);
+        failures++;
+    }
     mp_chosen_point point = {.size = sizeof point};
     EXPECT(mp_get_chosen_point(ctl, info.chosen_points, &point), MP_ERR_RANGE);
     char small[4];
