@@ -78,14 +78,6 @@ pub(crate) unsafe fn text<'a>(s: *const c_char, what: &str) -> Outcome<&'a str> 
     })
 }
 
-/// Checks that a buffer's length `len` is `expected` (`MP_ERR_LENGTH`, naming `what`).
-pub(crate) fn length(len: usize, expected: usize, what: &str) -> Outcome {
-    if len != expected {
-        return Err(Failure::new(mp_status::MP_ERR_LENGTH, what.to_owned()));
-    }
-    Ok(())
-}
-
 /// Copies `values` to the caller's `out` (memmove: `out` may be one of the inputs).
 ///
 /// # Safety
@@ -108,14 +100,16 @@ pub(crate) fn row_major3(m: &Matrix3<f64>) -> [f64; 9] {
 pub(crate) unsafe fn write_matrix(m: &DMatrix<f64>, out: *mut f64, len: usize) -> Outcome {
     let out = checked_mut(out, "out")?;
     let (rows, cols) = m.shape();
-    length(
-        len,
-        rows * cols,
-        &format!(
-            "len is {len}, but the matrix is {rows} x {cols} = {} doubles",
-            rows * cols
-        ),
-    )?;
+    // The message is built only on failure: the tick's accessors allocate nothing.
+    if len != rows * cols {
+        return Err(Failure::new(
+            mp_status::MP_ERR_LENGTH,
+            format!(
+                "len is {len}, but the matrix is {rows} x {cols} = {} doubles",
+                rows * cols
+            ),
+        ));
+    }
     for i in 0..rows {
         for j in 0..cols {
             // SAFETY: `i * cols + j < rows * cols = len`, and the caller promises `len`
