@@ -7,7 +7,7 @@
 // As on a Franka arm, the callback passes the period libfranka measured (mp_set_period)
 // and the estimated external wrench O_F_ext_hat_K (its force part, mp_set_measured_force),
 // from which the controller decides the contact with hysteresis (contact_detection =
-// "wrench" in mp_options.command). The mock's wrench drops at 2.5 s: the object is gone,
+// "wrench" in mp_options.command). The mock's wrench drops at 1 s: the object is gone,
 // and the stiffness moves to the free arm's. libfranka refuses a torque rate above
 // 1000 N m/s; the "robot" preset keeps the command inside it.
 //
@@ -50,8 +50,8 @@ public:
     void control(const std::function<Torques(const RobotState&, Duration)>& callback) {
         const double dt = 1e-3;
         for (double time = 0.0;; time += dt) {
-            // The object pushes back with 10 N along z until it is taken away at 2.5 s.
-            state_.O_F_ext_hat_K = {0.0, 0.0, time < 2.5 ? 10.0 : 0.0, 0.0, 0.0, 0.0};
+            // The object pushes back with 10 N along z until it is taken away at 1 s.
+            state_.O_F_ext_hat_K = {0.0, 0.0, time < 1.0 ? 10.0 : 0.0, 0.0, 0.0, 0.0};
             Torques t = callback(state_, Duration{dt});
             for (std::size_t j = 0; j < kJoints; j++) {
                 state_.dq[j] += dt * t.tau_J[j];  // symplectic Euler

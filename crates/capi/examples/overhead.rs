@@ -43,7 +43,8 @@ fn main() {
         _ => panic!("{usage}"),
     };
     let (step, around) = (what != "apply", what == "loop");
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/scenarios/iiwa14_obstacle.toml");
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/scenarios/iiwa14_obstacle.toml");
     let scenario = Scenario::load(&path).unwrap();
     let q_d = scenario.q.clone();
     let m = q_d.len();
@@ -97,7 +98,16 @@ fn main() {
             assert_eq!(s, mp_status::MP_OK);
             let zero = vec![0.0; m];
             // SAFETY: a live handle; every buffer holds `m` doubles.
-            let s = unsafe { mp_step(ctl, q_d.as_ptr(), zero.as_ptr(), q_d.as_ptr(), tau.as_mut_ptr(), m) };
+            let s = unsafe {
+                mp_step(
+                    ctl,
+                    q_d.as_ptr(),
+                    zero.as_ptr(),
+                    q_d.as_ptr(),
+                    tau.as_mut_ptr(),
+                    m,
+                )
+            };
             assert_eq!(s, mp_status::MP_OK);
             let mut info = mp_command_info {
                 size: size_of::<mp_command_info>(),
@@ -126,7 +136,14 @@ fn main() {
                         mp_set_period(ctl, black_box(1e-3));
                         mp_set_contact(ctl, black_box(true));
                     }
-                    let s = tick(ctl, q.as_ptr(), v.as_ptr(), q_d.as_ptr(), tau.as_mut_ptr(), m);
+                    let s = tick(
+                        ctl,
+                        q.as_ptr(),
+                        v.as_ptr(),
+                        q_d.as_ptr(),
+                        tau.as_mut_ptr(),
+                        m,
+                    );
                     if around {
                         mp_get_command_info(ctl, &mut info);
                     }
@@ -136,7 +153,11 @@ fn main() {
                 sum += tau[0];
                 if around {
                     sum += f64::from(u8::from(info.held_back))
-                        + if info.tank_level.is_nan() { 0.0 } else { info.tank_level }
+                        + if info.tank_level.is_nan() {
+                            0.0
+                        } else {
+                            info.tank_level
+                        }
                         + info.rank as f64
                         + f64::from(u8::from(info.in_contact));
                 }

@@ -224,7 +224,9 @@ pub(crate) unsafe fn read_versioned<T: Copy + Default>(
     } else if size != ours && size != first {
         return Err(Failure::new(
             mp_status::MP_ERR_INVALID,
-            format!("{what}->size is {size}: neither a published version ({first} or {ours} bytes)"),
+            format!(
+                "{what}->size is {size}: neither a published version ({first} or {ours} bytes)"
+            ),
         ));
     }
     let known = size.min(ours);

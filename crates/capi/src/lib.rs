@@ -12,9 +12,9 @@ mod tick;
 
 pub use access::{
     mp_chosen_point, mp_command_info, mp_damping, mp_dof, mp_get_chosen_point, mp_get_command_info,
-    mp_get_obstacle_pose, mp_joint_name, mp_joint_stiffness, mp_link_name,
-    mp_near_position_limit, mp_obstacle_count, mp_obstacle_name, mp_saturation, mp_scenario_q,
-    mp_target_stiffness, mp_version,
+    mp_get_obstacle_pose, mp_joint_name, mp_joint_stiffness, mp_link_name, mp_near_position_limit,
+    mp_obstacle_count, mp_obstacle_name, mp_saturation, mp_scenario_q, mp_target_stiffness,
+    mp_version,
 };
 pub use controller::{
     mp_controller, mp_controller_free, mp_controller_from_file, mp_controller_from_toml,

@@ -217,12 +217,21 @@ fn check(scenario: &Path, method: Option<Method>, variant: Option<&str>, replay:
                 same(&at, &format!("K_g[{i}][{j}]"), c_kg[i * n + j], kg[(i, j)]);
             }
         }
-        same(&at, "tank level", c_tank, command.tank_level().unwrap_or(f64::NAN));
+        same(
+            &at,
+            "tank level",
+            c_tank,
+            command.tank_level().unwrap_or(f64::NAN),
+        );
         assert_eq!(c_held == 1.0, command.held_back(), "{at}: held back");
         assert_eq!(c_saturated == 1.0, command.saturated(), "{at}: saturated");
         assert_eq!(c_contact == 1.0, command.in_contact(), "{at}: in contact");
         assert_eq!(c_self, command.self_motion_directions() as f64, "{at}");
-        for (j, (c, rust)) in c_saturation.iter().zip(command.saturation().iter()).enumerate() {
+        for (j, (c, rust)) in c_saturation
+            .iter()
+            .zip(command.saturation().iter())
+            .enumerate()
+        {
             same(&at, &format!("saturation[{j}]"), *c, *rust);
         }
         let near = command.near_position_limit();
@@ -294,14 +303,22 @@ fn the_c_tick_is_control_step_bit_for_bit_on_every_shipped_scenario() {
         // and the contact decided from the measured force.
         let limits = check(scenario, None, Some("limits"), &replay);
         // 3 N m on every other joint, at 0.2 N m per tick: the walk's torques exceed it.
-        assert!(limits.saturated > 0, "{}: nothing saturated", scenario.display());
+        assert!(
+            limits.saturated > 0,
+            "{}: nothing saturated",
+            scenario.display()
+        );
         // A margin of 2.9 rad reaches every joint with limits tighter than +-2.9 rad
         // once it swings; the test only needs one tick of it somewhere.
         near += limits.near;
         let wrench = check(scenario, None, Some("wrench"), &replay);
         // The force is 0 .. 8 N against thresholds 2 / 5 N: the contact is lost on
         // part of every 0.7 s period.
-        assert!(wrench.free > 0, "{}: the contact was never lost", scenario.display());
+        assert!(
+            wrench.free > 0,
+            "{}: the contact was never lost",
+            scenario.display()
+        );
         held_back += limits.held_back + wrench.held_back;
     }
     assert!(with_policy >= 2, "the obstacle scenarios are among them");
