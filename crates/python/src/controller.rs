@@ -788,32 +788,16 @@ impl Controller {
 
     /// A new `Chain` of the controller's chain.
     #[getter]
-    fn chain(&self) -> PyResult<Chain> {
-        let (base, tip, locked) = match &self.origin {
-            Origin::Arguments { chain, .. } => Python::attach(|py| {
-                let state = chain.bind(py);
-                Ok::<_, PyErr>((
-                    state.get_item(1)?.extract::<String>()?,
-                    state.get_item(2)?.extract::<String>()?,
-                    state.get_item(3)?.extract::<Vec<(String, f64)>>()?,
-                ))
-            })?,
-            Origin::Scenario { .. } => {
-                let c = self.model.chain();
-                (
-                    c.link_name(c.base()).to_owned(),
-                    c.link_name(c.tip()).to_owned(),
-                    Vec::new(),
-                )
-            }
-        };
-        Ok(Chain::from_chain(
+    fn chain(&self) -> Chain {
+        // The model's chain knows its base, tip and locked joints, whichever way the
+        // controller was made (a scenario's `[state]` locks joints too).
+        let c = self.model.chain();
+        Chain::from_chain(
             self.robot.clone(),
-            base,
-            tip,
-            locked,
-            self.model.chain().clone(),
-        ))
+            c.link_name(c.base()).to_owned(),
+            c.link_name(c.tip()).to_owned(),
+            c.clone(),
+        )
     }
 
     fn __reduce__<'py>(
@@ -1040,7 +1024,7 @@ impl Command {
     }
 
     /// The points chosen near obstacles, in obstacle order: dicts with `name`
-    /// (`near_<obstacle>`), `obstacle`, `link`, `offset` (in the link's frame) [m],
+    /// (`near_<obstacle>`), `obstacle`, `link`, `point` (in the link's frame) [m],
     /// `distance` (signed: negative is penetration) [m], `normal` (unit, from the link
     /// toward the obstacle, base frame) and `rotation` (the point frame, first axis along
     /// the normal).
@@ -1052,7 +1036,7 @@ impl Command {
             d.set_item("name", &self.names.points[c.obstacle])?;
             d.set_item("obstacle", &self.names.obstacles[c.obstacle])?;
             d.set_item("link", &self.names.links[c.link.0])?;
-            d.set_item("offset", vector_out(py, c.offset.as_slice()))?;
+            d.set_item("point", vector_out(py, c.offset.as_slice()))?;
             d.set_item("distance", c.distance)?;
             d.set_item("normal", vector_out(py, c.normal.as_slice()))?;
             d.set_item("rotation", rotation_out(py, &c.rotation))?;
