@@ -1,28 +1,22 @@
 //! `[command]` of a scenario file into [`control::RobotOptions`] (issue 16; README "On a
 //! real robot"): the one place the section's keys are read.
 
-use control::{ContactDetection, RobotOptions, SelfMotion, Tank, TorqueLimit, Transition};
+use control::{ContactDetection, RobotOptions, Tank, Transition};
 
-use crate::file::{CommandSection, ValueOrWord};
+use crate::file::{CommandSection, Detection, Preset};
 
 /// The options `[command]` asks for (also the Python `Controller(command={...})`); errors
 /// name the key (`"[command] <key>"`) and say what is wrong. Ranges are checked by the
 /// control crate's builder.
 ///
 /// # Errors
-/// `(key, message)` for an unknown preset or word, or a key that needs another.
+/// `(key, message)` for a key that needs another (the words were read with the file).
 pub fn robot_options(c: &CommandSection) -> Result<RobotOptions, (String, String)> {
-    let key = |k: &str| format!("[command] {k}");
-    let mut o = match c.preset.as_deref() {
-        None | Some("default") => RobotOptions::default(),
-        Some("robot") => RobotOptions::robot(),
-        Some("off") => RobotOptions::off(),
-        Some(other) => {
-            return Err((
-                key("preset"),
-                format!("must be \"default\", \"robot\" or \"off\", got \"{other}\""),
-            ));
-        }
+    let key = |k: &str| k.to_owned();
+    let mut o = match c.preset {
+        None | Some(Preset::Default) => RobotOptions::default(),
+        Some(Preset::Robot) => RobotOptions::robot(),
+        Some(Preset::Off) => RobotOptions::off(),
     };
     if let Some(p) = c.period {
         o.period = p;
@@ -85,17 +79,8 @@ pub fn robot_options(c: &CommandSection) -> Result<RobotOptions, (String, String
             }
         }
     }
-    match &c.torque_limit {
-        None => {}
-        Some(ValueOrWord::Word(w)) if w == "urdf" => o.torque_limit = TorqueLimit::Urdf,
-        Some(ValueOrWord::Word(w)) if w == "none" => o.torque_limit = TorqueLimit::Off,
-        Some(ValueOrWord::List(v)) => o.torque_limit = TorqueLimit::Values(v.clone()),
-        Some(other) => {
-            return Err((
-                key("torque_limit"),
-                format!("must be \"urdf\", \"none\" or one limit per joint, got {other:?}"),
-            ));
-        }
+    if let Some(limit) = &c.torque_limit {
+        o.torque_limit = limit.clone();
     }
     if let Some(r) = c.torque_rate_limit {
         o.torque_rate_limit = Some(r);
@@ -106,48 +91,29 @@ pub fn robot_options(c: &CommandSection) -> Result<RobotOptions, (String, String
     if let Some(k) = c.position_repulsion {
         o.position_repulsion = Some(k);
     }
-    match (
-        c.contact_detection.as_deref(),
-        c.contact_make,
-        c.contact_lose,
-    ) {
-        (None | Some("given"), None, None) => {}
-        (Some("wrench"), Some(make), Some(lose)) => {
+    match (c.contact_detection, c.contact_make, c.contact_lose) {
+        (None | Some(Detection::Given), None, None) => {}
+        (Some(Detection::Wrench), Some(make), Some(lose)) => {
             o.contact = ContactDetection::Wrench { make, lose };
         }
-        (Some("wrench"), ..) => {
+        (Some(Detection::Wrench), ..) => {
             return Err((
                 key("contact_detection"),
                 "\"wrench\" needs contact_make and contact_lose [N]".into(),
             ));
         }
-        (None | Some("given"), ..) => {
+        (None | Some(Detection::Given), ..) => {
             return Err((
                 key("contact_make"),
                 "applies only with contact_detection = \"wrench\"".into(),
-            ));
-        }
-        (Some(other), ..) => {
-            return Err((
-                key("contact_detection"),
-                format!("must be \"given\" or \"wrench\", got \"{other}\""),
             ));
         }
     }
     if let Some(f) = c.free_arm_floor {
         o.free_arm_floor = Some(f);
     }
-    match &c.self_motion_stiffness {
-        None => {}
-        Some(ValueOrWord::Word(w)) if w == "default" => o.self_motion = SelfMotion::Default,
-        Some(ValueOrWord::Word(w)) if w == "none" => o.self_motion = SelfMotion::Off,
-        Some(ValueOrWord::Number(k)) => o.self_motion = SelfMotion::Stiffness(*k),
-        Some(other) => {
-            return Err((
-                key("self_motion_stiffness"),
-                format!("must be a number, \"default\" or \"none\", got {other:?}"),
-            ));
-        }
+    if let Some(s) = c.self_motion_stiffness {
+        o.self_motion = s;
     }
     Ok(o)
 }

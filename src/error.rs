@@ -23,11 +23,14 @@ pub enum Error {
         /// The TOML parser's message.
         message: String,
     },
-    /// A field has a bad value.
-    #[error("{file}: {field}: {message}")]
+    /// A field has a bad value: `file:line: field: message` (the line of the field's
+    /// value, or of its section when the key is not written).
+    #[error("{file}{}: {field}: {message}", line_suffix(.line))]
     Field {
         /// The scenario file.
         file: String,
+        /// The line of the field in the file (1-based), when known.
+        line: Option<usize>,
         /// The field, e.g. `[[point]] 'elbow' compliance`.
         field: String,
         /// What is wrong.
@@ -82,6 +85,11 @@ pub enum Error {
         /// The replay's error.
         source: Box<replay::Error>,
     },
+}
+
+/// `:line`, or nothing.
+fn line_suffix(line: &Option<usize>) -> String {
+    line.map_or_else(String::new, |l| format!(":{l}"))
 }
 
 /// Shorthand for results of the facade.

@@ -1,14 +1,96 @@
-//! The scenario file's schema (TOML, DESIGN.md "A scenario file"): plain serde structs,
-//! unknown keys rejected so a typo is an error, not a silent default.
+//! The scenario file's schema (TOML, DESIGN.md "A scenario file"): typed serde structs,
+//! unknown keys rejected so a typo is an error, not a silent default. Words are enums
+//! (`[task] space`, `[solver] method`, `[simulation] integrator`, `damping = "modal"`, the
+//! `[command]` words), read by [`words`] so that a bad one says which words the key
+//! takes; numbers, sizes and references are checked by [`crate::check`] right after the
+//! file is read. The same sections are the Python `Controller(...)` arguments
+//! ([`ControllerArguments`]).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use serde::Deserialize;
+use serde::de::{Deserializer, Error as _};
+
+use control::{SelfMotion, TorqueLimit};
+use kinematics::TaskSpace;
+use simulation::Integrator;
+use solver::Method;
+
+/// Reads one of `words` (the key's words and what they mean); any other word is an error
+/// naming them: `must be "a", "b" or "c", got "x"`.
+pub(crate) fn words<'de, D: Deserializer<'de>, T: Clone>(
+    d: D,
+    words: &[(&str, T)],
+) -> Result<T, D::Error> {
+    let s = String::deserialize(d)?;
+    one_of(&s, words).map_err(D::Error::custom)
+}
+
+/// `s` as one of `words`, or the message naming them.
+pub fn one_of<T: Clone>(s: &str, words: &[(&str, T)]) -> Result<T, String> {
+    words
+        .iter()
+        .find(|(w, _)| *w == s)
+        .map(|(_, t)| t.clone())
+        .ok_or_else(|| {
+            format!(
+                "must be {}, got \"{s}\"",
+                listing(words.iter().map(|(w, _)| *w))
+            )
+        })
+}
+
+/// `"a", "b" or "c"`.
+fn listing<'a>(words: impl ExactSizeIterator<Item = &'a str>) -> String {
+    let n = words.len();
+    let mut out = String::new();
+    for (i, w) in words.enumerate() {
+        if i > 0 {
+            out.push_str(if i + 1 == n { " or " } else { ", " });
+        }
+        out.push_str(&format!("\"{w}\""));
+    }
+    out
+}
+
+/// The words of `[task] space`.
+pub const SPACES: [(&str, TaskSpace); 2] = [
+    ("planar", TaskSpace::Planar),
+    ("spatial", TaskSpace::Spatial),
+];
+
+/// `"planar"` or `"spatial"`.
+fn space<'de, D: Deserializer<'de>>(d: D) -> Result<TaskSpace, D::Error> {
+    words(d, &SPACES)
+}
+
+/// A method's name ([`Method`]'s own words and message).
+fn method<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Method>, D::Error> {
+    let s = String::deserialize(d)?;
+    s.parse()
+        .map(Some)
+        .map_err(|e: solver::Error| D::Error::custom(e))
+}
+
+/// `"rk4"` or `"symplectic"`.
+fn integrator<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Integrator>, D::Error> {
+    words(
+        d,
+        &[
+            ("rk4", Integrator::Rk4),
+            ("symplectic", Integrator::SemiImplicitEuler),
+        ],
+    )
+    .map(Some)
+}
 
 /// A matrix in a scenario: one number (times identity), a diagonal, or full rows.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "a number, a list of numbers (a diagonal) or a list of rows"
+)]
 pub enum MatrixSpec {
     /// `x`: x times the identity.
     Scalar(f64),
@@ -18,14 +100,116 @@ pub enum MatrixSpec {
     Full(Vec<Vec<f64>>),
 }
 
-/// `[simulation] damping`: a matrix, or the name of a rule.
-#[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(untagged)]
+/// `[simulation] damping`: a matrix, or the modal rule.
+#[derive(Debug, Clone, PartialEq)]
 pub enum DampingSpec {
     /// `"modal"`: every mode of the linearised closed chain damped with `damping_ratio`.
-    Rule(String),
+    Modal,
     /// A number (times identity), a diagonal or full rows \[N m s/rad\].
     Matrix(MatrixSpec),
+}
+
+impl<'de> Deserialize<'de> for DampingSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged, expecting = "a number, a diagonal, a matrix or \"modal\"")]
+        enum Given {
+            Word(String),
+            Matrix(MatrixSpec),
+        }
+        match Given::deserialize(d)? {
+            Given::Word(w) if w == "modal" => Ok(DampingSpec::Modal),
+            Given::Word(w) => Err(D::Error::custom(format!(
+                "must be a number, a diagonal, a matrix or \"modal\", got \"{w}\""
+            ))),
+            Given::Matrix(m) => Ok(DampingSpec::Matrix(m)),
+        }
+    }
+}
+
+/// A number or a word of a `[command]` key.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum NumberOrWord {
+    Word(String),
+    Number(f64),
+    List(Vec<f64>),
+}
+
+/// `[command] torque_limit`: `"urdf"`, `"none"` or one limit per joint.
+fn torque_limit<'de, D: Deserializer<'de>>(d: D) -> Result<Option<TorqueLimit>, D::Error> {
+    let bad = |got: String| {
+        D::Error::custom(format!(
+            "must be \"urdf\", \"none\" or one limit per joint, got {got}"
+        ))
+    };
+    match NumberOrWord::deserialize(d).map_err(|_| bad("another type".into()))? {
+        NumberOrWord::Word(w) => match w.as_str() {
+            "urdf" => Ok(Some(TorqueLimit::Urdf)),
+            "none" => Ok(Some(TorqueLimit::Off)),
+            _ => Err(bad(format!("\"{w}\""))),
+        },
+        NumberOrWord::List(v) => Ok(Some(TorqueLimit::Values(v))),
+        NumberOrWord::Number(x) => Err(bad(x.to_string())),
+    }
+}
+
+/// `[command] self_motion_stiffness`: a number, `"default"` or `"none"`.
+fn self_motion<'de, D: Deserializer<'de>>(d: D) -> Result<Option<SelfMotion>, D::Error> {
+    let bad = |got: String| {
+        D::Error::custom(format!(
+            "must be a number, \"default\" or \"none\", got {got}"
+        ))
+    };
+    match NumberOrWord::deserialize(d).map_err(|_| bad("another type".into()))? {
+        NumberOrWord::Word(w) => match w.as_str() {
+            "default" => Ok(Some(SelfMotion::Default)),
+            "none" => Ok(Some(SelfMotion::Off)),
+            _ => Err(bad(format!("\"{w}\""))),
+        },
+        NumberOrWord::Number(k) => Ok(Some(SelfMotion::Stiffness(k))),
+        NumberOrWord::List(v) => Err(bad(format!("{} numbers", v.len()))),
+    }
+}
+
+/// `[command] preset`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preset {
+    /// `"default"`: [`control::RobotOptions::default`].
+    Default,
+    /// `"robot"`: [`control::RobotOptions::robot`].
+    Robot,
+    /// `"off"`: [`control::RobotOptions::off`].
+    Off,
+}
+
+fn preset<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Preset>, D::Error> {
+    words(
+        d,
+        &[
+            ("default", Preset::Default),
+            ("robot", Preset::Robot),
+            ("off", Preset::Off),
+        ],
+    )
+    .map(Some)
+}
+
+/// `[command] contact_detection`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Detection {
+    /// `"given"`: the caller says whether the contact is made.
+    Given,
+    /// `"wrench"`: from the measured force, with hysteresis.
+    Wrench,
+}
+
+fn detection<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Detection>, D::Error> {
+    words(
+        d,
+        &[("given", Detection::Given), ("wrench", Detection::Wrench)],
+    )
+    .map(Some)
 }
 
 /// `[robot]`.
@@ -61,10 +245,13 @@ pub struct StateSection {
 #[serde(deny_unknown_fields)]
 pub struct TaskSection {
     /// `planar` or `spatial` (no default).
-    pub space: String,
-    /// Task frame orientation at the contact point, relative to the base (URDF rpy) \[rad\].
-    #[serde(default)]
-    pub rpy: [f64; 3],
+    #[serde(deserialize_with = "space")]
+    pub space: TaskSpace,
+    /// Task frame orientation at the contact point, relative to the base (URDF rpy) \[rad\]
+    /// (default zero).
+    pub rpy: Option<[f64; 3]>,
+    /// The same orientation as a rotation matrix (rows), instead of `rpy`.
+    pub rotation: Option<[[f64; 3]; 3]>,
 }
 
 /// `[object]`: the compliant task object at the contact.
@@ -100,9 +287,10 @@ pub struct PointSection {
     /// Position in the link's frame \[m\].
     #[serde(default)]
     pub offset: [f64; 3],
-    /// Frame orientation relative to the base (URDF rpy) \[rad\].
-    #[serde(default)]
-    pub rpy: [f64; 3],
+    /// Frame orientation relative to the base (URDF rpy) \[rad\] (default zero).
+    pub rpy: Option<[f64; 3]>,
+    /// The same orientation as a rotation matrix (rows), instead of `rpy`.
+    pub rotation: Option<[[f64; 3]; 3]>,
     /// Target compliance over the targeted rows.
     pub compliance: MatrixSpec,
     /// Weights per targeted row (default 1).
@@ -128,6 +316,9 @@ pub struct ObstacleSection {
     pub sphere: Option<f64>,
     /// A cylinder along its z: \[radius, height\] \[m\].
     pub cylinder: Option<[f64; 2]>,
+    /// A capsule along its z: \[radius, length of the segment between the caps' centres\]
+    /// \[m\].
+    pub capsule: Option<[f64; 2]>,
     /// Position \[m\].
     #[serde(default)]
     pub xyz: [f64; 3],
@@ -142,6 +333,9 @@ pub struct ObstacleSection {
 pub struct PolicySection {
     /// A link closer than this to an obstacle gets a virtual end-point \[m\].
     pub within: f64,
+    /// Hysteresis: a chosen point is kept until its link is farther than `within +
+    /// margin` \[m\] (default [`control::DEFAULT_MARGIN`]).
+    pub margin: Option<f64>,
     /// Target compliance in the point's frame (first axis toward the obstacle), over the
     /// targeted rows.
     pub compliance: MatrixSpec,
@@ -156,24 +350,12 @@ pub struct PolicySection {
 #[serde(deny_unknown_fields)]
 pub struct SolverSection {
     /// `paper` (default), `active-stiffness`, `free-end` or `exact`.
-    pub method: Option<String>,
+    #[serde(default, deserialize_with = "method")]
+    pub method: Option<Method>,
     /// Relative rank tolerance (default 1e-9).
     pub rank_tolerance: Option<f64>,
     /// Stiffness on the null space of A for `exact`.
     pub null_space_stiffness: Option<f64>,
-}
-
-/// A number or a word (`[command] torque_limit = "urdf"` or a list,
-/// `self_motion_stiffness = "default"` or a number).
-#[derive(Debug, Clone, Deserialize, PartialEq)]
-#[serde(untagged)]
-pub enum ValueOrWord {
-    /// A word.
-    Word(String),
-    /// One number.
-    Number(f64),
-    /// One number per joint.
-    List(Vec<f64>),
 }
 
 /// `[command]`: what a real robot needs of the command (issue 16; README "On a real
@@ -184,7 +366,8 @@ pub struct CommandSection {
     /// `"default"` (transition and ramp on, the rest off), `"robot"` (everything on:
     /// tank, URDF torque limits, 1000 N m/s rate limit, self-motion stiffness) or `"off"`
     /// (the bare law of eq. 32); the other keys then change single options.
-    pub preset: Option<String>,
+    #[serde(default, deserialize_with = "preset")]
+    pub preset: Option<Preset>,
     /// The tick period of `multipoint step --states` \[s\] (default 1e-3).
     pub period: Option<f64>,
     /// The stiffness transition (default true).
@@ -207,7 +390,8 @@ pub struct CommandSection {
     pub tank_fill: Option<f64>,
     /// `"urdf"` (the joints' `<limit effort>`) or one limit per joint \[N m or N\]
     /// (default none).
-    pub torque_limit: Option<ValueOrWord>,
+    #[serde(default, deserialize_with = "torque_limit")]
+    pub torque_limit: Option<TorqueLimit>,
     /// Torque-rate limit \[N m/s\] (default none).
     pub torque_rate_limit: Option<f64>,
     /// Margin to a URDF position limit that is reported \[rad or m\] (default 0.05).
@@ -216,7 +400,8 @@ pub struct CommandSection {
     pub position_repulsion: Option<f64>,
     /// `"given"` (default: in contact; `multipoint step` states may say `"contact"`) or
     /// `"wrench"` (from a measured force with hysteresis).
-    pub contact_detection: Option<String>,
+    #[serde(default, deserialize_with = "detection")]
+    pub contact_detection: Option<Detection>,
     /// With `"wrench"`: force at which the contact counts as made \[N\].
     pub contact_make: Option<f64>,
     /// With `"wrench"`: force at which it counts as lost \[N\] (below `contact_make`).
@@ -226,7 +411,8 @@ pub struct CommandSection {
     pub free_arm_floor: Option<f64>,
     /// The self-motion stiffness `P^T K_n P`: a number \[N m/rad\] or `"default"` (the
     /// targets' mean joint stiffness); default none.
-    pub self_motion_stiffness: Option<ValueOrWord>,
+    #[serde(default, deserialize_with = "self_motion")]
+    pub self_motion_stiffness: Option<SelfMotion>,
 }
 
 /// `[[simulation.force]]`.
@@ -271,7 +457,8 @@ pub struct SimulationSection {
     #[serde(default)]
     pub gravity_compensation: bool,
     /// `rk4` (default) or `symplectic`.
-    pub integrator: Option<String>,
+    #[serde(default, deserialize_with = "integrator")]
+    pub integrator: Option<Integrator>,
     /// Re-solve K_j every control step from the current state (default true).
     pub resolve: Option<bool>,
     /// External forces.
@@ -310,4 +497,36 @@ pub struct ScenarioFile {
     /// `[command]`.
     #[serde(default)]
     pub command: CommandSection,
+}
+
+/// The Python `Controller(contact={...})` argument: the contact point and its frame's
+/// orientation (a scenario's `[robot] tip_point` and `[task] rpy` or `rotation`) with its
+/// target (`[contact]`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactArguments {
+    /// The contact point in the tip link's frame \[m\] (`[robot] tip_point`).
+    #[serde(default)]
+    pub offset: [f64; 3],
+    /// The task frame's orientation (URDF rpy) \[rad\] (`[task] rpy`).
+    pub rpy: Option<[f64; 3]>,
+    /// ... or as a rotation matrix (`[task] rotation`).
+    pub rotation: Option<[[f64; 3]; 3]>,
+    /// Target compliance `C*_c` over the targeted rows.
+    pub compliance: MatrixSpec,
+    /// Weights per targeted row (default 1).
+    pub weight: Option<Vec<f64>>,
+    /// Targeted rows of the task frame (default all).
+    pub rows: Option<Vec<usize>>,
+}
+
+impl ContactArguments {
+    /// The `[contact]` section of these arguments.
+    pub fn target(&self) -> ContactSection {
+        ContactSection {
+            compliance: self.compliance.clone(),
+            weight: self.weight.clone(),
+            rows: self.rows.clone(),
+        }
+    }
 }

@@ -33,11 +33,13 @@ pub mod command;
 pub mod equilibrium;
 pub mod error;
 pub mod file;
+mod locate;
 pub mod obstacles;
 mod page;
 pub mod report;
 pub mod scenario;
 pub mod simulate;
+pub mod spec;
 
 pub use equilibrium::{EquilibriumReport, SingularReport, StaticsPoint, StaticsReport};
 pub use error::{Error, Result};

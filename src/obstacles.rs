@@ -1,96 +1,27 @@
 //! The scenario's obstacles (`[[obstacle]]`): the geometry scene, the chosen points as the
 //! reports list them, and the warnings about links near or inside obstacles.
 
-use nalgebra::Vector3;
-
 use control::ControlModel;
-use geometry::{Distances, Obstacle, ObstacleShape, Scene};
+use geometry::{Distances, Obstacle};
 use kinematics::{Chain, Robot, fk};
 
-use crate::error::{Error, Result};
-use crate::file::{ObstacleSection, ScenarioFile};
+use crate::error::Result;
 use crate::report::ChosenPoint as ChosenPointReport;
 use crate::scenario::{Scenario, relative_to};
-
-fn obstacle(
-    file: &str,
-    scenario: &std::path::Path,
-    index: usize,
-    o: &ObstacleSection,
-) -> Result<Obstacle> {
-    let name = o
-        .name
-        .clone()
-        .unwrap_or_else(|| format!("obstacle{}", index + 1));
-    let field = |message: String| Error::Field {
-        file: file.to_owned(),
-        field: format!("[[obstacle]] '{name}'"),
-        message,
-    };
-    let given = [
-        o.mesh.is_some(),
-        o.cuboid.is_some(),
-        o.sphere.is_some(),
-        o.cylinder.is_some(),
-    ];
-    if given.iter().filter(|g| **g).count() != 1 {
-        return Err(field(
-            "needs exactly one of mesh, box, sphere, cylinder".into(),
-        ));
-    }
-    let shape = if let Some(mesh) = &o.mesh {
-        ObstacleShape::Mesh {
-            path: relative_to(scenario, mesh),
-            scale: Vector3::from(o.scale.unwrap_or([1.0; 3])),
-        }
-    } else if let Some(size) = o.cuboid {
-        ObstacleShape::Box {
-            size: Vector3::from(size),
-        }
-    } else if let Some(radius) = o.sphere {
-        ObstacleShape::Sphere { radius }
-    } else if let Some([radius, length]) = o.cylinder {
-        ObstacleShape::Cylinder { radius, length }
-    } else {
-        return Err(field("has no shape".into()));
-    };
-    Ok(Obstacle::new(name, shape).at(Vector3::from(o.xyz), Vector3::from(o.rpy)))
-}
-
-fn obstacle_list(file: &ScenarioFile, path: &std::path::Path, name: &str) -> Result<Vec<Obstacle>> {
-    file.obstacles
-        .iter()
-        .enumerate()
-        .map(|(i, o)| obstacle(name, path, i, o))
-        .collect()
-}
 
 impl Scenario {
     /// The `[[obstacle]]`s as geometry obstacles (empty without any).
     ///
     /// # Errors
-    /// Bad obstacle fields, naming the obstacle.
+    /// Bad obstacle fields, naming the obstacle (they were checked at load).
     pub fn obstacle_list(&self) -> Result<Vec<Obstacle>> {
-        obstacle_list(&self.file, &self.path, &self.name())
-    }
-
-    /// The scene of the file's obstacles (`None` without `[[obstacle]]`).
-    pub(crate) fn scene(
-        file: &ScenarioFile,
-        path: &std::path::Path,
-        name: &str,
-        robot: &Robot,
-        chain: &Chain,
-    ) -> Result<Option<Scene>> {
-        if file.obstacles.is_empty() {
-            return Ok(None);
-        }
-        let list = obstacle_list(file, path, name)?;
-        let scene = Scene::new(robot, chain, &list).map_err(|source| Error::Geometry {
-            file: name.to_owned(),
-            source: Box::new(source),
-        })?;
-        Ok(Some(scene))
+        self.file
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| crate::spec::obstacle(i, o, &|p| relative_to(&self.path, p)))
+            .collect::<crate::spec::Checked<_>>()
+            .map_err(|fault| self.fault(fault))
     }
 
     /// Warnings for links already penetrating an obstacle at the scenario's configuration.

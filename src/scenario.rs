@@ -3,15 +3,19 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
+use nalgebra::{DMatrix, DVector};
 
-use control::{ControlData, ControlModel, Field, ObstaclePolicy, Part, TargetSpec};
+use contact::ContactModel;
+use control::{ControlData, ControlModel};
 use geometry::Scene;
 use kinematics::{Chain, LoadOptions, Robot, TaskSpace};
-use solver::{Method, Options};
+use simulation::Object;
+use solver::Method;
 
 use crate::error::{Error, Result};
-use crate::file::{DampingSpec, MatrixSpec, ScenarioFile};
+use crate::file::{DampingSpec, ScenarioFile, SimulationSection};
+use crate::locate::Source;
+use crate::spec::{self, Checked, Fault, Key, Section};
 
 /// A scenario file, loaded and checked: the robot, the chain and its configuration, and
 /// the controller's model (points, targets, object, obstacles, method, gains) built and
@@ -41,6 +45,13 @@ pub struct Scenario {
     /// With modal damping: `B_j` of each method (the modes depend on the method's
     /// `K_theta`), computed at load so that [`Scenario::model_for`] cannot fail.
     modal: Vec<(Method, DMatrix<f64>)>,
+    /// The object spring and damper at the contact (checked at load).
+    pub(crate) object: Option<Object>,
+    /// The contact with the obstacles, as `[simulation]` sets it (checked at load; `None`
+    /// without obstacles).
+    pub(crate) contact: Option<ContactModel>,
+    /// The file's text (for the lines of errors found after load).
+    text: String,
 }
 
 /// How the controller's damping `B_j` was chosen (`[simulation] damping`).
@@ -81,78 +92,6 @@ fn robot_source(path: &Path, file: &ScenarioFile) -> (PathBuf, LoadOptions) {
     (urdf, LoadOptions::with_package_paths(package_paths))
 }
 
-/// URDF `rpy` → rotation (R = Rz(yaw) Ry(pitch) Rx(roll)).
-pub(crate) fn rpy(r: [f64; 3]) -> Rotation3<f64> {
-    Rotation3::from_euler_angles(r[0], r[1], r[2])
-}
-
-/// Builds a square `n × n` matrix from a scenario matrix, naming the field on error.
-pub(crate) fn square(spec: &MatrixSpec, n: usize, file: &str, field: &str) -> Result<DMatrix<f64>> {
-    let bad = |message: String| Error::Field {
-        file: file.to_owned(),
-        field: field.to_owned(),
-        message,
-    };
-    let m = match spec {
-        MatrixSpec::Scalar(x) => DMatrix::from_diagonal_element(n, n, *x),
-        MatrixSpec::Diagonal(d) => {
-            if d.len() != n {
-                return Err(bad(format!("has {} values, expected {n}", d.len())));
-            }
-            DMatrix::from_diagonal(&DVector::from_column_slice(d))
-        }
-        MatrixSpec::Full(rows) => {
-            if rows.len() != n || rows.iter().any(|r| r.len() != n) {
-                return Err(bad(format!("must be {n} rows of {n} values")));
-            }
-            DMatrix::from_fn(n, n, |r, c| rows[r][c])
-        }
-    };
-    Ok(m)
-}
-
-/// A point's target from the file: the rows (the task dimension's when absent), the
-/// compliance over them (its size follows from the rows), the weights.
-fn target(
-    rows: &Option<Vec<usize>>,
-    compliance: &MatrixSpec,
-    weight: &Option<Vec<f64>>,
-    l: usize,
-    file: &str,
-    label: &str,
-) -> Result<TargetSpec> {
-    let n = rows.as_ref().map_or(l, Vec::len);
-    Ok(TargetSpec {
-        compliance: square(compliance, n, file, &format!("{label} compliance"))?,
-        rows: rows.clone(),
-        weights: weight.as_ref().map(|w| DVector::from_column_slice(w)),
-    })
-}
-
-/// The scenario key a controller input came from.
-fn key(field: &Field) -> String {
-    let part = |p: Part| match p {
-        Part::Rotation => "rpy",
-        Part::Weight => "weight",
-        other => other.name(),
-    };
-    match field {
-        Field::Contact(Part::Offset) => "[robot] tip_point".into(),
-        Field::Contact(Part::Rotation) => "[task] rpy".into(),
-        Field::Contact(Part::Link) => "[robot] tip".into(),
-        Field::Contact(p) => format!("[contact] {}", part(*p)),
-        Field::Point { name, part: p } => format!("[[point]] '{name}' {}", part(*p)),
-        Field::Object => "[object] compliance".into(),
-        Field::ObstaclePolicy(p) => format!("[obstacle_policy] {}", part(*p)),
-        Field::Damping => "[simulation] damping".into(),
-        Field::Gravity => "[simulation] gravity".into(),
-        Field::Options => "[solver]".into(),
-        Field::Chain => "[robot]".into(),
-        Field::Robot => "[command]".into(),
-        other => other.to_string(),
-    }
-}
-
 /// The damping the chain has besides the controller's, at `q` (m × m) [N m s/rad]: the
 /// URDF joint damping, and the object's damper `E^T D_o E` with `E` the contact frame's
 /// task-frame Jacobian (the object error's Jacobian at rest).
@@ -160,7 +99,7 @@ pub(crate) fn passive_damping(
     chain: &Chain,
     q: &[f64],
     model: &ControlModel,
-    file: &ScenarioFile,
+    object_damping: Option<&DMatrix<f64>>,
     name: &str,
 ) -> Result<DMatrix<f64>> {
     let m = chain.nq();
@@ -168,9 +107,8 @@ pub(crate) fn passive_damping(
         m,
         chain.variables().iter().map(|v| v.damping),
     ));
-    if let Some(d) = file.object.as_ref().and_then(|o| o.damping.as_ref()) {
+    if let Some(d) = object_damping {
         let space = model.space();
-        let d = square(d, space.dim(), name, "[object] damping")?;
         let mut data = kinematics::Data::new(chain);
         let kin = |source| Error::Kinematics {
             file: name.to_owned(),
@@ -220,189 +158,40 @@ impl Scenario {
             path: path.to_owned(),
             source,
         })?;
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| Error::Toml {
-            file: name.clone(),
-            message: e.to_string(),
-        })?;
-        let field = |field: &str, message: String| Error::Field {
-            file: name.clone(),
-            field: field.to_owned(),
-            message,
-        };
-        let kin = |source| Error::Kinematics {
-            file: name.clone(),
-            source: Box::new(source),
-        };
+        let source = Source { name: &name, text };
+        let file: ScenarioFile = source.parse()?;
+        Scenario::build(path, file, text).map_err(|fault| source.error(fault))
+    }
+
+    /// The scenario of a file read at `path`, every field checked: the robot and chain,
+    /// the `[simulation]` settings, the controller's model ([`spec::control_model`]), the
+    /// forces' points, the object, the contact, the modal damping.
+    fn build(path: PathBuf, file: ScenarioFile, text: &str) -> Checked<Scenario> {
         let (urdf, options) = robot_source(&path, &file);
-        let robot = Robot::from_urdf_file(&urdf, &options).map_err(kin)?;
+        let robot = Robot::from_urdf_file(&urdf, &options).map_err(Fault::Kinematics)?;
         let state: Vec<(String, f64)> = file.state.q.iter().map(|(k, v)| (k.clone(), *v)).collect();
         let (chain, q) = robot
             .chain_at(&file.robot.base, &file.robot.tip, &state)
-            .map_err(kin)?;
-        let space = match file.task.space.as_str() {
-            "planar" => TaskSpace::Planar,
-            "spatial" => TaskSpace::Spatial,
-            other => {
-                return Err(field(
-                    "[task] space",
-                    format!("must be \"planar\" or \"spatial\", got \"{other}\""),
-                ));
-            }
-        };
-        let (l, m) = (space.dim(), chain.nq());
-        let mut builder = ControlModel::builder(chain.clone(), space).contact(
-            Vector3::from(file.robot.tip_point),
-            rpy(file.task.rpy),
-            target(
-                &file.contact.rows,
-                &file.contact.compliance,
-                &file.contact.weight,
-                l,
-                &name,
-                "[contact]",
-            )?,
-        );
-        for p in &file.points {
-            let label = format!("[[point]] '{}'", p.name);
-            builder = builder.point(
-                p.name.clone(),
-                p.link.clone(),
-                Vector3::from(p.offset),
-                rpy(p.rpy),
-                target(&p.rows, &p.compliance, &p.weight, l, &name, &label)?,
-            );
+            .map_err(Fault::Kinematics)?;
+        if let Some(sim) = &file.simulation {
+            spec::check_simulation(sim)?;
         }
-        if let Some(o) = &file.object {
-            builder =
-                builder.object_compliance(square(&o.compliance, l, &name, "[object] compliance")?);
+        let built = spec::control_model(&robot, &chain, &spec::of_file(&file), &|p| {
+            relative_to(&path, p)
+        })?;
+        if let Some(sim) = &file.simulation {
+            spec::check_forces(sim, &built.model)?;
         }
         let mut warnings: Vec<String> = robot.warnings.iter().map(ToString::to_string).collect();
-        let scene = Self::scene(&file, &path, &name, &robot, &chain)?;
-        if let Some(scene) = &scene {
-            warnings.extend(
-                scene
-                    .warnings()
-                    .iter()
-                    .map(|w| format!("{}: {}", w.element, w.message)),
-            );
-        }
-        match (&file.obstacle_policy, &scene) {
-            (Some(_), None) => {
-                return Err(field(
-                    "[obstacle_policy]",
-                    "is given but there is no [[obstacle]]".into(),
-                ));
-            }
-            (Some(p), Some(scene)) => {
-                let policy = ObstaclePolicy::new(p.within, space);
-                let spec = target(
-                    &p.rows,
-                    &p.compliance,
-                    &p.weight,
-                    l,
-                    &name,
-                    "[obstacle_policy]",
-                )?;
-                builder = builder.obstacles(scene.clone(), policy, spec);
-            }
-            (None, _) => {}
-        }
-        let method = match &file.solver.method {
-            None => Method::Paper,
-            Some(m) => m
-                .parse()
-                .map_err(|e: solver::Error| field("[solver] method", e.to_string()))?,
-        };
-        let mut options = Options::default();
-        if let Some(t) = file.solver.rank_tolerance {
-            options.rank_tolerance = t;
-        }
-        options.null_space_stiffness = file.solver.null_space_stiffness;
-        builder = builder.method(method).options(options);
-        let mut damping = Damping::Given;
-        if let Some(sim) = &file.simulation {
-            match &sim.damping {
-                Some(DampingSpec::Matrix(d)) => {
-                    builder = builder.damping(square(d, m, &name, "[simulation] damping")?);
-                }
-                Some(DampingSpec::Rule(rule)) if rule == "modal" => {
-                    damping = Damping::Modal {
-                        ratio: sim.damping_ratio.unwrap_or(modes::DEFAULT_DAMPING_RATIO),
-                        free_rate: sim.free_mode_rate,
-                    };
-                }
-                Some(DampingSpec::Rule(other)) => {
-                    return Err(field(
-                        "[simulation] damping",
-                        format!(
-                            "must be a number, a diagonal, a matrix or \"modal\", got \"{other}\""
-                        ),
-                    ));
-                }
-                None => {}
-            }
-            if damping == Damping::Given {
-                for (key, given) in [
-                    ("damping_ratio", sim.damping_ratio.is_some()),
-                    ("free_mode_rate", sim.free_mode_rate.is_some()),
-                ] {
-                    if given {
-                        return Err(field(
-                            &format!("[simulation] {key}"),
-                            "applies only with damping = \"modal\"".into(),
-                        ));
-                    }
-                }
-            }
-            if let (true, Some(g)) = (sim.gravity_compensation, sim.gravity) {
-                builder = builder.gravity_compensation(Vector3::from(g));
-            }
-        }
-        let robot_options = crate::command::robot_options(&file.command)
-            .map_err(|(key, message)| field(&key, message))?;
-        let model = builder.robot(robot_options).build().map_err(|e| match e {
-            control::Error::Field { field, message } => Error::Field {
-                file: name.clone(),
-                field: key(&field),
-                message,
-            },
-            other => Error::Control {
-                file: name.clone(),
-                source: Box::new(other),
-            },
-        })?;
-        warnings.extend(crate::obstacles::beyond_tip(&robot, &model));
-        let mut modal = Vec::new();
-        let mut model = model;
-        if let Damping::Modal { ratio, free_rate } = damping {
-            // B_j alone gives every mode its ratio: the URDF's joint damping and the
-            // object's damper are not counted on (control::modal_damping's rule).
-            for method in Method::ALL {
-                let (b, _) = control::modal_damping(
-                    &model.clone().with_method(method),
-                    &q,
-                    ratio,
-                    free_rate,
-                )
-                .map_err(|e| match e {
-                    control::Error::Field { message, .. } => field("[simulation] damping", message),
-                    other => Error::Control {
-                        file: name.clone(),
-                        source: Box::new(other),
-                    },
-                })?;
-                modal.push((method, b));
-            }
-            let own = model.method();
-            let b = modal
-                .iter()
-                .find(|(m, _)| *m == own)
-                .map(|(_, b)| b.clone())
-                .expect("every method was computed");
-            model = model
-                .with_damping(b)
-                .map_err(|e| field("[simulation] damping", e.to_string()))?;
-        }
+        warnings.extend(built.warnings);
+        let object = spec::object(&built.model, &file)?;
+        let contact = spec::contact(
+            &robot,
+            &chain,
+            built.scene.as_ref(),
+            file.simulation.as_ref(),
+        )?;
+        let (model, damping, modal) = modal_damping(built.model, &q, file.simulation.as_ref())?;
         Ok(Scenario {
             path,
             file,
@@ -410,10 +199,13 @@ impl Scenario {
             chain,
             q,
             model,
-            scene,
+            scene: built.scene,
             warnings,
             damping,
             modal,
+            object,
+            contact,
+            text: text.to_owned(),
         })
     }
 
@@ -458,9 +250,25 @@ impl Scenario {
     pub(crate) fn field_error(&self, field: &str, message: String) -> Error {
         Error::Field {
             file: self.name(),
+            line: None,
             field: field.to_owned(),
             message,
         }
+    }
+
+    /// `fault` with the file's context (its name, the field's line).
+    pub(crate) fn fault(&self, fault: Fault) -> Error {
+        let name = self.name();
+        Source {
+            name: &name,
+            text: &self.text,
+        }
+        .error(fault)
+    }
+
+    /// The object's damper `D_o` in the task frame (`[object] damping`, checked at load).
+    pub(crate) fn object_damping(&self) -> Option<&DMatrix<f64>> {
+        self.object.as_ref().and_then(|o| o.damping.as_ref())
     }
 
     /// Maps a dynamics or simulation error of a simulation to the scenario.
@@ -501,4 +309,45 @@ impl Scenario {
             warnings,
         ))
     }
+}
+
+/// The controller's damping as `[simulation] damping` chooses it: given (a matrix, already
+/// in `model`, or none), or modal: per method, computed at `q` so that
+/// [`Scenario::model_for`] cannot fail.
+#[allow(clippy::type_complexity)]
+fn modal_damping(
+    model: ControlModel,
+    q: &[f64],
+    sim: Option<&SimulationSection>,
+) -> Checked<(ControlModel, Damping, Vec<(Method, DMatrix<f64>)>)> {
+    let Some(sim) = sim.filter(|s| s.damping == Some(DampingSpec::Modal)) else {
+        return Ok((model, Damping::Given, Vec::new()));
+    };
+    let (ratio, free_rate) = (
+        sim.damping_ratio.unwrap_or(modes::DEFAULT_DAMPING_RATIO),
+        sim.free_mode_rate,
+    );
+    let key = || Key::new(Section::Simulation, "damping");
+    let mut modal = Vec::new();
+    // B_j alone gives every mode its ratio: the URDF's joint damping and the object's
+    // damper are not counted on (control::modal_damping's rule).
+    for method in Method::ALL {
+        let (b, _) =
+            control::modal_damping(&model.clone().with_method(method), q, ratio, free_rate)
+                .map_err(|e| match e {
+                    control::Error::Field { message, .. } => Fault::field(key(), message),
+                    other => Fault::Control(other),
+                })?;
+        modal.push((method, b));
+    }
+    let own = model.method();
+    let b = modal
+        .iter()
+        .find(|(m, _)| *m == own)
+        .map(|(_, b)| b.clone())
+        .expect("every method was computed");
+    let model = model
+        .with_damping(b)
+        .map_err(|e| Fault::field(key(), e.to_string()))?;
+    Ok((model, Damping::Modal { ratio, free_rate }, modal))
 }

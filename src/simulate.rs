@@ -16,7 +16,7 @@ use simulation::{Integrator, Object, Settling, Simulation, Trace, TrackedPoint};
 use solver::{Method, Solution};
 
 use crate::error::{Error, Result};
-use crate::scenario::{Scenario, passive_damping, square};
+use crate::scenario::{Scenario, passive_damping};
 
 /// Default integration step \[s\] (DESIGN.md's scenario example).
 pub const DEFAULT_DT: f64 = 1e-4;
@@ -353,59 +353,29 @@ impl Scenario {
         scale: f64,
         contact: Option<bool>,
     ) -> Result<Setup> {
-        let name = self.name();
         let field = |field: &str, message: String| self.field_error(field, message);
-        let dyn_err = |source: simulation::Error| self.dynamics_error(source);
         let sim = self.file.simulation.as_ref();
         let model = self.model_for(method);
-        let l = self.space().dim();
         let mut data = ControlData::new(&model);
         let initial =
             control::solve(&model, &mut data, &self.q).map_err(|e| self.control_error(e))?;
         let points = model.points_at(data.command().chosen_points());
-        let object = match model.object_stiffness() {
-            None => None,
-            Some(k_o) => {
-                let c = model.contact();
-                let mut object =
-                    Object::new(c.frame.point, c.frame.rotation, self.space(), k_o.clone())
-                        .map_err(dyn_err)?;
-                if let Some(d) = self.file.object.as_ref().and_then(|o| o.damping.as_ref()) {
-                    object = object
-                        .with_damping(square(d, l, &name, "[object] damping")?)
-                        .map_err(dyn_err)?;
-                }
-                Some(object)
-            }
-        };
+        // The forces' values and points were checked at load; an obstacle's point must also
+        // be chosen at the start.
         let mut forces = Vec::new();
         for (i, f) in sim.map_or(&[][..], |s| &s.forces[..]).iter().enumerate() {
-            let label = format!("[[simulation.force]] #{} ({})", i + 1, f.at);
             let point = points.iter().find(|p| p.name == f.at).ok_or_else(|| {
                 field(
-                    &format!("{label} at"),
-                    format!("no point is named '{}'", f.at),
+                    &format!("[[simulation.force]] #{} ({}) at", i + 1, f.at),
+                    format!("point '{}' is not chosen at the start", f.at),
                 )
             })?;
-            if f.value.len() != l || f.value.iter().any(|v| !v.is_finite()) {
-                return Err(field(
-                    &format!("{label} value"),
-                    format!("must be {l} finite values (the task dimension)"),
-                ));
-            }
-            if !f.start.is_finite() {
-                return Err(field(
-                    &format!("{label} start"),
-                    format!("must be finite, got {}", f.start),
-                ));
-            }
-            let value: Vec<f64> = f.value.iter().map(|v| v * scale).collect();
             forces.push((
                 f.at.clone(),
                 ExternalForce {
                     point: point.frame.point,
                     rotation: point.frame.rotation,
-                    value: DVector::from_column_slice(&value),
+                    value: DVector::from_iterator(f.value.len(), f.value.iter().map(|v| v * scale)),
                     start: f.start,
                 },
             ));
@@ -413,33 +383,12 @@ impl Scenario {
         let contact_on = contact
             .or_else(|| sim.and_then(|s| s.contact))
             .unwrap_or(true);
-        let contact = match (&self.scene, contact_on) {
-            (Some(scene), true) => {
-                let stiffness = sim
-                    .and_then(|s| s.contact_stiffness)
-                    .unwrap_or(contact::DEFAULT_STIFFNESS);
-                let damping = sim
-                    .and_then(|s| s.contact_damping)
-                    .unwrap_or(contact::DEFAULT_DAMPING);
-                let key = if sim.and_then(|s| s.contact_stiffness).is_some()
-                    && !(stiffness.is_finite() && stiffness > 0.0)
-                {
-                    "[simulation] contact_stiffness"
-                } else {
-                    "[simulation] contact_damping"
-                };
-                Some(
-                    ContactModel::new(&self.robot, &self.chain, scene.clone(), stiffness, damping)
-                        .map_err(|e| field(key, e.to_string()))?,
-                )
-            }
-            _ => None,
-        };
+        let contact = self.contact.clone().filter(|_| contact_on);
         Ok(Setup {
             model,
             initial,
             points,
-            object,
+            object: self.object.clone(),
             forces,
             gravity: sim.and_then(|s| s.gravity).map(Vector3::from),
             contact,
@@ -460,37 +409,13 @@ impl Scenario {
         contact: Option<bool>,
         progress: impl FnMut(f64),
     ) -> Result<Outcome> {
-        let name = self.name();
-        let field = |field: &str, message: String| self.field_error(field, message);
         let dyn_err = |source: simulation::Error| self.dynamics_error(source);
-        let sim = self
-            .file
-            .simulation
-            .as_ref()
-            .ok_or_else(|| field("[simulation]", "is missing: nothing to simulate".into()))?;
+        // dt, duration and the integrator were checked at load.
+        let sim = self.file.simulation.as_ref().ok_or_else(|| {
+            self.field_error("[simulation]", "is missing: nothing to simulate".into())
+        })?;
         let dt = sim.dt.unwrap_or(DEFAULT_DT);
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(field(
-                "[simulation] dt",
-                format!("must be positive, got {dt}"),
-            ));
-        }
-        if !(sim.duration.is_finite() && sim.duration >= 0.0) {
-            return Err(field(
-                "[simulation] duration",
-                format!("must be non-negative, got {}", sim.duration),
-            ));
-        }
-        let integrator = match sim.integrator.as_deref() {
-            None | Some("rk4") => Integrator::Rk4,
-            Some("symplectic") => Integrator::SemiImplicitEuler,
-            Some(other) => {
-                return Err(field(
-                    "[simulation] integrator",
-                    format!("must be \"rk4\" or \"symplectic\", got \"{other}\""),
-                ));
-            }
-        };
+        let integrator = sim.integrator.unwrap_or(Integrator::Rk4);
         let Setup {
             model,
             initial,
@@ -507,7 +432,13 @@ impl Scenario {
         if let Some(g) = gravity {
             simulation = simulation.with_gravity(g).map_err(dyn_err)?;
         }
-        let passive = passive_damping(&self.chain, &self.q, &model, &self.file, &name)?;
+        let passive = passive_damping(
+            &self.chain,
+            &self.q,
+            &model,
+            self.object_damping(),
+            &self.name(),
+        )?;
         if let Some(object) = object {
             simulation = simulation.with_object(object).map_err(dyn_err)?;
         }

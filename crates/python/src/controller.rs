@@ -1,27 +1,23 @@
 //! `Controller` over `control::ControlModel` / `control::ControlData`, and the `Command`
-//! a tick returns. The model is built by `ControlModelBuilder` (from a scenario, or from
-//! the arguments here, key for key); a tick is `control::step`.
+//! a tick returns. The model is built from a scenario, or from the arguments by the same
+//! code (`crate::arguments`: the scenario's sections); a tick is `control::step`.
 
 use std::borrow::Cow;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{DMatrix, Isometry3, Translation3, UnitQuaternion};
 use numpy::{PyArray1, PyArray2};
-use pyo3::exceptions::{PyKeyError, PyTypeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use multipoint::control::{
-    self, ControlData, ControlModel, ObstaclePolicy, SelectedPoint, TargetSpec,
-};
-use multipoint::geometry::{Obstacle, ObstacleShape, Scene};
-use multipoint::kinematics::TaskSpace;
-use multipoint::solver::{Evaluation, Method, Options};
+use multipoint::control::{self, ControlData, ControlModel, SelectedPoint};
+use multipoint::solver::Evaluation;
 
 use crate::convert::{
-    Floats, array3, matrix_out, method_in, rotation_in, rotation_out, rpy, space_in, square_in,
-    vector_in, vector_out, vector3,
+    Floats, array3, matrix_out, method_in, rotation_in, rotation_out, vector_in, vector_out,
+    vector3,
 };
 use crate::error::{guard, to_py};
 use crate::robot::{Chain, Source};
@@ -125,287 +121,6 @@ pub struct Controller {
     names: Arc<Names>,
     /// Whether `data` evaluates every tick (`ControlData::set_evaluation`).
     evaluate_flag: bool,
-}
-
-/// Fails on keys of `dict` that are not in `allowed`.
-fn check_keys(dict: &Bound<'_, PyDict>, allowed: &[&str], what: &str) -> PyResult<()> {
-    for key in dict.keys() {
-        let key: String = key.extract()?;
-        if !allowed.contains(&key.as_str()) {
-            return Err(PyKeyError::new_err(format!(
-                "{what}: unknown key '{key}' (expected one of {})",
-                allowed.join(", ")
-            )));
-        }
-    }
-    Ok(())
-}
-
-/// A value of `dict` that must be there.
-fn required<'py>(dict: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<Bound<'py, PyAny>> {
-    dict.get_item(key)?
-        .filter(|v| !v.is_none())
-        .ok_or_else(|| PyKeyError::new_err(format!("{what}: '{key}' is required")))
-}
-
-/// A value of `dict` that may be missing (or `None`).
-fn optional<'py>(dict: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
-    Ok(dict.get_item(key)?.filter(|v| !v.is_none()))
-}
-
-/// A dict argument.
-fn as_dict<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyDict>> {
-    obj.cast::<PyDict>()
-        .cloned()
-        .map_err(|_| PyTypeError::new_err(format!("{what} must be a dict")))
-}
-
-/// A 3-vector key (default zero).
-fn key3(dict: &Bound<'_, PyDict>, key: &str, what: &str) -> PyResult<Vector3<f64>> {
-    match optional(dict, key)? {
-        None => Ok(Vector3::zeros()),
-        Some(v) => vector3(
-            &vector_in(&v, &format!("{what} {key}"))?,
-            &format!("{what} {key}"),
-        ),
-    }
-}
-
-/// The frame orientation of a point: `rpy` or `rotation` (default identity).
-fn orientation(dict: &Bound<'_, PyDict>, what: &str) -> PyResult<Rotation3<f64>> {
-    match (optional(dict, "rpy")?, optional(dict, "rotation")?) {
-        (Some(_), Some(_)) => Err(PyValueError::new_err(format!(
-            "{what}: give 'rpy' or 'rotation', not both"
-        ))),
-        (Some(_), None) => Ok(rpy(key3(dict, "rpy", what)?)),
-        (None, Some(r)) => rotation_in(&r, &format!("{what} rotation")),
-        (None, None) => Ok(Rotation3::identity()),
-    }
-}
-
-/// A target: `compliance` (a number, a diagonal, a matrix over the targeted rows),
-/// `rows`, `weight`.
-fn target(dict: &Bound<'_, PyDict>, space: TaskSpace, what: &str) -> PyResult<TargetSpec> {
-    let rows: Option<Vec<usize>> = optional(dict, "rows")?
-        .map(|r| r.extract())
-        .transpose()
-        .map_err(|e| PyTypeError::new_err(format!("{what} rows: {e}")))?;
-    let k = rows.as_ref().map_or(space.dim(), Vec::len);
-    let compliance = square_in(
-        &required(dict, "compliance", what)?,
-        k,
-        &format!("{what} compliance"),
-    )?;
-    let weights = optional(dict, "weight")?
-        .map(|w| vector_in(&w, &format!("{what} weight")).map(DVector::from_vec))
-        .transpose()?;
-    Ok(TargetSpec {
-        compliance,
-        rows,
-        weights,
-    })
-}
-
-/// An obstacle: its name, exactly one shape key, `xyz`, `rpy`.
-fn obstacle(dict: &Bound<'_, PyDict>, index: usize) -> PyResult<Obstacle> {
-    let name: String = match optional(dict, "name")? {
-        Some(n) => n.extract()?,
-        None => format!("obstacle{}", index + 1),
-    };
-    let what = format!("obstacle '{name}'");
-    check_keys(
-        dict,
-        &[
-            "name", "box", "sphere", "cylinder", "capsule", "mesh", "scale", "xyz", "rpy",
-        ],
-        &what,
-    )?;
-    let shapes: Vec<&str> = ["box", "sphere", "cylinder", "capsule", "mesh"]
-        .into_iter()
-        .filter(|k| dict.contains(*k).unwrap_or(false))
-        .collect();
-    let [shape] = shapes[..] else {
-        return Err(PyValueError::new_err(format!(
-            "{what} needs exactly one of box, sphere, cylinder, capsule, mesh"
-        )));
-    };
-    let value = required(dict, shape, &what)?;
-    let pair = |v: &Bound<'_, PyAny>| -> PyResult<(f64, f64)> {
-        match vector_in(v, &format!("{what} {shape}"))?[..] {
-            [a, b] => Ok((a, b)),
-            ref other => Err(PyValueError::new_err(format!(
-                "{what} {shape} needs [radius, length], got {} values",
-                other.len()
-            ))),
-        }
-    };
-    let shape = match shape {
-        "box" => ObstacleShape::Box {
-            size: vector3(&vector_in(&value, &what)?, &format!("{what} box"))?,
-        },
-        "sphere" => ObstacleShape::Sphere {
-            radius: value.extract()?,
-        },
-        "cylinder" => {
-            let (radius, length) = pair(&value)?;
-            ObstacleShape::Cylinder { radius, length }
-        }
-        "capsule" => {
-            let (radius, length) = pair(&value)?;
-            ObstacleShape::Capsule { radius, length }
-        }
-        _ => ObstacleShape::Mesh {
-            path: value.extract()?,
-            scale: match optional(dict, "scale")? {
-                None => Vector3::repeat(1.0),
-                Some(s) => vector3(
-                    &vector_in(&s, &format!("{what} scale"))?,
-                    &format!("{what} scale"),
-                )?,
-            },
-        },
-    };
-    Ok(Obstacle::new(name, shape).at(key3(dict, "xyz", &what)?, key3(dict, "rpy", &what)?))
-}
-
-/// The keyword arguments of `Controller(...)`, as stored for pickling.
-const ARGUMENTS: [&str; 12] = [
-    "space",
-    "contact",
-    "points",
-    "object_compliance",
-    "obstacles",
-    "policy",
-    "method",
-    "damping",
-    "gravity",
-    "rank_tolerance",
-    "null_space_stiffness",
-    "command",
-];
-
-/// Builds the model from the chain and `kwargs` (the keys of [`ARGUMENTS`]), through
-/// `ControlModelBuilder`.
-fn model_from_arguments(chain: &Chain, kwargs: &Bound<'_, PyDict>) -> PyResult<ControlModel> {
-    check_keys(kwargs, &ARGUMENTS, "Controller")?;
-    let space = space_in(&required(kwargs, "space", "Controller")?.extract::<String>()?)?;
-    let (m, l) = (chain.chain.nq(), space.dim());
-    let contact = as_dict(&required(kwargs, "contact", "Controller")?, "contact")?;
-    check_keys(
-        &contact,
-        &["offset", "rpy", "rotation", "compliance", "rows", "weight"],
-        "contact",
-    )?;
-    let mut builder = ControlModel::builder(chain.chain.clone(), space).contact(
-        key3(&contact, "offset", "contact")?,
-        orientation(&contact, "contact")?,
-        target(&contact, space, "contact")?,
-    );
-    if let Some(points) = optional(kwargs, "points")? {
-        for p in points.try_iter()? {
-            let p = as_dict(&p?, "a point")?;
-            let name: String = required(&p, "name", "a point")?.extract()?;
-            let what = format!("point '{name}'");
-            check_keys(
-                &p,
-                &[
-                    "name",
-                    "link",
-                    "offset",
-                    "rpy",
-                    "rotation",
-                    "compliance",
-                    "rows",
-                    "weight",
-                ],
-                &what,
-            )?;
-            let link: String = required(&p, "link", &what)?.extract()?;
-            builder = builder.point(
-                name,
-                link,
-                key3(&p, "offset", &what)?,
-                orientation(&p, &what)?,
-                target(&p, space, &what)?,
-            );
-        }
-    }
-    if let Some(c) = optional(kwargs, "object_compliance")? {
-        builder = builder.object_compliance(square_in(&c, l, "object_compliance")?);
-    }
-    let obstacles: Vec<Obstacle> = match optional(kwargs, "obstacles")? {
-        None => Vec::new(),
-        Some(list) => list
-            .try_iter()?
-            .enumerate()
-            .map(|(i, o)| obstacle(&as_dict(&o?, "an obstacle")?, i))
-            .collect::<PyResult<_>>()?,
-    };
-    match (optional(kwargs, "policy")?, obstacles.is_empty()) {
-        (None, true) => {}
-        (None, false) => {
-            return Err(PyValueError::new_err(
-                "obstacles need a policy (within, compliance, ...) to choose points",
-            ));
-        }
-        (Some(_), true) => {
-            return Err(PyValueError::new_err(
-                "policy is given but there are no obstacles",
-            ));
-        }
-        (Some(policy), false) => {
-            let policy = as_dict(&policy, "policy")?;
-            check_keys(
-                &policy,
-                &["within", "margin", "compliance", "rows", "weight"],
-                "policy",
-            )?;
-            let mut rule =
-                ObstaclePolicy::new(required(&policy, "within", "policy")?.extract()?, space);
-            if let Some(margin) = optional(&policy, "margin")? {
-                rule.margin = margin.extract()?;
-            }
-            let scene =
-                Scene::new(&chain.source().robot, &chain.chain, &obstacles).map_err(to_py)?;
-            builder = builder.obstacles(scene, rule, target(&policy, space, "policy")?);
-        }
-    }
-    if let Some(method) = optional(kwargs, "method")? {
-        let method = method_in(Some(&method.extract::<String>()?))?.unwrap_or(Method::Paper);
-        builder = builder.method(method);
-    }
-    let mut options = Options::default();
-    if let Some(t) = optional(kwargs, "rank_tolerance")? {
-        options.rank_tolerance = t.extract()?;
-    }
-    options.null_space_stiffness = optional(kwargs, "null_space_stiffness")?
-        .map(|k| k.extract())
-        .transpose()?;
-    builder = builder.options(options);
-    if let Some(d) = optional(kwargs, "damping")? {
-        builder = builder.damping(square_in(&d, m, "damping")?);
-    }
-    if let Some(g) = optional(kwargs, "gravity")? {
-        builder = builder.gravity_compensation(vector3(&vector_in(&g, "gravity")?, "gravity")?);
-    }
-    if let Some(c) = optional(kwargs, "command")? {
-        builder = builder.robot(command_options(&c)?);
-    }
-    builder.build().map_err(to_py)
-}
-
-/// `command={...}`: the keys of a scenario's `[command]` section (README "On a real
-/// robot"), read by the same code.
-fn command_options(c: &Bound<'_, PyAny>) -> PyResult<control::RobotOptions> {
-    let json: String = c
-        .py()
-        .import("json")?
-        .call_method1("dumps", (c,))?
-        .extract()?;
-    let section: multipoint::file::CommandSection =
-        serde_json::from_str(&json).map_err(|e| PyValueError::new_err(format!("command: {e}")))?;
-    multipoint::command::robot_options(&section)
-        .map_err(|(key, message)| PyValueError::new_err(format!("command: {key} {message}")))
 }
 
 /// A deep copy (pickling must not see later changes to the caller's lists and arrays).
@@ -551,7 +266,7 @@ impl Controller {
             if let Some(k) = null_space_stiffness {
                 kwargs.set_item("null_space_stiffness", k)?;
             }
-            let model = model_from_arguments(&chain, &kwargs)?;
+            let model = crate::arguments::model(&chain, &kwargs)?;
             let q_d = q_d.map(|v| v.0);
             Controller::new(
                 model,
@@ -887,7 +602,7 @@ pub fn _unpickle_controller(
             "arguments" => {
                 let (chain, kwargs): (Bound<'_, PyTuple>, Bound<'_, PyDict>) = payload.extract()?;
                 let chain = Chain::from_state(&chain)?;
-                let model = model_from_arguments(&chain, &kwargs)?;
+                let model = crate::arguments::model(&chain, &kwargs)?;
                 let py = origin.py();
                 Controller::new(
                     model,

@@ -14,7 +14,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 
-use multipoint::kinematics::{Frame, TaskSpace};
+use multipoint::kinematics::Frame;
 use multipoint::solver::Method;
 
 use crate::error::to_py;
@@ -26,8 +26,8 @@ pub type Vector<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
 /// Largest deviation from orthonormality accepted in a rotation matrix \[-\]: a matrix
 /// written to six decimals (each entry within 5e-7) has `R^T R - I` up to about 3e-6;
 /// anything further is not a rotation. An accepted matrix is replaced by the nearest
-/// rotation.
-pub const ROTATION_TOLERANCE: f64 = 1e-5;
+/// rotation. The scenario's own rule (`rotation` keys), so both read the same matrices.
+pub const ROTATION_TOLERANCE: f64 = multipoint::spec::ROTATION_TOLERANCE;
 
 /// A 1-D float argument (joint vectors): a contiguous `float64` numpy array is copied
 /// straight from its buffer (the per-call path of a control loop: no `numpy.asarray`, no
@@ -159,31 +159,6 @@ pub fn matrix_in(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<DMatrix<f64>> {
     Ok(DMatrix::from_fn(r, c, |i, j| view[[i, j]]))
 }
 
-/// A square matrix given as a number (times the `n x n` identity), a 1-D array (the
-/// diagonal) or a 2-D array (the matrix), as scenario files write compliances. Sizes are
-/// checked by the crate that takes the matrix.
-pub fn square_in(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<DMatrix<f64>> {
-    let a: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj
-        .extract()
-        .map_err(|e| PyTypeError::new_err(format!("{what}: {e}")))?;
-    let view = a.as_array();
-    match view.ndim() {
-        0 => Ok(DMatrix::from_diagonal_element(
-            n,
-            n,
-            view.iter().copied().next().unwrap_or(0.0),
-        )),
-        1 => Ok(DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
-            view.len(),
-            view.iter().copied(),
-        ))),
-        2 => matrix_in(obj, what),
-        d => Err(PyValueError::new_err(format!(
-            "{what} must be a number, a diagonal or a matrix, got {d} dimensions"
-        ))),
-    }
-}
-
 /// A 1-D float input as a vector (lists, tuples and arrays).
 pub fn vector_in(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     let v: Vector<'_> = obj
@@ -243,17 +218,6 @@ pub fn frame_in(obj: &Bound<'_, PyAny>) -> PyResult<Frame> {
 /// A method name (`paper`, `active-stiffness`, `free-end`, `exact`), or `None`.
 pub fn method_in(name: Option<&str>) -> PyResult<Option<Method>> {
     name.map(|n| n.parse::<Method>().map_err(to_py)).transpose()
-}
-
-/// `"planar"` or `"spatial"`.
-pub fn space_in(name: &str) -> PyResult<TaskSpace> {
-    match name {
-        "planar" => Ok(TaskSpace::Planar),
-        "spatial" => Ok(TaskSpace::Spatial),
-        other => Err(PyValueError::new_err(format!(
-            "space must be \"planar\" or \"spatial\", got \"{other}\""
-        ))),
-    }
 }
 
 /// A JSON value as the Python object `json.loads` would give (integers stay `int`).

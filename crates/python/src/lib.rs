@@ -3,12 +3,14 @@
 //! Each class wraps a Rust type and calls its crate; nothing of the method is implemented
 //! here. [`robot`]: `Robot` (a URDF model) and `Chain` (forward kinematics, Jacobians,
 //! RNEA, CRBA, ABA); [`scenario`]: `Scenario` (a scenario file: `solve`, `simulate`, `statics`);
+//! [`arguments`]: the `Controller(...)` arguments read as the scenario's sections;
 //! [`controller`]: `Controller` over `control::ControlModel` / `ControlData`, and the
 //! `Command` of a tick. [`convert`] turns numpy arrays, sequences and strings into the
 //! crates' types and back; [`error`] turns Rust errors and panics into Python exceptions.
 //! The package's README (`crates/python/README.md`) has the tour, the install command
 //! and the speed figures.
 
+pub mod arguments;
 pub mod controller;
 pub mod convert;
 pub mod error;

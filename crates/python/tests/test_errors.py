@@ -71,9 +71,9 @@ def test_scenario_errors_name_the_file_and_key(tmp_path):
     bad = tmp_path / "bad.toml"
     # Copied beside robots/ is not needed: the URDF path resolves against the given path.
     where = SCEN / "bad.toml"
-    with pytest.raises(mp.Error, match=r"bad\.toml: \[\[point\]\] 'elbow' compliance"):
+    with pytest.raises(mp.Error, match=r"bad\.toml:\d+: \[\[point\]\] 'elbow' compliance: has 2 values, expected 1"):
         mp.Scenario.from_toml(text.replace("compliance = [0.0005]", "compliance = [0.0005, 0.001]"), where)
-    with pytest.raises(mp.Error, match=r"bad\.toml: TOML parse error at line 3"):
+    with pytest.raises(mp.Error, match=r"bad\.toml:3: \[robot\] base: invalid type: integer `7`"):
         mp.Scenario.from_toml("[robot]\nurdf = '../iiwa14.urdf'\nbase = 7\n", where)
     with pytest.raises(mp.Error, match=r"\[solver\] method"):
         mp.Scenario.from_toml(text.replace('method = "paper"', 'method = "papr"'), where)
@@ -87,27 +87,27 @@ def test_scenario_errors_name_the_file_and_key(tmp_path):
 
 def test_controller_argument_errors_name_the_argument(chain):
     contact = {"compliance": [0.002, 0.002, 0.001, 0.1, 0.1, 0.1]}
-    with pytest.raises(KeyError, match="contact: unknown key 'complience'"):
+    with pytest.raises(KeyError, match="contact: unknown field `complience`"):
         mp.Controller(chain, "spatial", {"complience": [1.0] * 6})
-    with pytest.raises(KeyError, match="contact: 'compliance' is required"):
+    with pytest.raises(KeyError, match="contact: missing field `compliance`"):
         mp.Controller(chain, "spatial", {})
-    with pytest.raises(mp.Error, match=r"contact compliance: is 3 x 3, expected 6 x 6"):
+    with pytest.raises(mp.Error, match=r"contact compliance: has 3 values, expected 6"):
         mp.Controller(chain, "spatial", {"compliance": [1.0, 1.0, 1.0]})
     with pytest.raises(mp.Error, match=r"point 'elbow' link"):
         mp.Controller(chain, "spatial", contact, points=[{"name": "elbow", "link": "iiwa_link_44", "compliance": [1e-3], "rows": [0]}])
     with pytest.raises(mp.Error, match=r"point 'elbow' compliance"):
         mp.Controller(chain, "spatial", contact, points=[{"name": "elbow", "link": "iiwa_link_4", "compliance": [[1.0, 2.0], [2.0, 1.0]], "rows": [0, 1]}])
-    with pytest.raises(mp.Error, match="object compliance"):
+    with pytest.raises(mp.Error, match="object_compliance"):
         mp.Controller(chain, "spatial", contact, object_compliance=[-1.0] * 6)
     with pytest.raises(mp.Error, match="damping"):
         mp.Controller(chain, "spatial", contact, damping=np.ones((3, 3)))
-    with pytest.raises(ValueError, match="space must be"):
+    with pytest.raises(mp.Error, match=r'space: must be "planar" or "spatial", got "spherical"'):
         mp.Controller(chain, "spherical", contact)
-    with pytest.raises(ValueError, match="obstacles need a policy"):
+    with pytest.raises(mp.Error, match="obstacles need a policy"):
         mp.Controller(chain, "spatial", contact, obstacles=[{"sphere": 0.1}])
-    with pytest.raises(ValueError, match="exactly one of box"):
+    with pytest.raises(mp.Error, match="obstacle 'obstacle1': needs exactly one of mesh, box, sphere, cylinder, capsule"):
         mp.Controller(chain, "spatial", contact, obstacles=[{"sphere": 0.1, "box": [1, 1, 1]}], policy={"within": 0.1, "compliance": 1e-3, "rows": [0]})
-    with pytest.raises(mp.Error, match="obstacle policy within"):
+    with pytest.raises(mp.Error, match="policy within: must be finite and non-negative, got -1"):
         mp.Controller(chain, "spatial", contact, obstacles=[{"sphere": 0.1}], policy={"within": -1.0, "compliance": 1e-3, "rows": [0]})
     with pytest.raises(mp.Error, match="q_d has 3 entries, expected 7"):
         mp.Controller(chain, "spatial", contact, q_d=[0.0, 0.0, 0.0])
@@ -119,6 +119,41 @@ def test_controller_argument_errors_name_the_argument(chain):
         ctl.set_obstacle_pose("ball", [np.nan, 0, 0])
     with pytest.raises(mp.Error, match=r"qdot has 2 entries, expected 7"):
         ctl.step(np.zeros(7), np.zeros(2))
+
+
+def test_controller_and_scenario_refuse_the_same_inputs_with_the_same_message(chain):
+    # The iiwa obstacle scenario as Controller arguments; each case breaks one input in both
+    # and the two messages must end alike (the field is named by the file's key in one and
+    # by the argument in the other; what is wrong is the same words: one spec, one check).
+    text = (SCEN / "iiwa14_obstacle.toml").read_text()
+    contact = {"compliance": [0.002, 0.002, 0.001, 0.1, 0.1, 0.1]}
+    post = {"name": "post", "sphere": 0.05, "xyz": [0.237, 0.17, 0.71]}
+    policy = {"within": 0.1, "compliance": [0.0005], "rows": [0]}
+    base = dict(object_compliance=[0.004, 0.004, 0.002, 0.2, 0.2, 0.2], obstacles=[post], policy=policy)
+    cases = [
+        ("within = 0.1", "within = -0.1", dict(policy={**policy, "within": -0.1}), "[obstacle_policy] within", "policy within"),
+        ("within = 0.1", "within = 0.1\nmargin = -0.01", dict(policy={**policy, "margin": -0.01}), "[obstacle_policy] margin", "policy margin"),
+        ("compliance = [0.0005]", "compliance = [0.0005, 0.001]", dict(policy={**policy, "compliance": [0.0005, 0.001]}), "[obstacle_policy] compliance", "policy compliance"),
+        ("sphere = 0.05", "sphere = 0.05\nbox = [0.1, 0.1, 0.1]", dict(obstacles=[{**post, "box": [0.1, 0.1, 0.1]}]), "[[obstacle]] 'post'", "obstacle 'post'"),
+        ("compliance = [0.004, 0.004, 0.002, 0.2, 0.2, 0.2]", "compliance = [0.004, -0.004, 0.002, 0.2, 0.2, 0.2]",
+         dict(object_compliance=[0.004, -0.004, 0.002, 0.2, 0.2, 0.2]), "[object] compliance", "object_compliance"),
+        ("[solver]", "[command]\npreset = \"fast\"\n[solver]", dict(command={"preset": "fast"}), "[command] preset", "command"),
+        ("[solver]", "[command]\ntank_max = 3.0\n[solver]", dict(command={"tank_max": 3.0}), "[command] tank_max", "command tank_max"),
+        ('method = "paper"', 'method = "papr"', dict(method="papr"), "[solver] method", None),
+    ]
+    for replace, with_, change, key, argument in cases:
+        assert replace in text, replace
+        with pytest.raises(mp.Error) as toml_error:
+            mp.Scenario.from_toml(text.replace(replace, with_, 1), SCEN / "iiwa14_obstacle.toml")
+        message = str(toml_error.value)
+        assert f": {key}: " in message, message
+        tail = message.split(f": {key}: ", 1)[1]
+        with pytest.raises(mp.Error) as python_error:
+            mp.Controller(chain, "spatial", contact, **{**base, **change})
+        got = str(python_error.value)
+        assert got.endswith(tail), (got, tail)
+        if argument is not None:
+            assert got.startswith(f"{argument}: "), got
 
 
 def test_a_panic_becomes_an_internal_error_and_the_interpreter_goes_on(chain):
