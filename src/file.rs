@@ -1,10 +1,10 @@
 //! The scenario file's schema (TOML, DESIGN.md "A scenario file"): typed serde structs,
 //! unknown keys rejected so a typo is an error, not a silent default. Words are enums
 //! (`[task] space`, `[solver] method`, `[simulation] integrator`, `damping = "modal"`, the
-//! `[command]` words), read by [`words`] so that a bad one says which words the key
-//! takes; numbers, sizes and references are checked by [`crate::check`] right after the
+//! `[command]` words), read by [`one_of`] so that a bad one says which words the key
+//! takes; numbers, sizes and references are checked by [`crate::spec`] right after the
 //! file is read. The same sections are the Python `Controller(...)` arguments
-//! ([`ControllerArguments`]).
+//! ([`ContactArguments`] beside them).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;

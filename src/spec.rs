@@ -3,7 +3,7 @@
 //! built from the sections by one function, [`control_model`], that the Python
 //! `Controller(...)` calls too (its arguments are the same sections). A fault names the
 //! field by a [`Key`]; the file context (name, line) is attached once, at the boundary
-//! ([`crate::locate::Source`]).
+//! (the private `locate::Source`).
 
 use std::path::{Path, PathBuf};
 
