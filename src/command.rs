@@ -18,9 +18,32 @@ use crate::file::{CommandSection, Detection, Preset};
 /// and column); [`Error::Field`] naming `[command] <key>` for a bad word or a key that
 /// needs another.
 pub fn robot_options_from_toml(text: &str, origin: &str) -> crate::Result<RobotOptions> {
-    let section: CommandSection = toml::from_str(text).map_err(|e| Error::Toml {
-        file: origin.to_owned(),
-        message: format!("[command]: {e}"),
+    let section: CommandSection = toml::from_str(text).map_err(|e| {
+        // A value that does not fit its key (a bad word, a wrong type) names the key as a
+        // scenario file's `[command]` does: the text is read again under that header, and
+        // the line is given back in the caller's text (one header line fewer).
+        let wrapped = format!("[command]\n{text}");
+        let source = crate::locate::Source {
+            name: origin,
+            text: &wrapped,
+        };
+        match source.parse::<CommandText>() {
+            Err(Error::Field {
+                file,
+                line,
+                field,
+                message,
+            }) => Error::Field {
+                file,
+                line: line.map(|l| l.saturating_sub(1)),
+                field,
+                message,
+            },
+            _ => Error::Toml {
+                file: origin.to_owned(),
+                message: format!("[command]: {e}"),
+            },
+        }
     })?;
     robot_options(&section).map_err(|(field, message)| Error::Field {
         file: origin.to_owned(),
@@ -28,6 +51,15 @@ pub fn robot_options_from_toml(text: &str, origin: &str) -> crate::Result<RobotO
         field,
         message,
     })
+}
+
+/// `[command]` alone, to read [`robot_options_from_toml`]'s text with a scenario's key
+/// names.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CommandText {
+    #[allow(dead_code)]
+    command: CommandSection,
 }
 
 /// The options `[command]` asks for (also the Python `Controller(command={...})`); errors

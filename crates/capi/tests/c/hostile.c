@@ -45,7 +45,7 @@ int main(int argc, char **argv) {
     EXPECT(mp_controller_from_file("no/such/scenario.toml", NULL, &ctl), MP_ERR_SCENARIO);
     expect_message(NULL, "no/such/scenario.toml");
     EXPECT(mp_controller_from_toml("[robot]\nurdf = 3\n", NULL, NULL, &ctl), MP_ERR_SCENARIO);
-    expect_message(NULL, "line");
+    expect_message(NULL, "<toml>:2: [robot] urdf"); /* the file, line and field */
     mp_options options = mp_options_default();
     options.method = "fastest";
     EXPECT(mp_controller_from_file(argv[1], &options, &ctl), MP_ERR_INVALID);
