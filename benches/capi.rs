@@ -28,7 +28,9 @@ use criterion::{Criterion, criterion_group};
 use common::Lcg;
 use control::ControlData;
 use multipoint::Scenario;
-use multipoint_capi::{mp_apply, mp_controller_free, mp_controller_from_file, mp_status, mp_step};
+use multipoint_capi::{
+    mp_apply, mp_controller, mp_controller_free, mp_controller_from_file, mp_status, mp_step,
+};
 
 fn bench(c: &mut Criterion) {
     let path =
@@ -68,57 +70,55 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("capi");
     group.warm_up_time(Duration::from_secs(1));
     group.measurement_time(Duration::from_secs(3));
+    // Each tick both ways: `control::step` against `mp_step` (the whole tick), then
+    // `control::apply` against `mp_apply` (gains held, the wrapper's cost seen plainly).
+    type RustTick = for<'d> fn(
+        &control::ControlModel,
+        &'d mut ControlData,
+        &[f64],
+        &[f64],
+        &[f64],
+    ) -> control::Result<&'d control::Command>;
+    type CTick = unsafe extern "C" fn(
+        *mut mp_controller,
+        *const f64,
+        *const f64,
+        *const f64,
+        *mut f64,
+        usize,
+    ) -> mp_status;
+    let ticks: [(&str, RustTick, CTick); 2] = [
+        ("step", control::step, mp_step),
+        ("apply", control::apply, mp_apply),
+    ];
     let mut i = 0;
-    group.bench_function("control_step/iiwa14_sphere", |b| {
-        b.iter(|| {
-            i = (i + 1) % qs.len();
-            let command = control::step(&model, &mut data, &qs[i], &qdot, &q_d).unwrap();
-            tau.copy_from_slice(command.tau().as_slice());
-            black_box(&tau);
-        })
-    });
-    group.bench_function("mp_step/iiwa14_sphere", |b| {
-        b.iter(|| {
-            i = (i + 1) % qs.len();
-            // SAFETY: a live handle; every buffer holds `m` doubles.
-            let s = unsafe {
-                mp_step(
-                    ctl,
-                    qs[i].as_ptr(),
-                    qdot.as_ptr(),
-                    q_d.as_ptr(),
-                    tau.as_mut_ptr(),
-                    m,
-                )
-            };
-            black_box((s, &tau));
-        })
-    });
-    group.bench_function("control_apply/iiwa14_sphere", |b| {
-        b.iter(|| {
-            i = (i + 1) % qs.len();
-            let command = control::apply(&model, &mut data, &qs[i], &qdot, &q_d).unwrap();
-            tau.copy_from_slice(command.tau().as_slice());
-            black_box(&tau);
-        })
-    });
-    group.bench_function("mp_apply/iiwa14_sphere", |b| {
-        b.iter(|| {
-            i = (i + 1) % qs.len();
-            // SAFETY: a live handle; every buffer holds `m` doubles.
-            let s = unsafe {
-                mp_apply(
-                    ctl,
-                    qs[i].as_ptr(),
-                    qdot.as_ptr(),
-                    q_d.as_ptr(),
-                    tau.as_mut_ptr(),
-                    m,
-                )
-            };
-            black_box((s, &tau));
-        })
-    });
+    for (name, rust, c_tick) in ticks {
+        group.bench_function(format!("control_{name}/iiwa14_sphere"), |b| {
+            b.iter(|| {
+                i = (i + 1) % qs.len();
+                let command = rust(&model, &mut data, &qs[i], &qdot, &q_d).unwrap();
+                tau.copy_from_slice(command.tau().as_slice());
+                black_box(&tau);
+            })
+        });
+        group.bench_function(format!("mp_{name}/iiwa14_sphere"), |b| {
+            b.iter(|| {
+                i = (i + 1) % qs.len();
+                // SAFETY: a live handle; every buffer holds `m` doubles.
+                let s = unsafe {
+                    c_tick(
+                        ctl,
+                        qs[i].as_ptr(),
+                        qdot.as_ptr(),
+                        q_d.as_ptr(),
+                        tau.as_mut_ptr(),
+                        m,
+                    )
+                };
+                black_box((s, &tau));
+            })
+        });
+    }
     group.finish();
     // SAFETY: a live handle, freed once.
     assert_eq!(unsafe { mp_controller_free(ctl) }, mp_status::MP_OK);
