@@ -23,11 +23,14 @@ pub enum Error {
         /// The TOML parser's message.
         message: String,
     },
-    /// A field has a bad value.
-    #[error("{file}: {field}: {message}")]
+    /// A field has a bad value: `file:line: field: message` (the line of the field's
+    /// value, or of its section when the key is not written).
+    #[error("{file}{}: {field}: {message}", line_suffix(.line))]
     Field {
         /// The scenario file.
         file: String,
+        /// The line of the field in the file (1-based), when known.
+        line: Option<usize>,
         /// The field, e.g. `[[point]] 'elbow' compliance`.
         field: String,
         /// What is wrong.
@@ -82,6 +85,43 @@ pub enum Error {
         /// The replay's error.
         source: Box<replay::Error>,
     },
+}
+
+/// The causes of `e` (its `source()` chain, nearest first) whose text the error and the
+/// causes before them do not already quote: a facade error such as `file: <source>`
+/// quotes its source, so printing every source would repeat it. The CLI prints these as
+/// its `caused by:` lines.
+pub fn causes(e: &(dyn std::error::Error + 'static)) -> Vec<String> {
+    let mut text = e.to_string();
+    let mut out = Vec::new();
+    let mut source = e.source();
+    while let Some(s) = source {
+        let cause = s.to_string();
+        if !text.contains(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+            out.push(cause);
+        }
+        source = s.source();
+    }
+    out
+}
+
+/// The error's text followed by its [`causes`], joined by `": "`: the one message of an
+/// error (what the Python bindings raise and the C API's `mp_last_error` gives; it names
+/// the file, line, element or field that the crates name).
+pub fn message(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    for cause in causes(e) {
+        text.push_str(": ");
+        text.push_str(&cause);
+    }
+    text
+}
+
+/// `:line`, or nothing.
+fn line_suffix(line: &Option<usize>) -> String {
+    line.map_or_else(String::new, |l| format!(":{l}"))
 }
 
 /// Shorthand for results of the facade.
