@@ -3,12 +3,16 @@
 //!
 //!     cargo build --profile bench -p multipoint-sweep --example per_sample_calls
 //!     valgrind --tool=callgrind --callgrind-out-file=/dev/null \
-//!         target/release/examples/per_sample_calls solve|sample N
+//!         target/release/examples/per_sample_calls solve|sample|run1|run2 N
 //!
 //! runs the 256 samples of `iiwa_joint_1=-1:1:16 iiwa_joint_2=-0.3:1.4:16` on
-//! `robots/scenarios/iiwa14_obstacle.toml` N times over, one `ControlData` (or one
-//! `Worker`) throughout. The instructions per call are the difference between two counts
-//! (N and 0) over N x 256; the setup (loading, the grid) cancels.
+//! `robots/scenarios/iiwa14_obstacle.toml` N times over: `solve` with one `ControlData`,
+//! `sample` with one `Worker` throughout, `run1` and `run2` as `Sweep::run` with
+//! `Options::threads` 1 and 2 (the whole parallel loop: its pool, its blocks, a worker
+//! per block; callgrind runs the threads one at a time and counts them all, so `run2`
+//! includes what rayon's idle threads spend waiting). The instructions per sample are
+//! the difference between two counts (N and 0) over N x 256; the setup (loading, the
+//! grid) cancels.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -30,7 +34,16 @@ fn main() {
         &Space::of(&scenario),
     )
     .expect("the grid parses");
-    let sweep = Sweep::new(&scenario, &text, grid, Options::default()).expect("the sweep");
+    let threads = match what.as_str() {
+        "run1" => Some(1),
+        "run2" => Some(2),
+        _ => None,
+    };
+    let options = Options {
+        threads,
+        ..Options::default()
+    };
+    let sweep = Sweep::new(&scenario, &text, grid, options).expect("the sweep");
     let n = sweep.len();
     let qs: Vec<Vec<f64>> = (0..n)
         .map(|i| sweep.grid().sample(i, sweep.space()).q)
@@ -39,6 +52,10 @@ fn main() {
     let mut data = ControlData::new(&model);
     let mut worker = sweep.worker();
     for _ in 0..rounds {
+        if threads.is_some() {
+            black_box(sweep.run(&|_| {}));
+            continue;
+        }
         for (i, q) in qs.iter().enumerate() {
             match what.as_str() {
                 "solve" => {
@@ -47,7 +64,7 @@ fn main() {
                 "sample" => {
                     black_box(sweep.run_one(black_box(i), &mut worker));
                 }
-                other => panic!("solve or sample, not {other}"),
+                other => panic!("solve, sample, run1 or run2, not {other}"),
             }
         }
     }

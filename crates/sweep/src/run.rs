@@ -251,6 +251,11 @@ impl<'s> Sweep<'s> {
     /// index alone, not on the thread or the other samples: each one sets every
     /// obstacle's pose and forgets the selection's hysteresis before it solves.
     ///
+    /// The range is cut into contiguous blocks, each run in order on one [`Worker`] built
+    /// for it, so that a worker (a [`ControlData`], about a solve's cost) and its cached
+    /// object-scale model serve a whole block: for solves at least 32 samples a block, at
+    /// least one and at most four blocks per thread; for simulations a block per sample.
+    ///
     /// # Panics
     /// If `range` reaches past `len()`.
     pub fn run_range(&self, range: Range<usize>, progress: &(dyn Fn(usize) + Sync)) -> Vec<Record> {
@@ -261,17 +266,25 @@ impl<'s> Sweep<'s> {
         );
         let done = AtomicUsize::new(0);
         let job = || {
-            range
+            let pieces = blocks(
+                range.clone(),
+                rayon::current_num_threads(),
+                self.options.simulate,
+            );
+            let out: Vec<Vec<Record>> = pieces
                 .into_par_iter()
-                .map_init(
-                    || self.worker(),
-                    |worker, i| {
-                        let record = self.run_one(i, worker);
-                        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                        record
-                    },
-                )
-                .collect()
+                .map(|block| {
+                    let mut worker = self.worker();
+                    block
+                        .map(|i| {
+                            let record = self.run_one(i, &mut worker);
+                            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                            record
+                        })
+                        .collect()
+                })
+                .collect();
+            out.concat()
         };
         match self.options.threads {
             None => job(),
@@ -416,6 +429,42 @@ impl<'s> Sweep<'s> {
     }
 }
 
+/// Fewest samples in a solve's block: a block builds one [`Worker`], about one solve's
+/// work, so this keeps that overhead at most 1/32 of the block's.
+const MIN_BLOCK: usize = 32;
+
+/// Most blocks per thread for solves: a thread that falls behind (a slower region of the
+/// grid, a core taken by another process) leaves at most a quarter of its share for the
+/// others to steal.
+const BLOCKS_PER_THREAD: usize = 4;
+
+/// `range` cut into contiguous blocks, in order, of sizes differing by at most one:
+/// - solves: `len / MIN_BLOCK` blocks, but at least `threads` (every thread has work)
+///   and at most `threads * BLOCKS_PER_THREAD`;
+/// - simulations (`simulate`): one block per sample, since a worker costs one solve
+///   against a simulation's thousands, and the samples' run times differ most.
+///
+/// Never more blocks than samples, and none for an empty range.
+fn blocks(range: Range<usize>, threads: usize, simulate: bool) -> Vec<Range<usize>> {
+    let len = range.len();
+    let threads = threads.max(1);
+    let count = if simulate {
+        len
+    } else {
+        (len / MIN_BLOCK)
+            .clamp(threads, threads * BLOCKS_PER_THREAD)
+            .min(len)
+    };
+    let mut out = Vec::with_capacity(count);
+    let mut start = range.start;
+    for b in 0..count {
+        let size = len / count + usize::from(b < len % count);
+        out.push(start..start + size);
+        start += size;
+    }
+    out
+}
+
 /// The smallest eigenvalue of `sym(k)` (`+inf` for an empty matrix).
 pub fn min_eigenvalue(k: &DMatrix<f64>) -> f64 {
     let sym = (k + k.transpose()) * 0.5;
@@ -467,4 +516,46 @@ fn displacement_error(
     let target = c_star * f;
     let norm = target.norm();
     (norm > 0.0).then(|| (x - &target).norm() / norm)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The blocks tile the range in order (so concatenating their records keeps the
+    /// index order), sizes differ by at most one, and their count follows the rule:
+    /// every thread has a block, a block holds at least MIN_BLOCK solves unless that
+    /// would leave a thread idle, at most BLOCKS_PER_THREAD per thread, and no fewer
+    /// blocks than those rules allow.
+    #[test]
+    fn blocks_tile_the_range() {
+        for threads in [1, 2, 3, 8] {
+            for len in [0, 1, 2, 5, 31, 32, 64, 100, 256, 1000, 100_000] {
+                for simulate in [false, true] {
+                    let range = 7..7 + len;
+                    let b = blocks(range.clone(), threads, simulate);
+                    let flat: Vec<usize> = b.iter().cloned().flatten().collect();
+                    assert_eq!(flat, range.clone().collect::<Vec<_>>());
+                    let sizes: Vec<usize> = b.iter().map(ExactSizeIterator::len).collect();
+                    if let (Some(lo), Some(hi)) = (sizes.iter().min(), sizes.iter().max()) {
+                        assert!(hi - lo <= 1 && *lo >= 1, "{sizes:?}");
+                    }
+                    let n = b.len();
+                    if simulate {
+                        assert_eq!(n, len);
+                    } else {
+                        assert!(n <= threads * BLOCKS_PER_THREAD);
+                        assert!(n >= threads.min(len), "{threads} threads, {len}: {n}");
+                        if n > threads {
+                            assert!(len / n >= MIN_BLOCK, "{threads} threads, {len}: {n}");
+                        }
+                        // As many blocks as allowed: one more would be too small.
+                        if n < threads * BLOCKS_PER_THREAD && n >= threads && n < len {
+                            assert!(len / (n + 1) < MIN_BLOCK, "{threads} threads, {len}: {n}");
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
