@@ -340,26 +340,10 @@ pub fn responses(
     Ok(())
 }
 
-/// Viridis, sampled at nine stops (matplotlib's `viridis` at 0, 1/8, ..., 1), linearly
-/// interpolated: perceptually uniform and readable in grey.
+/// The colour map shared with the sweep's 3D page ([`multipoint::replay::colormap`]).
 fn viridis(t: f64) -> RGBColor {
-    const STOPS: [(u8, u8, u8); 9] = [
-        (68, 1, 84),
-        (71, 44, 122),
-        (59, 81, 139),
-        (44, 113, 142),
-        (33, 144, 141),
-        (39, 173, 129),
-        (92, 200, 99),
-        (170, 220, 50),
-        (253, 231, 37),
-    ];
-    let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
-    let i = (x.floor() as usize).min(STOPS.len() - 2);
-    let f = x - i as f64;
-    let mix = |a: u8, b: u8| (f64::from(a) + (f64::from(b) - f64::from(a)) * f).round() as u8;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+    let [r, g, b] = multipoint::replay::colormap::viridis(t);
+    RGBColor(r, g, b)
 }
 
 /// A metric over a grid of two joints: `cells[iy][ix]` at `xs[ix]`, `ys[iy]`, coloured
@@ -411,9 +395,7 @@ pub fn heatmap(path: &Path, map: &Heatmap<'_>) -> PlotResult {
     let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
         (a.min(v), b.max(v))
     });
-    let scale = |v: f64| {
-        if hi > lo { (v - lo) / (hi - lo) } else { 0.5 }
-    };
+    let scale = |v: f64| multipoint::replay::colormap::unit(v, lo, hi);
     let mut chart = ChartBuilder::on(&area)
         .margin(10)
         .x_label_area_size(40)
@@ -431,7 +413,8 @@ pub fn heatmap(path: &Path, map: &Heatmap<'_>) -> PlotResult {
             let color = if v.is_finite() {
                 viridis(scale(*v))
             } else {
-                RGBColor(200, 200, 200)
+                let [r, g, b] = multipoint::replay::colormap::NO_VALUE;
+                RGBColor(r, g, b)
             };
             Rectangle::new([(ex[ix], ey[iy]), (ex[ix + 1], ey[iy + 1])], color.filled())
         })

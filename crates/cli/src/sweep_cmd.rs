@@ -22,7 +22,7 @@ pub struct Args {
     /// paper | active-stiffness | free-end | exact (default: the scenario's `[solver]` method).
     #[arg(long)]
     method: Option<String>,
-    /// Output directory (created): samples.csv, summary.json, heatmap_METRIC.svg (and samples.parquet).
+    /// Output directory (created): samples.csv, summary.json, heatmap_METRIC.svg, sweep.html (and samples.parquet).
     #[arg(long)]
     out: PathBuf,
     /// A simulation per sample (settled, peak contact force, displacement error) besides the solve.
@@ -37,6 +37,10 @@ pub struct Args {
     /// The two joints the heatmaps span, `X,Y` (default: the grid's first two joint axes).
     #[arg(long)]
     heatmap: Option<String>,
+    /// The metric sweep.html colours the samples by first (the page switches): one of the
+    /// heatmaps' (default compliance_error).
+    #[arg(long)]
+    color: Option<String>,
     /// Also write samples.parquet, the same columns (needs the `parquet` cargo feature).
     #[arg(long)]
     parquet: bool,
@@ -72,6 +76,12 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         ),
     };
     let axes = sweep::heatmap::axes(&sweep, pair)?;
+    let metrics = sweep::heatmap::metrics(args.simulate);
+    if let Some(c) = &args.color
+        && !metrics.contains(&c.as_str())
+    {
+        return Err(format!("--color: '{c}' is not one of {}", metrics.join(", ")).into());
+    }
     std::fs::create_dir_all(&args.out).map_err(|source| multipoint::Error::Io {
         path: args.out.clone(),
         source,
@@ -129,6 +139,19 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             )?;
         }
     }
+    let title = format!(
+        "{}: {n} samples ({})",
+        args.scenario.display(),
+        sweep.method()
+    );
+    sweep::write_page(
+        &sweep,
+        &records,
+        &table,
+        &title,
+        args.color.as_deref(),
+        &args.out.join("sweep.html"),
+    )?;
     println!(
         "{n} samples in {seconds:.2} s on {threads} threads: {} realizable, {} bounded, {} stable, {} errors{}",
         summary.realizable,

@@ -544,7 +544,33 @@ fn sweep_writes_samples_summary_and_heatmaps() {
         // 4 x 3 cells, and the colour bar's 64 steps.
         assert!(svg.matches("<rect").count() >= 12 + 64, "{metric}");
     }
+    // The 3D page: one file, its scene holding the 24 samples (its drawing is checked by
+    // crates/sweep/tests/page.rs and in a browser by crates/replay/run-browser-tests).
+    let page = std::fs::read_to_string(out.join("sweep.html")).unwrap();
+    assert!(
+        page.contains("\"cloud\":{\"samples\":24,"),
+        "sweep.html has the samples"
+    );
     std::fs::remove_dir_all(&out).unwrap();
+
+    // A page metric that is not one is refused before any work.
+    let o = run(&[
+        "sweep",
+        "robots/scenarios/iiwa14_obstacle.toml",
+        "--grid",
+        "iiwa_joint_1=0:1:3",
+        "--color",
+        "rank",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("--color: 'rank'") && err.contains("compliance_error"),
+        "{err}"
+    );
+    assert!(!out.exists());
 
     // A bad grid item is named, with the joints there are.
     let o = run(&[

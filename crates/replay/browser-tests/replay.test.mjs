@@ -116,6 +116,90 @@ async function setToggles(page, on) {
   }
 }
 
+// A sweep's page (data.cloud): under each metric, the pixel at every shown sample's
+// projected position has the colour of a sample drawn there. Points are squares of
+// pointSize px, so the pixel holds the colour of one of the samples whose projected
+// centre is within pointSize/2 px of the pixel's centre (the nearest of them, by depth),
+// plus 1 px for rounding; colours pass sRGB -> linear -> sRGB through three.js, within
+// COLOUR_TOLERANCE of 255 per channel (1 for 8-bit rounding each way, and a margin).
+// The legend names the range, and switching the metric recolours the points.
+const COLOUR_TOLERANCE = 3;
+async function checkCloud(page, name) {
+  await setToggles(page, { meshes: false, collision: false, frames: false, ellipsoids: false, obstacles: false, samples: true });
+  const api = await page.evaluate(() => ({ metrics: window.replay.cloud.metrics(), size: window.replay.cloud.pointSize }));
+  const cam = await page.evaluate(() => window.replay.camera());
+  const reach = api.size / 2 + 1;
+  const shots = [];
+  for (let k = 0; k < api.metrics.length; k++) {
+    await page.evaluate((m) => window.replay.cloud.select(m), k);
+    await page.waitForTimeout(100);
+    const png = await shoot(page);
+    const tracks = await page.evaluate(() => window.replay.cloud.tracks());
+    // Every shown sample of every track: its projected centre (unrounded) and colour.
+    const all = [];
+    for (const t of tracks) {
+      for (let i = 0; 3 * i < t.positions.length; i++) {
+        const clip = transform(cam.projection, transform(cam.view, t.positions.slice(3 * i, 3 * i + 3)));
+        if (clip[3] <= 0) continue;
+        all.push({
+          x: (clip[0] / clip[3] + 1) / 2 * cam.width,
+          y: (1 - clip[1] / clip[3]) / 2 * cam.height,
+          rgb: t.colors.slice(3 * i, 3 * i + 3),
+        });
+      }
+    }
+    // A grid of buckets of `reach` px, to find the samples near a pixel.
+    const buckets = new Map();
+    const key = (bx, by) => bx + ',' + by;
+    for (const s of all) {
+      const k2 = key(Math.floor(s.x / reach), Math.floor(s.y / reach));
+      if (!buckets.has(k2)) buckets.set(k2, []);
+      buckets.get(k2).push(s);
+    }
+    const close = (a, b) => a.every((c, j) => Math.abs(c - b[j]) <= COLOUR_TOLERANCE);
+    const bad = [];
+    let checked = 0;
+    for (const s of all) {
+      if (s.x < EDGE || s.y < EDGE || s.x > cam.width - EDGE || s.y > cam.height - EDGE) continue;
+      const px = [Math.floor(s.x), Math.floor(s.y)];
+      const got = pixel(png, px);
+      const [bx, by] = [Math.floor(s.x / reach), Math.floor(s.y / reach)];
+      let ok = false;
+      for (let dy = -1; dy <= 1 && !ok; dy++) {
+        for (let dx = -1; dx <= 1 && !ok; dx++) {
+          for (const o of buckets.get(key(bx + dx, by + dy)) || []) {
+            if (Math.abs(o.x - (px[0] + 0.5)) <= reach && Math.abs(o.y - (px[1] + 0.5)) <= reach && close(o.rgb, got)) { ok = true; break; }
+          }
+        }
+      }
+      checked++;
+      if (!ok) bad.push([px, got, s.rgb]);
+    }
+    assert.ok(checked > 0, `${name}: no sample is on the canvas`);
+    assert.deepEqual(bad.slice(0, 5), [], `${name}: ${bad.length} of ${checked} samples lack their colour under ${api.metrics[k]}`);
+    const distinct = new Set(all.map((s) => s.rgb.join(','))).size;
+    console.log(`# ${name}: ${api.metrics[k]}: ${checked} samples on the canvas, each pixel a sample's colour (${distinct} colours)`);
+    // The legend: the metric's range (numbers) or no/yes (flags), unless no sample has it.
+    const legend = await page.evaluate(() => ({
+      lo: document.getElementById('cloud-lo').textContent,
+      hi: document.getElementById('cloud-hi').textContent,
+      metric: document.getElementById('metric').selectedOptions[0].textContent,
+    }));
+    assert.equal(legend.metric, api.metrics[k], 'the selector shows the metric');
+    const m = (await page.evaluate(() => window.replay.data.cloud.metrics))[k];
+    if (m.flag) assert.deepEqual([legend.lo, legend.hi], ['no', 'yes']);
+    else if (m.range) assert.ok(legend.lo !== '' && legend.hi !== '', 'the colour bar has its ends');
+    shots.push({ png, colors: tracks.map((t) => t.colors.join(',')).join(';') });
+  }
+  // Two metrics that colour the samples differently draw different pixels.
+  for (let k = 1; k < shots.length; k++) {
+    if (shots[k].colors === shots[0].colors) continue;
+    assert.ok(!shots[k].png.data.equals(shots[0].png.data), `${name}: ${api.metrics[k]} and ${api.metrics[0]} draw the same pixels`);
+  }
+  // Shown again for the frame budget (which plays the page with everything on).
+  await setToggles(page, { meshes: true, obstacles: true, samples: true });
+}
+
 const budget = new Map();
 for (const { name, file } of pages) {
   test(`replay page ${name}`, async () => {
@@ -136,7 +220,10 @@ for (const { name, file } of pages) {
     const resources = await page.evaluate(() => performance.getEntriesByType('resource').map((e) => e.name));
     assert.deepEqual(resources, [], 'resources');
 
-    // The canvas is drawn: beyond the background, more than 1 % of its pixels.
+    // The canvas is drawn: beyond the background, more than 1 % of its pixels. (A
+    // sweep's samples are hidden until their own check: they can lie in front of the
+    // robot's and the obstacles' probes.)
+    if (data.cloud) await setToggles(page, { samples: false });
     await setToggles(page, { meshes: true, collision: false, frames: false, ellipsoids: false, obstacles: true });
     await page.evaluate(() => window.replay.pause());
     await page.evaluate(() => window.replay.setFrame(0));
@@ -256,6 +343,8 @@ for (const { name, file } of pages) {
     assert.deepEqual(viaSlider.robot, probes1.robot, 'the slider shows the last frame\'s poses');
     await page.keyboard.press('Home');
     assert.equal(await page.evaluate(() => window.replay.frame()), 0, 'Home on the slider');
+
+    if (data.cloud) await checkCloud(page, name);
 
     // Playing, everything shown, at 1x from the start. The page's own counter gives the
     // frames drawn (logged, with its frames in the last second); but this machine is

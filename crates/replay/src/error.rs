@@ -46,6 +46,19 @@ pub enum Error {
         /// What it has.
         got: usize,
     },
+    /// A sweep's page given inconsistent input (metrics without one value per sample, a
+    /// selected metric that is not there).
+    #[error("sweep page: {0}")]
+    Cloud(String),
+    /// Forward kinematics failed at a sweep's sample.
+    #[error("sweep page: sample {index}: forward kinematics")]
+    Sample {
+        /// The sample's index.
+        index: usize,
+        /// The kinematics error.
+        #[source]
+        source: Box<kinematics::Error>,
+    },
     /// The scene does not serialise (a broken internal invariant).
     #[error("scene JSON")]
     Json {

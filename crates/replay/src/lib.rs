@@ -1,5 +1,7 @@
 #![doc = include_str!("../README.md")]
 
+pub mod cloud;
+pub mod colormap;
 pub mod decimate;
 mod ellipsoid;
 pub mod encode;

@@ -23,6 +23,15 @@ pub(crate) struct MeshTable {
 }
 
 impl MeshTable {
+    /// A table that starts with `meshes` (their indices kept), for a scene that adds to
+    /// another's meshes.
+    pub(crate) fn with_meshes(meshes: Vec<QuantisedMesh>) -> MeshTable {
+        MeshTable {
+            meshes,
+            index: HashMap::new(),
+        }
+    }
+
     /// The index of the mesh file at `path` scaled by `scale`, reading it the first time.
     fn file(&mut self, path: &Path, scale: &Vector3<f64>, element: &str) -> Result<usize> {
         let key = (path.to_owned(), scale.map(f64::to_bits).into());

@@ -321,6 +321,7 @@ pub fn scene(run: &Run<'_>) -> Result<(Scene, Vec<String>)> {
             extent: extent.max(0.1),
         },
         warnings: warnings.clone(),
+        cloud: None,
     };
     Ok((scene, warnings))
 }

@@ -50,6 +50,9 @@ pub struct Scene {
     /// What could not be drawn (meshes that are missing or do not read), shown on the
     /// page.
     pub warnings: Vec<String>,
+    /// A sweep's samples as point clouds ([`crate::cloud`]); absent from other pages.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cloud: Option<Cloud>,
 }
 
 /// A link's shapes, in its frame.
@@ -182,4 +185,57 @@ pub struct Scales {
     pub arrow_per_newton: f64,
     /// The scene's size \[m\] (the camera's distance and the grid follow from it).
     pub extent: f64,
+}
+
+/// A sweep's samples: per targeted point, where it is at every shown sample's
+/// configuration, and per metric the colour of every shown sample.
+#[derive(Debug, Clone, Serialize)]
+pub struct Cloud {
+    /// Samples in the sweep.
+    pub samples: usize,
+    /// The samples shown: every `stride`-th, from the first (`stride` is 1 unless the
+    /// sweep has more than [`crate::cloud::MAX_POINTS`] samples).
+    pub shown: usize,
+    /// See `shown`.
+    pub stride: usize,
+    /// One cloud per targeted point.
+    pub tracks: Vec<CloudTrack>,
+    /// The metrics the page can colour by, in its selector's order.
+    pub metrics: Vec<CloudMetric>,
+    /// The index in `metrics` shown first.
+    pub selected: usize,
+    /// The colour map's stops, sRGB, from the lowest value to the highest
+    /// ([`crate::colormap::VIRIDIS`]), for the legend's bar.
+    pub colormap: Vec<[u8; 3]>,
+    /// The colour of a sample without a value, sRGB.
+    pub no_value: [u8; 3],
+    /// Where the robot is drawn: `the scenario's q` (the samples move it elsewhere).
+    pub robot_at: String,
+}
+
+/// A targeted point's positions over the shown samples.
+#[derive(Debug, Clone, Serialize)]
+pub struct CloudTrack {
+    /// The point's name (`contact` or an explicit point's).
+    pub name: String,
+    /// Per shown sample, the point in the base frame at the sample's configuration
+    /// (forward kinematics) \[m\] (3 `f32`, base64).
+    pub positions: String,
+}
+
+/// One metric's colours.
+#[derive(Debug, Clone, Serialize)]
+pub struct CloudMetric {
+    /// Its column name in `samples.csv`.
+    pub name: String,
+    /// A yes/no metric: no is the colour map's low end, yes its high end (as a
+    /// heatmap's fraction 0 and 1).
+    pub flag: bool,
+    /// The smallest and largest finite values over all samples (`None` when no sample
+    /// has one); the colours run linearly between them.
+    pub range: Option<[f64; 2]>,
+    /// Shown samples without a value (grey).
+    pub missing: usize,
+    /// Per shown sample, its colour (3 `u8`, sRGB, base64).
+    pub colors: String,
 }

@@ -76,5 +76,6 @@ pub fn scene(
             extent: extent.max(0.1),
         },
         warnings,
+        cloud: None,
     })
 }

@@ -153,10 +153,56 @@
     return m;
   });
 
+  // A sweep's samples: per targeted point a cloud of its positions at every shown
+  // sample's configuration, coloured by the selected metric (colours from the scene,
+  // sRGB: the same map as the sweep's heatmaps). Unlit, fixed-size points.
+  // sRGB bytes to the linear floats three.js works in (vertex colours are linear; the
+  // renderer encodes its output back to sRGB): the sRGB transfer function, inverted.
+  function linear(srgb) {
+    const out = new Float32Array(srgb.length);
+    for (let i = 0; i < srgb.length; i++) {
+      const c = srgb[i] / 255;
+      out[i] = c <= 0.04045 ? c / 12.92 : Math.pow((c + 0.055) / 1.055, 2.4);
+    }
+    return out;
+  }
+  let cloud = null;
+  if (data.cloud) {
+    const c = data.cloud;
+    const colors = c.metrics.map((m) => ({ bytes: bytes(m.colors), linear: null }));
+    const material = new THREE.PointsMaterial({ size: 5, sizeAttenuation: false, vertexColors: true });
+    const tracks = c.tracks.map((t) => {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.BufferAttribute(f32(t.positions), 3));
+      g.setAttribute('color', new THREE.BufferAttribute(new Float32Array(3 * c.shown), 3));
+      const points = new THREE.Points(g, material);
+      scene.add(points);
+      return { name: t.name, points };
+    });
+    layers.samples = tracks.map((t) => t.points);
+    cloud = { data: c, colors, tracks, selected: -1, pointSize: material.size };
+  }
+  function selectMetric(k) {
+    if (!cloud || k < 0 || k >= cloud.colors.length) return;
+    const col = cloud.colors[k];
+    if (!col.linear) col.linear = linear(col.bytes);
+    cloud.tracks.forEach((t) => {
+      const a = t.points.geometry.getAttribute('color');
+      a.array.set(col.linear);
+      a.needsUpdate = true;
+    });
+    cloud.selected = k;
+    showCloudLegend();
+  }
+
   // The plane of a planar scenario, or the floor of a spatial one: a grid on z = 0.
   const cell = Math.pow(10, Math.floor(Math.log10(extent / 2)));
   const grid = new THREE.GridHelper(cell * 40, 40, 0x999999, 0xd4d4d4);
   grid.rotateX(Math.PI / 2);
+  // Drawn first and without depth, so that it never hides what lies in its plane (a
+  // planar sweep's samples) or below it.
+  grid.material.depthWrite = false;
+  grid.renderOrder = -1;
   scene.add(grid);
 
   // Joint axes (multipoint view), drawn with the frames.
@@ -337,12 +383,72 @@
     swatch(COLOR.revolute, 'revolute joint axes');
     swatch(COLOR.prismatic, 'prismatic joint axes');
   }
+  // The sweep's legend: the metric selector, the colour bar and what the points are.
+  const cloudLegend = document.createElement('div');
+  cloudLegend.id = 'cloud-legend';
+  const css = (c) => 'rgb(' + c[0] + ',' + c[1] + ',' + c[2] + ')';
+  const fmt = (v) => (Math.abs(v) >= 1e4 || (v !== 0 && Math.abs(v) < 1e-3) ? v.toExponential(3) : v.toPrecision(4));
+  function showCloudLegend() {
+    const c = cloud.data;
+    const m = c.metrics[cloud.selected];
+    cloudLegend.querySelector('#cloud-bar').style.background =
+      'linear-gradient(to right, ' + c.colormap.map(css).join(', ') + ')';
+    let lo = '';
+    let hi = '';
+    if (m.flag) { lo = 'no'; hi = 'yes'; } else if (m.range) { lo = fmt(m.range[0]); hi = fmt(m.range[1]); }
+    cloudLegend.querySelector('#cloud-lo').textContent = lo;
+    cloudLegend.querySelector('#cloud-hi').textContent = hi;
+    cloudLegend.querySelector('#cloud-missing').textContent = m.missing
+      ? m.missing + ' of ' + c.shown + ' samples have no value (grey)'
+      : (m.range || m.flag ? '' : 'no sample has a value');
+  }
+  if (cloud) {
+    const c = cloud.data;
+    const label = document.createElement('label');
+    label.textContent = 'colour by ';
+    const select = document.createElement('select');
+    select.id = 'metric';
+    c.metrics.forEach((m, k) => {
+      const o = document.createElement('option');
+      o.value = String(k);
+      o.textContent = m.name;
+      select.appendChild(o);
+    });
+    select.value = String(c.selected);
+    select.addEventListener('change', () => selectMetric(Number(select.value)));
+    label.appendChild(select);
+    const bar = document.createElement('div');
+    bar.id = 'cloud-bar';
+    const ends = document.createElement('div');
+    ends.className = 'cloud-ends';
+    const lo = document.createElement('span');
+    lo.id = 'cloud-lo';
+    const hi = document.createElement('span');
+    hi.id = 'cloud-hi';
+    ends.append(lo, hi);
+    const missing = document.createElement('div');
+    missing.id = 'cloud-missing';
+    const what = document.createElement('div');
+    what.textContent = (c.stride > 1 ? c.shown + ' of ' + c.samples + ' samples (1 in ' + c.stride + ')' : c.samples + ' samples') +
+      ': ' + c.tracks.map((t) => t.name).join(', ') + ' at each sample\'s configuration; the robot at ' + c.robot_at + '.';
+    cloudLegend.append(label, bar, ends, missing, what);
+    legend.appendChild(cloudLegend);
+    // The "samples" toggle, beside the page's others.
+    const toggle = document.createElement('label');
+    const check = document.createElement('input');
+    check.type = 'checkbox';
+    check.id = 'show-samples';
+    check.checked = true;
+    toggle.append(check, ' samples');
+    document.getElementById('toggles').appendChild(toggle);
+    selectMetric(c.selected);
+  }
   const warnings = document.getElementById('warnings');
   data.warnings.forEach((w) => { const li = document.createElement('li'); li.textContent = w; warnings.appendChild(li); });
 
   // ---- controls ----------------------------------------------------------------------
   const toggles = {};
-  ['meshes', 'collision', 'frames', 'ellipsoids', 'obstacles'].forEach((name) => {
+  Object.keys(layers).forEach((name) => {
     toggles[name] = document.getElementById('show-' + name);
     toggles[name].addEventListener('change', applyToggles);
   });
@@ -381,6 +487,7 @@
   const box = new THREE.Box3();
   links.forEach((l) => box.expandByObject(l.group));
   obstacles.forEach((o) => box.expandByObject(o));
+  if (cloud) cloud.tracks.forEach((t) => box.expandByObject(t.points));
   const centre = box.getCenter(new THREE.Vector3());
   const size = Math.max(box.getSize(new THREE.Vector3()).length(), extent * 0.2);
   controls.target.copy(centre);
@@ -462,6 +569,19 @@
       })),
     }),
     colors: COLOR,
+    // A sweep's page: the metrics, the one shown, and per track the shown samples'
+    // positions [m] with their colours (sRGB bytes) under the selected metric.
+    cloud: cloud && {
+      metrics: () => cloud.data.metrics.map((m) => m.name),
+      selected: () => cloud.selected,
+      select: (k) => { document.getElementById('metric').value = String(k); selectMetric(k); },
+      pointSize: cloud.pointSize,
+      tracks: () => cloud.tracks.map((t) => ({
+        name: t.name,
+        positions: Array.from(t.points.geometry.getAttribute('position').array),
+        colors: Array.from(cloud.colors[cloud.selected].bytes),
+      })),
+    },
   };
   links.forEach((l) => l.group.updateMatrixWorld());
 })();

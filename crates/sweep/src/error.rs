@@ -33,6 +33,13 @@ pub enum Error {
         /// The reason.
         source: std::io::Error,
     },
+    /// The sweep's page could not be built.
+    #[error("sweep.html")]
+    Page {
+        /// The replay crate's error.
+        #[source]
+        source: Box<multipoint::replay::Error>,
+    },
     /// A result file could not be written in its format.
     #[error("{path}: {message}")]
     Output {
