@@ -6,6 +6,7 @@ pub mod law;
 pub mod object;
 pub mod settle;
 pub mod simulation;
+pub mod system;
 pub mod trace;
 
 pub use error::{Error, Result};
@@ -17,5 +18,6 @@ pub use object::{
 pub use settle::{
     PointSettling, SETTLED_FLOOR, SETTLED_FRACTION, SETTLING_WINDOW, Settling, settling,
 };
-pub use simulation::{Integrator, Simulation, SystemEnergy, TrackedPoint};
+pub use simulation::{Integrator, Simulation, SystemEnergy};
+pub use system::{ForceScratch, System, TrackedPoint, frame_pose};
 pub use trace::{Trace, row_names};

@@ -1,15 +1,16 @@
 //! Fixed-step simulation of the arm, closed by the task object, under the stiffness
 //! controller and external forces.
 
-use kinematics::{Frame, LinkPoint, Poses, TaskSpace, fk, jacobian_into};
-use nalgebra::{DVector, Isometry3, Matrix6xX, Rotation3, Translation3, Vector3};
+use kinematics::{Poses, TaskSpace, fk};
+use nalgebra::{DVector, Vector3};
 
 use dynamics::{Data, ExternalForce, Model, aba_at, check_vector, energy};
 
 use crate::error::{Error, Result};
 use crate::joint_force::JointForce;
 use crate::law::ControlLaw;
-use crate::object::{Object, SpringScratch, rotation_log};
+use crate::object::Object;
+use crate::system::{ForceScratch, System, TrackedPoint};
 use crate::trace::Trace;
 
 /// The fixed-step integration scheme.
@@ -19,17 +20,6 @@ pub enum Integrator {
     Rk4,
     /// Semi-implicit (symplectic) Euler: `v += h a(q, v)`, then `q += h v`.
     SemiImplicitEuler,
-}
-
-/// A point whose displacement the trace records.
-#[derive(Debug, Clone)]
-pub struct TrackedPoint {
-    /// Its name (CSV columns `d_<name>_<row>`).
-    pub name: String,
-    /// Where it is.
-    pub point: LinkPoint,
-    /// Orientation of its frame relative to the base; displacements are in these axes.
-    pub rotation: Rotation3<f64>,
 }
 
 /// Energies of the simulated system \[J\].
@@ -51,22 +41,6 @@ impl SystemEnergy {
     pub fn total(&self) -> f64 {
         self.kinetic + self.gravity + self.spring + self.joint_forces
     }
-}
-
-/// Everything fixed during a run.
-#[derive(Debug)]
-struct Setup {
-    model: Model,
-    gravity: Vector3<f64>,
-    space: TaskSpace,
-    object: Option<Object>,
-    forces: Vec<ExternalForce>,
-    wrenches: Vec<nalgebra::Vector6<f64>>,
-    tracked: Vec<TrackedPoint>,
-    /// Rest pose of the contact frame (set from the initial state).
-    object_rest: Isometry3<f64>,
-    /// Initial pose of each tracked point (position and link orientation).
-    tracked_rest: Vec<Isometry3<f64>>,
 }
 
 /// The forward passes of a run: one at each state the integrator steps from (shared by
@@ -103,15 +77,16 @@ impl Work {
 #[derive(Debug)]
 struct Scratch {
     data: Data,
-    jac: Matrix6xX<f64>,
     tau: DVector<f64>,
-    spring: SpringScratch,
+    force: ForceScratch,
 }
 
-/// A fixed-step simulation: the chain's rigid-body dynamics with URDF joint damping, the
-/// task object closing the chain at the contact point ([`Object`]), external wrenches,
-/// and a controller ([`ControlLaw`]). Built with [`Simulation::new`] and the `with_*`
-/// methods, then [`Simulation::run`].
+/// A fixed-step simulation of a [`System`] (the chain's rigid-body dynamics with URDF
+/// joint damping, the task object closing the chain at the contact point ([`Object`]),
+/// external wrenches, the tracked points) under a controller ([`ControlLaw`]) and extra
+/// joint forces ([`JointForce`]): the integrator and the recording. Built with
+/// [`Simulation::new`] (or [`Simulation::of`]) and the `with_*` methods, then
+/// [`Simulation::run`].
 ///
 /// Per step: the controller is sampled once at the state the step starts from (it may
 /// re-solve its gains there: zero-order hold), then the integrator evaluates
@@ -122,7 +97,7 @@ struct Scratch {
 /// recording: 4 per RK4 step, 1 per semi-implicit Euler step.
 #[derive(Debug)]
 pub struct Simulation {
-    setup: Setup,
+    system: System,
     controller: Option<Box<dyn ControlLaw + Send>>,
     joint_forces: Vec<Box<dyn JointForce + Send>>,
     integrator: Integrator,
@@ -130,42 +105,28 @@ pub struct Simulation {
     work: Work,
 }
 
-fn frame_pose(poses: &Poses, point: &LinkPoint) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::from(poses.point(point).coords),
-        poses.link(point.link).rotation,
-    )
-}
-
 impl Simulation {
     /// A simulation of `model` whose forces, displacements and object use the task space
     /// `space`; gravity 0, RK4, recording every step, no object, forces or controller.
     pub fn new(model: Model, space: TaskSpace) -> Self {
-        let nv = model.nv();
-        let l = space.dim();
+        Self::of(System::new(model, space))
+    }
+
+    /// A simulation of `system`: RK4, recording every step, no controller or joint
+    /// forces. Its rest poses are set again at the start of each run.
+    pub fn of(system: System) -> Self {
         let work = Work {
-            state: kinematics::Data::new(model.chain()),
-            stage: kinematics::Data::new(model.chain()),
+            state: kinematics::Data::new(system.model().chain()),
+            stage: kinematics::Data::new(system.model().chain()),
             scratch: Scratch {
-                data: Data::new(&model),
-                jac: Matrix6xX::zeros(nv),
-                tau: DVector::zeros(nv),
-                spring: SpringScratch::new(l, nv),
+                data: Data::new(system.model()),
+                tau: DVector::zeros(system.model().nv()),
+                force: ForceScratch::new(&system),
             },
             passes: 0,
         };
         Simulation {
-            setup: Setup {
-                model,
-                gravity: Vector3::zeros(),
-                space,
-                object: None,
-                forces: Vec::new(),
-                wrenches: Vec::new(),
-                tracked: Vec::new(),
-                object_rest: Isometry3::identity(),
-                tracked_rest: Vec::new(),
-            },
+            system,
             controller: None,
             joint_forces: Vec::new(),
             integrator: Integrator::Rk4,
@@ -174,59 +135,57 @@ impl Simulation {
         }
     }
 
-    /// With gravity [m/s^2, base frame].
+    /// Applies a change to the system, then sizes the scratch for it again.
+    fn change(self, f: impl FnOnce(System) -> Result<System>) -> Result<Self> {
+        let Simulation {
+            system,
+            controller,
+            joint_forces,
+            integrator,
+            record_every,
+            mut work,
+        } = self;
+        let system = f(system)?;
+        work.scratch = Scratch {
+            data: Data::new(system.model()),
+            tau: DVector::zeros(system.model().nv()),
+            force: ForceScratch::new(&system),
+        };
+        Ok(Simulation {
+            system,
+            controller,
+            joint_forces,
+            integrator,
+            record_every,
+            work,
+        })
+    }
+
+    /// With gravity [m/s^2, base frame] ([`System::with_gravity`]).
     ///
     /// # Errors
     /// [`dynamics::Error::NonFiniteInput`].
-    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
-        check_vector("gravity", gravity.as_slice(), 3)?;
-        self.setup.gravity = gravity;
-        Ok(self)
+    pub fn with_gravity(self, gravity: Vector3<f64>) -> Result<Self> {
+        self.change(|s| s.with_gravity(gravity))
     }
 
-    /// With the task object; its mass (if any) is added to the contact link's body.
+    /// With the task object; its mass (if any) is added to the contact link's body
+    /// ([`System::with_object`]).
     ///
     /// # Errors
     /// [`Error::InvalidSetting`] if its task space is not the simulation's,
     /// [`Error::Kinematics`] if the chain does not carry the contact link.
-    pub fn with_object(mut self, object: Object) -> Result<Self> {
-        if object.space != self.setup.space {
-            return Err(Error::InvalidSetting {
-                what: "object task space",
-                reason: format!(
-                    "the object is {} but the simulation is {}",
-                    object.space.name(),
-                    self.setup.space.name()
-                ),
-            });
-        }
-        self.setup.model.chain().link(object.contact.link)?;
-        if let Some(body) = &object.mass {
-            self.setup.model.add_body(&object.contact, body)?;
-            self.work.scratch.data = Data::new(&self.setup.model);
-        }
-        self.setup.object = Some(object);
-        Ok(self)
+    pub fn with_object(self, object: Object) -> Result<Self> {
+        self.change(|s| s.with_object(object))
     }
 
-    /// With an external wrench.
+    /// With an external wrench ([`System::with_force`]).
     ///
     /// # Errors
     /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for its value,
     /// [`Error::Kinematics`] for a link the chain does not carry.
-    pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
-        check_vector(
-            "external force value",
-            force.value.as_slice(),
-            self.setup.space.dim(),
-        )?;
-        check_vector("external force start", &[force.start], 1)?;
-        self.setup.model.chain().link(force.point.link)?;
-        self.setup
-            .wrenches
-            .push(force.base_wrench(self.setup.space));
-        self.setup.forces.push(force);
-        Ok(self)
+    pub fn with_force(self, force: ExternalForce) -> Result<Self> {
+        self.change(|s| s.with_force(force))
     }
 
     /// With a controller.
@@ -247,14 +206,12 @@ impl Simulation {
         &self.joint_forces
     }
 
-    /// Tracks a point's displacement in the trace.
+    /// Tracks a point's displacement in the trace ([`System::with_tracked`]).
     ///
     /// # Errors
     /// [`Error::Kinematics`] for a link the chain does not carry.
-    pub fn with_tracked(mut self, point: TrackedPoint) -> Result<Self> {
-        self.setup.model.chain().link(point.point.link)?;
-        self.setup.tracked.push(point);
-        Ok(self)
+    pub fn with_tracked(self, point: TrackedPoint) -> Result<Self> {
+        self.change(|s| s.with_tracked(point))
     }
 
     /// With another integrator.
@@ -272,7 +229,12 @@ impl Simulation {
 
     /// The model (with the object's mass, if any).
     pub fn model(&self) -> &Model {
-        &self.setup.model
+        self.system.model()
+    }
+
+    /// The closed chain simulated.
+    pub fn system(&self) -> &System {
+        &self.system
     }
 
     /// The controller, if any.
@@ -299,16 +261,8 @@ impl Simulation {
     /// # Errors
     /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
     pub fn set_rest(&mut self, q0: &[f64]) -> Result<()> {
-        let poses = self.work.stage_at(self.setup.model.chain(), q0)?;
-        if let Some(o) = &self.setup.object {
-            self.setup.object_rest = frame_pose(poses, &o.contact);
-        }
-        self.setup.tracked_rest = self
-            .setup
-            .tracked
-            .iter()
-            .map(|t| frame_pose(poses, &t.point))
-            .collect();
+        let poses = self.work.stage_at(self.system.model().chain(), q0)?;
+        self.system.set_rest(poses);
         Ok(())
     }
 
@@ -318,13 +272,10 @@ impl Simulation {
     /// # Errors
     /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
     pub fn energy(&mut self, q: &[f64], v: &[f64]) -> Result<SystemEnergy> {
-        let s = &self.setup;
-        let e = energy(&s.model, &mut self.work.scratch.data, q, v, &s.gravity)?;
-        let poses = self.work.stage_at(s.model.chain(), q)?;
-        let spring = match &s.object {
-            Some(o) => o.potential(&s.object_rest, &frame_pose(poses, &o.contact)),
-            None => 0.0,
-        };
+        let s = &self.system;
+        let e = energy(s.model(), &mut self.work.scratch.data, q, v, s.gravity())?;
+        let poses = self.work.stage_at(s.model().chain(), q)?;
+        let spring = s.spring_potential(poses);
         let mut joint_forces = 0.0;
         for f in &mut self.joint_forces {
             joint_forces += f.potential(q, poses).map_err(|source| Error::JointForce {
@@ -358,7 +309,7 @@ impl Simulation {
         dt: f64,
         mut progress: impl FnMut(f64),
     ) -> Result<Trace> {
-        let nv = self.setup.model.nv();
+        let nv = self.system.model().nv();
         check_vector("q0", q0, nv)?;
         check_vector("v0", v0, nv)?;
         if !(dt > 0.0 && dt.is_finite()) {
@@ -376,16 +327,21 @@ impl Simulation {
         self.set_rest(q0)?;
         let steps = (duration / dt).round() as usize;
         let mut trace = Trace {
-            space: self.setup.space,
+            space: self.system.space(),
             joint_names: self
-                .setup
-                .model
+                .system
+                .model()
                 .chain()
                 .joint_names()
                 .iter()
                 .map(|s| (*s).to_owned())
                 .collect(),
-            point_names: self.setup.tracked.iter().map(|t| t.name.clone()).collect(),
+            point_names: self
+                .system
+                .tracked()
+                .iter()
+                .map(|t| t.name.clone())
+                .collect(),
             time: Vec::new(),
             q: Vec::new(),
             v: Vec::new(),
@@ -407,7 +363,7 @@ impl Simulation {
             .iter()
             .map(|f| f.channels().len())
             .collect();
-        self.work.state_at(self.setup.model.chain(), q0)?;
+        self.work.state_at(self.system.model().chain(), q0)?;
         self.record(0.0, &q, &v, &channel_counts, &mut trace)?;
         let report_every = (steps / 100).max(1);
         for step in 0..steps {
@@ -418,7 +374,7 @@ impl Simulation {
             }
             match self.integrator {
                 Integrator::Rk4 => stages.rk4(
-                    &self.setup,
+                    &self.system,
                     &mut self.controller,
                     &mut self.joint_forces,
                     &mut self.work,
@@ -429,7 +385,7 @@ impl Simulation {
                 )?,
                 Integrator::SemiImplicitEuler => {
                     acceleration(
-                        &self.setup,
+                        &self.system,
                         self.controller.as_deref_mut(),
                         &mut self.joint_forces,
                         &mut self.work.scratch,
@@ -446,7 +402,7 @@ impl Simulation {
                 return Err(Error::Diverged { time: t + dt });
             }
             // The next state's forward pass: its recording and the next step share it.
-            self.work.state_at(self.setup.model.chain(), q.as_slice())?;
+            self.work.state_at(self.system.model().chain(), q.as_slice())?;
             let done = step + 1;
             if done % self.record_every == 0 || done == steps {
                 self.record(done as f64 * dt, &q, &v, &channel_counts, &mut trace)?;
@@ -466,43 +422,13 @@ impl Simulation {
         channel_counts: &[usize],
         trace: &mut Trace,
     ) -> Result<()> {
-        let s = &self.setup;
+        let s = &self.system;
         let poses = self.work.state.poses();
-        let w = &mut self.work.scratch;
-        let rows = s.space.rows();
-        let mut disp = Vec::with_capacity(s.tracked.len());
-        for (tp, rest) in s.tracked.iter().zip(&s.tracked_rest) {
-            let now = frame_pose(poses, &tp.point);
-            let lin = tp
-                .rotation
-                .inverse_transform_vector(&(now.translation.vector - rest.translation.vector));
-            let ang = tp
-                .rotation
-                .inverse_transform_vector(&rotation_log(&(now.rotation * rest.rotation.inverse())));
-            disp.push(DVector::from_iterator(
-                rows.len(),
-                rows.iter()
-                    .map(|&r| if r < 3 { lin[r] } else { ang[r - 3] }),
-            ));
-        }
-        if let Some(o) = &s.object {
-            jacobian_into(
-                s.model.chain(),
-                poses,
-                &o.contact,
-                Frame::LocalWorldAligned,
-                &mut w.jac,
-            )?;
-            w.tau.fill(0.0);
-            o.add_torque(
-                &s.object_rest,
-                &frame_pose(poses, &o.contact),
-                &w.jac,
-                v.as_slice(),
-                &mut w.spring,
-                &mut w.tau,
-            );
-            trace.contact_force.push(w.spring.force.clone());
+        let disp = (0..s.tracked().len())
+            .map(|i| s.displacement(poses, i))
+            .collect();
+        if let Some(force) = s.object_force(&mut self.work.scratch.force, poses, v.as_slice())? {
+            trace.contact_force.push(force.clone());
         }
         if !trace.channels.is_empty() {
             let mut values = DVector::zeros(trace.channels.len());
@@ -533,7 +459,7 @@ impl Simulation {
 /// forces, the object's and the forces' Jacobians and ABA.
 #[allow(clippy::too_many_arguments)]
 fn acceleration(
-    s: &Setup,
+    s: &System,
     controller: Option<&mut (dyn ControlLaw + Send + 'static)>,
     joint_forces: &mut [Box<dyn JointForce + Send>],
     w: &mut Scratch,
@@ -542,7 +468,6 @@ fn acceleration(
     q: &[f64],
     v: &[f64],
 ) -> Result<()> {
-    let model = &s.model;
     w.tau.fill(0.0);
     if let Some(c) = controller {
         c.torque(t, q, v, poses, w.tau.as_mut_slice())
@@ -552,39 +477,8 @@ fn acceleration(
         f.add_torque(t, q, v, poses, w.tau.as_mut_slice())
             .map_err(|source| Error::JointForce { time: t, source })?;
     }
-    for (k, d) in model.damping().iter().enumerate() {
-        w.tau[k] -= d * v[k];
-    }
-    if let Some(o) = &s.object {
-        jacobian_into(
-            model.chain(),
-            poses,
-            &o.contact,
-            Frame::LocalWorldAligned,
-            &mut w.jac,
-        )?;
-        o.add_torque(
-            &s.object_rest,
-            &frame_pose(poses, &o.contact),
-            &w.jac,
-            v,
-            &mut w.spring,
-            &mut w.tau,
-        );
-    }
-    for (f, wrench) in s.forces.iter().zip(&s.wrenches) {
-        if t >= f.start {
-            jacobian_into(
-                model.chain(),
-                poses,
-                &f.point,
-                Frame::LocalWorldAligned,
-                &mut w.jac,
-            )?;
-            ExternalForce::add_torque(&w.jac, wrench, &mut w.tau);
-        }
-    }
-    aba_at(model, &mut w.data, poses, v, w.tau.as_slice(), &s.gravity)?;
+    s.add_passive_force(&mut w.force, poses, t, v, &mut w.tau)?;
+    aba_at(s.model(), &mut w.data, poses, v, w.tau.as_slice(), s.gravity())?;
     Ok(())
 }
 
@@ -610,7 +504,7 @@ impl Stages {
     #[allow(clippy::too_many_arguments)]
     fn rk4(
         &mut self,
-        s: &Setup,
+        s: &System,
         ctrl: &mut Option<Box<dyn ControlLaw + Send>>,
         joint_forces: &mut [Box<dyn JointForce + Send>],
         w: &mut Work,
@@ -636,7 +530,7 @@ impl Stages {
                 w.state.poses()
             } else {
                 w.passes += 1;
-                fk(s.model.chain(), &mut w.stage, self.q.as_slice())?
+                fk(s.model().chain(), &mut w.stage, self.q.as_slice())?
             };
             acceleration(
                 s,

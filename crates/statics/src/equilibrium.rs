@@ -8,7 +8,7 @@ use kinematics::{Frame, fk, jacobian_into};
 
 use crate::data::StaticsData;
 use crate::error::Result;
-use crate::evaluate::{displacement, evaluate};
+use crate::evaluate::evaluate;
 use crate::model::StaticsModel;
 use crate::stability::{Analysis, analyse};
 
@@ -284,8 +284,9 @@ pub(crate) fn point_jacobians(
     let poses = fk(chain, &mut data.kin, q)?;
     let rows = space.rows();
     let m = chain.nq();
-    let mut a = DMatrix::zeros(rows.len() * model.points.len(), m);
-    for (i, p) in model.points.iter().enumerate() {
+    let points = model.system.tracked();
+    let mut a = DMatrix::zeros(rows.len() * points.len(), m);
+    for (i, p) in points.iter().enumerate() {
         jacobian_into(
             chain,
             poses,
@@ -308,13 +309,9 @@ pub(crate) fn point_displacements(
     data: &mut StaticsData,
     q: &[f64],
 ) -> Result<Vec<DVector<f64>>> {
-    let space = model.control.space();
     let poses = fk(model.control.chain(), &mut data.kin, q)?;
-    Ok(model
-        .points
-        .iter()
-        .zip(&model.point_rest)
-        .map(|(p, rest)| displacement(poses, &p.point, &p.rotation, rest, space))
+    Ok((0..model.system.tracked().len())
+        .map(|i| model.system.displacement(poses, i))
         .collect())
 }
 
@@ -327,7 +324,7 @@ fn settled_to_step(
     e: &crate::Evaluation,
     d: &DVector<f64>,
 ) -> Result<Option<String>> {
-    if model.points.is_empty() || e.force.amax() > STALL_RESIDUAL * e.scale {
+    if model.system.tracked().is_empty() || e.force.amax() > STALL_RESIDUAL * e.scale {
         return Ok(None);
     }
     let q = &e.q;

@@ -40,6 +40,16 @@ pub enum Error {
     /// Forward kinematics or a Jacobian failed.
     #[error(transparent)]
     Kinematics(Box<kinematics::Error>),
+    /// The closed chain refused a part ([`simulation::System`]: an object of another task
+    /// space, a wrench of the wrong size or not finite, a link the chain does not carry).
+    #[error(transparent)]
+    System(Box<simulation::Error>),
+}
+
+impl From<simulation::Error> for Error {
+    fn from(e: simulation::Error) -> Self {
+        Error::System(Box::new(e))
+    }
 }
 
 impl From<control::Error> for Error {

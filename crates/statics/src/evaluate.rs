@@ -3,11 +3,13 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 use kinematics::{Frame, LinkPoint, Poses, fk, hessian_into, jacobian_into};
-use simulation::{log_jacobian_inverse, log_jacobian_inverse_derivative, pose_error, rotation_log};
+use simulation::{
+    frame_pose, log_jacobian_inverse, log_jacobian_inverse_derivative, pose_error, rotation_log,
+};
 
 use crate::data::{Evaluation, StaticsData};
 use crate::error::Result;
-use crate::model::{Gains, StaticsModel, check_q, frame_pose};
+use crate::model::{Gains, StaticsModel, check_q};
 
 /// Central-difference step for the derivative of a re-solved `K_j(q)` [rad or m]
 /// (STYLE.md's central h = 1e-6): truncation `O(h²)` ≈ 1e-12 relative, round-off
@@ -117,7 +119,7 @@ pub fn evaluate<'d>(
     let mut term = DVector::zeros(m);
 
     // Gravity on the bodies, less the controller's compensation.
-    let g = model.gravity
+    let g = model.system.gravity()
         - model
             .control
             .gravity()
@@ -147,11 +149,12 @@ pub fn evaluate<'d>(
     }
 
     // The object spring.
-    if let Some(o) = &model.object {
+    if let Some(o) = model.system.object() {
+        let rest = model.system.object_rest();
         let k_o = &o.stiffness;
         let current = frame_pose(poses, &o.contact);
-        let e6 = pose_error(&model.object_rest, &current, &o.task_rotation);
-        let phi = rotation_log(&(current.rotation * model.object_rest.rotation.inverse()));
+        let e6 = pose_error(rest, &current, &o.task_rotation);
+        let phi = rotation_log(&(current.rotation * rest.rotation.inverse()));
         let rt: Matrix3<f64> = o.task_rotation.matrix().transpose();
         let l_inv = log_jacobian_inverse(&phi);
         jacobian_into(
@@ -199,28 +202,34 @@ pub fn evaluate<'d>(
     }
 
     // Constant wrenches.
-    for load in &model.loads {
+    let system = &model.system;
+    for ((force, wrench), rest) in system
+        .forces()
+        .iter()
+        .zip(system.wrenches())
+        .zip(system.force_rest())
+    {
         jacobian_into(
             chain,
             poses,
-            &load.point,
+            &force.point,
             Frame::LocalWorldAligned,
             &mut data.jac,
         )?;
         term.fill(0.0);
         for c in 0..m {
-            term[c] = data.jac.column(c).dot(&load.wrench);
+            term[c] = data.jac.column(c).dot(wrench);
         }
         scale += term.amax();
         r += &term;
-        let force: Vector3<f64> = load.wrench.fixed_rows::<3>(0).into_owned();
-        potential -= force.dot(&(poses.point(&load.point) - load.rest));
+        let f: Vector3<f64> = wrench.fixed_rows::<3>(0).into_owned();
+        potential -= f.dot(&(poses.point(&force.point) - rest));
         if with_stiffness {
-            hessian_into(chain, poses, &load.point, &mut data.hess)?;
+            hessian_into(chain, poses, &force.point, &mut data.hess)?;
             for (k, h) in data.hess.iter().enumerate() {
                 for c in 0..m {
                     let dj: Vector6<f64> = h.column(c).into_owned();
-                    s[(c, k)] -= dj.dot(&load.wrench);
+                    s[(c, k)] -= dj.dot(wrench);
                 }
             }
         }
@@ -248,19 +257,4 @@ pub fn evaluate<'d>(
     evaluation.joint_stiffness = k_j;
     evaluation.differenced = differenced;
     Ok(evaluation)
-}
-
-/// A point's displacement from its pose at `q_d`, in its frame: `[R^T (p - p_0);
-/// R^T log(R_link R_link,0^T)]` over the task space's rows [m, rad] (as the simulator's
-/// trace records it).
-pub(crate) fn displacement(
-    poses: &Poses,
-    point: &LinkPoint,
-    rotation: &nalgebra::Rotation3<f64>,
-    rest: &nalgebra::Isometry3<f64>,
-    space: kinematics::TaskSpace,
-) -> DVector<f64> {
-    let now = frame_pose(poses, point);
-    let e = pose_error(rest, &now, rotation);
-    DVector::from_iterator(space.dim(), space.rows().iter().map(|&r| e[r]))
 }

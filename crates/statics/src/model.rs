@@ -1,12 +1,12 @@
 //! [`StaticsModel`]: what acts on the closed chain at rest, built once.
 
-use nalgebra::{DVector, Isometry3, Point3, Translation3, Vector3, Vector6};
+use nalgebra::{DVector, Vector3};
 
 use contact::ContactModel;
 use control::ControlModel;
-use dynamics::ExternalForce;
-use kinematics::{Data, LinkPoint, Poses, fk};
-use simulation::{Object, TrackedPoint};
+use dynamics::{ExternalForce, Model};
+use kinematics::LinkPoint;
+use simulation::{Object, System, TrackedPoint};
 
 use crate::error::{Error, Result};
 
@@ -24,24 +24,15 @@ pub enum Gains {
     Resolved,
 }
 
-/// A constant wrench at a link point, in the base frame.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Load {
-    pub point: LinkPoint,
-    /// `[f; m]` \[N, N m\].
-    pub wrench: Vector6<f64>,
-    /// The point at `q_d`, base frame \[m\] (the force's potential is measured from it).
-    pub rest: Point3<f64>,
-}
-
 /// Everything that acts on the closed chain at rest (the scenario's setup, without time):
 /// the controller of eq. (32) (its model, holding the joints at `q_d`, with `K_j` held or
-/// re-solved: [`Gains`], and its gravity compensation), the task object's nonlinear
-/// spring at the contact ([`simulation::Object`], rest pose the contact frame at `q_d`),
-/// constant wrenches at link points (their start times do not matter at rest), a gravity
-/// field on the links' masses (and the object's), the unilateral contact with obstacles
-/// ([`contact::ContactModel`]), and the points whose displacements the equilibrium
-/// reports (from their poses at `q_d`). Damping plays no part at rest.
+/// re-solved: [`Gains`], and its gravity compensation), the closed chain itself
+/// ([`simulation::System`], as the simulation has it, its rest poses taken at `q_d`: the
+/// task object's nonlinear spring at the contact, constant wrenches at link points (their
+/// start times do not matter at rest), a gravity field on the links' masses (and the
+/// object's), the points whose displacements the equilibrium reports), and the
+/// unilateral contact with obstacles ([`contact::ContactModel`]). Damping plays no part
+/// at rest.
 ///
 /// Built by [`StaticsModel::new`] and the `with_*` methods; never changed by
 /// [`crate::equilibrium()`].
@@ -50,24 +41,11 @@ pub struct StaticsModel {
     pub(crate) control: ControlModel,
     pub(crate) q_d: DVector<f64>,
     pub(crate) gains: Gains,
-    pub(crate) object: Option<Object>,
-    pub(crate) object_rest: Isometry3<f64>,
-    pub(crate) loads: Vec<Load>,
-    /// The field acting on the bodies [m/s², base frame] (zero without gravity).
-    pub(crate) gravity: Vector3<f64>,
+    /// The object, the wrenches, gravity and the reported points, at rest at `q_d`.
+    pub(crate) system: System,
     /// Every moving body: its centre of mass and mass \[kg\].
     pub(crate) bodies: Vec<(LinkPoint, f64)>,
     pub(crate) contact: Option<ContactModel>,
-    pub(crate) points: Vec<TrackedPoint>,
-    pub(crate) point_rest: Vec<Isometry3<f64>>,
-}
-
-/// A frame at a link point with the link's orientation, in the base frame.
-pub(crate) fn frame_pose(poses: &Poses, point: &LinkPoint) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::from(poses.point(point).coords),
-        poses.link(point.link).rotation,
-    )
 }
 
 impl StaticsModel {
@@ -92,14 +70,9 @@ impl StaticsModel {
         Ok(StaticsModel {
             q_d: DVector::from_column_slice(q_d),
             gains: Gains::Held,
-            object: None,
-            object_rest: Isometry3::identity(),
-            loads: Vec::new(),
-            gravity: Vector3::zeros(),
+            system: System::new(Model::new(chain), control.space()),
             bodies,
             contact: None,
-            points: Vec::new(),
-            point_rest: Vec::new(),
             control,
         })
     }
@@ -110,87 +83,51 @@ impl StaticsModel {
         self
     }
 
+    /// Applies a change to the closed chain and takes its rest poses at `q_d` again.
+    fn change(mut self, f: impl FnOnce(System) -> simulation::Result<System>) -> Result<Self> {
+        self.system = f(self.system)?;
+        self.system.set_rest_at(self.q_d.as_slice())?;
+        Ok(self)
+    }
+
     /// With the task object; its rest pose is the contact frame at `q_d`, and its mass
     /// (if any) joins the bodies gravity acts on.
     ///
     /// # Errors
-    /// [`Error::Invalid`] if its task space is not the controller's; kinematics errors
-    /// for a link the chain does not carry.
-    pub fn with_object(mut self, object: Object) -> Result<Self> {
-        if object.space != self.control.space() {
-            return Err(Error::Invalid {
-                what: "object task space",
-                reason: format!(
-                    "the object is {} but the controller is {}",
-                    object.space.name(),
-                    self.control.space().name()
-                ),
-            });
-        }
-        let chain = self.control.chain();
-        let mut kin = Data::new(chain);
-        let poses = fk(chain, &mut kin, self.q_d.as_slice())?;
-        chain.link(object.contact.link)?;
-        self.object_rest = frame_pose(poses, &object.contact);
-        if let Some(body) = &object.mass
-            && body.mass > 0.0
-            && chain.link(object.contact.link)?.segment.is_some()
+    /// [`Error::System`] if its task space is not the controller's or the chain does not
+    /// carry its link.
+    pub fn with_object(self, object: Object) -> Result<Self> {
+        let contact = object.contact;
+        let body = object.mass.filter(|b| b.mass > 0.0);
+        let mut model = self.change(|s| s.with_object(object))?;
+        if let Some(body) = body
+            && model.control.chain().link(contact.link)?.segment.is_some()
         {
-            self.bodies.push((
-                LinkPoint::new(object.contact.link, object.contact.offset + body.com),
+            model.bodies.push((
+                LinkPoint::new(contact.link, contact.offset + body.com),
                 body.mass,
             ));
         }
-        self.object = Some(object);
-        Ok(self)
+        Ok(model)
     }
 
     /// With a constant wrench (its `start` does not matter at rest).
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFinite`] for its value; kinematics errors for a
-    /// link the chain does not carry.
-    pub fn with_force(mut self, force: &ExternalForce) -> Result<Self> {
-        let space = self.control.space();
-        if force.value.len() != space.dim() {
-            return Err(Error::Dimension {
-                what: "external force value",
-                expected: space.dim(),
-                got: force.value.len(),
-            });
-        }
-        if let Some(index) = force.value.iter().position(|x| !x.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "external force value",
-                index,
-            });
-        }
-        let chain = self.control.chain();
-        chain.link(force.point.link)?;
-        let mut kin = Data::new(chain);
-        let rest = fk(chain, &mut kin, self.q_d.as_slice())?.point(&force.point);
-        self.loads.push(Load {
-            point: force.point,
-            wrench: force.base_wrench(space),
-            rest,
-        });
-        Ok(self)
+    /// [`Error::System`] for a value of the wrong size or not finite, or a link the chain
+    /// does not carry.
+    pub fn with_force(self, force: &ExternalForce) -> Result<Self> {
+        let force = force.clone();
+        self.change(|s| s.with_force(force))
     }
 
     /// With gravity [m/s², base frame] acting on every moving body (the controller
     /// compensates it only if its model says so).
     ///
     /// # Errors
-    /// [`Error::NonFinite`].
-    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
-        if let Some(index) = gravity.iter().position(|x| !x.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "gravity",
-                index,
-            });
-        }
-        self.gravity = gravity;
-        Ok(self)
+    /// [`Error::System`] for a value not finite.
+    pub fn with_gravity(self, gravity: Vector3<f64>) -> Result<Self> {
+        self.change(|s| s.with_gravity(gravity))
     }
 
     /// With the unilateral contact with obstacles (built for the controller's chain;
@@ -203,15 +140,9 @@ impl StaticsModel {
     /// Reports this point's displacement from its pose at `q_d`, in its frame.
     ///
     /// # Errors
-    /// Kinematics errors for a link the chain does not carry.
-    pub fn with_point(mut self, point: TrackedPoint) -> Result<Self> {
-        let chain = self.control.chain();
-        chain.link(point.point.link)?;
-        let mut kin = Data::new(chain);
-        let poses = fk(chain, &mut kin, self.q_d.as_slice())?;
-        self.point_rest.push(frame_pose(poses, &point.point));
-        self.points.push(point);
-        Ok(self)
+    /// [`Error::System`] for a link the chain does not carry.
+    pub fn with_point(self, point: TrackedPoint) -> Result<Self> {
+        self.change(|s| s.with_tracked(point))
     }
 
     /// The controller's model.
@@ -231,7 +162,12 @@ impl StaticsModel {
 
     /// The reported points.
     pub fn points(&self) -> &[TrackedPoint] {
-        &self.points
+        self.system.tracked()
+    }
+
+    /// The closed chain (object, wrenches, gravity, reported points) at rest at `q_d`.
+    pub fn system(&self) -> &System {
+        &self.system
     }
 
     /// Whether the loads have a potential: with `K_j` held, every constant wrench a pure
@@ -243,9 +179,10 @@ impl StaticsModel {
         // through `base_wrench`'s rotation, and any other moment is non-conservative.
         self.gains == Gains::Held
             && self
-                .loads
+                .system
+                .wrenches()
                 .iter()
-                .all(|l| l.wrench.fixed_rows::<3>(3).iter().all(|x| *x == 0.0))
+                .all(|w| w.fixed_rows::<3>(3).iter().all(|x| *x == 0.0))
     }
 }
 

@@ -97,14 +97,17 @@ pub fn uniqueness(
 ) -> Result<Uniqueness> {
     let q_d = model.q_d.clone();
     let mut unloaded = model.clone();
-    unloaded.loads.clear();
     unloaded.contact = None;
     // The field less the controller's compensation is then exactly zero.
-    unloaded.gravity = model
+    let compensated = model
         .control
         .gravity()
         .copied()
         .unwrap_or_else(Vector3::zeros);
+    unloaded.system = unloaded
+        .system
+        .without_forces()
+        .with_gravity(compensated)?;
     let mut data = StaticsData::new(&unloaded);
     let k_theta = evaluate(&unloaded, &mut data, q_d.as_slice(), true)?
         .stiffness
