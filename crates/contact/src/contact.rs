@@ -84,25 +84,7 @@ pub fn compute<'d>(
     v: Option<&[f64]>,
     tau: Option<&mut [f64]>,
 ) -> Result<&'d [crate::PairContact]> {
-    let nq = model.chain.nq();
-    let check = |what: &'static str, got: usize| {
-        if got == nq {
-            Ok(())
-        } else {
-            Err(Error::Dimension {
-                what,
-                expected: nq,
-                got,
-            })
-        }
-    };
-    check("q", q.len())?;
-    if let Some(v) = v {
-        check("v", v.len())?;
-    }
-    if let Some(t) = &tau {
-        check("tau", t.len())?;
-    }
+    check_lengths(model, q, v, tau.as_deref())?;
     let wanted = mark_candidates(model, data, q);
     data.queried = wanted > 0;
     if wanted == 0 {
@@ -113,6 +95,75 @@ pub fn compute<'d>(
         let flags = &data.wanted;
         geometry::distances_where(&model.scene, poses, &mut data.distances, |i| flags[i])?;
     }
+    forces(model, data, poses, q, v, tau)
+}
+
+/// [`compute`] with `distances`, the narrow phase the caller ran at the same state on
+/// the scene's obstacles (every pair; a simulator shares one query per state between the
+/// point selection and the contact): no broad phase and no query of its own, every pair
+/// becomes its own reference. That holds when the caller placed the obstacles where this
+/// data has them; otherwise (an obstacle moved by [`ContactData::set_obstacle_pose`]) it
+/// is [`compute`]. Allocates nothing.
+///
+/// # Errors
+/// As [`compute`]; [`Error::Geometry`] for distances of another scene.
+pub fn compute_near<'d>(
+    model: &ContactModel,
+    data: &'d mut ContactData,
+    poses: &Poses,
+    distances: &geometry::Distances,
+    q: &[f64],
+    v: Option<&[f64]>,
+    tau: Option<&mut [f64]>,
+) -> Result<&'d [crate::PairContact]> {
+    if !data.distances.same_obstacle_poses(distances) {
+        // The caller saw the obstacles elsewhere (this data moved one): query.
+        return compute(model, data, poses, q, v, tau);
+    }
+    check_lengths(model, q, v, tau.as_deref())?;
+    data.distances.copy_pairs_from(distances)?;
+    data.wanted.fill(true);
+    data.queried = false;
+    forces(model, data, poses, q, v, tau)
+}
+
+/// Checks `q`, `v` and `tau` have one entry per chain variable.
+fn check_lengths(
+    model: &ContactModel,
+    q: &[f64],
+    v: Option<&[f64]>,
+    tau: Option<&[f64]>,
+) -> Result<()> {
+    let nq = model.chain.nq();
+    for (what, got) in [
+        ("q", Some(q.len())),
+        ("v", v.map(<[f64]>::len)),
+        ("tau", tau.map(<[f64]>::len)),
+    ] {
+        if let Some(got) = got
+            && got != nq
+        {
+            return Err(Error::Dimension {
+                what,
+                expected: nq,
+                got,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The forces of the wanted pairs from the distances in `data` (see [`compute`]), and
+/// the broad phase's new references.
+fn forces<'d>(
+    model: &ContactModel,
+    data: &'d mut ContactData,
+    poses: &Poses,
+    q: &[f64],
+    v: Option<&[f64]>,
+    tau: Option<&mut [f64]>,
+) -> Result<&'d [crate::PairContact]> {
+    let nq = model.chain.nq();
     let mut tau = tau;
     for (i, d) in data.distances.pairs().iter().enumerate() {
         let pair = &mut data.pairs[i];

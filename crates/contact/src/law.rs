@@ -1,15 +1,18 @@
 //! [`Contact`]: the contact as a force on the simulated arm ([`simulation::JointForce`]).
 
+use geometry::Distances;
 use kinematics::Poses;
 use simulation::{ControlError, JointForce};
 
-use crate::contact::{compute, potential};
+use crate::contact::{compute, compute_near, potential};
 use crate::data::ContactData;
 use crate::model::ContactModel;
 
 /// A [`ContactModel`] with its [`ContactData`], for [`simulation::Simulation::with_joint_force`]:
 /// at every integrator stage it adds the contact forces of [`crate::compute`] (the
-/// forward pass shared with the simulator), reports `Σ ½ k p²` as its energy, and records
+/// forward pass shared with the simulator; at the state a step starts from, the
+/// simulator's narrow phase too when it has the obstacles: [`crate::compute_near`]),
+/// reports `Σ ½ k p²` as its energy, and records
 /// two trace columns per obstacle: `force_<obstacle>`, the sum of the normal forces of the
 /// links on it \[N\], and `pen_<obstacle>`, the deepest penetration \[m\].
 #[derive(Debug, Clone)]
@@ -34,6 +37,16 @@ impl Contact {
     pub fn data(&self) -> &ContactData {
         &self.data
     }
+
+    /// The trace columns of the last evaluation: per obstacle, the links' normal forces'
+    /// sum and the deepest penetration.
+    fn channels_into(&self, out: &mut [f64]) {
+        out.fill(0.0);
+        for p in self.data.pairs() {
+            out[2 * p.obstacle] += p.force;
+            out[2 * p.obstacle + 1] = out[2 * p.obstacle + 1].max(p.penetration);
+        }
+    }
 }
 
 impl JointForce for Contact {
@@ -46,6 +59,27 @@ impl JointForce for Contact {
         tau: &mut [f64],
     ) -> Result<(), ControlError> {
         compute(&self.model, &mut self.data, poses, q, Some(v), Some(tau))?;
+        Ok(())
+    }
+
+    fn add_torque_near(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+        distances: &Distances,
+        tau: &mut [f64],
+    ) -> Result<(), ControlError> {
+        compute_near(
+            &self.model,
+            &mut self.data,
+            poses,
+            distances,
+            q,
+            Some(v),
+            Some(tau),
+        )?;
         Ok(())
     }
 
@@ -72,12 +106,30 @@ impl JointForce for Contact {
         poses: &Poses,
         out: &mut [f64],
     ) -> Result<(), ControlError> {
-        let pairs = compute(&self.model, &mut self.data, poses, q, Some(v), None)?;
-        out.fill(0.0);
-        for p in pairs {
-            out[2 * p.obstacle] += p.force;
-            out[2 * p.obstacle + 1] = out[2 * p.obstacle + 1].max(p.penetration);
-        }
+        compute(&self.model, &mut self.data, poses, q, Some(v), None)?;
+        self.channels_into(out);
+        Ok(())
+    }
+
+    fn record_near(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+        distances: &Distances,
+        out: &mut [f64],
+    ) -> Result<(), ControlError> {
+        compute_near(
+            &self.model,
+            &mut self.data,
+            poses,
+            distances,
+            q,
+            Some(v),
+            None,
+        )?;
+        self.channels_into(out);
         Ok(())
     }
 }

@@ -6,7 +6,7 @@ pub mod error;
 pub mod law;
 pub mod model;
 
-pub use contact::{STIFFNESS_STEP, add_stiffness, compute, potential};
+pub use contact::{STIFFNESS_STEP, add_stiffness, compute, compute_near, potential};
 pub use data::{ContactData, PairContact};
 pub use error::{Error, Result};
 pub use law::Contact;

@@ -1,6 +1,8 @@
 //! [`ContactModel`]: the scene, the spring-damper constants and the motion bounds of
 //! the broad phase, built once.
 
+use std::sync::Arc;
+
 use geometry::Scene;
 use kinematics::{Chain, Motion, Robot, Shape};
 
@@ -37,7 +39,7 @@ pub const DEFAULT_DAMPING: f64 = 100.0;
 #[derive(Debug, Clone)]
 pub struct ContactModel {
     pub(crate) chain: Chain,
-    pub(crate) scene: Scene,
+    pub(crate) scene: Arc<Scene>,
     pub(crate) stiffness: f64,
     pub(crate) damping: f64,
     /// Per scene link: `reach[v]` bounds the motion \[m\] of any point of the link per
@@ -60,8 +62,8 @@ fn shape_radius(shape: &Shape) -> Option<f64> {
 }
 
 impl ContactModel {
-    /// The contact of `scene`'s links (built for `chain` of `robot`) with its obstacles,
-    /// with stiffness `stiffness` \[N/m\] and damping `damping` \[N s/m\] (defaults:
+    /// The contact of `scene`'s links (built for `chain` of `robot`) with its obstacles
+    /// (`scene` a [`Scene`] or an `Arc` of one to share), with stiffness `stiffness` \[N/m\] and damping `damping` \[N s/m\] (defaults:
     /// [`DEFAULT_STIFFNESS`], [`DEFAULT_DAMPING`]).
     ///
     /// # Errors
@@ -71,7 +73,7 @@ impl ContactModel {
     pub fn new(
         robot: &Robot,
         chain: &Chain,
-        scene: Scene,
+        scene: impl Into<Arc<Scene>>,
         stiffness: f64,
         damping: f64,
     ) -> Result<Self> {
@@ -87,6 +89,7 @@ impl ContactModel {
                 reason: format!("{damping} N s/m must be non-negative and finite"),
             });
         }
+        let scene = scene.into();
         let mut reach = Vec::with_capacity(scene.links().len());
         for shape in scene.links() {
             reach.push(link_reach(robot, chain, shape.link())?);
@@ -102,6 +105,12 @@ impl ContactModel {
 
     /// The scene.
     pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The scene, shared (for the simulator's narrow phase:
+    /// `simulation::Simulation::with_obstacles`).
+    pub fn shared_scene(&self) -> &Arc<Scene> {
         &self.scene
     }
 

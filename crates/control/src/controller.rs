@@ -11,7 +11,7 @@ use simulation::{ControlError, ControlLaw};
 use crate::data::{Command, ControlData};
 use crate::error::{Error, Result};
 use crate::model::ControlModel;
-use crate::step::{apply_at, step, step_at};
+use crate::step::{apply_at, step, step_at, step_near};
 
 /// What a [`Controller`] saw of its commands over a run (its samples as a simulator's
 /// law): for `summary.json` and for tests of a real robot's limits.
@@ -137,7 +137,8 @@ impl Controller {
 
 impl Controller {
     /// A sample as a simulator's law at time `t`: a full tick ([`step`], or [`step_at`]
-    /// on the caller's `poses`), or eq. (32) alone with the gains held; the tick period
+    /// on the caller's `poses`, [`step_near`] with the caller's distances too), or eq.
+    /// (32) alone with the gains held; the tick period
     /// (the rates of [`crate::RobotOptions`]) is the time since the last sample; the
     /// statistics are updated.
     fn sample_with(
@@ -145,7 +146,7 @@ impl Controller {
         t: f64,
         q: &[f64],
         v: &[f64],
-        poses: Option<&Poses>,
+        at: Option<(&Poses, Option<&geometry::Distances>)>,
     ) -> Result<()> {
         if let Some(last) = self.last_sample
             && t > last
@@ -158,18 +159,22 @@ impl Controller {
             .copy_from(&self.data.command.joint_stiffness);
         let first = !self.started;
         let q_d = self.q_d.as_slice();
-        match (self.hold_gains && self.started, poses) {
+        match (self.hold_gains && self.started, at) {
             (false, None) => {
                 self.step(q, v)?;
             }
-            (false, Some(p)) => {
+            (false, Some((p, None))) => {
                 self.started = true;
                 step_at(&self.model, &mut self.data, p, q, v, q_d)?;
+            }
+            (false, Some((p, Some(d)))) => {
+                self.started = true;
+                step_near(&self.model, &mut self.data, p, d, q, v, q_d)?;
             }
             (true, None) => {
                 crate::step::apply(&self.model, &mut self.data, q, v, q_d)?;
             }
-            (true, Some(p)) => {
+            (true, Some((p, _))) => {
                 let m = self.model.dof();
                 crate::step::check("q", q, m)?;
                 crate::step::check("qdot", v, m)?;
@@ -229,7 +234,20 @@ impl ControlLaw for Controller {
         v: &[f64],
         poses: &Poses,
     ) -> std::result::Result<(), ControlError> {
-        Ok(self.sample_with(t, q, v, Some(poses))?)
+        Ok(self.sample_with(t, q, v, Some((poses, None)))?)
+    }
+
+    /// [`ControlLaw::sample_at`] with the simulator's narrow phase ([`step_near`]): no
+    /// distance query of its own.
+    fn sample_near(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+        distances: &geometry::Distances,
+    ) -> std::result::Result<(), ControlError> {
+        Ok(self.sample_with(t, q, v, Some((poses, Some(distances))))?)
     }
 
     fn torque(

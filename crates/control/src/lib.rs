@@ -20,4 +20,4 @@ pub use select::{
     DEFAULT_MARGIN, ObstaclePolicy, SelectedPoint, Selection, TIE_TOLERANCE, point_frame, select,
     select_into,
 };
-pub use step::{apply, joint_stiffness, solve, step, step_at};
+pub use step::{apply, joint_stiffness, solve, step, step_at, step_near};

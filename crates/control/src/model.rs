@@ -3,6 +3,8 @@
 
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 
+use std::sync::Arc;
+
 use geometry::Scene;
 use kinematics::{Chain, LinkPoint, TaskSpace};
 use solver::{Method, Options, Problem, Target};
@@ -117,8 +119,9 @@ pub struct Point {
 #[derive(Debug, Clone)]
 pub struct Obstacles {
     /// The link shapes and obstacles (their poses at build time; a tick uses the poses
-    /// set on the data).
-    pub scene: Scene,
+    /// set on the data), shared: a clone of the model, the contact and the simulator's
+    /// narrow phase hold the same scene, BVHs included.
+    pub scene: Arc<Scene>,
     /// Which links get a point (`within`, hysteresis, frame rule).
     pub policy: ObstaclePolicy,
     /// The targeted rows of a chosen point's frame (first axis toward the obstacle).
@@ -177,7 +180,7 @@ pub struct ControlModelBuilder {
     contact: Option<(Vector3<f64>, Rotation3<f64>, TargetSpec)>,
     points: Vec<PointInput>,
     object_compliance: Option<DMatrix<f64>>,
-    obstacles: Option<(Scene, ObstaclePolicy, TargetSpec)>,
+    obstacles: Option<(Arc<Scene>, ObstaclePolicy, TargetSpec)>,
     method: Method,
     options: Options,
     damping: Option<DMatrix<f64>>,
@@ -423,9 +426,15 @@ impl ControlModelBuilder {
     }
 
     /// Obstacles whose distances pick virtual end-points by `policy`, each chosen point
-    /// with `target` (in its frame: first axis toward the obstacle).
-    pub fn obstacles(mut self, scene: Scene, policy: ObstaclePolicy, target: TargetSpec) -> Self {
-        self.obstacles = Some((scene, policy, target));
+    /// with `target` (in its frame: first axis toward the obstacle). `scene` is a
+    /// [`Scene`] or an `Arc` of one to share (not copy) with the contact and the simulator.
+    pub fn obstacles(
+        mut self,
+        scene: impl Into<Arc<Scene>>,
+        policy: ObstaclePolicy,
+        target: TargetSpec,
+    ) -> Self {
+        self.obstacles = Some((scene.into(), policy, target));
         self
     }
 

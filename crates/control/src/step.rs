@@ -34,7 +34,7 @@ pub(crate) fn check(what: &'static str, v: &[f64], m: usize) -> Result<()> {
 fn prepare(model: &ControlModel, data: &mut ControlData, q: &[f64]) -> Result<usize> {
     let (kinematics, tick) = Tick::of(data);
     let poses = fk(model.chain(), kinematics, q)?;
-    prepare_at(model, tick, poses)
+    prepare_at(model, tick, poses, None)
 }
 
 /// The parts of [`ControlData`] a tick writes after its forward pass (borrowed apart from
@@ -76,15 +76,28 @@ pub(crate) fn check_poses(model: &ControlModel, poses: &Poses) -> Result<()> {
     }
 }
 
-/// [`prepare`] at the configuration of `poses` (no forward pass of its own).
-fn prepare_at(model: &ControlModel, data: Tick<'_>, poses: &Poses) -> Result<usize> {
+/// [`prepare`] at the configuration of `poses` (no forward pass of its own), with the
+/// caller's narrow phase at that state if `given` (no query of its own).
+fn prepare_at(
+    model: &ControlModel,
+    data: Tick<'_>,
+    poses: &Poses,
+    given: Option<&geometry::Distances>,
+) -> Result<usize> {
     data.frames.clear();
     data.frames.extend(model.points().iter().map(|p| p.frame));
     data.command.chosen.clear();
     if let (Some(o), Some(distances), Some(selection)) =
         (model.obstacles(), data.distances, data.selection)
     {
-        geometry::distances(&o.scene, poses, distances)?;
+        match given {
+            // The caller's query holds for this data if it saw the obstacles where this
+            // data has them; otherwise (an obstacle moved by `set_obstacle_pose`) query.
+            Some(d) if distances.same_obstacle_poses(d) => distances.copy_pairs_from(d)?,
+            _ => {
+                geometry::distances(&o.scene, poses, distances)?;
+            }
+        }
         crate::select::select_into(&o.scene, distances, &o.policy, selection)?;
         for p in selection.points() {
             data.frames.push(PointFrame {
@@ -176,14 +189,39 @@ pub fn step_at<'d>(
     q_d: &[f64],
 ) -> Result<&'d Command> {
     check_poses(model, poses)?;
-    step_with(model, data, Some(poses), q, qdot, q_d)
+    step_with(model, data, Some((poses, None)), q, qdot, q_d)
 }
 
-/// [`step`] on its own forward pass (`poses` `None`) or the caller's.
+/// [`step_at`] with `distances`, the narrow phase the caller ran at the same state on the
+/// obstacles of the model's scene (a simulator shares one query per state between the
+/// point selection and the contact): the selection reads them, so the tick runs no query
+/// of its own, and [`ControlData::distances`] holds a copy. That holds when the caller
+/// placed the obstacles where this data has them (the scene's poses, unless
+/// [`ControlData::set_obstacle_pose`] moved one); otherwise the tick queries itself, as
+/// [`step_at`]. Without obstacles in the model, `distances` is not read. Allocates
+/// nothing.
+///
+/// # Errors
+/// As [`step_at`]; a geometry [`Error`] for distances of another scene.
+pub fn step_near<'d>(
+    model: &ControlModel,
+    data: &'d mut ControlData,
+    poses: &Poses,
+    distances: &geometry::Distances,
+    q: &[f64],
+    qdot: &[f64],
+    q_d: &[f64],
+) -> Result<&'d Command> {
+    check_poses(model, poses)?;
+    step_with(model, data, Some((poses, Some(distances))), q, qdot, q_d)
+}
+
+/// [`step`] on its own forward pass (`at` `None`) or the caller's (with the caller's
+/// narrow phase, if any).
 fn step_with<'d>(
     model: &ControlModel,
     data: &'d mut ControlData,
-    poses: Option<&Poses>,
+    at: Option<(&Poses, Option<&geometry::Distances>)>,
     q: &[f64],
     qdot: &[f64],
     q_d: &[f64],
@@ -192,7 +230,8 @@ fn step_with<'d>(
     check("qdot", qdot, m)?;
     check("q_d", q_d, m)?;
     data.shaping.update_contact(model.robot().contact);
-    let chosen = resolve(model, data, poses, q)?;
+    let chosen = resolve(model, data, at, q)?;
+    let poses = at.map(|(p, _)| p);
     let problem = model.problem(chosen);
     {
         let arms = arms(&data.arms);
@@ -263,12 +302,12 @@ fn shape(
 fn resolve(
     model: &ControlModel,
     data: &mut ControlData,
-    poses: Option<&Poses>,
+    at: Option<(&Poses, Option<&geometry::Distances>)>,
     q: &[f64],
 ) -> Result<usize> {
     check("q", q, model.dof())?;
-    let chosen = match poses {
-        Some(p) => prepare_at(model, Tick::of(data).1, p)?,
+    let chosen = match at {
+        Some((p, given)) => prepare_at(model, Tick::of(data).1, p, given)?,
         None => prepare(model, data, q)?,
     };
     let fit = solver::joint_stiffness_with(

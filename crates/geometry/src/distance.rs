@@ -79,6 +79,8 @@ pub struct Distances {
     /// Per (link part, obstacle), part-major: what the mesh walk keeps between calls
     /// (temporal coherence, see `bvh::Track`).
     tracks: Vec<Track>,
+    /// Calls of [`distances_where`] (and [`distances`]) that queried some pair.
+    queries: u64,
 }
 
 impl Distances {
@@ -120,7 +122,48 @@ impl Distances {
                 .collect(),
             names: scene.obstacles.iter().map(|o| o.name.clone()).collect(),
             tracks,
+            queries: 0,
         }
+    }
+
+    /// The narrow-phase queries made into this buffer so far: calls of [`distances`] or
+    /// [`distances_where`] that computed at least one pair (a simulator shares one per
+    /// state; tests count them).
+    pub fn queries(&self) -> u64 {
+        self.queries
+    }
+
+    /// Whether `other` places every obstacle exactly where this buffer does (the same
+    /// count, the same poses bit for bit): then its distances at a state are this
+    /// buffer's too.
+    pub fn same_obstacle_poses(&self, other: &Distances) -> bool {
+        self.obstacle_poses == other.obstacle_poses
+    }
+
+    /// Copies the pairs' distances of `other`, made for the same scene (for a consumer
+    /// handed another's query of the same state: the selection and the contact share
+    /// one per state). The obstacle poses and the mesh walks' memory stay this buffer's.
+    /// Allocates nothing.
+    ///
+    /// # Errors
+    /// [`Error::Dimension`] if `other` has another pair layout (made for another scene).
+    pub fn copy_pairs_from(&mut self, other: &Distances) -> Result<()> {
+        let same = other.pairs.len() == self.pairs.len()
+            && other.obstacles == self.obstacles
+            && other
+                .pairs
+                .iter()
+                .zip(&self.pairs)
+                .all(|(a, b)| a.link == b.link && a.obstacle == b.obstacle);
+        if !same {
+            return Err(Error::Dimension {
+                what: "distances to copy (made for another scene?)",
+                expected: self.pairs.len(),
+                got: other.pairs.len(),
+            });
+        }
+        self.pairs.copy_from_slice(&other.pairs);
+        Ok(())
     }
 
     /// Moves obstacle `obstacle` to `pose_base_obstacle` (its frame in the chain's base
@@ -643,12 +686,14 @@ pub fn distances_where<'d>(
     }
     let nobs = scene.obstacles.len();
     let mut first_part = 0;
+    let mut queried = false;
     for (i, link) in scene.links.iter().enumerate() {
         let pose_base_link = poses.link(link.link);
         for (o, obstacle) in scene.obstacles.iter().enumerate() {
             if !wanted(i * nobs + o) {
                 continue;
             }
+            queried = true;
             let pose_base_obstacle = out.obstacle_poses[o];
             let pose_obstacle_link = pose_base_obstacle.inv_mul(pose_base_link);
             let mut best: Option<Closest> = None;
@@ -699,5 +744,6 @@ pub fn distances_where<'d>(
         }
         first_part += link.parts.len();
     }
+    out.queries += u64::from(queried);
     Ok(out)
 }

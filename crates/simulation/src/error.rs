@@ -43,6 +43,15 @@ pub enum Error {
     /// A kinematics failure (a point on a link the chain does not carry, ...).
     #[error(transparent)]
     Kinematics(#[from] kinematics::Error),
+    /// The narrow phase of [`crate::Simulation::with_obstacles`] failed.
+    #[error(transparent)]
+    Geometry(Box<geometry::Error>),
+}
+
+impl From<geometry::Error> for Error {
+    fn from(e: geometry::Error) -> Self {
+        Error::Geometry(Box::new(e))
+    }
 }
 
 /// Shorthand for results of this crate.

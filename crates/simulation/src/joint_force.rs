@@ -2,6 +2,7 @@
 //! interactions this crate does not model itself, such as contact with obstacles, whose
 //! geometry lives elsewhere).
 
+use geometry::Distances;
 use kinematics::Poses;
 
 use crate::law::ControlError;
@@ -29,6 +30,25 @@ pub trait JointForce: std::fmt::Debug {
         poses: &Poses,
         tau: &mut [f64],
     ) -> Result<(), ControlError>;
+
+    /// [`JointForce::add_torque`] with `distances`, the narrow phase the simulator ran at
+    /// this state (the first stage of a step: see [`crate::ControlLaw::sample_near`]).
+    /// By default it forgets them; a force that queries the same scene overrides it.
+    ///
+    /// # Errors
+    /// As [`JointForce::add_torque`].
+    fn add_torque_near(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+        distances: &Distances,
+        tau: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let _ = distances;
+        self.add_torque(t, q, v, poses, tau)
+    }
 
     /// The energy stored in the force's conservative part at `q` \[J\] (0 if it has
     /// none): the undamped system's `kinetic + gravity + spring + this` is conserved when
@@ -62,5 +82,23 @@ pub trait JointForce: std::fmt::Debug {
     ) -> Result<(), ControlError> {
         let _ = (t, q, v, poses, out);
         Ok(())
+    }
+
+    /// [`JointForce::record`] with the narrow phase the simulator ran at the recorded
+    /// state. By default it forgets them.
+    ///
+    /// # Errors
+    /// As [`JointForce::add_torque`].
+    fn record_near(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+        distances: &Distances,
+        out: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let _ = distances;
+        self.record(t, q, v, poses, out)
     }
 }

@@ -1,5 +1,6 @@
 //! What the simulator asks of a controller: [`ControlLaw`].
 
+use geometry::Distances;
 use kinematics::Poses;
 
 /// A controller's error, as the simulator passes it on ([`crate::Error::Controller`]).
@@ -35,6 +36,27 @@ pub trait ControlLaw: std::fmt::Debug {
     ) -> Result<(), ControlError> {
         let _ = poses;
         self.sample(t, q, v)
+    }
+
+    /// [`ControlLaw::sample_at`] with `distances`, the narrow phase the simulator ran at
+    /// the state (every link-obstacle pair of the scene given to
+    /// [`crate::Simulation::with_obstacles`], the obstacles at their scene poses), shared
+    /// with the joint forces and the recording: what the simulator calls when it has
+    /// obstacles. By default it forgets them and calls `sample_at`; a controller that
+    /// queries the same scene overrides it to reuse them.
+    ///
+    /// # Errors
+    /// As [`ControlLaw::sample`].
+    fn sample_near(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+        distances: &Distances,
+    ) -> Result<(), ControlError> {
+        let _ = distances;
+        self.sample_at(t, q, v, poses)
     }
 
     /// Adds the controller's joint torques [N m or N] at a state within the step to `tau`;

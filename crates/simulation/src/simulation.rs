@@ -1,6 +1,9 @@
 //! Fixed-step simulation of the arm, closed by the task object, under the stiffness
 //! controller and external forces.
 
+use std::sync::Arc;
+
+use geometry::{Distances, Scene};
 use kinematics::{Poses, TaskSpace, fk};
 use nalgebra::{DVector, Vector3};
 
@@ -56,13 +59,26 @@ struct Work {
     scratch: Scratch,
     /// Forward passes run so far ([`Simulation::forward_passes`]).
     passes: u64,
+    /// The obstacles and the narrow phase at the state of the step, if any
+    /// ([`Simulation::with_obstacles`]).
+    near: Option<Near>,
+}
+
+/// The obstacles of a simulation and the distances at the state of the step.
+#[derive(Debug)]
+struct Near {
+    scene: Arc<Scene>,
+    distances: Distances,
 }
 
 impl Work {
     /// The forward pass at `q` into the state's data.
     fn state_at(&mut self, chain: &kinematics::Chain, q: &[f64]) -> Result<()> {
         self.passes += 1;
-        fk(chain, &mut self.state, q)?;
+        let poses = fk(chain, &mut self.state, q)?;
+        if let Some(near) = &mut self.near {
+            geometry::distances(&near.scene, poses, &mut near.distances)?;
+        }
         Ok(())
     }
 
@@ -124,6 +140,7 @@ impl Simulation {
                 force: ForceScratch::new(&system),
             },
             passes: 0,
+            near: None,
         };
         Simulation {
             system,
@@ -186,6 +203,36 @@ impl Simulation {
     /// [`Error::Kinematics`] for a link the chain does not carry.
     pub fn with_force(self, force: ExternalForce) -> Result<Self> {
         self.change(|s| s.with_force(force))
+    }
+
+    /// With obstacles: at every state a step starts from, the simulation runs the narrow
+    /// phase of every link-obstacle pair of `scene` (the obstacles at their scene poses)
+    /// on that state's forward pass, and hands it to the controller's sample
+    /// ([`ControlLaw::sample_near`]), the joint forces of the first stage
+    /// ([`JointForce::add_torque_near`]) and the recording ([`JointForce::record_near`]):
+    /// one query per state for the point selection and the contact together. The scene is
+    /// shared, not copied.
+    ///
+    /// # Errors
+    /// [`Error::Kinematics`] if the scene has a link the chain does not carry (a scene of
+    /// another chain).
+    pub fn with_obstacles(mut self, scene: Arc<Scene>) -> Result<Self> {
+        let chain = self.system.model().chain();
+        for link in scene.links() {
+            chain.link(link.link())?;
+        }
+        self.work.near = Some(Near {
+            distances: Distances::new(&scene),
+            scene,
+        });
+        Ok(self)
+    }
+
+    /// The narrow-phase queries the simulation ran itself ([`Simulation::with_obstacles`]):
+    /// one per state a step starts from, plus one at the start of a run; 0 without
+    /// obstacles.
+    pub fn distance_queries(&self) -> u64 {
+        self.work.near.as_ref().map_or(0, |n| n.distances.queries())
     }
 
     /// With a controller.
@@ -369,8 +416,12 @@ impl Simulation {
         for step in 0..steps {
             let t = step as f64 * dt;
             if let Some(c) = &mut self.controller {
-                c.sample_at(t, q.as_slice(), v.as_slice(), self.work.state.poses())
-                    .map_err(|source| Error::Controller { time: t, source })?;
+                let (q, v, poses) = (q.as_slice(), v.as_slice(), self.work.state.poses());
+                match &self.work.near {
+                    Some(near) => c.sample_near(t, q, v, poses, &near.distances),
+                    None => c.sample_at(t, q, v, poses),
+                }
+                .map_err(|source| Error::Controller { time: t, source })?;
             }
             match self.integrator {
                 Integrator::Rk4 => stages.rk4(
@@ -390,6 +441,7 @@ impl Simulation {
                         &mut self.joint_forces,
                         &mut self.work.scratch,
                         self.work.state.poses(),
+                        self.work.near.as_ref().map(|n| &n.distances),
                         t,
                         q.as_slice(),
                         v.as_slice(),
@@ -433,14 +485,17 @@ impl Simulation {
         if !trace.channels.is_empty() {
             let mut values = DVector::zeros(trace.channels.len());
             let mut at = 0;
+            let near = self.work.near.as_ref().map(|n| &n.distances);
             for (f, &n) in self.joint_forces.iter_mut().zip(channel_counts) {
-                f.record(
-                    t,
+                let (q, v, out) = (
                     q.as_slice(),
                     v.as_slice(),
-                    poses,
                     &mut values.as_mut_slice()[at..at + n],
-                )
+                );
+                match near {
+                    Some(d) => f.record_near(t, q, v, poses, d, out),
+                    None => f.record(t, q, v, poses, out),
+                }
                 .map_err(|source| Error::JointForce { time: t, source })?;
                 at += n;
             }
@@ -464,6 +519,7 @@ fn acceleration(
     joint_forces: &mut [Box<dyn JointForce + Send>],
     w: &mut Scratch,
     poses: &Poses,
+    distances: Option<&Distances>,
     t: f64,
     q: &[f64],
     v: &[f64],
@@ -474,8 +530,12 @@ fn acceleration(
             .map_err(|source| Error::Controller { time: t, source })?;
     }
     for f in joint_forces.iter_mut() {
-        f.add_torque(t, q, v, poses, w.tau.as_mut_slice())
-            .map_err(|source| Error::JointForce { time: t, source })?;
+        let tau = w.tau.as_mut_slice();
+        match distances {
+            Some(d) => f.add_torque_near(t, q, v, poses, d, tau),
+            None => f.add_torque(t, q, v, poses, tau),
+        }
+        .map_err(|source| Error::JointForce { time: t, source })?;
     }
     s.add_passive_force(&mut w.force, poses, t, v, &mut w.tau)?;
     aba_at(s.model(), &mut w.data, poses, v, w.tau.as_slice(), s.gravity())?;
@@ -526,11 +586,14 @@ impl Stages {
                 self.v.axpy(c, &self.kv[stage - 1], 1.0);
             }
             // The first stage is the step's state, whose forward pass is made.
-            let poses = if stage == 0 {
-                w.state.poses()
+            let (poses, distances) = if stage == 0 {
+                (w.state.poses(), w.near.as_ref().map(|n| &n.distances))
             } else {
                 w.passes += 1;
-                fk(s.model().chain(), &mut w.stage, self.q.as_slice())?
+                (
+                    fk(s.model().chain(), &mut w.stage, self.q.as_slice())?,
+                    None,
+                )
             };
             acceleration(
                 s,
@@ -538,6 +601,7 @@ impl Stages {
                 joint_forces,
                 &mut w.scratch,
                 poses,
+                distances,
                 t + node * h,
                 self.q.as_slice(),
                 self.v.as_slice(),
