@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
-use kinematics::{Frame, LinkPoint, Poses, fk, hessian_into, jacobian_into};
+use kinematics::{Frame, Poses, fk, hessian_into, jacobian_into};
 use simulation::{
     frame_pose, log_jacobian_inverse, log_jacobian_inverse_derivative, pose_error, rotation_log,
 };

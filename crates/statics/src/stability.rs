@@ -59,7 +59,7 @@ pub(crate) fn analyse(
     let chain = model.control.chain();
     let q = &e.q;
     let displacements = model
-        .points
+        .points()
         .iter()
         .map(|p| p.name.clone())
         .zip(point_displacements(model, data, q.as_slice())?)
