@@ -153,45 +153,6 @@ fn key(field: &Field) -> String {
     }
 }
 
-/// The damping the chain has besides the controller's, at `q` (m × m) [N m s/rad]: the
-/// URDF joint damping, and the object's damper `E^T D_o E` with `E` the contact frame's
-/// task-frame Jacobian (the object error's Jacobian at rest).
-pub(crate) fn passive_damping(
-    chain: &Chain,
-    q: &[f64],
-    model: &ControlModel,
-    file: &ScenarioFile,
-    name: &str,
-) -> Result<DMatrix<f64>> {
-    let m = chain.nq();
-    let mut passive = DMatrix::from_diagonal(&DVector::from_iterator(
-        m,
-        chain.variables().iter().map(|v| v.damping),
-    ));
-    if let Some(d) = file.object.as_ref().and_then(|o| o.damping.as_ref()) {
-        let space = model.space();
-        let d = square(d, space.dim(), name, "[object] damping")?;
-        let mut data = kinematics::Data::new(chain);
-        let kin = |source| Error::Kinematics {
-            file: name.to_owned(),
-            source: Box::new(source),
-        };
-        let poses = kinematics::fk(chain, &mut data, q).map_err(kin)?;
-        let contact = model.contact().frame;
-        let j = kinematics::jacobian(
-            chain,
-            poses,
-            &contact.point,
-            kinematics::Frame::Oriented(contact.rotation),
-        )
-        .map_err(kin)?;
-        let rows = space.rows();
-        let e = DMatrix::from_fn(rows.len(), m, |r, c| j[(rows[r], c)]);
-        passive += e.transpose() * d * e;
-    }
-    Ok(passive)
-}
-
 impl Scenario {
     /// Loads a scenario file and everything it names.
     ///

@@ -16,7 +16,7 @@ use simulation::{Integrator, Object, Settling, Simulation, Trace, TrackedPoint};
 use solver::{Method, Solution};
 
 use crate::error::{Error, Result};
-use crate::scenario::{Scenario, passive_damping, square};
+use crate::scenario::{Scenario, square};
 
 /// Default integration step \[s\] (DESIGN.md's scenario example).
 pub const DEFAULT_DT: f64 = 1e-4;
@@ -507,7 +507,6 @@ impl Scenario {
         if let Some(g) = gravity {
             simulation = simulation.with_gravity(g).map_err(dyn_err)?;
         }
-        let passive = passive_damping(&self.chain, &self.q, &model, &self.file, &name)?;
         if let Some(object) = object {
             simulation = simulation.with_object(object).map_err(dyn_err)?;
         }
@@ -516,12 +515,27 @@ impl Scenario {
             forces.push((at, f.value.iter().copied().collect(), f.start));
             simulation = simulation.with_force(f).map_err(dyn_err)?;
         }
+        // One narrow phase per state for the point selection and the contact, on the
+        // controller's scene (the contact's when the controller has no obstacles).
+        let near = model
+            .obstacles()
+            .map(|o| o.scene.clone())
+            .or_else(|| contact.as_ref().map(|c| c.shared_scene().clone()));
+        if let Some(scene) = near {
+            simulation = simulation.with_obstacles(scene).map_err(dyn_err)?;
+        }
         let contact_settings = contact.as_ref().map(|c| (c.stiffness(), c.damping()));
         if let Some(c) = contact {
             simulation = simulation.with_joint_force(Box::new(Contact::new(c)));
         }
         // The linearised closed chain at the start: the simulated masses (object's
         // included), the controller's and the passive damping, K_theta.
+        let mut kin = kinematics::Data::new(&self.chain);
+        let poses = fk(&self.chain, &mut kin, &self.q).map_err(|e| self.dynamics_error(e))?;
+        let passive = simulation
+            .system()
+            .passive_damping(poses)
+            .map_err(|e| self.dynamics_error(e))?;
         let mut dd = dynamics::Data::new(simulation.model());
         let mass = dynamics::crba(simulation.model(), &mut dd, &self.q)
             .map_err(|e| self.dynamics_error(e))?
