@@ -460,7 +460,6 @@ impl Scenario {
         contact: Option<bool>,
         progress: impl FnMut(f64),
     ) -> Result<Outcome> {
-        let name = self.name();
         let field = |field: &str, message: String| self.field_error(field, message);
         let dyn_err = |source: simulation::Error| self.dynamics_error(source);
         let sim = self

@@ -152,38 +152,23 @@ impl Simulation {
         }
     }
 
-    /// Applies a change to the system, then sizes the scratch for it again.
-    fn change(self, f: impl FnOnce(System) -> Result<System>) -> Result<Self> {
-        let Simulation {
-            system,
-            controller,
-            joint_forces,
-            integrator,
-            record_every,
-            mut work,
-        } = self;
-        let system = f(system)?;
-        work.scratch = Scratch {
-            data: Data::new(system.model()),
-            tau: DVector::zeros(system.model().nv()),
-            force: ForceScratch::new(&system),
+    /// Sizes the scratch for the system again (after a change).
+    fn resized(mut self) -> Self {
+        self.work.scratch = Scratch {
+            data: Data::new(self.system.model()),
+            tau: DVector::zeros(self.system.model().nv()),
+            force: ForceScratch::new(&self.system),
         };
-        Ok(Simulation {
-            system,
-            controller,
-            joint_forces,
-            integrator,
-            record_every,
-            work,
-        })
+        self
     }
 
     /// With gravity [m/s^2, base frame] ([`System::with_gravity`]).
     ///
     /// # Errors
     /// [`dynamics::Error::NonFiniteInput`].
-    pub fn with_gravity(self, gravity: Vector3<f64>) -> Result<Self> {
-        self.change(|s| s.with_gravity(gravity))
+    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
+        self.system = self.system.with_gravity(gravity)?;
+        Ok(self.resized())
     }
 
     /// With the task object; its mass (if any) is added to the contact link's body
@@ -192,8 +177,9 @@ impl Simulation {
     /// # Errors
     /// [`Error::InvalidSetting`] if its task space is not the simulation's,
     /// [`Error::Kinematics`] if the chain does not carry the contact link.
-    pub fn with_object(self, object: Object) -> Result<Self> {
-        self.change(|s| s.with_object(object))
+    pub fn with_object(mut self, object: Object) -> Result<Self> {
+        self.system = self.system.with_object(object)?;
+        Ok(self.resized())
     }
 
     /// With an external wrench ([`System::with_force`]).
@@ -201,8 +187,9 @@ impl Simulation {
     /// # Errors
     /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for its value,
     /// [`Error::Kinematics`] for a link the chain does not carry.
-    pub fn with_force(self, force: ExternalForce) -> Result<Self> {
-        self.change(|s| s.with_force(force))
+    pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
+        self.system = self.system.with_force(force)?;
+        Ok(self.resized())
     }
 
     /// With obstacles: at every state a step starts from, the simulation runs the narrow
@@ -257,8 +244,9 @@ impl Simulation {
     ///
     /// # Errors
     /// [`Error::Kinematics`] for a link the chain does not carry.
-    pub fn with_tracked(self, point: TrackedPoint) -> Result<Self> {
-        self.change(|s| s.with_tracked(point))
+    pub fn with_tracked(mut self, point: TrackedPoint) -> Result<Self> {
+        self.system = self.system.with_tracked(point)?;
+        Ok(self.resized())
     }
 
     /// With another integrator.

@@ -83,9 +83,8 @@ impl StaticsModel {
         self
     }
 
-    /// Applies a change to the closed chain and takes its rest poses at `q_d` again.
-    fn change(mut self, f: impl FnOnce(System) -> simulation::Result<System>) -> Result<Self> {
-        self.system = f(self.system)?;
+    /// Takes the closed chain's rest poses at `q_d` again (after a change).
+    fn at_rest(mut self) -> Result<Self> {
         self.system.set_rest_at(self.q_d.as_slice())?;
         Ok(self)
     }
@@ -99,7 +98,9 @@ impl StaticsModel {
     pub fn with_object(self, object: Object) -> Result<Self> {
         let contact = object.contact;
         let body = object.mass.filter(|b| b.mass > 0.0);
-        let mut model = self.change(|s| s.with_object(object))?;
+        let mut model = self;
+        model.system = model.system.with_object(object)?;
+        let mut model = model.at_rest()?;
         if let Some(body) = body
             && model.control.chain().link(contact.link)?.segment.is_some()
         {
@@ -116,9 +117,9 @@ impl StaticsModel {
     /// # Errors
     /// [`Error::System`] for a value of the wrong size or not finite, or a link the chain
     /// does not carry.
-    pub fn with_force(self, force: &ExternalForce) -> Result<Self> {
-        let force = force.clone();
-        self.change(|s| s.with_force(force))
+    pub fn with_force(mut self, force: &ExternalForce) -> Result<Self> {
+        self.system = self.system.with_force(force.clone())?;
+        self.at_rest()
     }
 
     /// With gravity [m/s², base frame] acting on every moving body (the controller
@@ -126,8 +127,9 @@ impl StaticsModel {
     ///
     /// # Errors
     /// [`Error::System`] for a value not finite.
-    pub fn with_gravity(self, gravity: Vector3<f64>) -> Result<Self> {
-        self.change(|s| s.with_gravity(gravity))
+    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
+        self.system = self.system.with_gravity(gravity)?;
+        Ok(self)
     }
 
     /// With the unilateral contact with obstacles (built for the controller's chain;
@@ -141,8 +143,9 @@ impl StaticsModel {
     ///
     /// # Errors
     /// [`Error::System`] for a link the chain does not carry.
-    pub fn with_point(self, point: TrackedPoint) -> Result<Self> {
-        self.change(|s| s.with_tracked(point))
+    pub fn with_point(mut self, point: TrackedPoint) -> Result<Self> {
+        self.system = self.system.with_tracked(point)?;
+        self.at_rest()
     }
 
     /// The controller's model.
