@@ -92,8 +92,6 @@ fn robot_source(path: &Path, file: &ScenarioFile) -> (PathBuf, LoadOptions) {
     (urdf, LoadOptions::with_package_paths(package_paths))
 }
 
-}
-
 impl Scenario {
     /// Loads a scenario file and everything it names.
     ///
