@@ -514,13 +514,12 @@ impl Scenario {
             forces.push((at, f.value.iter().copied().collect(), f.start));
             simulation = simulation.with_force(f).map_err(dyn_err)?;
         }
-        // One narrow phase per state for the point selection and the contact, on the
-        // controller's scene (the contact's when the controller has no obstacles).
-        let near = model
-            .obstacles()
-            .map(|o| o.scene.clone())
-            .or_else(|| contact.as_ref().map(|c| c.shared_scene().clone()));
-        if let Some(scene) = near {
+        // One narrow phase per state for the point selection and the contact, when the
+        // controller selects points (its selection needs every pair at every sample).
+        // Without that, the contact alone is cheaper on its own broad phase, which skips
+        // the pairs it can prove apart (callgrind: a full query per state made
+        // planar8_two_point 15 % dearer).
+        if let Some(scene) = model.obstacles().map(|o| o.scene.clone()) {
             simulation = simulation.with_obstacles(scene).map_err(dyn_err)?;
         }
         let contact_settings = contact.as_ref().map(|c| (c.stiffness(), c.damping()));
