@@ -23,6 +23,7 @@ pub use dynamics;
 pub use geometry;
 pub use kinematics;
 pub use modes;
+pub use numeric;
 pub use replay;
 pub use simulation;
 pub use solver;

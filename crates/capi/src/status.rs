@@ -67,9 +67,10 @@ impl Failure {
     /// A controller error, with the code its kind deserves.
     pub(crate) fn control(e: &multipoint::control::Error) -> Self {
         use multipoint::control::Error;
+        use multipoint::numeric::InputError;
         let status = match e {
-            Error::Dimension { .. } => mp_status::MP_ERR_LENGTH,
-            Error::NonFinite { .. } => mp_status::MP_ERR_NOT_FINITE,
+            Error::Input(InputError::Dimension { .. }) => mp_status::MP_ERR_LENGTH,
+            Error::Input(InputError::NonFinite { .. }) => mp_status::MP_ERR_NOT_FINITE,
             Error::UnknownObstacle { .. } => mp_status::MP_ERR_UNKNOWN_NAME,
             _ => mp_status::MP_ERR_CONTROL,
         };

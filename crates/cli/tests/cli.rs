@@ -141,7 +141,7 @@ fn errors_exit_nonzero_and_name_the_culprit() {
         "--q=0,0",
     ]);
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("expected length 3"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("expected size 3"));
     let out = run(&[
         "solve",
         "robots/scenarios/planar8_contact.toml",

@@ -48,7 +48,7 @@ fn mark_candidates(model: &ContactModel, data: &mut ContactData, q: &[f64]) -> u
 /// configuration become their new reference. Allocates nothing.
 ///
 /// # Errors
-/// [`Error::Dimension`] for `q`, `v` or `tau` of the wrong length; geometry and
+/// [`Error::Input`] for `q`, `v` or `tau` of the wrong length; geometry and
 /// kinematics failures.
 ///
 /// # Examples
@@ -143,11 +143,11 @@ fn check_lengths(
         if let Some(got) = got
             && got != nq
         {
-            return Err(Error::Dimension {
+            return Err(Error::Input(numeric::InputError::Dimension {
                 what,
                 expected: nq,
                 got,
-            });
+            }));
         }
     }
     Ok(())
@@ -244,7 +244,7 @@ pub const STIFFNESS_STEP: f64 = 1e-6;
 /// differences. Nothing is added when no pair penetrates.
 ///
 /// # Errors
-/// [`Error::Dimension`] if `out` is not nq × nq or `q` not nq long; kinematics and
+/// [`Error::Input`] if `out` is not nq × nq or `q` not nq long; kinematics and
 /// geometry failures.
 pub fn add_stiffness(
     model: &ContactModel,
@@ -254,11 +254,11 @@ pub fn add_stiffness(
 ) -> Result<()> {
     let nq = model.chain.nq();
     if out.shape() != (nq, nq) {
-        return Err(Error::Dimension {
+        return Err(Error::Input(numeric::InputError::Dimension {
             what: "contact stiffness output",
             expected: nq,
             got: out.nrows(),
-        });
+        }));
     }
     let mut kin = kinematics::Data::new(&model.chain);
     let poses = fk(&model.chain, &mut kin, q)?;

@@ -12,16 +12,10 @@ pub enum Error {
         /// Why it is refused.
         reason: String,
     },
-    /// An input of the wrong size.
-    #[error("{what}: expected size {expected}, got {got}")]
-    Dimension {
-        /// The input at fault.
-        what: &'static str,
-        /// The size the model needs.
-        expected: usize,
-        /// The size given.
-        got: usize,
-    },
+    /// An input of the wrong size or with a NaN or infinite entry (the one input check,
+    /// [`numeric::check_vector`], every stage shares).
+    #[error(transparent)]
+    Input(#[from] numeric::InputError),
     /// A distance query failed.
     #[error(transparent)]
     Geometry(Box<geometry::Error>),

@@ -59,19 +59,10 @@ impl Controller {
     /// A controller of `model` holding the joints at `q_d` [rad or m].
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFinite`] for `q_d`.
+    /// [`Error::Input`] for `q_d`.
     pub fn new(model: ControlModel, q_d: &[f64]) -> Result<Self> {
         let m = model.dof();
-        if q_d.len() != m {
-            return Err(Error::Dimension {
-                what: "q_d",
-                expected: m,
-                got: q_d.len(),
-            });
-        }
-        if let Some(index) = q_d.iter().position(|x| !x.is_finite()) {
-            return Err(Error::NonFinite { what: "q_d", index });
-        }
+        numeric::check_vector("q_d", q_d, m)?;
         let data = ControlData::new(&model);
         let stats = CommandStats {
             saturated: vec![0; m],

@@ -197,7 +197,7 @@ impl ControlData {
     /// base frame): perception updates obstacles between ticks.
     ///
     /// # Errors
-    /// [`Error::UnknownObstacle`]; [`Error::NonFinite`] for a NaN or infinite pose.
+    /// [`Error::UnknownObstacle`]; [`Error::Geometry`] ([`geometry::Error::NonFinitePose`]) for a NaN or infinite pose.
     pub fn set_obstacle_pose(
         &mut self,
         name: &str,
@@ -246,14 +246,9 @@ impl ControlData {
     /// its Euclidean norm is compared with the hysteresis thresholds at the next tick.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] for a NaN or infinite entry.
+    /// [`Error::Input`] for a NaN or infinite entry.
     pub fn set_measured_force(&mut self, force: &[f64]) -> Result<()> {
-        if let Some(index) = force.iter().position(|x| !x.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "measured force",
-                index,
-            });
-        }
+        numeric::check_finite("measured force", force)?;
         self.shaping.measured_force = force.iter().map(|x| x * x).sum::<f64>().sqrt();
         Ok(())
     }
@@ -263,13 +258,13 @@ impl ControlData {
     /// second.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] unless `dt` is finite and positive.
+    /// [`Error::Input`] (`NonFinite`) unless `dt` is finite and positive.
     pub fn set_period(&mut self, dt: f64) -> Result<()> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(Error::NonFinite {
+            return Err(Error::Input(numeric::InputError::NonFinite {
                 what: "period",
                 index: 0,
-            });
+            }));
         }
         self.shaping.period = dt;
         Ok(())

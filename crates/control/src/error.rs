@@ -101,25 +101,10 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
-    /// A vector handed to a tick has the wrong length (or a selection or distances made
-    /// for another scene).
-    #[error("{what} has {got} entries, expected {expected}")]
-    Dimension {
-        /// `q`, `qdot`, `q_d`, `selection slots`, ....
-        what: &'static str,
-        /// The number of joints.
-        expected: usize,
-        /// Entries given.
-        got: usize,
-    },
-    /// A vector handed to a tick holds a NaN or an infinity.
-    #[error("{what}[{index}] is not finite")]
-    NonFinite {
-        /// `q`, `qdot`, `q_d` or `obstacle pose`.
-        what: &'static str,
-        /// The first bad entry.
-        index: usize,
-    },
+    /// An input of the wrong size or with a NaN or infinite entry (the one input check,
+    /// [`numeric::check_vector`], every stage shares).
+    #[error(transparent)]
+    Input(#[from] numeric::InputError),
     /// An obstacle policy value is out of range ([`crate::ObstaclePolicy::check`]).
     #[error("obstacle policy: {what} must be finite and non-negative, got {value}")]
     InvalidPolicy {

@@ -193,7 +193,7 @@ pub fn point_frame(normal: &Vector3<f64>, space: TaskSpace) -> Option<Rotation3<
 /// after [`Selection::clear`]) has no history.
 ///
 /// # Errors
-/// [`ObstaclePolicy::check`]'s errors; [`Error::Dimension`] if `distances` or
+/// [`ObstaclePolicy::check`]'s errors; [`Error::Input`] if `distances` or
 /// `selection` was not made for `scene`. On error `selection` is left unchanged.
 ///
 /// # Examples
@@ -232,18 +232,18 @@ pub fn select_into(
     policy.check()?;
     let expected = scene.links().len() * scene.obstacle_count();
     if distances.pairs().len() != expected {
-        return Err(Error::Dimension {
+        return Err(Error::Input(numeric::InputError::Dimension {
             what: "distances pairs (made for another scene?)",
             expected,
             got: distances.pairs().len(),
-        });
+        }));
     }
     if selection.slots.len() != scene.obstacle_count() {
-        return Err(Error::Dimension {
+        return Err(Error::Input(numeric::InputError::Dimension {
             what: "selection slots (made for another scene?)",
             expected: scene.obstacle_count(),
             got: selection.slots.len(),
-        });
+        }));
     }
     for (obstacle, slot) in selection.slots.iter_mut().enumerate() {
         let before = slot.take();

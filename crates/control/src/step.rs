@@ -15,17 +15,7 @@ use crate::shaping::{limit, rate_band, transition};
 
 /// Checks that `v` has one finite entry per joint.
 pub(crate) fn check(what: &'static str, v: &[f64], m: usize) -> Result<()> {
-    if v.len() != m {
-        return Err(Error::Dimension {
-            what,
-            expected: m,
-            got: v.len(),
-        });
-    }
-    match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(Error::NonFinite { what, index }),
-        None => Ok(()),
-    }
+    Ok(numeric::check_vector(what, v, m)?)
 }
 
 /// The tick up to the solve: forward kinematics at `q`, distances and the selection of
@@ -68,11 +58,11 @@ pub(crate) fn check_poses(model: &ControlModel, poses: &Poses) -> Result<()> {
     if poses.segment_count() == expected {
         Ok(())
     } else {
-        Err(Error::Dimension {
+        Err(Error::Input(numeric::InputError::Dimension {
             what: "poses (segments)",
             expected,
             got: poses.segment_count(),
-        })
+        }))
     }
 }
 
@@ -136,7 +126,7 @@ fn arms(arms: &VirtualArms) -> Arms<'_> {
 /// obstacles choose.
 ///
 /// # Errors
-/// [`Error::Dimension`] / [`Error::NonFinite`] for the inputs; geometry and solver failures
+/// [`Error::Input`] for the inputs; geometry and solver failures
 /// (a decomposition that does not converge).
 ///
 /// # Examples
@@ -177,7 +167,7 @@ pub fn step<'d>(
 /// nothing.
 ///
 /// # Errors
-/// As [`step`]; [`Error::Dimension`] (`poses (segments)`) for poses of another chain.
+/// As [`step`]; [`Error::Input`] (`poses (segments)`) for poses of another chain.
 /// Poses of this chain at another `q` cannot be told apart: they are the caller's to get
 /// right.
 pub fn step_at<'d>(

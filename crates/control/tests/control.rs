@@ -160,10 +160,10 @@ fn step_at_is_step_on_the_callers_forward_pass() {
     let wrong = fk(&short, &mut short_kin, &[0.0; 3]).unwrap();
     assert!(matches!(
         control::step_at(&model, &mut shared, wrong, &q, &qdot, &IIWA_Q),
-        Err(Error::Dimension {
+        Err(Error::Input(numeric::InputError::Dimension {
             what: "poses (segments)",
             ..
-        })
+        }))
     ));
     // The controller's sample on the simulator's pass is that tick.
     let mut controller = Controller::new(model.clone(), &IIWA_Q).unwrap();
@@ -279,24 +279,24 @@ fn tick_inputs_are_checked() {
     let mut data = ControlData::new(&model);
     assert!(matches!(
         control::step(&model, &mut data, &[0.0; 6], &[0.0; 7], &IIWA_Q),
-        Err(Error::Dimension {
+        Err(Error::Input(numeric::InputError::Dimension {
             what: "q",
             expected: 7,
             got: 6
-        })
+        }))
     ));
     let mut q = IIWA_Q;
     q[3] = f64::NAN;
     assert!(matches!(
         control::step(&model, &mut data, &q, &[0.0; 7], &IIWA_Q),
-        Err(Error::NonFinite {
+        Err(Error::Input(numeric::InputError::NonFinite {
             what: "q",
             index: 3
-        })
+        }))
     ));
     assert!(matches!(
         control::apply(&model, &mut data, &IIWA_Q, &[0.0; 7], &[0.0; 8]),
-        Err(Error::Dimension { what: "q_d", .. })
+        Err(Error::Input(numeric::InputError::Dimension { what: "q_d", .. }))
     ));
     assert!(Controller::new(model, &[f64::INFINITY; 7]).is_err());
 }

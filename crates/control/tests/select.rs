@@ -207,7 +207,7 @@ fn policy_errors() {
     let other = Scene::new(&robot, &chain, &[ball(0.5, 0.2), ball(0.0, 0.5)]).unwrap();
     assert!(matches!(
         select(&other, &out, &policy(), None),
-        Err(Error::Dimension { .. })
+        Err(Error::Input(numeric::InputError::Dimension { .. }))
     ));
 }
 
@@ -253,7 +253,7 @@ fn select_into_follows_a_moving_obstacle_in_place() {
     distances(&two, data.poses(), &mut out2).unwrap();
     assert!(matches!(
         select_into(&scene, &out, &policy(), &mut wrong),
-        Err(Error::Dimension { .. })
+        Err(Error::Input(numeric::InputError::Dimension { .. }))
     ));
     assert!(wrong.is_empty());
     // Obstacle index and non-finite poses are typed errors naming the obstacle.

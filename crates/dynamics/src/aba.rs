@@ -1,7 +1,8 @@
 //! Forward dynamics: the articulated-body algorithm, or CRBA and a Cholesky solve.
 
 use kinematics::Motion;
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DVector, Vector3};
+use numeric::{cholesky_in_place, cholesky_solve_in_place};
 
 use crate::crba::crba_unchecked;
 use crate::data::{Configuration, Data, compute_transforms, project, subspace};
@@ -25,7 +26,7 @@ pub const PIVOT_TOLERANCE: f64 = 1e-12;
 /// Joint damping is not included (as in Pinocchio). Allocates nothing.
 ///
 /// # Errors
-/// [`Error::Dimension`] / [`Error::NonFiniteInput`] for the inputs;
+/// [`Error::Input`] for the inputs;
 /// [`Error::SingularMassMatrix`] when a joint moves no mass (e.g. a massless chain).
 ///
 /// # Examples
@@ -67,7 +68,7 @@ pub fn aba<'d>(
 /// Allocates nothing.
 ///
 /// # Errors
-/// As [`aba`]; [`Error::Dimension`] when `poses` come from a chain with other segments.
+/// As [`aba`]; [`Error::Input`] when `poses` come from a chain with other segments.
 pub fn aba_at<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -200,56 +201,7 @@ fn crba_cholesky(
             tolerance,
         });
     }
-    cholesky_solve_in_place(&data.chol, &mut data.ddq);
+    cholesky_solve_in_place(&data.chol, data.ddq.as_mut_slice());
     Ok(())
 }
 
-/// Overwrites the lower triangle of the symmetric `m` with its Cholesky factor L
-/// (`m = L L^T`); on a pivot `<= tolerance` returns its index, leaving the pivot value
-/// (before the square root) on the diagonal.
-pub(crate) fn cholesky_in_place(
-    m: &mut DMatrix<f64>,
-    tolerance: f64,
-) -> std::result::Result<(), usize> {
-    let n = m.nrows();
-    for j in 0..n {
-        let mut d = m[(j, j)];
-        for k in 0..j {
-            d -= m[(j, k)] * m[(j, k)];
-        }
-        if d.partial_cmp(&tolerance) != Some(std::cmp::Ordering::Greater) {
-            m[(j, j)] = d;
-            return Err(j);
-        }
-        let l = d.sqrt();
-        m[(j, j)] = l;
-        for i in j + 1..n {
-            let mut s = m[(i, j)];
-            for k in 0..j {
-                s -= m[(i, k)] * m[(j, k)];
-            }
-            m[(i, j)] = s / l;
-        }
-    }
-    Ok(())
-}
-
-/// Solves `L L^T x = b` in place (`b` becomes `x`) with the factor of
-/// [`cholesky_in_place`].
-pub(crate) fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>) {
-    let n = l.nrows();
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
-    }
-}

@@ -17,7 +17,7 @@ use crate::spatial::{RigidInertia, Spatial};
 /// multiplier_s`. Writes the full matrix (both triangles). Allocates nothing.
 ///
 /// # Errors
-/// [`crate::Error::Dimension`] or [`crate::Error::NonFiniteInput`] for `q`.
+/// [`crate::Error::Input`] for `q`.
 ///
 /// # Examples
 /// ```

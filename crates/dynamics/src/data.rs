@@ -145,11 +145,11 @@ pub(crate) fn check_poses(model: &Model, poses: &Poses) -> crate::Result<()> {
     if poses.segment_count() == model.segments.len() {
         Ok(())
     } else {
-        Err(crate::Error::Dimension {
+        Err(crate::Error::Input(numeric::InputError::Dimension {
             what: "poses (segments)",
             expected: model.segments.len(),
             got: poses.segment_count(),
-        })
+        }))
     }
 }
 

@@ -27,7 +27,7 @@ impl Energy {
 /// Their sum is conserved by the unforced, undamped dynamics of [`crate::aba()`].
 ///
 /// # Errors
-/// [`crate::Error::Dimension`] or [`crate::Error::NonFiniteInput`].
+/// [`crate::Error::Input`].
 ///
 /// # Examples
 /// ```

@@ -4,24 +4,10 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// An input vector or matrix of the wrong size.
-    #[error("{what}: expected size {expected}, got {got}")]
-    Dimension {
-        /// The input at fault (e.g. `q`, `tau`, `object stiffness rows`).
-        what: &'static str,
-        /// The size the model needs.
-        expected: usize,
-        /// The size given.
-        got: usize,
-    },
-    /// A NaN or infinite input value.
-    #[error("{what}[{index}] is not finite")]
-    NonFiniteInput {
-        /// The input at fault.
-        what: &'static str,
-        /// The offending index.
-        index: usize,
-    },
+    /// An input of the wrong size or with a NaN or infinite entry (the one input check,
+    /// [`numeric::check_vector`], every stage shares).
+    #[error(transparent)]
+    Input(#[from] numeric::InputError),
     /// The joint-space mass matrix is singular (or not positive definite), e.g. a chain
     /// whose distal bodies carry no mass or inertia about the joint axis.
     #[error(
@@ -51,21 +37,11 @@ pub enum Error {
 /// Shorthand for results of this crate.
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// Checks that `x` has `expected` entries, all finite: [`Error::Dimension`] naming `what`
-/// otherwise, or [`Error::NonFiniteInput`] with the first bad index.
+/// Checks that `x` has `expected` entries, all finite: [`Error::Input`] naming `what`
+/// otherwise, or [`Error::Input`] with the first bad index.
 ///
 /// # Errors
 /// As above.
 pub fn check_vector(what: &'static str, x: &[f64], expected: usize) -> Result<()> {
-    if x.len() != expected {
-        return Err(Error::Dimension {
-            what,
-            expected,
-            got: x.len(),
-        });
-    }
-    match x.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(Error::NonFiniteInput { what, index }),
-        None => Ok(()),
-    }
+    Ok(numeric::check_vector(what, x, expected)?)
 }

@@ -17,7 +17,7 @@ use crate::spatial::Spatial;
 /// Pinocchio). All vectors have [`Model::nv`] entries. Allocates nothing.
 ///
 /// # Errors
-/// [`crate::Error::Dimension`] for a wrong length, [`crate::Error::NonFiniteInput`] for a
+/// [`crate::Error::Input`] for a wrong length, [`crate::Error::Input`] for a
 /// NaN or infinite entry (also in `gravity`).
 ///
 /// # Examples
@@ -122,8 +122,8 @@ pub fn gravity_torque<'d>(
 /// second one. Allocates nothing.
 ///
 /// # Errors
-/// [`crate::Error::Dimension`] when `poses` come from a chain with other segments,
-/// [`crate::Error::NonFiniteInput`] for a non-finite `gravity`.
+/// [`crate::Error::Input`] when `poses` come from a chain with other segments,
+/// [`crate::Error::Input`] for a non-finite `gravity`.
 pub fn gravity_torque_at<'d>(
     model: &Model,
     data: &'d mut Data,

@@ -112,10 +112,10 @@ fn aba_rejects_bad_tau() {
             &[0.0; 2],
             &Vector3::zeros()
         ),
-        Err(Error::Dimension {
+        Err(Error::Input(numeric::InputError::Dimension {
             what: "tau",
             expected: 3,
             got: 2
-        })
+        }))
     ));
 }

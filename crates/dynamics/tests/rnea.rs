@@ -50,26 +50,26 @@ fn rnea_rejects_bad_inputs() {
     let z = [0.0; 3];
     assert!(matches!(
         rnea(&model, &mut data, &[0.0; 2], &z, &z, &g),
-        Err(Error::Dimension {
+        Err(Error::Input(numeric::InputError::Dimension {
             what: "q",
             expected: 3,
             got: 2
-        })
+        }))
     ));
     assert!(matches!(
         rnea(&model, &mut data, &z, &z, &[0.0; 4], &g),
-        Err(Error::Dimension {
+        Err(Error::Input(numeric::InputError::Dimension {
             what: "a",
             expected: 3,
             got: 4
-        })
+        }))
     ));
     assert!(matches!(
         rnea(&model, &mut data, &z, &[0.0, f64::NAN, 0.0], &z, &g),
-        Err(Error::NonFiniteInput {
+        Err(Error::Input(numeric::InputError::NonFinite {
             what: "v",
             index: 1
-        })
+        }))
     ));
     assert!(matches!(
         gravity_torque(
@@ -78,10 +78,10 @@ fn rnea_rejects_bad_inputs() {
             &z,
             &Vector3::new(0.0, f64::INFINITY, 0.0)
         ),
-        Err(Error::NonFiniteInput {
+        Err(Error::Input(numeric::InputError::NonFinite {
             what: "gravity",
             index: 1
-        })
+        }))
     ));
 }
 

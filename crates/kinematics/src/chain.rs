@@ -195,7 +195,7 @@ impl Robot {
     ///
     /// # Errors
     /// As [`Robot::chain`], and [`Error::UnknownJoint`] for a locked name the robot
-    /// does not have, [`Error::NonFiniteInput`] for a NaN value, [`Error::CannotLock`] for
+    /// does not have, [`Error::Input`] for a NaN value, [`Error::CannotLock`] for
     /// a joint the chain cannot lock (see above) or a name given twice.
     pub fn chain_with_locked(
         &self,
@@ -242,10 +242,10 @@ impl Robot {
         let mut ids = Vec::with_capacity(locked.len());
         for (index, (name, value)) in locked.iter().enumerate() {
             if !value.is_finite() {
-                return Err(Error::NonFiniteInput {
+                return Err(Error::Input(numeric::InputError::NonFinite {
                     what: "locked joint values",
                     index,
-                });
+                }));
             }
             ids.push(self.joint_id(name)?);
         }
@@ -480,7 +480,7 @@ impl Robot {
     ///
     /// # Errors
     /// As [`Robot::chain`]; a name the URDF does not have is [`Error::UnknownJoint`], a
-    /// NaN value [`Error::NonFiniteInput`].
+    /// NaN value [`Error::Input`].
     pub fn chain_at(
         &self,
         base: &str,
@@ -630,18 +630,8 @@ impl Chain {
     /// Checks that `q` has the chain's length and finite entries.
     ///
     /// # Errors
-    /// [`Error::Dimension`] or [`Error::NonFiniteInput`] naming `what`.
+    /// [`Error::Input`] naming `what`.
     pub fn check_vector(&self, what: &'static str, q: &[f64]) -> Result<()> {
-        if q.len() != self.nq() {
-            return Err(Error::Dimension {
-                what,
-                expected: self.nq(),
-                got: q.len(),
-            });
-        }
-        match q.iter().position(|v| !v.is_finite()) {
-            Some(index) => Err(Error::NonFiniteInput { what, index }),
-            None => Ok(()),
-        }
+        Ok(numeric::check_vector(what, q, self.nq())?)
     }
 }

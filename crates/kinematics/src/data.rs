@@ -63,11 +63,11 @@ impl Poses {
         if expected == got {
             Ok(())
         } else {
-            Err(Error::Dimension {
+            Err(Error::Input(numeric::InputError::Dimension {
                 what,
                 expected,
                 got,
-            })
+            }))
         }
     }
 

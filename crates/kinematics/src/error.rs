@@ -302,24 +302,10 @@ pub enum Error {
         /// The chain's tip.
         tip: String,
     },
-    /// An input vector or matrix of the wrong size.
-    #[error("{what}: expected length {expected}, got {got}")]
-    Dimension {
-        /// What was given (e.g. `q`).
-        what: &'static str,
-        /// The size the chain needs.
-        expected: usize,
-        /// The size given.
-        got: usize,
-    },
-    /// A NaN or infinite input value.
-    #[error("{what}[{index}] is not finite")]
-    NonFiniteInput {
-        /// What was given (e.g. `q`).
-        what: &'static str,
-        /// The offending index.
-        index: usize,
-    },
+    /// An input of the wrong size or with a NaN or infinite entry (the one input check,
+    /// [`numeric::check_vector`], every stage shares).
+    #[error(transparent)]
+    Input(#[from] numeric::InputError),
 }
 
 /// Shorthand for results of this crate.

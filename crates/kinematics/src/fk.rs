@@ -16,9 +16,9 @@ use crate::model::LinkId;
 /// [`crate::jacobian()`] needs.
 ///
 /// # Errors
-/// [`crate::Error::Dimension`] if `q` has the wrong length,
-/// [`crate::Error::NonFiniteInput`] for a NaN or infinite entry,
-/// [`crate::Error::Dimension`] (`what: "data"`) if `data` was made for another chain.
+/// [`crate::Error::Input`] if `q` has the wrong length,
+/// [`crate::Error::Input`] for a NaN or infinite entry,
+/// [`crate::Error::Input`] (`what: "data"`) if `data` was made for another chain.
 ///
 /// # Examples
 /// ```

@@ -45,7 +45,7 @@ struct Support {
 ///
 /// # Errors
 /// [`Error::LinkNotOnChain`] if the chain does not carry the point's link,
-/// [`Error::Dimension`] if `out` does not hold nq matrices of 6 × nq or `poses` come from
+/// [`Error::Input`] if `out` does not hold nq matrices of 6 × nq or `poses` come from
 /// another chain.
 ///
 /// # Examples
@@ -72,18 +72,18 @@ pub fn hessian_into(
 ) -> Result<()> {
     let nq = chain.nq();
     if out.len() != nq {
-        return Err(Error::Dimension {
+        return Err(Error::Input(numeric::InputError::Dimension {
             what: "hessian output matrices",
             expected: nq,
             got: out.len(),
-        });
+        }));
     }
     if let Some(bad) = out.iter().find(|m| m.ncols() != nq) {
-        return Err(Error::Dimension {
+        return Err(Error::Input(numeric::InputError::Dimension {
             what: "hessian output columns",
             expected: nq,
             got: bad.ncols(),
-        });
+        }));
     }
     poses.check(chain, "poses")?;
     let link = chain.link(point.link)?;

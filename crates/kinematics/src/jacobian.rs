@@ -58,7 +58,7 @@ pub fn segment_twist(
 ///
 /// # Errors
 /// [`Error::LinkNotOnChain`] if the chain does not carry the point's link,
-/// [`Error::Dimension`] if `poses` come from another chain.
+/// [`Error::Input`] if `poses` come from another chain.
 ///
 /// # Examples
 /// ```
@@ -89,7 +89,7 @@ pub fn jacobian(
 /// [`jacobian`] into a caller-owned 6 × nq matrix, without allocating.
 ///
 /// # Errors
-/// [`Error::LinkNotOnChain`], or [`Error::Dimension`] if `out` does not have nq columns
+/// [`Error::LinkNotOnChain`], or [`Error::Input`] if `out` does not have nq columns
 /// or `poses` come from another chain.
 pub fn jacobian_into(
     chain: &Chain,
@@ -99,11 +99,11 @@ pub fn jacobian_into(
     out: &mut Matrix6xX<f64>,
 ) -> Result<()> {
     if out.ncols() != chain.nq() {
-        return Err(Error::Dimension {
+        return Err(Error::Input(numeric::InputError::Dimension {
             what: "jacobian output columns",
             expected: chain.nq(),
             got: out.ncols(),
-        });
+        }));
     }
     poses.check(chain, "poses")?;
     let link = chain.link(point.link)?;

@@ -96,19 +96,7 @@ impl Modes {
 }
 
 fn check_square(what: &'static str, a: &DMatrix<f64>, m: usize) -> Result<()> {
-    for got in [a.nrows(), a.ncols()] {
-        if got != m {
-            return Err(Error::Dimension {
-                what,
-                expected: m,
-                got,
-            });
-        }
-    }
-    match a.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(Error::NonFiniteInput { what, index }),
-        None => Ok(()),
-    }
+    Ok(numeric::check_square(what, a, m)?)
 }
 
 /// The undamped modes of the linearised chain with mass matrix `mass` (m × m, symmetric
@@ -118,7 +106,7 @@ fn check_square(what: &'static str, a: &DMatrix<f64>, m: usize) -> Result<()> {
 /// `ω² <= FREE_MODE_TOLERANCE · max(ω²)`.
 ///
 /// # Errors
-/// [`Error::Dimension`] / [`Error::NonFiniteInput`]; [`Error::SingularMassMatrix`] if
+/// [`Error::Input`]; [`Error::SingularMassMatrix`] if
 /// `M` is not positive definite.
 ///
 /// # Examples

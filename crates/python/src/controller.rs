@@ -197,17 +197,7 @@ fn desired<'a>(arg: &'a Option<Floats>, own: &'a Option<Vec<f64>>) -> PyResult<C
 
 /// Checks a controller's own `q_d` as `control::Controller::new` does.
 fn check_desired(q_d: &[f64], m: usize) -> PyResult<()> {
-    if q_d.len() != m {
-        return Err(to_py(control::Error::Dimension {
-            what: "q_d",
-            expected: m,
-            got: q_d.len(),
-        }));
-    }
-    if let Some(index) = q_d.iter().position(|x| !x.is_finite()) {
-        return Err(to_py(control::Error::NonFinite { what: "q_d", index }));
-    }
-    Ok(())
+    multipoint::numeric::check_vector("q_d", q_d, m).map_err(|e| to_py(control::Error::from(e)))
 }
 
 #[pymethods]

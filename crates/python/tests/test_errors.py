@@ -64,7 +64,7 @@ def test_joints_a_chain_cannot_lock_are_refused():
 
 def test_vector_errors(chain):
     z = np.zeros(7)
-    with pytest.raises(mp.Error, match=r"q: expected length 7, got 3"):
+    with pytest.raises(mp.Error, match=r"q: expected size 7, got 3"):
         chain.jacobian(z[:3], "iiwa_link_ee")
     with pytest.raises(mp.Error, match=r"q\[2\] is not finite"):
         chain.fk([0, 0, np.nan, 0, 0, 0, 0])
@@ -127,7 +127,7 @@ def test_controller_argument_errors_name_the_argument(chain):
         mp.Controller(chain, "spatial", contact, obstacles=[{"sphere": 0.1, "box": [1, 1, 1]}], policy={"within": 0.1, "compliance": 1e-3, "rows": [0]})
     with pytest.raises(mp.Error, match="policy within: must be finite and non-negative, got -1"):
         mp.Controller(chain, "spatial", contact, obstacles=[{"sphere": 0.1}], policy={"within": -1.0, "compliance": 1e-3, "rows": [0]})
-    with pytest.raises(mp.Error, match="q_d has 3 entries, expected 7"):
+    with pytest.raises(mp.Error, match="q_d: expected size 7, got 3"):
         mp.Controller(chain, "spatial", contact, q_d=[0.0, 0.0, 0.0])
     ctl = mp.Controller(chain, "spatial", contact, obstacles=[{"name": "ball", "sphere": 0.1, "xyz": [1, 0, 0]}],
                         policy={"within": 0.1, "compliance": 1e-3, "rows": [0]}, q_d=np.zeros(7))
@@ -135,7 +135,7 @@ def test_controller_argument_errors_name_the_argument(chain):
         ctl.set_obstacle_pose("wall", [0, 0, 0])
     with pytest.raises(mp.Error, match="ball.*translation"):
         ctl.set_obstacle_pose("ball", [np.nan, 0, 0])
-    with pytest.raises(mp.Error, match=r"qdot has 2 entries, expected 7"):
+    with pytest.raises(mp.Error, match=r"qdot: expected size 7, got 2"):
         ctl.step(np.zeros(7), np.zeros(2))
 
 

@@ -174,8 +174,7 @@ impl Object {
     /// A massless, undamped object of stiffness `stiffness` (`K_o`, l × l).
     ///
     /// # Errors
-    /// [`Error::Dimension`] if `stiffness` is not l × l, [`Error::NonFiniteInput`] for a
-    /// NaN entry.
+    /// [`Error::Input`] if `stiffness` is not l × l or has a NaN entry.
     pub fn new(
         contact: LinkPoint,
         task_rotation: Rotation3<f64>,
@@ -241,20 +240,7 @@ impl Object {
 }
 
 fn check_square(what: &'static str, m: &DMatrix<f64>, l: usize) -> Result<()> {
-    for got in [m.nrows(), m.ncols()] {
-        if got != l {
-            return Err(Error::Dimension {
-                what,
-                expected: l,
-                got,
-            }
-            .into());
-        }
-    }
-    match m.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(Error::NonFiniteInput { what, index }.into()),
-        None => Ok(()),
-    }
+    numeric::check_square(what, m, l).map_err(|e| Error::from(e).into())
 }
 
 /// Scratch for the object's generalised force, sized once.

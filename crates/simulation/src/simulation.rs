@@ -165,7 +165,7 @@ impl Simulation {
     /// With gravity [m/s^2, base frame] ([`System::with_gravity`]).
     ///
     /// # Errors
-    /// [`dynamics::Error::NonFiniteInput`].
+    /// [`dynamics::Error::Input`].
     pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
         self.system = self.system.with_gravity(gravity)?;
         Ok(self.resized())
@@ -185,7 +185,7 @@ impl Simulation {
     /// With an external wrench ([`System::with_force`]).
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for its value,
+    /// [`dynamics::Error::Input`] for its value,
     /// [`Error::Kinematics`] for a link the chain does not carry.
     pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
         self.system = self.system.with_force(force)?;
@@ -294,7 +294,7 @@ impl Simulation {
     /// `q0` ([`Simulation::run`] does this itself).
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
+    /// [`dynamics::Error::Input`].
     pub fn set_rest(&mut self, q0: &[f64]) -> Result<()> {
         let poses = self.work.stage_at(self.system.model().chain(), q0)?;
         self.system.set_rest(poses);
@@ -305,7 +305,7 @@ impl Simulation {
     /// pose of the last [`Simulation::set_rest`] or [`Simulation::run`].
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
+    /// [`dynamics::Error::Input`].
     pub fn energy(&mut self, q: &[f64], v: &[f64]) -> Result<SystemEnergy> {
         let s = &self.system;
         let e = energy(s.model(), &mut self.work.scratch.data, q, v, s.gravity())?;
@@ -332,7 +332,7 @@ impl Simulation {
     /// `q0`.
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for `q0`, `v0`;
+    /// [`dynamics::Error::Input`] for `q0`, `v0`;
     /// [`Error::InvalidSetting`] for a non-positive `dt` or negative `duration`;
     /// [`Error::Diverged`] if the state stops being finite; [`Error::Controller`] if the
     /// controller fails; [`dynamics::Error::SingularMassMatrix`].

@@ -117,7 +117,7 @@ impl System {
     /// With gravity [m/s^2, base frame].
     ///
     /// # Errors
-    /// [`dynamics::Error::NonFiniteInput`].
+    /// [`dynamics::Error::Input`].
     pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
         check_vector("gravity", gravity.as_slice(), 3)?;
         self.gravity = gravity;
@@ -151,7 +151,7 @@ impl System {
     /// With an external wrench.
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for its value
+    /// [`dynamics::Error::Input`] for its value
     /// or start, [`Error::Kinematics`] for a link the chain does not carry.
     pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
         check_vector(

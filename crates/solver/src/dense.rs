@@ -61,35 +61,8 @@ pub(crate) fn transpose_into(out: &mut DMatrix<f64>, a: &DMatrix<f64>) {
     }
 }
 
-/// `y += alpha x` over equal-length slices.
-#[inline]
-pub(crate) fn axpy(y: &mut [f64], alpha: f64, x: &[f64]) {
-    let n = y.len().min(x.len());
-    let (y, x) = (&mut y[..n], &x[..n]);
-    for i in 0..n {
-        y[i] += alpha * x[i];
-    }
-}
-
-/// `x . y` over equal-length slices.
-#[inline]
-pub(crate) fn dot(x: &[f64], y: &[f64]) -> f64 {
-    // Two partial sums: at the solver's lengths (3 to 30) the dependency chain of one
-    // sum, not the loop, sets the time.
-    let n = x.len().min(y.len());
-    let (x, y) = (&x[..n], &y[..n]);
-    let (mut s0, mut s1) = (0.0, 0.0);
-    let mut i = 0;
-    while i + 1 < n {
-        s0 += x[i] * y[i];
-        s1 += x[i + 1] * y[i + 1];
-        i += 2;
-    }
-    if i < n {
-        s0 += x[i] * y[i];
-    }
-    s0 + s1
-}
+// The level-1 loops are the shared ones (also under the Cholesky).
+pub(crate) use numeric::{axpy, dot};
 
 /// `out = a b` (`a`: p x k, `b`: k x q).
 pub(crate) fn mul_into(out: &mut DMatrix<f64>, a: &DMatrix<f64>, b: &DMatrix<f64>) {

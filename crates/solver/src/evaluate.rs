@@ -7,7 +7,8 @@ use crate::dense::{
     axpy, copy_into, mul_into, mul_tr_into, norm, reshape, reshape_zeros, symmetrize,
     transpose_into,
 };
-use crate::problem::is_symmetric;
+use crate::problem::SYMMETRY_TOLERANCE;
+use numeric::is_symmetric;
 use crate::workspace::Scratch;
 use crate::{Arms, Error, Evaluation, Problem};
 
@@ -58,7 +59,7 @@ pub(crate) fn evaluate_into(
         }
         s.sym.compute_low_rank(&s.low_b, &s.low_d, tol, what)?;
         true
-    } else if is_symmetric(k_theta) {
+    } else if is_symmetric(k_theta, SYMMETRY_TOLERANCE) {
         s.sym.compute(k_theta, tol, what)?;
         true
     } else {
@@ -231,7 +232,7 @@ pub fn compliance(
         }
     }
     let mut s = Scratch::default();
-    let symmetric = is_symmetric(k_theta);
+    let symmetric = is_symmetric(k_theta, SYMMETRY_TOLERANCE);
     if symmetric {
         s.sym
             .compute(k_theta, rank_tolerance, "closed_chain_stiffness")?;

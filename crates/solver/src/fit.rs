@@ -4,7 +4,8 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::Error;
 use crate::dense::{copy_into, mul_into, reshape, symmetrize, tr_mul_into, transpose_into};
-use crate::linalg::{Factors, cholesky_in_place, cholesky_solve_in_place};
+use crate::linalg::Factors;
+use numeric::{cholesky_in_place, cholesky_solve_in_place};
 use crate::workspace::XFit;
 
 /// `X = (W V)^# W D W^T ((W V)^#)^T` with `(W V)^#` of eq. (28), into `xf.x` (V: r x s of
@@ -43,7 +44,7 @@ pub(crate) fn fit_x(
     }
     // M = (WV)^T WV; B = (WV)^T WDW (WV); X = M^-1 B M^-1 (both symmetric).
     tr_mul_into(&mut xf.gram, &xf.wv, &xf.wv);
-    if !cholesky_in_place(&mut xf.gram) {
+    if cholesky_in_place(&mut xf.gram, 0.0).is_err() {
         return Err(Error::NotFullRank {
             what: "u",
             expected: s,
@@ -51,9 +52,9 @@ pub(crate) fn fit_x(
     }
     mul_into(&mut xf.tmp, &xf.wdw, &xf.wv);
     tr_mul_into(&mut xf.b, &xf.wv, &xf.tmp);
-    cholesky_solve_in_place(&xf.gram, &mut xf.b);
+    cholesky_solve_in_place(&xf.gram, xf.b.as_mut_slice());
     transpose_into(&mut xf.x, &xf.b);
-    cholesky_solve_in_place(&xf.gram, &mut xf.x);
+    cholesky_solve_in_place(&xf.gram, xf.x.as_mut_slice());
     symmetrize(&mut xf.x);
     Ok(())
 }

@@ -724,59 +724,6 @@ impl Factors {
     }
 }
 
-/// In-place Cholesky `A = L L^T` of the symmetric `a` (its lower triangle is read); on
-/// success `a` holds L (upper triangle zeroed). `false` when `a` is not numerically
-/// positive definite (a pivot `<= 0` or not finite).
-pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
-    let n = a.nrows();
-    let d = a.as_mut_slice();
-    for j in 0..n {
-        // Column j, rows j.., minus the contributions of columns 0..j (left-looking).
-        let (done, rest) = d.split_at_mut(j * n);
-        let col = &mut rest[j..n];
-        for k in 0..j {
-            let ljk = done[k * n + j];
-            if ljk != 0.0 {
-                axpy(col, -ljk, &done[k * n + j..(k + 1) * n]);
-            }
-        }
-        let pivot = col[0];
-        if !(pivot > 0.0 && pivot.is_finite()) {
-            return false;
-        }
-        let s = pivot.sqrt();
-        for x in col.iter_mut() {
-            *x /= s;
-        }
-    }
-    for j in 1..n {
-        d[j * n..j * n + j].fill(0.0);
-    }
-    true
-}
-
-/// Solves `L L^T X = B` in place (`b` holds B on entry, X on return; `l` from
-/// [`cholesky_in_place`]).
-pub(crate) fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
-    let n = l.nrows();
-    let ld = l.as_slice();
-    for col in b.as_mut_slice().chunks_exact_mut(n.max(1)) {
-        // L y = b (column-oriented forward substitution).
-        for k in 0..n {
-            col[k] /= ld[k * n + k];
-            let yk = col[k];
-            if yk != 0.0 {
-                axpy(&mut col[k + 1..], -yk, &ld[k * n + k + 1..(k + 1) * n]);
-            }
-        }
-        // L^T x = y (backward, dots with the columns of L below the diagonal).
-        for i in (0..n).rev() {
-            let s = dot(&ld[i * n + i + 1..(i + 1) * n], &col[i + 1..]);
-            col[i] = (col[i] - s) / ld[i * n + i];
-        }
-    }
-}
-
 /// `out = L^-1` of a lower-triangular L with a nonzero diagonal.
 fn lower_triangular_inverse_into(l: &DMatrix<f64>, out: &mut DMatrix<f64>) {
     let n = l.nrows();
@@ -923,7 +870,7 @@ impl Symmetric {
         }
         if n > 0 {
             copy_into(&mut self.chol, m);
-            if cholesky_in_place(&mut self.chol) {
+            if numeric::cholesky_in_place(&mut self.chol, 0.0).is_ok() {
                 lower_triangular_inverse_into(&self.chol, &mut self.l_inv);
                 // K^-1 = L^-T L^-1, so tr K^-1 = |L^-1|_F^2. For K positive definite
                 // sigma_max <= tr K and 1 / sigma_min <= tr K^-1.
@@ -1160,22 +1107,6 @@ mod tests {
         qr.compute(&w, true);
         let wtp = DMatrix::from_fn(8, 3, |i, j| w[(qr.perm[j], i)]);
         approx::assert_relative_eq!(&qr.q * &qr.r, wtp, epsilon = 1e-13);
-    }
-
-    #[test]
-    fn cholesky_solves_and_inverts() {
-        let b = sample(6, 6, 0.2);
-        let k = &b * b.transpose() + DMatrix::identity(6, 6) * 0.5;
-        let mut l = k.clone();
-        assert!(cholesky_in_place(&mut l));
-        approx::assert_relative_eq!(&l * l.transpose(), k, epsilon = 1e-12);
-        let rhs = sample(6, 2, 0.7);
-        let mut x = rhs.clone();
-        cholesky_solve_in_place(&l, &mut x);
-        approx::assert_relative_eq!(&k * &x, rhs, epsilon = 1e-11);
-        let mut not_pd = k.clone();
-        not_pd[(2, 2)] = -1.0;
-        assert!(!cholesky_in_place(&mut not_pd));
     }
 
     #[test]

@@ -9,7 +9,7 @@ use std::str::FromStr;
 use nalgebra::{DMatrix, DVector};
 
 use crate::dense::{is_finite, tr_mul_into};
-use crate::linalg::{cholesky_in_place, cholesky_solve_in_place};
+use numeric::{cholesky_in_place, cholesky_solve_in_place, is_symmetric};
 use crate::{Axis, Error};
 
 /// Asymmetry allowed in a matrix that must be symmetric, relative to its largest entry:
@@ -121,16 +121,6 @@ impl Options {
     }
 }
 
-/// Symmetric to [`SYMMETRY_TOLERANCE`] relative to the largest entry.
-pub(crate) fn is_symmetric(m: &DMatrix<f64>) -> bool {
-    if !m.is_square() {
-        return false;
-    }
-    let scale = m.amax();
-    let n = m.nrows();
-    (0..n).all(|i| (0..i).all(|j| (m[(i, j)] - m[(j, i)]).abs() <= SYMMETRY_TOLERANCE * scale))
-}
-
 /// The inverse of a matrix that must be symmetric positive definite (a target compliance
 /// `C*_h`, an object compliance `C_o`): the one check every such input passes, symmetric
 /// to [`SYMMETRY_TOLERANCE`] and with a Cholesky factorisation whose inverse is finite.
@@ -165,15 +155,15 @@ pub fn spd_inverse(m: &DMatrix<f64>, what: &'static str) -> Result<DMatrix<f64>,
         return Err(Error::NonFinite { what });
     }
     let fail = || Error::NotSymmetricPositiveDefinite { what, rows: 0..n };
-    if !is_symmetric(m) {
+    if !is_symmetric(m, SYMMETRY_TOLERANCE) {
         return Err(fail());
     }
     let mut l = m.clone();
-    if !cholesky_in_place(&mut l) {
+    if cholesky_in_place(&mut l, 0.0).is_err() {
         return Err(fail());
     }
     let mut inverse = DMatrix::identity(n, n);
-    cholesky_solve_in_place(&l, &mut inverse);
+    cholesky_solve_in_place(&l, inverse.as_mut_slice());
     // Cholesky of a nearly singular matrix can succeed yet overflow its inverse.
     if !is_finite(&inverse) {
         return Err(fail());
@@ -199,7 +189,7 @@ fn is_positive_semidefinite(k: &DMatrix<f64>, rank_tolerance: f64) -> bool {
     for i in 0..n {
         shifted[(i, i)] += shift;
     }
-    cholesky_in_place(&mut shifted)
+    cholesky_in_place(&mut shifted, 0.0).is_ok()
 }
 
 /// One point's target: the compliance `C*_h` over the rows the point targets (k x k,
@@ -391,7 +381,7 @@ impl Problem {
                     what: "object_stiffness",
                 });
             }
-            if !is_symmetric(k_o) || !is_positive_semidefinite(k_o, options.rank_tolerance) {
+            if !is_symmetric(k_o, SYMMETRY_TOLERANCE) || !is_positive_semidefinite(k_o, options.rank_tolerance) {
                 return Err(Error::NotSymmetricPositiveSemidefinite {
                     what: "object_stiffness",
                     rows: 0..task_dim,

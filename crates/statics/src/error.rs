@@ -5,24 +5,10 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// An input of the wrong size.
-    #[error("{what}: expected size {expected}, got {got}")]
-    Dimension {
-        /// The input at fault.
-        what: &'static str,
-        /// The size the model needs.
-        expected: usize,
-        /// The size given.
-        got: usize,
-    },
-    /// A NaN or infinite input.
-    #[error("{what}[{index}] is not finite")]
-    NonFinite {
-        /// The input at fault.
-        what: &'static str,
-        /// The first bad entry.
-        index: usize,
-    },
+    /// An input of the wrong size or with a NaN or infinite entry (the one input check,
+    /// [`numeric::check_vector`], every stage shares).
+    #[error(transparent)]
+    Input(#[from] numeric::InputError),
     /// Inputs that do not fit together.
     #[error("invalid {what}: {reason}")]
     Invalid {

@@ -22,11 +22,6 @@ pub const KJ_STEP: f64 = 1e-6;
 /// [`solver::SYMMETRY_TOLERANCE`].
 pub const KJ_SYMMETRY: f64 = solver::SYMMETRY_TOLERANCE;
 
-fn symmetric(k: &DMatrix<f64>) -> bool {
-    let scale = k.amax();
-    (k - k.transpose()).amax() <= KJ_SYMMETRY * scale
-}
-
 /// `out[k][(r, c)]`-style access: column c of the 6-row matrix `m`, rows `[from, from+3)`.
 fn col3(m: &nalgebra::Matrix6xX<f64>, from: usize, c: usize) -> Vector3<f64> {
     m.fixed_view::<3, 1>(from, c).into_owned()
@@ -58,7 +53,7 @@ fn col3(m: &nalgebra::Matrix6xX<f64>, from: usize, c: usize) -> Vector3<f64> {
 /// differences.
 ///
 /// # Errors
-/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for `q`; the controller's,
+/// [`crate::Error::Input`] for `q`; the controller's,
 /// kinematics' and contact's failures.
 pub fn evaluate<'d>(
     model: &StaticsModel,
@@ -86,7 +81,7 @@ pub fn evaluate<'d>(
         }
         Gains::Resolved => control::joint_stiffness(&model.control, &mut data.control, q)?.clone(),
     };
-    let mut conservative = model.conservative_loads() && symmetric(&k_j);
+    let mut conservative = model.conservative_loads() && numeric::is_symmetric(&k_j, KJ_SYMMETRY);
     let spring = &k_j * &dq;
     let mut scale = spring.amax();
     let mut r = -&spring;

@@ -53,7 +53,7 @@ impl StaticsModel {
     /// [`Gains::Held`], no object, loads, gravity, contact or reported points.
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFinite`] for `q_d`.
+    /// [`Error::Input`] for `q_d`.
     pub fn new(control: ControlModel, q_d: &[f64]) -> Result<Self> {
         let chain = control.chain();
         check_q(q_d, chain.nq())?;
@@ -190,15 +190,5 @@ impl StaticsModel {
 }
 
 pub(crate) fn check_q(q: &[f64], m: usize) -> Result<()> {
-    if q.len() != m {
-        return Err(Error::Dimension {
-            what: "q",
-            expected: m,
-            got: q.len(),
-        });
-    }
-    match q.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(Error::NonFinite { what: "q", index }),
-        None => Ok(()),
-    }
+    Ok(numeric::check_vector("q", q, m)?)
 }

@@ -1,0 +1,11 @@
+#![doc = include_str!("../README.md")]
+
+mod cholesky;
+mod input;
+mod kernels;
+mod symmetric;
+
+pub use cholesky::{cholesky_in_place, cholesky_solve_in_place};
+pub use input::{InputError, check_finite, check_square, check_vector};
+pub use kernels::{axpy, dot};
+pub use symmetric::is_symmetric;
