@@ -147,12 +147,7 @@ impl Scenario {
         let mut warnings: Vec<String> = robot.warnings.iter().map(ToString::to_string).collect();
         warnings.extend(built.warnings);
         let object = spec::object(&built.model, &file)?;
-        let contact = spec::contact(
-            &robot,
-            &chain,
-            built.scene.as_ref(),
-            file.simulation.as_ref(),
-        )?;
+        let contact = spec::contact(&chain, built.scene.as_ref(), file.simulation.as_ref())?;
         let (model, damping, modal) = modal_damping(built.model, &q, file.simulation.as_ref())?;
         Ok(Scenario {
             path,

@@ -660,7 +660,6 @@ pub fn object(model: &ControlModel, file: &ScenarioFile) -> Checked<Option<Objec
 /// # Errors
 /// A [`Fault`] naming the setting out of range.
 pub fn contact(
-    robot: &Robot,
     chain: &Chain,
     scene: Option<&Scene>,
     sim: Option<&SimulationSection>,
@@ -674,7 +673,7 @@ pub fn contact(
     let damping = sim
         .and_then(|s| s.contact_damping)
         .unwrap_or(contact::DEFAULT_DAMPING);
-    ContactModel::new(robot, chain, scene.clone(), stiffness, damping)
+    ContactModel::new(chain, scene.clone(), stiffness, damping)
         .map(Some)
         .map_err(|e| {
             let key = match &e {

@@ -8,35 +8,6 @@ use crate::data::ContactData;
 use crate::error::{Error, Result};
 use crate::model::ContactModel;
 
-/// Marks in `data.wanted` the pairs the broad phase cannot prove apart at `q`: a pair is
-/// apart when its distance at its last query, less the most its link can have moved
-/// since (`Σ_v reach[v] |q_v - q_ref,v|`, see [`ContactModel`]), is still positive.
-/// Returns how many pairs are wanted.
-fn mark_candidates(model: &ContactModel, data: &mut ContactData, q: &[f64]) -> usize {
-    let obstacles = model.scene.obstacle_count();
-    let nq = q.len();
-    let mut wanted = 0;
-    for (i, reach) in model.reach.iter().enumerate() {
-        for o in 0..obstacles {
-            let pair = i * obstacles + o;
-            let apart = data.has_reference[pair]
-                && reach.as_ref().is_some_and(|reach| {
-                    let reference = &data.reference_q[pair * nq..(pair + 1) * nq];
-                    let bound: f64 = reach
-                        .iter()
-                        .zip(q.iter().zip(reference))
-                        .map(|(r, (a, b))| r * (a - b).abs())
-                        .sum();
-                    // Written so that a NaN distance never counts as apart.
-                    data.reference_distance[pair] - bound > 0.0
-                });
-            data.wanted[pair] = !apart;
-            wanted += usize::from(!apart);
-        }
-    }
-    wanted
-}
-
 /// The contact forces at joint positions `q` [rad or m] (with `poses` from
 /// [`kinematics::fk()`] at `q`) and, if given, velocities `v` (for the damper; `None`:
 /// at rest), added as generalised forces `Σ_pairs -f J_w^T n` [N m or N] to `tau` if
@@ -64,7 +35,7 @@ fn mark_candidates(model: &ContactModel, data: &mut ContactData, q: &[f64]) -> u
 /// let ball = Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.05 })
 ///     .at(Vector3::new(0.15, 0.059, 0.0), Vector3::zeros());
 /// let scene = Scene::new(&robot, &chain, &[ball])?;
-/// let model = ContactModel::new(&robot, &chain, scene, 1e5, 0.0)?;
+/// let model = ContactModel::new(&chain, scene, 1e5, 0.0)?;
 /// let mut data = ContactData::new(&model);
 /// let mut kin = Data::new(&chain);
 /// let q = [0.0; 3];
@@ -85,17 +56,18 @@ pub fn compute<'d>(
     tau: Option<&mut [f64]>,
 ) -> Result<&'d [crate::PairContact]> {
     check_lengths(model, q, v, tau.as_deref())?;
-    let wanted = mark_candidates(model, data, q);
+    let wanted = data.broad.mark(&model.scene, q);
     data.queried = wanted > 0;
     if wanted == 0 {
         data.counts[1] += 1;
     } else {
         data.counts[0] += 1;
         data.counts[2] += wanted as u64;
-        let flags = &data.wanted;
+        let flags = data.broad.wanted();
         geometry::distances_where(&model.scene, poses, &mut data.distances, |i| flags[i])?;
+        data.broad.record(&data.distances, q);
     }
-    forces(model, data, poses, q, v, tau)
+    forces(model, data, poses, v, tau)
 }
 
 /// [`compute`] with `distances`, the narrow phase the caller ran at the same state on
@@ -122,9 +94,10 @@ pub fn compute_near<'d>(
     }
     check_lengths(model, q, v, tau.as_deref())?;
     data.distances.copy_pairs_from(distances)?;
-    data.wanted.fill(true);
+    data.broad.want_all();
+    data.broad.record(&data.distances, q);
     data.queried = false;
-    forces(model, data, poses, q, v, tau)
+    forces(model, data, poses, v, tau)
 }
 
 /// Checks `q`, `v` and `tau` have one entry per chain variable.
@@ -153,29 +126,24 @@ fn check_lengths(
     Ok(())
 }
 
-/// The forces of the wanted pairs from the distances in `data` (see [`compute`]), and
-/// the broad phase's new references.
+/// The forces of the wanted pairs from the distances in `data` (see [`compute`]).
 fn forces<'d>(
     model: &ContactModel,
     data: &'d mut ContactData,
     poses: &Poses,
-    q: &[f64],
     v: Option<&[f64]>,
     tau: Option<&mut [f64]>,
 ) -> Result<&'d [crate::PairContact]> {
-    let nq = model.chain.nq();
     let mut tau = tau;
+    let wanted = data.broad.wanted();
     for (i, d) in data.distances.pairs().iter().enumerate() {
         let pair = &mut data.pairs[i];
         pair.penetration = 0.0;
         pair.force = 0.0;
-        if !data.wanted[i] {
+        if !wanted[i] {
             pair.distance = f64::INFINITY;
             continue;
         }
-        data.reference_distance[i] = d.distance;
-        data.reference_q[i * nq..(i + 1) * nq].copy_from_slice(q);
-        data.has_reference[i] = true;
         pair.distance = d.distance;
         pair.point_link = d.point_link;
         pair.normal = d.normal;

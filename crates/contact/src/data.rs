@@ -1,6 +1,6 @@
 //! [`ContactData`]: the contact's scratch and its last result, sized once.
 
-use geometry::Distances;
+use geometry::{BroadPhase, Distances};
 use kinematics::LinkId;
 use nalgebra::{Isometry3, Matrix6xX, Point3, Vector3};
 
@@ -36,15 +36,8 @@ pub struct PairContact {
 pub struct ContactData {
     pub(crate) distances: Distances,
     pub(crate) pairs: Vec<PairContact>,
-    /// Per pair, the configuration of its last query (pair-major, nq each).
-    pub(crate) reference_q: Vec<f64>,
-    /// Per pair, whether it has a reference (queried since the data was made or the
-    /// obstacles moved).
-    pub(crate) has_reference: Vec<bool>,
-    /// The signed distance of every pair at its reference configuration.
-    pub(crate) reference_distance: Vec<f64>,
-    /// Per pair, whether this call queries it (scratch).
-    pub(crate) wanted: Vec<bool>,
+    /// The broad phase's references and the pairs the current call wants.
+    pub(crate) broad: BroadPhase,
     pub(crate) jac: Matrix6xX<f64>,
     /// Whether the last [`crate::compute`] queried any distance.
     pub(crate) queried: bool,
@@ -70,14 +63,10 @@ impl ContactData {
                 normal: Vector3::x(),
             })
             .collect();
-        let n = pairs.len();
         ContactData {
             distances,
             pairs,
-            reference_q: vec![0.0; n * model.chain.nq()],
-            has_reference: vec![false; n],
-            reference_distance: vec![f64::INFINITY; n],
-            wanted: vec![true; n],
+            broad: BroadPhase::new(&model.scene),
             jac: Matrix6xX::zeros(model.chain.nq()),
             queried: false,
             counts: [0, 0, 0],
@@ -120,7 +109,7 @@ impl ContactData {
     ) -> Result<()> {
         self.distances
             .set_obstacle_pose(obstacle, pose_base_obstacle)?;
-        self.has_reference.fill(false);
+        self.broad.forget();
         Ok(())
     }
 }

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use geometry::Scene;
-use kinematics::{Chain, Motion, Robot, Shape};
+use kinematics::Chain;
 
 use crate::error::{Error, Result};
 
@@ -33,36 +33,19 @@ pub const DEFAULT_DAMPING: f64 = 100.0;
 /// attained, so `∂p/∂q = n^T J_w`), and the closed chain with contact conserves energy.
 /// The damper only pushes (`f >= 0`): the contact never pulls the link in.
 ///
-/// Built once (like a Pinocchio model); the broad phase's motion bounds come from the
-/// chain and the URDF collision shapes: per scene link and chain variable, how far any
-/// point of the link can move per unit change of that variable.
+/// Built once (like a Pinocchio model). The broad phase is geometry's
+/// ([`geometry::BroadPhase`], with the motion bounds the scene computed per link:
+/// [`geometry::LinkShape::reach`]).
 #[derive(Debug, Clone)]
 pub struct ContactModel {
     pub(crate) chain: Chain,
     pub(crate) scene: Arc<Scene>,
     pub(crate) stiffness: f64,
     pub(crate) damping: f64,
-    /// Per scene link: `reach[v]` bounds the motion \[m\] of any point of the link per
-    /// unit change of variable v [rad or m] (a revolute joint's arm to the farthest
-    /// point, 1 for a prismatic one); `None` when no bound is known (a mesh part, a
-    /// prismatic joint between the link and a revolute one): always queried.
-    pub(crate) reach: Vec<Option<Vec<f64>>>,
-}
-
-/// The distance from its origin to the farthest point of a URDF collision shape \[m\],
-/// if it is a primitive.
-fn shape_radius(shape: &Shape) -> Option<f64> {
-    match shape {
-        Shape::Box { size } => Some(0.5 * size.norm()),
-        Shape::Cylinder { radius, length } => Some(radius.hypot(0.5 * length)),
-        Shape::Capsule { radius, length } => Some(radius + 0.5 * length),
-        Shape::Sphere { radius } => Some(*radius),
-        Shape::Mesh { .. } => None,
-    }
 }
 
 impl ContactModel {
-    /// The contact of `scene`'s links (built for `chain` of `robot`) with its obstacles
+    /// The contact of `scene`'s links (built for `chain`) with its obstacles
     /// (`scene` a [`Scene`] or an `Arc` of one to share), with stiffness `stiffness` \[N/m\] and damping `damping` \[N s/m\] (defaults:
     /// [`DEFAULT_STIFFNESS`], [`DEFAULT_DAMPING`]).
     ///
@@ -71,7 +54,6 @@ impl ContactModel {
     /// damping that is negative or not finite; [`Error::Kinematics`] if the scene names a
     /// link the chain does not carry (a scene built for another chain).
     pub fn new(
-        robot: &Robot,
         chain: &Chain,
         scene: impl Into<Arc<Scene>>,
         stiffness: f64,
@@ -90,16 +72,14 @@ impl ContactModel {
             });
         }
         let scene = scene.into();
-        let mut reach = Vec::with_capacity(scene.links().len());
         for shape in scene.links() {
-            reach.push(link_reach(robot, chain, shape.link())?);
+            chain.link(shape.link())?;
         }
         Ok(ContactModel {
             chain: chain.clone(),
             scene,
             stiffness,
             damping,
-            reach,
         })
     }
 
@@ -134,52 +114,4 @@ impl ContactModel {
         self.damping = 0.0;
         self
     }
-}
-
-/// The broad phase's bound for one link: per chain variable, the largest motion of any
-/// point of the link per unit change of it. A point x of the link moves under segment s
-/// at most `|x - o_s|` per radian (revolute) or 1 per metre (prismatic), and
-/// `|x - o_s| <= Σ |t_u| + |t_link| + ρ`: the fixed offsets `t_u` of the segments
-/// between s and the link's segment (each segment's origin sits at a fixed distance from
-/// its parent's, since a revolute joint turns about its own origin), the link's offset
-/// in its segment, and the radius ρ of its collision shapes about its origin. A
-/// prismatic segment below a revolute one changes such distances, and a mesh has no
-/// radius here: no bound then.
-fn link_reach(robot: &Robot, chain: &Chain, link: kinematics::LinkId) -> Result<Option<Vec<f64>>> {
-    let chain_link = chain.link(link)?;
-    let mut rho = 0.0f64;
-    for g in &robot.link(link).collisions {
-        match shape_radius(&g.shape) {
-            Some(r) => rho = rho.max(g.origin.translation.vector.norm() + r),
-            None => return Ok(None),
-        }
-    }
-    let mut reach = vec![0.0; chain.nq()];
-    let Some(mut s) = chain_link.segment else {
-        return Ok(Some(reach)); // rigid with the base: never moves
-    };
-    let segments = chain.segments();
-    let mut arm = chain_link.pose_segment_link.translation.vector.norm() + rho;
-    let mut prismatic_below = false;
-    loop {
-        let seg = &segments[s];
-        match seg.motion {
-            Motion::Revolute => {
-                if prismatic_below {
-                    return Ok(None);
-                }
-                reach[seg.variable] += seg.multiplier.abs() * arm;
-            }
-            Motion::Prismatic => {
-                prismatic_below = true;
-                reach[seg.variable] += seg.multiplier.abs();
-            }
-        }
-        arm += seg.pose_parent_joint.translation.vector.norm();
-        match seg.parent {
-            Some(p) => s = p,
-            None => break,
-        }
-    }
-    Ok(Some(reach))
 }

@@ -33,7 +33,7 @@ fn scene(robot: &Robot, chain: &Chain) -> Scene {
 
 fn run(dt: f64, integrator: Integrator) -> (f64, f64, f64) {
     let (robot, chain) = planar3();
-    let contact = ContactModel::new(&robot, &chain, scene(&robot, &chain), 1e5, 0.0).unwrap();
+    let contact = ContactModel::new(&chain, scene(&robot, &chain), 1e5, 0.0).unwrap();
     let every = (1e-3 / dt).round() as usize;
     let mut sim = Simulation::new(Model::new(&chain), TaskSpace::Planar)
         .with_joint_force(Box::new(Contact::new(contact)))
@@ -88,7 +88,7 @@ fn energy_is_conserved_with_contact_to_the_integrators_order() {
 #[test]
 fn broad_phase_skips_far_calls_and_changes_no_force() {
     let (robot, chain) = planar3();
-    let model = ContactModel::new(&robot, &chain, scene(&robot, &chain), 1e5, 50.0).unwrap();
+    let model = ContactModel::new(&chain, scene(&robot, &chain), 1e5, 50.0).unwrap();
     let mut kept = ContactData::new(&model);
     let mut kin = Data::new(&chain);
     let mut touched = 0;
@@ -135,7 +135,7 @@ fn damper_never_pulls() {
     let ball = Obstacle::new("ball", ObstacleShape::Sphere { radius: 0.05 })
         .at(Vector3::new(0.15, 0.059, 0.0), Vector3::zeros());
     let scene = Scene::new(&robot, &chain, &[ball]).unwrap();
-    let model = ContactModel::new(&robot, &chain, scene, 1e5, 100.0).unwrap();
+    let model = ContactModel::new(&chain, scene, 1e5, 100.0).unwrap();
     let mut data = ContactData::new(&model);
     let mut kin = Data::new(&chain);
     let q = [0.0; 3];
@@ -173,7 +173,7 @@ fn stiffness_matches_the_flat_face_closed_form() {
     )
     .at(Vector3::new(0.6, -0.0574, 0.0), Vector3::zeros());
     let scene = Scene::new(&robot, &chain, &[floor]).unwrap();
-    let model = ContactModel::new(&robot, &chain, scene, 1e4, 0.0).unwrap();
+    let model = ContactModel::new(&chain, scene, 1e4, 0.0).unwrap();
     let mut data = ContactData::new(&model);
     let q = [0.11, -0.24, 0.31];
     let mut fd = nalgebra::DMatrix::zeros(3, 3);

@@ -214,7 +214,7 @@ fn run(shared: bool, steps: usize) -> (Trace, u64, Own) {
         own: own.clone(),
     };
     let contact = CountedContact {
-        inner: Contact::new(ContactModel::new(&robot, &chain, scene.clone(), 1e4, 10.0).unwrap()),
+        inner: Contact::new(ContactModel::new(&chain, scene.clone(), 1e4, 10.0).unwrap()),
         own: own.clone(),
     };
     let mut sim = Simulation::new(Model::new(&chain), TaskSpace::Planar)

@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod broad;
 mod bvh;
 mod closest;
 mod convert;
@@ -15,6 +16,7 @@ pub mod shape;
 mod solid;
 pub mod warning;
 
+pub use broad::BroadPhase;
 pub use distance::{Distances, PairDistance, TOUCH, distances, distances_where};
 pub use error::{Error, Result};
 pub use mesh::{DEGENERATE_TRIANGLE_RATIO, MeshTriangles, read_mesh};

@@ -2,6 +2,7 @@
 
 use kinematics::{Chain, LinkId, Robot};
 
+use crate::broad;
 use crate::error::Result;
 use crate::obstacle::{self, Obstacle, ObstacleEntry};
 use crate::shape::{self, LinkShape};
@@ -16,6 +17,8 @@ pub struct Scene {
     pub(crate) obstacles: Vec<ObstacleEntry>,
     pub(crate) skipped: Vec<LinkId>,
     pub(crate) warnings: Vec<Warning>,
+    /// The chain's number of variables (the broad phase's configurations).
+    pub(crate) nq: usize,
 }
 
 impl Scene {
@@ -53,10 +56,15 @@ impl Scene {
         let mut links = Vec::new();
         let mut skipped = Vec::new();
         for &id in chain.carried_links() {
-            let moves = chain.link(id)?.segment.is_some();
+            let chain_link = chain.link(id)?;
+            let moves = chain_link.segment.is_some();
             let link = robot.link(id);
             match shape::link_shape(id, &link.name, moves, &link.collisions, &mut warnings)? {
-                Some(s) => links.push(s),
+                Some(mut s) => {
+                    let arm = chain_link.pose_segment_link.translation.vector.norm();
+                    s.reach = broad::link_reach(chain, chain_link.segment, arm, &s.parts);
+                    links.push(s);
+                }
                 None => skipped.push(id),
             }
         }
@@ -69,6 +77,7 @@ impl Scene {
             obstacles,
             skipped,
             warnings,
+            nq: chain.nq(),
         })
     }
 

@@ -204,6 +204,8 @@ pub struct LinkShape {
     pub(crate) name: String,
     pub(crate) moves: bool,
     pub(crate) parts: Vec<Part>,
+    /// The broad phase's motion bound (see [`LinkShape::reach`]).
+    pub(crate) reach: Option<Vec<f64>>,
 }
 
 impl LinkShape {
@@ -220,6 +222,14 @@ impl LinkShape {
     /// Whether a chain joint moves it (`false`: rigid with the base, so never selected).
     pub fn moves(&self) -> bool {
         self.moves
+    }
+
+    /// Per chain variable v, the most any point of the link's parts moves \[m\] per unit
+    /// change of v [rad or m] (a revolute joint's arm to the farthest point, 1 for a
+    /// prismatic one): the bound of the [`BroadPhase`](crate::BroadPhase). `None` when
+    /// none is known (a prismatic joint between the link and a revolute one).
+    pub fn reach(&self) -> Option<&[f64]> {
+        self.reach.as_deref()
     }
 
     /// What each part was made from, in URDF order.
@@ -329,5 +339,6 @@ pub(crate) fn link_shape(
         name: name.to_owned(),
         moves,
         parts,
+        reach: None,
     }))
 }

@@ -252,7 +252,7 @@ fn planar3_contact() -> (StaticsModel, Vec<f64>) {
     )
     .at(Vector3::new(0.6, -0.0574, 0.0), Vector3::zeros());
     let scene = Scene::new(&robot, &chain, &[floor]).unwrap();
-    let contact = contact::ContactModel::new(&robot, &chain, scene, 1e4, 0.0).unwrap();
+    let contact = contact::ContactModel::new(&chain, scene, 1e4, 0.0).unwrap();
     let model = StaticsModel::new(control, &q_d)
         .unwrap()
         .with_contact(contact);
