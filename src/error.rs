@@ -36,11 +36,15 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
-    /// The robot or chain could not be built.
-    #[error("{file}: {source}")]
+    /// The robot or chain could not be built: `file:line: <the kinematics error>`, the
+    /// line of the field that named what failed (`[robot] urdf`, `base`, `tip`, a joint
+    /// of `[state] q`) when there is one.
+    #[error("{file}{}: {source}", line_suffix(.line))]
     Kinematics {
         /// The scenario file.
         file: String,
+        /// The line of the field at fault (1-based), when known.
+        line: Option<usize>,
         /// The kinematics error (it names the URDF and element).
         source: Box<kinematics::Error>,
     },
@@ -53,11 +57,15 @@ pub enum Error {
         /// The controller's error.
         source: Box<control::Error>,
     },
-    /// Obstacles or link shapes failed.
-    #[error("{file}: {source}")]
+    /// Obstacles or link shapes failed: `file:line: <the geometry error>`, the line of
+    /// the obstacle's field at fault (its shape, `scale`, `xyz`, `rpy`) for an
+    /// obstacle's error.
+    #[error("{file}{}: {source}", line_suffix(.line))]
     Geometry {
         /// The scenario file.
         file: String,
+        /// The line of the field at fault (1-based), when known.
+        line: Option<usize>,
         /// The geometry error (it names the mesh file, link or obstacle).
         source: Box<geometry::Error>,
     },

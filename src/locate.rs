@@ -60,12 +60,14 @@ impl<'a> Source<'a> {
                 field: key.toml(),
                 message,
             },
-            Fault::Kinematics(source) => Error::Kinematics {
+            Fault::Kinematics(source, key) => Error::Kinematics {
                 file,
+                line: key.and_then(|k| self.line(&k)),
                 source: Box::new(source),
             },
-            Fault::Geometry(source) => Error::Geometry {
+            Fault::Geometry(source, key) => Error::Geometry {
                 file,
+                line: key.and_then(|k| self.line(&k)),
                 source: Box::new(source),
             },
             Fault::Control(source) => Error::Control {

@@ -130,11 +130,12 @@ impl Scenario {
     /// forces' points, the object, the contact, the modal damping.
     fn build(path: PathBuf, file: ScenarioFile, text: &str) -> Checked<Scenario> {
         let (urdf, options) = robot_source(&path, &file);
-        let robot = Robot::from_urdf_file(&urdf, &options).map_err(Fault::Kinematics)?;
+        let robot = Robot::from_urdf_file(&urdf, &options)
+            .map_err(|e| spec::kinematics_fault(e, &file.robot))?;
         let state: Vec<(String, f64)> = file.state.q.iter().map(|(k, v)| (k.clone(), *v)).collect();
         let (chain, q) = robot
             .chain_at(&file.robot.base, &file.robot.tip, &state)
-            .map_err(Fault::Kinematics)?;
+            .map_err(|e| spec::kinematics_fault(e, &file.robot))?;
         if let Some(sim) = &file.simulation {
             spec::check_simulation(sim)?;
         }

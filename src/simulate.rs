@@ -259,6 +259,7 @@ impl Scenario {
         let name = self.name();
         let geo = |source| Error::Geometry {
             file: name.clone(),
+            line: None,
             source: Box::new(source),
         };
         let mut data = kinematics::Data::new(&self.chain);
@@ -280,6 +281,7 @@ impl Scenario {
             let poses =
                 fk(&self.chain, &mut data, q.as_slice()).map_err(|source| Error::Kinematics {
                     file: name.clone(),
+                    line: None,
                     source: Box::new(source),
                 })?;
             geometry::distances(scene, poses, &mut distances).map_err(geo)?;

@@ -151,10 +151,12 @@ impl Key {
 pub enum Fault {
     /// A field has a bad value.
     Field(Key, String),
-    /// The robot or chain could not be built (the error names the URDF and element).
-    Kinematics(kinematics::Error),
-    /// The obstacles or link shapes failed (the error names the mesh, link or obstacle).
-    Geometry(geometry::Error),
+    /// The robot or chain could not be built (the error names the URDF and element), and
+    /// the field that named what failed, when one did ([`kinematics_fault`]).
+    Kinematics(kinematics::Error, Option<Key>),
+    /// The obstacles or link shapes failed (the error names the mesh, link or obstacle),
+    /// and the obstacle's field at fault for an obstacle's error ([`geometry_fault`]).
+    Geometry(geometry::Error, Option<Key>),
     /// The controller's model failed otherwise.
     Control(control::Error),
 }
@@ -306,6 +308,86 @@ pub fn obstacle(
     Ok(Obstacle::new(name, shape).at(Vector3::from(o.xyz), Vector3::from(o.rpy)))
 }
 
+/// A kinematics error of loading the robot or building the chain, with the field that
+/// named what failed: `[robot] urdf` for a URDF that cannot be read, `[robot] base` or
+/// `tip` for an unknown link (or a base that is not above the tip), the joint's key of
+/// `[state] q` for an unknown joint or one the chain cannot lock. Errors inside the URDF
+/// name their own file and line, and get no key.
+pub fn kinematics_fault(e: kinematics::Error, robot: &crate::file::RobotSection) -> Fault {
+    use kinematics::Error as K;
+    let key = match &e {
+        K::Io { .. } => Some(Key::new(Section::Robot, "urdf")),
+        K::UnknownLink { name, .. } if *name == robot.base => Some(Key::new(Section::Robot, "base")),
+        K::UnknownLink { name, .. } if *name == robot.tip => Some(Key::new(Section::Robot, "tip")),
+        K::NotAncestor { .. } => Some(Key::new(Section::Robot, "base")),
+        K::UnknownJoint { name, .. } | K::CannotLock { joint: name, .. } => {
+            Some(Key::new(Section::State, &format!("q.{name}")))
+        }
+        K::Input(_) => Some(Key::new(Section::State, "q")),
+        _ => None,
+    };
+    Fault::Kinematics(e, key)
+}
+
+/// A geometry error of building the scene, with the obstacle's field at fault: its
+/// shape's key for a size or mesh error (`scale` for a mesh's scale), `xyz` or `rpy` for
+/// a non-finite pose. Errors of link shapes (from the URDF) get no key.
+pub fn geometry_fault(e: geometry::Error, obstacles: &[ObstacleSection]) -> Fault {
+    use geometry::Error as G;
+    let at = |name: &str, key: &dyn Fn(&ObstacleSection) -> &'static str| {
+        obstacles
+            .iter()
+            .enumerate()
+            .find(|(i, o)| obstacle_name(*i, o) == name)
+            .map(|(index, o)| {
+                let section = Section::Obstacle {
+                    index,
+                    name: name.to_owned(),
+                };
+                Key::new(section, key(o))
+            })
+    };
+    let obstacle = |element: &str| {
+        element
+            .strip_prefix("obstacle '")
+            .and_then(|s| s.strip_suffix('\''))
+            .map(str::to_owned)
+    };
+    let key = match &e {
+        G::NonFinitePose { obstacle, what } => {
+            let what: &'static str = what;
+            at(obstacle, &|_| what)
+        }
+        G::InvalidSize { element, what, .. } => obstacle(element).and_then(|name| {
+            let scale = what.contains("scale");
+            at(&name, &|o| if scale { "scale" } else { shape_key(o) })
+        }),
+        G::MeshRead { element, .. }
+        | G::EmptyMesh { element, .. }
+        | G::NonFiniteVertex { element, .. }
+        | G::BadTriangle { element, .. } => {
+            obstacle(element).and_then(|name| at(&name, &|_| "mesh"))
+        }
+        _ => None,
+    };
+    Fault::Geometry(e, key)
+}
+
+/// The key of an obstacle's shape as the file writes it.
+fn shape_key(o: &ObstacleSection) -> &'static str {
+    if o.mesh.is_some() {
+        "mesh"
+    } else if o.cuboid.is_some() {
+        "box"
+    } else if o.sphere.is_some() {
+        "sphere"
+    } else if o.cylinder.is_some() {
+        "cylinder"
+    } else {
+        "capsule"
+    }
+}
+
 /// An obstacle's name: given, or `obstacle<i>` (1-based).
 pub fn obstacle_name(index: usize, o: &ObstacleSection) -> String {
     o.name
@@ -405,7 +487,8 @@ pub fn control_model(
             .enumerate()
             .map(|(i, o)| obstacle(i, o, path))
             .collect::<Checked<Vec<_>>>()?;
-        let scene = Scene::new(robot, chain, &list).map_err(Fault::Geometry)?;
+        let scene =
+            Scene::new(robot, chain, &list).map_err(|e| geometry_fault(e, spec.obstacles))?;
         warnings.extend(
             scene
                 .warnings()
