@@ -411,13 +411,59 @@ impl Scenario {
         contact: Option<bool>,
         progress: impl FnMut(f64),
     ) -> Result<Outcome> {
-        let dyn_err = |source: simulation::Error| self.dynamics_error(source);
         // dt, duration and the integrator were checked at load.
         let sim = self.file.simulation.as_ref().ok_or_else(|| {
             self.field_error("[simulation]", "is missing: nothing to simulate".into())
         })?;
         let dt = sim.dt.unwrap_or(DEFAULT_DT);
-        let integrator = sim.integrator.unwrap_or(Integrator::Rk4);
+        let setup = self.setup(method, scale, contact)?;
+        let Run {
+            mut simulation,
+            initial,
+            points,
+            forces,
+            contact,
+            decay,
+            damping,
+            stats,
+        } = self.run_for(setup, sim.integrator.unwrap_or(Integrator::Rk4), dt)?;
+        let v0 = vec![0.0; self.chain.nq()];
+        let trace = simulation
+            .run(&self.q, &v0, sim.duration, dt, progress)
+            .map_err(|e| self.dynamics_error(e))?;
+        let clearance = self.clearance(&points, &trace)?;
+        let settling = simulation::settling(&trace, decay.slowest);
+        let contact = contact.map(|(stiffness, damping)| self.contact_summary(&trace, stiffness, damping));
+        let stats = stats.lock().expect("the run is over").clone();
+        let summary = Summary::new(
+            &initial,
+            &points,
+            &trace,
+            clearance.as_ref(),
+            &settling,
+            &decay,
+            contact,
+            &stats,
+        );
+        Ok(Outcome {
+            method: initial.method,
+            initial,
+            trace,
+            summary,
+            forces,
+            points,
+            clearance,
+            settling,
+            decay,
+            damping,
+        })
+    }
+
+    /// The simulation of `setup` (integrator, gravity, object, forces, the shared narrow
+    /// phase, the contact, the controller, the recording, the tracked points), ready to
+    /// run, and the decay of the closed chain linearised at the start.
+    fn run_for(&self, setup: Setup, integrator: Integrator, dt: f64) -> Result<Run> {
+        let dyn_err = |source: simulation::Error| self.dynamics_error(source);
         let Setup {
             model,
             initial,
@@ -427,8 +473,7 @@ impl Scenario {
             gravity,
             contact,
             resolve,
-        } = self.setup(method, scale, contact)?;
-
+        } = setup;
         let mut simulation =
             Simulation::new(Model::new(&self.chain), self.space()).with_integrator(integrator);
         if let Some(g) = gravity {
@@ -454,25 +499,8 @@ impl Scenario {
         if let Some(c) = contact {
             simulation = simulation.with_joint_force(Box::new(Contact::new(c)));
         }
-        // The linearised closed chain at the start: the simulated masses (object's
-        // included), the controller's and the passive damping, K_theta.
-        let mut kin = kinematics::Data::new(&self.chain);
-        let poses = fk(&self.chain, &mut kin, &self.q).map_err(|e| self.dynamics_error(e))?;
-        let passive = simulation
-            .system()
-            .passive_damping(poses)
-            .map_err(|e| self.dynamics_error(e))?;
-        let mut dd = dynamics::Data::new(simulation.model());
-        let mass = dynamics::crba(simulation.model(), &mut dd, &self.q)
-            .map_err(|e| self.dynamics_error(e))?
-            .clone();
         let damping = model.damping().clone();
-        let decay = modes::decay(
-            &mass,
-            &(&damping + &passive),
-            &initial.evaluation.closed_chain_stiffness,
-        )
-        .map_err(|e| self.dynamics_error(e))?;
+        let decay = self.decay(&simulation, &damping, &initial)?;
         let controller = Controller::new(model, &self.q)
             .map_err(|e| self.control_error(e))?
             .with_held_gains(!resolve);
@@ -488,45 +516,105 @@ impl Scenario {
                 })
                 .map_err(dyn_err)?;
         }
-        let v0 = vec![0.0; self.chain.nq()];
-        let trace = simulation
-            .run(&self.q, &v0, sim.duration, dt, progress)
-            .map_err(dyn_err)?;
-        let clearance = self.clearance(&points, &trace)?;
-        let slowest = decay.slowest;
-        let settling = simulation::settling(&trace, slowest);
-        let contact = contact_settings.map(|(stiffness, damping)| {
-            let obstacles = self
-                .scene
-                .as_ref()
-                .map_or(0, geometry::Scene::obstacle_count);
-            let column = |name: &str| trace.channels.iter().position(|c| c == name);
-            let peak = |k: Option<usize>| {
-                k.map_or(0.0, |k| {
-                    trace.channel_values.iter().fold(0.0f64, |m, v| m.max(v[k]))
+        Ok(Run {
+            simulation,
+            initial,
+            points,
+            forces,
+            contact: contact_settings,
+            decay,
+            damping,
+            stats,
+        })
+    }
+
+    /// The decay of the closed chain linearised at the start: the simulated masses (the
+    /// object's included), the controller's damping `damping` and the passive one,
+    /// `K_theta` of `initial`.
+    fn decay(
+        &self,
+        simulation: &Simulation,
+        damping: &DMatrix<f64>,
+        initial: &Solution,
+    ) -> Result<Decay> {
+        let mut kin = kinematics::Data::new(&self.chain);
+        let poses = fk(&self.chain, &mut kin, &self.q).map_err(|e| self.dynamics_error(e))?;
+        let passive = simulation
+            .system()
+            .passive_damping(poses)
+            .map_err(|e| self.dynamics_error(e))?;
+        let mut dd = dynamics::Data::new(simulation.model());
+        let mass = dynamics::crba(simulation.model(), &mut dd, &self.q)
+            .map_err(|e| self.dynamics_error(e))?
+            .clone();
+        modes::decay(
+            &mass,
+            &(damping + &passive),
+            &initial.evaluation.closed_chain_stiffness,
+        )
+        .map_err(|e| self.dynamics_error(e))
+    }
+
+    /// `summary.json`'s `contact`: the contact's constants and, per obstacle, the peaks
+    /// of its force and penetration channels in `trace`.
+    fn contact_summary(&self, trace: &Trace, stiffness: f64, damping: f64) -> ContactSummary {
+        let scene = self.scene.as_ref().expect("contact needs obstacles");
+        let column = |name: &str| trace.channels.iter().position(|c| c == name);
+        let peak = |k: Option<usize>| {
+            k.map_or(0.0, |k| {
+                trace.channel_values.iter().fold(0.0f64, |m, v| m.max(v[k]))
+            })
+        };
+        ContactSummary {
+            stiffness,
+            damping,
+            obstacles: (0..scene.obstacle_count())
+                .map(|o| {
+                    let name = scene.obstacle_name(o).to_owned();
+                    ObstacleContact {
+                        peak_force: peak(column(&format!("force_{name}"))),
+                        peak_penetration: peak(column(&format!("pen_{name}"))),
+                        obstacle: name,
+                    }
                 })
-            };
-            ContactSummary {
-                stiffness,
-                damping,
-                obstacles: (0..obstacles)
-                    .map(|o| {
-                        let name = self
-                            .scene
-                            .as_ref()
-                            .expect("contact needs obstacles")
-                            .obstacle_name(o)
-                            .to_owned();
-                        ObstacleContact {
-                            peak_force: peak(column(&format!("force_{name}"))),
-                            peak_penetration: peak(column(&format!("pen_{name}"))),
-                            obstacle: name,
-                        }
-                    })
-                    .collect(),
-            }
-        });
-        let summary = Summary {
+                .collect(),
+        }
+    }
+}
+
+/// A simulation built by `Scenario::run_for`, and what the summary needs from its build.
+struct Run {
+    simulation: Simulation,
+    /// The solution at the start.
+    initial: Solution,
+    /// The points simulated, contact last.
+    points: Vec<Point>,
+    /// The forces applied (point name, value, start).
+    forces: Vec<(String, Vec<f64>, f64)>,
+    /// The contact's stiffness and damping, when it is on.
+    contact: Option<(f64, f64)>,
+    decay: Decay,
+    /// The controller's `B_j`.
+    damping: DMatrix<f64>,
+    stats: std::sync::Arc<std::sync::Mutex<control::CommandStats>>,
+}
+
+impl Summary {
+    /// The summary of a run: `initial`'s method, the `points`' last displacements and
+    /// clearances, the settling with the decay's mode counts, the contact's peaks, the
+    /// controller's `stats`.
+    #[allow(clippy::too_many_arguments, reason = "the parts of one run, each named")]
+    fn new(
+        initial: &Solution,
+        points: &[Point],
+        trace: &Trace,
+        clearance: Option<&Clearance>,
+        settling: &Settling,
+        decay: &Decay,
+        contact: Option<ContactSummary>,
+        stats: &control::CommandStats,
+    ) -> Summary {
+        Summary {
             method: initial.method.name().to_owned(),
             points: points
                 .iter()
@@ -538,33 +626,15 @@ impl Scenario {
                         .last()
                         .map(|d| d[i].iter().copied().collect())
                         .unwrap_or_default(),
-                    max_toward_obstacle: clearance.as_ref().map(|c| c.approach[i]),
-                    min_distance: clearance.as_ref().map(|c| c.min_point[i]),
+                    max_toward_obstacle: clearance.map(|c| c.approach[i]),
+                    min_distance: clearance.map(|c| c.min_point[i]),
                 })
                 .collect(),
-            collided: clearance.as_ref().is_some_and(|c| c.collided),
+            collided: clearance.is_some_and(|c| c.collided),
             settled: settling.settled,
-            time_constant: slowest,
+            time_constant: decay.slowest,
             duration: settling.duration,
-            settling: SettlingSummary {
-                window: settling.window,
-                joint_speed: settling.joint_speed,
-                joint_speed_threshold: settling.joint_speed_threshold,
-                points: settling
-                    .points
-                    .iter()
-                    .map(|p| PointRates {
-                        name: p.name.clone(),
-                        linear_rate: p.linear_rate,
-                        linear_threshold: p.linear_threshold,
-                        angular_rate: p.angular_rate,
-                        angular_threshold: p.angular_threshold,
-                    })
-                    .collect(),
-                neutral_modes: decay.neutral,
-                undamped_modes: decay.undamped,
-                unstable_modes: decay.unstable,
-            },
+            settling: SettlingSummary::new(settling, decay),
             peak_contact_force: contact
                 .as_ref()
                 .map(|c| c.obstacles.iter().fold(0.0f64, |m, o| m.max(o.peak_force))),
@@ -574,32 +644,48 @@ impl Scenario {
                     .fold(0.0f64, |m, o| m.max(o.peak_penetration))
             }),
             contact,
-            command: {
-                let s = stats.lock().expect("the run is over").clone();
-                CommandSummary {
-                    ticks: s.ticks,
-                    peak_tau_step: s.peak_tau_step,
-                    peak_torque_rate: s.peak_torque_rate,
-                    peak_stiffness_step: s.peak_stiffness_step,
-                    tank_min: s.tank_min,
-                    held_back: s.held_back,
-                    saturated: s.saturated,
-                    peak_saturation: s.peak_saturation,
-                    free: s.free,
-                }
-            },
-        };
-        Ok(Outcome {
-            method: initial.method,
-            initial,
-            trace,
-            summary,
-            forces,
-            points,
-            clearance,
-            settling,
-            decay,
-            damping,
-        })
+            command: CommandSummary::from(stats),
+        }
+    }
+}
+
+impl SettlingSummary {
+    /// `settling`'s window, rates and thresholds, with `decay`'s mode counts.
+    fn new(settling: &Settling, decay: &Decay) -> Self {
+        SettlingSummary {
+            window: settling.window,
+            joint_speed: settling.joint_speed,
+            joint_speed_threshold: settling.joint_speed_threshold,
+            points: settling
+                .points
+                .iter()
+                .map(|p| PointRates {
+                    name: p.name.clone(),
+                    linear_rate: p.linear_rate,
+                    linear_threshold: p.linear_threshold,
+                    angular_rate: p.angular_rate,
+                    angular_threshold: p.angular_threshold,
+                })
+                .collect(),
+            neutral_modes: decay.neutral,
+            undamped_modes: decay.undamped,
+            unstable_modes: decay.unstable,
+        }
+    }
+}
+
+impl From<&control::CommandStats> for CommandSummary {
+    fn from(s: &control::CommandStats) -> Self {
+        CommandSummary {
+            ticks: s.ticks,
+            peak_tau_step: s.peak_tau_step,
+            peak_torque_rate: s.peak_torque_rate,
+            peak_stiffness_step: s.peak_stiffness_step,
+            tank_min: s.tank_min,
+            held_back: s.held_back,
+            saturated: s.saturated.clone(),
+            peak_saturation: s.peak_saturation.clone(),
+            free: s.free,
+        }
     }
 }
