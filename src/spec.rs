@@ -611,19 +611,11 @@ fn key_of(field: &Field, spec: &ControllerSpec<'_>) -> Key {
 /// A [`Fault`] naming the key.
 pub fn check_simulation(sim: &SimulationSection) -> Checked<()> {
     let key = |k: &str| Key::new(Section::Simulation, k);
+    // The simulation's own checks, run when the file is read.
     let dt = sim.dt.unwrap_or(crate::simulate::DEFAULT_DT);
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(Fault::field(
-            key("dt"),
-            format!("must be positive, got {dt}"),
-        ));
-    }
-    if !(sim.duration.is_finite() && sim.duration >= 0.0) {
-        return Err(Fault::field(
-            key("duration"),
-            format!("must be non-negative, got {}", sim.duration),
-        ));
-    }
+    simulation::check_step(dt).map_err(|e| Fault::field(key("dt"), e.to_string()))?;
+    simulation::check_duration(sim.duration)
+        .map_err(|e| Fault::field(key("duration"), e.to_string()))?;
     if !matches!(sim.damping, Some(crate::file::DampingSpec::Modal)) {
         for (k, given) in [
             ("damping_ratio", sim.damping_ratio.is_some()),

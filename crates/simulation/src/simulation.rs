@@ -121,6 +121,37 @@ pub struct Simulation {
     work: Work,
 }
 
+/// Checks a time step `dt` \[s\]: positive and finite. The one check of it, for
+/// [`Simulation::run`] and for a loader that checks its settings when it reads them.
+///
+/// # Errors
+/// [`Error::InvalidSetting`] (`time step`).
+pub fn check_step(dt: f64) -> Result<()> {
+    if dt > 0.0 && dt.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidSetting {
+            what: "time step",
+            reason: format!("dt = {dt} s must be positive and finite"),
+        })
+    }
+}
+
+/// Checks a run's duration \[s\]: non-negative and finite (see [`check_step`]).
+///
+/// # Errors
+/// [`Error::InvalidSetting`] (`duration`).
+pub fn check_duration(duration: f64) -> Result<()> {
+    if duration >= 0.0 && duration.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidSetting {
+            what: "duration",
+            reason: format!("{duration} s must be non-negative and finite"),
+        })
+    }
+}
+
 impl Simulation {
     /// A simulation of `model` whose forces, displacements and object use the task space
     /// `space`; gravity 0, RK4, recording every step, no object, forces or controller.
@@ -347,18 +378,8 @@ impl Simulation {
         let nv = self.system.model().nv();
         check_vector("q0", q0, nv)?;
         check_vector("v0", v0, nv)?;
-        if !(dt > 0.0 && dt.is_finite()) {
-            return Err(Error::InvalidSetting {
-                what: "time step",
-                reason: format!("dt = {dt} s must be positive and finite"),
-            });
-        }
-        if !(duration >= 0.0 && duration.is_finite()) {
-            return Err(Error::InvalidSetting {
-                what: "duration",
-                reason: format!("{duration} s must be non-negative and finite"),
-            });
-        }
+        check_step(dt)?;
+        check_duration(duration)?;
         self.set_rest(q0)?;
         let steps = (duration / dt).round() as usize;
         let mut trace = Trace {
