@@ -2,6 +2,7 @@
 //! settings), ready to solve and simulate.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
@@ -36,8 +37,9 @@ pub struct Scenario {
     /// The controller's model (with the file's `[solver]` method).
     pub model: ControlModel,
     /// The obstacles' scene, also when there is no `[obstacle_policy]` (distances are
-    /// then reported, no point is chosen).
-    pub scene: Option<Scene>,
+    /// then reported, no point is chosen): one, shared by the controller's model and the
+    /// contact (cloning the scenario, or [`Scenario::model_for`], copies no BVH).
+    pub scene: Option<Arc<Scene>>,
     /// Load warnings worth a look (URDF, geometry, points beyond the tip).
     pub warnings: Vec<String>,
     /// How `B_j` was chosen.

@@ -6,6 +6,7 @@
 //! (the private `locate::Source`).
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Vector3};
 
@@ -435,8 +436,9 @@ pub struct ControllerSpec<'a> {
 pub struct Built {
     /// The controller's model.
     pub model: ControlModel,
-    /// The obstacles' scene (`None` without obstacles).
-    pub scene: Option<Scene>,
+    /// The obstacles' scene (`None` without obstacles), shared with the controller's
+    /// model (and the contact's): built once, never copied.
+    pub scene: Option<Arc<Scene>>,
     /// Warnings (the scene's, points carried beyond locked joints).
     pub warnings: Vec<String>,
 }
@@ -495,7 +497,7 @@ pub fn control_model(
                 .iter()
                 .map(|w| format!("{}: {}", w.element, w.message)),
         );
-        Some(scene)
+        Some(Arc::new(scene))
     };
     let policy_key = |k: &str| Key::new(Section::ObstaclePolicy, k);
     match (spec.policy, &scene) {
@@ -530,7 +532,7 @@ pub fn control_model(
                 &p.weight,
                 l,
             )?;
-            builder = builder.obstacles(scene.clone(), rule, t);
+            builder = builder.obstacles(Arc::clone(scene), rule, t);
         }
         (None, _) => {}
     }
@@ -736,7 +738,7 @@ pub fn object(model: &ControlModel, file: &ScenarioFile) -> Checked<Option<Objec
 /// A [`Fault`] naming the setting out of range.
 pub fn contact(
     chain: &Chain,
-    scene: Option<&Scene>,
+    scene: Option<&Arc<Scene>>,
     sim: Option<&SimulationSection>,
 ) -> Checked<Option<ContactModel>> {
     let Some(scene) = scene else {
@@ -748,7 +750,7 @@ pub fn contact(
     let damping = sim
         .and_then(|s| s.contact_damping)
         .unwrap_or(contact::DEFAULT_DAMPING);
-    ContactModel::new(chain, scene.clone(), stiffness, damping)
+    ContactModel::new(chain, Arc::clone(scene), stiffness, damping)
         .map(Some)
         .map_err(|e| {
             let key = match &e {
