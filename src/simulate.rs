@@ -35,20 +35,9 @@ pub struct PointSummary {
     pub min_distance: Option<f64>,
 }
 
-/// One point's rates over the last tenth of the run ([`simulation::PointSettling`]).
-#[derive(Debug, Clone, Serialize)]
-pub struct PointRates {
-    /// The point's name.
-    pub name: String,
-    /// Largest rate of change of its translation rows \[m/s\].
-    pub linear_rate: f64,
-    /// Its threshold \[m/s\].
-    pub linear_threshold: f64,
-    /// Largest rate of change of its rotation rows \[rad/s\].
-    pub angular_rate: f64,
-    /// Its threshold \[rad/s\].
-    pub angular_threshold: f64,
-}
+/// One point's rates over the last tenth of the run: [`simulation::PointSettling`],
+/// serialised as it is.
+pub type PointRates = simulation::PointSettling;
 
 /// How `settled` was decided ([`simulation::settling`]): the rates over the last tenth of
 /// the run against `0.001 max(motion made, 1e-6) / time_constant`.
@@ -129,29 +118,9 @@ pub struct Summary {
     pub command: CommandSummary,
 }
 
-/// `summary.json`'s `command`: [`control::CommandStats`] of the run's control samples
-/// (one per integration step).
-#[derive(Debug, Clone, Serialize)]
-pub struct CommandSummary {
-    /// Control samples.
-    pub ticks: usize,
-    /// The largest per-sample `max_i |d tau_i|` \[N m or N\].
-    pub peak_tau_step: f64,
-    /// The largest per-sample `|d tau|` divided by the sample period \[N m/s or N/s\].
-    pub peak_torque_rate: f64,
-    /// The largest per-sample change of an entry of the applied `K_j` \[N m/rad or N/m\].
-    pub peak_stiffness_step: f64,
-    /// The tank's lowest level \[J\] (null without a tank).
-    pub tank_min: Option<f64>,
-    /// Samples at which the tank held a stiffness change back.
-    pub held_back: usize,
-    /// Per joint, the samples at which it saturated.
-    pub saturated: Vec<usize>,
-    /// Per joint, the largest saturation `|tau_law - tau|` \[N m or N\].
-    pub peak_saturation: Vec<f64>,
-    /// Samples without contact.
-    pub free: usize,
-}
+/// `summary.json`'s `command`: the [`control::CommandStats`] of the run's control samples
+/// (one per integration step), serialised as they are.
+pub type CommandSummary = control::CommandStats;
 
 /// What a simulation run returns.
 #[derive(Debug, Clone)]
@@ -443,7 +412,7 @@ impl Scenario {
             &settling,
             &decay,
             contact,
-            &stats,
+            stats,
         );
         Ok(Outcome {
             method: initial.method,
@@ -612,7 +581,7 @@ impl Summary {
         settling: &Settling,
         decay: &Decay,
         contact: Option<ContactSummary>,
-        stats: &control::CommandStats,
+        stats: control::CommandStats,
     ) -> Summary {
         Summary {
             method: initial.method.name().to_owned(),
@@ -644,7 +613,7 @@ impl Summary {
                     .fold(0.0f64, |m, o| m.max(o.peak_penetration))
             }),
             contact,
-            command: CommandSummary::from(stats),
+            command: stats,
         }
     }
 }
@@ -656,36 +625,10 @@ impl SettlingSummary {
             window: settling.window,
             joint_speed: settling.joint_speed,
             joint_speed_threshold: settling.joint_speed_threshold,
-            points: settling
-                .points
-                .iter()
-                .map(|p| PointRates {
-                    name: p.name.clone(),
-                    linear_rate: p.linear_rate,
-                    linear_threshold: p.linear_threshold,
-                    angular_rate: p.angular_rate,
-                    angular_threshold: p.angular_threshold,
-                })
-                .collect(),
+            points: settling.points.clone(),
             neutral_modes: decay.neutral,
             undamped_modes: decay.undamped,
             unstable_modes: decay.unstable,
-        }
-    }
-}
-
-impl From<&control::CommandStats> for CommandSummary {
-    fn from(s: &control::CommandStats) -> Self {
-        CommandSummary {
-            ticks: s.ticks,
-            peak_tau_step: s.peak_tau_step,
-            peak_torque_rate: s.peak_torque_rate,
-            peak_stiffness_step: s.peak_stiffness_step,
-            tank_min: s.tank_min,
-            held_back: s.held_back,
-            saturated: s.saturated.clone(),
-            peak_saturation: s.peak_saturation.clone(),
-            free: s.free,
         }
     }
 }

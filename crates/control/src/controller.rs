@@ -14,8 +14,10 @@ use crate::model::ControlModel;
 use crate::step::{apply_at, step, step_at, step_near};
 
 /// What a [`Controller`] saw of its commands over a run (its samples as a simulator's
-/// law): for `summary.json` and for tests of a real robot's limits.
+/// law): for `summary.json` (its `command`, serialised as it is with the `serde`
+/// feature) and for tests of a real robot's limits.
 #[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct CommandStats {
     /// Samples taken.
     pub ticks: usize,

@@ -17,8 +17,10 @@ pub const SETTLED_FLOOR: f64 = 1e-6;
 /// tenth.
 pub const SETTLING_WINDOW: f64 = 0.1;
 
-/// One point's rates over the window and the thresholds they are held to.
+/// One point's rates over the window and the thresholds they are held to (serialised as
+/// it is into `summary.json` with the `serde` feature).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PointSettling {
     /// The point's name.
     pub name: String,
