@@ -63,12 +63,12 @@ impl<'a> Source<'a> {
             Fault::Kinematics(source, key) => Error::Kinematics {
                 file,
                 line: key.and_then(|k| self.line(&k)),
-                source: Box::new(source),
+                source,
             },
             Fault::Geometry(source, key) => Error::Geometry {
                 file,
                 line: key.and_then(|k| self.line(&k)),
-                source: Box::new(source),
+                source,
             },
             Fault::Control(source) => Error::Control {
                 file,

@@ -402,7 +402,8 @@ impl Scenario {
             .map_err(|e| self.dynamics_error(e))?;
         let clearance = self.clearance(&points, &trace)?;
         let settling = simulation::settling(&trace, decay.slowest);
-        let contact = contact.map(|(stiffness, damping)| self.contact_summary(&trace, stiffness, damping));
+        let contact =
+            contact.map(|(stiffness, damping)| self.contact_summary(&trace, stiffness, damping));
         let stats = stats.lock().expect("the run is over").clone();
         let summary = Summary::new(
             &initial,
@@ -572,7 +573,10 @@ impl Summary {
     /// The summary of a run: `initial`'s method, the `points`' last displacements and
     /// clearances, the settling with the decay's mode counts, the contact's peaks, the
     /// controller's `stats`.
-    #[allow(clippy::too_many_arguments, reason = "the parts of one run, each named")]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the parts of one run, each named"
+    )]
     fn new(
         initial: &Solution,
         points: &[Point],

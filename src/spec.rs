@@ -154,10 +154,10 @@ pub enum Fault {
     Field(Key, String),
     /// The robot or chain could not be built (the error names the URDF and element), and
     /// the field that named what failed, when one did ([`kinematics_fault`]).
-    Kinematics(kinematics::Error, Option<Key>),
+    Kinematics(Box<kinematics::Error>, Option<Key>),
     /// The obstacles or link shapes failed (the error names the mesh, link or obstacle),
     /// and the obstacle's field at fault for an obstacle's error ([`geometry_fault`]).
-    Geometry(geometry::Error, Option<Key>),
+    Geometry(Box<geometry::Error>, Option<Key>),
     /// The controller's model failed otherwise.
     Control(control::Error),
 }
@@ -318,7 +318,9 @@ pub fn kinematics_fault(e: kinematics::Error, robot: &crate::file::RobotSection)
     use kinematics::Error as K;
     let key = match &e {
         K::Io { .. } => Some(Key::new(Section::Robot, "urdf")),
-        K::UnknownLink { name, .. } if *name == robot.base => Some(Key::new(Section::Robot, "base")),
+        K::UnknownLink { name, .. } if *name == robot.base => {
+            Some(Key::new(Section::Robot, "base"))
+        }
         K::UnknownLink { name, .. } if *name == robot.tip => Some(Key::new(Section::Robot, "tip")),
         K::NotAncestor { .. } => Some(Key::new(Section::Robot, "base")),
         K::UnknownJoint { name, .. } | K::CannotLock { joint: name, .. } => {
@@ -327,7 +329,7 @@ pub fn kinematics_fault(e: kinematics::Error, robot: &crate::file::RobotSection)
         K::Input(_) => Some(Key::new(Section::State, "q")),
         _ => None,
     };
-    Fault::Kinematics(e, key)
+    Fault::Kinematics(Box::new(e), key)
 }
 
 /// A geometry error of building the scene, with the obstacle's field at fault: its
@@ -371,7 +373,7 @@ pub fn geometry_fault(e: geometry::Error, obstacles: &[ObstacleSection]) -> Faul
         }
         _ => None,
     };
-    Fault::Geometry(e, key)
+    Fault::Geometry(Box::new(e), key)
 }
 
 /// The key of an obstacle's shape as the file writes it.

@@ -491,15 +491,87 @@ fn every_shipped_scenario_loads() {
 fn kinematics_and_obstacle_errors_carry_the_line_of_their_field() {
     // (file, replace, with, after, marker, a geometry error?, words of the message)
     let cases: &[(&str, &str, &str, &str, &str, bool, &str)] = &[
-        (P8, "urdf = \"../planar8.urdf\"", "urdf = \"../nowhere.urdf\"", "[robot]", "urdf", false, "nowhere.urdf"),
-        (P8, "base = \"base_link\"", "base = \"bse_link\"", "[robot]", "base", false, "unknown link 'bse_link'"),
-        (P8, "tip = \"link8\"", "tip = \"link88\"", "[robot]", "tip", false, "unknown link 'link88'"),
-        (P8, "base = \"base_link\"\ntip = \"link8\"", "base = \"link5\"\ntip = \"link3\"", "[robot]", "base", false, "not an ancestor"),
-        (IIWA, "iiwa_joint_7 = 0.0 }", "iiwa_joint_7 = 0.0, iiwa_joint_9 = 0.1 }", "[state]", "q", false, "unknown joint 'iiwa_joint_9'"),
-        (IIWA, "sphere = 0.05", "sphere = -0.05", "[[obstacle]]", "sphere", true, "must be finite and positive"),
-        (IIWA, "xyz = [0.237, 0.17, 0.71]", "xyz = [nan, 0.17, 0.71]", "[[obstacle]]", "xyz", true, "non-finite xyz"),
-        (IIWA, "sphere = 0.05", "mesh = \"nowhere.stl\"", "[[obstacle]]", "mesh", true, "nowhere.stl"),
-        (IIWA, "sphere = 0.05", "mesh = \"../meshes/pillar.stl\"\nscale = [1.0, 0.0, 1.0]", "[[obstacle]]", "scale", true, "mesh scale"),
+        (
+            P8,
+            "urdf = \"../planar8.urdf\"",
+            "urdf = \"../nowhere.urdf\"",
+            "[robot]",
+            "urdf",
+            false,
+            "nowhere.urdf",
+        ),
+        (
+            P8,
+            "base = \"base_link\"",
+            "base = \"bse_link\"",
+            "[robot]",
+            "base",
+            false,
+            "unknown link 'bse_link'",
+        ),
+        (
+            P8,
+            "tip = \"link8\"",
+            "tip = \"link88\"",
+            "[robot]",
+            "tip",
+            false,
+            "unknown link 'link88'",
+        ),
+        (
+            P8,
+            "base = \"base_link\"\ntip = \"link8\"",
+            "base = \"link5\"\ntip = \"link3\"",
+            "[robot]",
+            "base",
+            false,
+            "not an ancestor",
+        ),
+        (
+            IIWA,
+            "iiwa_joint_7 = 0.0 }",
+            "iiwa_joint_7 = 0.0, iiwa_joint_9 = 0.1 }",
+            "[state]",
+            "q",
+            false,
+            "unknown joint 'iiwa_joint_9'",
+        ),
+        (
+            IIWA,
+            "sphere = 0.05",
+            "sphere = -0.05",
+            "[[obstacle]]",
+            "sphere",
+            true,
+            "must be finite and positive",
+        ),
+        (
+            IIWA,
+            "xyz = [0.237, 0.17, 0.71]",
+            "xyz = [nan, 0.17, 0.71]",
+            "[[obstacle]]",
+            "xyz",
+            true,
+            "non-finite xyz",
+        ),
+        (
+            IIWA,
+            "sphere = 0.05",
+            "mesh = \"nowhere.stl\"",
+            "[[obstacle]]",
+            "mesh",
+            true,
+            "nowhere.stl",
+        ),
+        (
+            IIWA,
+            "sphere = 0.05",
+            "mesh = \"../meshes/pillar.stl\"\nscale = [1.0, 0.0, 1.0]",
+            "[[obstacle]]",
+            "scale",
+            true,
+            "mesh scale",
+        ),
     ];
     let mut failures = Vec::new();
     for &(file, replace, with, after, marker, geometry, says) in cases {
@@ -518,7 +590,9 @@ fn kinematics_and_obstacle_errors_carry_the_line_of_their_field() {
             matches!(e, Error::Kinematics { line: Some(_), .. })
         };
         if !(kind && msg.starts_with(&head) && msg.contains(says)) {
-            failures.push(format!("{with}: expected '{head}...{says}', got {e:?}: '{msg}'"));
+            failures.push(format!(
+                "{with}: expected '{head}...{says}', got {e:?}: '{msg}'"
+            ));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

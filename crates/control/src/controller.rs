@@ -9,7 +9,7 @@ use kinematics::Poses;
 use simulation::{ControlError, ControlLaw};
 
 use crate::data::{Command, ControlData};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::ControlModel;
 use crate::step::{apply_at, step, step_at, step_near};
 

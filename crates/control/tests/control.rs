@@ -296,7 +296,10 @@ fn tick_inputs_are_checked() {
     ));
     assert!(matches!(
         control::apply(&model, &mut data, &IIWA_Q, &[0.0; 7], &[0.0; 8]),
-        Err(Error::Input(numeric::InputError::Dimension { what: "q_d", .. }))
+        Err(Error::Input(numeric::InputError::Dimension {
+            what: "q_d",
+            ..
+        }))
     ));
     assert!(Controller::new(model, &[f64::INFINITY; 7]).is_err());
 }

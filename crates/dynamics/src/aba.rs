@@ -204,4 +204,3 @@ fn crba_cholesky(
     cholesky_solve_in_place(&data.chol, data.ddq.as_mut_slice());
     Ok(())
 }
-

@@ -21,7 +21,12 @@ use crate::shape::Part;
 /// from its own origin: half-diagonal, sphere radius, a capsule's half length plus
 /// radius, a mesh hull's farthest vertex). A prismatic segment below a revolute one
 /// changes such distances: no bound then.
-pub(crate) fn link_reach(chain: &Chain, segment: Option<usize>, arm: f64, parts: &[Part]) -> Option<Vec<f64>> {
+pub(crate) fn link_reach(
+    chain: &Chain,
+    segment: Option<usize>,
+    arm: f64,
+    parts: &[Part],
+) -> Option<Vec<f64>> {
     let rho = parts.iter().fold(0.0f64, |m, p| {
         m.max(p.pose_link_part.translation.vector.norm() + p.shape.reach())
     });

@@ -64,7 +64,7 @@ fn every_link_but_one_behind_a_prismatic_joint_has_a_bound() {
     // l1 turns with j1 only, its frame on j1's axis: the bound is the box's offset plus
     // its half-diagonal, 0.15 + 0.5 |(0.06, 0.06, 0.3)|.
     let l1 = reach(0).unwrap();
-    let expected = 0.15 + 0.5 * Vector3::new(0.06, 0.06, 0.3).norm();
+    let expected = 0.15 + 0.5 * Vector3::new(0.06f64, 0.06, 0.3).norm();
     assert!((l1[0] - expected).abs() <= 1e-15, "{l1:?}");
     assert!(l1[1..].iter().all(|r| *r == 0.0), "{l1:?}");
     // l3 moves with j1, and with j2 directly and through the mimic's -2: its j2 column
@@ -92,7 +92,10 @@ fn a_pair_called_apart_is_apart() {
     for _ in 0..300 {
         let q0: Vec<f64> = (0..3).map(|_| rng.uniform(-1.5, 1.5)).collect();
         let step = rng.uniform(0.0, 0.6);
-        let q1: Vec<f64> = q0.iter().map(|x| x + step * rng.uniform(-1.0, 1.0)).collect();
+        let q1: Vec<f64> = q0
+            .iter()
+            .map(|x| x + step * rng.uniform(-1.0, 1.0))
+            .collect();
         let p0 = poses_at(&chain, &q0);
         let p1 = poses_at(&chain, &q1);
         distances(&scene, p0.poses(), &mut d0).unwrap();
@@ -104,19 +107,33 @@ fn a_pair_called_apart_is_apart() {
         let obstacles = scene.obstacle_count();
         for (i, (a, b)) in d0.pairs().iter().zip(d1.pairs()).enumerate() {
             let Some(reach) = scene.links()[i / obstacles].reach() else {
-                assert!(broad.wanted()[i], "a link without a bound is always queried");
+                assert!(
+                    broad.wanted()[i],
+                    "a link without a bound is always queried"
+                );
                 continue;
             };
-            let bound: f64 = reach.iter().zip(q0.iter().zip(&q1)).map(|(r, (x, y))| r * (x - y).abs()).sum();
+            let bound: f64 = reach
+                .iter()
+                .zip(q0.iter().zip(&q1))
+                .map(|(r, (x, y))| r * (x - y).abs())
+                .sum();
             // 1e-9 m: the distances' own accuracy (geometry::TOUCH).
             let change = (b.distance - a.distance).abs();
-            assert!(change <= bound + 1e-9, "pair {i}: |Δd| = {change} > bound {bound}");
+            assert!(
+                change <= bound + 1e-9,
+                "pair {i}: |Δd| = {change} > bound {bound}"
+            );
             if bound > 1e-3 {
                 tightest = tightest.max(change / bound);
             }
             if !broad.wanted()[i] {
                 apart += 1;
-                assert!(b.distance > 0.0, "pair {i} called apart at distance {}", b.distance);
+                assert!(
+                    b.distance > 0.0,
+                    "pair {i} called apart at distance {}",
+                    b.distance
+                );
             }
         }
     }
@@ -140,7 +157,11 @@ fn at_the_same_configuration_only_touching_pairs_are_wanted() {
         let p = poses_at(&chain, &q);
         distances(&scene, p.poses(), &mut d).unwrap();
         let mut broad = BroadPhase::new(&scene);
-        assert_eq!(broad.mark(&scene, &q), d.pairs().len(), "no reference: all wanted");
+        assert_eq!(
+            broad.mark(&scene, &q),
+            d.pairs().len(),
+            "no reference: all wanted"
+        );
         broad.record(&d, &q);
         let wanted = broad.mark(&scene, &q);
         let obstacles = scene.obstacle_count();

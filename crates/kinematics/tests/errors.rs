@@ -471,11 +471,23 @@ fn chain_at_and_locked_errors() {
     let e = robot
         .chain_at("a", "c", &[("j1".into(), f64::NAN)])
         .unwrap_err();
-    assert!(matches!(e, Error::Input(numeric::InputError::NonFinite { index: 0, .. })), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            Error::Input(numeric::InputError::NonFinite { index: 0, .. })
+        ),
+        "{e:?}"
+    );
     let e = robot
         .chain_with_locked("a", "c", &[("jd".into(), 0.0), ("x".into(), f64::INFINITY)])
         .unwrap_err();
-    assert!(matches!(e, Error::Input(numeric::InputError::NonFinite { index: 1, .. })), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            Error::Input(numeric::InputError::NonFinite { index: 1, .. })
+        ),
+        "{e:?}"
+    );
 }
 
 /// A joint the chain cannot lock is refused, naming the joint, its line and why, rather
@@ -595,7 +607,10 @@ fn evaluation_errors() {
     );
     assert!(e.to_string().contains("q[0]"));
     let e = fk(&chain, &mut data, &[f64::NEG_INFINITY]).unwrap_err();
-    assert!(matches!(e, Error::Input(numeric::InputError::NonFinite { .. })), "{e:?}");
+    assert!(
+        matches!(e, Error::Input(numeric::InputError::NonFinite { .. })),
+        "{e:?}"
+    );
 
     let poses = fk(&chain, &mut data, &[0.3]).unwrap();
     // a is above the base b, d on another branch: neither is carried.
@@ -652,14 +667,20 @@ fn data_from_another_chain() {
     let long = robot.chain("a", "c").unwrap();
     let mut data = Data::new(&short);
     let e = fk(&long, &mut data, &[0.1, 0.2]).unwrap_err();
-    assert!(matches!(e, Error::Input(numeric::InputError::Dimension { .. })), "{e:?}");
+    assert!(
+        matches!(e, Error::Input(numeric::InputError::Dimension { .. })),
+        "{e:?}"
+    );
     let other = load(&common::planar_urdf(3, 0.2)).unwrap();
     let other_chain = other.chain("base_link", "link3").unwrap();
     let mut other_data = Data::new(&other_chain);
     let poses = fk(&other_chain, &mut other_data, &[0.0; 3]).unwrap();
     let tip = LinkPoint::new(long.tip(), Vector3::zeros());
     let e = jacobian(&long, poses, &tip, Frame::World).unwrap_err();
-    assert!(matches!(e, Error::Input(numeric::InputError::Dimension { .. })), "{e:?}");
+    assert!(
+        matches!(e, Error::Input(numeric::InputError::Dimension { .. })),
+        "{e:?}"
+    );
 }
 
 fn warnings_of(text: &str) -> Vec<String> {

@@ -52,7 +52,7 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, tolerance: f64) -> Result<(), usi
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
     debug_assert!(
-        n == 0 || b.len() % n == 0,
+        n == 0 || b.len().is_multiple_of(n),
         "cholesky_solve_in_place: whole columns"
     );
     let ld = l.as_slice();

@@ -141,11 +141,20 @@ fn input_checks_name_the_input_and_the_first_bad_entry() {
     );
     assert_eq!(e.to_string(), "q: expected size 7, got 6");
     let e = check_vector("tau", &[0.0, f64::NAN, f64::INFINITY], 3).unwrap_err();
-    assert_eq!(e, InputError::NonFinite { what: "tau", index: 1 });
+    assert_eq!(
+        e,
+        InputError::NonFinite {
+            what: "tau",
+            index: 1
+        }
+    );
     assert_eq!(e.to_string(), "tau[1] is not finite");
     assert_eq!(
         check_finite("f", &[1.0, -f64::INFINITY]),
-        Err(InputError::NonFinite { what: "f", index: 1 })
+        Err(InputError::NonFinite {
+            what: "f",
+            index: 1
+        })
     );
     let m = DMatrix::from_row_slice(2, 3, &[0.0; 6]);
     assert_eq!(
@@ -161,6 +170,9 @@ fn input_checks_name_the_input_and_the_first_bad_entry() {
     // Column-major: (0, 1) is entry 2.
     assert_eq!(
         check_square("k", &k, 2),
-        Err(InputError::NonFinite { what: "k", index: 2 })
+        Err(InputError::NonFinite {
+            what: "k",
+            index: 2
+        })
     );
 }

@@ -113,8 +113,8 @@ fn section<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<
 pub fn fault(f: Fault) -> PyErr {
     match f {
         Fault::Field(key, message) => Error::new_err(format!("{}: {message}", key.python())),
-        Fault::Kinematics(e, _) => to_py(e),
-        Fault::Geometry(e, _) => to_py(e),
+        Fault::Kinematics(e, _) => to_py(*e),
+        Fault::Geometry(e, _) => to_py(*e),
         Fault::Control(e) => to_py(e),
     }
 }

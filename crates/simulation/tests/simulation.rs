@@ -321,10 +321,9 @@ fn bad_settings_are_errors() {
     ));
     assert!(matches!(
         sim.run(&[0.0; 2], &[0.0; 3], 1.0, 0.1, |_| {}),
-        Err(Error::Dynamics(dynamics::Error::Input(numeric::InputError::Dimension {
-            what: "q0",
-            ..
-        })))
+        Err(Error::Dynamics(dynamics::Error::Input(
+            numeric::InputError::Dimension { what: "q0", .. }
+        )))
     ));
     assert!(matches!(
         Object::new(
@@ -333,10 +332,12 @@ fn bad_settings_are_errors() {
             TaskSpace::Planar,
             DMatrix::identity(2, 2)
         ),
-        Err(Error::Dynamics(dynamics::Error::Input(numeric::InputError::Dimension {
-            what: "object stiffness",
-            expected: 3,
-            got: 2
-        })))
+        Err(Error::Dynamics(dynamics::Error::Input(
+            numeric::InputError::Dimension {
+                what: "object stiffness",
+                expected: 3,
+                got: 2
+            }
+        )))
     ));
 }

@@ -8,9 +8,9 @@ use crate::dense::{
     transpose_into,
 };
 use crate::problem::SYMMETRY_TOLERANCE;
-use numeric::is_symmetric;
 use crate::workspace::Scratch;
 use crate::{Arms, Error, Evaluation, Problem};
+use numeric::is_symmetric;
 
 /// `bounded` threshold [-]: `||(I - K_theta K_theta^+) A^T||_F / ||A||_F` above this means a
 /// point's force has a component `K_theta` cannot resist (DESIGN.md "Conventions"). Rounding

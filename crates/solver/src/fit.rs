@@ -5,8 +5,8 @@ use nalgebra::{DMatrix, DVector};
 use crate::Error;
 use crate::dense::{copy_into, mul_into, reshape, symmetrize, tr_mul_into, transpose_into};
 use crate::linalg::Factors;
-use numeric::{cholesky_in_place, cholesky_solve_in_place};
 use crate::workspace::XFit;
+use numeric::{cholesky_in_place, cholesky_solve_in_place};
 
 /// `X = (W V)^# W D W^T ((W V)^#)^T` with `(W V)^#` of eq. (28), into `xf.x` (V: r x s of
 /// full column rank s, so `(W V)^T (W V)` is positive definite; D: r x r).

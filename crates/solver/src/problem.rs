@@ -9,8 +9,8 @@ use std::str::FromStr;
 use nalgebra::{DMatrix, DVector};
 
 use crate::dense::{is_finite, tr_mul_into};
-use numeric::{cholesky_in_place, cholesky_solve_in_place, is_symmetric};
 use crate::{Axis, Error};
+use numeric::{cholesky_in_place, cholesky_solve_in_place, is_symmetric};
 
 /// Asymmetry allowed in a matrix that must be symmetric, relative to its largest entry:
 /// inputs typed or computed in f64 are symmetric to rounding (~1e-16), and anything above
@@ -381,7 +381,9 @@ impl Problem {
                     what: "object_stiffness",
                 });
             }
-            if !is_symmetric(k_o, SYMMETRY_TOLERANCE) || !is_positive_semidefinite(k_o, options.rank_tolerance) {
+            if !is_symmetric(k_o, SYMMETRY_TOLERANCE)
+                || !is_positive_semidefinite(k_o, options.rank_tolerance)
+            {
                 return Err(Error::NotSymmetricPositiveSemidefinite {
                     what: "object_stiffness",
                     rows: 0..task_dim,

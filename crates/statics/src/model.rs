@@ -8,7 +8,7 @@ use dynamics::{ExternalForce, Model};
 use kinematics::LinkPoint;
 use simulation::{Object, System, TrackedPoint};
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// How the controller's joint stiffness `K_j` behaves while the chain moves to its
 /// equilibrium (the scenario's `[simulation] resolve`).
