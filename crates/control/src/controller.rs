@@ -61,7 +61,7 @@ impl Controller {
     /// A controller of `model` holding the joints at `q_d` [rad or m].
     ///
     /// # Errors
-    /// [`Error::Input`] for `q_d`.
+    /// [`crate::Error::Input`] for `q_d`.
     pub fn new(model: ControlModel, q_d: &[f64]) -> Result<Self> {
         let m = model.dof();
         numeric::check_vector("q_d", q_d, m)?;

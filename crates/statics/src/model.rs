@@ -53,7 +53,7 @@ impl StaticsModel {
     /// [`Gains::Held`], no object, loads, gravity, contact or reported points.
     ///
     /// # Errors
-    /// [`Error::Input`] for `q_d`.
+    /// [`crate::Error::Input`] for `q_d`.
     pub fn new(control: ControlModel, q_d: &[f64]) -> Result<Self> {
         let chain = control.chain();
         check_q(q_d, chain.nq())?;
@@ -93,7 +93,7 @@ impl StaticsModel {
     /// (if any) joins the bodies gravity acts on.
     ///
     /// # Errors
-    /// [`Error::System`] if its task space is not the controller's or the chain does not
+    /// [`crate::Error::System`] if its task space is not the controller's or the chain does not
     /// carry its link.
     pub fn with_object(self, object: Object) -> Result<Self> {
         let contact = object.contact;
@@ -115,7 +115,7 @@ impl StaticsModel {
     /// With a constant wrench (its `start` does not matter at rest).
     ///
     /// # Errors
-    /// [`Error::System`] for a value of the wrong size or not finite, or a link the chain
+    /// [`crate::Error::System`] for a value of the wrong size or not finite, or a link the chain
     /// does not carry.
     pub fn with_force(mut self, force: &ExternalForce) -> Result<Self> {
         self.system = self.system.with_force(force.clone())?;
@@ -126,7 +126,7 @@ impl StaticsModel {
     /// compensates it only if its model says so).
     ///
     /// # Errors
-    /// [`Error::System`] for a value not finite.
+    /// [`crate::Error::System`] for a value not finite.
     pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
         self.system = self.system.with_gravity(gravity)?;
         Ok(self)
@@ -142,7 +142,7 @@ impl StaticsModel {
     /// Reports this point's displacement from its pose at `q_d`, in its frame.
     ///
     /// # Errors
-    /// [`Error::System`] for a link the chain does not carry.
+    /// [`crate::Error::System`] for a link the chain does not carry.
     pub fn with_point(mut self, point: TrackedPoint) -> Result<Self> {
         self.system = self.system.with_tracked(point)?;
         self.at_rest()
