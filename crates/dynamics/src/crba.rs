@@ -1,12 +1,12 @@
 //! The joint-space mass matrix: the composite rigid-body algorithm.
 
 use kinematics::Motion;
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, Vector3};
 
 use crate::data::{Configuration, Data, compute_poses};
 use crate::error::{Result, check_vector};
 use crate::model::Model;
-use crate::spatial::{RigidInertia, Spatial};
+use crate::spatial::{BaseInertia, Spatial};
 
 /// The joint-space mass matrix `M(q)` (nv × nv, symmetric) [kg m^2, kg m or kg].
 ///
@@ -47,15 +47,9 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, config: Configurati
     for (i, seg) in model.segments.iter().enumerate() {
         let pose = &data.pose[i];
         // Moved to the base origin about the centre of mass (cheaper than the general
-        // shift): I = R Ic R^T + m (|c|² 1 - c c^T), c the base-frame centre of mass.
+        // shift), c the base-frame centre of mass.
         let c = pose.rot * seg.com + pose.trans;
-        let m = seg.inertia.mass;
-        data.composite[i] = RigidInertia {
-            mass: m,
-            h: c * m,
-            rot: pose.rot * seg.inertia_com * pose.rot.transpose()
-                + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m,
-        };
+        data.composite[i] = BaseInertia::of_body(seg.inertia.mass, &c, &pose.rot, &seg.inertia_com);
         // S in base coordinates at the base origin: revolute [o × a; a], prismatic [a; 0].
         let a: Vector3<f64> = pose.rot.column(2).into_owned();
         data.u[i] = match seg.motion {
@@ -63,15 +57,14 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, config: Configurati
             Motion::Prismatic => Spatial::new(a, Vector3::zeros()),
         };
     }
-    data.mass.fill(0.0);
     let nv = model.nv();
     let (parents, vars, mults) = (&model.parents, &model.variables, &model.multipliers);
     let n = parents.len();
     // Composites inwards (children have larger indices), then F_k = Ic_k S_k.
     for i in (0..n).rev() {
         if let Some(p) = parents[i] {
-            let ic = data.composite[i];
-            data.composite[p] = data.composite[p].add(&ic);
+            let (inner, outer) = data.composite.split_at_mut(i);
+            inner[p] = inner[p].add(&outer[0]);
         }
     }
     for k in 0..n {
@@ -80,21 +73,38 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, config: Configurati
     let mass = data.mass.as_mut_slice(); // column-major: (r, c) at r + c nv
     match &model.subtree_end {
         // Segment i is variable i: M[k, i] = S_i · F_k for k in i's subtree, a contiguous
-        // range below the diagonal of column i.
-        Some(ends) => {
-            for i in 0..n {
-                let si = &data.u[i];
-                let column = &mut mass[i * nv..(i + 1) * nv];
-                for (m, f) in column[i..ends[i]].iter_mut().zip(&data.f[i..ends[i]]) {
-                    *m = si.dot(f);
+        // range below the diagonal of column i; the rest of the column below the diagonal
+        // is zero, and the part above it is the mirror of row i.
+        Some(ends) if nv <= SMALL => {
+            // Small enough for L1: each entry written to both triangles at once.
+            for (i, (si, &end)) in data.u.iter().zip(ends).enumerate() {
+                for (k, f) in data.f.iter().enumerate().take(end).skip(i) {
+                    let value = si.dot(f);
+                    mass[k + i * nv] = value;
+                    mass[i + k * nv] = value;
+                }
+                for k in end..nv {
+                    mass[k + i * nv] = 0.0;
+                    mass[i + k * nv] = 0.0;
                 }
             }
+        }
+        Some(ends) => {
+            for (i, (si, &end)) in data.u.iter().zip(ends).enumerate() {
+                let column = &mut mass[i * nv..(i + 1) * nv];
+                let (inside, outside) = column[i..].split_at_mut(end - i);
+                for (m, f) in inside.iter_mut().zip(&data.f[i..end]) {
+                    *m = si.dot(f);
+                }
+                outside.fill(0.0);
+            }
             // Mirror tile by tile (strided writes in the loop above cost more than the
-            // products).
+            // products at this size).
             mirror_lower_to_upper(mass, nv);
         }
         // Otherwise walk each segment's ancestors.
         None => {
+            mass.fill(0.0);
             for i in 0..n {
                 let (f, vi, mi) = (&data.f[i], vars[i], mults[i]);
                 mass[vi + vi * nv] += mi * mi * data.u[i].dot(f);
@@ -110,6 +120,10 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, config: Configurati
         }
     }
 }
+
+/// Up to this many variables the mass matrix (2 KiB) is written to both triangles in the
+/// product loop; above it the lower triangle is written and mirrored in tiles.
+const SMALL: usize = 16;
 
 /// Copies the strict lower triangle of the column-major `nv × nv` matrix onto the upper
 /// one, in square tiles.

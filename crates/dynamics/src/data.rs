@@ -4,7 +4,7 @@ use kinematics::{Motion, Poses};
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::model::{Model, SegmentModel};
-use crate::spatial::{BlockInertia, RigidInertia, Spatial, Transform};
+use crate::spatial::{BaseInertia, BlockInertia, Spatial, Transform};
 
 /// Scratch and results for one [`Model`]: made once with [`Data::new`], reused by every
 /// algorithm call without allocating. Outputs are read through the algorithms' return
@@ -22,7 +22,7 @@ pub struct Data {
     /// Spatial force (ABA: bias force `pA`).
     pub(crate) f: Vec<Spatial>,
     /// Composite rigid-body inertias (CRBA).
-    pub(crate) composite: Vec<RigidInertia>,
+    pub(crate) composite: Vec<BaseInertia>,
     /// Articulated-body inertias (ABA).
     pub(crate) articulated: Vec<BlockInertia>,
     /// `U = IA S` (ABA).
@@ -52,7 +52,7 @@ impl Data {
             v: vec![Spatial::zero(); ns],
             a: vec![Spatial::zero(); ns],
             f: vec![Spatial::zero(); ns],
-            composite: vec![RigidInertia::zero(); ns],
+            composite: vec![BaseInertia::zero(); ns],
             articulated: vec![BlockInertia::zero(); ns],
             u: vec![Spatial::zero(); ns],
             d_inv: vec![0.0; ns],

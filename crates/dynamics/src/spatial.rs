@@ -214,6 +214,81 @@ impl RigidInertia {
     }
 }
 
+/// A rigid-body (or composite) inertia about the base origin in base axes, with the
+/// rotational inertia kept as its six distinct entries: what CRBA sums and applies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct BaseInertia {
+    /// Mass \[kg\].
+    pub(crate) mass: f64,
+    /// First moment of mass `m c` [kg m].
+    pub(crate) h: Vector3<f64>,
+    /// Rotational inertia about the base origin [kg m^2]: `[xx, yy, zz, xy, xz, yz]`.
+    pub(crate) rot: [f64; 6],
+}
+
+impl BaseInertia {
+    /// No mass.
+    pub(crate) fn zero() -> Self {
+        BaseInertia {
+            mass: 0.0,
+            h: Vector3::zeros(),
+            rot: [0.0; 6],
+        }
+    }
+
+    /// A body of mass `m` with inertia `ic` about its centre of mass in body axes, body
+    /// rotation `r` and centre of mass `c` (base frame), about the base origin:
+    /// `I = R I_c R^T + m (|c|² 1 - c c^T)` (`R I_c`, then one triangle of `(R I_c) R^T`).
+    #[inline]
+    pub(crate) fn of_body(m: f64, c: &Vector3<f64>, r: &Matrix3<f64>, ic: &Matrix3<f64>) -> Self {
+        let ri = r * ic;
+        let e = |i: usize, j: usize| {
+            ri[(i, 0)] * r[(j, 0)] + ri[(i, 1)] * r[(j, 1)] + ri[(i, 2)] * r[(j, 2)]
+                - m * c[i] * c[j]
+        };
+        let d = m * c.norm_squared();
+        BaseInertia {
+            mass: m,
+            h: c * m,
+            rot: [e(0, 0) + d, e(1, 1) + d, e(2, 2) + d, e(0, 1), e(0, 2), e(1, 2)],
+        }
+    }
+
+    /// Sum of two inertias in the same frame.
+    #[inline]
+    pub(crate) fn add(&self, o: &BaseInertia) -> Self {
+        let (a, b) = (&self.rot, &o.rot);
+        BaseInertia {
+            mass: self.mass + o.mass,
+            h: self.h + o.h,
+            rot: [
+                a[0] + b[0],
+                a[1] + b[1],
+                a[2] + b[2],
+                a[3] + b[3],
+                a[4] + b[4],
+                a[5] + b[5],
+            ],
+        }
+    }
+
+    /// Momentum of a motion: `[m v - h × w; I w + h × v]`.
+    #[inline]
+    pub(crate) fn mul_motion(&self, m: &Spatial) -> Spatial {
+        let [xx, yy, zz, xy, xz, yz] = self.rot;
+        let w = &m.ang;
+        let iw = Vector3::new(
+            xx * w.x + xy * w.y + xz * w.z,
+            xy * w.x + yy * w.y + yz * w.z,
+            xz * w.x + yz * w.y + zz * w.z,
+        );
+        Spatial::new(
+            m.lin * self.mass - self.h.cross(w),
+            iw + self.h.cross(&m.lin),
+        )
+    }
+}
+
 /// A general symmetric spatial inertia (articulated-body inertia) in 3 × 3 blocks:
 /// `f = A v + B w`, `n = B^T v + C w`.
 #[derive(Debug, Clone, Copy, PartialEq)]

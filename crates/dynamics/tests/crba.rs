@@ -57,10 +57,29 @@ fn columns_match_rnea(model: &Model, q: &[f64]) {
 #[test]
 fn crba_columns_are_rnea_of_unit_accelerations() {
     let mut rng = Rng::new(7);
-    for robot in ["planar3", "iiwa14", "ur5", "chain8"] {
+    // chain32: above the size where CRBA writes both triangles in its product loop, so
+    // the lower triangle plus tiled mirror is covered too.
+    for robot in ["planar3", "iiwa14", "ur5", "chain8", "chain32"] {
         let model = Model::new(&chain(robot));
         let q = rng.vector(model.nv(), 2.0);
         columns_match_rnea(&model, &q);
+    }
+}
+
+#[test]
+fn crba_overwrites_every_entry_of_a_used_data() {
+    // CRBA does not clear the matrix before writing it: every entry must be written on
+    // every call. A data used at one configuration then gives, at another, the same bits
+    // as a fresh data.
+    let mut rng = Rng::new(11);
+    for robot in ["iiwa14", "chain32"] {
+        let model = Model::new(&chain(robot));
+        let (qa, qb) = (rng.vector(model.nv(), 2.0), rng.vector(model.nv(), 2.0));
+        let mut used = Data::new(&model);
+        crba(&model, &mut used, &qa).unwrap();
+        let again = crba(&model, &mut used, &qb).unwrap().clone();
+        let fresh = crba(&model, &mut Data::new(&model), &qb).unwrap().clone();
+        assert_eq!(again, fresh, "{robot}");
     }
 }
 

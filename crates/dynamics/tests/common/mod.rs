@@ -20,6 +20,7 @@ pub fn ends(robot: &str) -> (&'static str, &'static str) {
         "iiwa14" => ("iiwa_link_0", "iiwa_link_ee"),
         "ur5" => ("base_link", "tool0"),
         "chain8" => ("base_link", "link8"),
+        "chain32" => ("base_link", "link32"),
         other => panic!("no chain ends known for test robot {other}"),
     }
 }
