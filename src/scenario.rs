@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use contact::ContactModel;
 use control::{ControlData, ControlModel};
@@ -90,44 +90,6 @@ fn robot_source(path: &Path, file: &ScenarioFile) -> (PathBuf, LoadOptions) {
         .map(|p| relative_to(path, p))
         .collect();
     (urdf, LoadOptions::with_package_paths(package_paths))
-}
-
-/// The damping the chain has besides the controller's, at `q` (m × m) [N m s/rad]: the
-/// URDF joint damping, and the object's damper `E^T D_o E` with `E` the contact frame's
-/// task-frame Jacobian (the object error's Jacobian at rest).
-pub(crate) fn passive_damping(
-    chain: &Chain,
-    q: &[f64],
-    model: &ControlModel,
-    object_damping: Option<&DMatrix<f64>>,
-    name: &str,
-) -> Result<DMatrix<f64>> {
-    let m = chain.nq();
-    let mut passive = DMatrix::from_diagonal(&DVector::from_iterator(
-        m,
-        chain.variables().iter().map(|v| v.damping),
-    ));
-    if let Some(d) = object_damping {
-        let space = model.space();
-        let mut data = kinematics::Data::new(chain);
-        let kin = |source| Error::Kinematics {
-            file: name.to_owned(),
-            source: Box::new(source),
-        };
-        let poses = kinematics::fk(chain, &mut data, q).map_err(kin)?;
-        let contact = model.contact().frame;
-        let j = kinematics::jacobian(
-            chain,
-            poses,
-            &contact.point,
-            kinematics::Frame::Oriented(contact.rotation),
-        )
-        .map_err(kin)?;
-        let rows = space.rows();
-        let e = DMatrix::from_fn(rows.len(), m, |r, c| j[(rows[r], c)]);
-        passive += e.transpose() * d * e;
-    }
-    Ok(passive)
 }
 
 impl Scenario {
@@ -264,11 +226,6 @@ impl Scenario {
             text: &self.text,
         }
         .error(fault)
-    }
-
-    /// The object's damper `D_o` in the task frame (`[object] damping`, checked at load).
-    pub(crate) fn object_damping(&self) -> Option<&DMatrix<f64>> {
-        self.object.as_ref().and_then(|o| o.damping.as_ref())
     }
 
     /// Maps a dynamics or simulation error of a simulation to the scenario.
