@@ -250,7 +250,14 @@ impl BaseInertia {
         BaseInertia {
             mass: m,
             h: c * m,
-            rot: [e(0, 0) + d, e(1, 1) + d, e(2, 2) + d, e(0, 1), e(0, 2), e(1, 2)],
+            rot: [
+                e(0, 0) + d,
+                e(1, 1) + d,
+                e(2, 2) + d,
+                e(0, 1),
+                e(0, 2),
+                e(1, 2),
+            ],
         }
     }
 
