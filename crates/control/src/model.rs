@@ -596,16 +596,7 @@ impl ControlModelBuilder {
             Some(_) => return Err(bad(Field::Gravity, "has a non-finite entry".into())),
         };
         let torque_limits = self.robot.check(&self.chain)?;
-        let position_limits = self
-            .chain
-            .variables()
-            .iter()
-            .map(|v| match (v.kind, v.limit) {
-                (kinematics::JointKind::Continuous, _) | (_, None) => None,
-                (_, Some(l)) if l.lower < l.upper => Some((l.lower, l.upper)),
-                _ => None,
-            })
-            .collect();
+        let position_limits = position_limits(&self.chain);
         let problems = problems(
             m,
             l,
@@ -633,6 +624,20 @@ impl ControlModelBuilder {
             position_limits,
         })
     }
+}
+
+/// Per chain variable, its URDF position range `(lower, upper)` [rad or m], when it has a
+/// proper one (none for a continuous joint, a missing limit or `lower >= upper`).
+fn position_limits(chain: &Chain) -> Vec<Option<(f64, f64)>> {
+    chain
+        .variables()
+        .iter()
+        .map(|v| match (v.kind, v.limit) {
+            (kinematics::JointKind::Continuous, _) | (_, None) => None,
+            (_, Some(l)) if l.lower < l.upper => Some((l.lower, l.upper)),
+            _ => None,
+        })
+        .collect()
 }
 
 /// `K_o = C_o^-1` of an object compliance that must be l x l symmetric positive definite.

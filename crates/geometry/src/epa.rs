@@ -34,10 +34,16 @@ struct Face {
     live: bool,
 }
 
-/// EPA from the GJK simplex that holds the origin: the depth and direction of the
-/// smallest translation separating A and B.
-pub(crate) fn penetration(a: &Support<'_>, b: &Support<'_>, s: &Simplex) -> Signed {
-    let mut verts = [s.v[0]; EPA_VERTICES];
+/// Grows GJK's simplex `s` into `verts` up to a tetrahedron around the origin (new
+/// vertices from supports along axes, then around the segment, then on the triangle's
+/// side that sees the origin); returns the vertex count (below 4 when the Minkowski
+/// difference is flat at the origin: touching).
+fn tetrahedron(
+    a: &Support<'_>,
+    b: &Support<'_>,
+    s: &Simplex,
+    verts: &mut [Vertex; EPA_VERTICES],
+) -> usize {
     let mut nv = s.n;
     verts[..nv].copy_from_slice(&s.v[..nv]);
     // Grow the simplex to a tetrahedron around the origin.
@@ -90,6 +96,14 @@ pub(crate) fn penetration(a: &Support<'_>, b: &Support<'_>, s: &Simplex) -> Sign
         };
         nv = 4;
     }
+    nv
+}
+
+/// EPA from the GJK simplex that holds the origin: the depth and direction of the
+/// smallest translation separating A and B.
+pub(crate) fn penetration(a: &Support<'_>, b: &Support<'_>, s: &Simplex) -> Signed {
+    let mut verts = [s.v[0]; EPA_VERTICES];
+    let mut nv = tetrahedron(a, b, s, &mut verts);
     if nv < 4 {
         return touching(&verts[0]);
     }

@@ -229,28 +229,17 @@ impl Robot {
         })
     }
 
-    /// [`Robot::chain_with_locked`], with the joints it cannot lock refused or skipped.
-    fn build_chain(
+    /// The path base → tip (link ids) and, per joint, whether it is on it.
+    ///
+    /// # Errors
+    /// [`Error::NotAncestor`] if `base_id` is not above `tip_id`.
+    fn path_between(
         &self,
+        base_id: LinkId,
+        tip_id: LinkId,
         base: &str,
         tip: &str,
-        locked: &[(String, f64)],
-        unlockable: Unlockable,
-    ) -> Result<Chain> {
-        let base_id = self.link_id(base)?;
-        let tip_id = self.link_id(tip)?;
-        let mut ids = Vec::with_capacity(locked.len());
-        for (index, (name, value)) in locked.iter().enumerate() {
-            if !value.is_finite() {
-                return Err(Error::Input(numeric::InputError::NonFinite {
-                    what: "locked joint values",
-                    index,
-                }));
-            }
-            ids.push(self.joint_id(name)?);
-        }
-
-        // The path, tip → base.
+    ) -> Result<(Vec<LinkId>, Vec<bool>)> {
         let mut path = vec![tip_id];
         let mut on_path = vec![false; self.joints.len()];
         let mut cur = tip_id;
@@ -267,24 +256,29 @@ impl Robot {
             path.push(cur);
         }
         path.reverse();
+        Ok((path, on_path))
+    }
 
-        // The links below the base (those the chain carries), then the locked values.
-        let mut below = vec![false; self.links.len()];
-        let mut stack = vec![base_id];
-        while let Some(lid) = stack.pop() {
-            below[lid.0] = true;
-            stack.extend(
-                self.links[lid.0]
-                    .child_joints
-                    .iter()
-                    .map(|j| self.joints[j.0].child),
-            );
-        }
+    /// The value of every joint off the path (0 unless locked) and the locks applied, as
+    /// given: `locked`'s entries (their joints `ids`) that [`Robot::lock_refusal`] accepts
+    /// and are not named twice; the others are passed over or refused by `unlockable`.
+    ///
+    /// # Errors
+    /// [`Error::CannotLock`] for an entry refused with [`Unlockable::Refuse`].
+    fn lock_values(
+        &self,
+        ids: &[JointId],
+        locked: &[(String, f64)],
+        on_path: &[bool],
+        below: &[bool],
+        unlockable: Unlockable,
+        (base, tip): (&str, &str),
+    ) -> Result<(Vec<f64>, Vec<(String, f64)>)> {
         let mut locked_values = vec![0.0; self.joints.len()];
         let mut applied = Vec::with_capacity(locked.len());
         let mut named = vec![None; self.joints.len()];
         for (index, (&jid, (_, value))) in ids.iter().zip(locked).enumerate() {
-            let refusal = self.lock_refusal(jid, &on_path, &below).or_else(|| {
+            let refusal = self.lock_refusal(jid, on_path, below).or_else(|| {
                 named[jid.0]
                     .replace(index)
                     .map(|first| format!("it is named twice (entries {first} and {index})"))
@@ -307,8 +301,31 @@ impl Robot {
                 }
             }
         }
+        Ok((locked_values, applied))
+    }
 
-        // Variables: independent movable joints on the path, base → tip.
+    /// Per link, whether it is `base_id` or below it (the links a chain from it carries).
+    fn below(&self, base_id: LinkId) -> Vec<bool> {
+        let mut below = vec![false; self.links.len()];
+        let mut stack = vec![base_id];
+        while let Some(lid) = stack.pop() {
+            below[lid.0] = true;
+            stack.extend(
+                self.links[lid.0]
+                    .child_joints
+                    .iter()
+                    .map(|j| self.joints[j.0].child),
+            );
+        }
+        below
+    }
+
+    /// The chain variables: the independent movable joints on `path`, base → tip (their
+    /// segments unset), and each joint's variable.
+    ///
+    /// # Errors
+    /// [`Error::UnsupportedJoint`] for a floating, planar or spherical joint on the path.
+    fn chain_variables(&self, path: &[LinkId]) -> Result<(Vec<Variable>, Vec<Option<usize>>)> {
         let mut variables = Vec::new();
         let mut variable_of = vec![None; self.joints.len()];
         for link in &path[1..] {
@@ -340,6 +357,37 @@ impl Robot {
                 }
             }
         }
+        Ok((variables, variable_of))
+    }
+
+    /// [`Robot::chain_with_locked`], with the joints it cannot lock refused or skipped.
+    fn build_chain(
+        &self,
+        base: &str,
+        tip: &str,
+        locked: &[(String, f64)],
+        unlockable: Unlockable,
+    ) -> Result<Chain> {
+        let base_id = self.link_id(base)?;
+        let tip_id = self.link_id(tip)?;
+        let mut ids = Vec::with_capacity(locked.len());
+        for (index, (name, value)) in locked.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(Error::Input(numeric::InputError::NonFinite {
+                    what: "locked joint values",
+                    index,
+                }));
+            }
+            ids.push(self.joint_id(name)?);
+        }
+
+        let (path, on_path) = self.path_between(base_id, tip_id, base, tip)?;
+        // The links below the base (those the chain carries), then the locked values.
+        let below = self.below(base_id);
+        let (locked_values, applied) =
+            self.lock_values(&ids, locked, &on_path, &below, unlockable, (base, tip))?;
+
+        let (mut variables, variable_of) = self.chain_variables(&path)?;
 
         // What drives each joint: a variable (through any mimic relations) or a constant.
         let drive = |jid: JointId| -> Drive {
@@ -424,38 +472,7 @@ impl Robot {
             }
         }
         debug_assert!(variables.iter().all(|v| v.segment != usize::MAX));
-        let fk_segments = segments
-            .iter()
-            .map(|seg| {
-                let r = *seg.pose_parent_joint.rotation.quaternion();
-                let a = seg.axis.into_inner();
-                let axis_term = match seg.motion {
-                    Motion::Revolute => r * Quaternion::from_imag(a),
-                    Motion::Prismatic => Quaternion::from_imag(seg.pose_parent_joint.rotation * a),
-                };
-                FkSegment {
-                    translation: seg.pose_parent_joint.translation.vector,
-                    rotation: r,
-                    axis_term,
-                }
-            })
-            .collect();
-        let fk_links = carried
-            .iter()
-            .map(|&lid: &LinkId| {
-                let link = links[lid.0]
-                    .as_ref()
-                    .expect("carried links are on the chain");
-                // Exact comparison on purpose: a segment's own child link gets exactly
-                // `Isometry3::identity()` above; anything else takes the general product.
-                let identity = link.pose_segment_link == Isometry3::identity();
-                match link.segment {
-                    Some(s) if identity => FkLink::Segment(lid, s),
-                    Some(s) => FkLink::Offset(lid, s, link.pose_segment_link),
-                    None => FkLink::Fixed(lid, link.pose_segment_link),
-                }
-            })
-            .collect();
+        let (fk_segments, fk_links) = fk_tables(&segments, &links, &carried);
         Ok(Chain {
             source: self.source.clone(),
             base: base_id,
@@ -496,6 +513,50 @@ impl Robot {
         }
         Ok((chain, q))
     }
+}
+
+/// The forward pass's tables: per segment its fixed pose split for the pass (translation,
+/// rotation, the axis term of the joint's motion), and per carried link how its pose
+/// follows (a segment's own frame, an offset in a segment, or fixed in the base).
+fn fk_tables(
+    segments: &[Segment],
+    links: &[Option<ChainLink>],
+    carried: &[LinkId],
+) -> (Vec<FkSegment>, Vec<FkLink>) {
+    let fk_segments = segments
+        .iter()
+        .map(|seg| {
+            let r = *seg.pose_parent_joint.rotation.quaternion();
+            let a = seg.axis.into_inner();
+            let axis_term = match seg.motion {
+                Motion::Revolute => r * Quaternion::from_imag(a),
+                Motion::Prismatic => Quaternion::from_imag(seg.pose_parent_joint.rotation * a),
+            };
+            FkSegment {
+                translation: seg.pose_parent_joint.translation.vector,
+                rotation: r,
+                axis_term,
+            }
+        })
+        .collect();
+    let fk_links = carried
+        .iter()
+        .map(|&lid: &LinkId| {
+            let link = links[lid.0]
+                .as_ref()
+                .expect("carried links are on the chain");
+            // Exact comparison on purpose: a segment's own child link gets exactly
+            // `Isometry3::identity()` in `build_chain`; anything else takes the general
+            // product.
+            let identity = link.pose_segment_link == Isometry3::identity();
+            match link.segment {
+                Some(s) if identity => FkLink::Segment(lid, s),
+                Some(s) => FkLink::Offset(lid, s, link.pose_segment_link),
+                None => FkLink::Fixed(lid, link.pose_segment_link),
+            }
+        })
+        .collect();
+    (fk_segments, fk_links)
 }
 
 impl Chain {

@@ -145,55 +145,19 @@ pub fn evaluate<'d>(
 
     // The object spring.
     if let Some(o) = model.system.object() {
-        let rest = model.system.object_rest();
-        let k_o = &o.stiffness;
-        let current = frame_pose(poses, &o.contact);
-        let e6 = pose_error(rest, &current, &o.task_rotation);
-        let phi = rotation_log(&(current.rotation * rest.rotation.inverse()));
-        let rt: Matrix3<f64> = o.task_rotation.matrix().transpose();
-        let l_inv = log_jacobian_inverse(&phi);
-        jacobian_into(
-            chain,
+        let v = object_terms(
+            model,
+            o,
             poses,
-            &o.contact,
-            Frame::LocalWorldAligned,
             &mut data.jac,
+            &mut data.hess,
+            &mut term,
+            &mut s,
+            with_stiffness,
         )?;
-        let rows = o.space.rows();
-        let n = rows.len();
-        let mut e_dq = DMatrix::zeros(n, m);
-        for c in 0..m {
-            let lin = rt * col3(&data.jac, 0, c);
-            let ang = rt * l_inv * col3(&data.jac, 3, c);
-            for (i, &row) in rows.iter().enumerate() {
-                e_dq[(i, c)] = if row < 3 { lin[row] } else { ang[row - 3] };
-            }
-        }
-        let e = DVector::from_iterator(n, rows.iter().map(|&row| e6[row]));
-        let f = k_o * &e;
-        term.fill(0.0);
-        term.gemv_tr(-1.0, &e_dq, &f, 0.0);
         scale += term.amax();
         r += &term;
-        potential += 0.5 * e.dot(&f);
-        if with_stiffness {
-            s += e_dq.transpose() * k_o * &e_dq;
-            hessian_into(chain, poses, &o.contact, &mut data.hess)?;
-            for k in 0..m {
-                let rate_k = l_inv * col3(&data.jac, 3, k);
-                let dl = log_jacobian_inverse_derivative(&phi, &rate_k);
-                let h = &data.hess[k];
-                for c in 0..m {
-                    let lin = rt * col3(h, 0, c);
-                    let ang = rt * (dl * col3(&data.jac, 3, c) + l_inv * col3(h, 3, c));
-                    let mut sum = 0.0;
-                    for (i, &row) in rows.iter().enumerate() {
-                        sum += f[i] * if row < 3 { lin[row] } else { ang[row - 3] };
-                    }
-                    s[(c, k)] += sum;
-                }
-            }
-        }
+        potential += v;
     }
 
     // Constant wrenches.
@@ -252,4 +216,66 @@ pub fn evaluate<'d>(
     evaluation.joint_stiffness = k_j;
     evaluation.differenced = differenced;
     Ok(evaluation)
+}
+
+/// The object spring's terms (see [`evaluate`]): its generalised force `-E^T K_o e` into
+/// `term`, when `with_stiffness` its stiffness added to `s`; returns its potential
+/// `½ e^T K_o e` \[J\]. `jac`, `hess`: scratch.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the evaluation's parts, each named"
+)]
+fn object_terms(
+    model: &StaticsModel,
+    o: &simulation::Object,
+    poses: &Poses,
+    jac: &mut nalgebra::Matrix6xX<f64>,
+    hess: &mut [nalgebra::Matrix6xX<f64>],
+    term: &mut DVector<f64>,
+    s: &mut DMatrix<f64>,
+    with_stiffness: bool,
+) -> Result<f64> {
+    let chain = model.control.chain();
+    let m = chain.nq();
+    let rest = model.system.object_rest();
+    let k_o = &o.stiffness;
+    let current = frame_pose(poses, &o.contact);
+    let e6 = pose_error(rest, &current, &o.task_rotation);
+    let phi = rotation_log(&(current.rotation * rest.rotation.inverse()));
+    let rt: Matrix3<f64> = o.task_rotation.matrix().transpose();
+    let l_inv = log_jacobian_inverse(&phi);
+    jacobian_into(chain, poses, &o.contact, Frame::LocalWorldAligned, jac)?;
+    let rows = o.space.rows();
+    let n = rows.len();
+    let mut e_dq = DMatrix::zeros(n, m);
+    for c in 0..m {
+        let lin = rt * col3(jac, 0, c);
+        let ang = rt * l_inv * col3(jac, 3, c);
+        for (i, &row) in rows.iter().enumerate() {
+            e_dq[(i, c)] = if row < 3 { lin[row] } else { ang[row - 3] };
+        }
+    }
+    let e = DVector::from_iterator(n, rows.iter().map(|&row| e6[row]));
+    let f = k_o * &e;
+    term.fill(0.0);
+    term.gemv_tr(-1.0, &e_dq, &f, 0.0);
+    if with_stiffness {
+        *s += e_dq.transpose() * k_o * &e_dq;
+        hessian_into(chain, poses, &o.contact, hess)?;
+        for k in 0..m {
+            let rate_k = l_inv * col3(jac, 3, k);
+            let dl = log_jacobian_inverse_derivative(&phi, &rate_k);
+            let h = &hess[k];
+            for c in 0..m {
+                let lin = rt * col3(h, 0, c);
+                let ang = rt * (dl * col3(jac, 3, c) + l_inv * col3(h, 3, c));
+                let mut sum = 0.0;
+                for (i, &row) in rows.iter().enumerate() {
+                    sum += f[i] * if row < 3 { lin[row] } else { ang[row - 3] };
+                }
+                s[(c, k)] += sum;
+            }
+        }
+    }
+    Ok(0.5 * e.dot(&f))
 }
