@@ -93,20 +93,7 @@ pub fn evaluate<'d>(
     };
     let mut differenced = with_stiffness && model.gains == Gains::Resolved;
     if with_stiffness && model.gains == Gains::Resolved {
-        // The probe starts from the controller's selection history, so its points are
-        // those of the iterate.
-        data.probe.clone_from(&data.control);
-        let mut shifted = q.to_vec();
-        for k in 0..m {
-            shifted[k] = q[k] + KJ_STEP;
-            let plus = control::joint_stiffness(&model.control, &mut data.probe, &shifted)?.clone();
-            shifted[k] = q[k] - KJ_STEP;
-            let minus = control::joint_stiffness(&model.control, &mut data.probe, &shifted)?;
-            shifted[k] = q[k];
-            let column = (plus - minus) * &dq / (2.0 * KJ_STEP);
-            let mut target = s.column_mut(k);
-            target += column;
-        }
+        add_gain_derivative(model, data, q, &dq, &mut s)?;
         conservative = false;
     }
 
@@ -123,22 +110,17 @@ pub fn evaluate<'d>(
     // Exactly zero when there is no field or the compensation cancels it (the same
     // numbers subtracted): the bodies then need no Jacobians.
     if g.iter().any(|x| *x != 0.0) {
-        term.fill(0.0);
-        for (body, mass) in &model.bodies {
-            jacobian_into(chain, poses, body, Frame::LocalWorldAligned, &mut data.jac)?;
-            for c in 0..m {
-                term[c] += mass * g.dot(&col3(&data.jac, 0, c));
-            }
-            potential -= mass * g.dot(&poses.point(body).coords);
-            if with_stiffness {
-                hessian_into(chain, poses, body, &mut data.hess)?;
-                for (k, h) in data.hess.iter().enumerate() {
-                    for c in 0..m {
-                        s[(c, k)] -= mass * g.dot(&col3(h, 0, c));
-                    }
-                }
-            }
-        }
+        let scratch = (&mut data.jac, &mut data.hess[..]);
+        gravity_terms(
+            model,
+            poses,
+            &g,
+            scratch,
+            &mut term,
+            &mut s,
+            &mut potential,
+            with_stiffness,
+        )?;
         scale += term.amax();
         r += &term;
     }
@@ -278,4 +260,71 @@ fn object_terms(
         }
     }
     Ok(0.5 * e.dot(&f))
+}
+
+/// Gravity `g` (less the compensation) on the bodies (see [`evaluate`]): its generalised
+/// force into `term`, its potential subtracted from `potential`, when `with_stiffness` its
+/// stiffness added to `s`. `scratch`: a Jacobian and a Hessian.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the evaluation's parts, each named"
+)]
+fn gravity_terms(
+    model: &StaticsModel,
+    poses: &Poses,
+    g: &Vector3<f64>,
+    (jac, hess): (
+        &mut nalgebra::Matrix6xX<f64>,
+        &mut [nalgebra::Matrix6xX<f64>],
+    ),
+    term: &mut DVector<f64>,
+    s: &mut DMatrix<f64>,
+    potential: &mut f64,
+    with_stiffness: bool,
+) -> Result<()> {
+    let chain = model.control.chain();
+    let m = chain.nq();
+    term.fill(0.0);
+    for (body, mass) in &model.bodies {
+        jacobian_into(chain, poses, body, Frame::LocalWorldAligned, jac)?;
+        for c in 0..m {
+            term[c] += mass * g.dot(&col3(jac, 0, c));
+        }
+        *potential -= mass * g.dot(&poses.point(body).coords);
+        if with_stiffness {
+            hessian_into(chain, poses, body, hess)?;
+            for (k, h) in hess.iter().enumerate() {
+                for c in 0..m {
+                    s[(c, k)] -= mass * g.dot(&col3(h, 0, c));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// With `K_j(q)` re-solved: adds `[∂K_j/∂q_k dq]_k` to `s`, by central differences of
+/// step [`KJ_STEP`] (see [`evaluate`]).
+fn add_gain_derivative(
+    model: &StaticsModel,
+    data: &mut StaticsData,
+    q: &[f64],
+    dq: &DVector<f64>,
+    s: &mut DMatrix<f64>,
+) -> Result<()> {
+    // The probe starts from the controller's selection history, so its points are
+    // those of the iterate.
+    data.probe.clone_from(&data.control);
+    let mut shifted = q.to_vec();
+    for k in 0..q.len() {
+        shifted[k] = q[k] + KJ_STEP;
+        let plus = control::joint_stiffness(&model.control, &mut data.probe, &shifted)?.clone();
+        shifted[k] = q[k] - KJ_STEP;
+        let minus = control::joint_stiffness(&model.control, &mut data.probe, &shifted)?;
+        shifted[k] = q[k];
+        let column = (plus - minus) * dq / (2.0 * KJ_STEP);
+        let mut target = s.column_mut(k);
+        target += column;
+    }
+    Ok(())
 }
