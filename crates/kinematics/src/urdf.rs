@@ -751,6 +751,139 @@ impl<'t> Reader<'t> {
         Ok(Isometry3::from_parts(Translation3::from(xyz), rotation))
     }
 
+    /// The `<robot version>` (1.0 to 1.2, as urdfdom reads them), kept in `self.version`.
+    ///
+    /// # Errors
+    /// [`Error::UnsupportedVersion`].
+    fn read_version(&mut self, root: Node<'_, '_>, root_line: u32) -> Result<()> {
+        let file = self.file;
+        if let Some(v) = root.attribute("version") {
+            let parsed = v
+                .trim()
+                .split_once('.')
+                .and_then(|(major, minor)| Some(Version(major.parse().ok()?, minor.parse().ok()?)));
+            match parsed {
+                Some(version) if (Version(1, 0)..=Version(1, 2)).contains(&version) => {
+                    self.version = version;
+                }
+                _ => {
+                    return Err(Error::UnsupportedVersion {
+                        file: file.to_owned(),
+                        line: root_line,
+                        version: quote(v),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Top-level materials must have unique names (urdfdom refuses the file otherwise).
+    ///
+    /// # Errors
+    /// [`Error::DuplicateName`].
+    fn unique_materials(&self, root: Node<'_, '_>) -> Result<()> {
+        let file = self.file;
+        let mut materials: HashMap<&str, u32> = HashMap::new();
+        for m in self.children(root, "material") {
+            let Some(name) = m.attribute("name") else {
+                continue;
+            };
+            let line = self.line(m);
+            if let Some(&first_line) = materials.get(name) {
+                return Err(Error::DuplicateName {
+                    file: file.to_owned(),
+                    element: "material",
+                    name: name.to_owned(),
+                    line,
+                    first_line,
+                });
+            }
+            materials.insert(name, line);
+        }
+        Ok(())
+    }
+
+    /// Resolves the joints' `<mimic>` elements (`raw`, in the order of `joints`) into
+    /// [`Joint::mimic`], dropping with a warning those that cannot be followed.
+    fn mimics(
+        &mut self,
+        raw: &[RawJoint],
+        joint_ids: &HashMap<String, JointId>,
+        joints: &mut [Joint],
+    ) {
+        // Mimic relations that cannot be followed are dropped, as urdfdom and Pinocchio
+        // (whose default model ignores mimics) do: the joint then moves on its own.
+        for (index, j) in raw.iter().enumerate() {
+            let Some((leader, multiplier, offset, line)) = &j.mimic else {
+                continue;
+            };
+            let owner = format!("joint '{}'", j.name);
+            if !j.kind.is_one_dof() {
+                self.warn(
+                    *line,
+                    owner,
+                    format!(
+                        "<mimic> of '{leader}' dropped: a {} joint does not move",
+                        j.kind
+                    ),
+                );
+                continue;
+            }
+            let why = match joint_ids.get(leader.as_str()) {
+                None => "no joint has that name".to_owned(),
+                Some(l) if !joints[l.0].kind.is_one_dof() => {
+                    format!("'{leader}' is a {} joint", joints[l.0].kind)
+                }
+                Some(&l) => {
+                    joints[index].mimic = Some(Mimic {
+                        leader: l,
+                        multiplier: *multiplier,
+                        offset: *offset,
+                    });
+                    continue;
+                }
+            };
+            self.warn(
+                *line,
+                owner,
+                format!("<mimic> of '{leader}' dropped: {why}; the joint moves on its own"),
+            );
+        }
+        // Mimic relations must end at a joint that mimics none: the first joint found on
+        // a circle (a joint mimicking itself included) loses its mimic, with a warning,
+        // and moves on its own, as in Pinocchio's default model (urdfdom does not check).
+        for index in 0..joints.len() {
+            let Some(mimic) = joints[index].mimic else {
+                continue;
+            };
+            let mut cur = mimic.leader;
+            for _ in 0..=joints.len() {
+                if cur.0 == index {
+                    joints[index].mimic = None;
+                    let leader = &joints[mimic.leader.0].name;
+                    let line = raw[index]
+                        .mimic
+                        .as_ref()
+                        .map_or(joints[index].line, |m| m.3);
+                    let owner = format!("joint '{}'", joints[index].name);
+                    self.warn(
+                        line,
+                        owner,
+                        format!(
+                            "<mimic> of '{leader}' dropped: mimic joints follow each other in a circle; the joint moves on its own"
+                        ),
+                    );
+                    break;
+                }
+                match joints[cur.0].mimic {
+                    Some(m) => cur = m.leader,
+                    None => break,
+                }
+            }
+        }
+    }
+
     fn robot(mut self, doc: &xml::Document<'_>) -> Result<Robot> {
         // urdfdom reads the first top-level <robot> element, whatever comes before it.
         let root = doc
@@ -775,45 +908,11 @@ impl<'t> Reader<'t> {
                 tag: "robot".into(),
                 attribute: "name",
             })?;
-        if let Some(v) = root.attribute("version") {
-            let parsed = v
-                .trim()
-                .split_once('.')
-                .and_then(|(major, minor)| Some(Version(major.parse().ok()?, minor.parse().ok()?)));
-            match parsed {
-                Some(version) if (Version(1, 0)..=Version(1, 2)).contains(&version) => {
-                    self.version = version;
-                }
-                _ => {
-                    return Err(Error::UnsupportedVersion {
-                        file: file.to_owned(),
-                        line: root_line,
-                        version: quote(v),
-                    });
-                }
-            }
-        }
+        self.read_version(root, root_line)?;
         self.xacro_leftovers(root);
         self.unread_attributes(root);
 
-        // Top-level materials must have unique names (urdfdom refuses the file otherwise).
-        let mut materials: HashMap<&str, u32> = HashMap::new();
-        for m in self.children(root, "material") {
-            let Some(name) = m.attribute("name") else {
-                continue;
-            };
-            let line = self.line(m);
-            if let Some(&first_line) = materials.get(name) {
-                return Err(Error::DuplicateName {
-                    file: file.to_owned(),
-                    element: "material",
-                    name: name.to_owned(),
-                    line,
-                    first_line,
-                });
-            }
-            materials.insert(name, line);
-        }
+        self.unique_materials(root)?;
 
         let mut links: Vec<Link> = Vec::new();
         let mut link_ids: HashMap<String, LinkId> = HashMap::new();
@@ -910,76 +1009,7 @@ impl<'t> Reader<'t> {
             });
         }
 
-        // Mimic relations that cannot be followed are dropped, as urdfdom and Pinocchio
-        // (whose default model ignores mimics) do: the joint then moves on its own.
-        for (index, j) in raw.iter().enumerate() {
-            let Some((leader, multiplier, offset, line)) = &j.mimic else {
-                continue;
-            };
-            let owner = format!("joint '{}'", j.name);
-            if !j.kind.is_one_dof() {
-                self.warn(
-                    *line,
-                    owner,
-                    format!(
-                        "<mimic> of '{leader}' dropped: a {} joint does not move",
-                        j.kind
-                    ),
-                );
-                continue;
-            }
-            let why = match joint_ids.get(leader.as_str()) {
-                None => "no joint has that name".to_owned(),
-                Some(l) if !joints[l.0].kind.is_one_dof() => {
-                    format!("'{leader}' is a {} joint", joints[l.0].kind)
-                }
-                Some(&l) => {
-                    joints[index].mimic = Some(Mimic {
-                        leader: l,
-                        multiplier: *multiplier,
-                        offset: *offset,
-                    });
-                    continue;
-                }
-            };
-            self.warn(
-                *line,
-                owner,
-                format!("<mimic> of '{leader}' dropped: {why}; the joint moves on its own"),
-            );
-        }
-        // Mimic relations must end at a joint that mimics none: the first joint found on
-        // a circle (a joint mimicking itself included) loses its mimic, with a warning,
-        // and moves on its own, as in Pinocchio's default model (urdfdom does not check).
-        for index in 0..joints.len() {
-            let Some(mimic) = joints[index].mimic else {
-                continue;
-            };
-            let mut cur = mimic.leader;
-            for _ in 0..=joints.len() {
-                if cur.0 == index {
-                    joints[index].mimic = None;
-                    let leader = &joints[mimic.leader.0].name;
-                    let line = raw[index]
-                        .mimic
-                        .as_ref()
-                        .map_or(joints[index].line, |m| m.3);
-                    let owner = format!("joint '{}'", joints[index].name);
-                    self.warn(
-                        line,
-                        owner,
-                        format!(
-                            "<mimic> of '{leader}' dropped: mimic joints follow each other in a circle; the joint moves on its own"
-                        ),
-                    );
-                    break;
-                }
-                match joints[cur.0].mimic {
-                    Some(m) => cur = m.leader,
-                    None => break,
-                }
-            }
-        }
+        self.mimics(&raw, &joint_ids, &mut joints);
 
         let root_link = tree_root(file, &links, &joints)?;
         for joint in &joints {
