@@ -165,6 +165,9 @@ enum Unlockable {
     Skip,
 }
 
+/// Locked joints with their values, as given (`Chain::locked`).
+type Locks = Vec<(String, f64)>;
+
 impl Robot {
     /// The chain from `base` to `tip`, with every joint off the path locked at 0.
     ///
@@ -273,7 +276,7 @@ impl Robot {
         below: &[bool],
         unlockable: Unlockable,
         (base, tip): (&str, &str),
-    ) -> Result<(Vec<f64>, Vec<(String, f64)>)> {
+    ) -> Result<(Vec<f64>, Locks)> {
         let mut locked_values = vec![0.0; self.joints.len()];
         let mut applied = Vec::with_capacity(locked.len());
         let mut named = vec![None; self.joints.len()];
