@@ -60,13 +60,15 @@ impl<'a> Source<'a> {
                 field: key.toml(),
                 message,
             },
-            Fault::Kinematics(source) => Error::Kinematics {
+            Fault::Kinematics(source, key) => Error::Kinematics {
                 file,
-                source: Box::new(source),
+                line: key.and_then(|k| self.line(&k)),
+                source,
             },
-            Fault::Geometry(source) => Error::Geometry {
+            Fault::Geometry(source, key) => Error::Geometry {
                 file,
-                source: Box::new(source),
+                line: key.and_then(|k| self.line(&k)),
+                source,
             },
             Fault::Control(source) => Error::Control {
                 file,

@@ -2,8 +2,9 @@
 //! settings), ready to solve and simulate.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use contact::ContactModel;
 use control::{ControlData, ControlModel};
@@ -36,8 +37,9 @@ pub struct Scenario {
     /// The controller's model (with the file's `[solver]` method).
     pub model: ControlModel,
     /// The obstacles' scene, also when there is no `[obstacle_policy]` (distances are
-    /// then reported, no point is chosen).
-    pub scene: Option<Scene>,
+    /// then reported, no point is chosen): one, shared by the controller's model and the
+    /// contact (cloning the scenario, or [`Scenario::model_for`], copies no BVH).
+    pub scene: Option<Arc<Scene>>,
     /// Load warnings worth a look (URDF, geometry, points beyond the tip).
     pub warnings: Vec<String>,
     /// How `B_j` was chosen.
@@ -92,44 +94,6 @@ fn robot_source(path: &Path, file: &ScenarioFile) -> (PathBuf, LoadOptions) {
     (urdf, LoadOptions::with_package_paths(package_paths))
 }
 
-/// The damping the chain has besides the controller's, at `q` (m × m) [N m s/rad]: the
-/// URDF joint damping, and the object's damper `E^T D_o E` with `E` the contact frame's
-/// task-frame Jacobian (the object error's Jacobian at rest).
-pub(crate) fn passive_damping(
-    chain: &Chain,
-    q: &[f64],
-    model: &ControlModel,
-    object_damping: Option<&DMatrix<f64>>,
-    name: &str,
-) -> Result<DMatrix<f64>> {
-    let m = chain.nq();
-    let mut passive = DMatrix::from_diagonal(&DVector::from_iterator(
-        m,
-        chain.variables().iter().map(|v| v.damping),
-    ));
-    if let Some(d) = object_damping {
-        let space = model.space();
-        let mut data = kinematics::Data::new(chain);
-        let kin = |source| Error::Kinematics {
-            file: name.to_owned(),
-            source: Box::new(source),
-        };
-        let poses = kinematics::fk(chain, &mut data, q).map_err(kin)?;
-        let contact = model.contact().frame;
-        let j = kinematics::jacobian(
-            chain,
-            poses,
-            &contact.point,
-            kinematics::Frame::Oriented(contact.rotation),
-        )
-        .map_err(kin)?;
-        let rows = space.rows();
-        let e = DMatrix::from_fn(rows.len(), m, |r, c| j[(rows[r], c)]);
-        passive += e.transpose() * d * e;
-    }
-    Ok(passive)
-}
-
 impl Scenario {
     /// Loads a scenario file and everything it names.
     ///
@@ -168,11 +132,12 @@ impl Scenario {
     /// forces' points, the object, the contact, the modal damping.
     fn build(path: PathBuf, file: ScenarioFile, text: &str) -> Checked<Scenario> {
         let (urdf, options) = robot_source(&path, &file);
-        let robot = Robot::from_urdf_file(&urdf, &options).map_err(Fault::Kinematics)?;
+        let robot = Robot::from_urdf_file(&urdf, &options)
+            .map_err(|e| spec::kinematics_fault(e, &file.robot))?;
         let state: Vec<(String, f64)> = file.state.q.iter().map(|(k, v)| (k.clone(), *v)).collect();
         let (chain, q) = robot
             .chain_at(&file.robot.base, &file.robot.tip, &state)
-            .map_err(Fault::Kinematics)?;
+            .map_err(|e| spec::kinematics_fault(e, &file.robot))?;
         if let Some(sim) = &file.simulation {
             spec::check_simulation(sim)?;
         }
@@ -185,12 +150,7 @@ impl Scenario {
         let mut warnings: Vec<String> = robot.warnings.iter().map(ToString::to_string).collect();
         warnings.extend(built.warnings);
         let object = spec::object(&built.model, &file)?;
-        let contact = spec::contact(
-            &robot,
-            &chain,
-            built.scene.as_ref(),
-            file.simulation.as_ref(),
-        )?;
+        let contact = spec::contact(&chain, built.scene.as_ref(), file.simulation.as_ref())?;
         let (model, damping, modal) = modal_damping(built.model, &q, file.simulation.as_ref())?;
         Ok(Scenario {
             path,
@@ -264,11 +224,6 @@ impl Scenario {
             text: &self.text,
         }
         .error(fault)
-    }
-
-    /// The object's damper `D_o` in the task frame (`[object] damping`, checked at load).
-    pub(crate) fn object_damping(&self) -> Option<&DMatrix<f64>> {
-        self.object.as_ref().and_then(|o| o.damping.as_ref())
     }
 
     /// Maps a dynamics or simulation error of a simulation to the scenario.

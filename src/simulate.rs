@@ -16,7 +16,7 @@ use simulation::{Integrator, Object, Settling, Simulation, Trace, TrackedPoint};
 use solver::{Method, Solution};
 
 use crate::error::{Error, Result};
-use crate::scenario::{Scenario, passive_damping};
+use crate::scenario::Scenario;
 
 /// Default integration step \[s\] (DESIGN.md's scenario example).
 pub const DEFAULT_DT: f64 = 1e-4;
@@ -35,20 +35,9 @@ pub struct PointSummary {
     pub min_distance: Option<f64>,
 }
 
-/// One point's rates over the last tenth of the run ([`simulation::PointSettling`]).
-#[derive(Debug, Clone, Serialize)]
-pub struct PointRates {
-    /// The point's name.
-    pub name: String,
-    /// Largest rate of change of its translation rows \[m/s\].
-    pub linear_rate: f64,
-    /// Its threshold \[m/s\].
-    pub linear_threshold: f64,
-    /// Largest rate of change of its rotation rows \[rad/s\].
-    pub angular_rate: f64,
-    /// Its threshold \[rad/s\].
-    pub angular_threshold: f64,
-}
+/// One point's rates over the last tenth of the run: [`simulation::PointSettling`],
+/// serialised as it is.
+pub type PointRates = simulation::PointSettling;
 
 /// How `settled` was decided ([`simulation::settling`]): the rates over the last tenth of
 /// the run against `0.001 max(motion made, 1e-6) / time_constant`.
@@ -129,29 +118,9 @@ pub struct Summary {
     pub command: CommandSummary,
 }
 
-/// `summary.json`'s `command`: [`control::CommandStats`] of the run's control samples
-/// (one per integration step).
-#[derive(Debug, Clone, Serialize)]
-pub struct CommandSummary {
-    /// Control samples.
-    pub ticks: usize,
-    /// The largest per-sample `max_i |d tau_i|` \[N m or N\].
-    pub peak_tau_step: f64,
-    /// The largest per-sample `|d tau|` divided by the sample period \[N m/s or N/s\].
-    pub peak_torque_rate: f64,
-    /// The largest per-sample change of an entry of the applied `K_j` \[N m/rad or N/m\].
-    pub peak_stiffness_step: f64,
-    /// The tank's lowest level \[J\] (null without a tank).
-    pub tank_min: Option<f64>,
-    /// Samples at which the tank held a stiffness change back.
-    pub held_back: usize,
-    /// Per joint, the samples at which it saturated.
-    pub saturated: Vec<usize>,
-    /// Per joint, the largest saturation `|tau_law - tau|` \[N m or N\].
-    pub peak_saturation: Vec<f64>,
-    /// Samples without contact.
-    pub free: usize,
-}
+/// `summary.json`'s `command`: the [`control::CommandStats`] of the run's control samples
+/// (one per integration step), serialised as they are.
+pub type CommandSummary = control::CommandStats;
 
 /// What a simulation run returns.
 #[derive(Debug, Clone)]
@@ -259,6 +228,7 @@ impl Scenario {
         let name = self.name();
         let geo = |source| Error::Geometry {
             file: name.clone(),
+            line: None,
             source: Box::new(source),
         };
         let mut data = kinematics::Data::new(&self.chain);
@@ -280,6 +250,7 @@ impl Scenario {
             let poses =
                 fk(&self.chain, &mut data, q.as_slice()).map_err(|source| Error::Kinematics {
                     file: name.clone(),
+                    line: None,
                     source: Box::new(source),
                 })?;
             geometry::distances(scene, poses, &mut distances).map_err(geo)?;
@@ -409,13 +380,60 @@ impl Scenario {
         contact: Option<bool>,
         progress: impl FnMut(f64),
     ) -> Result<Outcome> {
-        let dyn_err = |source: simulation::Error| self.dynamics_error(source);
         // dt, duration and the integrator were checked at load.
         let sim = self.file.simulation.as_ref().ok_or_else(|| {
             self.field_error("[simulation]", "is missing: nothing to simulate".into())
         })?;
         let dt = sim.dt.unwrap_or(DEFAULT_DT);
-        let integrator = sim.integrator.unwrap_or(Integrator::Rk4);
+        let setup = self.setup(method, scale, contact)?;
+        let Run {
+            mut simulation,
+            initial,
+            points,
+            forces,
+            contact,
+            decay,
+            damping,
+            stats,
+        } = self.run_for(setup, sim.integrator.unwrap_or(Integrator::Rk4), dt)?;
+        let v0 = vec![0.0; self.chain.nq()];
+        let trace = simulation
+            .run(&self.q, &v0, sim.duration, dt, progress)
+            .map_err(|e| self.dynamics_error(e))?;
+        let clearance = self.clearance(&points, &trace)?;
+        let settling = simulation::settling(&trace, decay.slowest);
+        let contact =
+            contact.map(|(stiffness, damping)| self.contact_summary(&trace, stiffness, damping));
+        let stats = stats.lock().expect("the run is over").clone();
+        let summary = Summary::new(
+            &initial,
+            &points,
+            &trace,
+            clearance.as_ref(),
+            &settling,
+            &decay,
+            contact,
+            stats,
+        );
+        Ok(Outcome {
+            method: initial.method,
+            initial,
+            trace,
+            summary,
+            forces,
+            points,
+            clearance,
+            settling,
+            decay,
+            damping,
+        })
+    }
+
+    /// The simulation of `setup` (integrator, gravity, object, forces, the shared narrow
+    /// phase, the contact, the controller, the recording, the tracked points), ready to
+    /// run, and the decay of the closed chain linearised at the start.
+    fn run_for(&self, setup: Setup, integrator: Integrator, dt: f64) -> Result<Run> {
+        let dyn_err = |source: simulation::Error| self.dynamics_error(source);
         let Setup {
             model,
             initial,
@@ -425,20 +443,12 @@ impl Scenario {
             gravity,
             contact,
             resolve,
-        } = self.setup(method, scale, contact)?;
-
+        } = setup;
         let mut simulation =
             Simulation::new(Model::new(&self.chain), self.space()).with_integrator(integrator);
         if let Some(g) = gravity {
             simulation = simulation.with_gravity(g).map_err(dyn_err)?;
         }
-        let passive = passive_damping(
-            &self.chain,
-            &self.q,
-            &model,
-            self.object_damping(),
-            &self.name(),
-        )?;
         if let Some(object) = object {
             simulation = simulation.with_object(object).map_err(dyn_err)?;
         }
@@ -447,23 +457,20 @@ impl Scenario {
             forces.push((at, f.value.iter().copied().collect(), f.start));
             simulation = simulation.with_force(f).map_err(dyn_err)?;
         }
+        // One narrow phase per state for the point selection and the contact, when the
+        // controller selects points (its selection needs every pair at every sample).
+        // Without that, the contact alone is cheaper on its own broad phase, which skips
+        // the pairs it can prove apart (callgrind: a full query per state made
+        // planar8_two_point 15 % dearer).
+        if let Some(scene) = model.obstacles().map(|o| o.scene.clone()) {
+            simulation = simulation.with_obstacles(scene).map_err(dyn_err)?;
+        }
         let contact_settings = contact.as_ref().map(|c| (c.stiffness(), c.damping()));
         if let Some(c) = contact {
             simulation = simulation.with_joint_force(Box::new(Contact::new(c)));
         }
-        // The linearised closed chain at the start: the simulated masses (object's
-        // included), the controller's and the passive damping, K_theta.
-        let mut dd = dynamics::Data::new(simulation.model());
-        let mass = dynamics::crba(simulation.model(), &mut dd, &self.q)
-            .map_err(|e| self.dynamics_error(e))?
-            .clone();
         let damping = model.damping().clone();
-        let decay = modes::decay(
-            &mass,
-            &(&damping + &passive),
-            &initial.evaluation.closed_chain_stiffness,
-        )
-        .map_err(|e| self.dynamics_error(e))?;
+        let decay = self.decay(&simulation, &damping, &initial)?;
         let controller = Controller::new(model, &self.q)
             .map_err(|e| self.control_error(e))?
             .with_held_gains(!resolve);
@@ -479,45 +486,108 @@ impl Scenario {
                 })
                 .map_err(dyn_err)?;
         }
-        let v0 = vec![0.0; self.chain.nq()];
-        let trace = simulation
-            .run(&self.q, &v0, sim.duration, dt, progress)
-            .map_err(dyn_err)?;
-        let clearance = self.clearance(&points, &trace)?;
-        let slowest = decay.slowest;
-        let settling = simulation::settling(&trace, slowest);
-        let contact = contact_settings.map(|(stiffness, damping)| {
-            let obstacles = self
-                .scene
-                .as_ref()
-                .map_or(0, geometry::Scene::obstacle_count);
-            let column = |name: &str| trace.channels.iter().position(|c| c == name);
-            let peak = |k: Option<usize>| {
-                k.map_or(0.0, |k| {
-                    trace.channel_values.iter().fold(0.0f64, |m, v| m.max(v[k]))
+        Ok(Run {
+            simulation,
+            initial,
+            points,
+            forces,
+            contact: contact_settings,
+            decay,
+            damping,
+            stats,
+        })
+    }
+
+    /// The decay of the closed chain linearised at the start: the simulated masses (the
+    /// object's included), the controller's damping `damping` and the passive one,
+    /// `K_theta` of `initial`.
+    fn decay(
+        &self,
+        simulation: &Simulation,
+        damping: &DMatrix<f64>,
+        initial: &Solution,
+    ) -> Result<Decay> {
+        let mut kin = kinematics::Data::new(&self.chain);
+        let poses = fk(&self.chain, &mut kin, &self.q).map_err(|e| self.dynamics_error(e))?;
+        let passive = simulation
+            .system()
+            .passive_damping(poses)
+            .map_err(|e| self.dynamics_error(e))?;
+        let mut dd = dynamics::Data::new(simulation.model());
+        let mass = dynamics::crba(simulation.model(), &mut dd, &self.q)
+            .map_err(|e| self.dynamics_error(e))?
+            .clone();
+        modes::decay(
+            &mass,
+            &(damping + &passive),
+            &initial.evaluation.closed_chain_stiffness,
+        )
+        .map_err(|e| self.dynamics_error(e))
+    }
+
+    /// `summary.json`'s `contact`: the contact's constants and, per obstacle, the peaks
+    /// of its force and penetration channels in `trace`.
+    fn contact_summary(&self, trace: &Trace, stiffness: f64, damping: f64) -> ContactSummary {
+        let scene = self.scene.as_ref().expect("contact needs obstacles");
+        let column = |name: &str| trace.channels.iter().position(|c| c == name);
+        let peak = |k: Option<usize>| {
+            k.map_or(0.0, |k| {
+                trace.channel_values.iter().fold(0.0f64, |m, v| m.max(v[k]))
+            })
+        };
+        ContactSummary {
+            stiffness,
+            damping,
+            obstacles: (0..scene.obstacle_count())
+                .map(|o| {
+                    let name = scene.obstacle_name(o).to_owned();
+                    ObstacleContact {
+                        peak_force: peak(column(&format!("force_{name}"))),
+                        peak_penetration: peak(column(&format!("pen_{name}"))),
+                        obstacle: name,
+                    }
                 })
-            };
-            ContactSummary {
-                stiffness,
-                damping,
-                obstacles: (0..obstacles)
-                    .map(|o| {
-                        let name = self
-                            .scene
-                            .as_ref()
-                            .expect("contact needs obstacles")
-                            .obstacle_name(o)
-                            .to_owned();
-                        ObstacleContact {
-                            peak_force: peak(column(&format!("force_{name}"))),
-                            peak_penetration: peak(column(&format!("pen_{name}"))),
-                            obstacle: name,
-                        }
-                    })
-                    .collect(),
-            }
-        });
-        let summary = Summary {
+                .collect(),
+        }
+    }
+}
+
+/// A simulation built by `Scenario::run_for`, and what the summary needs from its build.
+struct Run {
+    simulation: Simulation,
+    /// The solution at the start.
+    initial: Solution,
+    /// The points simulated, contact last.
+    points: Vec<Point>,
+    /// The forces applied (point name, value, start).
+    forces: Vec<(String, Vec<f64>, f64)>,
+    /// The contact's stiffness and damping, when it is on.
+    contact: Option<(f64, f64)>,
+    decay: Decay,
+    /// The controller's `B_j`.
+    damping: DMatrix<f64>,
+    stats: std::sync::Arc<std::sync::Mutex<control::CommandStats>>,
+}
+
+impl Summary {
+    /// The summary of a run: `initial`'s method, the `points`' last displacements and
+    /// clearances, the settling with the decay's mode counts, the contact's peaks, the
+    /// controller's `stats`.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the parts of one run, each named"
+    )]
+    fn new(
+        initial: &Solution,
+        points: &[Point],
+        trace: &Trace,
+        clearance: Option<&Clearance>,
+        settling: &Settling,
+        decay: &Decay,
+        contact: Option<ContactSummary>,
+        stats: control::CommandStats,
+    ) -> Summary {
+        Summary {
             method: initial.method.name().to_owned(),
             points: points
                 .iter()
@@ -529,33 +599,15 @@ impl Scenario {
                         .last()
                         .map(|d| d[i].iter().copied().collect())
                         .unwrap_or_default(),
-                    max_toward_obstacle: clearance.as_ref().map(|c| c.approach[i]),
-                    min_distance: clearance.as_ref().map(|c| c.min_point[i]),
+                    max_toward_obstacle: clearance.map(|c| c.approach[i]),
+                    min_distance: clearance.map(|c| c.min_point[i]),
                 })
                 .collect(),
-            collided: clearance.as_ref().is_some_and(|c| c.collided),
+            collided: clearance.is_some_and(|c| c.collided),
             settled: settling.settled,
-            time_constant: slowest,
+            time_constant: decay.slowest,
             duration: settling.duration,
-            settling: SettlingSummary {
-                window: settling.window,
-                joint_speed: settling.joint_speed,
-                joint_speed_threshold: settling.joint_speed_threshold,
-                points: settling
-                    .points
-                    .iter()
-                    .map(|p| PointRates {
-                        name: p.name.clone(),
-                        linear_rate: p.linear_rate,
-                        linear_threshold: p.linear_threshold,
-                        angular_rate: p.angular_rate,
-                        angular_threshold: p.angular_threshold,
-                    })
-                    .collect(),
-                neutral_modes: decay.neutral,
-                undamped_modes: decay.undamped,
-                unstable_modes: decay.unstable,
-            },
+            settling: SettlingSummary::new(settling, decay),
             peak_contact_force: contact
                 .as_ref()
                 .map(|c| c.obstacles.iter().fold(0.0f64, |m, o| m.max(o.peak_force))),
@@ -565,32 +617,22 @@ impl Scenario {
                     .fold(0.0f64, |m, o| m.max(o.peak_penetration))
             }),
             contact,
-            command: {
-                let s = stats.lock().expect("the run is over").clone();
-                CommandSummary {
-                    ticks: s.ticks,
-                    peak_tau_step: s.peak_tau_step,
-                    peak_torque_rate: s.peak_torque_rate,
-                    peak_stiffness_step: s.peak_stiffness_step,
-                    tank_min: s.tank_min,
-                    held_back: s.held_back,
-                    saturated: s.saturated,
-                    peak_saturation: s.peak_saturation,
-                    free: s.free,
-                }
-            },
-        };
-        Ok(Outcome {
-            method: initial.method,
-            initial,
-            trace,
-            summary,
-            forces,
-            points,
-            clearance,
-            settling,
-            decay,
-            damping,
-        })
+            command: stats,
+        }
+    }
+}
+
+impl SettlingSummary {
+    /// `settling`'s window, rates and thresholds, with `decay`'s mode counts.
+    fn new(settling: &Settling, decay: &Decay) -> Self {
+        SettlingSummary {
+            window: settling.window,
+            joint_speed: settling.joint_speed,
+            joint_speed_threshold: settling.joint_speed_threshold,
+            points: settling.points.clone(),
+            neutral_modes: decay.neutral,
+            undamped_modes: decay.undamped,
+            unstable_modes: decay.unstable,
+        }
     }
 }

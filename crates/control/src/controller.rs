@@ -9,13 +9,15 @@ use kinematics::Poses;
 use simulation::{ControlError, ControlLaw};
 
 use crate::data::{Command, ControlData};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::ControlModel;
-use crate::step::{apply_at, step, step_at};
+use crate::step::{apply_at, step, step_at, step_near};
 
 /// What a [`Controller`] saw of its commands over a run (its samples as a simulator's
-/// law): for `summary.json` and for tests of a real robot's limits.
+/// law): for `summary.json` (its `command`, serialised as it is with the `serde`
+/// feature) and for tests of a real robot's limits.
 #[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct CommandStats {
     /// Samples taken.
     pub ticks: usize,
@@ -59,19 +61,10 @@ impl Controller {
     /// A controller of `model` holding the joints at `q_d` [rad or m].
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFinite`] for `q_d`.
+    /// [`crate::Error::Input`] for `q_d`.
     pub fn new(model: ControlModel, q_d: &[f64]) -> Result<Self> {
         let m = model.dof();
-        if q_d.len() != m {
-            return Err(Error::Dimension {
-                what: "q_d",
-                expected: m,
-                got: q_d.len(),
-            });
-        }
-        if let Some(index) = q_d.iter().position(|x| !x.is_finite()) {
-            return Err(Error::NonFinite { what: "q_d", index });
-        }
+        numeric::check_vector("q_d", q_d, m)?;
         let data = ControlData::new(&model);
         let stats = CommandStats {
             saturated: vec![0; m],
@@ -137,10 +130,17 @@ impl Controller {
 
 impl Controller {
     /// A sample as a simulator's law at time `t`: a full tick ([`step`], or [`step_at`]
-    /// on the caller's `poses`), or eq. (32) alone with the gains held; the tick period
+    /// on the caller's `poses`, [`step_near`] with the caller's distances too), or eq.
+    /// (32) alone with the gains held; the tick period
     /// (the rates of [`crate::RobotOptions`]) is the time since the last sample; the
     /// statistics are updated.
-    fn sample_with(&mut self, t: f64, q: &[f64], v: &[f64], poses: Option<&Poses>) -> Result<()> {
+    fn sample_with(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        at: Option<(&Poses, Option<&geometry::Distances>)>,
+    ) -> Result<()> {
         if let Some(last) = self.last_sample
             && t > last
         {
@@ -152,18 +152,22 @@ impl Controller {
             .copy_from(&self.data.command.joint_stiffness);
         let first = !self.started;
         let q_d = self.q_d.as_slice();
-        match (self.hold_gains && self.started, poses) {
+        match (self.hold_gains && self.started, at) {
             (false, None) => {
                 self.step(q, v)?;
             }
-            (false, Some(p)) => {
+            (false, Some((p, None))) => {
                 self.started = true;
                 step_at(&self.model, &mut self.data, p, q, v, q_d)?;
+            }
+            (false, Some((p, Some(d)))) => {
+                self.started = true;
+                step_near(&self.model, &mut self.data, p, d, q, v, q_d)?;
             }
             (true, None) => {
                 crate::step::apply(&self.model, &mut self.data, q, v, q_d)?;
             }
-            (true, Some(p)) => {
+            (true, Some((p, _))) => {
                 let m = self.model.dof();
                 crate::step::check("q", q, m)?;
                 crate::step::check("qdot", v, m)?;
@@ -223,7 +227,20 @@ impl ControlLaw for Controller {
         v: &[f64],
         poses: &Poses,
     ) -> std::result::Result<(), ControlError> {
-        Ok(self.sample_with(t, q, v, Some(poses))?)
+        Ok(self.sample_with(t, q, v, Some((poses, None)))?)
+    }
+
+    /// [`ControlLaw::sample_at`] with the simulator's narrow phase ([`step_near`]): no
+    /// distance query of its own.
+    fn sample_near(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        poses: &Poses,
+        distances: &geometry::Distances,
+    ) -> std::result::Result<(), ControlError> {
+        Ok(self.sample_with(t, q, v, Some((poses, Some(distances))))?)
     }
 
     fn torque(

@@ -1,15 +1,19 @@
 //! Fixed-step simulation of the arm, closed by the task object, under the stiffness
 //! controller and external forces.
 
-use kinematics::{Frame, LinkPoint, Poses, TaskSpace, fk, jacobian_into};
-use nalgebra::{DVector, Isometry3, Matrix6xX, Rotation3, Translation3, Vector3};
+use std::sync::Arc;
+
+use geometry::{Distances, Scene};
+use kinematics::{Poses, TaskSpace, fk};
+use nalgebra::{DVector, Vector3};
 
 use dynamics::{Data, ExternalForce, Model, aba_at, check_vector, energy};
 
 use crate::error::{Error, Result};
 use crate::joint_force::JointForce;
 use crate::law::ControlLaw;
-use crate::object::{Object, SpringScratch, rotation_log};
+use crate::object::Object;
+use crate::system::{ForceScratch, System, TrackedPoint};
 use crate::trace::Trace;
 
 /// The fixed-step integration scheme.
@@ -19,17 +23,6 @@ pub enum Integrator {
     Rk4,
     /// Semi-implicit (symplectic) Euler: `v += h a(q, v)`, then `q += h v`.
     SemiImplicitEuler,
-}
-
-/// A point whose displacement the trace records.
-#[derive(Debug, Clone)]
-pub struct TrackedPoint {
-    /// Its name (CSV columns `d_<name>_<row>`).
-    pub name: String,
-    /// Where it is.
-    pub point: LinkPoint,
-    /// Orientation of its frame relative to the base; displacements are in these axes.
-    pub rotation: Rotation3<f64>,
 }
 
 /// Energies of the simulated system \[J\].
@@ -53,22 +46,6 @@ impl SystemEnergy {
     }
 }
 
-/// Everything fixed during a run.
-#[derive(Debug)]
-struct Setup {
-    model: Model,
-    gravity: Vector3<f64>,
-    space: TaskSpace,
-    object: Option<Object>,
-    forces: Vec<ExternalForce>,
-    wrenches: Vec<nalgebra::Vector6<f64>>,
-    tracked: Vec<TrackedPoint>,
-    /// Rest pose of the contact frame (set from the initial state).
-    object_rest: Isometry3<f64>,
-    /// Initial pose of each tracked point (position and link orientation).
-    tracked_rest: Vec<Isometry3<f64>>,
-}
-
 /// The forward passes of a run: one at each state the integrator steps from (shared by
 /// the controller's sample, the first stage and the recording of that state), one at
 /// each later stage.
@@ -82,13 +59,26 @@ struct Work {
     scratch: Scratch,
     /// Forward passes run so far ([`Simulation::forward_passes`]).
     passes: u64,
+    /// The obstacles and the narrow phase at the state of the step, if any
+    /// ([`Simulation::with_obstacles`]).
+    near: Option<Near>,
+}
+
+/// The obstacles of a simulation and the distances at the state of the step.
+#[derive(Debug)]
+struct Near {
+    scene: Arc<Scene>,
+    distances: Distances,
 }
 
 impl Work {
     /// The forward pass at `q` into the state's data.
     fn state_at(&mut self, chain: &kinematics::Chain, q: &[f64]) -> Result<()> {
         self.passes += 1;
-        fk(chain, &mut self.state, q)?;
+        let poses = fk(chain, &mut self.state, q)?;
+        if let Some(near) = &mut self.near {
+            geometry::distances(&near.scene, poses, &mut near.distances)?;
+        }
         Ok(())
     }
 
@@ -103,15 +93,16 @@ impl Work {
 #[derive(Debug)]
 struct Scratch {
     data: Data,
-    jac: Matrix6xX<f64>,
     tau: DVector<f64>,
-    spring: SpringScratch,
+    force: ForceScratch,
 }
 
-/// A fixed-step simulation: the chain's rigid-body dynamics with URDF joint damping, the
-/// task object closing the chain at the contact point ([`Object`]), external wrenches,
-/// and a controller ([`ControlLaw`]). Built with [`Simulation::new`] and the `with_*`
-/// methods, then [`Simulation::run`].
+/// A fixed-step simulation of a [`System`] (the chain's rigid-body dynamics with URDF
+/// joint damping, the task object closing the chain at the contact point ([`Object`]),
+/// external wrenches, the tracked points) under a controller ([`ControlLaw`]) and extra
+/// joint forces ([`JointForce`]): the integrator and the recording. Built with
+/// [`Simulation::new`] (or [`Simulation::of`]) and the `with_*` methods, then
+/// [`Simulation::run`].
 ///
 /// Per step: the controller is sampled once at the state the step starts from (it may
 /// re-solve its gains there: zero-order hold), then the integrator evaluates
@@ -122,7 +113,7 @@ struct Scratch {
 /// recording: 4 per RK4 step, 1 per semi-implicit Euler step.
 #[derive(Debug)]
 pub struct Simulation {
-    setup: Setup,
+    system: System,
     controller: Option<Box<dyn ControlLaw + Send>>,
     joint_forces: Vec<Box<dyn JointForce + Send>>,
     integrator: Integrator,
@@ -130,42 +121,60 @@ pub struct Simulation {
     work: Work,
 }
 
-fn frame_pose(poses: &Poses, point: &LinkPoint) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::from(poses.point(point).coords),
-        poses.link(point.link).rotation,
-    )
+/// Checks a time step `dt` \[s\]: positive and finite. The one check of it, for
+/// [`Simulation::run`] and for a loader that checks its settings when it reads them.
+///
+/// # Errors
+/// [`Error::InvalidSetting`] (`time step`).
+pub fn check_step(dt: f64) -> Result<()> {
+    if dt > 0.0 && dt.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidSetting {
+            what: "time step",
+            reason: format!("dt = {dt} s must be positive and finite"),
+        })
+    }
+}
+
+/// Checks a run's duration \[s\]: non-negative and finite (see [`check_step`]).
+///
+/// # Errors
+/// [`Error::InvalidSetting`] (`duration`).
+pub fn check_duration(duration: f64) -> Result<()> {
+    if duration >= 0.0 && duration.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidSetting {
+            what: "duration",
+            reason: format!("{duration} s must be non-negative and finite"),
+        })
+    }
 }
 
 impl Simulation {
     /// A simulation of `model` whose forces, displacements and object use the task space
     /// `space`; gravity 0, RK4, recording every step, no object, forces or controller.
     pub fn new(model: Model, space: TaskSpace) -> Self {
-        let nv = model.nv();
-        let l = space.dim();
+        Self::of(System::new(model, space))
+    }
+
+    /// A simulation of `system`: RK4, recording every step, no controller or joint
+    /// forces. Its rest poses are set again at the start of each run.
+    pub fn of(system: System) -> Self {
         let work = Work {
-            state: kinematics::Data::new(model.chain()),
-            stage: kinematics::Data::new(model.chain()),
+            state: kinematics::Data::new(system.model().chain()),
+            stage: kinematics::Data::new(system.model().chain()),
             scratch: Scratch {
-                data: Data::new(&model),
-                jac: Matrix6xX::zeros(nv),
-                tau: DVector::zeros(nv),
-                spring: SpringScratch::new(l, nv),
+                data: Data::new(system.model()),
+                tau: DVector::zeros(system.model().nv()),
+                force: ForceScratch::new(&system),
             },
             passes: 0,
+            near: None,
         };
         Simulation {
-            setup: Setup {
-                model,
-                gravity: Vector3::zeros(),
-                space,
-                object: None,
-                forces: Vec::new(),
-                wrenches: Vec::new(),
-                tracked: Vec::new(),
-                object_rest: Isometry3::identity(),
-                tracked_rest: Vec::new(),
-            },
+            system,
             controller: None,
             joint_forces: Vec::new(),
             integrator: Integrator::Rk4,
@@ -174,59 +183,74 @@ impl Simulation {
         }
     }
 
-    /// With gravity [m/s^2, base frame].
-    ///
-    /// # Errors
-    /// [`dynamics::Error::NonFiniteInput`].
-    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
-        check_vector("gravity", gravity.as_slice(), 3)?;
-        self.setup.gravity = gravity;
-        Ok(self)
+    /// Sizes the scratch for the system again (after a change).
+    fn resized(mut self) -> Self {
+        self.work.scratch = Scratch {
+            data: Data::new(self.system.model()),
+            tau: DVector::zeros(self.system.model().nv()),
+            force: ForceScratch::new(&self.system),
+        };
+        self
     }
 
-    /// With the task object; its mass (if any) is added to the contact link's body.
+    /// With gravity [m/s^2, base frame] ([`System::with_gravity`]).
+    ///
+    /// # Errors
+    /// [`dynamics::Error::Input`].
+    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
+        self.system = self.system.with_gravity(gravity)?;
+        Ok(self.resized())
+    }
+
+    /// With the task object; its mass (if any) is added to the contact link's body
+    /// ([`System::with_object`]).
     ///
     /// # Errors
     /// [`Error::InvalidSetting`] if its task space is not the simulation's,
     /// [`Error::Kinematics`] if the chain does not carry the contact link.
     pub fn with_object(mut self, object: Object) -> Result<Self> {
-        if object.space != self.setup.space {
-            return Err(Error::InvalidSetting {
-                what: "object task space",
-                reason: format!(
-                    "the object is {} but the simulation is {}",
-                    object.space.name(),
-                    self.setup.space.name()
-                ),
-            });
+        self.system = self.system.with_object(object)?;
+        Ok(self.resized())
+    }
+
+    /// With an external wrench ([`System::with_force`]).
+    ///
+    /// # Errors
+    /// [`dynamics::Error::Input`] for its value,
+    /// [`Error::Kinematics`] for a link the chain does not carry.
+    pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
+        self.system = self.system.with_force(force)?;
+        Ok(self.resized())
+    }
+
+    /// With obstacles: at every state a step starts from, the simulation runs the narrow
+    /// phase of every link-obstacle pair of `scene` (the obstacles at their scene poses)
+    /// on that state's forward pass, and hands it to the controller's sample
+    /// ([`ControlLaw::sample_near`]), the joint forces of the first stage
+    /// ([`JointForce::add_torque_near`]) and the recording ([`JointForce::record_near`]):
+    /// one query per state for the point selection and the contact together. The scene is
+    /// shared, not copied.
+    ///
+    /// # Errors
+    /// [`Error::Kinematics`] if the scene has a link the chain does not carry (a scene of
+    /// another chain).
+    pub fn with_obstacles(mut self, scene: Arc<Scene>) -> Result<Self> {
+        let chain = self.system.model().chain();
+        for link in scene.links() {
+            chain.link(link.link())?;
         }
-        self.setup.model.chain().link(object.contact.link)?;
-        if let Some(body) = &object.mass {
-            self.setup.model.add_body(&object.contact, body)?;
-            self.work.scratch.data = Data::new(&self.setup.model);
-        }
-        self.setup.object = Some(object);
+        self.work.near = Some(Near {
+            distances: Distances::new(&scene),
+            scene,
+        });
         Ok(self)
     }
 
-    /// With an external wrench.
-    ///
-    /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for its value,
-    /// [`Error::Kinematics`] for a link the chain does not carry.
-    pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
-        check_vector(
-            "external force value",
-            force.value.as_slice(),
-            self.setup.space.dim(),
-        )?;
-        check_vector("external force start", &[force.start], 1)?;
-        self.setup.model.chain().link(force.point.link)?;
-        self.setup
-            .wrenches
-            .push(force.base_wrench(self.setup.space));
-        self.setup.forces.push(force);
-        Ok(self)
+    /// The narrow-phase queries the simulation ran itself ([`Simulation::with_obstacles`]):
+    /// one per state a step starts from, plus one at the start of a run; 0 without
+    /// obstacles.
+    pub fn distance_queries(&self) -> u64 {
+        self.work.near.as_ref().map_or(0, |n| n.distances.queries())
     }
 
     /// With a controller.
@@ -247,14 +271,13 @@ impl Simulation {
         &self.joint_forces
     }
 
-    /// Tracks a point's displacement in the trace.
+    /// Tracks a point's displacement in the trace ([`System::with_tracked`]).
     ///
     /// # Errors
     /// [`Error::Kinematics`] for a link the chain does not carry.
     pub fn with_tracked(mut self, point: TrackedPoint) -> Result<Self> {
-        self.setup.model.chain().link(point.point.link)?;
-        self.setup.tracked.push(point);
-        Ok(self)
+        self.system = self.system.with_tracked(point)?;
+        Ok(self.resized())
     }
 
     /// With another integrator.
@@ -272,7 +295,12 @@ impl Simulation {
 
     /// The model (with the object's mass, if any).
     pub fn model(&self) -> &Model {
-        &self.setup.model
+        self.system.model()
+    }
+
+    /// The closed chain simulated.
+    pub fn system(&self) -> &System {
+        &self.system
     }
 
     /// The controller, if any.
@@ -297,18 +325,10 @@ impl Simulation {
     /// `q0` ([`Simulation::run`] does this itself).
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
+    /// [`dynamics::Error::Input`].
     pub fn set_rest(&mut self, q0: &[f64]) -> Result<()> {
-        let poses = self.work.stage_at(self.setup.model.chain(), q0)?;
-        if let Some(o) = &self.setup.object {
-            self.setup.object_rest = frame_pose(poses, &o.contact);
-        }
-        self.setup.tracked_rest = self
-            .setup
-            .tracked
-            .iter()
-            .map(|t| frame_pose(poses, &t.point))
-            .collect();
+        let poses = self.work.stage_at(self.system.model().chain(), q0)?;
+        self.system.set_rest(poses);
         Ok(())
     }
 
@@ -316,15 +336,12 @@ impl Simulation {
     /// pose of the last [`Simulation::set_rest`] or [`Simulation::run`].
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
+    /// [`dynamics::Error::Input`].
     pub fn energy(&mut self, q: &[f64], v: &[f64]) -> Result<SystemEnergy> {
-        let s = &self.setup;
-        let e = energy(&s.model, &mut self.work.scratch.data, q, v, &s.gravity)?;
-        let poses = self.work.stage_at(s.model.chain(), q)?;
-        let spring = match &s.object {
-            Some(o) => o.potential(&s.object_rest, &frame_pose(poses, &o.contact)),
-            None => 0.0,
-        };
+        let s = &self.system;
+        let e = energy(s.model(), &mut self.work.scratch.data, q, v, s.gravity())?;
+        let poses = self.work.stage_at(s.model().chain(), q)?;
+        let spring = s.spring_potential(poses);
         let mut joint_forces = 0.0;
         for f in &mut self.joint_forces {
             joint_forces += f.potential(q, poses).map_err(|source| Error::JointForce {
@@ -346,7 +363,7 @@ impl Simulation {
     /// `q0`.
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for `q0`, `v0`;
+    /// [`dynamics::Error::Input`] for `q0`, `v0`;
     /// [`Error::InvalidSetting`] for a non-positive `dt` or negative `duration`;
     /// [`Error::Diverged`] if the state stops being finite; [`Error::Controller`] if the
     /// controller fails; [`dynamics::Error::SingularMassMatrix`].
@@ -358,34 +375,29 @@ impl Simulation {
         dt: f64,
         mut progress: impl FnMut(f64),
     ) -> Result<Trace> {
-        let nv = self.setup.model.nv();
+        let nv = self.system.model().nv();
         check_vector("q0", q0, nv)?;
         check_vector("v0", v0, nv)?;
-        if !(dt > 0.0 && dt.is_finite()) {
-            return Err(Error::InvalidSetting {
-                what: "time step",
-                reason: format!("dt = {dt} s must be positive and finite"),
-            });
-        }
-        if !(duration >= 0.0 && duration.is_finite()) {
-            return Err(Error::InvalidSetting {
-                what: "duration",
-                reason: format!("{duration} s must be non-negative and finite"),
-            });
-        }
+        check_step(dt)?;
+        check_duration(duration)?;
         self.set_rest(q0)?;
         let steps = (duration / dt).round() as usize;
         let mut trace = Trace {
-            space: self.setup.space,
+            space: self.system.space(),
             joint_names: self
-                .setup
-                .model
+                .system
+                .model()
                 .chain()
                 .joint_names()
                 .iter()
                 .map(|s| (*s).to_owned())
                 .collect(),
-            point_names: self.setup.tracked.iter().map(|t| t.name.clone()).collect(),
+            point_names: self
+                .system
+                .tracked()
+                .iter()
+                .map(|t| t.name.clone())
+                .collect(),
             time: Vec::new(),
             q: Vec::new(),
             v: Vec::new(),
@@ -407,18 +419,22 @@ impl Simulation {
             .iter()
             .map(|f| f.channels().len())
             .collect();
-        self.work.state_at(self.setup.model.chain(), q0)?;
+        self.work.state_at(self.system.model().chain(), q0)?;
         self.record(0.0, &q, &v, &channel_counts, &mut trace)?;
         let report_every = (steps / 100).max(1);
         for step in 0..steps {
             let t = step as f64 * dt;
             if let Some(c) = &mut self.controller {
-                c.sample_at(t, q.as_slice(), v.as_slice(), self.work.state.poses())
-                    .map_err(|source| Error::Controller { time: t, source })?;
+                let (q, v, poses) = (q.as_slice(), v.as_slice(), self.work.state.poses());
+                match &self.work.near {
+                    Some(near) => c.sample_near(t, q, v, poses, &near.distances),
+                    None => c.sample_at(t, q, v, poses),
+                }
+                .map_err(|source| Error::Controller { time: t, source })?;
             }
             match self.integrator {
                 Integrator::Rk4 => stages.rk4(
-                    &self.setup,
+                    &self.system,
                     &mut self.controller,
                     &mut self.joint_forces,
                     &mut self.work,
@@ -429,11 +445,12 @@ impl Simulation {
                 )?,
                 Integrator::SemiImplicitEuler => {
                     acceleration(
-                        &self.setup,
+                        &self.system,
                         self.controller.as_deref_mut(),
                         &mut self.joint_forces,
                         &mut self.work.scratch,
                         self.work.state.poses(),
+                        self.work.near.as_ref().map(|n| &n.distances),
                         t,
                         q.as_slice(),
                         v.as_slice(),
@@ -446,7 +463,8 @@ impl Simulation {
                 return Err(Error::Diverged { time: t + dt });
             }
             // The next state's forward pass: its recording and the next step share it.
-            self.work.state_at(self.setup.model.chain(), q.as_slice())?;
+            self.work
+                .state_at(self.system.model().chain(), q.as_slice())?;
             let done = step + 1;
             if done % self.record_every == 0 || done == steps {
                 self.record(done as f64 * dt, &q, &v, &channel_counts, &mut trace)?;
@@ -466,55 +484,28 @@ impl Simulation {
         channel_counts: &[usize],
         trace: &mut Trace,
     ) -> Result<()> {
-        let s = &self.setup;
+        let s = &self.system;
         let poses = self.work.state.poses();
-        let w = &mut self.work.scratch;
-        let rows = s.space.rows();
-        let mut disp = Vec::with_capacity(s.tracked.len());
-        for (tp, rest) in s.tracked.iter().zip(&s.tracked_rest) {
-            let now = frame_pose(poses, &tp.point);
-            let lin = tp
-                .rotation
-                .inverse_transform_vector(&(now.translation.vector - rest.translation.vector));
-            let ang = tp
-                .rotation
-                .inverse_transform_vector(&rotation_log(&(now.rotation * rest.rotation.inverse())));
-            disp.push(DVector::from_iterator(
-                rows.len(),
-                rows.iter()
-                    .map(|&r| if r < 3 { lin[r] } else { ang[r - 3] }),
-            ));
-        }
-        if let Some(o) = &s.object {
-            jacobian_into(
-                s.model.chain(),
-                poses,
-                &o.contact,
-                Frame::LocalWorldAligned,
-                &mut w.jac,
-            )?;
-            w.tau.fill(0.0);
-            o.add_torque(
-                &s.object_rest,
-                &frame_pose(poses, &o.contact),
-                &w.jac,
-                v.as_slice(),
-                &mut w.spring,
-                &mut w.tau,
-            );
-            trace.contact_force.push(w.spring.force.clone());
+        let disp = (0..s.tracked().len())
+            .map(|i| s.displacement(poses, i))
+            .collect();
+        if let Some(force) = s.object_force(&mut self.work.scratch.force, poses, v.as_slice())? {
+            trace.contact_force.push(force.clone());
         }
         if !trace.channels.is_empty() {
             let mut values = DVector::zeros(trace.channels.len());
             let mut at = 0;
+            let near = self.work.near.as_ref().map(|n| &n.distances);
             for (f, &n) in self.joint_forces.iter_mut().zip(channel_counts) {
-                f.record(
-                    t,
+                let (q, v, out) = (
                     q.as_slice(),
                     v.as_slice(),
-                    poses,
                     &mut values.as_mut_slice()[at..at + n],
-                )
+                );
+                match near {
+                    Some(d) => f.record_near(t, q, v, poses, d, out),
+                    None => f.record(t, q, v, poses, out),
+                }
                 .map_err(|source| Error::JointForce { time: t, source })?;
                 at += n;
             }
@@ -533,58 +524,38 @@ impl Simulation {
 /// forces, the object's and the forces' Jacobians and ABA.
 #[allow(clippy::too_many_arguments)]
 fn acceleration(
-    s: &Setup,
+    s: &System,
     controller: Option<&mut (dyn ControlLaw + Send + 'static)>,
     joint_forces: &mut [Box<dyn JointForce + Send>],
     w: &mut Scratch,
     poses: &Poses,
+    distances: Option<&Distances>,
     t: f64,
     q: &[f64],
     v: &[f64],
 ) -> Result<()> {
-    let model = &s.model;
     w.tau.fill(0.0);
     if let Some(c) = controller {
         c.torque(t, q, v, poses, w.tau.as_mut_slice())
             .map_err(|source| Error::Controller { time: t, source })?;
     }
     for f in joint_forces.iter_mut() {
-        f.add_torque(t, q, v, poses, w.tau.as_mut_slice())
-            .map_err(|source| Error::JointForce { time: t, source })?;
-    }
-    for (k, d) in model.damping().iter().enumerate() {
-        w.tau[k] -= d * v[k];
-    }
-    if let Some(o) = &s.object {
-        jacobian_into(
-            model.chain(),
-            poses,
-            &o.contact,
-            Frame::LocalWorldAligned,
-            &mut w.jac,
-        )?;
-        o.add_torque(
-            &s.object_rest,
-            &frame_pose(poses, &o.contact),
-            &w.jac,
-            v,
-            &mut w.spring,
-            &mut w.tau,
-        );
-    }
-    for (f, wrench) in s.forces.iter().zip(&s.wrenches) {
-        if t >= f.start {
-            jacobian_into(
-                model.chain(),
-                poses,
-                &f.point,
-                Frame::LocalWorldAligned,
-                &mut w.jac,
-            )?;
-            ExternalForce::add_torque(&w.jac, wrench, &mut w.tau);
+        let tau = w.tau.as_mut_slice();
+        match distances {
+            Some(d) => f.add_torque_near(t, q, v, poses, d, tau),
+            None => f.add_torque(t, q, v, poses, tau),
         }
+        .map_err(|source| Error::JointForce { time: t, source })?;
     }
-    aba_at(model, &mut w.data, poses, v, w.tau.as_slice(), &s.gravity)?;
+    s.add_passive_force(&mut w.force, poses, t, v, &mut w.tau)?;
+    aba_at(
+        s.model(),
+        &mut w.data,
+        poses,
+        v,
+        w.tau.as_slice(),
+        s.gravity(),
+    )?;
     Ok(())
 }
 
@@ -610,7 +581,7 @@ impl Stages {
     #[allow(clippy::too_many_arguments)]
     fn rk4(
         &mut self,
-        s: &Setup,
+        s: &System,
         ctrl: &mut Option<Box<dyn ControlLaw + Send>>,
         joint_forces: &mut [Box<dyn JointForce + Send>],
         w: &mut Work,
@@ -632,11 +603,14 @@ impl Stages {
                 self.v.axpy(c, &self.kv[stage - 1], 1.0);
             }
             // The first stage is the step's state, whose forward pass is made.
-            let poses = if stage == 0 {
-                w.state.poses()
+            let (poses, distances) = if stage == 0 {
+                (w.state.poses(), w.near.as_ref().map(|n| &n.distances))
             } else {
                 w.passes += 1;
-                fk(s.model.chain(), &mut w.stage, self.q.as_slice())?
+                (
+                    fk(s.model().chain(), &mut w.stage, self.q.as_slice())?,
+                    None,
+                )
             };
             acceleration(
                 s,
@@ -644,6 +618,7 @@ impl Stages {
                 joint_forces,
                 &mut w.scratch,
                 poses,
+                distances,
                 t + node * h,
                 self.q.as_slice(),
                 self.v.as_slice(),

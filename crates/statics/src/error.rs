@@ -5,24 +5,10 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// An input of the wrong size.
-    #[error("{what}: expected size {expected}, got {got}")]
-    Dimension {
-        /// The input at fault.
-        what: &'static str,
-        /// The size the model needs.
-        expected: usize,
-        /// The size given.
-        got: usize,
-    },
-    /// A NaN or infinite input.
-    #[error("{what}[{index}] is not finite")]
-    NonFinite {
-        /// The input at fault.
-        what: &'static str,
-        /// The first bad entry.
-        index: usize,
-    },
+    /// An input of the wrong size or with a NaN or infinite entry (the one input check,
+    /// [`numeric::check_vector`], every stage shares).
+    #[error(transparent)]
+    Input(#[from] numeric::InputError),
     /// Inputs that do not fit together.
     #[error("invalid {what}: {reason}")]
     Invalid {
@@ -40,6 +26,16 @@ pub enum Error {
     /// Forward kinematics or a Jacobian failed.
     #[error(transparent)]
     Kinematics(Box<kinematics::Error>),
+    /// The closed chain refused a part ([`simulation::System`]: an object of another task
+    /// space, a wrench of the wrong size or not finite, a link the chain does not carry).
+    #[error(transparent)]
+    System(Box<simulation::Error>),
+}
+
+impl From<simulation::Error> for Error {
+    fn from(e: simulation::Error) -> Self {
+        Error::System(Box::new(e))
+    }
 }
 
 impl From<control::Error> for Error {
