@@ -239,22 +239,27 @@ fn equilibrium_does_not_depend_on_the_damping() {
 /// 1 N sideways at the flange: the load preloads `K_j`, and the self-motion's curvature
 /// turns that preload into a negative stiffness.
 fn contact_only(scale_note: &str) -> Scenario {
+    let text = contact_only_text();
+    assert!(
+        text.contains("at = \"contact\""),
+        "{scale_note}: the force is moved"
+    );
+    Scenario::from_toml(&text, &path("iiwa14_contact_only.toml")).unwrap()
+}
+
+/// The scenario text of [`contact_only`].
+fn contact_only_text() -> String {
     let text = std::fs::read_to_string(path("iiwa14_elbow.toml")).unwrap();
     let cut = text.find("[[point]]").unwrap();
     let solver = text.find("[solver]").unwrap();
-    let text = format!(
+    format!(
         "{}{}",
         &text[..cut],
         &text[solver..].replace(
             "[[simulation.force]]\nat = \"elbow\"\nvalue = [10.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
             "resolve = false\n[[simulation.force]]\nat = \"contact\"\nvalue = [0.0, 1.0, 10.0, 0.0, 0.0, 0.0]",
         )
-    );
-    assert!(
-        text.contains("at = \"contact\""),
-        "{scale_note}: the force is moved"
-    );
-    Scenario::from_toml(&text, &path("iiwa14_contact_only.toml")).unwrap()
+    )
 }
 
 /// Near `q_d` the force balance of [`contact_only`] is a saddle (the issue's case): the
@@ -328,5 +333,104 @@ fn a_fully_restrained_chain_has_one_stable_equilibrium() {
             r.uniqueness
         );
         assert_eq!(r.equilibria.len(), 1, "{method}");
+    }
+}
+
+/// How long the runs of [`with_self_motion`] last [s]: the default `[command]` ramps the
+/// applied stiffness up from gravity compensation at 2 N m/rad per ms, so the planar
+/// case's largest entries (4.6e3 N m/rad) are reached only after 2.3 s; then the modal
+/// damping (ratio 0.7) settles the closed chain.
+const SELF_MOTION_DURATION: f64 = 6.0;
+
+/// `s` with `[command] self_motion_stiffness = "default"` (the self-motion stiffness
+/// `k_n N N^T` of issue 16, `k_n` the targets' mean joint stiffness) added to its text.
+fn with_self_motion(text: &str, origin: &std::path::Path) -> Scenario {
+    assert!(text.contains("duration = 2.0"), "{}", origin.display());
+    let text = text.replace(
+        "duration = 2.0",
+        &format!("duration = {SELF_MOTION_DURATION}"),
+    );
+    let text = format!("{text}\n[command]\nself_motion_stiffness = \"default\"\n");
+    Scenario::from_toml(&text, origin).unwrap()
+}
+
+/// The paper's cases that have a direction without stiffness (the 8-link two-point case
+/// under 10 N, whose re-solved `K_j` leaves one and whose force balance near `q_d` is a
+/// saddle; the spatial contact-only case, where the load buckles the elbow's
+/// self-motion) have none once the self-motion stiffness is on: the statics find one
+/// equilibrium, stable (no negative-stiffness direction), unique, with every point
+/// determined, and the simulation settles there (to [`AGREEMENT`], the bound the
+/// shipped cases meet). Without it the same statics report what is missing, so the
+/// option is what changes the answer.
+///
+/// Two things make this hold: the self-motion directions are decided smoothly
+/// (`solver::rank_weight`: the planar case's equilibrium lies next to the stretched
+/// configuration of links 5-7, where `A` loses a rank and a hard cut made `K_j(q)` jump
+/// by `k_n`), and the modal damping is computed with the self-motion stiffness in
+/// `K_theta` (`control::linearise`; without it the self-motion, stiff but seen as free,
+/// was damped at the slowest mode's rate and the run was still moving at 6 s).
+#[test]
+fn the_self_motion_stiffness_gives_the_paper_cases_one_stable_equilibrium() {
+    let two_point = path("planar8_two_point.toml");
+    let contact = path("iiwa14_contact_only.toml");
+    let cases = [
+        (
+            "planar8_two_point",
+            std::fs::read_to_string(&two_point).unwrap(),
+            two_point.clone(),
+        ),
+        ("iiwa14_contact_only", contact_only_text(), contact.clone()),
+    ];
+    for (name, text, origin) in &cases {
+        let without = Scenario::from_toml(text, origin).unwrap();
+        let before = without.statics(Some(Method::Paper), 1.0, None).unwrap();
+        // The issue's starting point: something is missing without the option.
+        assert!(
+            !before.unique || !before.stable || !before.singular.is_empty(),
+            "{name}: without the self-motion stiffness the case is already determined"
+        );
+        let s = with_self_motion(text, origin);
+        let r = s.statics(Some(Method::Paper), 1.0, None).unwrap();
+        println!("{name}: {}", r.summary());
+        assert!(r.converged, "{name}: {:?}", r.failure);
+        // Converged: the residual within its tolerance, or (the statics' documented
+        // alternative, `note`) Newton's next step moving the points by at most 1e-4 of
+        // their displacement. The second is what the planar case meets: its equilibrium
+        // lies 0.01 rad from the distal links' stretched (singular) configuration, where
+        // the re-solved K_j(q) is steep.
+        assert!(
+            r.residual <= r.residual_tolerance || r.note.is_some(),
+            "{name}: residual {:.3e} above {:.3e} without a note",
+            r.residual,
+            r.residual_tolerance
+        );
+        assert!(
+            r.stable && r.negative.is_empty(),
+            "{name}: negative stiffness {:?}",
+            r.negative.iter().map(|d| d.stiffness).collect::<Vec<_>>()
+        );
+        // No direction without stiffness at all, so none that leaves a point undetermined.
+        assert!(
+            r.singular.is_empty(),
+            "{name}: a direction without stiffness remains (points determined: {:?})",
+            r.singular
+                .iter()
+                .map(|d| d.points_determined)
+                .collect::<Vec<_>>()
+        );
+        assert!(r.unique, "{name}: {:?}", r.uniqueness);
+        assert_eq!(r.equilibria.len(), 1, "{name}: one equilibrium");
+        let out = s.simulate(Some(Method::Paper), |_| {}).unwrap();
+        let (equilibrium, simulated) = stacked(&r, &out.summary);
+        let deviation = (&simulated - &equilibrium).norm() / equilibrium.norm();
+        println!(
+            "{name}: settled {}, deviation {deviation:.2e}",
+            out.summary.settled
+        );
+        assert!(out.summary.settled, "{name}: the run did not settle");
+        assert!(
+            deviation <= AGREEMENT,
+            "{name}: the settled run ends {deviation:.2e} away from the equilibrium"
+        );
     }
 }

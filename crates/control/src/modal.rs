@@ -6,7 +6,8 @@ use nalgebra::DMatrix;
 use crate::data::ControlData;
 use crate::error::{Error, Field, Result};
 use crate::model::ControlModel;
-use crate::step::solve;
+use crate::robot::SelfMotion;
+use crate::step::{joint_stiffness, solve};
 
 /// The closed chain of a controller linearised at a configuration `q0`:
 /// `M(q0) q̈ + B q̇ + K_theta q = 0`.
@@ -15,7 +16,8 @@ pub struct Linearised {
     /// The joint-space mass matrix `M(q0)` (m × m, the chain's URDF inertias) [kg m²].
     pub mass: DMatrix<f64>,
     /// `K_theta = K_j + J_m^T K_o J_m` at `q0` (m × m): the controller's stiffness, solved
-    /// by the model's method, and the object's [N m/rad].
+    /// by the model's method (with the self-motion stiffness when
+    /// [`RobotOptions::self_motion`](crate::RobotOptions) is on), and the object's [N m/rad].
     pub stiffness: DMatrix<f64>,
 }
 
@@ -46,13 +48,17 @@ pub struct Linearised {
 pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
     let mut data = ControlData::new(model);
     let solution = solve(model, &mut data, q0)?;
+    let mut stiffness = solution.evaluation.closed_chain_stiffness;
+    if model.robot().self_motion != SelfMotion::Off {
+        // The tick's K_j adds the self-motion stiffness to the solve's (the same
+        // selection at q0): the closed chain feels it too.
+        let with = joint_stiffness(model, &mut data, q0)?;
+        stiffness += with - &solution.joint_stiffness;
+    }
     let dm = dynamics::Model::new(model.chain());
     let mut dd = dynamics::Data::new(&dm);
     let mass = dynamics::crba(&dm, &mut dd, q0)?.clone();
-    Ok(Linearised {
-        mass,
-        stiffness: solution.evaluation.closed_chain_stiffness,
-    })
+    Ok(Linearised { mass, stiffness })
 }
 
 /// The controller's damping `B_j` for which every mode of its closed chain linearised at

@@ -2,6 +2,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::band::band_top;
 use crate::dense::{congruence_into, mul_into, symmetrize, tr_congruence_into};
 use crate::fit::fit_x;
 use crate::model::finish;
@@ -13,6 +14,10 @@ use crate::{Arms, Error, Method, Problem, Solution, Workspace};
 /// (METHOD.md sec. 5): `C_theta` minimises `||W (C* - A C_theta A^T) W^T||_F` by the
 /// least squares of eq. (27)-(28) with `A^T` in the role of `J_j`; then
 /// `K_theta = C_theta^+ + k_null (I - A^+ A)` and `K_j = K_theta - J_m^T K_o J_m`.
+/// `C_theta^+` takes the smooth rank decision ([`rank_weight`](crate::rank_weight)): an
+/// eigenvalue of `C_theta` in the band `(1, RANK_BAND] * rank_tolerance` of the largest
+/// enters with a weight between 0 and 1, so `K_j` does not jump where the rank of
+/// `C_theta` changes (outside the band: the hard cut's pseudo-inverse, unchanged).
 /// `k_null` = [`Options::null_space_stiffness`](crate::Options), default
 /// `mean(diag(A^T K* A))`, gives the self-motion a positive stiffness.
 ///
@@ -77,13 +82,15 @@ pub(crate) fn fit_exact(
     if s.fa.u_orthonormal {
         // C_theta = U^T X U with orthonormal rows U: C_theta^+ = U^T X^+ U, and the singular
         // values of C_theta are those of X (same tolerance).
-        s.sym.compute(&s.xfit.x, tol, "closed_chain_compliance")?;
-        s.sym.pseudo_inverse_into(&mut s.tmp2, tol);
+        s.sym
+            .compute(&s.xfit.x, band_top(tol), "closed_chain_compliance")?;
+        s.sym.smooth_pseudo_inverse_into(&mut s.tmp2, tol);
         tr_congruence_into(&mut s.c_theta_pinv, &s.fa.u, &s.tmp2, &mut s.tmp);
     } else {
         congruence_into(&mut s.tmp2, &s.fa.u_pinv, &s.xfit.x, &mut s.tmp);
-        s.sym.compute(&s.tmp2, tol, "closed_chain_compliance")?;
-        s.sym.pseudo_inverse_into(&mut s.c_theta_pinv, tol);
+        s.sym
+            .compute(&s.tmp2, band_top(tol), "closed_chain_compliance")?;
+        s.sym.smooth_pseudo_inverse_into(&mut s.c_theta_pinv, tol);
     }
     *k_j += &s.c_theta_pinv;
     if problem.object_stiffness().is_some() {

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod active_stiffness;
+mod band;
 mod dense;
 mod error;
 mod evaluate;
@@ -17,6 +18,7 @@ mod stiffen;
 mod workspace;
 
 pub use active_stiffness::active_stiffness;
+pub use band::{RANK_BAND, band_top, rank_weight};
 pub use error::{Axis, Error};
 pub use evaluate::{BOUNDED_TOLERANCE, compliance};
 pub use exact::exact;

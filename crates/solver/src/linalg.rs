@@ -1055,6 +1055,47 @@ impl Symmetric {
     }
 }
 
+impl Symmetric {
+    /// `out = sum_i w(|lambda_i| / max|lambda|) / lambda_i v_i v_i^T`, the pseudo-inverse
+    /// with the smooth rank decision of [`crate::rank_weight`] instead of the hard cut of
+    /// [`Symmetric::pseudo_inverse_into`]: continuous in the matrix, equal to it (bit for
+    /// bit) when no eigenvalue lies in the band `(tol, RANK_BAND tol) max|lambda|`. For
+    /// that, decompose with [`Symmetric::compute`] under [`crate::band_top`]`(tol)`: a
+    /// Cholesky it certifies has every eigenvalue above the band.
+    pub fn smooth_pseudo_inverse_into(&mut self, out: &mut DMatrix<f64>, rank_tolerance: f64) {
+        if self.positive_definite {
+            copy_into(out, &self.inverse);
+            return;
+        }
+        let n = self.n;
+        reshape_zeros(out, n, n);
+        if n == 0 {
+            return;
+        }
+        let largest = self.max_abs();
+        let vd = self.vectors.as_slice();
+        let od = out.as_mut_slice();
+        for (i, &lambda) in self.values.iter().enumerate() {
+            if lambda == 0.0 {
+                continue;
+            }
+            let w = crate::band::rank_weight(lambda.abs() / largest, rank_tolerance);
+            if w == 0.0 {
+                continue;
+            }
+            let inv = w / lambda;
+            let vi = &vd[i * n..(i + 1) * n];
+            for (j, col) in od.chunks_exact_mut(n).enumerate() {
+                let f = inv * vi[j];
+                if f != 0.0 {
+                    axpy(col, f, vi);
+                }
+            }
+        }
+        symmetrize(out);
+    }
+}
+
 /// Moore-Penrose pseudo-inverse of `m` (rows x cols) through a rank-revealing
 /// factorisation: singular values `<= rank_tolerance * sigma_max` count as zero.
 ///
@@ -1179,6 +1220,44 @@ mod tests {
     }
 
     #[test]
+    /// The smooth pseudo-inverse of `diag(1, e)`: `w(e) / e` in the second entry, equal to
+    /// the hard cut's outside the band (0 below, `1 / e` above, bit for bit), and across
+    /// the band no step larger than `1.33 / e^2 |de|` (crate::band's bound) plus rounding.
+    #[test]
+    fn the_smooth_pseudo_inverse_is_continuous_across_the_band() {
+        let tol = 1e-9;
+        let mut s = Symmetric::default();
+        let (mut p, mut hard) = (DMatrix::zeros(2, 2), DMatrix::zeros(2, 2));
+        let at = |e: f64, s: &mut Symmetric, p: &mut DMatrix<f64>, hard: &mut DMatrix<f64>| {
+            let k = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, e]);
+            s.compute(&k, crate::band_top(tol), "k").unwrap();
+            s.smooth_pseudo_inverse_into(p, tol);
+            s.compute(&k, tol, "k").unwrap();
+            s.pseudo_inverse_into(hard, tol);
+            (p[(1, 1)], hard[(1, 1)])
+        };
+        assert_eq!(at(0.5 * tol, &mut s, &mut p, &mut hard), (0.0, 0.0));
+        let (smooth, cut) = at(2.0 * crate::RANK_BAND * tol, &mut s, &mut p, &mut hard);
+        assert_eq!(smooth, cut);
+        let (lo, hi) = ((0.5 * tol).ln(), (2.0 * crate::RANK_BAND * tol).ln());
+        let steps = 4000;
+        let h = (hi - lo) / f64::from(steps);
+        let mut last = (0.5 * tol, 0.0);
+        for i in 1..=steps {
+            let e = (lo + h * f64::from(i)).exp();
+            let (v, _) = at(e, &mut s, &mut p, &mut hard);
+            let de = e - last.0;
+            let bound = 1.33 / (last.0 * last.0) * de * (1.0 + 2.0 * h) + 1e-6 / e;
+            assert!(
+                (v - last.1).abs() <= bound,
+                "{e:e}: {} > {bound:e}",
+                (v - last.1).abs()
+            );
+            assert!(v <= 1.0 / e * (1.0 + 1e-12), "never above 1 / e");
+            last = (e, v);
+        }
+    }
+
     fn jacobi_eigen_decomposes() {
         let b = sample(6, 3, 0.4);
         // Indefinite, rank 3: B D B^T with D = diag(2, -1, 0.5).
