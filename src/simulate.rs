@@ -16,7 +16,7 @@ use simulation::{Integrator, Object, Settling, Simulation, Trace, TrackedPoint};
 use solver::{Method, Solution};
 
 use crate::error::{Error, Result};
-use crate::scenario::{Scenario, passive_damping};
+use crate::scenario::Scenario;
 
 /// Default integration step \[s\] (DESIGN.md's scenario example).
 pub const DEFAULT_DT: f64 = 1e-4;
@@ -432,13 +432,6 @@ impl Scenario {
         if let Some(g) = gravity {
             simulation = simulation.with_gravity(g).map_err(dyn_err)?;
         }
-        let passive = passive_damping(
-            &self.chain,
-            &self.q,
-            &model,
-            self.object_damping(),
-            &self.name(),
-        )?;
         if let Some(object) = object {
             simulation = simulation.with_object(object).map_err(dyn_err)?;
         }
@@ -447,12 +440,26 @@ impl Scenario {
             forces.push((at, f.value.iter().copied().collect(), f.start));
             simulation = simulation.with_force(f).map_err(dyn_err)?;
         }
+        // One narrow phase per state for the point selection and the contact, when the
+        // controller selects points (its selection needs every pair at every sample).
+        // Without that, the contact alone is cheaper on its own broad phase, which skips
+        // the pairs it can prove apart (callgrind: a full query per state made
+        // planar8_two_point 15 % dearer).
+        if let Some(scene) = model.obstacles().map(|o| o.scene.clone()) {
+            simulation = simulation.with_obstacles(scene).map_err(dyn_err)?;
+        }
         let contact_settings = contact.as_ref().map(|c| (c.stiffness(), c.damping()));
         if let Some(c) = contact {
             simulation = simulation.with_joint_force(Box::new(Contact::new(c)));
         }
         // The linearised closed chain at the start: the simulated masses (object's
         // included), the controller's and the passive damping, K_theta.
+        let mut kin = kinematics::Data::new(&self.chain);
+        let poses = fk(&self.chain, &mut kin, &self.q).map_err(|e| self.dynamics_error(e))?;
+        let passive = simulation
+            .system()
+            .passive_damping(poses)
+            .map_err(|e| self.dynamics_error(e))?;
         let mut dd = dynamics::Data::new(simulation.model());
         let mass = dynamics::crba(simulation.model(), &mut dd, &self.q)
             .map_err(|e| self.dynamics_error(e))?
