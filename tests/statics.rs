@@ -336,20 +336,12 @@ fn a_fully_restrained_chain_has_one_stable_equilibrium() {
     }
 }
 
-/// How long the runs of [`with_self_motion`] last [s]: the default `[command]` ramps the
-/// applied stiffness up from gravity compensation at 2 N m/rad per ms, so the planar
-/// case's largest entries (4.6e3 N m/rad) are reached only after 2.3 s; then the modal
-/// damping (ratio 0.7) settles the closed chain.
-const SELF_MOTION_DURATION: f64 = 6.0;
-
 /// `s` with `[command] self_motion_stiffness = "default"` (the self-motion stiffness
-/// `k_n N N^T` of issue 16, `k_n` the targets' mean joint stiffness) added to its text.
-fn with_self_motion(text: &str, origin: &std::path::Path) -> Scenario {
+/// `k_n N N^T` of issue 16, `k_n` the targets' mean joint stiffness) added to its text,
+/// and its run lasting `duration` [s] instead of the shipped 2 s.
+fn with_self_motion(text: &str, origin: &std::path::Path, duration: f64) -> Scenario {
     assert!(text.contains("duration = 2.0"), "{}", origin.display());
-    let text = text.replace(
-        "duration = 2.0",
-        &format!("duration = {SELF_MOTION_DURATION}"),
-    );
+    let text = text.replace("duration = 2.0", &format!("duration = {duration:?}"));
     let text = format!("{text}\n[command]\nself_motion_stiffness = \"default\"\n");
     Scenario::from_toml(&text, origin).unwrap()
 }
@@ -368,20 +360,30 @@ fn with_self_motion(text: &str, origin: &std::path::Path) -> Scenario {
 /// configuration of links 5-7, where `A` loses a rank and a hard cut made `K_j(q)` jump
 /// by `k_n`), and the modal damping is computed with the self-motion stiffness in
 /// `K_theta` (`control::linearise`; without it the self-motion, stiff but seen as free,
-/// was damped at the slowest mode's rate and the run was still moving at 6 s).
+/// was damped at the slowest mode's rate and the run still moved at 0.07 m/s at 6 s).
 #[test]
 fn the_self_motion_stiffness_gives_the_paper_cases_one_stable_equilibrium() {
     let two_point = path("planar8_two_point.toml");
     let contact = path("iiwa14_contact_only.toml");
     let cases = [
+        // The shipped 2 s.
         (
             "planar8_two_point",
             std::fs::read_to_string(&two_point).unwrap(),
             two_point.clone(),
+            2.0,
         ),
-        ("iiwa14_contact_only", contact_only_text(), contact.clone()),
+        // Without the elbow point the iiwa's slowest modes are slower: at 2 s the run
+        // is 5e-5 from the equilibrium and still moving more than the settling rule's
+        // 0.1 %; by 6 s it is still.
+        (
+            "iiwa14_contact_only",
+            contact_only_text(),
+            contact.clone(),
+            6.0,
+        ),
     ];
-    for (name, text, origin) in &cases {
+    for (name, text, origin, duration) in &cases {
         let without = Scenario::from_toml(text, origin).unwrap();
         let before = without.statics(Some(Method::Paper), 1.0, None).unwrap();
         // The issue's starting point: something is missing without the option.
@@ -389,7 +391,7 @@ fn the_self_motion_stiffness_gives_the_paper_cases_one_stable_equilibrium() {
             !before.unique || !before.stable || !before.singular.is_empty(),
             "{name}: without the self-motion stiffness the case is already determined"
         );
-        let s = with_self_motion(text, origin);
+        let s = with_self_motion(text, origin, *duration);
         let r = s.statics(Some(Method::Paper), 1.0, None).unwrap();
         println!("{name}: {}", r.summary());
         assert!(r.converged, "{name}: {:?}", r.failure);
