@@ -1219,7 +1219,6 @@ mod tests {
         assert!(!cholesky_in_place(&mut not_pd));
     }
 
-    #[test]
     /// The smooth pseudo-inverse of `diag(1, e)`: `w(e) / e` in the second entry, equal to
     /// the hard cut's outside the band (0 below, `1 / e` above, bit for bit), and across
     /// the band no step larger than `1.33 / e^2 |de|` (crate::band's bound) plus rounding.
@@ -1258,6 +1257,7 @@ mod tests {
         }
     }
 
+    #[test]
     fn jacobi_eigen_decomposes() {
         let b = sample(6, 3, 0.4);
         // Indefinite, rank 3: B D B^T with D = diag(2, -1, 0.5).
