@@ -2,6 +2,7 @@
 //! settings), ready to solve and simulate.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
@@ -36,8 +37,9 @@ pub struct Scenario {
     /// The controller's model (with the file's `[solver]` method).
     pub model: ControlModel,
     /// The obstacles' scene, also when there is no `[obstacle_policy]` (distances are
-    /// then reported, no point is chosen).
-    pub scene: Option<Scene>,
+    /// then reported, no point is chosen): one, shared by the controller's model and the
+    /// contact (cloning the scenario, or [`Scenario::model_for`], copies no BVH).
+    pub scene: Option<Arc<Scene>>,
     /// Load warnings worth a look (URDF, geometry, points beyond the tip).
     pub warnings: Vec<String>,
     /// How `B_j` was chosen.
@@ -130,11 +132,12 @@ impl Scenario {
     /// forces' points, the object, the contact, the modal damping.
     fn build(path: PathBuf, file: ScenarioFile, text: &str) -> Checked<Scenario> {
         let (urdf, options) = robot_source(&path, &file);
-        let robot = Robot::from_urdf_file(&urdf, &options).map_err(Fault::Kinematics)?;
+        let robot = Robot::from_urdf_file(&urdf, &options)
+            .map_err(|e| spec::kinematics_fault(e, &file.robot))?;
         let state: Vec<(String, f64)> = file.state.q.iter().map(|(k, v)| (k.clone(), *v)).collect();
         let (chain, q) = robot
             .chain_at(&file.robot.base, &file.robot.tip, &state)
-            .map_err(Fault::Kinematics)?;
+            .map_err(|e| spec::kinematics_fault(e, &file.robot))?;
         if let Some(sim) = &file.simulation {
             spec::check_simulation(sim)?;
         }
@@ -147,12 +150,7 @@ impl Scenario {
         let mut warnings: Vec<String> = robot.warnings.iter().map(ToString::to_string).collect();
         warnings.extend(built.warnings);
         let object = spec::object(&built.model, &file)?;
-        let contact = spec::contact(
-            &robot,
-            &chain,
-            built.scene.as_ref(),
-            file.simulation.as_ref(),
-        )?;
+        let contact = spec::contact(&chain, built.scene.as_ref(), file.simulation.as_ref())?;
         let (model, damping, modal) = modal_damping(built.model, &q, file.simulation.as_ref())?;
         Ok(Scenario {
             path,

@@ -9,13 +9,15 @@ use kinematics::Poses;
 use simulation::{ControlError, ControlLaw};
 
 use crate::data::{Command, ControlData};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::ControlModel;
 use crate::step::{apply_at, step, step_at, step_near};
 
 /// What a [`Controller`] saw of its commands over a run (its samples as a simulator's
-/// law): for `summary.json` and for tests of a real robot's limits.
+/// law): for `summary.json` (its `command`, serialised as it is with the `serde`
+/// feature) and for tests of a real robot's limits.
 #[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct CommandStats {
     /// Samples taken.
     pub ticks: usize,
@@ -59,19 +61,10 @@ impl Controller {
     /// A controller of `model` holding the joints at `q_d` [rad or m].
     ///
     /// # Errors
-    /// [`Error::Dimension`] / [`Error::NonFinite`] for `q_d`.
+    /// [`crate::Error::Input`] for `q_d`.
     pub fn new(model: ControlModel, q_d: &[f64]) -> Result<Self> {
         let m = model.dof();
-        if q_d.len() != m {
-            return Err(Error::Dimension {
-                what: "q_d",
-                expected: m,
-                got: q_d.len(),
-            });
-        }
-        if let Some(index) = q_d.iter().position(|x| !x.is_finite()) {
-            return Err(Error::NonFinite { what: "q_d", index });
-        }
+        numeric::check_vector("q_d", q_d, m)?;
         let data = ControlData::new(&model);
         let stats = CommandStats {
             saturated: vec![0; m],

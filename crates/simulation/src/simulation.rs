@@ -121,6 +121,37 @@ pub struct Simulation {
     work: Work,
 }
 
+/// Checks a time step `dt` \[s\]: positive and finite. The one check of it, for
+/// [`Simulation::run`] and for a loader that checks its settings when it reads them.
+///
+/// # Errors
+/// [`Error::InvalidSetting`] (`time step`).
+pub fn check_step(dt: f64) -> Result<()> {
+    if dt > 0.0 && dt.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidSetting {
+            what: "time step",
+            reason: format!("dt = {dt} s must be positive and finite"),
+        })
+    }
+}
+
+/// Checks a run's duration \[s\]: non-negative and finite (see [`check_step`]).
+///
+/// # Errors
+/// [`Error::InvalidSetting`] (`duration`).
+pub fn check_duration(duration: f64) -> Result<()> {
+    if duration >= 0.0 && duration.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidSetting {
+            what: "duration",
+            reason: format!("{duration} s must be non-negative and finite"),
+        })
+    }
+}
+
 impl Simulation {
     /// A simulation of `model` whose forces, displacements and object use the task space
     /// `space`; gravity 0, RK4, recording every step, no object, forces or controller.
@@ -165,7 +196,7 @@ impl Simulation {
     /// With gravity [m/s^2, base frame] ([`System::with_gravity`]).
     ///
     /// # Errors
-    /// [`dynamics::Error::NonFiniteInput`].
+    /// [`dynamics::Error::Input`].
     pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
         self.system = self.system.with_gravity(gravity)?;
         Ok(self.resized())
@@ -185,7 +216,7 @@ impl Simulation {
     /// With an external wrench ([`System::with_force`]).
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for its value,
+    /// [`dynamics::Error::Input`] for its value,
     /// [`Error::Kinematics`] for a link the chain does not carry.
     pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
         self.system = self.system.with_force(force)?;
@@ -294,7 +325,7 @@ impl Simulation {
     /// `q0` ([`Simulation::run`] does this itself).
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
+    /// [`dynamics::Error::Input`].
     pub fn set_rest(&mut self, q0: &[f64]) -> Result<()> {
         let poses = self.work.stage_at(self.system.model().chain(), q0)?;
         self.system.set_rest(poses);
@@ -305,7 +336,7 @@ impl Simulation {
     /// pose of the last [`Simulation::set_rest`] or [`Simulation::run`].
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`].
+    /// [`dynamics::Error::Input`].
     pub fn energy(&mut self, q: &[f64], v: &[f64]) -> Result<SystemEnergy> {
         let s = &self.system;
         let e = energy(s.model(), &mut self.work.scratch.data, q, v, s.gravity())?;
@@ -332,7 +363,7 @@ impl Simulation {
     /// `q0`.
     ///
     /// # Errors
-    /// [`dynamics::Error::Dimension`] / [`dynamics::Error::NonFiniteInput`] for `q0`, `v0`;
+    /// [`dynamics::Error::Input`] for `q0`, `v0`;
     /// [`Error::InvalidSetting`] for a non-positive `dt` or negative `duration`;
     /// [`Error::Diverged`] if the state stops being finite; [`Error::Controller`] if the
     /// controller fails; [`dynamics::Error::SingularMassMatrix`].
@@ -347,18 +378,8 @@ impl Simulation {
         let nv = self.system.model().nv();
         check_vector("q0", q0, nv)?;
         check_vector("v0", v0, nv)?;
-        if !(dt > 0.0 && dt.is_finite()) {
-            return Err(Error::InvalidSetting {
-                what: "time step",
-                reason: format!("dt = {dt} s must be positive and finite"),
-            });
-        }
-        if !(duration >= 0.0 && duration.is_finite()) {
-            return Err(Error::InvalidSetting {
-                what: "duration",
-                reason: format!("{duration} s must be non-negative and finite"),
-            });
-        }
+        check_step(dt)?;
+        check_duration(duration)?;
         self.set_rest(q0)?;
         let steps = (duration / dt).round() as usize;
         let mut trace = Trace {

@@ -22,11 +22,6 @@ pub const KJ_STEP: f64 = 1e-6;
 /// [`solver::SYMMETRY_TOLERANCE`].
 pub const KJ_SYMMETRY: f64 = solver::SYMMETRY_TOLERANCE;
 
-fn symmetric(k: &DMatrix<f64>) -> bool {
-    let scale = k.amax();
-    (k - k.transpose()).amax() <= KJ_SYMMETRY * scale
-}
-
 /// `out[k][(r, c)]`-style access: column c of the 6-row matrix `m`, rows `[from, from+3)`.
 fn col3(m: &nalgebra::Matrix6xX<f64>, from: usize, c: usize) -> Vector3<f64> {
     m.fixed_view::<3, 1>(from, c).into_owned()
@@ -58,7 +53,7 @@ fn col3(m: &nalgebra::Matrix6xX<f64>, from: usize, c: usize) -> Vector3<f64> {
 /// differences.
 ///
 /// # Errors
-/// [`crate::Error::Dimension`] / [`crate::Error::NonFinite`] for `q`; the controller's,
+/// [`crate::Error::Input`] for `q`; the controller's,
 /// kinematics' and contact's failures.
 pub fn evaluate<'d>(
     model: &StaticsModel,
@@ -86,7 +81,7 @@ pub fn evaluate<'d>(
         }
         Gains::Resolved => control::joint_stiffness(&model.control, &mut data.control, q)?.clone(),
     };
-    let mut conservative = model.conservative_loads() && symmetric(&k_j);
+    let mut conservative = model.conservative_loads() && numeric::is_symmetric(&k_j, KJ_SYMMETRY);
     let spring = &k_j * &dq;
     let mut scale = spring.amax();
     let mut r = -&spring;
@@ -98,20 +93,7 @@ pub fn evaluate<'d>(
     };
     let mut differenced = with_stiffness && model.gains == Gains::Resolved;
     if with_stiffness && model.gains == Gains::Resolved {
-        // The probe starts from the controller's selection history, so its points are
-        // those of the iterate.
-        data.probe.clone_from(&data.control);
-        let mut shifted = q.to_vec();
-        for k in 0..m {
-            shifted[k] = q[k] + KJ_STEP;
-            let plus = control::joint_stiffness(&model.control, &mut data.probe, &shifted)?.clone();
-            shifted[k] = q[k] - KJ_STEP;
-            let minus = control::joint_stiffness(&model.control, &mut data.probe, &shifted)?;
-            shifted[k] = q[k];
-            let column = (plus - minus) * &dq / (2.0 * KJ_STEP);
-            let mut target = s.column_mut(k);
-            target += column;
-        }
+        add_gain_derivative(model, data, q, &dq, &mut s)?;
         conservative = false;
     }
 
@@ -128,77 +110,36 @@ pub fn evaluate<'d>(
     // Exactly zero when there is no field or the compensation cancels it (the same
     // numbers subtracted): the bodies then need no Jacobians.
     if g.iter().any(|x| *x != 0.0) {
-        term.fill(0.0);
-        for (body, mass) in &model.bodies {
-            jacobian_into(chain, poses, body, Frame::LocalWorldAligned, &mut data.jac)?;
-            for c in 0..m {
-                term[c] += mass * g.dot(&col3(&data.jac, 0, c));
-            }
-            potential -= mass * g.dot(&poses.point(body).coords);
-            if with_stiffness {
-                hessian_into(chain, poses, body, &mut data.hess)?;
-                for (k, h) in data.hess.iter().enumerate() {
-                    for c in 0..m {
-                        s[(c, k)] -= mass * g.dot(&col3(h, 0, c));
-                    }
-                }
-            }
-        }
+        let scratch = (&mut data.jac, &mut data.hess[..]);
+        gravity_terms(
+            model,
+            poses,
+            &g,
+            scratch,
+            &mut term,
+            &mut s,
+            &mut potential,
+            with_stiffness,
+        )?;
         scale += term.amax();
         r += &term;
     }
 
     // The object spring.
     if let Some(o) = model.system.object() {
-        let rest = model.system.object_rest();
-        let k_o = &o.stiffness;
-        let current = frame_pose(poses, &o.contact);
-        let e6 = pose_error(rest, &current, &o.task_rotation);
-        let phi = rotation_log(&(current.rotation * rest.rotation.inverse()));
-        let rt: Matrix3<f64> = o.task_rotation.matrix().transpose();
-        let l_inv = log_jacobian_inverse(&phi);
-        jacobian_into(
-            chain,
+        let v = object_terms(
+            model,
+            o,
             poses,
-            &o.contact,
-            Frame::LocalWorldAligned,
             &mut data.jac,
+            &mut data.hess,
+            &mut term,
+            &mut s,
+            with_stiffness,
         )?;
-        let rows = o.space.rows();
-        let n = rows.len();
-        let mut e_dq = DMatrix::zeros(n, m);
-        for c in 0..m {
-            let lin = rt * col3(&data.jac, 0, c);
-            let ang = rt * l_inv * col3(&data.jac, 3, c);
-            for (i, &row) in rows.iter().enumerate() {
-                e_dq[(i, c)] = if row < 3 { lin[row] } else { ang[row - 3] };
-            }
-        }
-        let e = DVector::from_iterator(n, rows.iter().map(|&row| e6[row]));
-        let f = k_o * &e;
-        term.fill(0.0);
-        term.gemv_tr(-1.0, &e_dq, &f, 0.0);
         scale += term.amax();
         r += &term;
-        potential += 0.5 * e.dot(&f);
-        if with_stiffness {
-            s += e_dq.transpose() * k_o * &e_dq;
-            hessian_into(chain, poses, &o.contact, &mut data.hess)?;
-            for k in 0..m {
-                let rate_k = l_inv * col3(&data.jac, 3, k);
-                let dl = log_jacobian_inverse_derivative(&phi, &rate_k);
-                let h = &data.hess[k];
-                for c in 0..m {
-                    let lin = rt * col3(h, 0, c);
-                    let ang = rt * (dl * col3(&data.jac, 3, c) + l_inv * col3(h, 3, c));
-                    let mut sum = 0.0;
-                    for (i, &row) in rows.iter().enumerate() {
-                        sum += f[i] * if row < 3 { lin[row] } else { ang[row - 3] };
-                    }
-                    s[(c, k)] += sum;
-                }
-            }
-        }
+        potential += v;
     }
 
     // Constant wrenches.
@@ -257,4 +198,133 @@ pub fn evaluate<'d>(
     evaluation.joint_stiffness = k_j;
     evaluation.differenced = differenced;
     Ok(evaluation)
+}
+
+/// The object spring's terms (see [`evaluate`]): its generalised force `-E^T K_o e` into
+/// `term`, when `with_stiffness` its stiffness added to `s`; returns its potential
+/// `½ e^T K_o e` \[J\]. `jac`, `hess`: scratch.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the evaluation's parts, each named"
+)]
+fn object_terms(
+    model: &StaticsModel,
+    o: &simulation::Object,
+    poses: &Poses,
+    jac: &mut nalgebra::Matrix6xX<f64>,
+    hess: &mut [nalgebra::Matrix6xX<f64>],
+    term: &mut DVector<f64>,
+    s: &mut DMatrix<f64>,
+    with_stiffness: bool,
+) -> Result<f64> {
+    let chain = model.control.chain();
+    let m = chain.nq();
+    let rest = model.system.object_rest();
+    let k_o = &o.stiffness;
+    let current = frame_pose(poses, &o.contact);
+    let e6 = pose_error(rest, &current, &o.task_rotation);
+    let phi = rotation_log(&(current.rotation * rest.rotation.inverse()));
+    let rt: Matrix3<f64> = o.task_rotation.matrix().transpose();
+    let l_inv = log_jacobian_inverse(&phi);
+    jacobian_into(chain, poses, &o.contact, Frame::LocalWorldAligned, jac)?;
+    let rows = o.space.rows();
+    let n = rows.len();
+    let mut e_dq = DMatrix::zeros(n, m);
+    for c in 0..m {
+        let lin = rt * col3(jac, 0, c);
+        let ang = rt * l_inv * col3(jac, 3, c);
+        for (i, &row) in rows.iter().enumerate() {
+            e_dq[(i, c)] = if row < 3 { lin[row] } else { ang[row - 3] };
+        }
+    }
+    let e = DVector::from_iterator(n, rows.iter().map(|&row| e6[row]));
+    let f = k_o * &e;
+    term.fill(0.0);
+    term.gemv_tr(-1.0, &e_dq, &f, 0.0);
+    if with_stiffness {
+        *s += e_dq.transpose() * k_o * &e_dq;
+        hessian_into(chain, poses, &o.contact, hess)?;
+        for k in 0..m {
+            let rate_k = l_inv * col3(jac, 3, k);
+            let dl = log_jacobian_inverse_derivative(&phi, &rate_k);
+            let h = &hess[k];
+            for c in 0..m {
+                let lin = rt * col3(h, 0, c);
+                let ang = rt * (dl * col3(jac, 3, c) + l_inv * col3(h, 3, c));
+                let mut sum = 0.0;
+                for (i, &row) in rows.iter().enumerate() {
+                    sum += f[i] * if row < 3 { lin[row] } else { ang[row - 3] };
+                }
+                s[(c, k)] += sum;
+            }
+        }
+    }
+    Ok(0.5 * e.dot(&f))
+}
+
+/// Gravity `g` (less the compensation) on the bodies (see [`evaluate`]): its generalised
+/// force into `term`, its potential subtracted from `potential`, when `with_stiffness` its
+/// stiffness added to `s`. `scratch`: a Jacobian and a Hessian.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the evaluation's parts, each named"
+)]
+fn gravity_terms(
+    model: &StaticsModel,
+    poses: &Poses,
+    g: &Vector3<f64>,
+    (jac, hess): (
+        &mut nalgebra::Matrix6xX<f64>,
+        &mut [nalgebra::Matrix6xX<f64>],
+    ),
+    term: &mut DVector<f64>,
+    s: &mut DMatrix<f64>,
+    potential: &mut f64,
+    with_stiffness: bool,
+) -> Result<()> {
+    let chain = model.control.chain();
+    let m = chain.nq();
+    term.fill(0.0);
+    for (body, mass) in &model.bodies {
+        jacobian_into(chain, poses, body, Frame::LocalWorldAligned, jac)?;
+        for c in 0..m {
+            term[c] += mass * g.dot(&col3(jac, 0, c));
+        }
+        *potential -= mass * g.dot(&poses.point(body).coords);
+        if with_stiffness {
+            hessian_into(chain, poses, body, hess)?;
+            for (k, h) in hess.iter().enumerate() {
+                for c in 0..m {
+                    s[(c, k)] -= mass * g.dot(&col3(h, 0, c));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// With `K_j(q)` re-solved: adds `[∂K_j/∂q_k dq]_k` to `s`, by central differences of
+/// step [`KJ_STEP`] (see [`evaluate`]).
+fn add_gain_derivative(
+    model: &StaticsModel,
+    data: &mut StaticsData,
+    q: &[f64],
+    dq: &DVector<f64>,
+    s: &mut DMatrix<f64>,
+) -> Result<()> {
+    // The probe starts from the controller's selection history, so its points are
+    // those of the iterate.
+    data.probe.clone_from(&data.control);
+    let mut shifted = q.to_vec();
+    for k in 0..q.len() {
+        shifted[k] = q[k] + KJ_STEP;
+        let plus = control::joint_stiffness(&model.control, &mut data.probe, &shifted)?.clone();
+        shifted[k] = q[k] - KJ_STEP;
+        let minus = control::joint_stiffness(&model.control, &mut data.probe, &shifted)?;
+        shifted[k] = q[k];
+        let column = (plus - minus) * dq / (2.0 * KJ_STEP);
+        let mut target = s.column_mut(k);
+        target += column;
+    }
+    Ok(())
 }
