@@ -863,6 +863,28 @@ impl Symmetric {
         rank_tolerance: f64,
         what: &'static str,
     ) -> Result<(), Error> {
+        self.compute_with(m, rank_tolerance, what, true)
+    }
+
+    /// [`Symmetric::compute`] for a caller that needs only the certificate or the
+    /// eigenpairs: a certified positive definite `m` leaves [`Symmetric::inverse`] unfilled
+    /// (stale), which saves the `L^-T L^-1` product (about 2 000 instructions at 7 x 7).
+    pub fn certify_or_decompose(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+    ) -> Result<(), Error> {
+        self.compute_with(m, rank_tolerance, what, false)
+    }
+
+    fn compute_with(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+        inverse: bool,
+    ) -> Result<(), Error> {
         let n = m.nrows();
         self.n = n;
         if !is_finite(m) {
@@ -876,8 +898,10 @@ impl Symmetric {
                 // sigma_max <= tr K and 1 / sigma_min <= tr K^-1.
                 let trace_inverse = dot(self.l_inv.as_slice(), self.l_inv.as_slice());
                 if m.trace() * trace_inverse * rank_tolerance < 1.0 {
-                    crate::dense::tr_mul_into(&mut self.inverse, &self.l_inv, &self.l_inv);
-                    symmetrize(&mut self.inverse);
+                    if inverse {
+                        crate::dense::tr_mul_into(&mut self.inverse, &self.l_inv, &self.l_inv);
+                        symmetrize(&mut self.inverse);
+                    }
                     self.positive_definite = true;
                     return Ok(());
                 }

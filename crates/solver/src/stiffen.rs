@@ -122,7 +122,8 @@ pub fn self_motion_stiffness_with(
     }
     // A Cholesky certifying every eigenvalue above the band (the usual case: the points
     // pin every joint) skips the eigen-decomposition: every weight is 0.
-    st.sym.compute(&st.m, band_top(tol), "self_motion")?;
+    st.sym
+        .certify_or_decompose(&st.m, band_top(tol), "self_motion")?;
     if st.sym.positive_definite {
         return Ok(0);
     }
