@@ -348,7 +348,7 @@ fn with_self_motion(text: &str, origin: &std::path::Path, duration: f64) -> Scen
 
 /// The paper's cases that have a direction without stiffness (the 8-link two-point case
 /// under 10 N, whose re-solved `K_j` leaves one and whose force balance near `q_d` is a
-/// saddle; the spatial contact-only case, where the load buckles the elbow's
+/// saddle, with and without the pillar's obstacle point; the spatial contact-only case, where the load buckles the elbow's
 /// self-motion) have none once the self-motion stiffness is on: the statics find one
 /// equilibrium, stable (no negative-stiffness direction), unique, with every point
 /// determined, and the simulation settles there (to [`AGREEMENT`], the bound the
@@ -371,6 +371,13 @@ fn the_self_motion_stiffness_gives_the_paper_cases_one_stable_equilibrium() {
             "planar8_two_point",
             std::fs::read_to_string(&two_point).unwrap(),
             two_point.clone(),
+            2.0,
+        ),
+        // The same arm with the pillar's obstacle point (re-selected at every q).
+        (
+            "planar8_obstacle",
+            std::fs::read_to_string(path("planar8_obstacle.toml")).unwrap(),
+            path("planar8_obstacle.toml"),
             2.0,
         ),
         // Without the elbow point the iiwa's slowest modes are slower: at 2 s the run
