@@ -26,3 +26,22 @@ def test_the_method_keeps_the_elbow_off_the_post_and_active_stiffness_does_not()
     paper = results["paper"]
     assert paper["approach"][-1] <= prediction["paper_bound"]
     assert np.argmax(results["active-stiffness"]["gap"] <= 0.0) * elbow["DT"] <= horizon
+
+
+def test_the_arm_holds_q_d_when_the_contact_is_lost_and_settles_when_it_is_made_again():
+    """The example's --contact-loss run (issue 16 sec. 4): the object's weld is off in
+    [1, 2) s and the controller is told so. `check_contact_loss` asserts MuJoCo stays
+    stable, the free arm's error at least halves from [1.4, 1.6) s to [1.7, 2) s and ends
+    below a quarter of the pressed one (no growing oscillation), the spread about the
+    final state shrinks once pressed again, and the tank never goes negative."""
+    r = elbow["run_contact_loss"]()
+    elbow["check_contact_loss"](r)
+    t, e = r["time"], r["error"]
+    # Pressed again by the same preloaded spring and the same K_j, the arm comes back to
+    # the same equilibrium: its error over the last 0.3 s within 20 % of the first
+    # pressed state's (the transition has carried K back long before: 2 N m/rad per ms).
+    first = e[(t >= 0.9) & (t < elbow["LOSE"])].max()
+    again = e[t >= 2.7].max()
+    assert abs(again - first) <= 0.2 * first, (first, again)
+    # The tank is on and reported at every tick.
+    assert np.all(np.isfinite(r["tank"].astype(float)))
