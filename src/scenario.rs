@@ -181,6 +181,15 @@ impl Scenario {
         self.path.display().to_string()
     }
 
+    /// The scenario's title on pages and plots: the file's stem (`iiwa14_obstacle` for
+    /// `.../iiwa14_obstacle.toml`), so that a page does not show where the file was on
+    /// the machine that wrote it. Messages keep the whole path ([`Scenario::name`]).
+    pub fn title(&self) -> String {
+        self.path
+            .file_stem()
+            .map_or_else(|| self.name(), |s| s.to_string_lossy().into_owned())
+    }
+
     /// The task space.
     pub fn space(&self) -> TaskSpace {
         self.model.space()

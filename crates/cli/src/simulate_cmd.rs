@@ -64,7 +64,7 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         &scenario,
         &outcome,
         &args.out,
-        &format!("{} ({})", scenario.name(), outcome.method.name()),
+        &format!("{} ({})", scenario.title(), outcome.method.name()),
     )?;
     println!("{}", serde_json::to_string_pretty(&outcome.summary)?);
     println!("{}", settled_line(&outcome));

@@ -122,7 +122,7 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
                 &plot::Heatmap {
                     title: format!(
                         "{}: {metric} ({}, {})",
-                        args.scenario.display(),
+                        scenario.title(),
                         sweep.method(),
                         match n / (x.1.len() * y.1.len()) {
                             1 => "one sample per cell".to_owned(),
@@ -139,11 +139,7 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             )?;
         }
     }
-    let title = format!(
-        "{}: {n} samples ({})",
-        args.scenario.display(),
-        sweep.method()
-    );
+    let title = format!("{}: {n} samples ({})", scenario.title(), sweep.method());
     sweep::write_page(
         &sweep,
         &records,

@@ -26,7 +26,7 @@ pub struct Simulation {
 impl Simulation {
     /// The page's HTML.
     fn html(&self, py: Python<'_>) -> PyResult<String> {
-        let title = format!("{} ({})", self.scenario.name(), self.outcome.method.name());
+        let title = format!("{} ({})", self.scenario.title(), self.outcome.method.name());
         py.detach(|| self.scenario.replay_html(&self.outcome, &title))
             .map_err(to_py)
     }
