@@ -3,13 +3,13 @@
 //!
 //!     cargo build --profile bench -p multipoint-sweep --example per_sample_calls
 //!     valgrind --tool=callgrind --callgrind-out-file=/dev/null \
-//!         target/release/examples/per_sample_calls solve|sample|run1|run2 N
+//!         target/release/examples/per_sample_calls solve|sample|run1|run2|run N
 //!
 //! runs the 256 samples of `iiwa_joint_1=-1:1:16 iiwa_joint_2=-0.3:1.4:16` on
 //! `robots/scenarios/iiwa14_obstacle.toml` N times over: `solve` with one `ControlData`,
 //! `sample` with one `Worker` throughout, `run1` and `run2` as `Sweep::run` with
-//! `Options::threads` 1 and 2 (the whole parallel loop: its pool, its blocks, a worker
-//! per block; callgrind runs the threads one at a time and counts them all, so `run2`
+//! `Options::threads` 1 and 2, `run` on rayon's global pool (`RAYON_NUM_THREADS`) (the
+//! whole parallel loop: its blocks, a worker per block; callgrind runs the threads one at a time and counts them all, so `run2`
 //! includes what rayon's idle threads spend waiting). The instructions per sample are
 //! the difference between two counts (N and 0) over N x 256; the setup (loading, the
 //! grid) cancels.
@@ -39,6 +39,7 @@ fn main() {
         "run2" => Some(2),
         _ => None,
     };
+    let global = what == "run";
     let options = Options {
         threads,
         ..Options::default()
@@ -52,7 +53,7 @@ fn main() {
     let mut data = ControlData::new(&model);
     let mut worker = sweep.worker();
     for _ in 0..rounds {
-        if threads.is_some() {
+        if threads.is_some() || global {
             black_box(sweep.run(&|_| {}));
             continue;
         }
