@@ -4,6 +4,7 @@
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
 
 use nalgebra::{DMatrix, Isometry3, Translation3};
 use rayon::prelude::*;
@@ -266,9 +267,10 @@ impl<'s> Sweep<'s> {
     /// index alone, not on the thread or the other samples: each one sets every
     /// obstacle's pose and forgets the selection's hysteresis before it solves.
     ///
-    /// The range is cut into contiguous blocks, each run in order on one [`Worker`] built
-    /// for it, so that a worker (a [`ControlData`], about a solve's cost) and its cached
-    /// object-scale model serve a whole block: for solves at least 32 samples a block, at
+    /// The range is cut into contiguous blocks, each run in order on one [`Worker`]; a
+    /// finished block hands its worker to the next one, so that at most one worker (a
+    /// [`ControlData`], about a solve's cost) is built per thread and its cached
+    /// object-scale model carries over: for solves at least 32 samples a block, at
     /// least one and at most four blocks per thread; for simulations a block per sample.
     ///
     /// # Panics
@@ -286,17 +288,25 @@ impl<'s> Sweep<'s> {
                 rayon::current_num_threads(),
                 self.options.simulate,
             );
+            // Workers a finished block handed back: at most one per thread is ever built.
+            let spare: Mutex<Vec<Worker>> = Mutex::new(Vec::new());
+            let take = || spare.lock().unwrap_or_else(PoisonError::into_inner).pop();
             let out: Vec<Vec<Record>> = pieces
                 .into_par_iter()
                 .map(|block| {
-                    let mut worker = self.worker();
-                    block
+                    let mut worker = take().unwrap_or_else(|| self.worker());
+                    let records = block
                         .map(|i| {
                             let record = self.run_one(i, &mut worker);
                             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
                             record
                         })
-                        .collect()
+                        .collect();
+                    spare
+                        .lock()
+                        .unwrap_or_else(PoisonError::into_inner)
+                        .push(worker);
+                    records
                 })
                 .collect();
             out.concat()
