@@ -309,7 +309,7 @@ impl<'s> Sweep<'s> {
                     records
                 })
                 .collect();
-            out.concat()
+            out.into_iter().flatten().collect()
         };
         match &self.pool {
             None => job(),
