@@ -38,6 +38,23 @@ impl Contact {
         &self.data
     }
 
+    /// One evaluation at a state: with the simulator's narrow phase when it has one
+    /// ([`compute_near`]), else with the contact's own broad phase and query ([`compute`]).
+    fn evaluate(
+        &mut self,
+        poses: &Poses,
+        distances: Option<&Distances>,
+        q: &[f64],
+        v: Option<&[f64]>,
+        tau: Option<&mut [f64]>,
+    ) -> Result<(), ControlError> {
+        match distances {
+            Some(d) => compute_near(&self.model, &mut self.data, poses, d, q, v, tau)?,
+            None => compute(&self.model, &mut self.data, poses, q, v, tau)?,
+        };
+        Ok(())
+    }
+
     /// The trace columns of the last evaluation: per obstacle, the links' normal forces'
     /// sum and the deepest penetration.
     fn channels_into(&self, out: &mut [f64]) {
@@ -58,8 +75,7 @@ impl JointForce for Contact {
         poses: &Poses,
         tau: &mut [f64],
     ) -> Result<(), ControlError> {
-        compute(&self.model, &mut self.data, poses, q, Some(v), Some(tau))?;
-        Ok(())
+        self.evaluate(poses, None, q, Some(v), Some(tau))
     }
 
     fn add_torque_near(
@@ -71,20 +87,11 @@ impl JointForce for Contact {
         distances: &Distances,
         tau: &mut [f64],
     ) -> Result<(), ControlError> {
-        compute_near(
-            &self.model,
-            &mut self.data,
-            poses,
-            distances,
-            q,
-            Some(v),
-            Some(tau),
-        )?;
-        Ok(())
+        self.evaluate(poses, Some(distances), q, Some(v), Some(tau))
     }
 
     fn potential(&mut self, q: &[f64], poses: &Poses) -> Result<f64, ControlError> {
-        compute(&self.model, &mut self.data, poses, q, None, None)?;
+        self.evaluate(poses, None, q, None, None)?;
         Ok(potential(&self.model, &self.data))
     }
 
@@ -106,7 +113,7 @@ impl JointForce for Contact {
         poses: &Poses,
         out: &mut [f64],
     ) -> Result<(), ControlError> {
-        compute(&self.model, &mut self.data, poses, q, Some(v), None)?;
+        self.evaluate(poses, None, q, Some(v), None)?;
         self.channels_into(out);
         Ok(())
     }
@@ -120,15 +127,7 @@ impl JointForce for Contact {
         distances: &Distances,
         out: &mut [f64],
     ) -> Result<(), ControlError> {
-        compute_near(
-            &self.model,
-            &mut self.data,
-            poses,
-            distances,
-            q,
-            Some(v),
-            None,
-        )?;
+        self.evaluate(poses, Some(distances), q, Some(v), None)?;
         self.channels_into(out);
         Ok(())
     }
