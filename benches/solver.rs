@@ -7,12 +7,10 @@
 //! Each id cycles through a few problems generated from a fixed seed; problem generation and
 //! the `Workspace` stay outside the timed closure.
 
-#[path = "../crates/solver/tests/common/mod.rs"]
-mod common;
+use testkit::arms::{self, Rng};
 
 use std::hint::black_box;
 
-use common::Rng;
 use criterion::{Criterion, criterion_group, criterion_main};
 use solver::{Method, Problem, Workspace};
 
@@ -28,17 +26,17 @@ fn problems(
     m: usize,
     points: usize,
     fixed_targets: bool,
-) -> Vec<(common::Arms, Problem)> {
+) -> Vec<(arms::Arms, Problem)> {
     let mut rng = Rng::new(0x5EED ^ (m as u64) << 8 ^ points as u64 ^ (spatial as u64) << 20);
-    let mut set: Vec<(common::Arms, Problem)> = (0..SET)
+    let mut set: Vec<(arms::Arms, Problem)> = (0..SET)
         .map(|_| {
             let arms = if spatial {
-                common::random_spatial(&mut rng, m, points - 1, false)
+                arms::random_spatial(&mut rng, m, points - 1, false)
             } else {
-                common::random_planar(&mut rng, m, points - 1, false)
+                arms::random_planar(&mut rng, m, points - 1, false)
             };
-            let targets = common::random_targets(&mut rng, &arms, true);
-            let problem = common::problem(&arms, &targets);
+            let targets = arms::random_targets(&mut rng, &arms, true);
+            let problem = arms::problem(&arms, &targets);
             (arms, problem)
         })
         .collect();

@@ -11,12 +11,10 @@
 //! set's targets and object (a control loop: only the Jacobians change between steps).
 //! Subtract a run with 0 repetitions to remove the set-up.
 
-#[path = "../tests/common/mod.rs"]
-mod common;
+use testkit::arms::{self, Rng};
 
 use std::hint::black_box;
 
-use common::Rng;
 use solver::{Method, Workspace};
 
 fn main() {
@@ -31,11 +29,11 @@ fn main() {
     };
     let (m, points) = (7, 2);
     let mut rng = Rng::new(0x5EED ^ (m as u64) << 8 ^ points as u64 ^ 1 << 20);
-    let set: Vec<common::Arms> = (0..8)
-        .map(|_| common::random_spatial(&mut rng, m, points - 1, false))
+    let set: Vec<arms::Arms> = (0..8)
+        .map(|_| arms::random_spatial(&mut rng, m, points - 1, false))
         .collect();
-    let targets = common::random_targets(&mut rng, &set[0], true);
-    let problem = common::problem(&set[0], &targets);
+    let targets = arms::random_targets(&mut rng, &set[0], true);
+    let problem = arms::problem(&set[0], &targets);
     let mut ws = Workspace::new();
     let mut sum = 0.0;
     for i in 0..reps {

@@ -1,9 +1,8 @@
 //! Salisbury's active stiffness baseline.
 
-mod common;
+use testkit::arms::{self, Rng, Targets};
 
 use approx::assert_relative_eq;
-use common::{Rng, Targets};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use solver::{Method, Workspace};
@@ -12,14 +11,14 @@ use solver::{Method, Workspace};
 fn paper_baseline_contact_is_stiffer() {
     // METHOD.md sec. 4 / the paper's Fig. 5: active stiffness gives (C*^-1 + C_o^-1)^-1 f
     // = +0.5 cm, -2.5 cm for f = [10, -10, 0] N.
-    let arms = common::paper_arm(&[]);
+    let arms = arms::paper_arm(&[]);
     let c_o = DVector::from_row_slice(&[0.001, 0.005, 0.006]);
     let targets = Targets {
         target_compliance: DMatrix::from_diagonal(&DVector::from_row_slice(&[0.001, 0.005, 0.005])),
         object_stiffness: Some(DMatrix::from_diagonal(&c_o.map(|c| 1.0 / c))),
         weights: DVector::from_element(3, 1.0),
     };
-    let p = common::problem(&arms, &targets);
+    let p = arms::problem(&arms, &targets);
     let s = solver::solve(&p, &arms.view(), Method::ActiveStiffness).unwrap();
     assert_eq!(s.method, Method::ActiveStiffness);
     assert!(s.realizable && s.rank == 3);
@@ -50,13 +49,13 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 10);
         let arms = if spatial {
-            common::random_spatial(&mut rng, n, 0, subset)
+            arms::random_spatial(&mut rng, n, 0, subset)
         } else {
-            common::random_planar(&mut rng, n, 0, subset)
+            arms::random_planar(&mut rng, n, 0, subset)
         };
-        prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l && common::well_conditioned(&arms));
-        let targets = common::random_targets(&mut rng, &arms, true);
-        let p = common::problem(&arms, &targets);
+        prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l && arms::well_conditioned(&arms));
+        let targets = arms::random_targets(&mut rng, &arms, true);
+        let p = arms::problem(&arms, &targets);
         let s = solver::active_stiffness(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert!(s.realizable);
         let rows = &arms.contact_task_rows;

@@ -2,9 +2,8 @@
 //! compliance), `Problem::new` (sizes, contact rows, object, options), `Arms::check` (the
 //! per-call virtual arms) and a caller's `K_j`; and no panic on arbitrary input.
 
-mod common;
+use testkit::arms::{self, Arms, Rng};
 
-use common::{Arms, Rng};
 use nalgebra::{DMatrix, DVector};
 use solver::{Axis, Error, Method, Options, Problem, Target};
 
@@ -12,9 +11,9 @@ use solver::{Axis, Error, Method, Options, Problem, Target};
 /// its arms.
 fn valid() -> (Arms, Problem) {
     let mut rng = Rng::new(1);
-    let arms = common::random_planar(&mut rng, 6, 1, false);
-    let targets = common::random_targets(&mut rng, &arms, true);
-    let p = common::problem(&arms, &targets);
+    let arms = arms::random_planar(&mut rng, 6, 1, false);
+    let targets = arms::random_targets(&mut rng, &arms, true);
+    let p = arms::problem(&arms, &targets);
     (arms, p)
 }
 

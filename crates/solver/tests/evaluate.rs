@@ -1,14 +1,13 @@
 //! `evaluate`: the true closed-chain compliance and the stability flags.
 
-mod common;
+use testkit::arms::{self, Rng};
 
 use approx::assert_relative_eq;
-use common::Rng;
 use nalgebra::{DMatrix, DVector};
 use solver::{Options, Problem, Target};
 
 /// One joint on one task axis, J_m = [1], optional object: the problem and its arms.
-fn one_joint(object: Option<f64>) -> (Problem, common::Arms) {
+fn one_joint(object: Option<f64>) -> (Problem, arms::Arms) {
     let contact = Target::new(
         DMatrix::from_element(1, 1, 0.01),
         DVector::from_element(1, 1.0),
@@ -16,7 +15,7 @@ fn one_joint(object: Option<f64>) -> (Problem, common::Arms) {
     .unwrap();
     let k_o = object.map(|k| DMatrix::from_element(1, 1, k));
     let p = Problem::new(1, 1, &[contact], &[0], k_o.as_ref(), Options::default()).unwrap();
-    let arms = common::Arms {
+    let arms = arms::Arms {
         m: 1,
         l: 1,
         j0: DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
@@ -60,9 +59,9 @@ fn negative_closed_chain_is_unstable() {
 fn unsymmetric_stiffness_takes_the_general_path() {
     // C_true = A K_theta^-1 A^T for an invertible, unsymmetric K_theta.
     let mut rng = Rng::new(3);
-    let arms = common::random_planar(&mut rng, 6, 1, false);
-    let targets = common::random_targets(&mut rng, &arms, true);
-    let p = common::problem(&arms, &targets);
+    let arms = arms::random_planar(&mut rng, 6, 1, false);
+    let targets = arms::random_targets(&mut rng, &arms, true);
+    let p = arms::problem(&arms, &targets);
     let kj = DMatrix::from_fn(
         6,
         6,
@@ -93,13 +92,13 @@ fn solve_evaluates_its_own_result() {
     let mut rng = Rng::new(5);
     for (spatial, m, extra) in [(true, 9, 1), (false, 20, 2), (true, 30, 1), (false, 6, 0)] {
         let arms = if spatial {
-            common::random_spatial(&mut rng, m, extra, true)
+            arms::random_spatial(&mut rng, m, extra, true)
         } else {
-            common::random_planar(&mut rng, m, extra, true)
+            arms::random_planar(&mut rng, m, extra, true)
         };
         for object in [true, false] {
-            let targets = common::random_targets(&mut rng, &arms, object);
-            let p = common::problem(&arms, &targets);
+            let targets = arms::random_targets(&mut rng, &arms, object);
+            let p = arms::problem(&arms, &targets);
             for method in solver::Method::ALL {
                 let s = solver::solve(&p, &arms.view(), method).unwrap();
                 let e = solver::evaluate(&p, &arms.view(), &s.joint_stiffness).unwrap();

@@ -1,8 +1,7 @@
 //! The exact closed-chain variant (METHOD.md sec. 5).
 
-mod common;
+use testkit::arms::{self, Rng};
 
-use common::Rng;
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 use solver::{Options, Workspace};
@@ -23,14 +22,14 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = if spatial { 6 * (extra + 1) + 1 } else { 3 * (extra + 1) + 2 };
         let arms = if spatial {
-            common::random_spatial(&mut rng, n, extra, subsets)
+            arms::random_spatial(&mut rng, n, extra, subsets)
         } else {
-            common::random_planar(&mut rng, n, extra, subsets)
+            arms::random_planar(&mut rng, n, extra, subsets)
         };
         // Full row rank, not near-singular (the 1e-9 needs a sane conditioning).
         prop_assume!(arms.a.nrows() <= arms.m && condition(&arms.a.transpose()) < 1e3);
-        let targets = common::random_targets(&mut rng, &arms, object);
-        let p = common::problem(&arms, &targets);
+        let targets = arms::random_targets(&mut rng, &arms, object);
+        let p = arms::problem(&arms, &targets);
         let s = solver::exact(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert!(s.realizable);
         prop_assert_eq!(s.rank, arms.r());
@@ -45,10 +44,10 @@ proptest! {
     #[test]
     fn null_space_gets_the_asked_stiffness(seed: u64, k_null in 1.0f64..1e4) {
         let mut rng = Rng::new(seed);
-        let arms = common::random_planar(&mut rng, 8, 1, false);
-        let targets = common::random_targets(&mut rng, &arms, true);
+        let arms = arms::random_planar(&mut rng, 8, 1, false);
+        let targets = arms::random_targets(&mut rng, &arms, true);
         let options = Options { null_space_stiffness: Some(k_null), ..Options::default() };
-        let p = common::problem_with(&arms, &targets, options);
+        let p = arms::problem_with(&arms, &targets, options);
         let s = solver::exact(&p, &arms.view(), &mut Workspace::new()).unwrap();
         let (a_pinv, _) = solver::pseudo_inverse(&arms.a, 1e-9);
         let null = DMatrix::identity(8, 8) - &a_pinv * &arms.a;
@@ -65,9 +64,9 @@ proptest! {
 fn default_null_space_stiffness_is_mean_diag_of_a_t_k_star_a() {
     // DESIGN.md "Conventions": mean(diag(A^T K* A)) unless the option says otherwise.
     let mut rng = Rng::new(11);
-    let arms = common::random_planar(&mut rng, 8, 1, false);
-    let targets = common::random_targets(&mut rng, &arms, true);
-    let p = common::problem(&arms, &targets);
+    let arms = arms::random_planar(&mut rng, 8, 1, false);
+    let targets = arms::random_targets(&mut rng, &arms, true);
+    let p = arms::problem(&arms, &targets);
     let s = solver::exact(&p, &arms.view(), &mut Workspace::new()).unwrap();
     let k_null = (arms.a.transpose() * &s.target_stiffness * &arms.a).trace() / 8.0;
     let (a_pinv, _) = solver::pseudo_inverse(&arms.a, 1e-9);

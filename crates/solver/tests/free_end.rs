@@ -1,8 +1,7 @@
 //! The free-end multi-point variant (`J_j = A^+`).
 
-mod common;
+use testkit::arms::{self, Rng};
 
-use common::Rng;
 use proptest::prelude::*;
 use solver::Workspace;
 
@@ -15,13 +14,13 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = if spatial { 6 * (extra + 1) + 1 } else { 3 * (extra + 1) + 2 };
         let arms = if spatial {
-            common::random_spatial(&mut rng, n, extra, true)
+            arms::random_spatial(&mut rng, n, extra, true)
         } else {
-            common::random_planar(&mut rng, n, extra, true)
+            arms::random_planar(&mut rng, n, extra, true)
         };
-        prop_assume!(solver::pseudo_inverse(&arms.a, 1e-6).1 == arms.r() && common::well_conditioned(&arms));
-        let targets = common::random_targets(&mut rng, &arms, false);
-        let p = common::problem(&arms, &targets);
+        prop_assume!(solver::pseudo_inverse(&arms.a, 1e-6).1 == arms.r() && arms::well_conditioned(&arms));
+        let targets = arms::random_targets(&mut rng, &arms, false);
+        let p = arms::problem(&arms, &targets);
         let s = solver::free_end(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert!(s.realizable);
         let expected = arms.a.transpose() * &s.target_stiffness * &arms.a;
@@ -34,9 +33,9 @@ proptest! {
     fn rank_is_that_of_a(seed: u64, extra in 0usize..=2) {
         let mut rng = Rng::new(seed);
         let n = rng.index(3, 10);
-        let arms = common::random_planar(&mut rng, n, extra, true);
-        let targets = common::random_targets(&mut rng, &arms, true);
-        let p = common::problem(&arms, &targets);
+        let arms = arms::random_planar(&mut rng, n, extra, true);
+        let targets = arms::random_targets(&mut rng, &arms, true);
+        let p = arms::problem(&arms, &targets);
         let s = solver::free_end(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert_eq!(s.rank, solver::pseudo_inverse(&arms.a, 1e-9).1);
         prop_assert_eq!(s.realizable, s.rank == arms.r());

@@ -1,9 +1,8 @@
 //! `joint_stiffness_with` (the control-loop entry) and the `Workspace` it shares with
 //! `solve_with`: the same `K_j` as the full solve, whatever the workspace held before.
 
-mod common;
+use testkit::arms::{self, Arms, Rng};
 
-use common::{Arms, Rng};
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 use solver::{Error, Method, Problem, Workspace};
@@ -16,12 +15,12 @@ fn random_problem(
     object: bool,
 ) -> (Arms, Problem) {
     let arms = if spatial {
-        common::random_spatial(rng, n, extra, true)
+        arms::random_spatial(rng, n, extra, true)
     } else {
-        common::random_planar(rng, n, extra, true)
+        arms::random_planar(rng, n, extra, true)
     };
-    let targets = common::random_targets(rng, &arms, object);
-    let p = common::problem(&arms, &targets);
+    let targets = arms::random_targets(rng, &arms, object);
+    let p = arms::problem(&arms, &targets);
     (arms, p)
 }
 
@@ -78,12 +77,12 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 10);
         let arms = if spatial {
-            common::random_spatial(&mut rng, n, 1, true)
+            arms::random_spatial(&mut rng, n, 1, true)
         } else {
-            common::random_planar(&mut rng, n, 1, true)
+            arms::random_planar(&mut rng, n, 1, true)
         };
-        let first = common::problem(&arms, &common::random_targets(&mut rng, &arms, true));
-        let second = common::problem(&arms, &common::random_targets(&mut rng, &arms, true));
+        let first = arms::problem(&arms, &arms::random_targets(&mut rng, &arms, true));
+        let second = arms::problem(&arms, &arms::random_targets(&mut rng, &arms, true));
         let (small_arms, small) = random_problem(&mut rng, spatial, n, 0, false);
         let mut ws = Workspace::new();
         for (a, p) in [(&arms, &first), (&arms, &second), (&small_arms, &small), (&arms, &first)] {

@@ -1,9 +1,8 @@
 //! `pseudo_inverse`, `full_rank_factorization` and the fits of eq. (27)-(30).
 
-mod common;
+use testkit::arms::Rng;
 
 use approx::assert_relative_eq;
-use common::Rng;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 

@@ -3,8 +3,9 @@
 //! kinds the solver meets, while `solver::pseudo_inverse` and
 //! `solver::full_rank_factorization` are accurate on the same input.
 //!
-//! Every input is written out (exact `f64` literals, in `tests/pinned/mod.rs`, which
-//! `tools/linalg-compare` shares), so the test does not depend on a generator. They come from seeded random families (`tools/linalg-compare`, README): with
+//! Every input is written out (exact `f64` literals, in `testkit::pinned`, which
+//! `tools/linalg-compare` shares), so the test does not depend on a generator. They come
+//! from seeded random families (`tools/linalg-compare`, README): with
 //! a relative error above 1e-6 counted as wrong, nalgebra fails on 5 % of random `U V^T`
 //! products of 6..30 x 7..134, 0.4 % of `J_1`-shaped and 0.15 % of `J_0`-shaped matrices
 //! and on 1 to 5 % of exactly rank-deficient or clustered spectra; ours on none. nalgebra's
@@ -22,10 +23,9 @@
 //! If nalgebra is fixed, the `nalgebra_*` assertions fail: the reason for the hand-written
 //! SVD is then gone, and the comparison in `tools/linalg-compare` should be rerun.
 
-mod common;
-mod pinned;
+use testkit::arms::Rng;
+use testkit::pinned;
 
-use common::Rng;
 use nalgebra::{DMatrix, DVector, SVD, SymmetricEigen};
 
 /// The solver's default relative rank tolerance.

@@ -3,9 +3,8 @@
 //! whose obstacle points come and go). A counting global allocator (per thread, so
 //! parallel tests do not interfere) checks it.
 
-mod common;
+use testkit::arms::{self, Arms, Rng};
 
-use common::{Arms, Rng};
 use solver::{Method, Problem, Workspace};
 use testkit::allocations;
 
@@ -22,12 +21,12 @@ fn a_reserved_workspace_never_allocates() {
             .map(|i| {
                 let extra = [0, 2, 1, 3, 0, 1, 3, 2][i];
                 let arms = if spatial {
-                    common::random_spatial(&mut rng, m, extra, i % 3 == 0)
+                    arms::random_spatial(&mut rng, m, extra, i % 3 == 0)
                 } else {
-                    common::random_planar(&mut rng, m, extra, i % 3 == 0)
+                    arms::random_planar(&mut rng, m, extra, i % 3 == 0)
                 };
-                let targets = common::random_targets(&mut rng, &arms, i % 2 == 0);
-                let p = common::problem(&arms, &targets);
+                let targets = arms::random_targets(&mut rng, &arms, i % 2 == 0);
+                let p = arms::problem(&arms, &targets);
                 (arms, p)
             })
             .collect();

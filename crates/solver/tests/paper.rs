@@ -1,10 +1,9 @@
 //! The paper's method, eq. (22)-(31), on random planar and spatial chains, and the paper's
 //! own numbers (METHOD.md sec. 4).
 
-mod common;
+use testkit::arms::{self, Arms, PlanarPoint, Rng, Targets};
 
 use approx::assert_relative_eq;
-use common::{Arms, PlanarPoint, Rng, Targets};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use solver::{Method, Problem, Workspace};
@@ -40,9 +39,9 @@ fn residual(
 
 fn random_arms(rng: &mut Rng, spatial: bool, n: usize, extra: usize, subsets: bool) -> Arms {
     if spatial {
-        common::random_spatial(rng, n, extra, subsets)
+        arms::random_spatial(rng, n, extra, subsets)
     } else {
-        common::random_planar(rng, n, extra, subsets)
+        arms::random_planar(rng, n, extra, subsets)
     }
 }
 
@@ -79,14 +78,14 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = if spatial { 6 * (extra + 1) + 2 } else { 3 * (extra + 1) + 3 };
         let arms = random_arms(&mut rng, spatial, n, extra, false);
-        prop_assume!(common::well_conditioned(&arms));
-        let targets = common::random_targets(&mut rng, &arms, true);
-        let p = common::problem(&arms, &targets);
+        prop_assume!(arms::well_conditioned(&arms));
+        let targets = arms::random_targets(&mut rng, &arms, true);
+        let p = arms::problem(&arms, &targets);
         let s = solver::paper(&p, &arms.view(), &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
         // J_j itself can be ill-conditioned when A and J_1 are not (the fit then amplifies
         // rounding by cond(J_j)^2): compare routes only where that stays small.
-        prop_assume!(common::condition(&jj) < 1e4);
+        prop_assume!(arms::condition(&jj) < 1e4);
         prop_assume!(s.realizable);
         let d = arm_target(&p, &s.target_stiffness, &jo);
         let eq30 = solver::fit_realizable(&jj, &d, TOL);
@@ -103,14 +102,14 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 12);
         let arms = random_arms(&mut rng, spatial, n, extra, true);
-        prop_assume!(common::well_conditioned(&arms));
-        let targets = common::random_targets(&mut rng, &arms, true);
-        let p = common::problem(&arms, &targets);
+        prop_assume!(arms::well_conditioned(&arms));
+        let targets = arms::random_targets(&mut rng, &arms, true);
+        let p = arms::problem(&arms, &targets);
         let s = solver::paper(&p, &arms.view(), &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
         // J_j itself can be ill-conditioned when A and J_1 are not (the fit then amplifies
         // rounding by cond(J_j)^2): compare routes only where that stays small.
-        prop_assume!(common::condition(&jj) < 1e4);
+        prop_assume!(arms::condition(&jj) < 1e4);
         let d = arm_target(&p, &s.target_stiffness, &jo);
         let (t, u) = solver::full_rank_factorization(&jj, TOL);
         prop_assert_eq!(t.ncols(), s.rank);
@@ -130,14 +129,14 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 10);
         let arms = random_arms(&mut rng, spatial, n, extra, true);
-        prop_assume!(common::well_conditioned(&arms));
-        let targets = common::random_targets(&mut rng, &arms, true);
-        let p = common::problem(&arms, &targets);
+        prop_assume!(arms::well_conditioned(&arms));
+        let targets = arms::random_targets(&mut rng, &arms, true);
+        let p = arms::problem(&arms, &targets);
         let s = solver::paper(&p, &arms.view(), &mut Workspace::new()).unwrap();
         let (jj, jo) = paper_jacobians(&arms);
         // J_j itself can be ill-conditioned when A and J_1 are not (the fit then amplifies
         // rounding by cond(J_j)^2): compare routes only where that stays small.
-        prop_assume!(common::condition(&jj) < 1e4);
+        prop_assume!(arms::condition(&jj) < 1e4);
         let g = residual(&p, &s.target_stiffness, &jj, &jo, &s.joint_stiffness);
         // G is a difference of stiffnesses of the size of K* and of the object term
         // J_o^T K_o J_o (which can dwarf K*): rounding is relative to those.
@@ -167,9 +166,9 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 10);
         let arms = random_arms(&mut rng, spatial, n, 0, false);
-        prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l && common::well_conditioned(&arms));
-        let targets = common::random_targets(&mut rng, &arms, true);
-        let p = common::problem(&arms, &targets);
+        prop_assume!(solver::pseudo_inverse(&arms.jm, 1e-6).1 == arms.l && arms::well_conditioned(&arms));
+        let targets = arms::random_targets(&mut rng, &arms, true);
+        let p = arms::problem(&arms, &targets);
         let s = solver::paper(&p, &arms.view(), &mut Workspace::new()).unwrap();
         prop_assert!(s.realizable);
         let k_o = p.object_stiffness().unwrap();
@@ -184,8 +183,8 @@ proptest! {
         let mut rng = Rng::new(seed);
         let n = rng.index(if spatial { 6 } else { 3 }, 10);
         let arms = random_arms(&mut rng, spatial, n, extra, true);
-        let targets = common::random_targets(&mut rng, &arms, false);
-        let p = common::problem(&arms, &targets);
+        let targets = arms::random_targets(&mut rng, &arms, false);
+        let p = arms::problem(&arms, &targets);
         let paper = solver::solve(&p, &arms.view(), Method::Paper).unwrap();
         let free = solver::solve(&p, &arms.view(), Method::FreeEnd).unwrap();
         prop_assert_eq!(paper.method, Method::Paper);
@@ -208,8 +207,8 @@ fn paper_targets(object: bool) -> Targets {
 fn paper_contact_moves_by_c_star_f() {
     // METHOD.md sec. 4 / the paper's Fig. 4: f = [10, -10, 0] N moves the contact
     // +1 cm in x and -5 cm in y.
-    let arms = common::paper_arm(&[]);
-    let p = common::problem(&arms, &paper_targets(true));
+    let arms = arms::paper_arm(&[]);
+    let p = arms::problem(&arms, &paper_targets(true));
     let s = solver::solve(&p, &arms.view(), Method::Paper).unwrap();
     assert!(s.realizable && s.evaluation.bounded && s.evaluation.stable);
     let f = DVector::from_row_slice(&[10.0, -10.0, 0.0]);
@@ -232,7 +231,7 @@ fn paper_multi_point_model_is_exact_but_the_chain_is_not() {
         frame_angle: 0.0,
         rows: vec![0, 1, 2],
     };
-    let arms = common::paper_arm(&[mid4]);
+    let arms = arms::paper_arm(&[mid4]);
     let mut targets = paper_targets(true);
     let mut c = DMatrix::zeros(6, 6);
     // Point: stiff toward the obstacle and in rotation (0.001), softer along the link.
@@ -244,7 +243,7 @@ fn paper_multi_point_model_is_exact_but_the_chain_is_not() {
         .copy_from(&targets.target_compliance);
     targets.target_compliance = c;
     targets.weights = DVector::from_element(6, 1.0);
-    let p = common::problem(&arms, &targets);
+    let p = arms::problem(&arms, &targets);
     let paper = solver::solve(&p, &arms.view(), Method::Paper).unwrap();
     assert!(paper.realizable);
     assert_relative_eq!(

@@ -1,5 +1,5 @@
-//! Test support for the workspace's tests and tools (a dev-dependency only, no
-//! dependencies of its own):
+//! Test support for the workspace's tests and tools (a dev-dependency only; without
+//! features it has no dependencies of its own):
 //!
 //! - [`SplitMix64`]: the seeded generator every randomised test draws from, so a seed
 //!   fixes a whole case;
@@ -7,10 +7,17 @@
 //!   "allocates nothing" tests. A test binary installs it with
 //!   `#[global_allocator] static GLOBAL: testkit::Counting = testkit::Counting;`;
 //! - [`PanicLog`]: a panic hook recording each panic's place and message, for the
-//!   hostile-input tests that must name the case that panicked.
+//!   hostile-input tests that must name the case that panicked;
+//! - with the feature `solver`: `arms`, the random virtual arms and targets the solver's
+//!   tests, benchmarks and profiling example draw, and `pinned`, the inputs on which
+//!   nalgebra's SVD is wrong (shared with `tools/linalg-compare`).
 
+#[cfg(feature = "solver")]
+pub mod arms;
 mod counting;
 mod panics;
+#[cfg(feature = "solver")]
+pub mod pinned;
 
 pub use counting::{Counting, allocations};
 pub use panics::PanicLog;

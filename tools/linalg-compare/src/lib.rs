@@ -23,8 +23,7 @@ use faer::{ColMut, ColRef, Conj, MatMut, MatRef, Par, Side};
 use nalgebra::{DMatrix, DVector, SVD, SymmetricEigen};
 
 /// The inputs on which nalgebra's SVD is wrong: the solver's regression test's own file.
-#[path = "../../../crates/solver/tests/pinned/mod.rs"]
-pub mod pinned;
+pub use testkit::pinned;
 
 /// The solver's default relative rank tolerance (`Options::rank_tolerance`).
 pub const TOL: f64 = 1e-9;

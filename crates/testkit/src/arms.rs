@@ -1,24 +1,23 @@
-//! Test helper: consistent virtual arms (`J_0`, `J_1`, `A`, `J_m`) of random planar and
-//! spatial serial chains, built exactly as METHOD.md sec. 2 says, and random targets.
-#![allow(
-    dead_code,
-    reason = "each test file uses a different part of the helper"
-)]
+//! Virtual arms (`J_0`, `J_1`, `A`, `J_m`) of random planar and spatial serial chains,
+//! built exactly as METHOD.md sec. 2 says, and random targets: the problems the solver's
+//! tests, its benchmarks and its profiling example draw (feature `solver`).
 
 use std::ops::Range;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Rotation3, Unit, Vector3};
 use solver::{Options, Problem, Target};
 
-/// A small deterministic generator (`testkit::SplitMix64`), so a proptest seed fixes a
+/// A small deterministic generator (`crate::SplitMix64`), so a proptest seed fixes a
 /// whole problem, with the draws these tests need.
 #[derive(Debug, Clone)]
-pub struct Rng(testkit::SplitMix64);
+pub struct Rng(crate::SplitMix64);
 
 impl Rng {
+    /// A generator from a seed.
     pub fn new(seed: u64) -> Self {
-        Self(testkit::SplitMix64::new(seed))
+        Self(crate::SplitMix64::new(seed))
     }
+    /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.0.next_u64()
     }
@@ -30,6 +29,7 @@ impl Rng {
     pub fn index(&mut self, lo: usize, hi: usize) -> usize {
         self.0.index(lo, hi)
     }
+    /// A random unit vector (rejection sampling in the cube's shell `0.1 <= |v| <= 1`).
     pub fn unit_vector(&mut self) -> Vector3<f64> {
         loop {
             let v = Vector3::new(
@@ -43,6 +43,7 @@ impl Rng {
             }
         }
     }
+    /// A random rotation: a random axis, an angle in `[-3, 3)` rad.
     pub fn rotation(&mut self) -> Rotation3<f64> {
         let axis = Unit::new_normalize(self.unit_vector());
         Rotation3::from_axis_angle(&axis, self.uniform(-3.0, 3.0))
@@ -86,14 +87,21 @@ pub struct PointGeometry {
 /// The virtual arms of all points, contact last.
 #[derive(Debug, Clone)]
 pub struct Arms {
+    /// Number of joints.
     pub m: usize,
+    /// Task-space dimension (3 planar, 6 spatial).
     pub l: usize,
+    /// `J_0`, the stacked virtual arms' proximal Jacobians (r x (m + l)).
     pub j0: DMatrix<f64>,
+    /// `J_1`, the stacked virtual arms' distal Jacobians (r x (m + l)).
     pub j1: DMatrix<f64>,
+    /// `A`, the points' Jacobians through the proximal joints (r x m).
     pub a: DMatrix<f64>,
+    /// `J_m`, the contact Jacobian in the task frame (l x m).
     pub jm: DMatrix<f64>,
     /// Rows of each point among the r rows, contact last.
     pub point_rows: Vec<Range<usize>>,
+    /// The contact's targeted rows of the task frame.
     pub contact_task_rows: Vec<usize>,
 }
 
@@ -107,9 +115,11 @@ impl Arms {
             jm: &self.jm,
         }
     }
+    /// `r`, the number of targeted rows of all points.
     pub fn r(&self) -> usize {
         self.a.nrows()
     }
+    /// The contact's rows among the r rows (the last point's).
     pub fn contact_rows(&self) -> Range<usize> {
         self.point_rows.last().unwrap().clone()
     }
@@ -185,9 +195,13 @@ pub fn planar_rotation(angle: f64) -> DMatrix<f64> {
 /// `fraction` of its length, frame rotated by `frame_angle` about z, targeting `rows`.
 #[derive(Debug, Clone)]
 pub struct PlanarPoint {
+    /// The link (0-based).
     pub link: usize,
+    /// Where along the link, as a fraction of its length.
     pub fraction: f64,
+    /// The point frame's rotation about z \[rad\].
     pub frame_angle: f64,
+    /// The targeted rows of the point frame.
     pub rows: Vec<usize>,
 }
 
@@ -357,8 +371,11 @@ pub fn random_spatial(rng: &mut Rng, n: usize, extra: usize, subsets: bool) -> A
 /// Targets and object for some arms.
 #[derive(Debug, Clone)]
 pub struct Targets {
+    /// `C*`, block-diagonal over the points (r x r).
     pub target_compliance: DMatrix<f64>,
+    /// `K_o`, the object's stiffness (l x l), if there is one.
     pub object_stiffness: Option<DMatrix<f64>>,
+    /// The weight of each targeted row (r).
     pub weights: DVector<f64>,
 }
 
@@ -379,6 +396,7 @@ pub fn random_targets(rng: &mut Rng, arms: &Arms, object: bool) -> Targets {
     }
 }
 
+/// [`problem_with`] with the default [`Options`].
 pub fn problem(arms: &Arms, targets: &Targets) -> Problem {
     problem_with(arms, targets, Options::default())
 }
@@ -426,6 +444,7 @@ pub const PAPER_Q: [f64; 8] = [
     MINUS_20_DEG,
 ];
 
+/// The paper's arm at [`PAPER_Q`] with these points, contact targeting all three rows.
 pub fn paper_arm(points: &[PlanarPoint]) -> Arms {
     planar_arms(&[0.2; 8], &PAPER_Q, points, 0.0, &[0, 1, 2])
 }

@@ -1,10 +1,6 @@
-//! The inputs on which nalgebra 0.35's SVD is wrong (`tests/nalgebra_svd.rs` pins them),
-//! written out as exact `f64` literals, in one place: the solver's regression test and
-//! `tools/linalg-compare` (which includes this file by path) read the same numbers.
-#![allow(
-    dead_code,
-    reason = "the regression test uses the inputs one by one, the compare tool as a list"
-)]
+//! The inputs on which nalgebra 0.35's SVD is wrong (the solver's `tests/nalgebra_svd.rs`
+//! pins them), written out as exact `f64` literals, in one place: the solver's regression
+//! test and `tools/linalg-compare` read the same numbers (feature `solver`).
 
 use nalgebra::{DMatrix, DVector};
 
