@@ -60,7 +60,13 @@ pub(crate) fn evaluate_into(
         s.sym.compute_low_rank(&s.low_b, &s.low_d, tol, what)?;
         true
     } else if is_symmetric(k_theta, SYMMETRY_TOLERANCE) {
-        s.sym.compute(k_theta, tol, what)?;
+        if full {
+            s.sym.compute(k_theta, tol, what)?;
+        } else {
+            // The boundedness test alone (a controller's tick): only the decision is read,
+            // so the sweeps may start from the last tick's eigenvectors.
+            s.sym.compute_from_last(k_theta, tol, what)?;
+        }
         true
     } else {
         false

@@ -759,6 +759,39 @@ pub(crate) fn symmetric_eigen_into(
     symmetrize(work);
     reshape_zeros(vectors, n, n);
     vectors.fill_with_identity();
+    jacobi_sweeps(n, work, values, vectors)
+}
+
+/// [`symmetric_eigen_into`] started from the orthonormal basis `start` (n x n) instead of
+/// the identity: the sweeps run on `start^T a start`, and `vectors = start J_1 J_2 ...`.
+/// The same decomposition (the same stopping rule, so every eigenpair to the same
+/// accuracy), in far fewer sweeps when `start` nearly diagonalises `a`: the eigenvectors
+/// of a matrix close to `a` (the last integrator step's). `tmp` is scratch.
+pub(crate) fn symmetric_eigen_from_into(
+    a: &DMatrix<f64>,
+    start: &DMatrix<f64>,
+    work: &mut DMatrix<f64>,
+    tmp: &mut DMatrix<f64>,
+    values: &mut Vec<f64>,
+    vectors: &mut DMatrix<f64>,
+) -> Option<()> {
+    let n = a.nrows();
+    debug_assert_eq!(start.shape(), (n, n), "a square start basis of a's size");
+    mul_into(tmp, a, start);
+    crate::dense::tr_mul_into(work, start, tmp);
+    symmetrize(work);
+    copy_into(vectors, start);
+    jacobi_sweeps(n, work, values, vectors)
+}
+
+/// The sweeps of [`symmetric_eigen_into`] on the symmetric `work` (n x n, overwritten),
+/// accumulating the rotations into `vectors` (n x n, orthonormal on entry).
+fn jacobi_sweeps(
+    n: usize,
+    work: &mut DMatrix<f64>,
+    values: &mut Vec<f64>,
+    vectors: &mut DMatrix<f64>,
+) -> Option<()> {
     let frob = norm(work);
     let w = work.as_mut_slice();
     let v = vectors.as_mut_slice();
@@ -834,7 +867,18 @@ pub(crate) struct Symmetric {
     small: DMatrix<f64>,
     tmp: DMatrix<f64>,
     small_vectors: DMatrix<f64>,
+    /// The start basis of [`Symmetric::compute_from_last`]: the eigenvectors it found last
+    /// (empty before).
+    start: DMatrix<f64>,
+    /// Decompositions [`Symmetric::compute_from_last`] started from `start` since it last
+    /// started from the identity.
+    warm_runs: u32,
 }
+
+/// Warm starts of [`Symmetric::compute_from_last`] in a row before one from the identity:
+/// each adds the rotations' rounding (about eps per rotation) to the start basis's
+/// orthonormality, so the basis is renewed before that drift could reach 1e-13.
+const WARM_RUNS: u32 = 64;
 
 impl Symmetric {
     /// Room for a d x d input without allocating.
@@ -848,6 +892,7 @@ impl Symmetric {
             &mut self.small,
             &mut self.tmp,
             &mut self.small_vectors,
+            &mut self.start,
         ] {
             grow(m, d * d);
         }
@@ -878,6 +923,46 @@ impl Symmetric {
         self.compute_with(m, rank_tolerance, what, false)
     }
 
+    /// [`Symmetric::compute`] for a caller that decomposes a slowly changing matrix (the
+    /// boundedness test at every step of a simulation): the Jacobi sweeps start from the
+    /// eigenvectors this decomposition found last (every [`WARM_RUNS`]-th time from the
+    /// identity), which nearly diagonalise `m`, so they stop after two or three sweeps
+    /// instead of seven or eight. The same stopping rule, so the same accuracy; the
+    /// eigenvalues and vectors differ from [`Symmetric::compute`]'s at rounding level
+    /// (and the vectors' order and signs may differ), so callers that report them use
+    /// [`Symmetric::compute`].
+    pub fn compute_from_last(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+    ) -> Result<(), Error> {
+        let n = m.nrows();
+        if self.certify(m, rank_tolerance, what, true)? {
+            return Ok(());
+        }
+        let warm = self.start.shape() == (n, n) && self.warm_runs < WARM_RUNS;
+        let found = warm
+            && symmetric_eigen_from_into(
+                m,
+                &self.start,
+                &mut self.work,
+                &mut self.tmp,
+                &mut self.values,
+                &mut self.vectors,
+            )
+            .is_some();
+        if found {
+            self.warm_runs += 1;
+        } else {
+            symmetric_eigen_into(m, &mut self.work, &mut self.values, &mut self.vectors)
+                .ok_or(Error::NoConvergence { what })?;
+            self.warm_runs = 0;
+        }
+        copy_into(&mut self.start, &self.vectors);
+        Ok(())
+    }
+
     fn compute_with(
         &mut self,
         m: &DMatrix<f64>,
@@ -885,6 +970,23 @@ impl Symmetric {
         what: &'static str,
         inverse: bool,
     ) -> Result<(), Error> {
+        if self.certify(m, rank_tolerance, what, inverse)? {
+            return Ok(());
+        }
+        symmetric_eigen_into(m, &mut self.work, &mut self.values, &mut self.vectors)
+            .ok_or(Error::NoConvergence { what })
+    }
+
+    /// The Cholesky certificate of [`Symmetric::compute`]: `true` (and `positive_definite`,
+    /// with [`Symmetric::inverse`] if `inverse`) when it holds; `false` when `m` needs the
+    /// eigen-decomposition.
+    fn certify(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        what: &'static str,
+        inverse: bool,
+    ) -> Result<bool, Error> {
         let n = m.nrows();
         self.n = n;
         if !is_finite(m) {
@@ -903,13 +1005,12 @@ impl Symmetric {
                         symmetrize(&mut self.inverse);
                     }
                     self.positive_definite = true;
-                    return Ok(());
+                    return Ok(true);
                 }
             }
         }
         self.positive_definite = false;
-        symmetric_eigen_into(m, &mut self.work, &mut self.values, &mut self.vectors)
-            .ok_or(Error::NoConvergence { what })
+        Ok(false)
     }
 
     /// Decomposes `K = B D B^T` (B: n x k, D: k x k symmetric), through the thin
@@ -1132,6 +1233,52 @@ mod tests {
         DMatrix::from_fn(r, c, |i, j| {
             ((i * i * 7 + j * j * 3 + i * j + 1) as f64 * 0.37 + seed).sin()
         })
+    }
+
+    /// The warm-started decomposition of a slowly changing rank-deficient matrix (as the
+    /// boundedness test sees `K_theta` along a simulation): along 150 small steps (past a
+    /// renewal of the start basis) it reconstructs the matrix, keeps its vectors
+    /// orthonormal, and gives the cold decomposition's eigenvalues and rank decision.
+    #[test]
+    fn the_warm_started_decomposition_equals_the_cold_one() {
+        let tol = 1e-9;
+        let (mut warm, mut cold) = (Symmetric::default(), Symmetric::default());
+        for step in 0..150 {
+            let t = step as f64 * 1e-3;
+            // K = B D B^T, 8 x 8 of rank 6, eigenvalues spread over four decades.
+            let b = sample(8, 6, 0.3 + t);
+            let d = DMatrix::from_diagonal(&nalgebra::DVector::from_fn(6, |i, _| {
+                10f64.powi(i as i32 - 2) * (1.0 + t)
+            }));
+            let mut k = &b * &d * b.transpose();
+            symmetrize(&mut k);
+            warm.compute_from_last(&k, tol, "k").unwrap();
+            cold.compute(&k, tol, "k").unwrap();
+            assert!(!warm.positive_definite && !cold.positive_definite);
+            let scale = norm(&k);
+            let v = &warm.vectors;
+            let rebuilt = v
+                * DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&warm.values))
+                * v.transpose();
+            approx::assert_relative_eq!(rebuilt, k, epsilon = 1e-13 * scale);
+            approx::assert_relative_eq!(
+                v.transpose() * v,
+                DMatrix::identity(8, 8),
+                epsilon = 1e-13
+            );
+            let sorted = |s: &Symmetric| {
+                let mut x = s.values.clone();
+                x.sort_by(f64::total_cmp);
+                x
+            };
+            for (a, c) in sorted(&warm).iter().zip(sorted(&cold)) {
+                assert!((a - c).abs() <= 1e-13 * scale, "{a} vs {c}");
+            }
+            warm.keep(tol);
+            cold.keep(tol);
+            assert_eq!(warm.kept.len(), 6);
+            assert_eq!(cold.kept.len(), 6);
+        }
     }
 
     #[test]
