@@ -20,6 +20,36 @@ impl Scenario {
         outcome: &Outcome,
         title: &str,
     ) -> Result<(replay::Scene, Vec<String>)> {
+        self.replay_scene_with(self.replay_geometry()?, outcome, title)
+    }
+
+    /// What the replay page draws that does not depend on a run (the robot's and the
+    /// obstacles' shapes and meshes): build it beside the simulation, then give it to
+    /// [`Scenario::replay_scene_with`].
+    ///
+    /// # Errors
+    /// An obstacle that does not build, or whose mesh does not read ([`Error::Replay`]).
+    pub fn replay_geometry(&self) -> Result<replay::run::Geometry> {
+        let obstacles = self.obstacle_list()?;
+        replay::run::Geometry::new(&self.robot, &self.chain, &obstacles).map_err(|source| {
+            Error::Replay {
+                file: self.name(),
+                source: Box::new(source),
+            }
+        })
+    }
+
+    /// [`Scenario::replay_scene`] with the page's geometry built before
+    /// ([`Scenario::replay_geometry`]).
+    ///
+    /// # Errors
+    /// As [`Scenario::replay_scene`].
+    pub fn replay_scene_with(
+        &self,
+        geometry: replay::run::Geometry,
+        outcome: &Outcome,
+        title: &str,
+    ) -> Result<(replay::Scene, Vec<String>)> {
         let setup = self.setup(
             Some(outcome.method),
             1.0,
@@ -44,7 +74,7 @@ impl Scenario {
                 contact_force: &trace.contact_force,
             },
         };
-        replay::run::scene(&run).map_err(|source| Error::Replay {
+        replay::run::scene_with(geometry, &run).map_err(|source| Error::Replay {
             file: self.name(),
             source: Box::new(source),
         })

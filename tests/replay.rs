@@ -133,6 +133,27 @@ fn link_poses_are_fk_at_the_recorded_configurations() {
 /// The first frame's chosen points are the run's initial points, and their `C_true`
 /// ellipsoids are `F` times the eigenvalues of the initial solution's blocks: their
 /// semi-axes sum to `F tr(C_t)` (to f32 rounding).
+/// The page's geometry built apart (as `simulate` does, beside the run) gives the page
+/// built in one go, to the byte; a geometry of another chain is refused, not drawn with
+/// the wrong links.
+#[test]
+fn geometry_built_apart_gives_the_same_page() {
+    let s = scenario("iiwa14_obstacle.toml", "0.1");
+    let out = s.simulate(None, |_| {}).unwrap();
+    let (whole, _) = s.replay_scene(&out, "t").unwrap();
+    let geometry = s.replay_geometry().unwrap();
+    let (apart, _) = s.replay_scene_with(geometry, &out, "t").unwrap();
+    assert_eq!(
+        multipoint::replay::scene_json(&whole).unwrap(),
+        multipoint::replay::scene_json(&apart).unwrap()
+    );
+    let other = scenario("planar8_obstacle.toml", "0.1");
+    let e = s
+        .replay_scene_with(other.replay_geometry().unwrap(), &out, "t")
+        .unwrap_err();
+    assert!(format!("{e:?}").contains("Mismatch"), "{e}");
+}
+
 #[test]
 fn first_frame_points_and_ellipsoids_are_the_initial_solutions() {
     let s = scenario("planar8_two_point.toml", "0.1");

@@ -133,7 +133,7 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         let label = format!("{} ({}, {})", fig.id, fig.scenario, fig.method.name());
         let out = s.simulate(Some(fig.method), progress(label))?;
         let title = format!("{}: {}", fig.id, fig.what);
-        write_outputs(&s, &out, &args.out.join(fig.id), &title)?;
+        write_outputs(&s, &out, &args.out.join(fig.id), &title, None)?;
         let index = out
             .points
             .iter()

@@ -58,21 +58,40 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let label = format!("simulating {}", args.scenario.display());
     let contact = args.no_contact.then_some(false);
     let started = Instant::now();
-    let outcome = scenario.simulate_with(method, 1.0, contact, progress(label))?;
-    let simulated = started.elapsed();
+    // The page's meshes do not depend on the run: they are read on a second thread while
+    // the simulation runs (for a robot with large mesh files that is most of the page's
+    // cost).
+    let (outcome, geometry, simulated) = std::thread::scope(|scope| {
+        let geometry = scope.spawn(|| {
+            let t = Instant::now();
+            (scenario.replay_geometry(), t.elapsed())
+        });
+        let outcome = scenario.simulate_with(method, 1.0, contact, progress(label));
+        let simulated = started.elapsed();
+        let geometry = geometry
+            .join()
+            .expect("the page's geometry thread does not panic");
+        (outcome, geometry, simulated)
+    });
+    // Any wait for the geometry after the run counts as the page's time.
+    let wait = started.elapsed() - simulated;
+    let outcome = outcome?;
+    let (geometry, read) = geometry;
     let page = write_outputs(
         &scenario,
         &outcome,
         &args.out,
         &format!("{} ({})", scenario.title(), outcome.method.name()),
+        Some((geometry?, wait)),
     )?;
     println!("{}", serde_json::to_string_pretty(&outcome.summary)?);
     println!("{}", settled_line(&outcome));
     println!(
-        "replay.html: {:.2} MB, written in {:.3} s (the simulation took {:.3} s)",
+        "replay.html: {:.2} MB, written in {:.3} s (the simulation took {:.3} s; the page's meshes were read in {:.3} s beside it)",
         page.bytes as f64 / 1e6,
         page.seconds,
-        simulated.as_secs_f64()
+        simulated.as_secs_f64(),
+        read.as_secs_f64()
     );
     println!("wrote {}", args.out.display());
     Ok(())
@@ -130,16 +149,20 @@ fn io_err(path: &Path, e: std::io::Error) -> String {
 pub struct PageStats {
     /// Its size \[bytes\].
     pub bytes: usize,
-    /// The time to build and write it \[s\].
+    /// The time the page added after the simulation \[s\]: waiting for its geometry
+    /// (when read beside the run), its frames, the HTML and the write.
     pub seconds: f64,
 }
 
-/// trace.csv, summary.json, the two plots and replay.html.
+/// trace.csv, summary.json, the two plots and replay.html. `geometry`: the page's
+/// geometry read beside the run, with the time waited for it after the run (counted in
+/// the page's time); `None` reads it here.
 pub fn write_outputs(
     s: &Scenario,
     out: &Outcome,
     dir: &Path,
     title: &str,
+    geometry: Option<(multipoint::replay::run::Geometry, Duration)>,
 ) -> Result<PageStats, Box<dyn std::error::Error>> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
     let csv_path = dir.join("trace.csv");
@@ -161,7 +184,16 @@ pub fn write_outputs(
         .map(|c| (c.obstacles.as_slice(), c.per_obstacle.as_slice()));
     plot::responses(&dir.join("response.svg"), title, &out.trace, clearance)?;
     let started = Instant::now();
-    let (scene, warnings) = s.replay_scene(out, title)?;
+    let (scene, warnings, waited) = match geometry {
+        Some((g, wait)) => {
+            let (scene, warnings) = s.replay_scene_with(g, out, title)?;
+            (scene, warnings, wait)
+        }
+        None => {
+            let (scene, warnings) = s.replay_scene(out, title)?;
+            (scene, warnings, Duration::ZERO)
+        }
+    };
     for w in &warnings {
         eprintln!("warning: replay.html: {w}");
     }
@@ -170,7 +202,7 @@ pub fn write_outputs(
     std::fs::write(&page, &html).map_err(|e| io_err(&page, e))?;
     Ok(PageStats {
         bytes: html.len(),
-        seconds: started.elapsed().as_secs_f64(),
+        seconds: (started.elapsed() + waited).as_secs_f64(),
     })
 }
 

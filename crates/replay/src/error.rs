@@ -59,6 +59,9 @@ pub enum Error {
         #[source]
         source: Box<kinematics::Error>,
     },
+    /// A run's page given a [`crate::run::Geometry`] of another chain or obstacles.
+    #[error("{0}")]
+    Mismatch(&'static str),
     /// The scene does not serialise (a broken internal invariant).
     #[error("scene JSON")]
     Json {

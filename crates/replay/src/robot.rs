@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 use crate::scene::{self, Link, Shape, pose7};
 
 /// The meshes of a scene, each (file, scale) read once.
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub(crate) struct MeshTable {
     meshes: Vec<QuantisedMesh>,
     index: HashMap<(PathBuf, [u64; 3]), usize>,

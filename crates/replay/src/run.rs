@@ -14,7 +14,7 @@ use nalgebra::{DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vect
 use crate::ellipsoid::ellipsoid;
 use crate::encode::{f32s, u32s};
 use crate::error::{Error, Result};
-use crate::robot::{MeshTable, links, obstacles};
+use crate::robot::{MeshTable, links};
 use crate::scene::{
     Contacts, FORMAT, Frames, Object, PanelPoint, PointTrack, Scales, Scene, pose7,
 };
@@ -127,6 +127,47 @@ fn ellipsoid_force(forces: &[(String, Vec<f64>, f64)], space: TaskSpace) -> f64 
     if largest > 0.0 { largest } else { 10.0 }
 }
 
+/// What a run's page draws that does not depend on the run: the robot's links with
+/// their shapes, the obstacles, the meshes (read, simplified, quantised) and the warnings
+/// about shapes that could not be drawn. Reading the meshes is most of a page's cost for a
+/// robot with large mesh files, and needs nothing from the run: [`Geometry::new`] can run
+/// before or beside the simulation, and [`scene_with`] adds the run's frames.
+#[derive(Debug, Clone)]
+pub struct Geometry {
+    ids: Vec<kinematics::LinkId>,
+    links: Vec<crate::scene::Link>,
+    obstacles: Vec<crate::scene::Obstacle>,
+    obstacle_count: usize,
+    meshes: MeshTable,
+    warnings: Vec<String>,
+}
+
+impl Geometry {
+    /// The geometry of `chain` (of `robot`) and of `obstacles` (posed).
+    ///
+    /// # Errors
+    /// An obstacle mesh that does not read, or an obstacle pose that is not finite. A
+    /// robot mesh that does not read is a warning on the page, not an error.
+    pub fn new(
+        robot: &Robot,
+        chain: &kinematics::Chain,
+        obstacles: &[Obstacle],
+    ) -> Result<Geometry> {
+        let mut warnings = Vec::new();
+        let mut meshes = MeshTable::default();
+        let (ids, link_list) = links(robot, chain, &mut meshes, &mut warnings);
+        let obstacle_list = crate::robot::obstacles(obstacles, &mut meshes)?;
+        Ok(Geometry {
+            ids,
+            links: link_list,
+            obstacles: obstacle_list,
+            obstacle_count: obstacles.len(),
+            meshes,
+            warnings,
+        })
+    }
+}
+
 /// The scene of a run.
 ///
 /// # Errors
@@ -135,6 +176,17 @@ fn ellipsoid_force(forces: &[(String, Vec<f64>, f64)], space: TaskSpace) -> f64 
 /// that do not read. A robot mesh that does not read is a warning on the page, not an
 /// error.
 pub fn scene(run: &Run<'_>) -> Result<(Scene, Vec<String>)> {
+    let geometry = Geometry::new(run.robot, run.model.chain(), run.obstacles)?;
+    scene_with(geometry, run)
+}
+
+/// The scene of a run whose [`Geometry`] was built apart (of the run's robot, chain and
+/// obstacles).
+///
+/// # Errors
+/// As [`scene`] (the meshes are already read); [`Error::Mismatch`] when `geometry` is not
+/// of the run's chain and obstacles.
+pub fn scene_with(geometry: Geometry, run: &Run<'_>) -> Result<(Scene, Vec<String>)> {
     let rec = &run.recording;
     let n = rec.time.len();
     for (what, got) in [
@@ -160,10 +212,32 @@ pub fn scene(run: &Run<'_>) -> Result<(Scene, Vec<String>)> {
     let model = run.model;
     let chain = model.chain();
     let space = model.space();
-    let mut warnings = Vec::new();
-    let mut meshes = MeshTable::default();
-    let (ids, link_list) = links(run.robot, chain, &mut meshes, &mut warnings);
-    let obstacle_list = obstacles(run.obstacles, &mut meshes)?;
+    let Geometry {
+        ids,
+        links: link_list,
+        obstacles: obstacle_list,
+        obstacle_count,
+        meshes,
+        warnings,
+    } = geometry;
+    let mut carried = vec![chain.base()];
+    carried.extend(
+        chain
+            .carried_links()
+            .iter()
+            .copied()
+            .filter(|l| *l != chain.base()),
+    );
+    let same_links = carried == ids
+        && link_list
+            .iter()
+            .zip(&carried)
+            .all(|(l, id)| run.robot.links.get(id.0).is_some_and(|r| r.name == l.name));
+    if !same_links || obstacle_count != run.obstacles.len() {
+        return Err(Error::Mismatch(
+            "the page's geometry was built for another chain or other obstacles",
+        ));
+    }
     let kept = subsample(rec.time);
     let kin = |source| Error::Kinematics {
         source: Box::new(source),
