@@ -130,12 +130,9 @@ fn link_poses_are_fk_at_the_recorded_configurations() {
     assert!(scene.links.iter().filter(|l| !l.visual.is_empty()).count() >= 8);
 }
 
-/// The first frame's chosen points are the run's initial points, and their `C_true`
-/// ellipsoids are `F` times the eigenvalues of the initial solution's blocks: their
-/// semi-axes sum to `F tr(C_t)` (to f32 rounding).
 /// The page's geometry built apart (as `simulate` does, beside the run) gives the page
-/// built in one go, to the byte; a geometry of another chain is refused, not drawn with
-/// the wrong links.
+/// built in one go, to the byte; a geometry of another chain, or of the same obstacle
+/// moved by 1 mm, is refused, not drawn with the wrong links or in the wrong place.
 #[test]
 fn geometry_built_apart_gives_the_same_page() {
     let s = scenario("iiwa14_obstacle.toml", "0.1");
@@ -147,13 +144,24 @@ fn geometry_built_apart_gives_the_same_page() {
         multipoint::replay::scene_json(&whole).unwrap(),
         multipoint::replay::scene_json(&apart).unwrap()
     );
+    let mismatch = |e: multipoint::Error| {
+        assert!(format!("{e:?}").contains("Mismatch"), "{e}");
+    };
     let other = scenario("planar8_obstacle.toml", "0.1");
-    let e = s
-        .replay_scene_with(other.replay_geometry().unwrap(), &out, "t")
-        .unwrap_err();
-    assert!(format!("{e:?}").contains("Mismatch"), "{e}");
+    mismatch(
+        s.replay_scene_with(other.replay_geometry().unwrap(), &out, "t")
+            .unwrap_err(),
+    );
+    let mut moved = s.obstacle_list().unwrap();
+    assert!(!moved.is_empty(), "the scenario has its post");
+    moved[0].xyz.x += 1e-3;
+    let geometry = multipoint::replay::run::Geometry::new(&s.robot, &s.chain, &moved).unwrap();
+    mismatch(s.replay_scene_with(geometry, &out, "t").unwrap_err());
 }
 
+/// The first frame's chosen points are the run's initial points, and their `C_true`
+/// ellipsoids are `F` times the eigenvalues of the initial solution's blocks: their
+/// semi-axes sum to `F tr(C_t)` (to f32 rounding).
 #[test]
 fn first_frame_points_and_ellipsoids_are_the_initial_solutions() {
     let s = scenario("planar8_two_point.toml", "0.1");

@@ -125,6 +125,20 @@ fn urdf_shape(
     })
 }
 
+/// The links a page of `chain` draws, in the order of its frames' poses: the base, then
+/// every link the chain carries.
+pub(crate) fn drawn_links(chain: &Chain) -> Vec<LinkId> {
+    let mut ids = vec![chain.base()];
+    ids.extend(
+        chain
+            .carried_links()
+            .iter()
+            .copied()
+            .filter(|l| *l != chain.base()),
+    );
+    ids
+}
+
 /// The links the page draws: the chain's base and every link it carries, in that order,
 /// each with its visual shapes (its collision shapes where it has no visual) and its
 /// collision shapes.
@@ -134,14 +148,7 @@ pub(crate) fn links(
     meshes: &mut MeshTable,
     warnings: &mut Vec<String>,
 ) -> (Vec<LinkId>, Vec<Link>) {
-    let mut ids = vec![chain.base()];
-    ids.extend(
-        chain
-            .carried_links()
-            .iter()
-            .copied()
-            .filter(|l| *l != chain.base()),
-    );
+    let ids = drawn_links(chain);
     let links = ids
         .iter()
         .map(|id| {

@@ -8,13 +8,13 @@
 use contact::{ContactData, ContactModel};
 use control::{ControlData, ControlModel, Point};
 use geometry::Obstacle;
-use kinematics::{Data, Robot, TaskSpace, fk};
-use nalgebra::{DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use kinematics::{Data, LinkId, Poses, Robot, TaskSpace, fk};
+use nalgebra::{DMatrix, DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::ellipsoid::ellipsoid;
 use crate::encode::{f32s, u32s};
 use crate::error::{Error, Result};
-use crate::robot::{MeshTable, links};
+use crate::robot::{MeshTable, drawn_links, links};
 use crate::scene::{
     Contacts, FORMAT, Frames, Object, PanelPoint, PointTrack, Scales, Scene, pose7,
 };
@@ -134,10 +134,9 @@ fn ellipsoid_force(forces: &[(String, Vec<f64>, f64)], space: TaskSpace) -> f64 
 /// before or beside the simulation, and [`scene_with`] adds the run's frames.
 #[derive(Debug, Clone)]
 pub struct Geometry {
-    ids: Vec<kinematics::LinkId>,
+    ids: Vec<LinkId>,
     links: Vec<crate::scene::Link>,
     obstacles: Vec<crate::scene::Obstacle>,
-    obstacle_count: usize,
     meshes: MeshTable,
     warnings: Vec<String>,
 }
@@ -161,10 +160,31 @@ impl Geometry {
             ids,
             links: link_list,
             obstacles: obstacle_list,
-            obstacle_count: obstacles.len(),
             meshes,
             warnings,
         })
+    }
+
+    /// Whether this is the geometry of `run`'s chain and obstacles: the links the chain
+    /// draws ([`drawn_links`]), named as in the run's robot, and the run's obstacles by
+    /// name at their poses. The poses compare to the bit: both are `pose7` of the same
+    /// [`Obstacle::pose`], so any difference is another pose, not rounding.
+    fn is_of(&self, run: &Run<'_>) -> bool {
+        let same_links = drawn_links(run.model.chain()) == self.ids
+            && self.links.len() == self.ids.len()
+            && self
+                .links
+                .iter()
+                .zip(&self.ids)
+                .all(|(l, id)| run.robot.links.get(id.0).is_some_and(|r| r.name == l.name));
+        let same_obstacles = self.obstacles.len() == run.obstacles.len()
+            && self.obstacles.iter().zip(run.obstacles).all(|(g, o)| {
+                g.name == o.name
+                    && o.pose().is_ok_and(|p| {
+                        pose7(&p).map(f64::to_bits) == g.shape.origin.map(f64::to_bits)
+                    })
+            });
+        same_links && same_obstacles
     }
 }
 
@@ -187,107 +207,35 @@ pub fn scene(run: &Run<'_>) -> Result<(Scene, Vec<String>)> {
 /// As [`scene`] (the meshes are already read); [`Error::Mismatch`] when `geometry` is not
 /// of the run's chain and obstacles.
 pub fn scene_with(geometry: Geometry, run: &Run<'_>) -> Result<(Scene, Vec<String>)> {
-    let rec = &run.recording;
-    let n = rec.time.len();
-    for (what, got) in [
-        ("q", rec.q.len()),
-        ("v", rec.v.len()),
-        ("displacement", rec.displacement.len()),
-    ] {
-        if got != n {
-            return Err(Error::Dimension {
-                what,
-                expected: n,
-                got,
-            });
-        }
-    }
-    if run.object && rec.contact_force.len() != n {
-        return Err(Error::Dimension {
-            what: "contact_force",
-            expected: n,
-            got: rec.contact_force.len(),
-        });
-    }
-    let model = run.model;
-    let chain = model.chain();
-    let space = model.space();
-    let Geometry {
-        ids,
-        links: link_list,
-        obstacles: obstacle_list,
-        obstacle_count,
-        meshes,
-        warnings,
-    } = geometry;
-    let mut carried = vec![chain.base()];
-    carried.extend(
-        chain
-            .carried_links()
-            .iter()
-            .copied()
-            .filter(|l| *l != chain.base()),
-    );
-    let same_links = carried == ids
-        && link_list
-            .iter()
-            .zip(&carried)
-            .all(|(l, id)| run.robot.links.get(id.0).is_some_and(|r| r.name == l.name));
-    if !same_links || obstacle_count != run.obstacles.len() {
+    check_lengths(&run.recording, run.object)?;
+    if !geometry.is_of(run) {
         return Err(Error::Mismatch(
             "the page's geometry was built for another chain or other obstacles",
         ));
     }
+    let rec = &run.recording;
+    let model = run.model;
+    let chain = model.chain();
+    let space = model.space();
     let kept = subsample(rec.time);
-    let kin = |source| Error::Kinematics {
-        source: Box::new(source),
-    };
-
+    let force_scale = ellipsoid_force(run.forces, space);
     let mut kdata = Data::new(chain);
     let mut cdata = ControlData::new(model);
     let mut contact_data = run.contact.map(ContactData::new);
-    let force_scale = ellipsoid_force(run.forces, space);
-
-    let mut poses7 = Vec::with_capacity(kept.len() * ids.len() * 7);
-    let mut object_contact = Vec::new();
-    let mut object_force = Vec::new();
-    let mut offsets = vec![0u32];
-    let mut arrows: Vec<f64> = Vec::new();
-    // Point tracks by name (a name chosen twice in one frame gets a second track).
-    let mut tracks: Vec<(String, Vec<f64>)> = Vec::new();
-    let mut largest_force = 0.0f64;
-    let mut extent = 0.0f64;
-    let contact_frame = model.contact().frame;
-    let mut rest = None;
-
+    let mut g = Gathered {
+        poses7: Vec::with_capacity(kept.len() * geometry.ids.len() * 7),
+        offsets: vec![0],
+        ..Gathered::default()
+    };
     for (f, &k) in kept.iter().enumerate() {
         let t = rec.time[k];
         let q = rec.q[k].as_slice();
-        let poses = fk(chain, &mut kdata, q).map_err(kin)?;
-        for id in &ids {
-            let p = poses.link(*id);
-            extent = extent.max(p.translation.vector.norm());
-            poses7.extend(pose7(p));
-        }
+        let poses = fk(chain, &mut kdata, q).map_err(|source| Error::Kinematics {
+            source: Box::new(source),
+        })?;
+        g.link_poses(poses, &geometry.ids);
         if run.object {
-            let c = poses.point(&contact_frame.point).coords;
-            if rest.is_none() {
-                rest = Some(frame_pose(
-                    poses.point(&contact_frame.point).coords,
-                    &contact_frame.rotation,
-                ));
-            }
-            let fr = &rec.contact_force[k];
-            let mut lin = Vector3::zeros();
-            for (r, &six) in space.rows().iter().enumerate() {
-                if six < 3 {
-                    lin[six] = fr[r];
-                }
-            }
-            let w = contact_frame.rotation * lin;
-            largest_force = largest_force.max(w.norm());
-            object_contact.extend(c.iter().copied());
-            object_force.extend(w.iter().copied());
+            g.object(model, poses, &rec.contact_force[k]);
         }
         if let (Some(cm), Some(cd)) = (run.contact, contact_data.as_mut()) {
             let pairs = contact::compute(cm, cd, poses, q, Some(rec.v[k].as_slice()), None)
@@ -295,15 +243,8 @@ pub fn scene_with(geometry: Geometry, run: &Run<'_>) -> Result<(Scene, Vec<Strin
                     time: t,
                     source: Box::new(source),
                 })?;
-            for p in pairs.iter().filter(|p| p.force > 0.0) {
-                let at = poses.link(p.link) * p.point_link;
-                let force = -p.force * p.normal;
-                largest_force = largest_force.max(p.force);
-                arrows.extend(at.coords.iter().chain(force.iter()).copied());
-            }
-            offsets.push((arrows.len() / 6) as u32);
+            g.contacts(poses, pairs);
         }
-
         // The points the controller chooses here, and the closed chain's compliance.
         let solution = control::solve(model, &mut cdata, q).map_err(|source| Error::Control {
             time: t,
@@ -311,9 +252,167 @@ pub fn scene_with(geometry: Geometry, run: &Run<'_>) -> Result<(Scene, Vec<Strin
         })?;
         let points = model.points_at(cdata.command().chosen_points());
         let c_true = solution.evaluation.true_compliance.as_ref();
+        g.points(f, space, poses, &points, c_true, force_scale);
+    }
+    for o in run.obstacles {
+        g.extent = g.extent.max(o.xyz.norm());
+    }
+    let frames = Frames {
+        count: kept.len(),
+        time: f32s(kept.iter().map(|&k| rec.time[k])),
+        poses: f32s(g.poses7),
+    };
+    let object = g.rest.map(|rest| Object {
+        rest: pose7(&rest),
+        contact: f32s(g.object_contact),
+        force: f32s(g.object_force),
+    });
+    let Geometry {
+        links: link_list,
+        obstacles: obstacle_list,
+        meshes,
+        warnings,
+        ..
+    } = geometry;
+    let scene = Scene {
+        format: FORMAT,
+        title: run.title.to_owned(),
+        space: space.name(),
+        meshes: meshes.into_meshes(),
+        links: link_list,
+        obstacles: obstacle_list,
+        frames,
+        object,
+        points: g
+            .tracks
+            .into_iter()
+            .map(|(name, data)| PointTrack {
+                name,
+                frames: f32s(data),
+            })
+            .collect(),
+        contacts: run.contact.map(|_| Contacts {
+            offsets: u32s(g.offsets),
+            arrows: f32s(g.arrows),
+        }),
+        panel: panel(run, &kept),
+        joints: Vec::new(),
+        scales: Scales {
+            ellipsoid_force: force_scale,
+            arrow_per_newton: arrow_scale(g.largest_force, g.extent),
+            extent: g.extent.max(0.1),
+        },
+        warnings: warnings.clone(),
+        cloud: None,
+    };
+    Ok((scene, warnings))
+}
+
+/// [`Error::Dimension`] unless every series of `rec` has one entry per sample
+/// (`contact_force` too when the run had an `object`).
+fn check_lengths(rec: &Recording<'_>, object: bool) -> Result<()> {
+    let n = rec.time.len();
+    let mut series = vec![
+        ("q", rec.q.len()),
+        ("v", rec.v.len()),
+        ("displacement", rec.displacement.len()),
+    ];
+    if object {
+        series.push(("contact_force", rec.contact_force.len()));
+    }
+    match series.into_iter().find(|&(_, got)| got != n) {
+        Some((what, got)) => Err(Error::Dimension {
+            what,
+            expected: n,
+            got,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The per-frame numbers of a run's page as [`scene_with`] gathers them, frame by frame.
+#[derive(Debug, Default)]
+struct Gathered {
+    /// Every link's pose per frame, 7 numbers each ([`pose7`]), in the drawn links' order.
+    poses7: Vec<f64>,
+    /// The object's contact point per frame (base frame) \[m\].
+    object_contact: Vec<f64>,
+    /// The object's force on it per frame (base frame, translational part) \[N\].
+    object_force: Vec<f64>,
+    /// The object's rest frame: the contact frame at the first frame.
+    rest: Option<Isometry3<f64>>,
+    /// Where each frame's obstacle contact arrows start in `arrows` (one more than the
+    /// frames).
+    offsets: Vec<u32>,
+    /// The obstacle contact arrows: point \[m\] and force \[N\], 6 numbers each.
+    arrows: Vec<f64>,
+    /// Point tracks by name (a name chosen twice in one frame gets a second track),
+    /// [`POINT_STRIDE`] numbers per frame.
+    tracks: Vec<(String, Vec<f64>)>,
+    /// The largest force drawn as an arrow \[N\].
+    largest_force: f64,
+    /// The largest distance of a link or obstacle from the base \[m\].
+    extent: f64,
+}
+
+impl Gathered {
+    /// The frame's link poses, in `ids`' order.
+    fn link_poses(&mut self, poses: &Poses, ids: &[LinkId]) {
+        for id in ids {
+            let p = poses.link(*id);
+            self.extent = self.extent.max(p.translation.vector.norm());
+            self.poses7.extend(pose7(p));
+        }
+    }
+
+    /// The frame's object contact point and force (`force`: the object's force in the
+    /// task frame, the model's task rows).
+    fn object(&mut self, model: &ControlModel, poses: &Poses, force: &DVector<f64>) {
+        let contact_frame = model.contact().frame;
+        let c = poses.point(&contact_frame.point).coords;
+        if self.rest.is_none() {
+            self.rest = Some(frame_pose(c, &contact_frame.rotation));
+        }
+        let mut lin = Vector3::zeros();
+        for (r, &six) in model.space().rows().iter().enumerate() {
+            if six < 3 {
+                lin[six] = force[r];
+            }
+        }
+        let w = contact_frame.rotation * lin;
+        self.largest_force = self.largest_force.max(w.norm());
+        self.object_contact.extend(c.iter().copied());
+        self.object_force.extend(w.iter().copied());
+    }
+
+    /// The frame's obstacle contact forces on the links, one arrow per pair in contact.
+    fn contacts(&mut self, poses: &Poses, pairs: &[contact::PairContact]) {
+        for p in pairs.iter().filter(|p| p.force > 0.0) {
+            let at = poses.link(p.link) * p.point_link;
+            let force = -p.force * p.normal;
+            self.largest_force = self.largest_force.max(p.force);
+            self.arrows
+                .extend(at.coords.iter().chain(force.iter()).copied());
+        }
+        self.offsets.push((self.arrows.len() / 6) as u32);
+    }
+
+    /// Frame `f`'s chosen `points`: position, `C_true`'s ellipsoid (its block of
+    /// `c_true`, NaN when unbounded) and the target's, each in its track; a track whose
+    /// point is not chosen here gets a row of zeros (absent).
+    fn points(
+        &mut self,
+        f: usize,
+        space: TaskSpace,
+        poses: &Poses,
+        points: &[Point],
+        c_true: Option<&DMatrix<f64>>,
+        force_scale: f64,
+    ) {
+        let tracks = &mut self.tracks;
         let mut start = 0;
         let mut used = vec![false; tracks.len()];
-        for p in &points {
+        for p in points {
             let r = p.frame.rows.len();
             let block = start..start + r;
             start += r;
@@ -352,52 +451,6 @@ pub fn scene_with(geometry: Geometry, run: &Run<'_>) -> Result<(Scene, Vec<Strin
             }
         }
     }
-
-    for o in run.obstacles {
-        extent = extent.max(o.xyz.norm());
-    }
-    let panel = panel(run, &kept);
-    let frames = Frames {
-        count: kept.len(),
-        time: f32s(kept.iter().map(|&k| rec.time[k])),
-        poses: f32s(poses7),
-    };
-    let object = rest.map(|rest| Object {
-        rest: pose7(&rest),
-        contact: f32s(object_contact),
-        force: f32s(object_force),
-    });
-    let scene = Scene {
-        format: FORMAT,
-        title: run.title.to_owned(),
-        space: space.name(),
-        meshes: meshes.into_meshes(),
-        links: link_list,
-        obstacles: obstacle_list,
-        frames,
-        object,
-        points: tracks
-            .into_iter()
-            .map(|(name, data)| PointTrack {
-                name,
-                frames: f32s(data),
-            })
-            .collect(),
-        contacts: run.contact.map(|_| Contacts {
-            offsets: u32s(offsets),
-            arrows: f32s(arrows),
-        }),
-        panel,
-        joints: Vec::new(),
-        scales: Scales {
-            ellipsoid_force: force_scale,
-            arrow_per_newton: arrow_scale(largest_force, extent),
-            extent: extent.max(0.1),
-        },
-        warnings: warnings.clone(),
-        cloud: None,
-    };
-    Ok((scene, warnings))
 }
 
 /// Arrows' length per newton \[m/N\]: the largest force drawn a fifth of the scene's
