@@ -21,8 +21,11 @@ use nalgebra::Vector3;
 
 /// The geometric error allowed when a mesh is drawn on a page \[m\]: every drawn point is
 /// within this distance of the mesh file's surface. 1.5 mm is about one pixel when a 1 m
-/// robot fills the page's 800 px view, and it brings example-robot-data's Panda from
-/// 137 k to about 27 k triangles (its COLLADA meshes are finer than any pixel).
+/// robot fills the page's 800 px view. On example-robot-data's Panda it removes little:
+/// 136 588 triangles as read, 127 193 kept over its 19 meshes, visual and collision (its
+/// `simulate` page's scene JSON, 2026-12-21): most of its triangles are larger than the
+/// 0.87 mm cubes, so few vertices share one. Issue 18's frame budget on that page is not
+/// met (`KNOWN_SLOW` in browser-tests/replay.test.mjs).
 pub const MESH_TOLERANCE: f64 = 1.5e-3;
 
 /// A mesh after [`cluster`].
