@@ -270,8 +270,9 @@ impl<'s> Sweep<'s> {
     /// The range is cut into contiguous blocks, each run in order on one [`Worker`]; a
     /// finished block hands its worker to the next one, so that at most one worker (a
     /// [`ControlData`], about a solve's cost) is built per thread and its cached
-    /// object-scale model carries over: for solves at least 32 samples a block, at
-    /// least one and at most four blocks per thread; for simulations a block per sample.
+    /// object-scale model carries over: for solves at least `MIN_BLOCK` (4) samples a
+    /// block, at least one and at most `BLOCKS_PER_THREAD` (16) blocks per thread; for
+    /// simulations a block per sample.
     ///
     /// # Panics
     /// If `range` reaches past `len()`.
@@ -289,12 +290,16 @@ impl<'s> Sweep<'s> {
                 self.options.simulate,
             );
             // Workers a finished block handed back: at most one per thread is ever built.
-            let spare: Mutex<Vec<Worker>> = Mutex::new(Vec::new());
+            // Boxed: a `Worker` is large (its `ControlData` holds its buffers inline), and
+            // moving it into and out of this list by value copied it twice per block
+            // (callgrind: 10.8 k instructions of memcpy per move, 21.6 k per block, about
+            // an eighth of a sample).
+            let spare: Mutex<Vec<Box<Worker>>> = Mutex::new(Vec::new());
             let take = || spare.lock().unwrap_or_else(PoisonError::into_inner).pop();
             let out: Vec<Vec<Record>> = pieces
                 .into_par_iter()
                 .map(|block| {
-                    let mut worker = take().unwrap_or_else(|| self.worker());
+                    let mut worker = take().unwrap_or_else(|| Box::new(self.worker()));
                     let records = block
                         .map(|i| {
                             let record = self.run_one(i, &mut worker);
@@ -450,14 +455,22 @@ impl<'s> Sweep<'s> {
     }
 }
 
-/// Fewest samples in a solve's block: a block builds one [`Worker`], about one solve's
-/// work, so this keeps that overhead at most 1/32 of the block's.
-const MIN_BLOCK: usize = 32;
+/// Fewest samples in a solve's block. A block no longer builds a [`Worker`] (it takes the
+/// boxed one a finished block handed back): what is left is two uncontended locks of the
+/// spare list, one `Vec` of records and one rayon split. Measured (callgrind,
+/// `per_sample_calls run1`, 256 samples): 32 blocks of 8 cost 166.4 k instructions per
+/// sample, against 166.8 k for 8 blocks of 32 with unboxed workers; a sample is about
+/// 147 k (one solve) and more.
+const MIN_BLOCK: usize = 4;
 
-/// Most blocks per thread for solves: a thread that falls behind (a slower region of the
-/// grid, a core taken by another process) leaves at most a quarter of its share for the
-/// others to steal.
-const BLOCKS_PER_THREAD: usize = 4;
+/// Most blocks per thread for solves. The parallel loop ends when the last block does:
+/// the other threads idle for about half a block on average, `1 / (2 BLOCKS_PER_THREAD)`
+/// of a thread's share. With 16 that is 1/32, so 2 threads on 256 samples (32 blocks of
+/// 8) wait about 4 samples' time, for a speed-up of about 2 x 256 / (256 + 4) = 1.97x on
+/// idle cores (4 blocks of 32 a thread: about 1.88x). A thread that falls behind (a
+/// slower region of the grid, a core taken by another process) leaves at most 1/16 of
+/// its share for the others to steal.
+const BLOCKS_PER_THREAD: usize = 16;
 
 /// `range` cut into contiguous blocks, in order, of sizes differing by at most one:
 /// - solves: `len / MIN_BLOCK` blocks, but at least `threads` (every thread has work)
