@@ -206,7 +206,12 @@ impl JointForce for Removable {
             poses.link(p.link).rotation,
         );
         let f = self.object.force(&self.rest, &current);
-        *self.force.lock().unwrap() = f.rows(0, 2).norm();
+        // The force's magnitude: its translational rows (fx, fy planar; fx, fy, fz spatial).
+        let translational = match self.object.space {
+            TaskSpace::Planar => 2,
+            TaskSpace::Spatial => 3,
+        };
+        *self.force.lock().unwrap() = f.rows(0, translational).norm();
         let j = jacobian(&self.chain, poses, p, Frame::LocalWorldAligned).unwrap();
         let rows: Vec<usize> = match self.object.space {
             TaskSpace::Planar => vec![0, 1, 5],
