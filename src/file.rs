@@ -428,6 +428,25 @@ pub struct ForceSection {
     pub start: f64,
 }
 
+/// One entry of `[simulation] object_removed`: the task object is taken away at `from`
+/// and put back at `until`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RemovalSection {
+    /// When it is taken away \[s\].
+    pub from: f64,
+    /// When it is put back, with its rest pose of the start \[s\] (default: never, it
+    /// stays away for the rest of the run).
+    pub until: Option<f64>,
+}
+
+impl RemovalSection {
+    /// `[from, until)` \[s\], `until` infinite when not given.
+    pub fn interval(&self) -> [f64; 2] {
+        [self.from, self.until.unwrap_or(f64::INFINITY)]
+    }
+}
+
 /// `[simulation]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -464,6 +483,13 @@ pub struct SimulationSection {
     /// External forces.
     #[serde(default, rename = "force")]
     pub forces: Vec<ForceSection>,
+    /// When the task object is taken away (and put back): `[{ from = 1.0, until = 2.0 }]`
+    /// \[s\], in time order (default never). Meanwhile the object's spring and damper and
+    /// the `[[simulation.force]]`s at the contact exert nothing, and the controller learns
+    /// it as `[command] contact_detection` says: told (`"given"`) or from the object's
+    /// force at the contact (`"wrench"`).
+    #[serde(default)]
+    pub object_removed: Vec<RemovalSection>,
 }
 
 /// The whole file.

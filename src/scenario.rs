@@ -140,6 +140,7 @@ impl Scenario {
             .map_err(|e| spec::kinematics_fault(e, &file.robot))?;
         if let Some(sim) = &file.simulation {
             spec::check_simulation(sim)?;
+            spec::check_object_removed(sim, file.object.is_some())?;
         }
         let built = spec::control_model(&robot, &chain, &spec::of_file(&file), &|p| {
             relative_to(&path, p)

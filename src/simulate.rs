@@ -167,6 +167,9 @@ pub(crate) struct Setup {
     pub contact: Option<ContactModel>,
     /// `K_j` re-solved every control step.
     pub resolve: bool,
+    /// When the object is taken away: `[from, until)` \[s\] (`[simulation]
+    /// object_removed`, checked at load).
+    pub object_removed: Vec<[f64; 2]>,
 }
 
 /// Distances to the obstacles at every recorded time of a run.
@@ -364,6 +367,9 @@ impl Scenario {
             gravity: sim.and_then(|s| s.gravity).map(Vector3::from),
             contact,
             resolve: sim.and_then(|s| s.resolve).unwrap_or(true),
+            object_removed: sim.map_or_else(Vec::new, |s| {
+                s.object_removed.iter().map(|r| r.interval()).collect()
+            }),
         })
     }
 
@@ -443,6 +449,7 @@ impl Scenario {
             gravity,
             contact,
             resolve,
+            object_removed,
         } = setup;
         let mut simulation =
             Simulation::new(Model::new(&self.chain), self.space()).with_integrator(integrator);
@@ -454,8 +461,15 @@ impl Scenario {
         }
         let mut forces = Vec::new();
         for (at, f) in setup_forces {
-            forces.push((at, f.value.iter().copied().collect(), f.start));
-            simulation = simulation.with_force(f).map_err(dyn_err)?;
+            forces.push((at.clone(), f.value.iter().copied().collect(), f.start));
+            // A force at the contact pushes on the object there: it goes with the object
+            // while that is removed (`[simulation] object_removed`).
+            simulation = if at == model.contact().name && simulation.system().object().is_some() {
+                simulation.with_object_force(f)
+            } else {
+                simulation.with_force(f)
+            }
+            .map_err(dyn_err)?;
         }
         // One narrow phase per state for the point selection and the contact, when the
         // controller selects points (its selection needs every pair at every sample).
@@ -469,8 +483,13 @@ impl Scenario {
         if let Some(c) = contact {
             simulation = simulation.with_joint_force(Box::new(Contact::new(c)));
         }
+        if !object_removed.is_empty() {
+            simulation = simulation
+                .with_object_removed(&object_removed)
+                .map_err(dyn_err)?;
+        }
         let damping = model.damping().clone();
-        let decay = self.decay(&simulation, &damping, &initial)?;
+        let decay = self.decay(&simulation, &model, &damping)?;
         let controller = Controller::new(model, &self.q)
             .map_err(|e| self.control_error(e))?
             .with_held_gains(!resolve);
@@ -499,14 +518,17 @@ impl Scenario {
     }
 
     /// The decay of the closed chain linearised at the start: the simulated masses (the
-    /// object's included), the controller's damping `damping` and the passive one,
-    /// `K_theta` of `initial`.
+    /// object's included), the controller's damping `damping` and the passive one, and
+    /// `K_theta` with the stiffness `model`'s first tick applies
+    /// ([`control::closed_chain_stiffness`]: the self-motion stiffness included).
     fn decay(
         &self,
         simulation: &Simulation,
+        model: &ControlModel,
         damping: &DMatrix<f64>,
-        initial: &Solution,
     ) -> Result<Decay> {
+        let stiffness =
+            control::closed_chain_stiffness(model, &self.q).map_err(|e| self.control_error(e))?;
         let mut kin = kinematics::Data::new(&self.chain);
         let poses = fk(&self.chain, &mut kin, &self.q).map_err(|e| self.dynamics_error(e))?;
         let passive = simulation
@@ -517,12 +539,7 @@ impl Scenario {
         let mass = dynamics::crba(simulation.model(), &mut dd, &self.q)
             .map_err(|e| self.dynamics_error(e))?
             .clone();
-        modes::decay(
-            &mass,
-            &(damping + &passive),
-            &initial.evaluation.closed_chain_stiffness,
-        )
-        .map_err(|e| self.dynamics_error(e))
+        modes::decay(&mass, &(damping + &passive), &stiffness).map_err(|e| self.dynamics_error(e))
     }
 
     /// `summary.json`'s `contact`: the contact's constants and, per obstacle, the peaks

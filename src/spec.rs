@@ -641,6 +641,44 @@ pub fn check_simulation(sim: &SimulationSection) -> Checked<()> {
     Ok(())
 }
 
+/// `[simulation] object_removed`, checked at load: only with an `[object]` (`object`);
+/// each entry's `from` finite and not negative, its `until` after it; the entries in time
+/// order, not overlapping.
+///
+/// # Errors
+/// A [`Fault`] naming `[simulation] object_removed` and the entry (`#2`, 1-based).
+pub fn check_object_removed(sim: &SimulationSection, object: bool) -> Checked<()> {
+    check_removal(&sim.object_removed, object)
+        .map_err(|message| Fault::field(Key::new(Section::Simulation, "object_removed"), message))
+}
+
+/// [`check_object_removed`]'s rule, the message naming the entry.
+fn check_removal(removed: &[crate::file::RemovalSection], object: bool) -> Result<(), String> {
+    if !removed.is_empty() && !object {
+        return Err("applies only with an [object] (there is nothing to remove)".into());
+    }
+    let mut end = 0.0;
+    for (i, r) in removed.iter().enumerate() {
+        let [from, until] = r.interval();
+        let n = i + 1;
+        if !(from.is_finite() && from >= 0.0) {
+            return Err(format!("#{n}: from = {from} s must be finite and >= 0"));
+        }
+        if until.is_nan() || until <= from {
+            return Err(format!(
+                "#{n}: until = {until} s must be after from = {from} s"
+            ));
+        }
+        if from < end {
+            return Err(format!(
+                "#{n}: from = {from} s is before #{i} puts the object back ({end} s): give the entries in time order, not overlapping"
+            ));
+        }
+        end = until;
+    }
+    Ok(())
+}
+
 /// The `[[simulation.force]]`s, checked at load: each at a point the controller has
 /// (`contact`, a `[[point]]`, or an obstacle's `near_<name>`), with `l` finite values and a
 /// finite start.

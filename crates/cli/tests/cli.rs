@@ -299,6 +299,62 @@ fn simulate_writes_trace_summary_and_plots() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `[simulation] object_removed` through `multipoint simulate`: planar8_contact with the
+/// object away over [0.1, 0.2) s; `summary.json`'s `command.contact_changes` says the
+/// controller (told the contact) saw it lost at the first sample of 0.1 s and made again
+/// at the first of 0.2 s (samples every dt = 1e-4 s).
+#[test]
+fn simulate_reports_when_the_object_was_removed() {
+    let shipped =
+        std::fs::read_to_string(root().join("robots/scenarios/planar8_contact.toml")).unwrap();
+    let urdf = root().join("robots/planar8.urdf");
+    let text = shipped
+        .replace(
+            "urdf = \"../planar8.urdf\"",
+            &format!("urdf = {:?}", urdf.to_str().unwrap()),
+        )
+        .replace("duration = 2.0", "duration = 0.3")
+        .replace(
+            "[simulation]\n",
+            "[simulation]\nobject_removed = [{ from = 0.1, until = 0.2 }]\n",
+        );
+    assert!(
+        text.contains("object_removed") && text.contains("duration = 0.3"),
+        "test setup"
+    );
+    let dir = std::env::temp_dir().join(format!("multipoint-removed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("planar8_removed.toml");
+    std::fs::write(&path, text).unwrap();
+    let out_dir = dir.join("out");
+    let out = run(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    let changes = summary["command"]["contact_changes"].as_array().unwrap();
+    assert_eq!(changes.len(), 2, "{changes:?}");
+    let (lost, made) = (&changes[0], &changes[1]);
+    assert_eq!(lost["in_contact"], false);
+    assert_eq!(made["in_contact"], true);
+    let time = |c: &serde_json::Value| c["time"].as_f64().unwrap();
+    assert!((0.1..0.1 + 1.5e-4).contains(&time(lost)), "{changes:?}");
+    assert!((0.2..0.2 + 1.5e-4).contains(&time(made)), "{changes:?}");
+    // 1000 samples without contact, to one sample.
+    let free = summary["command"]["free"].as_u64().unwrap();
+    assert!((999..=1001).contains(&free), "{free}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn step_json_is_eq_32_with_the_solved_stiffness() {
     // iiwa14_obstacle with B_j = 2 I (the shipped file's modal damping replaced by a

@@ -37,7 +37,24 @@ pub struct CommandStats {
     pub peak_saturation: Vec<f64>,
     /// Samples without contact.
     pub free: usize,
+    /// Each change of the contact state the controller used ([`Command::in_contact`]),
+    /// in time order: when it saw the contact lost or made again.
+    pub contact_changes: Vec<ContactChange>,
 }
+
+/// A change of the contact state a [`Controller`] used ([`CommandStats::contact_changes`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct ContactChange {
+    /// The sample time at which the controller first used the new state \[s\].
+    pub time: f64,
+    /// The new state: `true` made, `false` lost.
+    pub in_contact: bool,
+}
+
+/// Room for contact changes kept without allocating during a run (a contact lost and made
+/// again a few times; more allocate, once per doubling).
+const CONTACT_CHANGES: usize = 16;
 
 /// The controller of eq. (32) with everything it needs: its [`ControlModel`], its
 /// [`ControlData`] and the desired joint positions `q_d`. As a [`ControlLaw`] it is sampled
@@ -69,6 +86,7 @@ impl Controller {
         let stats = CommandStats {
             saturated: vec![0; m],
             peak_saturation: vec![0.0; m],
+            contact_changes: Vec::with_capacity(CONTACT_CHANGES),
             ..CommandStats::default()
         };
         Ok(Controller {
@@ -151,6 +169,7 @@ impl Controller {
         self.last_stiffness
             .copy_from(&self.data.command.joint_stiffness);
         let first = !self.started;
+        let was_in_contact = self.data.command.in_contact;
         let q_d = self.q_d.as_slice();
         match (self.hold_gains && self.started, at) {
             (false, None) => {
@@ -201,6 +220,12 @@ impl Controller {
         }
         stats.held_back += usize::from(c.held_back);
         stats.free += usize::from(!c.in_contact);
+        if c.in_contact != was_in_contact {
+            stats.contact_changes.push(ContactChange {
+                time: t,
+                in_contact: c.in_contact,
+            });
+        }
         for (i, s) in c.saturation.iter().enumerate() {
             if *s != 0.0 {
                 stats.saturated[i] += 1;
@@ -241,6 +266,37 @@ impl ControlLaw for Controller {
         distances: &geometry::Distances,
     ) -> std::result::Result<(), ControlError> {
         Ok(self.sample_with(t, q, v, Some((poses, Some(distances))))?)
+    }
+
+    /// `true` with [`ContactDetection::Wrench`](crate::ContactDetection): the contact is
+    /// decided from the measured force.
+    fn wants_contact_force(&self) -> bool {
+        matches!(
+            self.model.robot().contact,
+            crate::ContactDetection::Wrench { .. }
+        )
+    }
+
+    /// The simulator's contact, as this controller's options take it: with
+    /// [`ContactDetection::Given`](crate::ContactDetection) the object's presence
+    /// ([`ControlData::set_contact`]), with `Wrench` the norm of the force rows of the
+    /// object's force ([`ControlData::set_measured_force`]; the moment rows, N m, are
+    /// left out of a force threshold in N).
+    fn contact(
+        &mut self,
+        _t: f64,
+        present: bool,
+        force: &[f64],
+    ) -> std::result::Result<(), ControlError> {
+        match self.model.robot().contact {
+            crate::ContactDetection::Given => self.data.set_contact(present),
+            crate::ContactDetection::Wrench { .. } => {
+                let linear = self.model.space().rows().iter().filter(|r| **r < 3).count();
+                self.data
+                    .set_measured_force(&force[..linear.min(force.len())])?;
+            }
+        }
+        Ok(())
     }
 
     fn torque(

@@ -10,10 +10,10 @@ pub mod select;
 mod shaping;
 pub mod step;
 
-pub use controller::{CommandStats, Controller};
+pub use controller::{CommandStats, ContactChange, Controller};
 pub use data::{Command, ControlData};
 pub use error::{Error, Field, Part, Result};
-pub use modal::{Linearised, linearise, modal_damping};
+pub use modal::{Linearised, closed_chain_stiffness, linearise, modal_damping};
 pub use model::{CONTACT, ControlModel, ControlModelBuilder, NEAR, Obstacles, Point, TargetSpec};
 pub use robot::{ContactDetection, RobotOptions, SelfMotion, Tank, TorqueLimit, Transition};
 pub use select::{

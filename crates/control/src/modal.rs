@@ -46,19 +46,33 @@ pub struct Linearised {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
+    let stiffness = closed_chain_stiffness(model, q0)?;
+    let dm = dynamics::Model::new(model.chain());
+    let mut dd = dynamics::Data::new(&dm);
+    let mass = dynamics::crba(&dm, &mut dd, q0)?.clone();
+    Ok(Linearised { mass, stiffness })
+}
+
+/// `K_theta = K_j + J_m^T K_o J_m` at `q0` [rad or m] (m × m) [N m/rad]: the closed
+/// chain's stiffness with the `K_j` a first tick applies there, the solve's ([`solve`]:
+/// the selection of obstacle points and the model's method) plus the self-motion
+/// stiffness when [`RobotOptions::self_motion`](crate::RobotOptions) is on. The one rule
+/// for what the controller's closed chain feels, used by [`linearise`] (so
+/// [`modal_damping`]) and by a simulation's summary of its modes.
+///
+/// # Errors
+/// As [`solve`].
+pub fn closed_chain_stiffness(model: &ControlModel, q0: &[f64]) -> Result<DMatrix<f64>> {
     let mut data = ControlData::new(model);
     let solution = solve(model, &mut data, q0)?;
     let mut stiffness = solution.evaluation.closed_chain_stiffness;
     if model.robot().self_motion != SelfMotion::Off {
         // The tick's K_j adds the self-motion stiffness to the solve's (the same
-        // selection at q0): the closed chain feels it too.
+        // selection at q0), and K_theta is linear in K_j: the closed chain feels it too.
         let with = joint_stiffness(model, &mut data, q0)?;
         stiffness += with - &solution.joint_stiffness;
     }
-    let dm = dynamics::Model::new(model.chain());
-    let mut dd = dynamics::Data::new(&dm);
-    let mass = dynamics::crba(&dm, &mut dd, q0)?.clone();
-    Ok(Linearised { mass, stiffness })
+    Ok(stiffness)
 }
 
 /// The controller's damping `B_j` for which every mode of its closed chain linearised at

@@ -59,6 +59,28 @@ pub trait ControlLaw: std::fmt::Debug {
         self.sample_at(t, q, v, poses)
     }
 
+    /// Whether [`ControlLaw::contact`] reads the object's force (the simulator computes it
+    /// for the law only then). By default `false`.
+    fn wants_contact_force(&self) -> bool {
+        false
+    }
+
+    /// The task object's contact at the state a step starts from, told just before that
+    /// step's sample, at its time `t` \[s\]: `present`, whether the object is there
+    /// ([`crate::System::object_present`]; the simulator's truth, for a controller told
+    /// the contact state), and, if [`ControlLaw::wants_contact_force`], `force`, the
+    /// task-frame force the object exerts on the contact (`-K_o e - D ė`, l rows, zero
+    /// while it is removed) [N, N m], what a force sensor at the contact would measure
+    /// (empty otherwise). Called only when the simulation has an object. By default
+    /// ignored.
+    ///
+    /// # Errors
+    /// As [`ControlLaw::sample`].
+    fn contact(&mut self, t: f64, present: bool, force: &[f64]) -> Result<(), ControlError> {
+        let _ = (t, present, force);
+        Ok(())
+    }
+
     /// Adds the controller's joint torques [N m or N] at a state within the step to `tau`;
     /// `poses` is the forward pass at `q` (shared with the dynamics).
     ///

@@ -95,6 +95,8 @@ struct Scratch {
     data: Data,
     tau: DVector<f64>,
     force: ForceScratch,
+    /// l zeros: the force of a removed object.
+    zero_force: DVector<f64>,
 }
 
 /// A fixed-step simulation of a [`System`] (the chain's rigid-body dynamics with URDF
@@ -169,6 +171,7 @@ impl Simulation {
                 data: Data::new(system.model()),
                 tau: DVector::zeros(system.model().nv()),
                 force: ForceScratch::new(&system),
+                zero_force: DVector::zeros(system.space().dim()),
             },
             passes: 0,
             near: None,
@@ -189,6 +192,7 @@ impl Simulation {
             data: Data::new(self.system.model()),
             tau: DVector::zeros(self.system.model().nv()),
             force: ForceScratch::new(&self.system),
+            zero_force: DVector::zeros(self.system.space().dim()),
         };
         self
     }
@@ -221,6 +225,28 @@ impl Simulation {
     pub fn with_force(mut self, force: ExternalForce) -> Result<Self> {
         self.system = self.system.with_force(force)?;
         Ok(self.resized())
+    }
+
+    /// With an external wrench that acts through the task object
+    /// ([`System::with_object_force`]): off while the object is removed.
+    ///
+    /// # Errors
+    /// As [`Simulation::with_force`].
+    pub fn with_object_force(mut self, force: ExternalForce) -> Result<Self> {
+        self.system = self.system.with_object_force(force)?;
+        Ok(self.resized())
+    }
+
+    /// With the task object taken away during each interval `[from, until)` \[s\]
+    /// ([`System::with_object_removed`]): its spring, its damper and the wrenches that act
+    /// through it exert nothing then, the recorded contact force is zero, and the
+    /// controller is told ([`ControlLaw::contact`]).
+    ///
+    /// # Errors
+    /// As [`System::with_object_removed`].
+    pub fn with_object_removed(mut self, intervals: &[[f64; 2]]) -> Result<Self> {
+        self.system = self.system.with_object_removed(intervals)?;
+        Ok(self)
     }
 
     /// With obstacles: at every state a step starts from, the simulation runs the narrow
@@ -426,6 +452,23 @@ impl Simulation {
             let t = step as f64 * dt;
             if let Some(c) = &mut self.controller {
                 let (q, v, poses) = (q.as_slice(), v.as_slice(), self.work.state.poses());
+                if self.system.object().is_some() {
+                    // The contact as the controller's sensors would see it at this state.
+                    let present = self.system.object_present(t);
+                    let force = if !c.wants_contact_force() {
+                        &[][..]
+                    } else if present {
+                        let w = &mut self.work.scratch.force;
+                        match self.system.object_force(w, poses, v)? {
+                            Some(f) => f.as_slice(),
+                            None => &[][..],
+                        }
+                    } else {
+                        self.work.scratch.zero_force.as_slice()
+                    };
+                    c.contact(t, present, force)
+                        .map_err(|source| Error::Controller { time: t, source })?;
+                }
                 match &self.work.near {
                     Some(near) => c.sample_near(t, q, v, poses, &near.distances),
                     None => c.sample_at(t, q, v, poses),
@@ -490,7 +533,12 @@ impl Simulation {
             .map(|i| s.displacement(poses, i))
             .collect();
         if let Some(force) = s.object_force(&mut self.work.scratch.force, poses, v.as_slice())? {
-            trace.contact_force.push(force.clone());
+            // A removed object exerts nothing.
+            if s.object_present(t) {
+                trace.contact_force.push(force.clone());
+            } else {
+                trace.contact_force.push(DVector::zeros(force.len()));
+            }
         }
         if !trace.channels.is_empty() {
             let mut values = DVector::zeros(trace.channels.len());

@@ -64,6 +64,11 @@ pub struct System {
     forces: Vec<ExternalForce>,
     /// Each force as a base-frame `[f; m]`, computed once.
     wrenches: Vec<Vector6<f64>>,
+    /// Per force: it acts through the object ([`System::with_object_force`]).
+    on_object: Vec<bool>,
+    /// The intervals `[from, until)` \[s\] during which the object is taken away
+    /// ([`System::with_object_removed`]), in time order.
+    removed: Vec<[f64; 2]>,
     tracked: Vec<TrackedPoint>,
     rest: Rest,
 }
@@ -105,6 +110,8 @@ impl System {
             object: None,
             forces: Vec::new(),
             wrenches: Vec::new(),
+            on_object: Vec::new(),
+            removed: Vec::new(),
             tracked: Vec::new(),
             rest: Rest {
                 object: Isometry3::identity(),
@@ -163,14 +170,85 @@ impl System {
         self.model.chain().link(force.point.link)?;
         self.wrenches.push(force.base_wrench(self.space));
         self.forces.push(force);
+        self.on_object.push(false);
         self.rest.forces.push(Point3::origin());
         Ok(self)
+    }
+
+    /// With an external wrench that acts through the task object (a push on the object at
+    /// the contact): as [`System::with_force`], but off while the object is removed
+    /// ([`System::with_object_removed`]), since nothing is then there to push the arm.
+    ///
+    /// # Errors
+    /// As [`System::with_force`].
+    pub fn with_object_force(self, force: ExternalForce) -> Result<Self> {
+        let mut s = self.with_force(force)?;
+        if let Some(last) = s.on_object.last_mut() {
+            *last = true;
+        }
+        Ok(s)
+    }
+
+    /// With the task object taken away during each interval `[from, until)` \[s\]
+    /// (`until` may be `f64::INFINITY`: for the rest of the run): then its spring and
+    /// damper exert no force ([`System::add_passive_force`]), nor do the wrenches that act
+    /// through it ([`System::with_object_force`]); it comes back at `until` with its rest
+    /// pose of the start. Replaces any intervals given before.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSetting`] (`object removal`) without an object, for a `from` that is
+    /// not finite, an `until` not after its `from` (or NaN), or intervals out of time
+    /// order or overlapping.
+    pub fn with_object_removed(mut self, intervals: &[[f64; 2]]) -> Result<Self> {
+        let bad = |reason: String| Error::InvalidSetting {
+            what: "object removal",
+            reason,
+        };
+        if self.object.is_none() && !intervals.is_empty() {
+            return Err(bad("the system has no object to remove".into()));
+        }
+        let mut last = f64::NEG_INFINITY;
+        for (i, &[from, until]) in intervals.iter().enumerate() {
+            if !from.is_finite() {
+                return Err(bad(format!(
+                    "interval #{}: from = {from} s must be finite",
+                    i + 1
+                )));
+            }
+            if until.is_nan() || until <= from {
+                return Err(bad(format!(
+                    "interval #{}: until = {until} s must be after from = {from} s",
+                    i + 1
+                )));
+            }
+            if from < last {
+                return Err(bad(format!(
+                    "interval #{}: from = {from} s is before the end of the one before ({last} s): give them in time order, not overlapping",
+                    i + 1
+                )));
+            }
+            last = until;
+        }
+        self.removed = intervals.to_vec();
+        Ok(self)
+    }
+
+    /// Whether the task object is there at time `t` \[s\]: the system has one and `t` is
+    /// in none of the intervals of [`System::with_object_removed`].
+    pub fn object_present(&self, t: f64) -> bool {
+        self.object.is_some() && !self.removed.iter().any(|&[a, b]| a <= t && t < b)
+    }
+
+    /// The intervals `[from, until)` \[s\] during which the object is removed.
+    pub fn object_removed(&self) -> &[[f64; 2]] {
+        &self.removed
     }
 
     /// The same system without its external wrenches (the statics' unloaded chain).
     pub fn without_forces(mut self) -> Self {
         self.forces.clear();
         self.wrenches.clear();
+        self.on_object.clear();
         self.rest.forces.clear();
         self
     }
@@ -275,9 +353,11 @@ impl System {
 
     /// Adds the passive generalised force at (`q`, `v`), `poses` the forward pass at `q`,
     /// to `tau` [N m or N]: the URDF joint damping `-d_j v_j`, the object's
-    /// `-(∂e/∂q)^T (K_o e + D ė)` ([`Object`]) and, for every wrench on at time `t` \[s\]
-    /// (`t >= start`), `J_p^T w`. Leaves the object's task-frame force in
-    /// `w.`[`object_force`](ForceScratch::object_force). Allocates nothing.
+    /// `-(∂e/∂q)^T (K_o e + D ė)` ([`Object`]) while it is there at time `t` \[s\]
+    /// ([`System::object_present`]) and, for every wrench on at `t` (`t >= start`, and
+    /// the object there for one that acts through it), `J_p^T w`. Leaves the object's
+    /// task-frame force in `w.`[`object_force`](ForceScratch::object_force) (unchanged
+    /// while the object is removed). Allocates nothing.
     ///
     /// # Errors
     /// [`Error::Kinematics`] from the Jacobians (poses of another chain).
@@ -293,7 +373,8 @@ impl System {
         for (k, d) in self.model.damping().iter().enumerate() {
             tau[k] -= d * v[k];
         }
-        if let Some(o) = &self.object {
+        let present = self.object_present(t);
+        if let Some(o) = self.object.as_ref().filter(|_| present) {
             jacobian_into(
                 chain,
                 poses,
@@ -310,8 +391,9 @@ impl System {
                 tau,
             );
         }
-        for (f, wrench) in self.forces.iter().zip(&self.wrenches) {
-            if t >= f.start {
+        for ((f, wrench), on_object) in self.forces.iter().zip(&self.wrenches).zip(&self.on_object)
+        {
+            if t >= f.start && (present || !on_object) {
                 jacobian_into(chain, poses, &f.point, Frame::LocalWorldAligned, &mut w.jac)?;
                 ExternalForce::add_torque(&w.jac, wrench, tau);
             }
@@ -320,7 +402,8 @@ impl System {
     }
 
     /// The object's task-frame force `-K_o e - D ė` at (`q`, `v`), `poses` the forward
-    /// pass at `q` (l rows) [N, N m]; `None` without an object. Allocates nothing.
+    /// pass at `q` (l rows) [N, N m], as if it were there (whatever
+    /// [`System::object_present`] says); `None` without an object. Allocates nothing.
     ///
     /// # Errors
     /// As [`System::add_passive_force`].

@@ -119,6 +119,83 @@ fn wrenches_act_from_their_start() {
     assert_eq!(none.amax(), 0.0);
 }
 
+/// While the object is removed (`[from, until)`), neither its spring nor a wrench that
+/// acts through it pushes the arm; a wrench elsewhere does, and the object comes back at
+/// `until` with its rest pose. The object's torque at a displaced pose, alone, is what the
+/// system with the object adds to the system without it (the same sums, 1e-12 of their
+/// size); bad intervals are refused.
+#[test]
+fn a_removed_object_and_its_wrenches_exert_nothing() {
+    let robot = robot("planar3", |t| t);
+    let chain = robot.chain("base_link", "link3").unwrap();
+    let tip = LinkPoint::new(chain.tip(), Vector3::new(0.2, 0.0, 0.0));
+    let object = Object::new(
+        tip,
+        Rotation3::identity(),
+        TaskSpace::Planar,
+        DMatrix::from_diagonal(&dvector![1000.0, 200.0, 50.0]),
+    )
+    .unwrap();
+    let push = |at: LinkPoint| ExternalForce {
+        point: at,
+        rotation: Rotation3::identity(),
+        value: dvector![3.0, -4.0, 0.5],
+        start: 0.0,
+    };
+    let elsewhere = LinkPoint::new(chain.link_id("link2").unwrap(), Vector3::zeros());
+    let base = System::new(Model::new(&chain), TaskSpace::Planar);
+    let mut system = base
+        .clone()
+        .with_object(object)
+        .unwrap()
+        .with_object_force(push(tip))
+        .unwrap()
+        .with_force(push(elsewhere))
+        .unwrap()
+        .with_object_removed(&[[1.0, 2.0], [3.0, f64::INFINITY]])
+        .unwrap();
+    let only_elsewhere = base.with_force(push(elsewhere)).unwrap();
+    let mut kin = Data::new(&chain);
+    system.set_rest(fk(&chain, &mut kin, &[0.3, -0.4, 0.9]).unwrap());
+    let poses = fk(&chain, &mut kin, &[0.35, -0.45, 0.95]).unwrap();
+    let v = [0.0; 3];
+    let tau_at = |s: &System, t: f64| {
+        let mut scratch = ForceScratch::new(s);
+        let mut tau = DVector::zeros(3);
+        s.add_passive_force(&mut scratch, poses, t, &v, &mut tau)
+            .unwrap();
+        tau
+    };
+    let free = tau_at(&only_elsewhere, 0.0);
+    for t in [1.0, 1.5, 3.0, 100.0] {
+        assert!(!system.object_present(t), "{t}");
+        let away = tau_at(&system, t);
+        assert!(
+            (&away - &free).amax() <= 1e-12 * free.amax(),
+            "{t}: {away} vs {free}"
+        );
+    }
+    for t in [0.0, 0.999, 2.0, 2.5] {
+        assert!(system.object_present(t), "{t}");
+        let there = tau_at(&system, t);
+        assert!(
+            (&there - &free).amax() > 1.0,
+            "{t}: the object and its push act"
+        );
+    }
+    assert_eq!(system.object_removed(), &[[1.0, 2.0], [3.0, f64::INFINITY]]);
+    for bad in [
+        vec![[1.0, 1.0]],
+        vec![[f64::NAN, 2.0]],
+        vec![[1.0, 3.0], [2.0, 4.0]],
+    ] {
+        let e = system.clone().with_object_removed(&bad).unwrap_err();
+        assert!(e.to_string().contains("object removal"), "{e}");
+    }
+    let no_object = System::new(Model::new(&chain), TaskSpace::Planar);
+    assert!(no_object.with_object_removed(&[[1.0, 2.0]]).is_err());
+}
+
 /// Turning the planar arm's first joint (at the base origin, about z) by `a` carries a
 /// tracked point rigidly: its displacement in its frame `R` is `R^T (Rz(a) - I) p_0` and
 /// the rotation `a`. Bound: the forward pass's trigonometry, 1e-14 m and rad.
