@@ -8,7 +8,9 @@
 //! Arguments: `kj` ([`control::joint_stiffness`]), `step` ([`control::step`]) or `sphere`
 //! (`step` with an obstacle), `sphere_off` (the same with the bare law of eq. 32,
 //! `RobotOptions::off`) or `sphere_robot` (everything of issue 16 on:
-//! `RobotOptions::robot` plus the position repulsion), and the repetitions (default 2000). `kj` and `step` run
+//! `RobotOptions::robot` plus the position repulsion), or `fk_jacobian` (the benches'
+//! yardstick: `kinematics::fk` and the tip's Jacobian), and the repetitions (default
+//! 2000). `kj` and `step` run
 //! `robots/scenarios/iiwa14_elbow.toml`'s model (the contact and the elbow point,
 //! `paper`) built directly with the builder; `sphere` runs `iiwa14_obstacle.toml`'s (the
 //! contact and a 5 cm sphere post whose nearest link point the policy picks, its row
@@ -80,6 +82,27 @@ fn main() {
     let mut data = ControlData::new(&model);
     let qdot = [0.0; 7];
     let mut sum = 0.0;
+    if what == "fk_jacobian" {
+        // The benches' yardstick `fk_jacobian/iiwa14`: the forward pass and the tip's
+        // `LocalWorldAligned` Jacobian, at the same configurations.
+        let mut kd = kinematics::Data::new(&chain);
+        let mut j = nalgebra::Matrix6xX::zeros(chain.nq());
+        let tip = kinematics::LinkPoint::new(chain.tip(), Vector3::zeros());
+        for i in 0..reps {
+            let poses = kinematics::fk(&chain, &mut kd, black_box(&qs[i % qs.len()])).expect("fk");
+            kinematics::jacobian_into(
+                &chain,
+                poses,
+                &tip,
+                kinematics::Frame::LocalWorldAligned,
+                &mut j,
+            )
+            .expect("jacobian");
+            sum += j[(0, 0)];
+        }
+        println!("{sum}");
+        return;
+    }
     for i in 0..reps {
         let q = black_box(&qs[i % qs.len()]);
         sum += if what == "kj" {
