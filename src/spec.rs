@@ -652,31 +652,14 @@ pub fn check_object_removed(sim: &SimulationSection, object: bool) -> Checked<()
         .map_err(|message| Fault::field(Key::new(Section::Simulation, "object_removed"), message))
 }
 
-/// [`check_object_removed`]'s rule, the message naming the entry.
+/// [`check_object_removed`]'s rule: an object to remove, then the simulation's
+/// [`simulation::check_removal`].
 fn check_removal(removed: &[crate::file::RemovalSection], object: bool) -> Result<(), String> {
     if !removed.is_empty() && !object {
         return Err("applies only with an [object] (there is nothing to remove)".into());
     }
-    let mut end = 0.0;
-    for (i, r) in removed.iter().enumerate() {
-        let [from, until] = r.interval();
-        let n = i + 1;
-        if !(from.is_finite() && from >= 0.0) {
-            return Err(format!("#{n}: from = {from} s must be finite and >= 0"));
-        }
-        if until.is_nan() || until <= from {
-            return Err(format!(
-                "#{n}: until = {until} s must be after from = {from} s"
-            ));
-        }
-        if from < end {
-            return Err(format!(
-                "#{n}: from = {from} s is before #{i} puts the object back ({end} s): give the entries in time order, not overlapping"
-            ));
-        }
-        end = until;
-    }
-    Ok(())
+    let intervals: Vec<[f64; 2]> = removed.iter().map(|r| r.interval()).collect();
+    simulation::check_removal(&intervals)
 }
 
 /// The `[[simulation.force]]`s, checked at load: each at a point the controller has

@@ -19,5 +19,5 @@ pub use settle::{
     PointSettling, SETTLED_FLOOR, SETTLED_FRACTION, SETTLING_WINDOW, Settling, settling,
 };
 pub use simulation::{Integrator, Simulation, SystemEnergy, check_duration, check_step};
-pub use system::{ForceScratch, System, TrackedPoint, frame_pose};
+pub use system::{ForceScratch, System, TrackedPoint, check_removal, frame_pose};
 pub use trace::{Trace, row_names};

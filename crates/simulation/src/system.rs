@@ -196,9 +196,8 @@ impl System {
     /// pose of the start. Replaces any intervals given before.
     ///
     /// # Errors
-    /// [`Error::InvalidSetting`] (`object removal`) without an object, for a `from` that is
-    /// not finite, an `until` not after its `from` (or NaN), or intervals out of time
-    /// order or overlapping.
+    /// [`Error::InvalidSetting`] (`object removal`) without an object, or for intervals
+    /// [`check_removal`] refuses.
     pub fn with_object_removed(mut self, intervals: &[[f64; 2]]) -> Result<Self> {
         let bad = |reason: String| Error::InvalidSetting {
             what: "object removal",
@@ -207,28 +206,7 @@ impl System {
         if self.object.is_none() && !intervals.is_empty() {
             return Err(bad("the system has no object to remove".into()));
         }
-        let mut last = f64::NEG_INFINITY;
-        for (i, &[from, until]) in intervals.iter().enumerate() {
-            if !from.is_finite() {
-                return Err(bad(format!(
-                    "interval #{}: from = {from} s must be finite",
-                    i + 1
-                )));
-            }
-            if until.is_nan() || until <= from {
-                return Err(bad(format!(
-                    "interval #{}: until = {until} s must be after from = {from} s",
-                    i + 1
-                )));
-            }
-            if from < last {
-                return Err(bad(format!(
-                    "interval #{}: from = {from} s is before the end of the one before ({last} s): give them in time order, not overlapping",
-                    i + 1
-                )));
-            }
-            last = until;
-        }
+        check_removal(intervals).map_err(bad)?;
         self.removed = intervals.to_vec();
         Ok(self)
     }
@@ -468,4 +446,34 @@ impl System {
             o.potential(&self.rest.object, &frame_pose(poses, &o.contact))
         })
     }
+}
+
+/// The rule for the intervals `[from, until)` \[s\] a task object is removed during
+/// ([`System::with_object_removed`], and the scenario's `[simulation] object_removed`):
+/// each `from` finite and not negative (the run starts at 0), each `until` after its
+/// `from` (`f64::INFINITY`: for the rest of the run), the intervals in time order and not
+/// overlapping.
+///
+/// # Errors
+/// The reason, naming the interval by its 1-based place (`#2`).
+pub fn check_removal(intervals: &[[f64; 2]]) -> std::result::Result<(), String> {
+    let mut end = 0.0;
+    for (i, &[from, until]) in intervals.iter().enumerate() {
+        let n = i + 1;
+        if !(from.is_finite() && from >= 0.0) {
+            return Err(format!("#{n}: from = {from} s must be finite and >= 0"));
+        }
+        if until.is_nan() || until <= from {
+            return Err(format!(
+                "#{n}: until = {until} s must be after from = {from} s"
+            ));
+        }
+        if from < end {
+            return Err(format!(
+                "#{n}: from = {from} s is before #{i} puts the object back ({end} s): give the entries in time order, not overlapping"
+            ));
+        }
+        end = until;
+    }
+    Ok(())
 }
