@@ -930,7 +930,9 @@ impl Symmetric {
     /// instead of seven or eight. The same stopping rule, so the same accuracy; the
     /// eigenvalues and vectors differ from [`Symmetric::compute`]'s at rounding level
     /// (and the vectors' order and signs may differ), so callers that report them use
-    /// [`Symmetric::compute`].
+    /// [`Symmetric::compute`]. Like [`Symmetric::certify_or_decompose`], a certified
+    /// positive definite `m` leaves [`Symmetric::inverse`] unfilled: the test reads only
+    /// the decision.
     pub fn compute_from_last(
         &mut self,
         m: &DMatrix<f64>,
@@ -938,7 +940,7 @@ impl Symmetric {
         what: &'static str,
     ) -> Result<(), Error> {
         let n = m.nrows();
-        if self.certify(m, rank_tolerance, what, true)? {
+        if self.certify(m, rank_tolerance, what, false)? {
             return Ok(());
         }
         let warm = self.start.shape() == (n, n) && self.warm_runs < WARM_RUNS;
