@@ -345,37 +345,108 @@ impl BlockInertia {
         self.c += o.c;
     }
 
-    /// `self - u u^T / d` for the force `u` (the articulated-body update).
+    /// `self - u u^T / d` for the force `u` (the articulated-body update). The symmetric
+    /// blocks are updated on one triangle and mirrored, so they stay exactly symmetric
+    /// (what [`BlockInertia::to_parent`] relies on).
     #[inline]
     pub fn sub_outer(&self, u: &Spatial, d_inv: f64) -> BlockInertia {
         let ul = u.lin * d_inv;
         let ua = u.ang * d_inv;
         BlockInertia {
-            a: self.a - ul * u.lin.transpose(),
+            a: sub_sym_outer(&self.a, &ul, &u.lin),
             b: self.b - ul * u.ang.transpose(),
-            c: self.c - ua * u.ang.transpose(),
+            c: sub_sym_outer(&self.c, &ua, &u.ang),
         }
     }
 
-    /// `X^T I X`: this child-frame inertia about the parent origin in parent axes.
-    /// Rotated `A' = R A R^T` (same for B, C), then shifted by p:
-    /// `B_p = B' - A' [p]×`, `C_p = C' + [p]× B' + ([p]× B')^T - [p]× A' [p]×`.
+    /// `X^T I X`: this child-frame inertia about the parent origin in parent axes, for
+    /// symmetric `A` and `C` (read on their upper triangle). Rotated `A' = R A R^T` (same
+    /// for B, C), then shifted by p: `B_p = B' - A' [p]×`,
+    /// `C_p = C' + [p]× B' + ([p]× B')^T - [p]× A' [p]×`.
+    ///
+    /// The symmetric blocks are rotated as `(R S)` and then only the six distinct
+    /// entries `(R S)_i · R_j`; the products with `[p]×` are cross products (no
+    /// multiplications by its zero diagonal), and `[p]× A' [p]×`, symmetric, on one
+    /// triangle: 192 multiplications against 243 for the nine 3 × 3 products (the
+    /// `to_parent_plain` of the tests, which it matches to rounding).
     #[inline]
     pub fn to_parent(&self, x: &Transform) -> BlockInertia {
         let r = &x.rot;
-        let rt = r.transpose();
-        let a = r * self.a * rt;
-        let b = r * self.b * rt;
-        let c = r * self.c * rt;
-        let sp = skew(&x.trans);
-        let asp = a * sp;
-        let psb = sp * b;
+        let p = &x.trans;
+        let a = rotate_symmetric(&self.a, r);
+        let c = rotate_symmetric(&self.c, r);
+        let b = r * self.b * r.transpose();
+        // M = A' [p]×: row i is (row i of A') × p; A' symmetric, so row i = column i.
+        let m0 = a.column(0).cross(p);
+        let m1 = a.column(1).cross(p);
+        let m2 = a.column(2).cross(p);
+        let m = Matrix3::new(
+            m0.x, m0.y, m0.z, //
+            m1.x, m1.y, m1.z, //
+            m2.x, m2.y, m2.z,
+        );
+        // N = [p]× B': column j is p × (column j of B').
+        let n0 = p.cross(&b.column(0));
+        let n1 = p.cross(&b.column(1));
+        let n2 = p.cross(&b.column(2));
+        // S = [p]× M (symmetric): S_ij = (p × column j of M)_i, for i <= j.
+        let s0 = p.cross(&m.column(0));
+        let s1 = p.cross(&m.column(1));
+        let s2 = p.cross(&m.column(2));
+        let c00 = c[(0, 0)] + 2.0 * n0.x - s0.x;
+        let c11 = c[(1, 1)] + 2.0 * n1.y - s1.y;
+        let c22 = c[(2, 2)] + 2.0 * n2.z - s2.z;
+        let c01 = c[(0, 1)] + n1.x + n0.y - s1.x;
+        let c02 = c[(0, 2)] + n2.x + n0.z - s2.x;
+        let c12 = c[(1, 2)] + n2.y + n1.z - s2.y;
         BlockInertia {
             a,
-            b: b - asp,
-            c: c + psb + psb.transpose() - sp * asp,
+            b: b - m,
+            c: Matrix3::new(
+                c00, c01, c02, //
+                c01, c11, c12, //
+                c02, c12, c22,
+            ),
         }
     }
+}
+
+/// `R S R^T` for a symmetric `S` (its upper triangle read), exactly symmetric: `T = R S`,
+/// then `T_i · R_j` for the six `i <= j` (45 multiplications, not 54).
+#[inline]
+fn rotate_symmetric(s: &Matrix3<f64>, r: &Matrix3<f64>) -> Matrix3<f64> {
+    let sym = Matrix3::new(
+        s[(0, 0)],
+        s[(0, 1)],
+        s[(0, 2)],
+        s[(0, 1)],
+        s[(1, 1)],
+        s[(1, 2)],
+        s[(0, 2)],
+        s[(1, 2)],
+        s[(2, 2)],
+    );
+    let t = r * sym;
+    let e =
+        |i: usize, j: usize| t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
+    let (x00, x11, x22, x01, x02, x12) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(0, 2), e(1, 2));
+    Matrix3::new(
+        x00, x01, x02, //
+        x01, x11, x12, //
+        x02, x12, x22,
+    )
+}
+
+/// `S - w u^T` on the upper triangle of the symmetric `S`, mirrored (`w = u / d`).
+#[inline]
+fn sub_sym_outer(s: &Matrix3<f64>, w: &Vector3<f64>, u: &Vector3<f64>) -> Matrix3<f64> {
+    let e = |i: usize, j: usize| s[(i, j)] - w[i] * u[j];
+    let (x00, x11, x22, x01, x02, x12) = (e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(0, 2), e(1, 2));
+    Matrix3::new(
+        x00, x01, x02, //
+        x01, x11, x12, //
+        x02, x12, x22,
+    )
 }
 
 #[cfg(test)]
@@ -440,6 +511,114 @@ mod tests {
             });
             assert_relative_eq!(m, expected, epsilon = 1e-12, max_relative = 1e-12);
             let _ = name;
+        }
+    }
+
+    /// The plain `X^T I X`: nine 3 × 3 products (the implementation before the
+    /// structured one; the reference it is checked against).
+    fn to_parent_plain(i: &BlockInertia, x: &Transform) -> BlockInertia {
+        let r = &x.rot;
+        let rt = r.transpose();
+        let a = r * i.a * rt;
+        let b = r * i.b * rt;
+        let c = r * i.c * rt;
+        let sp = skew(&x.trans);
+        let asp = a * sp;
+        let psb = sp * b;
+        BlockInertia {
+            a,
+            b: b - asp,
+            c: c + psb + psb.transpose() - sp * asp,
+        }
+    }
+
+    /// Deterministic uniform draws in [-1, 1) (SplitMix64).
+    struct Draws(u64);
+
+    impl Draws {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+
+        fn symmetric(&mut self, scale: f64) -> Matrix3<f64> {
+            let m = Matrix3::from_fn(|_, _| self.next() * scale);
+            m + m.transpose()
+        }
+    }
+
+    #[test]
+    fn structured_inertia_transform_matches_the_plain_products() {
+        // Both evaluate the same polynomial in (R, p, A, B, C). Along any path from the
+        // inputs to an output entry the plain products round at most 15 times (R S R^T:
+        // two 3-term dot products, 6; a product with [p]x, 3 more; [p]x A' [p]x, 6; the
+        // three additions of C_p, 3) and the structured ones at most 12 (6; a cross
+        // product, 2; the second cross product of [p]x A' [p]x, 2; two additions, 2). So
+        // each differs from the exact entry by at most gamma_15 resp. gamma_12 times the
+        // same entry evaluated on absolute values (|R|, |p|, |A|, |B|, |C|, every sign
+        // +: the sum of the magnitudes of the terms; Higham, Accuracy and Stability of
+        // Numerical Algorithms, 2nd ed., sec. 3.1 and 3.5), and from each other by at
+        // most (15 + 12) u (1 + O(u)) times it: 32 u is the bound used.
+        let bound = 32.0 * f64::EPSILON / 2.0;
+        let mut draws = Draws(14);
+        for case in 0..2000 {
+            // Magnitudes from 1e-3 to 1e3 (a light link to a heavy articulated body).
+            let scale = 10f64.powf(3.0 * draws.next());
+            let rot = *Rotation3::from_euler_angles(
+                std::f64::consts::PI * draws.next(),
+                std::f64::consts::PI * draws.next(),
+                std::f64::consts::PI * draws.next(),
+            )
+            .matrix();
+            let x = Transform {
+                rot,
+                trans: Vector3::new(draws.next(), draws.next(), draws.next()) * 2.0,
+            };
+            let inertia = BlockInertia {
+                a: draws.symmetric(scale),
+                b: Matrix3::from_fn(|_, _| draws.next() * scale),
+                c: draws.symmetric(scale),
+            };
+            let got = inertia.to_parent(&x);
+            let plain = to_parent_plain(&inertia, &x);
+            let abs = |m: &Matrix3<f64>| m.abs();
+            let magnitudes = {
+                let sp = skew(&x.trans).abs();
+                let (r, rt) = (rot.abs(), rot.transpose().abs());
+                let a = r * abs(&inertia.a) * rt;
+                let b = r * abs(&inertia.b) * rt;
+                let c = r * abs(&inertia.c) * rt;
+                let asp = a * sp;
+                let psb = sp * b;
+                BlockInertia {
+                    a,
+                    b: b + asp,
+                    c: c + psb + psb.transpose() + sp * asp,
+                }
+            };
+            for (g, p, m, block) in [
+                (&got.a, &plain.a, &magnitudes.a, "A"),
+                (&got.b, &plain.b, &magnitudes.b, "B"),
+                (&got.c, &plain.c, &magnitudes.c, "C"),
+            ] {
+                for k in 0..9 {
+                    let gap = (g[k] - p[k]).abs();
+                    assert!(
+                        gap <= bound * m[k],
+                        "case {case}, block {block}[{k}]: {} vs {}, gap {gap:e} > {:e}",
+                        g[k],
+                        p[k],
+                        bound * m[k]
+                    );
+                }
+            }
+            // The symmetric blocks come out exactly symmetric.
+            assert_eq!(got.a, got.a.transpose(), "case {case}");
+            assert_eq!(got.c, got.c.transpose(), "case {case}");
         }
     }
 
