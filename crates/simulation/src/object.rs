@@ -134,10 +134,21 @@ pub fn pose_error(
     current: &Isometry3<f64>,
     task_rotation: &Rotation3<f64>,
 ) -> Vector6<f64> {
+    let phi = rotation_log(&(current.rotation * rest.rotation.inverse()));
+    pose_error_with_log(rest, current, task_rotation, &phi)
+}
+
+/// [`pose_error`] given `phi`, the log of `current.rotation * rest.rotation^-1` (for a
+/// caller that needs `phi` too: one log, the same bits).
+fn pose_error_with_log(
+    rest: &Isometry3<f64>,
+    current: &Isometry3<f64>,
+    task_rotation: &Rotation3<f64>,
+    phi: &Vector3<f64>,
+) -> Vector6<f64> {
     let lin = task_rotation
         .inverse_transform_vector(&(current.translation.vector - rest.translation.vector));
-    let ang = task_rotation
-        .inverse_transform_vector(&rotation_log(&(current.rotation * rest.rotation.inverse())));
+    let ang = task_rotation.inverse_transform_vector(phi);
     Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
 }
 
@@ -278,8 +289,8 @@ impl Object {
         s: &mut SpringScratch,
         tau: &mut DVector<f64>,
     ) {
-        let e6 = pose_error(rest, current, &self.task_rotation);
         let phi = rotation_log(&(current.rotation * rest.rotation.inverse()));
+        let e6 = pose_error_with_log(rest, current, &self.task_rotation, &phi);
         let rt = self.task_rotation.matrix().transpose();
         let ang_map = rt * log_jacobian_inverse(&phi);
         let rows = self.space.rows();
