@@ -158,7 +158,11 @@ fn articulated_body(
                 .add(&ia_a.mul_motion(&data.a[i]))
                 .add(&u.scale(us * d_inv));
             let x = &data.x[i];
-            let moved = ia_a.to_parent(x);
+            let moved = if seg.turns_about_z {
+                ia_a.to_parent_about_z(x.rot[(0, 0)], x.rot[(1, 0)], &x.trans)
+            } else {
+                ia_a.to_parent(x)
+            };
             data.articulated[p].add_assign(&moved);
             data.f[p] = data.f[p].add(&x.force_to_parent(&pa));
         }

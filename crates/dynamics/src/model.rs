@@ -37,6 +37,10 @@ pub struct SegmentModel {
     pub(crate) com: Vector3<f64>,
     /// Rotational inertia of `inertia` about its centre of mass [kg m^2].
     pub(crate) inertia_com: Matrix3<f64>,
+    /// A revolute segment whose zero pose has the parent's axes (`pose_parent_joint.rot`
+    /// exactly the identity): its rotation in the parent is the turn `R_z(q)` alone, and
+    /// ABA moves its inertia with [`crate::spatial::BlockInertia::to_parent_about_z`].
+    pub(crate) turns_about_z: bool,
 }
 
 /// Rigid-body model of a [`Chain`]: built once with [`Model::new`], never changed by an
@@ -151,6 +155,7 @@ impl Model {
                     inertia: RigidInertia::zero(),
                     com: Vector3::zeros(),
                     inertia_com: Matrix3::zeros(),
+                    turns_about_z: false,
                 }
             })
             .collect();
@@ -161,6 +166,10 @@ impl Model {
                 x.rot = ap.tr_mul(&x.rot);
                 x.trans = ap.tr_mul(&x.trans);
             }
+        }
+        for seg in &mut segments {
+            seg.turns_about_z = matches!(seg.motion, Motion::Revolute)
+                && seg.pose_parent_joint.rot == Matrix3::identity();
         }
         for &lid in chain.carried_links() {
             let Ok(link) = chain.link(lid) else { continue };

@@ -372,43 +372,114 @@ impl BlockInertia {
     #[inline]
     pub fn to_parent(&self, x: &Transform) -> BlockInertia {
         let r = &x.rot;
-        let p = &x.trans;
-        let a = rotate_symmetric(&self.a, r);
-        let c = rotate_symmetric(&self.c, r);
-        let b = r * self.b * r.transpose();
-        // M = A' [p]×: row i is (row i of A') × p; A' symmetric, so row i = column i.
-        let m0 = a.column(0).cross(p);
-        let m1 = a.column(1).cross(p);
-        let m2 = a.column(2).cross(p);
-        let m = Matrix3::new(
-            m0.x, m0.y, m0.z, //
-            m1.x, m1.y, m1.z, //
-            m2.x, m2.y, m2.z,
-        );
-        // N = [p]× B': column j is p × (column j of B').
-        let n0 = p.cross(&b.column(0));
-        let n1 = p.cross(&b.column(1));
-        let n2 = p.cross(&b.column(2));
-        // S = [p]× M (symmetric): S_ij = (p × column j of M)_i, for i <= j.
-        let s0 = p.cross(&m.column(0));
-        let s1 = p.cross(&m.column(1));
-        let s2 = p.cross(&m.column(2));
-        let c00 = c[(0, 0)] + 2.0 * n0.x - s0.x;
-        let c11 = c[(1, 1)] + 2.0 * n1.y - s1.y;
-        let c22 = c[(2, 2)] + 2.0 * n2.z - s2.z;
-        let c01 = c[(0, 1)] + n1.x + n0.y - s1.x;
-        let c02 = c[(0, 2)] + n2.x + n0.z - s2.x;
-        let c12 = c[(1, 2)] + n2.y + n1.z - s2.y;
-        BlockInertia {
-            a,
-            b: b - m,
-            c: Matrix3::new(
-                c00, c01, c02, //
-                c01, c11, c12, //
-                c02, c12, c22,
-            ),
-        }
+        shifted(
+            &rotate_symmetric(&self.a, r),
+            &(r * self.b * r.transpose()),
+            &rotate_symmetric(&self.c, r),
+            &x.trans,
+        )
     }
+
+    /// [`BlockInertia::to_parent`] for a pose whose rotation is the turn about z by the
+    /// angle of cosine `c` and sine `s` (`R = [c -s 0; s c 0; 0 0 1]`), translation `p`:
+    /// the rotation mixes only the x and y rows and columns (20 multiplications for each
+    /// symmetric block and 24 for B, not 45 and 54). Matches `to_parent` to rounding.
+    #[inline]
+    pub fn to_parent_about_z(&self, c: f64, s: f64, p: &Vector3<f64>) -> BlockInertia {
+        shifted(
+            &rotate_symmetric_about_z(&self.a, c, s),
+            &rotate_about_z(&self.b, c, s),
+            &rotate_symmetric_about_z(&self.c, c, s),
+            p,
+        )
+    }
+}
+
+/// The shift of [`BlockInertia::to_parent`] on the rotated blocks `A'`, `B'`, `C'` (A', C'
+/// symmetric): `B_p = B' - A' [p]×`, `C_p = C' + [p]× B' + ([p]× B')^T - [p]× A' [p]×`.
+#[inline]
+fn shifted(a: &Matrix3<f64>, b: &Matrix3<f64>, c: &Matrix3<f64>, p: &Vector3<f64>) -> BlockInertia {
+    // M = A' [p]×: row i is (row i of A') × p; A' symmetric, so row i = column i.
+    let m0 = a.column(0).cross(p);
+    let m1 = a.column(1).cross(p);
+    let m2 = a.column(2).cross(p);
+    let m = Matrix3::new(
+        m0.x, m0.y, m0.z, //
+        m1.x, m1.y, m1.z, //
+        m2.x, m2.y, m2.z,
+    );
+    // N = [p]× B': column j is p × (column j of B').
+    let n0 = p.cross(&b.column(0));
+    let n1 = p.cross(&b.column(1));
+    let n2 = p.cross(&b.column(2));
+    // S = [p]× M (symmetric): S_ij = (p × column j of M)_i, for i <= j.
+    let s0 = p.cross(&m.column(0));
+    let s1 = p.cross(&m.column(1));
+    let s2 = p.cross(&m.column(2));
+    let c00 = c[(0, 0)] + 2.0 * n0.x - s0.x;
+    let c11 = c[(1, 1)] + 2.0 * n1.y - s1.y;
+    let c22 = c[(2, 2)] + 2.0 * n2.z - s2.z;
+    let c01 = c[(0, 1)] + n1.x + n0.y - s1.x;
+    let c02 = c[(0, 2)] + n2.x + n0.z - s2.x;
+    let c12 = c[(1, 2)] + n2.y + n1.z - s2.y;
+    BlockInertia {
+        a: *a,
+        b: b - m,
+        c: Matrix3::new(
+            c00, c01, c02, //
+            c01, c11, c12, //
+            c02, c12, c22,
+        ),
+    }
+}
+
+/// `R_z S R_z^T` for a symmetric `S` (upper triangle read), `R_z` the turn about z of
+/// cosine `c` and sine `s`: `T = R_z S` on rows x and y, then columns x and y of
+/// `T R_z^T`, on one triangle.
+#[inline]
+fn rotate_symmetric_about_z(s_: &Matrix3<f64>, c: f64, s: f64) -> Matrix3<f64> {
+    let (s00, s01, s02, s11, s12) = (s_[(0, 0)], s_[(0, 1)], s_[(0, 2)], s_[(1, 1)], s_[(1, 2)]);
+    let (t00, t01, t02) = (c * s00 - s * s01, c * s01 - s * s11, c * s02 - s * s12);
+    let (t10, t11, t12) = (s * s00 + c * s01, s * s01 + c * s11, s * s02 + c * s12);
+    let x00 = c * t00 - s * t01;
+    let x01 = s * t00 + c * t01;
+    let x11 = s * t10 + c * t11;
+    Matrix3::new(
+        x00,
+        x01,
+        t02, //
+        x01,
+        x11,
+        t12, //
+        t02,
+        t12,
+        s_[(2, 2)],
+    )
+}
+
+/// `R_z B R_z^T` for a general `B` (as [`rotate_symmetric_about_z`]).
+#[inline]
+fn rotate_about_z(b: &Matrix3<f64>, c: f64, s: f64) -> Matrix3<f64> {
+    let t = |j: usize| {
+        (
+            c * b[(0, j)] - s * b[(1, j)],
+            s * b[(0, j)] + c * b[(1, j)],
+            b[(2, j)],
+        )
+    };
+    let (t0, t1, t2) = (t(0), t(1), t(2));
+    // Row i of T R_z^T: (c T_i0 - s T_i1, s T_i0 + c T_i1, T_i2).
+    Matrix3::new(
+        c * t0.0 - s * t1.0,
+        s * t0.0 + c * t1.0,
+        t2.0,
+        c * t0.1 - s * t1.1,
+        s * t0.1 + c * t1.1,
+        t2.1,
+        c * t0.2 - s * t1.2,
+        s * t0.2 + c * t1.2,
+        t2.2,
+    )
 }
 
 /// `R S R^T` for a symmetric `S` (its upper triangle read), exactly symmetric: `T = R S`,
@@ -617,6 +688,55 @@ mod tests {
                 }
             }
             // The symmetric blocks come out exactly symmetric.
+            assert_eq!(got.a, got.a.transpose(), "case {case}");
+            assert_eq!(got.c, got.c.transpose(), "case {case}");
+        }
+    }
+
+    #[test]
+    fn inertia_transform_about_z_matches_the_general_one() {
+        // to_parent_about_z and to_parent evaluate the same polynomial when R is the
+        // turn about z (to_parent's extra terms are products with R's exact zeros and
+        // ones). Each rounds at most 12 times along a path (see the test above; the
+        // turn's products are as deep as the general ones'), so they differ by at most
+        // (12 + 12) u (1 + O(u)) times the absolute-value evaluation: 32 u is used.
+        let bound = 32.0 * f64::EPSILON / 2.0;
+        let mut draws = Draws(16);
+        for case in 0..2000 {
+            let scale = 10f64.powf(3.0 * draws.next());
+            let angle = std::f64::consts::PI * draws.next();
+            let (s, c) = angle.sin_cos();
+            let rot = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
+            let trans = Vector3::new(draws.next(), draws.next(), draws.next()) * 2.0;
+            let inertia = BlockInertia {
+                a: draws.symmetric(scale),
+                b: Matrix3::from_fn(|_, _| draws.next() * scale),
+                c: draws.symmetric(scale),
+            };
+            let got = inertia.to_parent_about_z(c, s, &trans);
+            let general = inertia.to_parent(&Transform { rot, trans });
+            let sp = skew(&trans).abs();
+            let r = rot.abs();
+            let a = r * inertia.a.abs() * r.transpose();
+            let b = r * inertia.b.abs() * r.transpose();
+            let cc = r * inertia.c.abs() * r.transpose();
+            let asp = a * sp;
+            let psb = sp * b;
+            let magnitudes = [a, b + asp, cc + psb + psb.transpose() + sp * asp];
+            for ((g, e), m) in [got.a, got.b, got.c]
+                .iter()
+                .zip([general.a, general.b, general.c].iter())
+                .zip(magnitudes.iter())
+            {
+                for k in 0..9 {
+                    assert!(
+                        (g[k] - e[k]).abs() <= bound * m[k],
+                        "case {case}, entry {k}: {} vs {}",
+                        g[k],
+                        e[k]
+                    );
+                }
+            }
             assert_eq!(got.a, got.a.transpose(), "case {case}");
             assert_eq!(got.c, got.c.transpose(), "case {case}");
         }
