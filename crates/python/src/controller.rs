@@ -257,7 +257,7 @@ impl Controller {
                 kwargs.set_item("null_space_stiffness", k)?;
             }
             let model = crate::arguments::model(&chain, &kwargs)?;
-            let q_d = q_d.map(|v| v.0);
+            let q_d = q_d.map(Floats::into_vec);
             Controller::new(
                 model,
                 chain.source().clone(),
@@ -397,7 +397,7 @@ impl Controller {
             let rows = |a: &numpy::PyReadonlyArray2<'_, f64>| -> Vec<Vec<f64>> {
                 a.as_array().outer_iter().map(|r| r.to_vec()).collect()
             };
-            let (qs, qdots, q_d) = (rows(&qs), rows(&qdots), q_d.0);
+            let (qs, qdots, q_d) = (rows(&qs), rows(&qdots), q_d.into_vec());
             if qs.is_empty() || qs.len() != qdots.len() {
                 return Err(PyValueError::new_err(
                     "qs and qdots need the same number of rows, at least one",
@@ -442,7 +442,7 @@ impl Controller {
     /// Sets the default desired positions.
     #[setter]
     fn set_q_d(&mut self, q_d: Option<Floats>) -> PyResult<()> {
-        let q_d = q_d.map(|v| v.0);
+        let q_d = q_d.map(Floats::into_vec);
         if let Some(q) = &q_d {
             check_desired(q, self.model.dof())?;
         }

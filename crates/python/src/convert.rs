@@ -3,15 +3,18 @@
 //! and JSON reports as Python objects.
 
 use std::borrow::Cow;
+use std::ffi::c_int;
 
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
-use numpy::ndarray::{Array2, Array3, ArrayView2};
+use numpy::ndarray::{Array2, Array3};
+use numpy::npyffi::{NpyTypes, get_type_object, npy_intp};
 use numpy::{
-    AllowTypeChange, PyArray1, PyArray2, PyArray3, PyArrayLike1, PyArrayLikeDyn, PyArrayMethods,
-    ToPyArray,
+    AllowTypeChange, PY_ARRAY_API, PyArray1, PyArray2, PyArray3, PyArrayDescr, PyArrayDescrMethods,
+    PyArrayLike1, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyList, PyString};
 
 use multipoint::kinematics::Frame;
@@ -29,31 +32,88 @@ pub type Vector<'py> = PyArrayLike1<'py, f64, AllowTypeChange>;
 /// rotation. The scenario's own rule (`rotation` keys), so both read the same matrices.
 pub const ROTATION_TOLERANCE: f64 = multipoint::spec::ROTATION_TOLERANCE;
 
+/// numpy's `float64` descriptor, looked up once: `PyArray_DescrFromType`, which numpy's
+/// own checks and constructors call each time, is a C call and a reference count.
+fn float64(py: Python<'_>) -> &Bound<'_, PyArrayDescr> {
+    static FLOAT64: PyOnceLock<Py<PyArrayDescr>> = PyOnceLock::new();
+    FLOAT64
+        .get_or_init(py, || PyArrayDescr::of::<f64>(py).unbind())
+        .bind(py)
+}
+
 /// A 1-D float argument (joint vectors): a contiguous `float64` numpy array is copied
 /// straight from its buffer (the per-call path of a control loop: no `numpy.asarray`, no
 /// borrow bookkeeping, since nothing of it is kept); anything else goes through
-/// `numpy.asarray` (lists, tuples, integer or strided arrays).
+/// `numpy.asarray` (lists, tuples, integer or strided arrays). Up to [`Floats::INLINE`]
+/// entries are held inline, so a joint vector costs no allocation.
 #[derive(Debug, Clone)]
-pub struct Floats(pub Vec<f64>);
+pub struct Floats(FloatsRepr);
+
+#[derive(Debug, Clone)]
+enum FloatsRepr {
+    Inline {
+        len: usize,
+        data: [f64; Floats::INLINE],
+    },
+    Heap(Vec<f64>),
+}
+
+impl Floats {
+    /// Entries held without an allocation (more go on the heap).
+    pub const INLINE: usize = 16;
+
+    /// A copy of `v`.
+    pub fn from_slice(v: &[f64]) -> Self {
+        if v.len() <= Self::INLINE {
+            let mut data = [0.0; Self::INLINE];
+            data[..v.len()].copy_from_slice(v);
+            Floats(FloatsRepr::Inline { len: v.len(), data })
+        } else {
+            Floats(FloatsRepr::Heap(v.to_vec()))
+        }
+    }
+
+    /// The entries as a vector.
+    pub fn into_vec(self) -> Vec<f64> {
+        match self.0 {
+            FloatsRepr::Inline { .. } => self.to_vec(),
+            FloatsRepr::Heap(v) => v,
+        }
+    }
+}
 
 impl std::ops::Deref for Floats {
     type Target = [f64];
     fn deref(&self) -> &[f64] {
-        &self.0
+        match &self.0 {
+            FloatsRepr::Inline { len, data } => &data[..*len],
+            FloatsRepr::Heap(v) => v,
+        }
     }
 }
 
 impl<'a, 'py> FromPyObject<'a, 'py> for Floats {
     type Error = PyErr;
 
+    // `unsafe` is allowed here alone (the workspace denies `unsafe_code`): the safe calls
+    // (`cast` to `PyArray1<f64>`, `to_vec`) look up the `float64` descriptor and allocate
+    // the copy on every call.
+    #[allow(unsafe_code)]
     fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        if let Ok(array) = ob.cast::<PyArray1<f64>>()
-            && let Ok(v) = array.to_vec()
+        if let Ok(array) = ob.cast::<PyUntypedArray>()
+            && array.ndim() == 1
+            && array.dtype().as_ptr() == float64(ob.py()).as_ptr()
         {
-            return Ok(Floats(v));
+            // SAFETY: a numpy array, 1-D, of the `float64` descriptor itself: what
+            // `cast::<PyArray1<f64>>` checks. Its entries are copied before anything else
+            // runs (no Python code, so nothing can write or free them meanwhile).
+            let array = unsafe { array.cast_unchecked::<PyArray1<f64>>() };
+            if let Ok(v) = unsafe { array.as_slice() } {
+                return Ok(Floats::from_slice(v));
+            }
         }
         let v: Vector<'py> = ob.extract()?;
-        Ok(Floats(slice(&v).into_owned()))
+        Ok(Floats::from_slice(&slice(&v)))
     }
 }
 
@@ -82,39 +142,90 @@ pub fn vector_out<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> 
 }
 
 /// A new C-order `float64` array of an `nrows x ncols` matrix stored column-major in
-/// `data` (nalgebra's layout): transposed into row order, then copied into the array.
+/// `data` (nalgebra's layout), written in row order straight into the array's buffer.
+///
+/// `unsafe` is allowed here alone (the workspace denies `unsafe_code`): numpy's safe
+/// constructors would copy through a row-major scratch and pass explicit strides, from
+/// which numpy then re-derives the flags, and a bounds-checked or vectorised transpose of
+/// a 6 x 7 Jacobian costs more than the rest of the copy (about 500 instructions of a
+/// `jacobian` call in all, against about 150 here).
+#[allow(unsafe_code)]
 pub fn columns_out<'py>(
     py: Python<'py>,
     nrows: usize,
     ncols: usize,
     data: &[f64],
 ) -> Bound<'py, PyArray2<f64>> {
-    columns_out_with(py, nrows, ncols, data, &mut Vec::new())
-}
-
-/// [`columns_out`] transposing in the caller's `scratch` (a hot path keeps one).
-pub fn columns_out_with<'py>(
-    py: Python<'py>,
-    nrows: usize,
-    ncols: usize,
-    data: &[f64],
-    scratch: &mut Vec<f64>,
-) -> Bound<'py, PyArray2<f64>> {
     assert_eq!(
         data.len(),
         nrows * ncols,
         "a matrix's storage has nrows * ncols entries"
     );
-    scratch.clear();
-    scratch.resize(data.len(), 0.0);
-    for (j, column) in data.chunks_exact(nrows.max(1)).enumerate() {
+    // SAFETY: a new C-order array of `nrows x ncols` f64 (uninitialised) that nothing else
+    // references yet; `write_rows` writes each of its `nrows * ncols` entries once, and
+    // nothing reads it before.
+    unsafe {
+        let array = new_array::<2>(py, [nrows, ncols]).cast_into_unchecked::<PyArray2<f64>>();
+        let out = array.data();
+        match nrows {
+            3 => write_rows::<3>(data, out),
+            4 => write_rows::<4>(data, out),
+            6 => write_rows::<6>(data, out),
+            _ => {
+                for (j, column) in data.chunks_exact(nrows.max(1)).enumerate() {
+                    for (i, x) in column.iter().enumerate() {
+                        out.add(i * ncols + j).write(*x);
+                    }
+                }
+            }
+        }
+        array
+    }
+}
+
+/// A new C-order `float64` array of shape `dims`, its entries uninitialised: numpy's
+/// `PyArray_NewFromDescr` (as `PyArray::new`) with the cached descriptor.
+///
+/// # Safety
+/// The caller writes every entry before the array reaches Python.
+#[allow(unsafe_code)]
+unsafe fn new_array<const D: usize>(py: Python<'_>, dims: [usize; D]) -> Bound<'_, PyAny> {
+    let mut dims = dims.map(|d| d as npy_intp);
+    // SAFETY: numpy's C API as `PyArray::new` calls it: the array type, a new reference
+    // to the descriptor (which numpy takes), the dimensions, no strides (C order), no data
+    // (numpy allocates it), no flags, no base object. A NULL result (numpy's
+    // MemoryError) panics, as in `PyArray::new`.
+    unsafe {
+        let ptr = PY_ARRAY_API.PyArray_NewFromDescr(
+            py,
+            get_type_object(py, NpyTypes::PyArray_Type),
+            float64(py).clone().into_dtype_ptr(),
+            D as c_int,
+            dims.as_mut_ptr(),
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            0,
+            std::ptr::null_mut(),
+        );
+        Bound::from_owned_ptr(py, ptr)
+    }
+}
+
+/// Writes the `N x ncols` matrix stored column-major in `data` to `out` in row order
+/// (`N` known at compile time: each column is one unrolled pass).
+///
+/// # Safety
+/// `out` is valid for writes of `data.len()` f64, and `data.len()` is a multiple of `N`.
+#[allow(unsafe_code)]
+unsafe fn write_rows<const N: usize>(data: &[f64], out: *mut f64) {
+    let (columns, _) = data.as_chunks::<N>();
+    let ncols = columns.len();
+    for (j, column) in columns.iter().enumerate() {
         for (i, x) in column.iter().enumerate() {
-            scratch[i * ncols + j] = *x;
+            // SAFETY: i < N and j < ncols, so i * ncols + j < N * ncols = data.len().
+            unsafe { out.add(i * ncols + j).write(*x) };
         }
     }
-    ArrayView2::from_shape((nrows, ncols), scratch.as_slice())
-        .expect("nrows * ncols entries")
-        .to_pyarray(py)
 }
 
 /// A new C-order `float64` array of `m`.

@@ -15,7 +15,7 @@ use multipoint::kinematics::{
     self, Frame, LinkPoint, LoadOptions, fk, fk_link, frame_jacobian_into,
 };
 
-use crate::convert::{Floats, columns_out, columns_out_with, frame_in, matrix_out, vector_out};
+use crate::convert::{Floats, columns_out, frame_in, matrix_out, vector_out};
 use crate::error::{guard, to_py};
 
 /// Gravity of the dynamics calls unless one is given \[m/s^2, base frame\]: the CLI's
@@ -287,11 +287,13 @@ pub struct Chain {
     dynamics_model: dynamics::Model,
     dynamics: dynamics::Data,
     jacobian: Matrix6xX<f64>,
-    /// Row-major copies of results on their way to numpy.
-    scratch: Vec<f64>,
     /// Link name (a Python `str`) → link index, made on first use: a dict lookup uses the
     /// string's cached hash, where `&str` would encode it to UTF-8 on every call.
     link_index: Option<Py<PyDict>>,
+    /// The `str` object of the last link looked up, and its link: a loop passing the same
+    /// name object (a constant, a variable) finds it by identity, before the dict. Held
+    /// (a strong reference), so no other object can reuse its address meanwhile.
+    last_link: Option<(Py<PyString>, kinematics::LinkId)>,
 }
 
 impl Chain {
@@ -326,8 +328,8 @@ impl Chain {
             kinematics: kinematics::Data::new(&chain),
             dynamics: dynamics::Data::new(&dynamics_model),
             jacobian: Matrix6xX::zeros(chain.nq()),
-            scratch: Vec::with_capacity(6 * chain.nq()),
             link_index: None,
+            last_link: None,
             dynamics_model,
             robot,
             base,
@@ -365,8 +367,25 @@ impl Chain {
         self.chain.link_id(link).map_err(to_py)
     }
 
-    /// [`Chain::link_id`] of a Python string, through the cached name → index dict.
+    /// [`Chain::link_id`] of a Python string: the last one looked up if `link` is the same
+    /// object, else through the cached name → index dict.
     fn link_id_of(&mut self, link: &Bound<'_, PyString>) -> PyResult<kinematics::LinkId> {
+        if let Some((last, id)) = &self.last_link
+            && last.as_ptr() == link.as_ptr()
+        {
+            return Ok(*id);
+        }
+        let id = self.link_id_in_dict(link)?;
+        // Only an exact `str` is kept: it refers to nothing, so holding it can make no
+        // reference cycle through the chain (a `str` subclass's instance could).
+        if link.is_exact_instance_of::<PyString>() {
+            self.last_link = Some((link.clone().unbind(), id));
+        }
+        Ok(id)
+    }
+
+    /// [`Chain::link_id`] of a Python string, through the cached name → index dict.
+    fn link_id_in_dict(&mut self, link: &Bound<'_, PyString>) -> PyResult<kinematics::LinkId> {
         let py = link.py();
         if self.link_index.is_none() {
             let index = PyDict::new(py);
@@ -442,12 +461,12 @@ impl Chain {
         &mut self,
         py: Python<'py>,
         q: Floats,
-        link: Option<&str>,
+        link: Option<&Bound<'py, PyString>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
             if let Some(link) = link {
                 // One link: the forward pass on its support only.
-                let id = self.link_id(link)?;
+                let id = self.link_id_of(link)?;
                 let h = fk_link(&self.chain, &mut self.kinematics, &q, id)
                     .map_err(to_py)?
                     .to_homogeneous();
@@ -498,12 +517,11 @@ impl Chain {
                 &mut self.jacobian,
             )
             .map_err(to_py)?;
-            Ok(columns_out_with(
+            Ok(columns_out(
                 py,
                 6,
                 self.chain.nq(),
                 self.jacobian.as_slice(),
-                &mut self.scratch,
             ))
         })
     }
