@@ -95,4 +95,5 @@ def main():
         raise SystemExit(f"unknown {what!r}: one of {', '.join(WHATS)}")
 
 
-main()
+if __name__ == "__main__":
+    main()
