@@ -1,7 +1,8 @@
 //! criterion benchmarks of `multipoint-sweep` on `robots/scenarios/iiwa14_obstacle.toml`
 //! (the 7-joint arm, the flange on the object, the post beside the elbow), over the grid
 //! `iiwa_joint_1=-1:1:16 iiwa_joint_2=-0.3:1.4:16` (256 samples, the other joints at the
-//! scenario's `q`), ids `<what>/iiwa14_obstacle`:
+//! scenario's `q`; the thread cases on the same ranges at 64 x 32, 2048 samples), ids
+//! `<what>/iiwa14_obstacle`:
 //!
 //! - `solve/iiwa14_obstacle`: `control::solve` at one sample's configuration, one
 //!   `ControlData` reused (the baseline: what a hand-written loop calls);
@@ -11,10 +12,12 @@
 //!   chosen points named (the bound: within 1.2x of `solve/`);
 //! - `worker/iiwa14_obstacle`: `Sweep::worker`, a worker's scratch (a `ControlData`), what
 //!   the parallel loop builds per piece of work it splits off;
-//! - `sweep/threads_1/iiwa14_obstacle`, `sweep/threads_2/iiwa14_obstacle`: all 256
+//! - `sweep/threads_1/iiwa14_obstacle`, `sweep/threads_2/iiwa14_obstacle`: all 2048
 //!   samples through `Sweep::run` with `Options::threads` 1 and 2, as the CLI's
-//!   `--threads` and Python's `threads=` run them (the pool built in each call; the
-//!   issue's bound: at least 1.8x on 2 cores against 1).
+//!   `--threads` and Python's `threads=` run them (the bound: at least 1.8x on 2
+//!   cores against 1). 2048 samples are about 30 ms on one thread, so a millisecond of a
+//!   shared VM's scheduling noise moves the ratio by a few per cent, not the 25 % it
+//!   could on 256 (4 ms).
 //!
 //! The two per-sample cases cycle through the same 256 samples in the same order.
 //! Scenario, grid, workers and inputs are built outside the timed closures.
@@ -30,21 +33,22 @@ use multipoint::control::{self, ControlData};
 use sweep::{Grid, Options, Space, Sweep};
 
 const GRID: &str = "iiwa_joint_1=-1:1:16 iiwa_joint_2=-0.3:1.4:16";
+const THREADS_GRID: &str = "iiwa_joint_1=-1:1:64 iiwa_joint_2=-0.3:1.4:32";
 
 fn benches(c: &mut Criterion) {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/scenarios/iiwa14_obstacle.toml");
     let text = std::fs::read_to_string(&path).expect("the scenario file");
     let scenario = Scenario::from_toml(&text, &path).expect("the scenario loads");
-    let sweep_on = |threads| {
-        let grid = Grid::parse(GRID, &Space::of(&scenario)).expect("the grid parses");
+    let sweep_on = |spec, threads| {
+        let grid = Grid::parse(spec, &Space::of(&scenario)).expect("the grid parses");
         let options = Options {
             threads: Some(threads),
             ..Options::default()
         };
         Sweep::new(&scenario, &text, grid, options).expect("the sweep builds")
     };
-    let one = sweep_on(1);
+    let one = sweep_on(GRID, 1);
     let n = one.len();
     let qs: Vec<Vec<f64>> = (0..n)
         .map(|i| one.grid().sample(i, one.space()).q)
@@ -71,7 +75,7 @@ fn benches(c: &mut Criterion) {
         });
     });
 
-    let two = sweep_on(2);
+    let (one, two) = (sweep_on(THREADS_GRID, 1), sweep_on(THREADS_GRID, 2));
     let mut group = c.benchmark_group("sweep");
     group.sample_size(10);
     group.bench_function("threads_1/iiwa14_obstacle", |b| {

@@ -79,6 +79,7 @@ pub(crate) fn evaluate_into(
     let bounded = is_bounded(leak, a);
     out.bounded = bounded;
     out.stable = stable;
+    out.min_eigenvalue = (full && !s.sym.positive_definite).then(|| s.sym.min());
     out.compliance_error = None;
     if full && bounded {
         let c_star = problem.target_compliance();

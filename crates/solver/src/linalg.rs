@@ -1075,7 +1075,7 @@ impl Symmetric {
 
     /// Smallest eigenvalue (`+inf` for an empty matrix); a thin decomposition (fewer
     /// eigenvectors than rows) has zero for the unlisted eigenvalues.
-    fn min(&self) -> f64 {
+    pub fn min(&self) -> f64 {
         let listed = self.values.iter().fold(f64::INFINITY, |a, v| a.min(*v));
         if self.vectors.ncols() < self.n {
             listed.min(0.0)

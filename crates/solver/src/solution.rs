@@ -49,6 +49,12 @@ pub struct Evaluation {
     pub free_arm_stable: bool,
     /// `||C_true - C*||_F / ||C*||_F`; `None` when unbounded.
     pub compliance_error: Option<f64>,
+    /// The smallest eigenvalue of `sym(K_theta)` [N m/rad or N/m], when the test of
+    /// [`Evaluation::stable`] computed the eigenvalues: `None` when a Cholesky factor
+    /// certified `K_theta` positive definite (no eigenvalue is computed then), and in a
+    /// controller's tick, which reads only the decisions. A thin (low-rank) `K_theta`
+    /// counts its unlisted eigenvalues as the exact zeros they are.
+    pub min_eigenvalue: Option<f64>,
 }
 
 impl Evaluation {

@@ -123,3 +123,76 @@ fn solve_evaluates_its_own_result() {
         }
     }
 }
+
+/// The smallest eigenvalue of `sym(k)` by nalgebra's symmetric QR (independent of the
+/// solver's Jacobi sweeps).
+fn nalgebra_min_eigenvalue(k: &DMatrix<f64>) -> f64 {
+    ((k + k.transpose()) * 0.5)
+        .symmetric_eigen()
+        .eigenvalues
+        .min()
+}
+
+#[test]
+fn the_smallest_eigenvalue_is_reported_when_the_stability_test_computed_it() {
+    // One joint: K_theta = -50 is not positive definite, so the test decomposed it.
+    let (p, arms) = one_joint(Some(100.0));
+    let e = solver::evaluate(&p, &arms.view(), &DMatrix::from_element(1, 1, -150.0)).unwrap();
+    assert_relative_eq!(
+        e.min_eigenvalue.unwrap(),
+        -50.0,
+        max_relative = 4.0 * f64::EPSILON
+    );
+    // K_theta = 50: certified positive definite by its Cholesky factor, no eigenvalue.
+    let e = solver::evaluate(&p, &arms.view(), &DMatrix::from_element(1, 1, -50.0)).unwrap();
+    assert_eq!(e.min_eigenvalue, None);
+
+    // Random arms, every method; dense (evaluate) and low-rank (solve, large m) routes.
+    let mut rng = Rng::new(11);
+    let mut reported = 0;
+    for (spatial, m, extra) in [(true, 9, 1), (false, 20, 2), (true, 30, 1), (false, 6, 0)] {
+        let arms = if spatial {
+            arms::random_spatial(&mut rng, m, extra, true)
+        } else {
+            arms::random_planar(&mut rng, m, extra, true)
+        };
+        for object in [true, false] {
+            let targets = arms::random_targets(&mut rng, &arms, object);
+            let p = arms::problem(&arms, &targets);
+            for method in solver::Method::ALL {
+                let s = solver::solve(&p, &arms.view(), method).unwrap();
+                let dense = solver::evaluate(&p, &arms.view(), &s.joint_stiffness).unwrap();
+                for (route, e) in [("solve", &s.evaluation), ("evaluate", &dense)] {
+                    let what = format!("{method} m={m} object={object} {route}");
+                    let k = &e.closed_chain_stiffness;
+                    let Some(min) = e.min_eigenvalue else {
+                        // None only when K_theta was certified positive definite.
+                        let expected = nalgebra_min_eigenvalue(k);
+                        assert!(expected > 0.0, "{what}: none reported, yet {expected:e}");
+                        continue;
+                    };
+                    reported += 1;
+                    // Both eigensolvers are backward stable, each within about
+                    // m eps ||K||_F of the exact eigenvalue (Weyl). solve() decomposes
+                    // K_theta from its factors P X P^T + J^T K_o J, which agree with the
+                    // assembled matrix to 1e-9 ||K|| (solve_evaluates_its_own_result), and
+                    // eigenvalues move by at most as much as the matrix does (Weyl).
+                    let route_error = if route == "solve" { 1e-9 } else { 0.0 };
+                    let bound = (8.0 * m as f64 * f64::EPSILON + route_error) * k.norm();
+                    let expected = nalgebra_min_eigenvalue(k);
+                    assert!(
+                        (min - expected).abs() <= bound,
+                        "{what}: {min:e} against nalgebra's {expected:e} (bound {bound:e})"
+                    );
+                    assert_eq!(e.stable, dense.stable, "{what}");
+                }
+            }
+        }
+    }
+    // The case of interest (indefinite or singular K_theta) occurs among the random
+    // targets: otherwise the comparison above tested nothing.
+    assert!(
+        reported > 4,
+        "only {reported} evaluations reported an eigenvalue"
+    );
+}

@@ -429,7 +429,11 @@ impl<'s> Sweep<'s> {
             compliance_error: e.compliance_error,
             bounded: e.bounded,
             stable: e.stable,
-            min_eigenvalue: min_eigenvalue(&e.closed_chain_stiffness),
+            // The solver's own eigenvalues when its stability test computed them (every
+            // sample whose K_theta is not certified positive definite), else computed here.
+            min_eigenvalue: e
+                .min_eigenvalue
+                .unwrap_or_else(|| min_eigenvalue(&e.closed_chain_stiffness)),
             chosen,
         })
     }
