@@ -85,11 +85,15 @@ fn unsymmetric_stiffness_takes_the_general_path() {
     assert_eq!(e.stable, sym_min >= 0.0);
 }
 
-#[test]
-fn solve_evaluates_its_own_result() {
-    // solve() decomposes K_j and K_theta through their low-rank forms when m is large;
-    // evaluate() takes the dense route: they must agree. Sizes cover both.
-    let mut rng = Rng::new(5);
+/// Calls `check(what, m, solution, dense)` for every method on random planar and spatial
+/// arms, with and without an object: `solution` from `solve()`, which decomposes `K_j` and
+/// `K_theta` through their low-rank forms when m is large, and `dense`, `evaluate()` of its
+/// `K_j` on the dense route. The sizes cover both routes.
+fn each_solution(
+    seed: u64,
+    mut check: impl FnMut(&str, usize, &solver::Solution, &solver::Evaluation),
+) {
+    let mut rng = Rng::new(seed);
     for (spatial, m, extra) in [(true, 9, 1), (false, 20, 2), (true, 30, 1), (false, 6, 0)] {
         let arms = if spatial {
             arms::random_spatial(&mut rng, m, extra, true)
@@ -102,26 +106,33 @@ fn solve_evaluates_its_own_result() {
             for method in solver::Method::ALL {
                 let s = solver::solve(&p, &arms.view(), method).unwrap();
                 let e = solver::evaluate(&p, &arms.view(), &s.joint_stiffness).unwrap();
-                let what = format!("{method} m={m} object={object}");
-                assert_eq!(e.bounded, s.evaluation.bounded, "{what}");
-                assert_eq!(e.stable, s.evaluation.stable, "{what}");
-                assert_eq!(e.free_arm_stable, s.evaluation.free_arm_stable, "{what}");
-                assert_relative_eq!(
-                    e.closed_chain_stiffness,
-                    s.evaluation.closed_chain_stiffness,
-                    epsilon = 1e-9 * s.evaluation.closed_chain_stiffness.norm()
-                );
-                if let (Some(a), Some(b)) = (&e.true_compliance, &s.evaluation.true_compliance) {
-                    assert_relative_eq!(a, b, epsilon = 1e-7 * b.norm());
-                }
-                // C_j = K_j^+ (31): Penrose identities K C K = K, C K C = C.
-                let k = &s.joint_stiffness;
-                let c = &s.joint_compliance;
-                assert_relative_eq!(k * c * k, k.clone(), epsilon = 1e-7 * k.norm());
-                assert_relative_eq!(c * k * c, c.clone(), epsilon = 1e-7 * c.norm().max(1e-300));
+                check(&format!("{method} m={m} object={object}"), m, &s, &e);
             }
         }
     }
+}
+
+#[test]
+fn solve_evaluates_its_own_result() {
+    // The low-rank and the dense routes must agree.
+    each_solution(5, |what, _, s, e| {
+        assert_eq!(e.bounded, s.evaluation.bounded, "{what}");
+        assert_eq!(e.stable, s.evaluation.stable, "{what}");
+        assert_eq!(e.free_arm_stable, s.evaluation.free_arm_stable, "{what}");
+        assert_relative_eq!(
+            e.closed_chain_stiffness,
+            s.evaluation.closed_chain_stiffness,
+            epsilon = 1e-9 * s.evaluation.closed_chain_stiffness.norm()
+        );
+        if let (Some(a), Some(b)) = (&e.true_compliance, &s.evaluation.true_compliance) {
+            assert_relative_eq!(a, b, epsilon = 1e-7 * b.norm());
+        }
+        // C_j = K_j^+ (31): Penrose identities K C K = K, C K C = C.
+        let k = &s.joint_stiffness;
+        let c = &s.joint_compliance;
+        assert_relative_eq!(k * c * k, k.clone(), epsilon = 1e-7 * k.norm());
+        assert_relative_eq!(c * k * c, c.clone(), epsilon = 1e-7 * c.norm().max(1e-300));
+    });
 }
 
 /// The smallest eigenvalue of `sym(k)` by nalgebra's symmetric QR (independent of the
@@ -148,47 +159,33 @@ fn the_smallest_eigenvalue_is_reported_when_the_stability_test_computed_it() {
     assert_eq!(e.min_eigenvalue, None);
 
     // Random arms, every method; dense (evaluate) and low-rank (solve, large m) routes.
-    let mut rng = Rng::new(11);
     let mut reported = 0;
-    for (spatial, m, extra) in [(true, 9, 1), (false, 20, 2), (true, 30, 1), (false, 6, 0)] {
-        let arms = if spatial {
-            arms::random_spatial(&mut rng, m, extra, true)
-        } else {
-            arms::random_planar(&mut rng, m, extra, true)
-        };
-        for object in [true, false] {
-            let targets = arms::random_targets(&mut rng, &arms, object);
-            let p = arms::problem(&arms, &targets);
-            for method in solver::Method::ALL {
-                let s = solver::solve(&p, &arms.view(), method).unwrap();
-                let dense = solver::evaluate(&p, &arms.view(), &s.joint_stiffness).unwrap();
-                for (route, e) in [("solve", &s.evaluation), ("evaluate", &dense)] {
-                    let what = format!("{method} m={m} object={object} {route}");
-                    let k = &e.closed_chain_stiffness;
-                    let Some(min) = e.min_eigenvalue else {
-                        // None only when K_theta was certified positive definite.
-                        let expected = nalgebra_min_eigenvalue(k);
-                        assert!(expected > 0.0, "{what}: none reported, yet {expected:e}");
-                        continue;
-                    };
-                    reported += 1;
-                    // Both eigensolvers are backward stable, each within about
-                    // m eps ||K||_F of the exact eigenvalue (Weyl). solve() decomposes
-                    // K_theta from its factors P X P^T + J^T K_o J, which agree with the
-                    // assembled matrix to 1e-9 ||K|| (solve_evaluates_its_own_result), and
-                    // eigenvalues move by at most as much as the matrix does (Weyl).
-                    let route_error = if route == "solve" { 1e-9 } else { 0.0 };
-                    let bound = (8.0 * m as f64 * f64::EPSILON + route_error) * k.norm();
-                    let expected = nalgebra_min_eigenvalue(k);
-                    assert!(
-                        (min - expected).abs() <= bound,
-                        "{what}: {min:e} against nalgebra's {expected:e} (bound {bound:e})"
-                    );
-                    assert_eq!(e.stable, dense.stable, "{what}");
-                }
-            }
+    each_solution(11, |what, m, s, dense| {
+        for (route, e) in [("solve", &s.evaluation), ("evaluate", dense)] {
+            let what = format!("{what} {route}");
+            let k = &e.closed_chain_stiffness;
+            let Some(min) = e.min_eigenvalue else {
+                // None only when K_theta was certified positive definite.
+                let expected = nalgebra_min_eigenvalue(k);
+                assert!(expected > 0.0, "{what}: none reported, yet {expected:e}");
+                continue;
+            };
+            reported += 1;
+            // Both eigensolvers are backward stable, each within about m eps ||K||_F of
+            // the exact eigenvalue (Weyl). solve() decomposes K_theta from its factors
+            // P X P^T + J^T K_o J, which agree with the assembled matrix to 1e-9 ||K||
+            // (solve_evaluates_its_own_result), and eigenvalues move by at most as much as
+            // the matrix does (Weyl).
+            let route_error = if route == "solve" { 1e-9 } else { 0.0 };
+            let bound = (8.0 * m as f64 * f64::EPSILON + route_error) * k.norm();
+            let expected = nalgebra_min_eigenvalue(k);
+            assert!(
+                (min - expected).abs() <= bound,
+                "{what}: {min:e} against nalgebra's {expected:e} (bound {bound:e})"
+            );
+            assert_eq!(e.stable, dense.stable, "{what}");
         }
-    }
+    });
     // The case of interest (indefinite or singular K_theta) occurs among the random
     // targets: otherwise the comparison above tested nothing.
     assert!(
