@@ -603,23 +603,73 @@ mod tests {
         }
     }
 
-    /// Deterministic uniform draws in [-1, 1) (SplitMix64).
-    struct Draws(u64);
+    /// Deterministic uniform draws in [-1, 1) (`testkit::SplitMix64`).
+    struct Draws(testkit::SplitMix64);
 
     impl Draws {
         fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
-            (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+            self.0.uniform(-1.0, 1.0)
         }
 
         fn symmetric(&mut self, scale: f64) -> Matrix3<f64> {
             let m = Matrix3::from_fn(|_, _| self.next() * scale);
             m + m.transpose()
         }
+
+        /// An articulated inertia of entries up to `scale` (symmetric `A` and `C`).
+        fn inertia(&mut self, scale: f64) -> BlockInertia {
+            BlockInertia {
+                a: self.symmetric(scale),
+                b: Matrix3::from_fn(|_, _| self.next() * scale),
+                c: self.symmetric(scale),
+            }
+        }
+    }
+
+    /// `X^T I X` evaluated on absolute values (|R|, |p|, |A|, |B|, |C|, every sign +): per
+    /// entry the sum of the magnitudes of its terms, which bounds the entry's rounding.
+    fn magnitudes(i: &BlockInertia, x: &Transform) -> BlockInertia {
+        let sp = skew(&x.trans).abs();
+        let (r, rt) = (x.rot.abs(), x.rot.transpose().abs());
+        let a = r * i.a.abs() * rt;
+        let b = r * i.b.abs() * rt;
+        let c = r * i.c.abs() * rt;
+        let asp = a * sp;
+        let psb = sp * b;
+        BlockInertia {
+            a,
+            b: b + asp,
+            c: c + psb + psb.transpose() + sp * asp,
+        }
+    }
+
+    /// Every entry of `got` within `bound` times its magnitude of `expected`, and `got`'s
+    /// symmetric blocks exactly symmetric.
+    fn assert_within(
+        got: &BlockInertia,
+        expected: &BlockInertia,
+        magnitudes: &BlockInertia,
+        bound: f64,
+        case: usize,
+    ) {
+        for (g, p, m, block) in [
+            (&got.a, &expected.a, &magnitudes.a, "A"),
+            (&got.b, &expected.b, &magnitudes.b, "B"),
+            (&got.c, &expected.c, &magnitudes.c, "C"),
+        ] {
+            for k in 0..9 {
+                let gap = (g[k] - p[k]).abs();
+                assert!(
+                    gap <= bound * m[k],
+                    "case {case}, block {block}[{k}]: {} vs {}, gap {gap:e} > {:e}",
+                    g[k],
+                    p[k],
+                    bound * m[k]
+                );
+            }
+        }
+        assert_eq!(got.a, got.a.transpose(), "case {case}");
+        assert_eq!(got.c, got.c.transpose(), "case {case}");
     }
 
     #[test]
@@ -635,7 +685,7 @@ mod tests {
         // Numerical Algorithms, 2nd ed., sec. 3.1 and 3.5), and from each other by at
         // most (15 + 12) u (1 + O(u)) times it: 32 u is the bound used.
         let bound = 32.0 * f64::EPSILON / 2.0;
-        let mut draws = Draws(14);
+        let mut draws = Draws(testkit::SplitMix64::new(14));
         for case in 0..2000 {
             // Magnitudes from 1e-3 to 1e3 (a light link to a heavy articulated body).
             let scale = 10f64.powf(3.0 * draws.next());
@@ -649,47 +699,10 @@ mod tests {
                 rot,
                 trans: Vector3::new(draws.next(), draws.next(), draws.next()) * 2.0,
             };
-            let inertia = BlockInertia {
-                a: draws.symmetric(scale),
-                b: Matrix3::from_fn(|_, _| draws.next() * scale),
-                c: draws.symmetric(scale),
-            };
+            let inertia = draws.inertia(scale);
             let got = inertia.to_parent(&x);
             let plain = to_parent_plain(&inertia, &x);
-            let abs = |m: &Matrix3<f64>| m.abs();
-            let magnitudes = {
-                let sp = skew(&x.trans).abs();
-                let (r, rt) = (rot.abs(), rot.transpose().abs());
-                let a = r * abs(&inertia.a) * rt;
-                let b = r * abs(&inertia.b) * rt;
-                let c = r * abs(&inertia.c) * rt;
-                let asp = a * sp;
-                let psb = sp * b;
-                BlockInertia {
-                    a,
-                    b: b + asp,
-                    c: c + psb + psb.transpose() + sp * asp,
-                }
-            };
-            for (g, p, m, block) in [
-                (&got.a, &plain.a, &magnitudes.a, "A"),
-                (&got.b, &plain.b, &magnitudes.b, "B"),
-                (&got.c, &plain.c, &magnitudes.c, "C"),
-            ] {
-                for k in 0..9 {
-                    let gap = (g[k] - p[k]).abs();
-                    assert!(
-                        gap <= bound * m[k],
-                        "case {case}, block {block}[{k}]: {} vs {}, gap {gap:e} > {:e}",
-                        g[k],
-                        p[k],
-                        bound * m[k]
-                    );
-                }
-            }
-            // The symmetric blocks come out exactly symmetric.
-            assert_eq!(got.a, got.a.transpose(), "case {case}");
-            assert_eq!(got.c, got.c.transpose(), "case {case}");
+            assert_within(&got, &plain, &magnitudes(&inertia, &x), bound, case);
         }
     }
 
@@ -701,44 +714,18 @@ mod tests {
         // turn's products are as deep as the general ones'), so they differ by at most
         // (12 + 12) u (1 + O(u)) times the absolute-value evaluation: 32 u is used.
         let bound = 32.0 * f64::EPSILON / 2.0;
-        let mut draws = Draws(16);
+        let mut draws = Draws(testkit::SplitMix64::new(16));
         for case in 0..2000 {
             let scale = 10f64.powf(3.0 * draws.next());
             let angle = std::f64::consts::PI * draws.next();
             let (s, c) = angle.sin_cos();
             let rot = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
             let trans = Vector3::new(draws.next(), draws.next(), draws.next()) * 2.0;
-            let inertia = BlockInertia {
-                a: draws.symmetric(scale),
-                b: Matrix3::from_fn(|_, _| draws.next() * scale),
-                c: draws.symmetric(scale),
-            };
+            let inertia = draws.inertia(scale);
             let got = inertia.to_parent_about_z(c, s, &trans);
-            let general = inertia.to_parent(&Transform { rot, trans });
-            let sp = skew(&trans).abs();
-            let r = rot.abs();
-            let a = r * inertia.a.abs() * r.transpose();
-            let b = r * inertia.b.abs() * r.transpose();
-            let cc = r * inertia.c.abs() * r.transpose();
-            let asp = a * sp;
-            let psb = sp * b;
-            let magnitudes = [a, b + asp, cc + psb + psb.transpose() + sp * asp];
-            for ((g, e), m) in [got.a, got.b, got.c]
-                .iter()
-                .zip([general.a, general.b, general.c].iter())
-                .zip(magnitudes.iter())
-            {
-                for k in 0..9 {
-                    assert!(
-                        (g[k] - e[k]).abs() <= bound * m[k],
-                        "case {case}, entry {k}: {} vs {}",
-                        g[k],
-                        e[k]
-                    );
-                }
-            }
-            assert_eq!(got.a, got.a.transpose(), "case {case}");
-            assert_eq!(got.c, got.c.transpose(), "case {case}");
+            let x = Transform { rot, trans };
+            let general = inertia.to_parent(&x);
+            assert_within(&got, &general, &magnitudes(&inertia, &x), bound, case);
         }
     }
 
