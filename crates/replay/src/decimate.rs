@@ -1,113 +1,432 @@
-//! Mesh simplification for the page by vertex clustering (Rossignac and Borrel, 1993):
-//! space is cut into cubes of side `h`; the vertices in one cube merge into one, at
-//! their mean; a triangle whose corners fall in fewer than three cubes disappears, and
-//! of triangles that become the same (same corners, same winding) one is kept.
+//! Mesh simplification for the page by quadric-error edge collapse (Garland and
+//! Heckbert, *Surface simplification using quadric error metrics*, SIGGRAPH 1997).
 //!
-//! **Error bound.** The mean of points in a cube lies in the cube, so every vertex moves
-//! by at most the cube's diagonal, `δ = √3 h`. A kept triangle is the image of an
-//! original one under the map that moves each corner by at most `δ`; its point
-//! `Σ λᵢ vᵢ'` (barycentric `λ`) is within `Σ λᵢ |vᵢ' − vᵢ| ≤ δ` of the original surface's
-//! point `Σ λᵢ vᵢ`. So every drawn point is within `δ` of the mesh file's surface. The
-//! converse does not hold for details thinner than a cube, which may vanish.
+//! Coincident vertices are first welded (equal coordinates, -0 and +0 alike: mesh files split
+//! vertices by normal or texture coordinate). Each vertex then carries the quadric
+//! `Q(x) = Σ (nᵢ·x + dᵢ)²` of the planes of its triangles (unit normals, not weighted,
+//! so `Q(x)` is a sum of squared distances in m²), plus, on an open boundary, the plane
+//! through each boundary edge perpendicular to its triangle (so that a boundary does not
+//! slide along its surface). Edges are collapsed cheapest first: the two ends merge at the
+//! point that minimises the sum of their quadrics (or the best of the ends and the
+//! midpoint when that point is ill-defined or leaves the edge's neighbourhood), and the
+//! merged vertex keeps the sum, so it remembers the planes of every original triangle
+//! that merged into it. A collapse is refused when it would turn a triangle over (its
+//! normal rotating by more than 84°) or make the surface non-manifold (the link
+//! condition: the ends share no neighbour but the third corners of their common
+//! triangles).
 //!
-//! Hand-rolled (about 60 lines) rather than `meshopt`'s simplifier: that crate builds
-//! meshoptimizer's C++ with a C++ compiler in every Rust build, for a page that only
-//! needs a bounded, fast reduction.
+//! **Error bound.** A collapse is made only while `√Q(x) ≤ tolerance` at the merged
+//! point. As `Q` is a sum of squares, every kept vertex is within `tolerance` of the
+//! plane of every original triangle merged into it, its own triangles' planes first. That
+//! is a bound on the distance to planes, not to the surface (a point can be near a plane
+//! far from its triangle); the tests measure the distance to the surface, both ways, with
+//! an independent point-triangle distance, on shapes whose curvature makes it differ from
+//! the planes'.
+//!
+//! Hand-rolled (about 250 lines) rather than `meshopt`'s simplifier, which implements the
+//! same method: that crate builds meshoptimizer's C++ with a C++ compiler in every Rust
+//! build of the workspace (the Python wheel and the C API included), for a page that
+//! needs one bounded, deterministic reduction.
 
-use std::collections::HashMap;
-use std::collections::hash_map::Entry;
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
-/// The geometric error allowed when a mesh is drawn on a page \[m\]: every drawn point is
-/// within this distance of the mesh file's surface. 1.5 mm is about one pixel when a 1 m
-/// robot fills the page's 800 px view. On example-robot-data's Panda it removes little:
-/// 136 588 triangles as read, 127 193 kept over its 19 meshes, visual and collision (its
-/// `simulate` page's scene JSON, 2026-12-21): most of its triangles are larger than the
-/// 0.87 mm cubes, so few vertices share one. Issue 18's frame budget on that page is not
-/// met (`KNOWN_SLOW` in browser-tests/replay.test.mjs).
-pub const MESH_TOLERANCE: f64 = 1.5e-3;
+/// The geometric error allowed when a mesh is drawn on a page \[m\] (the bound of
+/// [`simplify`]: every drawn vertex within it of the planes of the triangles it replaces).
+///
+/// 3 mm is about a pixel where it is seen: the page's camera (40° vertical field, at
+/// 1.88 times the scene's diagonal `D` from its centre) shows `676 / (1.37 D)` px per
+/// metre in its 800 x 676 view, 2.4 mm a pixel for a Panda (`D` = 1.2 m). It is what the
+/// frame budget allows (issue 18: 30 frames/s in SwiftShader, whose cost on the Panda is
+/// per triangle, not per pixel): example-robot-data's Panda's visual meshes, 134 288
+/// triangles as read, are drawn with 17 959 at 1.5 mm and 11 240 at 3 mm (notes/page.md).
+pub const MESH_TOLERANCE: f64 = 3e-3;
 
-/// A mesh after [`cluster`].
+/// A mesh after [`simplify`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct Clustered {
-    /// The merged vertices (those that some kept triangle uses) \[m\].
+pub struct Simplified {
+    /// The kept vertices (those that some kept triangle uses), in order of first use \[m\].
     pub vertices: Vec<Vector3<f64>>,
     /// The kept triangles, in the input's winding.
     pub triangles: Vec<[u32; 3]>,
 }
 
-/// Clusters the vertices into cubes of side `tolerance / √3`, so that every point of the
-/// result is within `tolerance` of the input's surface (see the module's error bound).
-/// Cubes are aligned with the vertices' lower bounding-box corner. A `tolerance` that is
-/// not positive and finite returns the mesh unchanged (less its unused vertices).
-pub fn cluster(vertices: &[Vector3<f64>], triangles: &[[u32; 3]], tolerance: f64) -> Clustered {
-    let h = tolerance / 3f64.sqrt();
-    let mut min = Vector3::repeat(f64::INFINITY);
-    for v in vertices {
-        min = min.inf(v);
+/// A symmetric 4x4 quadric `[a², ab, ac, ad, b², bc, bd, c², cd, d²]`: the sum of
+/// `(n·x + d)²` over planes `(n, d)`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Quadric([f64; 10]);
+
+impl Quadric {
+    /// The squared distance to the plane `n·x + d = 0` (`n` a unit vector).
+    fn plane(n: Vector3<f64>, d: f64) -> Quadric {
+        let (a, b, c) = (n.x, n.y, n.z);
+        Quadric([
+            a * a,
+            a * b,
+            a * c,
+            a * d,
+            b * b,
+            b * c,
+            b * d,
+            c * c,
+            c * d,
+            d * d,
+        ])
     }
-    // The cube of each vertex (or the vertex itself when there is no clustering).
-    let cube = |i: usize| -> [i64; 3] {
-        if h > 0.0 && h.is_finite() {
-            let c = (vertices[i] - min) / h;
-            [c.x as i64, c.y as i64, c.z as i64]
-        } else {
-            [i as i64, 0, 0]
-        }
-    };
-    // Cluster ids in order of first use by a kept triangle, with the sums for the means.
-    let mut ids: HashMap<[i64; 3], u32> = HashMap::new();
-    let mut sums: Vec<(Vector3<f64>, u32)> = Vec::new();
-    let mut of_vertex: Vec<Option<u32>> = vec![None; vertices.len()];
-    let mut id =
-        |i: u32, ids: &mut HashMap<[i64; 3], u32>, sums: &mut Vec<(Vector3<f64>, u32)>| -> u32 {
-            let i = i as usize;
-            if let Some(k) = of_vertex[i] {
-                return k;
+
+    fn plus(&self, o: &Quadric) -> Quadric {
+        Quadric(std::array::from_fn(|k| self.0[k] + o.0[k]))
+    }
+
+    /// `Q(x)`, clamped at 0 (rounding can take a sum of squares a little below).
+    fn at(&self, x: &Vector3<f64>) -> f64 {
+        let [a2, ab, ac, ad, b2, bc, bd, c2, cd, d2] = self.0;
+        let (x, y, z) = (x.x, x.y, x.z);
+        let v = a2 * x * x
+            + b2 * y * y
+            + c2 * z * z
+            + 2.0 * (ab * x * y + ac * x * z + bc * y * z + ad * x + bd * y + cd * z)
+            + d2;
+        v.max(0.0)
+    }
+
+    /// The point that minimises `Q`, when its 3x3 part is invertible.
+    fn minimiser(&self) -> Option<Vector3<f64>> {
+        let [a2, ab, ac, ad, b2, bc, bd, c2, cd, _] = self.0;
+        let a = Matrix3::new(a2, ab, ac, ab, b2, bc, ac, bc, c2);
+        a.try_inverse().map(|inv| -(inv * Vector3::new(ad, bd, cd)))
+    }
+}
+
+/// A collapse of edge `(keep, gone)` at `cost` = `Q` at its point ([`Work::best`]),
+/// valid while neither end has changed since (`stamps`). Small (24 bytes): the heap's
+/// moves are most of the time.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    cost: f64,
+    keep: u32,
+    gone: u32,
+    stamps: [u32; 2],
+}
+
+impl PartialEq for Candidate {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Candidate {}
+impl PartialOrd for Candidate {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Candidate {
+    /// Reversed (the heap pops the cheapest), ties broken by the vertices: deterministic.
+    fn cmp(&self, o: &Self) -> Ordering {
+        o.cost
+            .total_cmp(&self.cost)
+            .then_with(|| o.keep.cmp(&self.keep))
+            .then_with(|| o.gone.cmp(&self.gone))
+    }
+}
+
+/// The mesh being simplified.
+struct Work {
+    pos: Vec<Vector3<f64>>,
+    quadric: Vec<Quadric>,
+    stamp: Vec<u32>,
+    dead: Vec<bool>,
+    tris: Vec<[u32; 3]>,
+    alive: Vec<bool>,
+    /// Per vertex, the triangles that use it (dead ones dropped lazily).
+    around: Vec<Vec<u32>>,
+    /// Per triangle, its unit normal as read.
+    normals: Vec<Vector3<f64>>,
+}
+
+/// Smallest cosine between a triangle's normal before and after a collapse: 0.1, a
+/// rotation of at most 84°. A turned-over triangle (cosine below 0) shows its back.
+const MIN_COSINE: f64 = 0.1;
+
+impl Work {
+    /// The collapse of `(keep, gone)`, if its cost is within `limit`.
+    fn candidate(&self, keep: u32, gone: u32, limit: f64) -> Option<Candidate> {
+        let (cost, _) = self.best(keep, gone)?;
+        (cost <= limit).then_some(Candidate {
+            cost,
+            keep,
+            gone,
+            stamps: [self.stamp[keep as usize], self.stamp[gone as usize]],
+        })
+    }
+
+    /// The point where `(keep, gone)` merges, with its cost `Q(at)`, if both are finite.
+    fn best(&self, keep: u32, gone: u32) -> Option<(f64, Vector3<f64>)> {
+        let (k, g) = (keep as usize, gone as usize);
+        let q = self.quadric[k].plus(&self.quadric[g]);
+        let (pk, pg) = (self.pos[k], self.pos[g]);
+        let mid = (pk + pg) / 2.0;
+        let mut best = (q.at(&pk), pk);
+        for p in [pg, mid] {
+            let c = q.at(&p);
+            if c < best.0 {
+                best = (c, p);
             }
-            let k = match ids.entry(cube(i)) {
-                Entry::Occupied(e) => *e.get(),
-                Entry::Vacant(e) => {
-                    sums.push((Vector3::zeros(), 0));
-                    *e.insert((sums.len() - 1) as u32)
+        }
+        // The minimiser, unless it lies farther from the midpoint than the edge is long (a
+        // nearly singular quadric: a flat or cylindrical neighbourhood).
+        if let Some(p) = q.minimiser()
+            && (p - mid).norm() <= (pk - pg).norm()
+        {
+            let c = q.at(&p);
+            if c < best.0 {
+                best = (c, p);
+            }
+        }
+        (best.0.is_finite() && best.1.iter().all(|x| x.is_finite())).then_some(best)
+    }
+
+    /// The other corners of the live triangles around `v`, sorted, without repeats.
+    fn neighbours(&self, v: u32) -> Vec<u32> {
+        let mut n: Vec<u32> = self.around[v as usize]
+            .iter()
+            .filter(|&&t| self.alive[t as usize])
+            .flat_map(|&t| self.tris[t as usize])
+            .filter(|&w| w != v)
+            .collect();
+        n.sort_unstable();
+        n.dedup();
+        n
+    }
+
+    /// Whether collapsing `c` to `at` keeps the surface manifold and no triangle turns over.
+    fn allowed(&self, c: &Candidate, at: Vector3<f64>) -> bool {
+        let (keep, gone) = (c.keep, c.gone);
+        let shared = self.around[keep as usize]
+            .iter()
+            .filter(|&&t| self.alive[t as usize] && self.tris[t as usize].contains(&gone))
+            .count();
+        if shared == 0 {
+            return false;
+        }
+        // The link condition: the common neighbours are the shared triangles' corners.
+        let nk = self.neighbours(keep);
+        let common = self
+            .neighbours(gone)
+            .iter()
+            .filter(|w| nk.binary_search(w).is_ok())
+            .count();
+        if common != shared {
+            return false;
+        }
+        for &v in &[keep, gone] {
+            for &t in &self.around[v as usize] {
+                let tri = self.tris[t as usize];
+                if !self.alive[t as usize] || (tri.contains(&keep) && tri.contains(&gone)) {
+                    continue;
                 }
-            };
-            sums[k as usize].0 += vertices[i];
-            sums[k as usize].1 += 1;
-            of_vertex[i] = Some(k);
-            k
+                let [a, b, cc] = tri.map(|i| self.pos[i as usize]);
+                let before = (b - a).cross(&(cc - a));
+                let [a, b, cc] = tri.map(|i| {
+                    if i == keep || i == gone {
+                        at
+                    } else {
+                        self.pos[i as usize]
+                    }
+                });
+                let after = (b - a).cross(&(cc - a));
+                // Against the triangle's normal now and as read: a triangle does not turn
+                // over in one collapse, nor by steps over many.
+                let turned = |n: &Vector3<f64>| {
+                    after
+                        .dot(n)
+                        .partial_cmp(&(MIN_COSINE * after.norm() * n.norm()))
+                        != Some(Ordering::Greater)
+                };
+                if turned(&before) || turned(&self.normals[t as usize]) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Makes the collapse `c` to `at`; returns the triangles it removed.
+    fn collapse(&mut self, c: &Candidate, at: Vector3<f64>) -> usize {
+        let (k, g) = (c.keep as usize, c.gone as usize);
+        self.pos[k] = at;
+        self.quadric[k] = self.quadric[k].plus(&self.quadric[g]);
+        self.stamp[k] += 1;
+        self.dead[g] = true;
+        let mut removed = 0;
+        for t in std::mem::take(&mut self.around[g]) {
+            let tu = t as usize;
+            if !self.alive[tu] {
+                continue;
+            }
+            if self.tris[tu].contains(&c.keep) {
+                self.alive[tu] = false;
+                removed += 1;
+            } else {
+                for i in &mut self.tris[tu] {
+                    if *i == c.gone {
+                        *i = c.keep;
+                    }
+                }
+                self.around[k].push(t);
+            }
+        }
+        let alive = &self.alive;
+        self.around[k].retain(|&t| alive[t as usize]);
+        removed
+    }
+}
+
+/// Simplifies a mesh by edge collapse (see the module) while it has more than
+/// `max_triangles` triangles and a collapse within `tolerance` \[m\] is left. Triangles
+/// with a repeated corner (after welding) are dropped. `max_triangles = 0` simplifies as
+/// far as the tolerance allows; a `tolerance` of 0 (or one not finite and positive)
+/// only welds.
+pub fn simplify(
+    vertices: &[Vector3<f64>],
+    triangles: &[[u32; 3]],
+    tolerance: f64,
+    max_triangles: usize,
+) -> Simplified {
+    // Weld coincident vertices.
+    let mut weld: HashMap<[u64; 3], u32> = HashMap::new();
+    let mut pos: Vec<Vector3<f64>> = Vec::new();
+    let welded: Vec<u32> = vertices
+        .iter()
+        .map(|v| {
+            // `+ 0.0` makes -0 and +0 one key.
+            *weld
+                .entry(v.map(|x| (x + 0.0).to_bits()).into())
+                .or_insert_with(|| {
+                    pos.push(*v);
+                    (pos.len() - 1) as u32
+                })
+        })
+        .collect();
+    let tris: Vec<[u32; 3]> = triangles
+        .iter()
+        .map(|t| t.map(|i| welded[i as usize]))
+        .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+        .collect();
+    let n = pos.len();
+    let mut w = Work {
+        quadric: vec![Quadric::default(); n],
+        stamp: vec![0; n],
+        dead: vec![false; n],
+        alive: vec![true; tris.len()],
+        around: vec![Vec::new(); n],
+        normals: Vec::with_capacity(tris.len()),
+        pos,
+        tris,
+    };
+    for (t, tri) in w.tris.iter().enumerate() {
+        let [a, b, c] = tri.map(|i| w.pos[i as usize]);
+        let normal = (b - a).cross(&(c - a));
+        let len = normal.norm();
+        let unit = if len > 0.0 {
+            normal / len
+        } else {
+            Vector3::zeros()
         };
-    let mut seen = std::collections::HashSet::new();
-    let mut kept = Vec::with_capacity(triangles.len());
-    for t in triangles {
-        let c = t.map(|i| id(i, &mut ids, &mut sums));
-        if c[0] == c[1] || c[1] == c[2] || c[0] == c[2] {
+        w.normals.push(unit);
+        let plane = Quadric::plane(unit, -unit.dot(&a));
+        for &i in tri {
+            w.around[i as usize].push(t as u32);
+            w.quadric[i as usize] = w.quadric[i as usize].plus(&plane);
+        }
+    }
+    // Every edge once (sorted: deterministic), with how many triangles use it.
+    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * w.tris.len());
+    for (t, tri) in w.tris.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            edges.push((a.min(b), a.max(b), t as u32));
+        }
+    }
+    edges.sort_unstable();
+    let mut heap = BinaryHeap::new();
+    let mut i = 0;
+    while i < edges.len() {
+        let (a, b, t) = edges[i];
+        let mut j = i + 1;
+        while j < edges.len() && (edges[j].0, edges[j].1) == (a, b) {
+            j += 1;
+        }
+        if j - i == 1 {
+            // A boundary edge: the plane through it perpendicular to its triangle.
+            let (pa, pb) = (w.pos[a as usize], w.pos[b as usize]);
+            let m = (pb - pa).cross(&w.normals[t as usize]);
+            let len = m.norm();
+            if len > 0.0 {
+                let m = m / len;
+                let plane = Quadric::plane(m, -m.dot(&pa));
+                for v in [a, b] {
+                    w.quadric[v as usize] = w.quadric[v as usize].plus(&plane);
+                }
+            }
+        }
+        i = j;
+    }
+    let limit = if tolerance > 0.0 && tolerance.is_finite() {
+        tolerance * tolerance
+    } else {
+        -1.0
+    };
+    let mut live = w.tris.len();
+    if limit >= 0.0 {
+        let mut i = 0;
+        while i < edges.len() {
+            let (a, b, _) = edges[i];
+            while i < edges.len() && (edges[i].0, edges[i].1) == (a, b) {
+                i += 1;
+            }
+            heap.extend(w.candidate(a, b, limit));
+        }
+    }
+    while live > max_triangles {
+        let Some(c) = heap.pop() else { break };
+        let (k, g) = (c.keep as usize, c.gone as usize);
+        if w.dead[k] || w.dead[g] || c.stamps != [w.stamp[k], w.stamp[g]] {
             continue;
         }
-        // One key per oriented triangle: rotated so that its smallest corner comes first.
-        let r = (0..3).min_by_key(|&k| c[k]).unwrap_or(0);
-        let key = [c[r], c[(r + 1) % 3], c[(r + 2) % 3]];
-        if seen.insert(key) {
-            kept.push(c);
+        // Current: the same point and cost as when it was pushed.
+        let Some((_, at)) = w.best(c.keep, c.gone) else {
+            continue;
+        };
+        if !w.allowed(&c, at) {
+            continue;
+        }
+        live -= w.collapse(&c, at);
+        for v in w.neighbours(c.keep) {
+            heap.extend(w.candidate(c.keep, v, limit));
         }
     }
-    // Keep only the clusters that a kept triangle uses, renumbered in order.
-    let mut renumber = vec![u32::MAX; sums.len()];
-    let mut out = Vec::new();
-    for t in &mut kept {
-        for k in t.iter_mut() {
-            let slot = &mut renumber[*k as usize];
+    // The live triangles, their vertices renumbered in order of first use.
+    let mut renumber = vec![u32::MAX; w.pos.len()];
+    let mut vertices = Vec::new();
+    let mut kept = Vec::with_capacity(live);
+    for (t, tri) in w.tris.iter().enumerate() {
+        if !w.alive[t] {
+            continue;
+        }
+        kept.push(tri.map(|i| {
+            let slot = &mut renumber[i as usize];
             if *slot == u32::MAX {
-                let (sum, n) = sums[*k as usize];
-                out.push(sum / f64::from(n));
-                *slot = (out.len() - 1) as u32;
+                vertices.push(w.pos[i as usize]);
+                *slot = (vertices.len() - 1) as u32;
             }
-            *k = *slot;
-        }
+            *slot
+        }));
     }
-    Clustered {
-        vertices: out,
+    Simplified {
+        vertices,
         triangles: kept,
     }
 }
@@ -116,15 +435,19 @@ pub fn cluster(vertices: &[Vector3<f64>], triangles: &[[u32; 3]], tolerance: f64
 mod tests {
     use super::*;
 
-    /// A UV sphere of radius `r`: `n` rings and `2n` segments.
+    /// A UV sphere of radius `r`: `n` rings and `2n` segments (each pole's ring of `2n`
+    /// coincident vertices welds into one).
     fn sphere(r: f64, n: u32) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
         let mut v = Vec::new();
         let seg = 2 * n;
         for i in 0..=n {
             let th = std::f64::consts::PI * f64::from(i) / f64::from(n);
+            // Exactly 0 at the poles (sin π is 1.2e-16), so that each pole's ring welds
+            // into one vertex and the sphere is closed.
+            let st = if i == 0 || i == n { 0.0 } else { th.sin() };
             for j in 0..seg {
                 let ph = std::f64::consts::TAU * f64::from(j) / f64::from(seg);
-                v.push(r * Vector3::new(th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()));
+                v.push(r * Vector3::new(st * ph.cos(), st * ph.sin(), th.cos()));
             }
         }
         let at = |i: u32, j: u32| i * seg + j % seg;
@@ -171,79 +494,193 @@ mod tests {
         (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm()
     }
 
-    #[test]
-    fn every_drawn_point_is_within_the_tolerance_of_the_original_surface() {
-        let (v, t) = sphere(0.05, 60);
-        let tol = 1e-2;
-        let c = cluster(&v, &t, tol);
-        assert!(
-            c.triangles.len() < t.len() / 4,
-            "{} of {}",
-            c.triangles.len(),
-            t.len()
-        );
-        assert!(c.triangles.len() > 50);
-        // Sample each kept triangle at its corners, edge midpoints and centroid; the
-        // distance to the nearest original triangle is at most the bound (module docs),
-        // plus f64 rounding.
-        let tri = |t: &[u32; 3], vs: &[Vector3<f64>]| t.map(|i| vs[i as usize]);
-        let mut worst: f64 = 0.0;
-        for k in &c.triangles {
-            let [a, b, cc] = tri(k, &c.vertices);
-            for p in [
-                a,
-                b,
-                cc,
-                (a + b) / 2.0,
-                (b + cc) / 2.0,
-                (a + cc) / 2.0,
-                (a + b + cc) / 3.0,
-            ] {
-                let d = t
-                    .iter()
-                    .map(|o| {
-                        let [x, y, z] = tri(o, &v);
-                        to_triangle(p, x, y, z)
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                worst = worst.max(d);
+    /// The distance from `p` to the surface of triangles `t` over vertices `v`.
+    pub(super) fn to_surface(p: Vector3<f64>, v: &[Vector3<f64>], t: &[[u32; 3]]) -> f64 {
+        t.iter()
+            .map(|o| {
+                let [x, y, z] = o.map(|i| v[i as usize]);
+                to_triangle(p, x, y, z)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Points of each triangle of `t`: its corners, edge midpoints and centroid.
+    fn samples(v: &[Vector3<f64>], t: &[[u32; 3]]) -> Vec<Vector3<f64>> {
+        t.iter()
+            .flat_map(|k| {
+                let [a, b, c] = k.map(|i| v[i as usize]);
+                [
+                    a,
+                    b,
+                    c,
+                    (a + b) / 2.0,
+                    (b + c) / 2.0,
+                    (a + c) / 2.0,
+                    (a + b + c) / 3.0,
+                ]
+            })
+            .collect()
+    }
+
+    /// The largest distance from `from` to the surface `(v, t)`.
+    fn farthest(from: &[Vector3<f64>], v: &[Vector3<f64>], t: &[[u32; 3]]) -> f64 {
+        from.iter()
+            .map(|&p| to_surface(p, v, t))
+            .fold(0.0, f64::max)
+    }
+
+    /// A closed box of side `s` whose faces are `n` x `n` grids (flat: the planes are the
+    /// surface, so every bound is exact), the corners at 0 and `s`.
+    fn grid_box(s: f64, n: u32) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
+        let mut v = Vec::new();
+        let mut t = Vec::new();
+        // Each face: an axis, a side, and its two in-plane axes in right-handed order.
+        for (axis, side) in [(0, 0.0), (0, 1.0), (1, 0.0), (1, 1.0), (2, 0.0), (2, 1.0)] {
+            let (u, w) = ((axis + 1) % 3, (axis + 2) % 3);
+            let base = v.len() as u32;
+            for i in 0..=n {
+                for j in 0..=n {
+                    let mut p = Vector3::zeros();
+                    p[axis] = side * s;
+                    p[u] = s * f64::from(i) / f64::from(n);
+                    p[w] = s * f64::from(j) / f64::from(n);
+                    v.push(p);
+                }
+            }
+            let at = |i: u32, j: u32| base + i * (n + 1) + j;
+            for i in 0..n {
+                for j in 0..n {
+                    let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+                    // Outward: +axis for side 1 (u x w = axis), reversed for side 0.
+                    if side > 0.5 {
+                        t.push([a, b, c]);
+                        t.push([a, c, d]);
+                    } else {
+                        t.push([a, c, b]);
+                        t.push([a, d, c]);
+                    }
+                }
             }
         }
+        (v, t)
+    }
+
+    #[test]
+    fn every_kept_vertex_is_within_the_tolerance_of_the_original_surface() {
+        let (v, t) = sphere(0.05, 40);
+        let tol = 1e-3;
+        let s = simplify(&v, &t, tol, 0);
+        assert!(
+            s.triangles.len() < t.len() / 4,
+            "{} of {}",
+            s.triangles.len(),
+            t.len()
+        );
+        assert!(s.triangles.len() > 50, "{}", s.triangles.len());
+        // Each kept vertex is within the tolerance of the planes of the triangles merged
+        // into it (module docs); of the surface, measured here, plus f64 rounding.
+        let worst = farthest(&s.vertices, &v, &t);
         assert!(worst <= tol * (1.0 + 1e-9), "{worst}");
-        // Not vacuous: the merged vertices left the surface (the means of points on a
-        // sphere lie inside it; 0.33 mm here, the bound being the worst case).
-        assert!(worst > 1e-5, "{worst}");
+        // Not vacuous: the vertices left the surface (the minimisers of planes' quadrics
+        // on a sphere lie outside it).
+        assert!(worst > tol / 20.0, "{worst}");
+        // Both ways, sampled: the kept triangles' points to the original surface, and the
+        // original's points to the kept surface (a chord's sag is not in the vertex bound).
+        let there = farthest(&samples(&s.vertices, &s.triangles), &v, &t);
+        let back = farthest(&samples(&v, &t), &s.vertices, &s.triangles);
+        eprintln!(
+            "sphere: {} -> {} triangles; vertices {worst:.2e}, sampled {there:.2e} and back {back:.2e} m",
+            t.len(),
+            s.triangles.len()
+        );
+        assert!(
+            there <= tol * (1.0 + 1e-9) && back <= tol * (1.0 + 1e-9),
+            "{there} {back}"
+        );
+    }
+
+    #[test]
+    fn flat_faces_collapse_and_corners_stay() {
+        let (v, t) = grid_box(0.1, 8);
+        let tol = 1e-4;
+        let s = simplify(&v, &t, tol, 0);
+        // The welded box has 6 * 81 - 12 * 7 - 8 * 2 = 386 vertices and 768 triangles;
+        // flat faces need only their corners: far fewer triangles are left.
+        assert!(s.triangles.len() <= 768 / 8, "{}", s.triangles.len());
+        // Every point each way is on the other surface (to rounding): flat faces.
+        let there = farthest(&samples(&s.vertices, &s.triangles), &v, &t);
+        let back = farthest(&samples(&v, &t), &s.vertices, &s.triangles);
+        assert!(there <= 1e-12 && back <= 1e-12, "{there} {back}");
+        // All 8 corners are kept vertices.
+        for i in 0..8 {
+            let c =
+                0.1 * Vector3::new(f64::from(i & 1), f64::from((i >> 1) & 1), f64::from(i >> 2));
+            assert!(
+                s.vertices.iter().any(|p| (p - c).norm() < 1e-12),
+                "corner {c}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_open_boundary_stays_where_it_was() {
+        // One face of the box alone: an open square, 8 x 8 cells.
+        let (v, t) = grid_box(0.1, 8);
+        let t: Vec<[u32; 3]> = t[..128].to_vec();
+        let tol = 1e-4;
+        let s = simplify(&v, &t, tol, 0);
+        assert!(s.triangles.len() < 32, "{}", s.triangles.len());
+        // The square's every original point lies on the result (its boundary did not
+        // move inward), and the result on the square (nor outward).
+        let there = farthest(&samples(&s.vertices, &s.triangles), &v, &t);
+        let back = farthest(&samples(&v, &t), &s.vertices, &s.triangles);
+        assert!(there <= 1e-12 && back <= tol, "{there} {back}");
+    }
+
+    #[test]
+    fn a_budget_stops_at_it_and_the_tolerance_before_it() {
+        let (v, t) = sphere(0.05, 40);
+        let s = simplify(&v, &t, 1.0, 1000);
+        assert!(
+            (990..=1000).contains(&s.triangles.len()),
+            "{}",
+            s.triangles.len()
+        );
+        let loose = simplify(&v, &t, 1e-3, 0).triangles.len();
+        let tight = simplify(&v, &t, 1e-4, 0).triangles.len();
+        assert!(tight > loose, "{tight} {loose}");
+        // Deterministic: the same input gives the same output.
+        assert_eq!(simplify(&v, &t, 1e-3, 0), simplify(&v, &t, 1e-3, 0));
     }
 
     #[test]
     fn winding_is_kept_and_no_triangle_is_repeated() {
         let (v, t) = sphere(1.0, 30);
-        let c = cluster(&v, &t, 0.2);
-        // Outward normals stay outward: the winding of a kept triangle is its source's.
-        let mut outward = 0;
+        let c = simplify(&v, &t, 0.05, 0);
+        assert!(c.triangles.len() < t.len() / 4, "{}", c.triangles.len());
+        // Outward normals stay outward: no collapse turns a triangle over.
         for k in &c.triangles {
             let [a, b, cc] = k.map(|i| c.vertices[i as usize]);
-            if (b - a).cross(&(cc - a)).dot(&(a + b + cc)) > 0.0 {
-                outward += 1;
-            }
+            let n = (b - a).cross(&(cc - a));
+            assert!(
+                n.dot(&(a + b + cc)) > 0.0,
+                "{k:?} {a} {b} {cc} {}",
+                c.triangles.len()
+            );
         }
-        assert!(
-            outward * 100 >= c.triangles.len() * 95,
-            "{outward} of {}",
-            c.triangles.len()
-        );
-        let mut keys: Vec<[u32; 3]> = c
+        // Closed and manifold: every edge is used twice, once each way.
+        let mut edges: Vec<(u32, u32)> = c
             .triangles
             .iter()
-            .map(|k| {
-                let r = (0..3).min_by_key(|&i| k[i]).unwrap();
-                [k[r], k[(r + 1) % 3], k[(r + 2) % 3]]
-            })
+            .flat_map(|k| (0..3).map(move |j| (k[j], k[(j + 1) % 3])))
             .collect();
-        let n = keys.len();
-        keys.sort_unstable();
-        keys.dedup();
-        assert_eq!(keys.len(), n);
+        edges.sort_unstable();
+        let n = edges.len();
+        edges.dedup();
+        assert_eq!(edges.len(), n, "a directed edge is repeated");
+        for &(a, b) in &edges {
+            assert!(edges.binary_search(&(b, a)).is_ok(), "edge {a}-{b} is open");
+        }
         // Every vertex is used.
         let mut used = vec![false; c.vertices.len()];
         c.triangles
@@ -254,20 +691,75 @@ mod tests {
     }
 
     #[test]
-    fn a_mesh_coarser_than_the_cubes_is_unchanged() {
-        // A unit cube's 8 corners are 1 m apart: with 1 mm cubes nothing merges.
-        let v: Vec<Vector3<f64>> = (0..8)
-            .map(|i| Vector3::new(f64::from(i & 1), f64::from((i >> 1) & 1), f64::from(i >> 2)))
+    fn a_mesh_coarser_than_the_tolerance_is_unchanged() {
+        // A unit cube's 12 triangles: any collapse moves a corner 1 m off a face's plane.
+        let (v, t) = grid_box(1.0, 1);
+        let c = simplify(&v, &t, 1e-3, 0);
+        assert_eq!(c.triangles.len(), 12);
+        assert_eq!(c.vertices.len(), 8);
+        // No tolerance: only welded (24 vertices as built, 8 after).
+        assert_eq!(simplify(&v, &t, 0.0, 0), c);
+    }
+}
+
+/// A measurement, not a check (`#[ignore]`): each mesh file in the folder
+/// `$PANDA_MESHES` (example-robot-data's `panda_description/meshes/visual`), simplified
+/// at several tolerances: triangles and time, and at [`MESH_TOLERANCE`] the largest
+/// distance, measured, from a kept vertex to the surface as read and from a vertex as
+/// read to the kept surface. `PANDA_MESHES=... cargo test --release -p
+/// multipoint-replay --lib panda_visual_meshes -- --ignored --nocapture`.
+#[cfg(test)]
+mod measure {
+    use super::tests::to_surface;
+    use super::{MESH_TOLERANCE, simplify};
+
+    #[test]
+    #[ignore]
+    fn panda_visual_meshes() {
+        let Ok(dir) = std::env::var("PANDA_MESHES") else {
+            return;
+        };
+        let mut files: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
             .collect();
-        let t = vec![[0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6]];
-        let c = cluster(&v, &t, 1e-3);
-        assert_eq!(c.triangles.len(), 4);
-        for (k, o) in c.triangles.iter().zip(&t) {
-            for j in 0..3 {
-                assert_eq!(c.vertices[k[j] as usize], v[o[j] as usize]);
-            }
+        files.sort();
+        let meshes: Vec<_> = files
+            .iter()
+            .map(|p| geometry::read_mesh(p, &nalgebra::Vector3::repeat(1.0), "mesh").unwrap())
+            .collect();
+        let read: usize = meshes.iter().map(|m| m.triangles.len()).sum();
+        for tol in [1.5e-3, 2e-3, MESH_TOLERANCE, 4e-3] {
+            let t0 = std::time::Instant::now();
+            let n: usize = meshes
+                .iter()
+                .map(|m| simplify(&m.vertices, &m.triangles, tol, 0).triangles.len())
+                .sum();
+            let s = t0.elapsed().as_secs_f64();
+            eprintln!("tolerance {tol} m: {read} -> {n} triangles in {s:.3} s");
         }
-        // No tolerance: unchanged too.
-        assert_eq!(cluster(&v, &t, 0.0).triangles.len(), 4);
+        let (mut there, mut back) = (0.0f64, 0.0f64);
+        for (m, f) in meshes.iter().zip(&files) {
+            let s = simplify(&m.vertices, &m.triangles, MESH_TOLERANCE, 0);
+            let a = s
+                .vertices
+                .iter()
+                .map(|&p| to_surface(p, &m.vertices, &m.triangles))
+                .fold(0.0, f64::max);
+            let b = m
+                .vertices
+                .iter()
+                .map(|&p| to_surface(p, &s.vertices, &s.triangles))
+                .fold(0.0, f64::max);
+            eprintln!(
+                "{}: {} -> {} triangles, kept vertices to the surface as read <= {a:.2e} m, vertices as read to the kept surface <= {b:.2e} m",
+                f.display(),
+                m.triangles.len(),
+                s.triangles.len()
+            );
+            there = there.max(a);
+            back = back.max(b);
+        }
+        eprintln!("at {MESH_TOLERANCE} m: {there:.2e} m and back {back:.2e} m");
     }
 }

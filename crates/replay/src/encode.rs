@@ -44,11 +44,12 @@ pub struct QuantisedMesh {
     pub indices: String,
     /// 2 or 4.
     pub index_bytes: u8,
-    /// Triangles in the mesh as read, before [`crate::decimate::cluster`].
+    /// Triangles in the mesh as read, before [`crate::decimate::simplify`].
     pub source_triangles: usize,
-    /// Every drawn point is within this distance of the surface as read \[m\] (the
-    /// clustering's bound, 0 when not simplified); quantisation adds at most half a step
-    /// per axis ([`QuantisedMesh::positions`]).
+    /// The simplification's tolerance \[m\] (0 when not simplified): every drawn vertex
+    /// is within it of the plane of each triangle as read that it replaces
+    /// ([`crate::decimate`]'s bound); quantisation adds at most half a step per axis
+    /// ([`QuantisedMesh::positions`]).
     pub simplified_within: f64,
 }
 

@@ -10,7 +10,7 @@ use geometry::{Obstacle, ObstacleShape};
 use kinematics::{Chain, Geometry, LinkId, Robot, Shape as UrdfShape};
 use nalgebra::{Isometry3, Vector3};
 
-use crate::decimate::{MESH_TOLERANCE, cluster};
+use crate::decimate::{MESH_TOLERANCE, simplify};
 use crate::encode::{QuantisedMesh, quantise};
 use crate::error::{Error, Result};
 use crate::scene::{self, Link, Shape, pose7};
@@ -46,9 +46,9 @@ impl MeshTable {
         Ok(i)
     }
 
-    /// Adds an in-memory mesh, simplified within [`MESH_TOLERANCE`] ([`cluster`]).
+    /// Adds an in-memory mesh, simplified within [`MESH_TOLERANCE`] ([`simplify`]).
     fn add(&mut self, vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> usize {
-        let c = cluster(vertices, triangles, MESH_TOLERANCE);
+        let c = simplify(vertices, triangles, MESH_TOLERANCE, 0);
         let mut mesh = quantise(&c.vertices, &c.triangles);
         mesh.source_triangles = triangles.len();
         mesh.simplified_within = MESH_TOLERANCE;
