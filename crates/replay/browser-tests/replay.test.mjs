@@ -30,10 +30,9 @@ const VIEWPORT = { width: 1100, height: 720 };
 const MIN_FPS = 30;
 const CORES = os.availableParallelism();
 // Pages that do not meet the frame budget yet: their check runs and is reported as a
-// TODO (node:test), not as a pass (issue 18 "not met", see notes/issue-18.md).
-const KNOWN_SLOW = {
-  panda_2s: 'about 127 k triangles after simplification: SwiftShader needs 80-100 ms a frame',
-};
+// TODO (node:test), not as a pass. None since the Panda's meshes are simplified by edge
+// collapse (replay::decimate: 11 k triangles, GPU process 25 ms a frame at load 4-5).
+const KNOWN_SLOW = {};
 // A projected point this close to the canvas's edge is not checked [px].
 const EDGE = 3;
 
@@ -211,7 +210,8 @@ for (const { name, file } of pages) {
     page.on('request', (r) => requests.push(r.url()));
     const url = 'file://' + file;
     await page.goto(url);
-    await page.waitForFunction(() => window.replay && window.replay.rendered() > 2);
+    // The page draws only when its view changed (web/replay.js): once when it opens.
+    await page.waitForFunction(() => window.replay && window.replay.rendered() >= 1);
     const data = await page.evaluate(() => window.replay.data);
     const count = data.frames.count;
 
@@ -346,7 +346,10 @@ for (const { name, file } of pages) {
 
     if (data.cloud) await checkCloud(page, name);
 
-    // Playing, everything shown, at 1x from the start. The page's own counter gives the
+    // Playing, everything shown, at 1x from the start, while the camera turns about the
+    // scene (`replay.spin`, the orbit controls' auto-rotation: a new view each frame, so
+    // that a page of one frame, `multipoint view`'s, draws too; the page draws only when
+    // its view changed). The page's own counter gives the
     // frames drawn (logged, with its frames in the last second); but this machine is
     // shared, and CI runs beside other jobs, so the wall-clock rate measures the load as
     // much as the page. What is bounded is the CPU time a frame costs the browser's
@@ -361,11 +364,15 @@ for (const { name, file } of pages) {
     const LONGEST = 8000;
     await setToggles(page, { meshes: true, obstacles: true, ellipsoids: true });
     await page.locator('#play').click();
+    await page.evaluate(() => window.replay.spin(true));
     await page.waitForTimeout(300);
     const cpu0 = await browserCpuTimes();
     const drawn0 = await page.evaluate(() => window.replay.rendered());
     const t0 = Date.now();
+    // At the run's end the page pauses and stops drawing (nothing changes): Play again
+    // starts it over from its first frame.
     while (Date.now() - t0 < LONGEST && await page.evaluate(() => window.replay.rendered()) - drawn0 < FRAMES) {
+      if (count > 1 && !await page.evaluate(() => window.replay.playing())) await page.locator('#play').click();
       await page.waitForTimeout(200);
     }
     const cpu1 = await browserCpuTimes();
@@ -373,6 +380,7 @@ for (const { name, file } of pages) {
     const t1 = Date.now();
     const fps = await page.evaluate(() => window.replay.fps());
     const frame = await page.evaluate(() => window.replay.frame());
+    await page.evaluate(() => window.replay.spin(false));
     const frames = drawn1 - drawn0;
     const perProcess = [...cpu1].map(([id, p]) => ({ type: p.type, ms: 1000 * (p.cpu - (cpu0.get(id)?.cpu ?? 0)) / frames }));
     const busiest = perProcess.reduce((a, b) => (b.ms > a.ms ? b : a));

@@ -16,7 +16,7 @@ const context = await chromium.launchPersistentContext(profile, {
 try {
   const tab = await context.newPage();
   await tab.goto('file://' + path.resolve(page));
-  await tab.waitForFunction(() => window.replay && window.replay.rendered() > 2);
+  await tab.waitForFunction(() => window.replay && window.replay.rendered() >= 1);
   await tab.evaluate(() => window.replay.setFrame(window.replay.frameCount - 1));
   await tab.waitForTimeout(300);
   await tab.screenshot({ path: out });

@@ -193,6 +193,7 @@
     });
     cloud.selected = k;
     showCloudLegend();
+    invalidate();
   }
 
   // The plane of a planar scenario, or the floor of a spatial one: a grid on z = 0.
@@ -329,6 +330,12 @@
     applyToggles();
   }
 
+  // The view is drawn only when something in it changed (a frame, a toggle, the camera,
+  // the canvas's size, a sweep's metric): a paused page costs nothing. Set before the
+  // first showFrame below.
+  let dirty = true;
+  function invalidate() { dirty = true; }
+
   // ---- the panel -------------------------------------------------------------------
   const panel = document.getElementById('panel');
   const panelRows = [];
@@ -455,6 +462,7 @@
   const isView = data.joints.length > 0;
   if (isView) { toggles.collision.checked = true; toggles.frames.checked = true; }
   function applyToggles() {
+    invalidate();
     Object.keys(layers).forEach((name) => {
       layers[name].forEach((o) => {
         if (name === 'ellipsoids') {
@@ -497,6 +505,7 @@
     camera.position.set(centre.x + 1.1 * size, centre.y - 1.3 * size, centre.z + 0.8 * size);
   }
   controls.update();
+  controls.addEventListener('change', invalidate);
 
   function resize() {
     const w = view.clientWidth;
@@ -504,11 +513,13 @@
     renderer.setSize(w, h);
     camera.aspect = w / h;
     camera.updateProjectionMatrix();
+    invalidate();
   }
   window.addEventListener('resize', resize);
   resize();
 
   // ---- the loop and the frame counter --------------------------------------------------
+  // `rendered` counts the frames drawn, `stamps` their times in the last second.
   const fpsLabel = document.getElementById('fps');
   let rendered = 0;
   const stamps = [];
@@ -524,11 +535,14 @@
       if (k >= frameCount - 1) pause();
     }
     controls.update();
-    renderer.render(scene, camera);
-    rendered++;
-    stamps.push(now);
+    if (dirty) {
+      dirty = false;
+      renderer.render(scene, camera);
+      rendered++;
+      stamps.push(now);
+      if (rendered % 30 === 0) fpsLabel.textContent = stamps.length + ' frames/s';
+    }
     while (stamps.length && stamps[0] < now - 1000) stamps.shift();
-    if (rendered % 30 === 0) fpsLabel.textContent = stamps.length + ' frames/s';
     requestAnimationFrame(loop);
   }
 
@@ -543,6 +557,8 @@
     play,
     pause,
     playing: () => playing,
+    // Turns the camera about the scene, or stops it (the orbit controls' auto-rotation).
+    spin: (on) => { controls.autoRotate = on; },
     // Frames drawn in the last second, counted by the loop above.
     fps: () => stamps.length,
     rendered: () => rendered,
