@@ -100,15 +100,27 @@ impl Quadric {
     }
 }
 
-/// A collapse of edge `(keep, gone)` at `cost` = `Q` at its point ([`Work::best`]),
-/// valid while neither end has changed since (`stamps`). Small (24 bytes): the heap's
-/// moves are most of the time.
+/// A collapse of edge `(keep, gone)` at cost `Q` at its point ([`Work::best`]), valid
+/// while neither end has changed since (`stamps`). Small (24 bytes) and compared as two
+/// integers: the heap's moves and comparisons are most of the time.
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
-    cost: f64,
+    /// The bits of the cost, a non-negative `f64` made `+0.0` if zero: for those, the
+    /// order of the bits is the order of the values.
+    cost: u64,
     keep: u32,
     gone: u32,
     stamps: [u32; 2],
+}
+
+impl Candidate {
+    /// `(cost, keep, gone)` as two integers, in the order of the three.
+    fn key(&self) -> (u64, u64) {
+        (
+            self.cost,
+            (u64::from(self.keep) << 32) | u64::from(self.gone),
+        )
+    }
 }
 
 impl PartialEq for Candidate {
@@ -125,10 +137,7 @@ impl PartialOrd for Candidate {
 impl Ord for Candidate {
     /// Reversed (the heap pops the cheapest), ties broken by the vertices: deterministic.
     fn cmp(&self, o: &Self) -> Ordering {
-        o.cost
-            .total_cmp(&self.cost)
-            .then_with(|| o.keep.cmp(&self.keep))
-            .then_with(|| o.gone.cmp(&self.gone))
+        o.key().cmp(&self.key())
     }
 }
 
@@ -155,7 +164,7 @@ impl Work {
     fn candidate(&self, keep: u32, gone: u32, limit: f64) -> Option<Candidate> {
         let (cost, _) = self.best(keep, gone)?;
         (cost <= limit).then_some(Candidate {
-            cost,
+            cost: (cost + 0.0).to_bits(),
             keep,
             gone,
             stamps: [self.stamp[keep as usize], self.stamp[gone as usize]],
@@ -188,21 +197,30 @@ impl Work {
         (best.0.is_finite() && best.1.iter().all(|x| x.is_finite())).then_some(best)
     }
 
-    /// The other corners of the live triangles around `v`, sorted, without repeats.
-    fn neighbours(&self, v: u32) -> Vec<u32> {
-        let mut n: Vec<u32> = self.around[v as usize]
-            .iter()
-            .filter(|&&t| self.alive[t as usize])
-            .flat_map(|&t| self.tris[t as usize])
-            .filter(|&w| w != v)
-            .collect();
+    /// The other corners of the live triangles around `v`, sorted, without repeats, into
+    /// `n` (a buffer reused between calls: one allocation per mesh, not three a collapse).
+    fn neighbours_into(&self, v: u32, n: &mut Vec<u32>) {
+        n.clear();
+        n.extend(
+            self.around[v as usize]
+                .iter()
+                .filter(|&&t| self.alive[t as usize])
+                .flat_map(|&t| self.tris[t as usize])
+                .filter(|&w| w != v),
+        );
         n.sort_unstable();
         n.dedup();
-        n
     }
 
     /// Whether collapsing `c` to `at` keeps the surface manifold and no triangle turns over.
-    fn allowed(&self, c: &Candidate, at: Vector3<f64>) -> bool {
+    /// `nk` and `ng` are scratch buffers.
+    fn allowed(
+        &self,
+        c: &Candidate,
+        at: Vector3<f64>,
+        nk: &mut Vec<u32>,
+        ng: &mut Vec<u32>,
+    ) -> bool {
         let (keep, gone) = (c.keep, c.gone);
         let shared = self.around[keep as usize]
             .iter()
@@ -212,12 +230,9 @@ impl Work {
             return false;
         }
         // The link condition: the common neighbours are the shared triangles' corners.
-        let nk = self.neighbours(keep);
-        let common = self
-            .neighbours(gone)
-            .iter()
-            .filter(|w| nk.binary_search(w).is_ok())
-            .count();
+        self.neighbours_into(keep, nk);
+        self.neighbours_into(gone, ng);
+        let common = ng.iter().filter(|w| nk.binary_search(w).is_ok()).count();
         if common != shared {
             return false;
         }
@@ -390,6 +405,7 @@ pub fn simplify(
             heap.extend(w.candidate(a, b, limit));
         }
     }
+    let (mut nk, mut ng) = (Vec::new(), Vec::new());
     while live > max_triangles {
         let Some(c) = heap.pop() else { break };
         let (k, g) = (c.keep as usize, c.gone as usize);
@@ -400,11 +416,12 @@ pub fn simplify(
         let Some((_, at)) = w.best(c.keep, c.gone) else {
             continue;
         };
-        if !w.allowed(&c, at) {
+        if !w.allowed(&c, at, &mut nk, &mut ng) {
             continue;
         }
         live -= w.collapse(&c, at);
-        for v in w.neighbours(c.keep) {
+        w.neighbours_into(c.keep, &mut nk);
+        for &v in &nk {
             heap.extend(w.candidate(c.keep, v, limit));
         }
     }
@@ -707,7 +724,9 @@ mod tests {
 /// at several tolerances: triangles and time, and at [`MESH_TOLERANCE`] the largest
 /// distance, measured, from a kept vertex to the surface as read and from a vertex as
 /// read to the kept surface. `PANDA_MESHES=... cargo test --release -p
-/// multipoint-replay --lib panda_visual_meshes -- --ignored --nocapture`.
+/// multipoint-replay --lib panda_visual_meshes -- --ignored --nocapture`; with
+/// `PANDA_TIMING_ONLY=1` it stops after the timings (for callgrind:
+/// `--toggle-collect='replay::decimate::simplify*'`).
 #[cfg(test)]
 mod measure {
     use super::tests::to_surface;
@@ -737,6 +756,9 @@ mod measure {
                 .sum();
             let s = t0.elapsed().as_secs_f64();
             eprintln!("tolerance {tol} m: {read} -> {n} triangles in {s:.3} s");
+        }
+        if std::env::var_os("PANDA_TIMING_ONLY").is_some() {
+            return;
         }
         let (mut there, mut back) = (0.0f64, 0.0f64);
         for (m, f) in meshes.iter().zip(&files) {
