@@ -6,7 +6,8 @@
 //! `Q(x) = Σ (nᵢ·x + dᵢ)²` of the planes of its triangles (unit normals, not weighted,
 //! so `Q(x)` is a sum of squared distances in m²), plus, on an open boundary, the plane
 //! through each boundary edge perpendicular to its triangle (so that a boundary does not
-//! slide along its surface). Edges are collapsed cheapest first: the two ends merge at the
+//! slide along its surface). Edges are collapsed cheapest first, in passes ([`simplify`]):
+//! the two ends merge at the
 //! point that minimises the sum of their quadrics (or the best of the ends and the
 //! midpoint when that point is ill-defined or leaves the edge's neighbourhood), and the
 //! merged vertex keeps the sum, so it remembers the planes of every original triangle
@@ -29,9 +30,10 @@
 //! needs one bounded, deterministic reduction.
 
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hash, Hasher};
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
 /// The geometric error allowed when a mesh is drawn on a page \[m\] (the bound of
 /// [`simplify`]: every drawn vertex within it of the planes of the triangles it replaces).
@@ -92,17 +94,30 @@ impl Quadric {
         v.max(0.0)
     }
 
-    /// The point that minimises `Q`, when its 3x3 part is invertible.
+    /// The point that minimises `Q`, when its 3x3 part `A` is invertible: `x = -A⁻¹ b`
+    /// by the adjugate of the symmetric `A` (six cofactors), `None` when `det A` is 0 or
+    /// the result is not finite.
     fn minimiser(&self) -> Option<Vector3<f64>> {
         let [a2, ab, ac, ad, b2, bc, bd, c2, cd, _] = self.0;
-        let a = Matrix3::new(a2, ab, ac, ab, b2, bc, ac, bc, c2);
-        a.try_inverse().map(|inv| -(inv * Vector3::new(ad, bd, cd)))
+        // Cofactors of [[a2 ab ac] [ab b2 bc] [ac bc c2]].
+        let (m00, m01, m02) = (b2 * c2 - bc * bc, ac * bc - ab * c2, ab * bc - ac * b2);
+        let (m11, m12, m22) = (a2 * c2 - ac * ac, ab * ac - a2 * bc, a2 * b2 - ab * ab);
+        let det = a2 * m00 + ab * m01 + ac * m02;
+        if det == 0.0 {
+            return None;
+        }
+        let s = -1.0 / det;
+        let x = Vector3::new(
+            s * (m00 * ad + m01 * bd + m02 * cd),
+            s * (m01 * ad + m11 * bd + m12 * cd),
+            s * (m02 * ad + m12 * bd + m22 * cd),
+        );
+        x.iter().all(|v| v.is_finite()).then_some(x)
     }
 }
 
 /// A collapse of edge `(keep, gone)` at cost `Q` at its point ([`Work::best`]), valid
-/// while neither end has changed since (`stamps`). Small (24 bytes) and compared as two
-/// integers: the heap's moves and comparisons are most of the time.
+/// while neither end has changed since (`stamps`).
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
     /// The bits of the cost, a non-negative `f64` made `+0.0` if zero: for those, the
@@ -111,34 +126,6 @@ struct Candidate {
     keep: u32,
     gone: u32,
     stamps: [u32; 2],
-}
-
-impl Candidate {
-    /// `(cost, keep, gone)` as two integers, in the order of the three.
-    fn key(&self) -> (u64, u64) {
-        (
-            self.cost,
-            (u64::from(self.keep) << 32) | u64::from(self.gone),
-        )
-    }
-}
-
-impl PartialEq for Candidate {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
-}
-impl Eq for Candidate {}
-impl PartialOrd for Candidate {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Candidate {
-    /// Reversed (the heap pops the cheapest), ties broken by the vertices: deterministic.
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.key().cmp(&self.key())
-    }
 }
 
 /// The mesh being simplified.
@@ -153,6 +140,12 @@ struct Work {
     around: Vec<Vec<u32>>,
     /// Per triangle, its unit normal as read.
     normals: Vec<Vector3<f64>>,
+    /// Per vertex, the last pass (counted from 1) in which a collapse changed it.
+    changed_in: Vec<u32>,
+    /// Per vertex, a scratch mark for finding distinct neighbours without sorting;
+    /// `next_mark` is the last one handed out.
+    mark: Vec<u32>,
+    next_mark: u32,
 }
 
 /// Smallest cosine between a triangle's normal before and after a collapse: 0.1, a
@@ -171,56 +164,102 @@ impl Work {
         })
     }
 
-    /// The point where `(keep, gone)` merges, with its cost `Q(at)`, if both are finite.
+    /// The point where `(keep, gone)` merges, with its cost `Q(at)`, if both are finite:
+    /// the minimiser of `Q`, unless it lies farther from the edge's midpoint than the edge
+    /// is long (a nearly singular quadric: a flat or cylindrical neighbourhood) or does
+    /// not exist; then the cheapest of the two ends and the midpoint.
     fn best(&self, keep: u32, gone: u32) -> Option<(f64, Vector3<f64>)> {
         let (k, g) = (keep as usize, gone as usize);
         let q = self.quadric[k].plus(&self.quadric[g]);
         let (pk, pg) = (self.pos[k], self.pos[g]);
         let mid = (pk + pg) / 2.0;
-        let mut best = (q.at(&pk), pk);
-        for p in [pg, mid] {
-            let c = q.at(&p);
-            if c < best.0 {
-                best = (c, p);
+        let best = match q.minimiser() {
+            // The minimiser's cost is the least (to rounding, which the bound is checked
+            // at, as it is evaluated at the point kept).
+            Some(p) if (p - mid).norm_squared() <= (pk - pg).norm_squared() => (q.at(&p), p),
+            _ => {
+                let mut best = (q.at(&pk), pk);
+                for p in [pg, mid] {
+                    let c = q.at(&p);
+                    if c < best.0 {
+                        best = (c, p);
+                    }
+                }
+                best
             }
-        }
-        // The minimiser, unless it lies farther from the midpoint than the edge is long (a
-        // nearly singular quadric: a flat or cylindrical neighbourhood).
-        if let Some(p) = q.minimiser()
-            && (p - mid).norm() <= (pk - pg).norm()
-        {
-            let c = q.at(&p);
-            if c < best.0 {
-                best = (c, p);
-            }
-        }
+        };
         (best.0.is_finite() && best.1.iter().all(|x| x.is_finite())).then_some(best)
     }
 
-    /// The other corners of the live triangles around `v`, sorted, without repeats, into
-    /// `n` (a buffer reused between calls: one allocation per mesh, not three a collapse).
-    fn neighbours_into(&self, v: u32, n: &mut Vec<u32>) {
+    /// A mark no vertex carries yet ([`Work::mark`]).
+    fn fresh_mark(&mut self) -> u32 {
+        if self.next_mark == u32::MAX {
+            self.mark.fill(0);
+            self.next_mark = 0;
+        }
+        self.next_mark += 1;
+        self.next_mark
+    }
+
+    /// The other corners of the live triangles around `v`, without repeats, into `n` (a
+    /// buffer reused between calls), in order of first appearance (deterministic).
+    fn neighbours_into(&mut self, v: u32, n: &mut Vec<u32>) {
         n.clear();
-        n.extend(
-            self.around[v as usize]
+        let seen = self.fresh_mark();
+        let Work {
+            around,
+            alive,
+            tris,
+            mark,
+            ..
+        } = self;
+        for &t in &around[v as usize] {
+            if !alive[t as usize] {
+                continue;
+            }
+            for w in tris[t as usize] {
+                if w != v && mark[w as usize] != seen {
+                    mark[w as usize] = seen;
+                    n.push(w);
+                }
+            }
+        }
+    }
+
+    /// How many distinct vertices are corners of live triangles around both `a` and `b`
+    /// (`a` and `b` themselves aside).
+    fn common_neighbours(&mut self, a: u32, b: u32) -> usize {
+        let (of_a, counted) = (self.fresh_mark(), self.fresh_mark());
+        let Work {
+            around,
+            alive,
+            tris,
+            mark,
+            ..
+        } = self;
+        let live = |v: u32| {
+            around[v as usize]
                 .iter()
-                .filter(|&&t| self.alive[t as usize])
-                .flat_map(|&t| self.tris[t as usize])
-                .filter(|&w| w != v),
-        );
-        n.sort_unstable();
-        n.dedup();
+                .filter(|&&t| alive[t as usize])
+                .flat_map(|&t| tris[t as usize])
+        };
+        for w in live(a) {
+            if w != a && w != b {
+                mark[w as usize] = of_a;
+            }
+        }
+        let mut common = 0;
+        for w in live(b) {
+            if mark[w as usize] == of_a {
+                mark[w as usize] = counted;
+                common += 1;
+            }
+        }
+        common
     }
 
     /// Whether collapsing `c` to `at` keeps the surface manifold and no triangle turns over.
-    /// `nk` and `ng` are scratch buffers.
-    fn allowed(
-        &self,
-        c: &Candidate,
-        at: Vector3<f64>,
-        nk: &mut Vec<u32>,
-        ng: &mut Vec<u32>,
-    ) -> bool {
+    fn allowed(&mut self, c: &Candidate, at: Vector3<f64>) -> bool {
         let (keep, gone) = (c.keep, c.gone);
         let shared = self.around[keep as usize]
             .iter()
@@ -230,10 +269,7 @@ impl Work {
             return false;
         }
         // The link condition: the common neighbours are the shared triangles' corners.
-        self.neighbours_into(keep, nk);
-        self.neighbours_into(gone, ng);
-        let common = ng.iter().filter(|w| nk.binary_search(w).is_ok()).count();
-        if common != shared {
+        if self.common_neighbours(keep, gone) != shared {
             return false;
         }
         for &v in &[keep, gone] {
@@ -299,11 +335,61 @@ impl Work {
     }
 }
 
+/// The weld's key: a vertex's coordinates as bits (`+ 0.0`: -0 and +0 alike), hashed by
+/// a multiply-xor per word and splitmix64's finaliser (SipHash, the std default, cost
+/// more than the rest of the weld; the keys are not chosen by an adversary that could
+/// make them collide, and a collision costs time, not correctness).
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct WeldKey([u64; 3]);
+
+impl Hash for WeldKey {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        let h = self.0.iter().fold(0u64, |h, &x| {
+            (h ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(29)
+        });
+        state.write_u64(h);
+    }
+}
+
+/// The hasher of [`WeldKey`]: the key's one word through splitmix64's finaliser.
+#[derive(Default)]
+struct WeldHasher(u64);
+
+impl Hasher for WeldHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        let mut z = self.0 ^ x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        self.0 = z ^ (z >> 31);
+    }
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
 /// Simplifies a mesh by edge collapse (see the module) while it has more than
 /// `max_triangles` triangles and a collapse within `tolerance` \[m\] is left. Triangles
 /// with a repeated corner (after welding) are dropped. `max_triangles = 0` simplifies as
 /// far as the tolerance allows; a `tolerance` of 0 (or one not finite and positive)
 /// only welds.
+///
+/// Collapses are made in passes, not from one priority queue: each pass sorts its
+/// candidates cheapest first and makes them in that order, skipping a candidate whose end
+/// an earlier collapse of the same pass has changed; the next pass's candidates are the
+/// edges around the vertices that changed. So each collapse is made at its current cost
+/// (the bound holds as with a queue), and a candidate refused by the checks waits, as
+/// with a queue, for one of its ends to change. What differs is the order: a collapse
+/// that becomes cheap waits for the next pass, where a queue would make it before the
+/// costlier ones left. On example-robot-data's Panda at 3 mm that leaves 11 541
+/// triangles where the queue left 11 240 (+2.7 %), in half the instructions (callgrind
+/// over `simplify`, the Panda's meshes at four tolerances: 6.15 G with the queue, 3.04 G
+/// now; by `perf`, the queue's pops, which read memory at random, were over a third of
+/// its time). Each of the Panda's meshes takes 3 to 8 passes.
 pub fn simplify(
     vertices: &[Vector3<f64>],
     triangles: &[[u32; 3]],
@@ -311,14 +397,15 @@ pub fn simplify(
     max_triangles: usize,
 ) -> Simplified {
     // Weld coincident vertices.
-    let mut weld: HashMap<[u64; 3], u32> = HashMap::new();
-    let mut pos: Vec<Vector3<f64>> = Vec::new();
+    let mut weld: HashMap<WeldKey, u32, BuildHasherDefault<WeldHasher>> =
+        HashMap::with_capacity_and_hasher(vertices.len(), BuildHasherDefault::default());
+    let mut pos: Vec<Vector3<f64>> = Vec::with_capacity(vertices.len());
     let welded: Vec<u32> = vertices
         .iter()
         .map(|v| {
             // `+ 0.0` makes -0 and +0 one key.
             *weld
-                .entry(v.map(|x| (x + 0.0).to_bits()).into())
+                .entry(WeldKey(v.map(|x| (x + 0.0).to_bits()).into()))
                 .or_insert_with(|| {
                     pos.push(*v);
                     (pos.len() - 1) as u32
@@ -334,6 +421,9 @@ pub fn simplify(
     let mut w = Work {
         quadric: vec![Quadric::default(); n],
         stamp: vec![0; n],
+        changed_in: vec![0; n],
+        mark: vec![0; n],
+        next_mark: 0,
         dead: vec![false; n],
         alive: vec![true; tris.len()],
         around: vec![Vec::new(); n],
@@ -357,37 +447,31 @@ pub fn simplify(
             w.quadric[i as usize] = w.quadric[i as usize].plus(&plane);
         }
     }
-    // Every edge once (sorted: deterministic), with how many triangles use it.
-    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * w.tris.len());
-    for (t, tri) in w.tris.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            edges.push((a.min(b), a.max(b), t as u32));
-        }
-    }
-    edges.sort_unstable();
-    let mut heap = BinaryHeap::new();
-    let mut i = 0;
-    while i < edges.len() {
-        let (a, b, t) = edges[i];
-        let mut j = i + 1;
-        while j < edges.len() && (edges[j].0, edges[j].1) == (a, b) {
-            j += 1;
-        }
-        if j - i == 1 {
-            // A boundary edge: the plane through it perpendicular to its triangle.
-            let (pa, pb) = (w.pos[a as usize], w.pos[b as usize]);
-            let m = (pb - pa).cross(&w.normals[t as usize]);
-            let len = m.norm();
-            if len > 0.0 {
-                let m = m / len;
-                let plane = Quadric::plane(m, -m.dot(&pa));
-                for v in [a, b] {
-                    w.quadric[v as usize] = w.quadric[v as usize].plus(&plane);
+    // Every edge once, `(a, b)` with `a < b` in vertex order (deterministic); an edge of
+    // one triangle is on a boundary: the plane through it perpendicular to its triangle
+    // joins both ends' quadrics.
+    let mut nk = Vec::new();
+    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(3 * w.tris.len() / 2 + 16);
+    for a in 0..n as u32 {
+        w.neighbours_into(a, &mut nk);
+        for &b in nk.iter().filter(|&&b| b > a) {
+            edges.push((a, b));
+            let mut using = w.around[a as usize]
+                .iter()
+                .filter(|&&t| w.tris[t as usize].contains(&b));
+            if let (Some(&t), None) = (using.next(), using.next()) {
+                let (pa, pb) = (w.pos[a as usize], w.pos[b as usize]);
+                let m = (pb - pa).cross(&w.normals[t as usize]);
+                let len = m.norm();
+                if len > 0.0 {
+                    let m = m / len;
+                    let plane = Quadric::plane(m, -m.dot(&pa));
+                    for v in [a, b] {
+                        w.quadric[v as usize] = w.quadric[v as usize].plus(&plane);
+                    }
                 }
             }
         }
-        i = j;
     }
     let limit = if tolerance > 0.0 && tolerance.is_finite() {
         tolerance * tolerance
@@ -395,34 +479,46 @@ pub fn simplify(
         -1.0
     };
     let mut live = w.tris.len();
+    let mut pass: Vec<Candidate> = Vec::new();
     if limit >= 0.0 {
-        let mut i = 0;
-        while i < edges.len() {
-            let (a, b, _) = edges[i];
-            while i < edges.len() && (edges[i].0, edges[i].1) == (a, b) {
-                i += 1;
-            }
-            heap.extend(w.candidate(a, b, limit));
-        }
+        pass.extend(edges.iter().filter_map(|&(a, b)| w.candidate(a, b, limit)));
     }
-    let (mut nk, mut ng) = (Vec::new(), Vec::new());
-    while live > max_triangles {
-        let Some(c) = heap.pop() else { break };
-        let (k, g) = (c.keep as usize, c.gone as usize);
-        if w.dead[k] || w.dead[g] || c.stamps != [w.stamp[k], w.stamp[g]] {
-            continue;
+    let mut changed: Vec<u32> = Vec::new();
+    let mut passes = 0u32;
+    'passes: while !pass.is_empty() {
+        passes += 1;
+        // By cost alone: equal costs keep the order the candidates were made in, which is
+        // deterministic (a sort by the vertices too cost a third more).
+        pass.sort_unstable_by_key(|c| c.cost);
+        changed.clear();
+        for c in &pass {
+            if live <= max_triangles {
+                break 'passes;
+            }
+            let (k, g) = (c.keep as usize, c.gone as usize);
+            if w.dead[k] || w.dead[g] || c.stamps != [w.stamp[k], w.stamp[g]] {
+                continue;
+            }
+            // Current: the same point and cost as when it was made.
+            let Some((_, at)) = w.best(c.keep, c.gone) else {
+                continue;
+            };
+            if !w.allowed(c, at) {
+                continue;
+            }
+            live -= w.collapse(c, at);
+            changed.push(c.keep);
+            w.changed_in[k] = passes;
         }
-        // Current: the same point and cost as when it was pushed.
-        let Some((_, at)) = w.best(c.keep, c.gone) else {
-            continue;
-        };
-        if !w.allowed(&c, at, &mut nk, &mut ng) {
-            continue;
-        }
-        live -= w.collapse(&c, at);
-        w.neighbours_into(c.keep, &mut nk);
-        for &v in &nk {
-            heap.extend(w.candidate(c.keep, v, limit));
+        pass.clear();
+        for &k in &changed {
+            w.neighbours_into(k, &mut nk);
+            // An edge between two changed vertices is made once, from its first end.
+            pass.extend(
+                nk.iter()
+                    .filter(|&&v| v > k || w.changed_in[v as usize] != passes)
+                    .filter_map(|&v| w.candidate(k.min(v), k.max(v), limit)),
+            );
         }
     }
     // The live triangles, their vertices renumbered in order of first use.
