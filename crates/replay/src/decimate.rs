@@ -43,7 +43,7 @@ use nalgebra::Vector3;
 /// metre in its 800 x 676 view, 2.4 mm a pixel for a Panda (`D` = 1.2 m). It is what the
 /// frame budget allows (issue 18: 30 frames/s in SwiftShader, whose cost on the Panda is
 /// per triangle, not per pixel): example-robot-data's Panda's visual meshes, 134 288
-/// triangles as read, are drawn with 17 959 at 1.5 mm and 11 240 at 3 mm (notes/page.md).
+/// triangles as read, are drawn with 18 278 at 1.5 mm and 11 541 at 3 mm.
 pub const MESH_TOLERANCE: f64 = 3e-3;
 
 /// A mesh after [`simplify`].
