@@ -3,6 +3,8 @@
 mod cholesky;
 mod input;
 mod kernels;
+#[cfg(feature = "serde")]
+pub mod ser;
 mod symmetric;
 
 pub use cholesky::{cholesky_in_place, cholesky_solve_in_place};

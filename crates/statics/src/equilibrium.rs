@@ -72,8 +72,10 @@ const HALVINGS: usize = 40;
 /// A direction of joint space along which the stiffness S at an equilibrium vanishes
 /// ([`Equilibrium::singular`]) or is negative ([`Equilibrium::negative`]).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SingularDirection {
     /// The unit joint-space direction n.
+    #[cfg_attr(feature = "serde", serde(serialize_with = "numeric::ser::values"))]
     pub direction: DVector<f64>,
     /// Without stiffness: its eigenvalue (potential) or singular value (force balance) of
     /// S; negative: its eigenvalue of `sym(S)`, `n^T S n < 0` [N m/rad].
@@ -88,8 +90,10 @@ pub struct SingularDirection {
     pub description: String,
 }
 
-/// How an equilibrium was reached from `q_d`.
+/// How an equilibrium was reached from `q_d` (serialised as its [`Search::name`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum Search {
     /// Newton on the force balance `r(q) = 0` (the truncated pseudo-inverse step `S^+ r`,
     /// a line search on `½ |r|²`): the equilibrium on the branch that starts at `q_d`
@@ -113,11 +117,17 @@ impl Search {
 }
 
 /// One equilibrium found from `q_d` ([`Equilibrium::equilibria`]).
+///
+/// With the `serde` feature it serialises as an entry of `statics --json`'s
+/// `equilibria`: the fields in this order, `displacements` without the point names (the
+/// report lists them once, in `points`).
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Found {
     /// The search that reached it.
     pub search: Search,
     /// The configuration [rad or m].
+    #[cfg_attr(feature = "serde", serde(serialize_with = "numeric::ser::values"))]
     pub q: DVector<f64>,
     /// `|r|_∞` at `q` [N m].
     pub residual: f64,
@@ -130,13 +140,29 @@ pub struct Found {
     /// Its directions without stiffness.
     pub singular: Vec<SingularDirection>,
     /// Each reported point's displacement from its pose at `q_d` [m, rad].
+    #[cfg_attr(feature = "serde", serde(serialize_with = "displacement_values"))]
     pub displacements: Vec<(String, DVector<f64>)>,
+}
+
+/// `serialize_with` for [`Found::displacements`]: the displacements alone, in order.
+#[cfg(feature = "serde")]
+fn displacement_values<S: serde::Serializer>(
+    d: &[(String, DVector<f64>)],
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_seq(d.iter().map(|(_, v)| numeric::ser::Values(v)))
 }
 
 /// The answer of [`equilibrium()`]: the reported equilibrium (the Newton branch from
 /// `q_d` when it converged, else the relaxation's), every distinct equilibrium found,
 /// and whether the equilibrium is unique.
+///
+/// With the `serde` feature it serialises as the body of `multipoint statics --json`:
+/// the fields in this order, without the matrices (`stiffness`, `joint_stiffness`), the
+/// `potential`, the `displacements` (the report's `points` carry them, with the linear
+/// statics) and `loaded_free` (`uniqueness` says it in words).
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Equilibrium {
     /// Whether `|r|_∞ <= tolerance · scale` was reached.
     pub converged: bool,
@@ -145,10 +171,8 @@ pub struct Equilibrium {
     /// A remark on how it converged, if worth one (a residual that stopped decreasing
     /// once the equilibrium was known to 1e-4 of the displacement).
     pub note: Option<String>,
-    /// The search that reached the reported equilibrium (the relaxation's last iterate
-    /// when neither converged).
-    pub search: Search,
     /// The last iterate (the equilibrium if converged) [rad or m].
+    #[cfg_attr(feature = "serde", serde(serialize_with = "numeric::ser::values"))]
     pub q: DVector<f64>,
     /// Iterations of the search reported.
     pub iterations: usize,
@@ -164,14 +188,15 @@ pub struct Equilibrium {
     pub conservative: bool,
     /// The potential at `q` relative to the desired configuration's, when conservative
     /// \[J\].
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub potential: Option<f64>,
     /// Each reported point's displacement from its pose at `q_d`, in its frame (l rows)
     /// [m, rad], in the model's order.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub displacements: Vec<(String, DVector<f64>)>,
     /// S at `q` [N m/rad].
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub stiffness: DMatrix<f64>,
-    /// The smallest eigenvalue of `sym(S)` [N m/rad]: non-negative at a stable minimum.
-    pub min_stiffness: f64,
     /// No motion about the equilibrium grows: no eigenvalue of the linearised
     /// `M(q) q̈ + B q̇ + S q = 0` (B the controller's `B_j` plus the URDF joint damping) has
     /// a positive real part ([`modes::decay`]), and, with a potential, no direction of
@@ -179,17 +204,20 @@ pub struct Equilibrium {
     /// positive semidefinite) this is `sym(S)` positive semidefinite, a minimum of the
     /// potential; with a re-solved `K_j` (S not symmetric) it also rules out flutter.
     pub stable: bool,
+    /// The smallest eigenvalue of `sym(S)` [N m/rad]: non-negative at a stable minimum.
+    pub min_stiffness: f64,
+    /// The directions without stiffness at `q`.
+    pub singular: Vec<SingularDirection>,
     /// The directions of negative stiffness at `q`: eigenvectors of `sym(S)` with an
     /// eigenvalue below `-without_stiffness · max|λ|`, most negative first. Non-empty at
     /// a saddle (the chain buckles along them).
     pub negative: Vec<SingularDirection>,
-    /// The directions without stiffness at `q`.
-    pub singular: Vec<SingularDirection>,
     /// The `K_j` at `q` [N m/rad].
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub joint_stiffness: DMatrix<f64>,
-    /// The relative threshold for "without stiffness" used ([`Options::rank_tolerance`])
-    /// [-].
-    pub without_stiffness: f64,
+    /// The search that reached the reported equilibrium (the relaxation's last iterate
+    /// when neither converged).
+    pub search: Search,
     /// Every distinct equilibrium the two searches reached (configurations more than
     /// [`SAME_EQUILIBRIUM`] apart), the reported one first.
     pub equilibria: Vec<Found>,
@@ -199,7 +227,11 @@ pub struct Equilibrium {
     pub unique: bool,
     /// Why not, when not unique.
     pub uniqueness: Option<String>,
+    /// The relative threshold for "without stiffness" used ([`Options::rank_tolerance`])
+    /// [-].
+    pub without_stiffness: f64,
     /// The unloaded `K_theta`'s directions without stiffness that the load acts along.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub loaded_free: Vec<crate::LoadedFreeDirection>,
 }
 
