@@ -32,57 +32,18 @@ pub struct StaticsPoint {
     pub rows: Vec<usize>,
 }
 
-/// A direction without stiffness at the equilibrium ([`statics::SingularDirection`]).
-#[derive(Debug, Clone, Serialize)]
-pub struct SingularReport {
-    /// The unit joint-space direction.
-    pub direction: Vec<f64>,
-    /// Its eigenvalue or singular value of the stiffness [N m/rad].
-    pub stiffness: f64,
-    /// How fast the points move along it [m/rad].
-    pub point_motion: f64,
-    /// The points stay put along it: their displacements are determined.
-    pub points_determined: bool,
-    /// A sentence naming it.
-    pub description: String,
-}
+/// A direction without (or with negative) stiffness at the equilibrium:
+/// [`statics::SingularDirection`], serialised as it is.
+pub type SingularReport = statics::SingularDirection;
 
-impl SingularReport {
-    fn of(s: &statics::SingularDirection) -> Self {
-        SingularReport {
-            direction: s.direction.iter().copied().collect(),
-            stiffness: s.stiffness,
-            point_motion: s.point_motion,
-            points_determined: s.points_determined,
-            description: s.description.clone(),
-        }
-    }
-}
-
-/// One equilibrium found from the scenario's `q` ([`statics::Found`]).
-#[derive(Debug, Clone, Serialize)]
-pub struct EquilibriumReport {
-    /// The search that reached it: `newton` (the branch from `q`, stable or not) or
-    /// `relaxation` (downhill, where a damped motion rests).
-    pub search: String,
-    /// Its configuration [rad or m].
-    pub q: Vec<f64>,
-    /// `|r|_∞` at it [N m].
-    pub residual: f64,
-    /// No motion about it grows.
-    pub stable: bool,
-    /// The smallest eigenvalue of the symmetric part of its stiffness [N m/rad].
-    pub min_stiffness: f64,
-    /// Its directions of negative stiffness (the keys of `singular`).
-    pub negative: Vec<SingularReport>,
-    /// Its directions without stiffness.
-    pub singular: Vec<SingularReport>,
-    /// Each point's displacement at it, in the order of `points` \[m, rad\].
-    pub displacements: Vec<Vec<f64>>,
-}
+/// One equilibrium found from the scenario's `q`: [`statics::Found`], serialised as it
+/// is (`displacements` in the order of the report's `points`).
+pub type EquilibriumReport = statics::Found;
 
 /// `multipoint statics --json`: the closed chain's nonlinear static equilibrium under
-/// the scenario's forces.
+/// the scenario's forces. The report's own keys (`method, gains, joints, points`), the
+/// [`Equilibrium`] as it serialises (`converged` to `without_stiffness`), then `contact,
+/// scale, seconds`.
 #[derive(Debug, Clone, Serialize)]
 pub struct StaticsReport {
     /// The method whose `K_j` the controller uses.
@@ -90,57 +51,15 @@ pub struct StaticsReport {
     /// `held` (`K_j` solved at the scenario's `q`, `[simulation] resolve = false`) or
     /// `resolved` (re-solved at every configuration, the default).
     pub gains: String,
-    /// Whether an equilibrium was found.
-    pub converged: bool,
-    /// Why not, when not.
-    pub failure: Option<String>,
-    /// A remark on how it converged (a residual that stopped decreasing once the
-    /// equilibrium was known well enough).
-    pub note: Option<String>,
     /// Joint names, in the order of `q`.
     pub joints: Vec<String>,
-    /// The equilibrium configuration (the last iterate if not converged) [rad or m].
-    pub q: Vec<f64>,
     /// Each point, the contact last.
     pub points: Vec<StaticsPoint>,
-    /// Newton iterations.
-    pub iterations: usize,
-    /// Force evaluations.
-    pub evaluations: usize,
-    /// `|r|_∞`, the largest net joint torque left [N m].
-    pub residual: f64,
-    /// The threshold it was held to [N m].
-    pub residual_tolerance: f64,
-    /// Whether a potential was minimised (`K_j` held and symmetric, pure forces); else the
-    /// force balance `tau(q) = 0` was solved.
-    pub conservative: bool,
-    /// No motion about the equilibrium grows (the linearised `M q̈ + B_j q̇ + S q = 0`
-    /// has no eigenvalue with a positive real part; a minimum of the potential when
-    /// conservative).
-    pub stable: bool,
-    /// The smallest eigenvalue of the symmetric part of the stiffness [N m/rad].
-    pub min_stiffness: f64,
-    /// Directions without stiffness at the equilibrium.
-    pub singular: Vec<SingularReport>,
-    /// Directions of negative stiffness at the equilibrium (eigenvalue of the symmetric
-    /// part of the stiffness below `-without_stiffness` times the largest), most
-    /// negative first: non-empty at a saddle, along which the chain buckles.
-    pub negative: Vec<SingularReport>,
-    /// The search that reached the reported equilibrium: `newton` (the branch from `q`,
-    /// reported when it converged) or `relaxation`.
-    pub search: String,
-    /// Every distinct equilibrium found (the reported one first): with a saddle near
-    /// `q`, also the stable one a damped motion from it ends at.
-    pub equilibria: Vec<EquilibriumReport>,
-    /// Whether the equilibrium is unique: the unloaded closed chain's `K_theta` at `q`
-    /// has no direction without stiffness that the load acts along, and the searches
-    /// found one equilibrium.
-    pub unique: bool,
-    /// Why not, when not unique.
-    pub uniqueness: Option<String>,
-    /// The relative threshold for "without stiffness" [-]: an eigenvalue (or singular
-    /// value) at most this fraction of the largest; the solver's `rank_tolerance`.
-    pub without_stiffness: f64,
+    /// The equilibrium (the last iterate if not converged): whether it converged, `q`,
+    /// the iterations, the residual, its stability, its directions without or with
+    /// negative stiffness, every equilibrium found and whether it is unique.
+    #[serde(flatten)]
+    pub equilibrium: Equilibrium,
     /// Whether contact with the obstacles was on.
     pub contact: bool,
     /// The force scale applied to the scenario's forces [-].
@@ -273,16 +192,12 @@ impl Scenario {
                 Gains::Held => "held".into(),
                 Gains::Resolved => "resolved".into(),
             },
-            converged: equilibrium.converged,
-            failure: equilibrium.failure.clone(),
-            note: equilibrium.note.clone(),
             joints: self
                 .chain
                 .joint_names()
                 .iter()
                 .map(|s| (*s).to_owned())
                 .collect(),
-            q: equilibrium.q.iter().copied().collect(),
             points: equilibrium
                 .displacements
                 .iter()
@@ -294,45 +209,7 @@ impl Scenario {
                     rows: setup.points[i].frame.rows.to_vec(),
                 })
                 .collect(),
-            iterations: equilibrium.iterations,
-            evaluations: equilibrium.evaluations,
-            residual: equilibrium.residual,
-            residual_tolerance: equilibrium.residual_tolerance,
-            conservative: equilibrium.conservative,
-            stable: equilibrium.stable,
-            min_stiffness: equilibrium.min_stiffness,
-            singular: equilibrium
-                .singular
-                .iter()
-                .map(SingularReport::of)
-                .collect(),
-            negative: equilibrium
-                .negative
-                .iter()
-                .map(SingularReport::of)
-                .collect(),
-            search: equilibrium.search.name().to_owned(),
-            equilibria: equilibrium
-                .equilibria
-                .iter()
-                .map(|f| EquilibriumReport {
-                    search: f.search.name().to_owned(),
-                    q: f.q.iter().copied().collect(),
-                    residual: f.residual,
-                    stable: f.stable,
-                    min_stiffness: f.min_stiffness,
-                    negative: f.negative.iter().map(SingularReport::of).collect(),
-                    singular: f.singular.iter().map(SingularReport::of).collect(),
-                    displacements: f
-                        .displacements
-                        .iter()
-                        .map(|(_, d)| d.iter().copied().collect())
-                        .collect(),
-                })
-                .collect(),
-            unique: equilibrium.unique,
-            uniqueness: equilibrium.uniqueness.clone(),
-            without_stiffness: equilibrium.without_stiffness,
+            equilibrium: equilibrium.clone(),
             contact: contact_on,
             scale,
             seconds,
@@ -350,22 +227,22 @@ impl StaticsReport {
             self.gains,
             if self.contact { "on" } else { "off" }
         );
-        if self.converged {
+        if self.equilibrium.converged {
             s += &format!(
                 "equilibrium found in {} iterations ({} evaluations, {:.2} ms), residual {:.2e} N m (tolerance {:.2e})\n",
-                self.iterations,
-                self.evaluations,
+                self.equilibrium.iterations,
+                self.equilibrium.evaluations,
                 1e3 * self.seconds,
-                self.residual,
-                self.residual_tolerance
+                self.equilibrium.residual,
+                self.equilibrium.residual_tolerance
             );
         } else {
             s += &format!(
                 "NO EQUILIBRIUM FOUND: {}\n",
-                self.failure.as_deref().unwrap_or("")
+                self.equilibrium.failure.as_deref().unwrap_or("")
             );
         }
-        s += if self.conservative {
+        s += if self.equilibrium.conservative {
             "solved: the minimum of the potential (K_j held)\n"
         } else {
             "solved: the force balance tau(q) = 0 (no potential: K_j re-solved at every configuration, or a constant moment)\n"
@@ -397,51 +274,51 @@ impl StaticsReport {
             "q: {}\n",
             self.joints
                 .iter()
-                .zip(&self.q)
+                .zip(&self.equilibrium.q)
                 .map(|(j, q)| format!("{j} {q:+.6}"))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
         s += &format!(
             "{} ({}): {} (smallest eigenvalue of the symmetric part of the stiffness {:.3e} N m/rad)\n",
-            if self.converged {
+            if self.equilibrium.converged {
                 "at the equilibrium"
             } else {
                 "at the last iterate"
             },
-            self.search,
-            if self.stable {
+            self.equilibrium.search.name(),
+            if self.equilibrium.stable {
                 "stable, no motion about it grows"
-            } else if !self.negative.is_empty() {
+            } else if !self.equilibrium.negative.is_empty() {
                 "NOT STABLE: a saddle, with negative stiffness"
             } else {
                 "NOT STABLE: a motion about it grows (flutter of the re-solved controller)"
             },
-            self.min_stiffness
+            self.equilibrium.min_stiffness
         );
-        if let Some(n) = &self.note {
+        if let Some(n) = &self.equilibrium.note {
             s += &format!("note: {n}\n");
         }
-        for d in &self.negative {
+        for d in &self.equilibrium.negative {
             s += &format!("NEGATIVE STIFFNESS: {}\n", d.description);
         }
-        if self.singular.is_empty() {
+        if self.equilibrium.singular.is_empty() {
             s += &format!(
                 "no direction without stiffness (none at most {:.0e} of the largest)\n",
-                self.without_stiffness
+                self.equilibrium.without_stiffness
             );
         }
-        for d in &self.singular {
+        for d in &self.equilibrium.singular {
             s += &format!("SINGULAR: {}\n", d.description);
         }
-        for (i, e) in self.equilibria.iter().enumerate().skip(1) {
+        for (i, e) in self.equilibrium.equilibria.iter().enumerate().skip(1) {
             s += &format!(
                 "another equilibrium ({}, #{}): {}, {:.3} rad from this one (smallest stiffness {:.3e} N m/rad), q: {}\n",
-                e.search,
+                e.search.name(),
                 i + 1,
                 if e.stable { "stable" } else { "NOT STABLE" },
                 e.q.iter()
-                    .zip(&self.q)
+                    .zip(&self.equilibrium.q)
                     .map(|(a, b)| (a - b).abs())
                     .fold(0.0f64, f64::max),
                 e.min_stiffness,
@@ -451,7 +328,7 @@ impl StaticsReport {
                     .join(" ")
             );
         }
-        match &self.uniqueness {
+        match &self.equilibrium.uniqueness {
             Some(why) => s += &format!("NOT UNIQUE: {why}\n"),
             None => s += "unique: the closed chain's own stiffness decides the equilibrium\n",
         }

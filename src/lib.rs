@@ -12,8 +12,8 @@
 //! let scenario = Scenario::load(path)?;
 //! let report = scenario.solve(Some(Method::Paper))?;
 //! // One point: the true contact compliance is the target C* = diag(0.001, 0.005, 0.005).
-//! let c = report.true_compliance.unwrap();
-//! assert!((c[0][0] - 0.001).abs() < 1e-12 && (c[1][1] - 0.005).abs() < 1e-12);
+//! let c = report.solution.evaluation.true_compliance.unwrap();
+//! assert!((c[(0, 0)] - 0.001).abs() < 1e-12 && (c[(1, 1)] - 0.005).abs() < 1e-12);
 //! # Ok::<(), multipoint::Error>(())
 //! ```
 

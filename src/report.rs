@@ -29,7 +29,10 @@ pub struct ChosenPoint {
     pub normal: [f64; 3],
 }
 
-/// `multipoint solve --json`.
+/// `multipoint solve --json`: the [`Solution`] as it serialises (its matrices as
+/// row-major rows, its [`solver::Evaluation`] flattened in), between the report's own
+/// keys: `method, dof, task_dim, points, rows`, the solution's, then `chosen_points,
+/// warnings`.
 #[derive(Debug, Clone, Serialize)]
 pub struct SolveReport {
     /// The method's name.
@@ -42,30 +45,10 @@ pub struct SolveReport {
     pub points: Vec<String>,
     /// Targeted rows per point, in the same order.
     pub rows: Vec<Vec<usize>>,
-    /// `K_j` (m × m).
-    pub joint_stiffness: Vec<Vec<f64>>,
-    /// `C_j = K_j^+` (eq. 31).
-    pub joint_compliance: Vec<Vec<f64>>,
-    /// `K*` (r × r).
-    pub target_stiffness: Vec<Vec<f64>>,
-    /// `K` of eq. (25) at `K_j`.
-    pub model_stiffness: Vec<Vec<f64>>,
-    /// `G` of eq. (26).
-    pub residual: f64,
-    /// The rank s.
-    pub rank: usize,
-    /// Whether the target is met exactly in the method's model.
-    pub realizable: bool,
-    /// `C_true = A K_theta^+ A^T` (r × r), null when unbounded.
-    pub true_compliance: Option<Vec<Vec<f64>>>,
-    /// Every point is restrained.
-    pub bounded: bool,
-    /// sym(K_theta) is positive semidefinite (object included).
-    pub stable: bool,
-    /// `||C_true − C*||_F / ||C*||_F`, null when unbounded.
-    pub compliance_error: Option<f64>,
-    /// sym(K_j) alone is positive semidefinite: stable if the contact is lost.
-    pub free_arm_stable: bool,
+    /// The solution: `K_j`, `C_j`, `K*`, `K`, `G`, the rank, and what the closed chain
+    /// does with it.
+    #[serde(flatten)]
+    pub solution: Solution,
     /// Points chosen from obstacle distances (empty without obstacles).
     pub chosen_points: Vec<ChosenPoint>,
     /// Warnings (URDF, geometry) worth a look.
@@ -81,25 +64,13 @@ impl SolveReport {
         chosen_points: Vec<ChosenPoint>,
         warnings: Vec<String>,
     ) -> Self {
-        let e = &solution.evaluation;
         SolveReport {
             method: solution.method.name().to_owned(),
             dof: solution.joint_stiffness.nrows(),
             task_dim: space.dim(),
             points: points.iter().map(|p| p.name.clone()).collect(),
             rows: points.iter().map(|p| p.frame.rows.to_vec()).collect(),
-            joint_stiffness: rows(&solution.joint_stiffness),
-            joint_compliance: rows(&solution.joint_compliance),
-            target_stiffness: rows(&solution.target_stiffness),
-            model_stiffness: rows(&solution.model_stiffness),
-            residual: solution.residual,
-            rank: solution.rank,
-            realizable: solution.realizable,
-            true_compliance: e.true_compliance.as_ref().map(rows),
-            bounded: e.bounded,
-            stable: e.stable,
-            compliance_error: e.compliance_error,
-            free_arm_stable: e.free_arm_stable,
+            solution: solution.clone(),
             chosen_points,
             warnings,
         }
@@ -128,22 +99,22 @@ impl SolveReport {
             self.dof,
             self.task_dim,
             self.points,
-            self.rank,
-            self.realizable,
-            self.bounded,
-            self.stable,
-            self.free_arm_stable,
-            self.residual
+            self.solution.rank,
+            self.solution.realizable,
+            self.solution.evaluation.bounded,
+            self.solution.evaluation.stable,
+            self.solution.evaluation.free_arm_stable,
+            self.solution.residual
         );
-        if let Some(e) = self.compliance_error {
+        if let Some(e) = self.solution.evaluation.compliance_error {
             s += &format!("compliance error ||C_true - C*|| / ||C*|| = {e:.6e}\n");
         }
         s += &format!(
             "joint stiffness K_j:\n{}\n",
-            matrix_text(&self.joint_stiffness)
+            matrix_text(&rows(&self.solution.joint_stiffness))
         );
-        if let Some(c) = &self.true_compliance {
-            s += &format!("true compliance C_true:\n{}\n", matrix_text(c));
+        if let Some(c) = &self.solution.evaluation.true_compliance {
+            s += &format!("true compliance C_true:\n{}\n", matrix_text(&rows(c)));
         }
         for p in &self.chosen_points {
             s += &format!(

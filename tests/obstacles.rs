@@ -37,20 +37,28 @@ fn planar_pillar_picks_link4_and_reproduces_the_explicit_point() {
     // The frame turned by -90 deg swaps the first two rows: C'[0][0] (toward the pillar)
     // is the explicit point's y row, C'[1][1] its x row.
     let (a, e) = (
-        auto.true_compliance.unwrap(),
-        explicit.true_compliance.unwrap(),
+        auto.solution.evaluation.true_compliance.clone().unwrap(),
+        explicit
+            .solution
+            .evaluation
+            .true_compliance
+            .clone()
+            .unwrap(),
     );
     let close = |x: f64, y: f64| (x - y).abs() <= 0.01 * y.abs();
-    assert!(close(a[0][0], e[1][1]) && close(a[1][1], e[0][0]) && close(a[2][2], e[2][2]));
+    assert!(
+        close(a[(0, 0)], e[(1, 1)]) && close(a[(1, 1)], e[(0, 0)]) && close(a[(2, 2)], e[(2, 2)])
+    );
     for i in 3..6 {
         assert!(
-            close(a[i][i], e[i][i]),
+            close(a[(i, i)], e[(i, i)]),
             "contact row {i}: {} vs {}",
-            a[i][i],
-            e[i][i]
+            a[(i, i)],
+            e[(i, i)]
         );
     }
-    assert!((auto.compliance_error.unwrap() - explicit.compliance_error.unwrap()).abs() < 1e-3);
+    let error = |r: &multipoint::SolveReport| r.solution.evaluation.compliance_error.unwrap();
+    assert!((error(&auto) - error(&explicit)).abs() < 1e-3);
 }
 
 /// A push on the point toward the pillar: far less motion toward it under the method
@@ -81,7 +89,7 @@ fn planar_pillar_push_does_not_collide_under_the_method() {
 fn spatial_post_push_moves_5x_less_and_does_not_collide() {
     let s = scenario("iiwa14_obstacle.toml");
     let solved = s.solve(Some(Method::Paper)).unwrap();
-    assert!(solved.realizable, "6 + 1 rows on 7 joints");
+    assert!(solved.solution.realizable, "6 + 1 rows on 7 joints");
     assert_eq!(solved.rows[0], vec![0]);
     let paper = s.simulate(Some(Method::Paper), |_| {}).unwrap().summary;
     let active = s

@@ -13,17 +13,13 @@ fn scenario(name: &str) -> Scenario {
     Scenario::load(path).unwrap()
 }
 
-fn matrix(rows: &[Vec<f64>]) -> DMatrix<f64> {
-    DMatrix::from_fn(rows.len(), rows[0].len(), |r, c| rows[r][c])
-}
-
 /// Statics of the closed chain under f = [10, -10, 0] N at the contact (Figs. 4 and 5).
 #[test]
 fn contact_displacement_paper_and_active_stiffness() {
     let s = scenario("planar8_contact.toml");
     let f = DVector::from_column_slice(&[10.0, -10.0, 0.0]);
     let paper = s.solve(Some(Method::Paper)).unwrap();
-    let dx = matrix(paper.true_compliance.as_ref().unwrap()) * &f;
+    let dx = paper.solution.evaluation.true_compliance.clone().unwrap() * &f;
     // C* f with C* = diag(0.001, 0.005, 0.005): +1 cm, -5 cm (Fig. 4).
     assert_abs_diff_eq!(
         dx,
@@ -31,7 +27,7 @@ fn contact_displacement_paper_and_active_stiffness() {
         epsilon = 1e-12
     );
     let active = s.solve(Some(Method::ActiveStiffness)).unwrap();
-    let dx = matrix(active.true_compliance.as_ref().unwrap()) * &f;
+    let dx = active.solution.evaluation.true_compliance.clone().unwrap() * &f;
     // (C*^-1 + C_o^-1)^-1 f: +0.5 cm, -2.5 cm (Fig. 5).
     assert_abs_diff_eq!(
         dx,
@@ -60,7 +56,7 @@ fn one_point_is_salisbury_of_the_difference() {
     let k_star = DMatrix::from_diagonal(&DVector::from_column_slice(&[1000.0, 200.0, 200.0]));
     let k_o = s.model.object_stiffness().unwrap().clone();
     let expected = jm.transpose() * (k_star - k_o) * &jm;
-    assert_abs_diff_eq!(matrix(&report.joint_stiffness), expected, epsilon = 1e-9);
+    assert_abs_diff_eq!(report.solution.joint_stiffness, expected, epsilon = 1e-9);
 }
 
 /// Two points: the paper's model K meets K* exactly, but the true closed chain deviates
@@ -70,16 +66,20 @@ fn one_point_is_salisbury_of_the_difference() {
 fn two_point_model_vs_true_closed_chain() {
     let s = scenario("planar8_two_point.toml");
     let paper = s.solve(Some(Method::Paper)).unwrap();
-    assert!(paper.realizable && paper.bounded && paper.stable);
-    let k = matrix(&paper.model_stiffness);
-    let k_star = matrix(&paper.target_stiffness);
+    assert!(
+        paper.solution.realizable
+            && paper.solution.evaluation.bounded
+            && paper.solution.evaluation.stable
+    );
+    let k = paper.solution.model_stiffness.clone();
+    let k_star = paper.solution.target_stiffness.clone();
     assert!(
         (&k - &k_star).norm() <= 1e-9 * k_star.norm(),
         "model K equals K*"
     );
-    let error = paper.compliance_error.unwrap();
+    let error = paper.solution.evaluation.compliance_error.unwrap();
     println!("paper: ||C_true - C*|| / ||C*|| = {error:.4}");
-    let c_true = matrix(paper.true_compliance.as_ref().unwrap());
+    let c_true = paper.solution.evaluation.true_compliance.clone().unwrap();
     let c_star = k_star.clone().try_inverse().unwrap();
     let worst = (0..6)
         .map(|i| ((c_true[(i, i)] - c_star[(i, i)]) / c_star[(i, i)]).abs())
@@ -88,5 +88,5 @@ fn two_point_model_vs_true_closed_chain() {
     // The deviation is real and of the order METHOD.md reports (around 10 %).
     assert!(error > 0.02 && error < 0.5, "deviation {error}");
     let exact = s.solve(Some(Method::Exact)).unwrap();
-    assert!(exact.compliance_error.unwrap() < 1e-9);
+    assert!(exact.solution.evaluation.compliance_error.unwrap() < 1e-9);
 }

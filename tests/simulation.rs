@@ -179,5 +179,5 @@ fn a_creeping_run_is_not_settled() {
     assert!(summary.settling.joint_speed > summary.settling.joint_speed_threshold);
     // And the equilibrium it creeps toward is the statics'.
     let eq = s.statics(Some(Method::Exact), 1.0, None).unwrap();
-    assert!(eq.converged);
+    assert!(eq.equilibrium.converged);
 }

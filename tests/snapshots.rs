@@ -5,8 +5,10 @@
 
 use multipoint::solver::Method;
 use multipoint::{Scenario, SolveReport};
+use nalgebra::DMatrix;
 
-fn matrix(rows: &[Vec<f64>]) -> String {
+fn matrix(m: &DMatrix<f64>) -> String {
+    let rows = multipoint::report::rows(m);
     let max = rows.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
     rows.iter()
         .map(|r| {
@@ -22,6 +24,7 @@ fn matrix(rows: &[Vec<f64>]) -> String {
 }
 
 fn text(report: &SolveReport) -> String {
+    let (solution, e) = (&report.solution, &report.solution.evaluation);
     let mut s = format!(
         "method {} | m {} l {} | points {:?} rows {:?}\nrank {} realizable {} bounded {} stable {} free_arm_stable {}\n",
         report.method,
@@ -29,28 +32,27 @@ fn text(report: &SolveReport) -> String {
         report.task_dim,
         report.points,
         report.rows,
-        report.rank,
-        report.realizable,
-        report.bounded,
-        report.stable,
-        report.free_arm_stable
+        solution.rank,
+        solution.realizable,
+        e.bounded,
+        e.stable,
+        e.free_arm_stable
     );
     // G is a residual of a least-squares fit: print it relative to ||K*|| so exact fits
     // (1e-13 noise) read as 0 and inexact ones keep 6 digits.
-    let k_star: f64 = report
-        .target_stiffness
+    let k_star: f64 = multipoint::report::rows(&solution.target_stiffness)
         .iter()
         .flatten()
         .map(|v| v * v)
         .sum::<f64>()
         .sqrt();
-    let g = if report.residual <= 1e-9 * k_star {
+    let g = if solution.residual <= 1e-9 * k_star {
         0.0
     } else {
-        report.residual
+        solution.residual
     };
     s += &format!("G {g:.5e}\n");
-    if let Some(e) = report.compliance_error {
+    if let Some(e) = e.compliance_error {
         let e = if e < 1e-9 { 0.0 } else { e };
         s += &format!("compliance_error {e:.5e}\n");
     }
@@ -70,10 +72,10 @@ fn text(report: &SolveReport) -> String {
     }
     s += &format!(
         "K_j\n{}\nK\n{}\n",
-        matrix(&report.joint_stiffness),
-        matrix(&report.model_stiffness)
+        matrix(&solution.joint_stiffness),
+        matrix(&solution.model_stiffness)
     );
-    match &report.true_compliance {
+    match &e.true_compliance {
         Some(c) => s += &format!("C_true\n{}\n", matrix(c)),
         None => s += "C_true unbounded\n",
     }

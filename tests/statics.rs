@@ -64,36 +64,49 @@ fn compare(name: &str, s: &Scenario) -> usize {
         let eq = s.statics(Some(method), 1.0, None).unwrap();
         let out = s.simulate(Some(method), |_| {}).unwrap();
         let (mut equilibrium, simulated) = stacked(&eq, &out.summary);
-        let mut determined = eq.singular.iter().all(|d| d.points_determined);
+        let mut determined = eq.equilibrium.singular.iter().all(|d| d.points_determined);
         // A run cannot rest at an unstable equilibrium (a saddle Newton found near q):
         // it is held to the stable one the statics list beside it.
-        if !eq.stable
-            && let Some(stable) = eq.equilibria.iter().find(|e| e.stable)
+        if !eq.equilibrium.stable
+            && let Some(stable) = eq.equilibrium.equilibria.iter().find(|e| e.stable)
         {
             equilibrium = DVector::from_iterator(
                 equilibrium.len(),
-                stable.displacements.iter().flatten().copied(),
+                stable
+                    .displacements
+                    .iter()
+                    .flat_map(|(_, d)| d.iter())
+                    .copied(),
             );
             determined = stable.singular.iter().all(|d| d.points_determined);
         }
         let deviation = (&simulated - &equilibrium).norm() / equilibrium.norm();
-        let comparable = out.summary.settled && eq.converged && determined;
+        let comparable = out.summary.settled && eq.equilibrium.converged && determined;
         println!(
             "{name} {} [{}]: settled {}, equilibrium {} ({} iterations), determined {determined}: deviation {deviation:.2e}",
             method.name(),
             eq.gains,
             out.summary.settled,
-            if eq.converged { "found" } else { "not found" },
-            eq.iterations
+            if eq.equilibrium.converged {
+                "found"
+            } else {
+                "not found"
+            },
+            eq.equilibrium.iterations
         );
         println!(
             "  stable {}, negative {:?}, unique {}, equilibria {:?}",
-            eq.stable,
-            eq.negative.iter().map(|d| d.stiffness).collect::<Vec<_>>(),
-            eq.unique,
-            eq.equilibria
+            eq.equilibrium.stable,
+            eq.equilibrium
+                .negative
                 .iter()
-                .map(|e| (e.search.clone(), e.stable, e.min_stiffness))
+                .map(|d| d.stiffness)
+                .collect::<Vec<_>>(),
+            eq.equilibrium.unique,
+            eq.equilibrium
+                .equilibria
+                .iter()
+                .map(|e| (e.search.name(), e.stable, e.min_stiffness))
                 .collect::<Vec<_>>()
         );
         if comparable {
@@ -137,7 +150,7 @@ fn statics_agrees_with_settled_runs_with_held_gains() {
         let s = held(name);
         let eq = s.statics(Some(Method::Exact), 1.0, None).unwrap();
         assert!(
-            eq.conservative,
+            eq.equilibrium.conservative,
             "{name}: held K_j and pure forces have a potential"
         );
         compared += compare(name, &s);
@@ -170,7 +183,7 @@ fn statics_tends_to_the_linear_statics_with_a_second_order_term() {
     ] {
         let deviation = |scale: f64| {
             let r = s.statics(Some(method), scale, None).unwrap();
-            assert!(r.converged, "{name} at {scale}");
+            assert!(r.equilibrium.converged, "{name} at {scale}");
             let (mut num, mut den) = (0.0, 0.0);
             for p in &r.points {
                 // The targeted rows: C_true f says nothing of the others.
@@ -274,35 +287,46 @@ fn a_saddle_near_q_d_is_an_unstable_equilibrium_and_the_equilibrium_is_not_uniqu
         let (r, eq) = s.equilibrium(Some(Method::Paper), scale, None).unwrap();
         println!("{}", r.summary());
         assert!(
-            r.converged && r.conservative,
+            r.equilibrium.converged && r.equilibrium.conservative,
             "scale {scale}: {:?}",
-            r.failure
+            r.equilibrium.failure
         );
-        assert!(r.residual <= r.residual_tolerance);
-        assert_eq!(r.search, "newton", "scale {scale}: the branch from q_d");
-        assert!(!r.stable, "scale {scale}: a saddle is not stable");
-        let n = &r.negative[0];
-        assert!(n.stiffness < 0.0 && r.min_stiffness == n.stiffness);
+        assert!(r.equilibrium.residual <= r.equilibrium.residual_tolerance);
+        assert_eq!(
+            r.equilibrium.search.name(),
+            "newton",
+            "scale {scale}: the branch from q_d"
+        );
+        assert!(
+            !r.equilibrium.stable,
+            "scale {scale}: a saddle is not stable"
+        );
+        let n = &r.equilibrium.negative[0];
+        assert!(n.stiffness < 0.0 && r.equilibrium.min_stiffness == n.stiffness);
         // The direction without stiffness of the unloaded K_theta that the load acts on.
-        assert!(!r.unique && r.uniqueness.is_some(), "scale {scale}");
+        assert!(
+            !r.equilibrium.unique && r.equilibrium.uniqueness.is_some(),
+            "scale {scale}"
+        );
         assert_eq!(eq.loaded_free.len(), 1, "scale {scale}: one self-motion");
         let free = &eq.loaded_free[0];
-        assert!(free.unloaded_stiffness.abs() <= r.without_stiffness * eq.joint_stiffness.amax());
+        assert!(
+            free.unloaded_stiffness.abs()
+                <= r.equilibrium.without_stiffness * eq.joint_stiffness.amax()
+        );
         // The saddle's buckling direction is that self-motion, turned by the load (by
         // O(load): at 0.01 of it, 0.2 % of the joint displacement, cos > 0.99).
-        let cos = DVector::from_column_slice(&n.direction)
-            .dot(&free.direction)
-            .abs();
+        let cos = n.direction.dot(&free.direction).abs();
         println!("scale {scale}: cos(negative, unloaded free) = {cos:.5}");
         if scale <= 0.01 {
             assert!(cos >= 0.99, "scale {scale}: cos {cos}");
         }
         // The relaxation went downhill to a distinct, stable equilibrium.
-        assert!(r.equilibria.len() >= 2, "scale {scale}");
-        assert_eq!(r.equilibria[0].q, r.q);
-        let other = &r.equilibria[1];
+        assert!(r.equilibrium.equilibria.len() >= 2, "scale {scale}");
+        assert_eq!(r.equilibrium.equilibria[0].q, r.equilibrium.q);
+        let other = &r.equilibrium.equilibria[1];
         assert!(other.stable && other.negative.is_empty(), "scale {scale}");
-        assert!(other.residual <= r.residual_tolerance);
+        assert!(other.residual <= r.equilibrium.residual_tolerance);
         negative.push(n.stiffness);
     }
     // The negative stiffness is the preload `K_j dq` (linear in the load) times the
@@ -325,14 +349,17 @@ fn a_fully_restrained_chain_has_one_stable_equilibrium() {
     let s = held("iiwa14_elbow.toml");
     for method in [Method::Paper, Method::Exact] {
         let r = s.statics(Some(method), 1.0, None).unwrap();
-        assert!(r.converged && r.stable, "{method}");
-        assert!(r.negative.is_empty() && r.singular.is_empty(), "{method}");
+        assert!(r.equilibrium.converged && r.equilibrium.stable, "{method}");
         assert!(
-            r.unique && r.uniqueness.is_none(),
-            "{method}: {:?}",
-            r.uniqueness
+            r.equilibrium.negative.is_empty() && r.equilibrium.singular.is_empty(),
+            "{method}"
         );
-        assert_eq!(r.equilibria.len(), 1, "{method}");
+        assert!(
+            r.equilibrium.unique && r.equilibrium.uniqueness.is_none(),
+            "{method}: {:?}",
+            r.equilibrium.uniqueness
+        );
+        assert_eq!(r.equilibrium.equilibria.len(), 1, "{method}");
     }
 }
 
@@ -395,40 +422,56 @@ fn the_self_motion_stiffness_gives_the_paper_cases_one_stable_equilibrium() {
         let before = without.statics(Some(Method::Paper), 1.0, None).unwrap();
         // The starting point: something is missing without the option.
         assert!(
-            !before.unique || !before.stable || !before.singular.is_empty(),
+            !before.equilibrium.unique
+                || !before.equilibrium.stable
+                || !before.equilibrium.singular.is_empty(),
             "{name}: without the self-motion stiffness the case is already determined"
         );
         let s = with_self_motion(text, origin, *duration);
         let r = s.statics(Some(Method::Paper), 1.0, None).unwrap();
         println!("{name}: {}", r.summary());
-        assert!(r.converged, "{name}: {:?}", r.failure);
+        assert!(
+            r.equilibrium.converged,
+            "{name}: {:?}",
+            r.equilibrium.failure
+        );
         // Converged: the residual within its tolerance, or (the statics' documented
         // alternative, `note`) Newton's next step moving the points by at most 1e-4 of
         // their displacement. The second is what the planar case meets: its equilibrium
         // lies 0.01 rad from the distal links' stretched (singular) configuration, where
         // the re-solved K_j(q) is steep.
         assert!(
-            r.residual <= r.residual_tolerance || r.note.is_some(),
+            r.equilibrium.residual <= r.equilibrium.residual_tolerance
+                || r.equilibrium.note.is_some(),
             "{name}: residual {:.3e} above {:.3e} without a note",
-            r.residual,
-            r.residual_tolerance
+            r.equilibrium.residual,
+            r.equilibrium.residual_tolerance
         );
         assert!(
-            r.stable && r.negative.is_empty(),
+            r.equilibrium.stable && r.equilibrium.negative.is_empty(),
             "{name}: negative stiffness {:?}",
-            r.negative.iter().map(|d| d.stiffness).collect::<Vec<_>>()
+            r.equilibrium
+                .negative
+                .iter()
+                .map(|d| d.stiffness)
+                .collect::<Vec<_>>()
         );
         // No direction without stiffness at all, so none that leaves a point undetermined.
         assert!(
-            r.singular.is_empty(),
+            r.equilibrium.singular.is_empty(),
             "{name}: a direction without stiffness remains (points determined: {:?})",
-            r.singular
+            r.equilibrium
+                .singular
                 .iter()
                 .map(|d| d.points_determined)
                 .collect::<Vec<_>>()
         );
-        assert!(r.unique, "{name}: {:?}", r.uniqueness);
-        assert_eq!(r.equilibria.len(), 1, "{name}: one equilibrium");
+        assert!(
+            r.equilibrium.unique,
+            "{name}: {:?}",
+            r.equilibrium.uniqueness
+        );
+        assert_eq!(r.equilibrium.equilibria.len(), 1, "{name}: one equilibrium");
         let out = s.simulate(Some(Method::Paper), |_| {}).unwrap();
         let (equilibrium, simulated) = stacked(&r, &out.summary);
         let deviation = (&simulated - &equilibrium).norm() / equilibrium.norm();

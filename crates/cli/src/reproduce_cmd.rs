@@ -151,6 +151,7 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         let nonlinear_deviation = deviation(&simulated);
         let eq = s.statics(Some(fig.method), 1.0, None)?;
         let equilibrium = eq
+            .equilibrium
             .converged
             .then(|| eq.points.get(index).map(|p| p.displacement.clone()))
             .flatten();
@@ -168,7 +169,8 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             statics,
             nonlinear_deviation,
             equilibrium,
-            equilibrium_determined: eq.converged && eq.singular.iter().all(|d| d.points_determined),
+            equilibrium_determined: eq.equilibrium.converged
+                && eq.equilibrium.singular.iter().all(|d| d.points_determined),
             equilibrium_deviation,
             paper: fig.paper.into(),
             paper_values: fig.paper_values,

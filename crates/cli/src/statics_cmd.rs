@@ -36,13 +36,13 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     } else {
         print!("{}", report.summary());
     }
-    if report.converged {
+    if report.equilibrium.converged {
         Ok(())
     } else {
         Err(format!(
             "{}: no equilibrium found ({})",
             args.scenario.display(),
-            report.failure.as_deref().unwrap_or("")
+            report.equilibrium.failure.as_deref().unwrap_or("")
         )
         .into())
     }

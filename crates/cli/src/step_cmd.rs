@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use multipoint::Scenario;
 use multipoint::control::{self, ControlData, ControlModel};
 use multipoint::report::{matrix_text, rows};
-use multipoint::solver::Method;
+use multipoint::solver::{Evaluation, Method};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, clap::Args)]
@@ -64,14 +65,14 @@ struct Chosen {
     rotation: Vec<Vec<f64>>,
 }
 
+/// `evaluation` of a tick: the closed-chain stiffness `K_theta`, then the
+/// [`Evaluation`] as it serialises (`solve --json`'s keys).
 #[derive(Debug, Serialize)]
-struct Evaluation {
-    closed_chain_stiffness: Vec<Vec<f64>>,
-    true_compliance: Option<Vec<Vec<f64>>>,
-    bounded: bool,
-    stable: bool,
-    free_arm_stable: bool,
-    compliance_error: Option<f64>,
+struct TickEvaluation {
+    #[serde(serialize_with = "multipoint::numeric::ser::rows")]
+    closed_chain_stiffness: DMatrix<f64>,
+    #[serde(flatten)]
+    evaluation: Evaluation,
 }
 
 /// One tick's output.
@@ -85,7 +86,7 @@ struct Tick {
     realizable: bool,
     bounded: bool,
     chosen_points: Vec<Chosen>,
-    evaluation: Option<Evaluation>,
+    evaluation: Option<TickEvaluation>,
     /// `K_g`, the stiffness the applied `joint_stiffness` moves toward.
     target_stiffness: Vec<Vec<f64>>,
     /// `max_i |tau_i - tau_i(previous tick)|` [N m] (null on the first tick).
@@ -128,13 +129,9 @@ fn tick(model: &ControlModel, command: &control::Command, previous: Option<&[f64
         realizable: command.realizable(),
         bounded: command.bounded(),
         chosen_points,
-        evaluation: command.evaluation().map(|e| Evaluation {
-            closed_chain_stiffness: rows(&e.closed_chain_stiffness),
-            true_compliance: e.true_compliance.as_ref().map(rows),
-            bounded: e.bounded,
-            stable: e.stable,
-            free_arm_stable: e.free_arm_stable,
-            compliance_error: e.compliance_error,
+        evaluation: command.evaluation().map(|e| TickEvaluation {
+            closed_chain_stiffness: e.closed_chain_stiffness.clone(),
+            evaluation: e.clone(),
         }),
         target_stiffness: rows(command.target_stiffness()),
         tau_step: previous.map(|p| {

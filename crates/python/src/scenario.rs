@@ -318,9 +318,9 @@ impl Scenario {
     /// The closed chain's nonlinear static equilibrium (`multipoint statics`) with
     /// `method` (default: the file's), the file's forces scaled by `scale`, and the
     /// contact with the obstacles on or off (`contact`; default: the file's, on): a dict
-    /// with the keys of `multipoint statics --json` (`method`, `gains`, `converged`,
-    /// `failure`, `note`, `joints`, `q`, `points` (each with its `displacement` and
-    /// `linear` statics in its frame), `iterations`, `evaluations`, `residual`,
+    /// with the keys of `multipoint statics --json` (`method`, `gains`, `joints`, `points`
+    /// (each with its `displacement` and `linear` statics in its frame), `converged`,
+    /// `failure`, `note`, `q`, `iterations`, `evaluations`, `residual`,
     /// `residual_tolerance`, `conservative`, `stable`, `min_stiffness`, `singular`,
     /// `negative`, `search`, `equilibria`, `unique`, `uniqueness`, `without_stiffness`,
     /// `contact`, `scale`, `seconds`), `None` for JSON's null. Not finding an equilibrium

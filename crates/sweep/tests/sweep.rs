@@ -42,14 +42,15 @@ fn a_sample_is_its_variant_solved_alone() {
     for r in &records {
         let v = variant::scenario(&s, &text, &space, &r.sample, None).unwrap();
         let report = v.solve(None).unwrap();
+        let (solution, e) = (&report.solution, &report.solution.evaluation);
         let m = r.metrics.as_ref().expect("every sample solves");
         assert_eq!(v.q, r.sample.q);
-        assert_eq!(m.rank, report.rank);
-        assert_eq!(m.realizable, report.realizable);
-        assert_eq!(m.bounded, report.bounded);
-        assert_eq!(m.stable, report.stable);
+        assert_eq!(m.rank, solution.rank);
+        assert_eq!(m.realizable, solution.realizable);
+        assert_eq!(m.bounded, e.bounded);
+        assert_eq!(m.stable, e.stable);
         assert_eq!(
-            m.compliance_error, report.compliance_error,
+            m.compliance_error, e.compliance_error,
             "sample {}",
             r.sample.index
         );
