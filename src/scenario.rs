@@ -30,8 +30,9 @@ pub struct Scenario {
     pub file: ScenarioFile,
     /// The robot.
     pub robot: Robot,
-    /// The chain base → tip.
-    pub chain: Chain,
+    /// The chain base → tip, shared (not copied) by the controller's model, the contact
+    /// and every run's dynamics model.
+    pub chain: Arc<Chain>,
     /// The configuration `q` of the chain \[rad or m\].
     pub q: Vec<f64>,
     /// The controller's model (with the file's `[solver]` method).
@@ -138,11 +139,12 @@ impl Scenario {
         let (chain, q) = robot
             .chain_at(&file.robot.base, &file.robot.tip, &state)
             .map_err(|e| spec::kinematics_fault(e, &file.robot))?;
+        let chain = Arc::new(chain);
         if let Some(sim) = &file.simulation {
             spec::check_simulation(sim)?;
             spec::check_object_removed(sim, file.object.is_some())?;
         }
-        let built = spec::control_model(&robot, &chain, &spec::of_file(&file), &|p| {
+        let built = spec::control_model(&robot, Arc::clone(&chain), &spec::of_file(&file), &|p| {
             relative_to(&path, p)
         })?;
         if let Some(sim) = &file.simulation {
@@ -151,7 +153,11 @@ impl Scenario {
         let mut warnings: Vec<String> = robot.warnings.iter().map(ToString::to_string).collect();
         warnings.extend(built.warnings);
         let object = spec::object(&built.model, &file)?;
-        let contact = spec::contact(&chain, built.scene.as_ref(), file.simulation.as_ref())?;
+        let contact = spec::contact(
+            Arc::clone(&chain),
+            built.scene.as_ref(),
+            file.simulation.as_ref(),
+        )?;
         let (model, damping, modal) = modal_damping(built.model, &q, file.simulation.as_ref())?;
         Ok(Scenario {
             path,

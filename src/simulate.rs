@@ -3,6 +3,8 @@
 //! contact, the scenario's external forces, the contact with the obstacles; and whether
 //! the run settled.
 
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 
@@ -451,8 +453,8 @@ impl Scenario {
             resolve,
             object_removed,
         } = setup;
-        let mut simulation =
-            Simulation::new(Model::new(&self.chain), self.space()).with_integrator(integrator);
+        let mut simulation = Simulation::new(Model::new(Arc::clone(&self.chain)), self.space())
+            .with_integrator(integrator);
         if let Some(g) = gravity {
             simulation = simulation.with_gravity(g).map_err(dyn_err)?;
         }
@@ -651,5 +653,35 @@ impl SettlingSummary {
             undamped_modes: decay.undamped,
             unstable_modes: decay.unstable,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 14: a run shares the scenario's one chain instead of deep-copying it into
+    /// each model. The controller's model and the contact hold the scenario's `Arc` from
+    /// load on, and a run adds one reference per model it builds on the chain: the
+    /// simulation's dynamics model, the controller's model and the contact (each would
+    /// hold a chain of its own, and add none, if one of them copied it again).
+    #[test]
+    fn a_simulate_run_shares_the_scenarios_chain() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("robots/scenarios/iiwa14_obstacle.toml");
+        let s = Scenario::load(path).unwrap();
+        assert!(Arc::ptr_eq(s.model.shared_chain(), &s.chain));
+        let contact = s.contact.as_ref().expect("iiwa14_obstacle has obstacles");
+        assert!(Arc::ptr_eq(contact.shared_chain(), &s.chain));
+        let before = Arc::strong_count(&s.chain);
+        let setup = s.setup(None, 1.0, None).unwrap();
+        assert!(setup.contact.is_some(), "contact is on by default");
+        let run = s.run_for(setup, Integrator::Rk4, DEFAULT_DT).unwrap();
+        assert!(Arc::ptr_eq(
+            run.simulation.system().model().shared_chain(),
+            &s.chain
+        ));
+        let added = Arc::strong_count(&s.chain) - before;
+        assert!(added >= 3, "the run's models hold {added} references");
     }
 }

@@ -445,21 +445,22 @@ pub struct Built {
     pub warnings: Vec<String>,
 }
 
-/// The controller's model of `spec` on `chain` of `robot`, every input checked (sizes,
-/// ranges, names, the compliances' definiteness by `multipoint-control`); mesh paths
-/// resolved by `path`.
+/// The controller's model of `spec` on `chain` of `robot` (a `&Chain`, copied, or an
+/// `Arc` of one, shared), every input checked (sizes, ranges, names, the compliances'
+/// definiteness by `multipoint-control`); mesh paths resolved by `path`.
 ///
 /// # Errors
 /// A [`Fault`] naming the field.
 pub fn control_model(
     robot: &Robot,
-    chain: &Chain,
+    chain: impl Into<Arc<Chain>>,
     spec: &ControllerSpec<'_>,
     path: &dyn Fn(&Path) -> PathBuf,
 ) -> Checked<Built> {
+    let chain: Arc<Chain> = chain.into();
     let (space, l) = (spec.space, spec.space.dim());
     let c = spec.contact;
-    let mut builder = ControlModel::builder(chain.clone(), space).contact(
+    let mut builder = ControlModel::builder(Arc::clone(&chain), space).contact(
         Vector3::from(spec.tip_point),
         orientation(&Section::Task, spec.rpy, spec.rotation)?,
         target(&Section::Contact, &c.rows, &c.compliance, &c.weight, l)?,
@@ -492,7 +493,7 @@ pub fn control_model(
             .map(|(i, o)| obstacle(i, o, path))
             .collect::<Checked<Vec<_>>>()?;
         let scene =
-            Scene::new(robot, chain, &list).map_err(|e| geometry_fault(e, spec.obstacles))?;
+            Scene::new(robot, &chain, &list).map_err(|e| geometry_fault(e, spec.obstacles))?;
         warnings.extend(
             scene
                 .warnings()
@@ -755,12 +756,13 @@ pub fn object(model: &ControlModel, file: &ScenarioFile) -> Checked<Option<Objec
 
 /// The contact between the links and the obstacles of `scene`, with `[simulation]`'s
 /// `contact_stiffness` and `contact_damping` (built also when `contact = false`, so the
-/// settings are checked and a caller may switch it on); `None` without obstacles.
+/// settings are checked and a caller may switch it on); `None` without obstacles. `chain`
+/// a `&Chain` (copied) or an `Arc` of one (shared).
 ///
 /// # Errors
 /// A [`Fault`] naming the setting out of range.
 pub fn contact(
-    chain: &Chain,
+    chain: impl Into<Arc<Chain>>,
     scene: Option<&Arc<Scene>>,
     sim: Option<&SimulationSection>,
 ) -> Checked<Option<ContactModel>> {

@@ -38,15 +38,15 @@ pub const DEFAULT_DAMPING: f64 = 100.0;
 /// [`geometry::LinkShape::reach`]).
 #[derive(Debug, Clone)]
 pub struct ContactModel {
-    pub(crate) chain: Chain,
+    pub(crate) chain: Arc<Chain>,
     pub(crate) scene: Arc<Scene>,
     pub(crate) stiffness: f64,
     pub(crate) damping: f64,
 }
 
 impl ContactModel {
-    /// The contact of `scene`'s links (built for `chain`) with its obstacles
-    /// (`scene` a [`Scene`] or an `Arc` of one to share), with stiffness `stiffness` \[N/m\] and damping `damping` \[N s/m\] (defaults:
+    /// The contact of `scene`'s links (built for `chain`, a `&Chain` or an `Arc` of one
+    /// to share) with its obstacles (`scene` a [`Scene`] or an `Arc` of one to share), with stiffness `stiffness` \[N/m\] and damping `damping` \[N s/m\] (defaults:
     /// [`DEFAULT_STIFFNESS`], [`DEFAULT_DAMPING`]).
     ///
     /// # Errors
@@ -54,7 +54,7 @@ impl ContactModel {
     /// damping that is negative or not finite; [`Error::Kinematics`] if the scene names a
     /// link the chain does not carry (a scene built for another chain).
     pub fn new(
-        chain: &Chain,
+        chain: impl Into<Arc<Chain>>,
         scene: impl Into<Arc<Scene>>,
         stiffness: f64,
         damping: f64,
@@ -71,12 +71,12 @@ impl ContactModel {
                 reason: format!("{damping} N s/m must be non-negative and finite"),
             });
         }
-        let scene = scene.into();
+        let (chain, scene) = (chain.into(), scene.into());
         for shape in scene.links() {
             chain.link(shape.link())?;
         }
         Ok(ContactModel {
-            chain: chain.clone(),
+            chain,
             scene,
             stiffness,
             damping,
@@ -96,6 +96,11 @@ impl ContactModel {
 
     /// The chain.
     pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The chain, shared.
+    pub fn shared_chain(&self) -> &Arc<Chain> {
         &self.chain
     }
 

@@ -47,7 +47,7 @@ pub struct Linearised {
 /// ```
 pub fn linearise(model: &ControlModel, q0: &[f64]) -> Result<Linearised> {
     let stiffness = closed_chain_stiffness(model, q0)?;
-    let dm = dynamics::Model::new(model.chain());
+    let dm = dynamics::Model::new(std::sync::Arc::clone(model.shared_chain()));
     let mut dd = dynamics::Data::new(&dm);
     let mass = dynamics::crba(&dm, &mut dd, q0)?.clone();
     Ok(Linearised { mass, stiffness })

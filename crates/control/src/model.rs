@@ -140,7 +140,9 @@ pub struct Obstacles {
 /// meet, validated once.
 #[derive(Debug, Clone)]
 pub struct ControlModel {
-    pub(crate) chain: Chain,
+    /// Shared with the dynamics and contact models of a run: cloning the model copies no
+    /// chain.
+    pub(crate) chain: Arc<Chain>,
     pub(crate) space: TaskSpace,
     pub(crate) points: Vec<Point>,
     pub(crate) contact: Point,
@@ -175,7 +177,7 @@ struct PointInput {
 /// the one at fault.
 #[derive(Debug, Clone)]
 pub struct ControlModelBuilder {
-    chain: Chain,
+    chain: Arc<Chain>,
     space: TaskSpace,
     contact: Option<(Vector3<f64>, Rotation3<f64>, TargetSpec)>,
     points: Vec<PointInput>,
@@ -189,10 +191,11 @@ pub struct ControlModelBuilder {
 }
 
 impl ControlModel {
-    /// A builder for a controller of `chain` in the task space `space`.
-    pub fn builder(chain: Chain, space: TaskSpace) -> ControlModelBuilder {
+    /// A builder for a controller of `chain` in the task space `space`: `chain` a
+    /// [`Chain`] or an `Arc` of one to share (not copy) with the dynamics and the contact.
+    pub fn builder(chain: impl Into<Arc<Chain>>, space: TaskSpace) -> ControlModelBuilder {
         ControlModelBuilder {
-            chain,
+            chain: chain.into(),
             space,
             contact: None,
             points: Vec::new(),
@@ -208,6 +211,11 @@ impl ControlModel {
 
     /// The chain.
     pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The chain, shared (for the run's dynamics and contact models).
+    pub fn shared_chain(&self) -> &Arc<Chain> {
         &self.chain
     }
 
@@ -591,7 +599,7 @@ impl ControlModelBuilder {
         let gravity = match self.gravity {
             None => None,
             Some(g) if g.iter().all(|x| x.is_finite()) => {
-                Some((g, dynamics::Model::new(&self.chain)))
+                Some((g, dynamics::Model::new(Arc::clone(&self.chain))))
             }
             Some(_) => return Err(bad(Field::Gravity, "has a non-finite entry".into())),
         };

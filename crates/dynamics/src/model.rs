@@ -1,5 +1,7 @@
 //! The dynamics model of a chain: its segment tree with the inertia each segment carries.
 
+use std::sync::Arc;
+
 use kinematics::{Chain, Inertial, LinkPoint, Motion};
 use nalgebra::{DVector, Isometry3, Matrix3, Rotation3, Unit, Vector3};
 
@@ -48,7 +50,8 @@ pub struct SegmentModel {
 /// into the segment frame; links rigid with the base carry no dynamics.
 #[derive(Debug, Clone)]
 pub struct Model {
-    pub(crate) chain: Chain,
+    /// Shared with the other models of a run (control, contact): never copied.
+    pub(crate) chain: Arc<Chain>,
     pub(crate) segments: Vec<SegmentModel>,
     /// `segments[i].parent`, compact for the O(n²) CRBA walk.
     pub(crate) parents: Vec<Option<usize>>,
@@ -120,7 +123,8 @@ fn preorder_subtree_ends(segments: &[SegmentModel]) -> Option<Vec<usize>> {
 }
 
 impl Model {
-    /// The model of `chain`: segment inertias and per-variable URDF damping.
+    /// The model of `chain`: segment inertias and per-variable URDF damping. `chain` is a
+    /// `&Chain` (copied) or an `Arc<Chain>` to share with the other models of a run.
     ///
     /// # Examples
     /// ```
@@ -132,7 +136,11 @@ impl Model {
     /// // link1 .. link3 weigh 1, 0.8 and 0.5 kg (robots/README.md).
     /// assert!((model.moving_mass() - 2.3).abs() < 1e-12);
     /// ```
-    pub fn new(chain: &Chain) -> Self {
+    pub fn new(chain: impl Into<Arc<Chain>>) -> Self {
+        Self::of_shared(chain.into())
+    }
+
+    fn of_shared(chain: Arc<Chain>) -> Self {
         let mut segments: Vec<SegmentModel> = chain
             .segments()
             .iter()
@@ -192,7 +200,7 @@ impl Model {
             && segments.iter().enumerate().all(|(i, s)| s.variable == i);
         let subtree_end = preorder_subtree_ends(&segments).filter(|_| identity);
         let mut model = Model {
-            chain: chain.clone(),
+            chain,
             subtree_end,
             parents: segments.iter().map(|s| s.parent).collect(),
             variables: segments.iter().map(|s| s.variable).collect(),
@@ -252,6 +260,11 @@ impl Model {
 
     /// The chain the model was built from.
     pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The chain, shared (to build the other models of a run on it without a copy).
+    pub fn shared_chain(&self) -> &Arc<Chain> {
         &self.chain
     }
 

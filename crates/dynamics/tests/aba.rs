@@ -11,7 +11,7 @@ use nalgebra::Vector3;
 #[test]
 fn aba_matches_pinocchio() {
     for robot in FIXTURE_ROBOTS {
-        let model = Model::new(&chain(robot));
+        let model = Model::new(chain(robot));
         assert!(model.one_segment_per_variable());
         let mut data = Data::new(&model);
         let fx = fixture(robot);
@@ -53,7 +53,7 @@ fn rnea_inverts_aba() {
     let mut rng = Rng::new(11);
     for robot in ["planar3", "planar8", "iiwa14", "ur5", "chain8"] {
         round_trip(
-            &Model::new(&chain(robot)),
+            &Model::new(chain(robot)),
             &Vector3::new(0.3, -1.0, -9.81),
             &mut rng,
         );
@@ -67,7 +67,7 @@ fn mimic_chain_uses_cholesky_and_inverts_rnea() {
         &LoadOptions::default(),
     )
     .unwrap();
-    let model = Model::new(&robot.chain("base_link", "finger_left").unwrap());
+    let model = Model::new(robot.chain("base_link", "finger_left").unwrap());
     assert!(!model.one_segment_per_variable());
     round_trip(&model, &Vector3::new(0.0, 0.0, -9.81), &mut Rng::new(3));
 }
@@ -85,7 +85,7 @@ const MASSLESS: &str = r#"<robot name="massless">
 #[test]
 fn massless_chain_is_a_singular_mass_matrix_error() {
     let robot = Robot::from_urdf_str(MASSLESS, &LoadOptions::default()).unwrap();
-    let model = Model::new(&robot.chain("base", "b").unwrap());
+    let model = Model::new(robot.chain("base", "b").unwrap());
     let mut data = Data::new(&model);
     let err = aba(
         &model,
@@ -101,7 +101,7 @@ fn massless_chain_is_a_singular_mass_matrix_error() {
 
 #[test]
 fn aba_rejects_bad_tau() {
-    let model = Model::new(&chain("planar3"));
+    let model = Model::new(chain("planar3"));
     let mut data = Data::new(&model);
     assert!(matches!(
         aba(

@@ -11,7 +11,7 @@ use nalgebra::{DVector, Vector3};
 #[test]
 fn crba_matches_pinocchio_and_is_symmetric_positive_definite() {
     for robot in FIXTURE_ROBOTS {
-        let model = Model::new(&chain(robot));
+        let model = Model::new(chain(robot));
         let mut data = Data::new(&model);
         for s in &fixture(robot).samples {
             let m = crba(&model, &mut data, &s.q).unwrap();
@@ -60,7 +60,7 @@ fn crba_columns_are_rnea_of_unit_accelerations() {
     // chain32: above the size where CRBA writes both triangles in its product loop, so
     // the lower triangle plus tiled mirror is covered too.
     for robot in ["planar3", "iiwa14", "ur5", "chain8", "chain32"] {
-        let model = Model::new(&chain(robot));
+        let model = Model::new(chain(robot));
         let q = rng.vector(model.nv(), 2.0);
         columns_match_rnea(&model, &q);
     }
@@ -73,7 +73,7 @@ fn crba_overwrites_every_entry_of_a_used_data() {
     // as a fresh data.
     let mut rng = Rng::new(11);
     for robot in ["iiwa14", "chain32"] {
-        let model = Model::new(&chain(robot));
+        let model = Model::new(chain(robot));
         let (qa, qb) = (rng.vector(model.nv(), 2.0), rng.vector(model.nv(), 2.0));
         let mut used = Data::new(&model);
         crba(&model, &mut used, &qa).unwrap();

@@ -44,7 +44,7 @@ fn rnea_matches_pinocchio() {
 
 #[test]
 fn rnea_rejects_bad_inputs() {
-    let model = Model::new(&chain("planar3"));
+    let model = Model::new(chain("planar3"));
     let mut data = Data::new(&model);
     let g = Vector3::new(0.0, -9.81, 0.0);
     let z = [0.0; 3];
@@ -89,7 +89,7 @@ fn rnea_rejects_bad_inputs() {
 fn gravity_torque_is_rnea_at_rest() {
     // g(q) = rnea(q, 0, 0) by definition; checked here on a robot without a fixture value
     // for it in a rotated gravity.
-    let model = Model::new(&chain("ur5"));
+    let model = Model::new(chain("ur5"));
     let mut data = Data::new(&model);
     let g = Vector3::new(1.0, -2.0, -9.0);
     let q = [0.1, -0.4, 0.8, 0.3, -1.2, 0.5];

@@ -562,6 +562,25 @@ fn fk_tables(
     (fk_segments, fk_links)
 }
 
+/// A copy of the chain to share: so that the models built on a chain (dynamics, control,
+/// contact) take `impl Into<Arc<Chain>>` and a caller holding a `&Chain` still passes it.
+/// Pass an `Arc<Chain>` (`Arc::clone`) instead to share one chain without copying it.
+///
+/// ```
+/// use std::sync::Arc;
+/// use kinematics::{Chain, LoadOptions, Robot};
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/planar3.urdf");
+/// let robot = Robot::from_urdf_file(urdf, &LoadOptions::default()).unwrap();
+/// let chain = robot.chain("base_link", "link3").unwrap();
+/// let copy: Arc<Chain> = (&chain).into();
+/// assert_eq!(copy.joint_names(), chain.joint_names());
+/// ```
+impl From<&Chain> for std::sync::Arc<Chain> {
+    fn from(chain: &Chain) -> Self {
+        std::sync::Arc::new(chain.clone())
+    }
+}
+
 impl Chain {
     /// Number of chain variables (the length of `q`).
     pub fn nq(&self) -> usize {

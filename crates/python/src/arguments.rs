@@ -6,6 +6,7 @@
 //! `contact compliance`, `point 'elbow' link`, `policy within`).
 
 use std::path::Path;
+use std::sync::Arc;
 
 use pyo3::exceptions::{PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -207,9 +208,12 @@ pub fn model(chain: &Chain, kwargs: &Bound<'_, PyDict>) -> PyResult<ControlModel
         command: &command,
         obstacles_without_policy: false,
     };
-    let built = spec::control_model(&chain.source().robot, &chain.chain, &spec, &|p: &Path| {
-        p.to_owned()
-    })
+    let built = spec::control_model(
+        &chain.source().robot,
+        Arc::clone(&chain.chain),
+        &spec,
+        &|p: &Path| p.to_owned(),
+    )
     .map_err(fault)?;
     Ok(built.model)
 }

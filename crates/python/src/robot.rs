@@ -282,7 +282,8 @@ pub struct Chain {
     robot: Arc<Source>,
     base: String,
     tip: String,
-    pub(crate) chain: kinematics::Chain,
+    /// Shared with its dynamics model (and a scenario's, for `Scenario.chain`).
+    pub(crate) chain: Arc<kinematics::Chain>,
     kinematics: kinematics::Data,
     dynamics_model: dynamics::Model,
     dynamics: dynamics::Data,
@@ -316,14 +317,16 @@ impl Chain {
     }
 
     /// Wraps a chain already made from `robot` (its locked joints are
-    /// [`kinematics::Chain::locked`]).
+    /// [`kinematics::Chain::locked`]): a chain, or an `Arc` of one to share (this
+    /// wrapper's scratch is its own either way).
     pub fn from_chain(
         robot: Arc<Source>,
         base: String,
         tip: String,
-        chain: kinematics::Chain,
+        chain: impl Into<Arc<kinematics::Chain>>,
     ) -> Self {
-        let dynamics_model = dynamics::Model::new(&chain);
+        let chain = chain.into();
+        let dynamics_model = dynamics::Model::new(Arc::clone(&chain));
         Chain {
             kinematics: kinematics::Data::new(&chain),
             dynamics: dynamics::Data::new(&dynamics_model),

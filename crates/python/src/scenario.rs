@@ -201,7 +201,7 @@ impl Scenario {
             self.robot.clone(),
             self.inner.file.robot.base.clone(),
             self.inner.file.robot.tip.clone(),
-            self.inner.chain.clone(),
+            Arc::clone(&self.inner.chain),
         )
     }
 

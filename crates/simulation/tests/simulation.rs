@@ -55,7 +55,7 @@ fn energy_is_conserved_under_gravity() {
             vec![0.5, -0.3, 0.8, 0.2, -1.0, 0.6, 1.5],
         ),
     ] {
-        let model = Model::new(&chain(robot));
+        let model = Model::new(chain(robot));
         let sim = Simulation::new(model, TaskSpace::Spatial)
             .with_gravity(g)
             .unwrap();
@@ -168,7 +168,7 @@ impl ControlLaw for Counting {
 
 #[test]
 fn controller_is_sampled_once_per_step_and_its_error_stops_the_run() {
-    let model = Model::new(&chain("planar3"));
+    let model = Model::new(chain("planar3"));
     let mut sim =
         Simulation::new(model, TaskSpace::Planar).with_controller(Box::new(Counting::default()));
     let trace = sim
@@ -238,7 +238,7 @@ impl ControlLaw for SharedPoses {
 #[test]
 fn one_forward_pass_per_state_evaluated() {
     for (integrator, per_step) in [(Integrator::Rk4, 4), (Integrator::SemiImplicitEuler, 1)] {
-        let mut sim = Simulation::new(Model::new(&chain("planar3")), TaskSpace::Planar)
+        let mut sim = Simulation::new(Model::new(chain("planar3")), TaskSpace::Planar)
             .with_gravity(Vector3::new(0.0, -9.81, 0.0))
             .unwrap()
             .with_integrator(integrator)

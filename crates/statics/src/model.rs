@@ -70,7 +70,10 @@ impl StaticsModel {
         Ok(StaticsModel {
             q_d: DVector::from_column_slice(q_d),
             gains: Gains::Held,
-            system: System::new(Model::new(chain), control.space()),
+            system: System::new(
+                Model::new(std::sync::Arc::clone(control.shared_chain())),
+                control.space(),
+            ),
             bodies,
             contact: None,
             control,

@@ -93,7 +93,7 @@ pub(crate) fn analyse(
         negative = negative_real_eigenpairs(&e.stiffness, without_stiffness);
     }
     negative.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let dm = dynamics::Model::new(chain);
+    let dm = dynamics::Model::new(std::sync::Arc::clone(model.control.shared_chain()));
     let mut dd = dynamics::Data::new(&dm);
     let mass = dynamics::crba(&dm, &mut dd, q.as_slice())
         .map_err(|e| crate::Error::Invalid {
