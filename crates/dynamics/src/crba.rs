@@ -3,10 +3,11 @@
 use kinematics::Motion;
 use nalgebra::{DMatrix, Vector3};
 
-use crate::data::{Configuration, Data, compute_poses};
+use crate::data::{Configuration, Data, joint_transform};
 use crate::error::{Result, check_vector};
 use crate::model::Model;
-use crate::spatial::{BaseInertia, Spatial};
+use crate::spatial::{BaseInertia, Spatial, Transform};
+use crate::trig::sin_cos;
 
 /// The joint-space mass matrix `M(q)` (nv × nv, symmetric) [kg m^2, kg m or kg].
 ///
@@ -43,20 +44,12 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
 /// transform in the O(n²) loop).
 pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, config: Configuration<'_>) {
     data.check(model);
-    compute_poses(model, data, config);
-    for (i, seg) in model.segments.iter().enumerate() {
-        let pose = &data.pose[i];
-        // Moved to the base origin about the centre of mass (cheaper than the general
-        // shift), c the base-frame centre of mass.
-        let c = pose.rot * seg.com + pose.trans;
-        data.composite[i] = BaseInertia::of_body(seg.inertia.mass, &c, &pose.rot, &seg.inertia_com);
-        // S in base coordinates at the base origin: revolute [o × a; a], prismatic [a; 0].
-        let a: Vector3<f64> = pose.rot.column(2).into_owned();
-        data.u[i] = match seg.motion {
-            Motion::Revolute => Spatial::new(pose.trans.cross(&a), a),
-            Motion::Prismatic => Spatial::new(a, Vector3::zeros()),
-        };
-    }
+    crba_base(model, data, config);
+}
+
+/// CRBA in base-frame coordinates (any tree, mimic joints too).
+fn crba_base(model: &Model, data: &mut Data, config: Configuration<'_>) {
+    base_bodies(model, data, config);
     let nv = model.nv();
     let (parents, vars, mults) = (&model.parents, &model.variables, &model.multipliers);
     let n = parents.len();
@@ -118,6 +111,64 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, config: Configurati
                 }
             }
         }
+    }
+}
+
+/// The forward pass of [`crba_unchecked`]: each segment's base-frame pose (`data.pose`),
+/// its body's inertia about the base origin in base axes (`data.composite`) and its
+/// motion subspace there (`data.u`).
+///
+/// Three loops, so that only the pose composition is a chain of dependent steps: the
+/// joint transforms (each with its own `sin_cos`) and the bodies are independent from
+/// segment to segment and overlap in the processor.
+fn base_bodies(model: &Model, data: &mut Data, config: Configuration<'_>) {
+    for (i, seg) in model.segments.iter().enumerate() {
+        data.x[i] = match config {
+            Configuration::Q(q) => {
+                let value = seg.multiplier * q[seg.variable] + seg.offset;
+                let sc = match seg.motion {
+                    Motion::Revolute => sin_cos(value),
+                    Motion::Prismatic => (0.0, 1.0),
+                };
+                joint_transform(seg, value, sc)
+            }
+            Configuration::Poses(p) => {
+                joint_transform(seg, p.segment_position(i), p.segment_sin_cos(i))
+            }
+        };
+    }
+    for (i, seg) in model.segments.iter().enumerate() {
+        let x = &data.x[i];
+        data.pose[i] = match seg.parent {
+            // The turn alone (`pose_parent_joint.rot` the identity): only the first two
+            // columns of the parent's rotation mix.
+            Some(p) if seg.turns_about_z => {
+                let parent = &data.pose[p];
+                let (p0, p1) = (parent.rot.column(0), parent.rot.column(1));
+                let mut rot = parent.rot;
+                rot.set_column(0, &(p0 * x.rot[(0, 0)] + p1 * x.rot[(1, 0)]));
+                rot.set_column(1, &(p0 * x.rot[(0, 1)] + p1 * x.rot[(1, 1)]));
+                Transform {
+                    rot,
+                    trans: parent.trans + parent.rot * x.trans,
+                }
+            }
+            Some(p) => data.pose[p].compose(x),
+            None => *x,
+        };
+    }
+    for (i, seg) in model.segments.iter().enumerate() {
+        let pose = &data.pose[i];
+        // Moved to the base origin about the centre of mass (cheaper than the general
+        // shift), c the base-frame centre of mass.
+        let c = pose.rot * seg.com + pose.trans;
+        data.composite[i] = BaseInertia::of_body(seg.inertia.mass, &c, &pose.rot, &seg.inertia_com);
+        // S in base coordinates at the base origin: revolute [o × a; a], prismatic [a; 0].
+        let a: Vector3<f64> = pose.rot.column(2).into_owned();
+        data.u[i] = match seg.motion {
+            Motion::Revolute => Spatial::new(pose.trans.cross(&a), a),
+            Motion::Prismatic => Spatial::new(a, Vector3::zeros()),
+        };
     }
 }
 

@@ -9,6 +9,7 @@ pub mod force;
 pub mod model;
 pub mod rnea;
 pub mod spatial;
+mod trig;
 
 pub use aba::{PIVOT_TOLERANCE, aba, aba_at};
 pub use crba::crba;
