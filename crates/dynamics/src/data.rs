@@ -31,6 +31,8 @@ pub struct Data {
     pub(crate) d_inv: Vec<f64>,
     /// `u = tau - S^T pA` (ABA).
     pub(crate) u_scalar: Vec<f64>,
+    /// Per segment `[sin q, cos q, q]` of its joint position (CRBA in local frames).
+    pub(crate) joint: Vec<[f64; 3]>,
     /// Joint torques per variable (RNEA output) [N m or N].
     pub(crate) tau: DVector<f64>,
     /// Joint-space mass matrix (CRBA output).
@@ -57,6 +59,7 @@ impl Data {
             u: vec![Spatial::zero(); ns],
             d_inv: vec![0.0; ns],
             u_scalar: vec![0.0; ns],
+            joint: vec![[0.0, 1.0, 0.0]; ns],
             tau: DVector::zeros(nv),
             mass: DMatrix::zeros(nv, nv),
             chol: DMatrix::zeros(nv, nv),

@@ -19,7 +19,9 @@ pub struct SegmentModel {
     pub name: String,
     /// Parent segment (`None`: the fixed base).
     pub parent: Option<usize>,
-    /// The segment frame at zero joint position in the parent segment's frame.
+    /// The segment frame at zero joint position in the parent segment's frame. A rotation
+    /// within 1e-12 of a signed permutation (quarter turns) is stored as that permutation,
+    /// exactly.
     pub pose_parent_joint: Transform,
     /// `R_joint_segment`: the turn from the URDF joint frame to the segment frame
     /// (maps z to the URDF axis).
@@ -43,6 +45,54 @@ pub struct SegmentModel {
     /// exactly the identity): its rotation in the parent is the turn `R_z(q)` alone, and
     /// ABA moves its inertia with [`crate::spatial::BlockInertia::to_parent_about_z`].
     pub(crate) turns_about_z: bool,
+    /// `pose_parent_joint.rot` as the signed permutation it is, when it is one (every
+    /// joint of the sample arms: axes along the frames' axes, rpy in quarter turns).
+    pub(crate) axes: Option<SignedPermutation>,
+}
+
+/// A rotation whose entries are 0 and ±1: column `j` is `sign[j]` times the unit
+/// vector along axis `row[j]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SignedPermutation {
+    pub(crate) row: [usize; 3],
+    pub(crate) sign: [f64; 3],
+}
+
+impl SignedPermutation {
+    /// Entries of a rotation within this of 0 or ±1 (dimensionless) are taken as exactly
+    /// 0 or ±1. URDF `rpy` values print π/2 to 13-14 digits (`1.5707963267949` in
+    /// ur5.urdf, 3.4e-15 off) and the axis alignment's quarter turns come out of
+    /// `cos(π/2)` as 6e-17: both far below this, while a frame meant to be turned by
+    /// 1e-12 rad would be below any URDF's precision and any measurable effect.
+    const TOL: f64 = 1e-12;
+
+    /// `r` as a signed permutation, if each column has one entry within [`Self::TOL`] of
+    /// ±1 and the others within it of 0, on distinct rows.
+    fn of(r: &Matrix3<f64>) -> Option<Self> {
+        let mut row = [0usize; 3];
+        let mut sign = [0.0; 3];
+        for j in 0..3 {
+            let col = r.column(j);
+            let k = col.iamax();
+            let others_zero = (0..3).all(|i| i == k || col[i].abs() <= Self::TOL);
+            if !others_zero || (col[k].abs() - 1.0).abs() > Self::TOL {
+                return None;
+            }
+            row[j] = k;
+            sign[j] = col[k].signum();
+        }
+        let distinct = row[0] != row[1] && row[0] != row[2] && row[1] != row[2];
+        distinct.then_some(SignedPermutation { row, sign })
+    }
+
+    /// The matrix, exactly.
+    fn matrix(&self) -> Matrix3<f64> {
+        let mut m = Matrix3::zeros();
+        for j in 0..3 {
+            m[(self.row[j], j)] = self.sign[j];
+        }
+        m
+    }
 }
 
 /// Rigid-body model of a [`Chain`]: built once with [`Model::new`], never changed by an
@@ -63,6 +113,10 @@ pub struct Model {
     /// contiguous index range (a preorder numbering, as a serial chain has): one past the
     /// last segment of the subtree rooted at each segment.
     pub(crate) subtree_end: Option<Vec<usize>>,
+    /// CRBA runs in the segments' own frames ([`crate::crba`]): `subtree_end` is known,
+    /// every joint frame's rotation is a [`SignedPermutation`], and `nv` is at most
+    /// `crba::LOCAL_MAX`.
+    pub(crate) crba_local: bool,
     pub(crate) damping: DVector<f64>,
     /// Every variable drives exactly one segment (no mimic joints): ABA applies.
     pub(crate) one_segment_per_variable: bool,
@@ -164,6 +218,7 @@ impl Model {
                     com: Vector3::zeros(),
                     inertia_com: Matrix3::zeros(),
                     turns_about_z: false,
+                    axes: None,
                 }
             })
             .collect();
@@ -176,6 +231,10 @@ impl Model {
             }
         }
         for seg in &mut segments {
+            seg.axes = SignedPermutation::of(&seg.pose_parent_joint.rot);
+            if let Some(axes) = &seg.axes {
+                seg.pose_parent_joint.rot = axes.matrix();
+            }
             seg.turns_about_z = matches!(seg.motion, Motion::Revolute)
                 && seg.pose_parent_joint.rot == Matrix3::identity();
         }
@@ -199,8 +258,12 @@ impl Model {
         let identity = segments.len() == chain.nv()
             && segments.iter().enumerate().all(|(i, s)| s.variable == i);
         let subtree_end = preorder_subtree_ends(&segments).filter(|_| identity);
+        let crba_local = subtree_end.is_some()
+            && segments.len() <= crate::crba::LOCAL_MAX
+            && segments.iter().all(|s| s.axes.is_some());
         let mut model = Model {
             chain,
+            crba_local,
             subtree_end,
             parents: segments.iter().map(|s| s.parent).collect(),
             variables: segments.iter().map(|s| s.variable).collect(),

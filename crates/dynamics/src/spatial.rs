@@ -214,15 +214,16 @@ impl RigidInertia {
     }
 }
 
-/// A rigid-body (or composite) inertia about the base origin in base axes, with the
-/// rotational inertia kept as its six distinct entries: what CRBA sums and applies.
+/// A rigid-body (or composite) inertia about a frame's origin in its axes (the base's,
+/// or in CRBA's local pass the segment's), with the rotational inertia kept as its six
+/// distinct entries: what CRBA sums and applies.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct BaseInertia {
     /// Mass \[kg\].
     pub(crate) mass: f64,
     /// First moment of mass `m c` [kg m].
     pub(crate) h: Vector3<f64>,
-    /// Rotational inertia about the base origin [kg m^2]: `[xx, yy, zz, xy, xz, yz]`.
+    /// Rotational inertia about the frame origin [kg m^2]: `[xx, yy, zz, xy, xz, yz]`.
     pub(crate) rot: [f64; 6],
 }
 
@@ -257,6 +258,48 @@ impl BaseInertia {
                 e(0, 1),
                 e(0, 2),
                 e(1, 2),
+            ],
+        }
+    }
+
+    /// The same inertia with its rotational part as six entries.
+    #[inline]
+    pub(crate) fn of_rigid(i: &RigidInertia) -> Self {
+        let r = &i.rot;
+        BaseInertia {
+            mass: i.mass,
+            h: i.h,
+            rot: [
+                r[(0, 0)],
+                r[(1, 1)],
+                r[(2, 2)],
+                r[(0, 1)],
+                r[(0, 2)],
+                r[(1, 2)],
+            ],
+        }
+    }
+
+    /// A body of mass `m`, first moment `h` and rotational inertia `rot` about a child
+    /// frame's origin, all already in the parent's axes, about the parent's origin, the
+    /// child origin being at `t`: `h_p = h + m t`, and with `u = h + m t / 2`,
+    /// `I_p = I - (t u^T + u t^T) + 2 (t · u) 1` (the shift of [`RigidInertia::to_parent`],
+    /// `-([h]×[t]× + [t]×[h]×) - m [t]×²`, with `[a]×[b]× = b a^T - (a · b) 1`).
+    #[inline]
+    pub(crate) fn shifted(m: f64, h: &Vector3<f64>, rot: &[f64; 6], t: &Vector3<f64>) -> Self {
+        let u = h + t * (0.5 * m);
+        let d = 2.0 * t.dot(&u);
+        let e = |i: usize, j: usize| t[i] * u[j] + u[i] * t[j];
+        BaseInertia {
+            mass: m,
+            h: h + t * m,
+            rot: [
+                rot[0] - e(0, 0) + d,
+                rot[1] - e(1, 1) + d,
+                rot[2] - e(2, 2) + d,
+                rot[3] - e(0, 1),
+                rot[4] - e(0, 2),
+                rot[5] - e(1, 2),
             ],
         }
     }
