@@ -11,9 +11,11 @@ use crate::trig::sin_cos;
 
 /// The joint-space mass matrix `M(q)` (nv × nv, symmetric) [kg m^2, kg m or kg].
 ///
-/// Featherstone's CRBA on the segment tree: composite inertias inwards, and for each
-/// segment its column `Ic_i S_i` projected on every ancestor's motion subspace (all in
-/// base-frame coordinates). With mimic joints the segment
+/// Featherstone's CRBA on the segment tree (*Rigid Body Dynamics Algorithms*, 2008,
+/// ch. 6): composite inertias inwards, and for each segment its column `Ic_i S_i`
+/// projected on every ancestor's motion subspace; in the segments' own frames when every
+/// joint frame is a quarter-turn rotation (up to 16 segments, no mimic joints), in
+/// base-frame coordinates otherwise. With mimic joints the segment
 /// matrix is folded onto the variables, `M = G^T M_seg G` with `G[s, var(s)] =
 /// multiplier_s`. Writes the full matrix (both triangles). Allocates nothing.
 ///
@@ -38,10 +40,7 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
     Ok(&data.mass)
 }
 
-/// CRBA on checked input, in base-frame coordinates: every body's inertia is moved to
-/// the base origin once, so composites are plain sums and each entry
-/// `M_ij = S_j · (Ic_i S_i)` is a dot product of base-frame spatial vectors (no
-/// transform in the O(n²) loop).
+/// CRBA on checked input: [`crba_local`] where the model allows it, else [`crba_base`].
 pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, config: Configuration<'_>) {
     data.check(model);
     match &model.subtree_end {
@@ -51,9 +50,11 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, config: Configurati
 }
 
 /// Up to this many segments CRBA runs in local frames when it can ([`Model`]'s
-/// `crba_local`): its O(n²) part is a force transform per (segment, ancestor) pair,
-/// about 1.5 times the base-frame dot product, while its per-segment part is a third of
-/// the base-frame one (no base poses, no inertia rotated by a full rotation).
+/// `crba_local`). Its per-segment part is far cheaper than the base-frame pass's (no base
+/// poses, no inertia turned by a full rotation), its O(n²) part dearer (a force moved up a
+/// joint per pair, about 28 instructions, against a 6-term dot product), so long chains
+/// belong on the base-frame pass. The crossing point is not measured (no quarter-turn
+/// model beyond 8 joints here); 16 keeps the 6- and 7-joint arms well inside.
 pub(crate) const LOCAL_MAX: usize = 16;
 
 /// CRBA in the segments' own frames (Featherstone's, and Pinocchio's), for a preorder
@@ -240,7 +241,10 @@ fn rotate_symmetric_about_z(m: &[f64; 6], c: f64, s: f64) -> [f64; 6] {
     ]
 }
 
-/// CRBA in base-frame coordinates (any tree, mimic joints too).
+/// CRBA in base-frame coordinates (any tree, mimic joints too): every body's inertia is
+/// moved to the base origin once, so composites are plain sums and each entry
+/// `M_ij = S_j · (Ic_i S_i)` is a dot product of base-frame spatial vectors (no
+/// transform in the O(n²) loop).
 fn crba_base(model: &Model, data: &mut Data, config: Configuration<'_>) {
     base_bodies(model, data, config);
     let nv = model.nv();
