@@ -395,8 +395,7 @@ mod tests {
 
     /// A serial arm with every joint kind the local pass handles: a revolute joint about
     /// z, a prismatic one along y and revolute ones about x and -z behind quarter-turn
-    /// `rpy` (the last as pybullet prints them, 11 digits), bodies with off-centre,
-    /// off-axis inertias.
+    /// `rpy`, bodies with off-centre, off-axis inertias.
     const QUARTER_TURNS: &str = r#"<robot name="quarter_turns">
       <link name="base"/>
       <link name="a"><inertial><origin xyz="0.1 0.02 0.3" rpy="0.3 -0.2 0.5"/><mass value="2.5"/>
@@ -414,7 +413,7 @@ mod tests {
       <joint name="j3" type="revolute"><parent link="b"/><child link="c"/>
         <origin xyz="0 0.3 0.05" rpy="0 0 -1.5707963267949"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
       <joint name="j4" type="revolute"><parent link="c"/><child link="d"/>
-        <origin xyz="0.02 0 0.3" rpy="3.14159265359 0 1.57079632679"/><axis xyz="0 0 -1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+        <origin xyz="0.02 0 0.3" rpy="3.14159265358979 0 1.5707963267949"/><axis xyz="0 0 -1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
     </robot>"#;
 
     fn model_of(robot: &Robot, base: &str, tip: &str) -> Model {

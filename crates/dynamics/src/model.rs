@@ -20,7 +20,7 @@ pub struct SegmentModel {
     /// Parent segment (`None`: the fixed base).
     pub parent: Option<usize>,
     /// The segment frame at zero joint position in the parent segment's frame. A rotation
-    /// within 1e-10 of a signed permutation (quarter turns) is stored as that permutation,
+    /// within 1e-12 of a signed permutation (quarter turns) is stored as that permutation,
     /// exactly.
     pub pose_parent_joint: Transform,
     /// `R_joint_segment`: the turn from the URDF joint frame to the segment frame
@@ -60,14 +60,11 @@ pub(crate) struct SignedPermutation {
 
 impl SignedPermutation {
     /// Entries of a rotation within this of 0 or ±1 (dimensionless) are taken as exactly
-    /// 0 or ±1, which turns the frame by at most about this many radians. URDF `rpy`
-    /// values print π/2 and π to 11-14 digits (`1.5707963267949` in ur5.urdf, 3.4e-15
-    /// off; `1.57079632679` and `3.14159265359` in pybullet's `kuka_iiwa/model.urdf`,
-    /// 4.9e-12 and 2.1e-12 off) and the axis alignment's quarter turns come out of
-    /// `cos(π/2)` as 6e-17: all below this, while 1e-10 rad is 0.1 nm at a metre, below
-    /// any URDF's precision, and moves the mass matrix by about 1e-10 relative, below the
-    /// 1e-9 agreement with Pinocchio the fixtures ask for.
-    const TOL: f64 = 1e-10;
+    /// 0 or ±1. URDF `rpy` values print π/2 to 13-14 digits (`1.5707963267949` in
+    /// ur5.urdf, 3.4e-15 off) and the axis alignment's quarter turns come out of
+    /// `cos(π/2)` as 6e-17: both far below this, while a frame meant to be turned by
+    /// 1e-12 rad would be below any URDF's precision and any measurable effect.
+    const TOL: f64 = 1e-12;
 
     /// `r` as a signed permutation, if each column has one entry within [`Self::TOL`] of
     /// ±1 and the others within it of 0, on distinct rows.
