@@ -20,7 +20,7 @@ pub struct SegmentModel {
     /// Parent segment (`None`: the fixed base).
     pub parent: Option<usize>,
     /// The segment frame at zero joint position in the parent segment's frame. A rotation
-    /// within 1e-12 of a signed permutation (quarter turns) is stored as that permutation,
+    /// within 1e-14 of a signed permutation (quarter turns) is stored as that permutation,
     /// exactly.
     pub pose_parent_joint: Transform,
     /// `R_joint_segment`: the turn from the URDF joint frame to the segment frame
@@ -60,11 +60,15 @@ pub(crate) struct SignedPermutation {
 
 impl SignedPermutation {
     /// Entries of a rotation within this of 0 or ±1 (dimensionless) are taken as exactly
-    /// 0 or ±1. URDF `rpy` values print π/2 to 13-14 digits (`1.5707963267949` in
-    /// ur5.urdf, 3.4e-15 off) and the axis alignment's quarter turns come out of
-    /// `cos(π/2)` as 6e-17: both far below this, while a frame meant to be turned by
-    /// 1e-12 rad would be below any URDF's precision and any measurable effect.
-    const TOL: f64 = 1e-12;
+    /// 0 or ±1: 1e-14, about 45 ulps of 1, the size of the rounding differences between two
+    /// f64 implementations of the same kinematics (this crate and Pinocchio agree to
+    /// 3.9e-15 on the corpus). So the frame is turned by at most about 1e-14 rad, and the
+    /// model stays the file's to rounding. The axis alignment's quarter turns come out of
+    /// `cos(π/2)` as 6e-17, and `rpy` printed to 14 digits (`1.5707963267949` in
+    /// ur5.urdf) is 3.4e-15 off: both are taken. An angle printed to 11 digits
+    /// (`1.57079632679` in pybullet's `kuka_iiwa/model.urdf`, 4.9e-12 off) is not: that
+    /// turn is the file's, and such a robot takes CRBA's base-frame pass.
+    const TOL: f64 = 1e-14;
 
     /// `r` as a signed permutation, if each column has one entry within [`Self::TOL`] of
     /// ±1 and the others within it of 0, on distinct rows.
