@@ -417,7 +417,7 @@ mod tests {
     </robot>"#;
 
     fn model_of(robot: &Robot, base: &str, tip: &str) -> Model {
-        Model::new(&robot.chain(base, tip).unwrap())
+        Model::new(robot.chain(base, tip).unwrap())
     }
 
     fn file(name: &str) -> Robot {
