@@ -142,10 +142,26 @@ struct Work {
     normals: Vec<Vector3<f64>>,
     /// Per vertex, the last pass (counted from 1) in which a collapse changed it.
     changed_in: Vec<u32>,
-    /// Per vertex, a scratch mark for finding distinct neighbours without sorting;
-    /// `next_mark` is the last one handed out.
+}
+
+/// Per vertex, a scratch mark for finding distinct neighbours without sorting (apart from
+/// [`Work`], so that the mesh is read through a shared borrow while they are written).
+struct Marks {
     mark: Vec<u32>,
-    next_mark: u32,
+    /// The last mark handed out.
+    last: u32,
+}
+
+impl Marks {
+    /// A mark no vertex carries yet.
+    fn fresh(&mut self) -> u32 {
+        if self.last == u32::MAX {
+            self.mark.fill(0);
+            self.last = 0;
+        }
+        self.last += 1;
+        self.last
+    }
 }
 
 /// Smallest cosine between a triangle's normal before and after a collapse: 0.1, a
@@ -191,35 +207,18 @@ impl Work {
         (best.0.is_finite() && best.1.iter().all(|x| x.is_finite())).then_some(best)
     }
 
-    /// A mark no vertex carries yet ([`Work::mark`]).
-    fn fresh_mark(&mut self) -> u32 {
-        if self.next_mark == u32::MAX {
-            self.mark.fill(0);
-            self.next_mark = 0;
-        }
-        self.next_mark += 1;
-        self.next_mark
-    }
-
     /// The other corners of the live triangles around `v`, without repeats, into `n` (a
     /// buffer reused between calls), in order of first appearance (deterministic).
-    fn neighbours_into(&mut self, v: u32, n: &mut Vec<u32>) {
+    fn neighbours_into(&self, marks: &mut Marks, v: u32, n: &mut Vec<u32>) {
         n.clear();
-        let seen = self.fresh_mark();
-        let Work {
-            around,
-            alive,
-            tris,
-            mark,
-            ..
-        } = self;
-        for &t in &around[v as usize] {
-            if !alive[t as usize] {
+        let seen = marks.fresh();
+        for &t in &self.around[v as usize] {
+            if !self.alive[t as usize] {
                 continue;
             }
-            for w in tris[t as usize] {
-                if w != v && mark[w as usize] != seen {
-                    mark[w as usize] = seen;
+            for w in self.tris[t as usize] {
+                if w != v && marks.mark[w as usize] != seen {
+                    marks.mark[w as usize] = seen;
                     n.push(w);
                 }
             }
@@ -228,30 +227,23 @@ impl Work {
 
     /// How many distinct vertices are corners of live triangles around both `a` and `b`
     /// (`a` and `b` themselves aside).
-    fn common_neighbours(&mut self, a: u32, b: u32) -> usize {
-        let (of_a, counted) = (self.fresh_mark(), self.fresh_mark());
-        let Work {
-            around,
-            alive,
-            tris,
-            mark,
-            ..
-        } = self;
+    fn common_neighbours(&self, marks: &mut Marks, a: u32, b: u32) -> usize {
+        let (of_a, counted) = (marks.fresh(), marks.fresh());
         let live = |v: u32| {
-            around[v as usize]
+            self.around[v as usize]
                 .iter()
-                .filter(|&&t| alive[t as usize])
-                .flat_map(|&t| tris[t as usize])
+                .filter(|&&t| self.alive[t as usize])
+                .flat_map(|&t| self.tris[t as usize])
         };
         for w in live(a) {
             if w != a && w != b {
-                mark[w as usize] = of_a;
+                marks.mark[w as usize] = of_a;
             }
         }
         let mut common = 0;
         for w in live(b) {
-            if mark[w as usize] == of_a {
-                mark[w as usize] = counted;
+            if marks.mark[w as usize] == of_a {
+                marks.mark[w as usize] = counted;
                 common += 1;
             }
         }
@@ -259,7 +251,7 @@ impl Work {
     }
 
     /// Whether collapsing `c` to `at` keeps the surface manifold and no triangle turns over.
-    fn allowed(&mut self, c: &Candidate, at: Vector3<f64>) -> bool {
+    fn allowed(&self, marks: &mut Marks, c: &Candidate, at: Vector3<f64>) -> bool {
         let (keep, gone) = (c.keep, c.gone);
         let shared = self.around[keep as usize]
             .iter()
@@ -269,7 +261,7 @@ impl Work {
             return false;
         }
         // The link condition: the common neighbours are the shared triangles' corners.
-        if self.common_neighbours(keep, gone) != shared {
+        if self.common_neighbours(marks, keep, gone) != shared {
             return false;
         }
         for &v in &[keep, gone] {
@@ -387,7 +379,7 @@ impl Hasher for WeldHasher {
 /// that becomes cheap waits for the next pass, where a queue would make it before the
 /// costlier ones left. On example-robot-data's Panda at 3 mm that leaves 11 541
 /// triangles where the queue left 11 240 (+2.7 %), in half the instructions (callgrind
-/// over `simplify`, the Panda's meshes at four tolerances: 6.15 G with the queue, 3.04 G
+/// over `simplify`, the Panda's meshes at four tolerances: 6.15 G with the queue, 3.01 G
 /// now; by `perf`, the queue's pops, which read memory at random, were over a third of
 /// its time). Each of the Panda's meshes takes 3 to 8 passes.
 pub fn simplify(
@@ -422,8 +414,6 @@ pub fn simplify(
         quadric: vec![Quadric::default(); n],
         stamp: vec![0; n],
         changed_in: vec![0; n],
-        mark: vec![0; n],
-        next_mark: 0,
         dead: vec![false; n],
         alive: vec![true; tris.len()],
         around: vec![Vec::new(); n],
@@ -450,10 +440,14 @@ pub fn simplify(
     // Every edge once, `(a, b)` with `a < b` in vertex order (deterministic); an edge of
     // one triangle is on a boundary: the plane through it perpendicular to its triangle
     // joins both ends' quadrics.
+    let mut marks = Marks {
+        mark: vec![0; n],
+        last: 0,
+    };
     let mut nk = Vec::new();
     let mut edges: Vec<(u32, u32)> = Vec::with_capacity(3 * w.tris.len() / 2 + 16);
     for a in 0..n as u32 {
-        w.neighbours_into(a, &mut nk);
+        w.neighbours_into(&mut marks, a, &mut nk);
         for &b in nk.iter().filter(|&&b| b > a) {
             edges.push((a, b));
             let mut using = w.around[a as usize]
@@ -503,7 +497,7 @@ pub fn simplify(
             let Some((_, at)) = w.best(c.keep, c.gone) else {
                 continue;
             };
-            if !w.allowed(c, at) {
+            if !w.allowed(&mut marks, c, at) {
                 continue;
             }
             live -= w.collapse(c, at);
@@ -512,7 +506,7 @@ pub fn simplify(
         }
         pass.clear();
         for &k in &changed {
-            w.neighbours_into(k, &mut nk);
+            w.neighbours_into(&mut marks, k, &mut nk);
             // An edge between two changed vertices is made once, from its first end.
             pass.extend(
                 nk.iter()
