@@ -43,7 +43,7 @@ use nalgebra::Vector3;
 /// metre in its 800 x 676 view, 2.4 mm a pixel for a Panda (`D` = 1.2 m). It is what the
 /// frame budget allows (issue 18: 30 frames/s in SwiftShader, whose cost on the Panda is
 /// per triangle, not per pixel): example-robot-data's Panda's visual meshes, 134 288
-/// triangles as read, are drawn with 18 278 at 1.5 mm and 11 541 at 3 mm.
+/// triangles as read, are drawn with 18 276 at 1.5 mm and 11 543 at 3 mm.
 pub const MESH_TOLERANCE: f64 = 3e-3;
 
 /// A mesh after [`simplify`].
@@ -364,6 +364,60 @@ impl Hasher for WeldHasher {
     }
 }
 
+/// Sorts `items` by their cost's bits, stably (equal costs keep their order): a
+/// least-significant-digit radix sort, 11 bits a digit, six digits, each a counting pass
+/// into `buffer` and back, skipping a digit that all the items share; a short slice by
+/// the standard library's stable sort. For the
+/// non-negative costs here the bits' order is the values' (see [`Candidate::cost`]).
+/// Against the standard library's comparison sort alone, a tenth of the instructions of
+/// `simplify` on the Panda's meshes (3.01 G -> 2.71 G, the lists' sizing aside).
+fn radix_sort_by_cost(items: &mut Vec<Candidate>, buffer: &mut Vec<Candidate>) {
+    const BITS: u32 = 11;
+    const DIGITS: usize = 64usize.div_ceil(BITS as usize);
+    const BUCKETS: usize = 1 << BITS;
+    // Below this many, the standard library's stable sort (the counts cost more).
+    const SMALL: usize = 1024;
+    if items.len() < SMALL {
+        items.sort_by_key(|c| c.cost);
+        return;
+    }
+    let digit =
+        |c: &Candidate, d: usize| ((c.cost >> (BITS as usize * d)) as usize) & (BUCKETS - 1);
+    let mut counts = vec![[0u32; BUCKETS]; DIGITS];
+    for c in items.iter() {
+        for (d, count) in counts.iter_mut().enumerate() {
+            count[digit(c, d)] += 1;
+        }
+    }
+    for (d, count) in counts.iter_mut().enumerate() {
+        if count.iter().any(|&k| k as usize == items.len()) {
+            continue;
+        }
+        let mut start = 0;
+        for k in count.iter_mut() {
+            let n = *k;
+            *k = start;
+            start += n;
+        }
+        buffer.clear();
+        buffer.resize(
+            items.len(),
+            Candidate {
+                cost: 0,
+                keep: 0,
+                gone: 0,
+                stamps: [0; 2],
+            },
+        );
+        for c in items.iter() {
+            let slot = &mut count[digit(c, d)];
+            buffer[*slot as usize] = *c;
+            *slot += 1;
+        }
+        std::mem::swap(items, buffer);
+    }
+}
+
 /// Simplifies a mesh by edge collapse (see the module) while it has more than
 /// `max_triangles` triangles and a collapse within `tolerance` \[m\] is left. Triangles
 /// with a repeated corner (after welding) are dropped. `max_triangles = 0` simplifies as
@@ -377,11 +431,11 @@ impl Hasher for WeldHasher {
 /// (the bound holds as with a queue), and a candidate refused by the checks waits, as
 /// with a queue, for one of its ends to change. What differs is the order: a collapse
 /// that becomes cheap waits for the next pass, where a queue would make it before the
-/// costlier ones left. On example-robot-data's Panda at 3 mm that leaves 11 541
-/// triangles where the queue left 11 240 (+2.7 %), in half the instructions (callgrind
-/// over `simplify`, the Panda's meshes at four tolerances: 6.15 G with the queue, 3.01 G
-/// now; by `perf`, the queue's pops, which read memory at random, were over a third of
-/// its time). Each of the Panda's meshes takes 3 to 8 passes.
+/// costlier ones left. On example-robot-data's Panda at 3 mm that leaves 11 543
+/// triangles where the queue left 11 240 (+2.7 %), in 0.44 of the instructions
+/// (callgrind over `simplify`, the Panda's meshes at four tolerances: 6.15 G with the
+/// queue, 2.69 G now; by `perf`, the queue's pops, which read memory at random, were over
+/// a third of its time). Each of the Panda's meshes takes 3 to 8 passes.
 pub fn simplify(
     vertices: &[Vector3<f64>],
     triangles: &[[u32; 3]],
@@ -416,7 +470,13 @@ pub fn simplify(
         changed_in: vec![0; n],
         dead: vec![false; n],
         alive: vec![true; tris.len()],
-        around: vec![Vec::new(); n],
+        around: {
+            // Each list sized once (growing them one push at a time was a tenth of the
+            // instructions).
+            let mut uses = vec![0usize; n];
+            tris.iter().flatten().for_each(|&i| uses[i as usize] += 1);
+            uses.into_iter().map(Vec::with_capacity).collect()
+        },
         normals: Vec::with_capacity(tris.len()),
         pos,
         tris,
@@ -478,12 +538,13 @@ pub fn simplify(
         pass.extend(edges.iter().filter_map(|&(a, b)| w.candidate(a, b, limit)));
     }
     let mut changed: Vec<u32> = Vec::new();
+    let mut sorted: Vec<Candidate> = Vec::new();
     let mut passes = 0u32;
     'passes: while !pass.is_empty() {
         passes += 1;
         // By cost alone: equal costs keep the order the candidates were made in, which is
-        // deterministic (a sort by the vertices too cost a third more).
-        pass.sort_unstable_by_key(|c| c.cost);
+        // deterministic.
+        radix_sort_by_cost(&mut pass, &mut sorted);
         changed.clear();
         for c in &pass {
             if live <= max_triangles {
