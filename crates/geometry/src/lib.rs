@@ -15,6 +15,7 @@ pub mod scene;
 pub mod shape;
 mod solid;
 pub mod warning;
+pub mod weld;
 
 pub use broad::BroadPhase;
 pub use distance::{Distances, PairDistance, TOUCH, distances, distances_where};

@@ -11,6 +11,7 @@ use nalgebra::Vector3;
 
 use crate::convert;
 use crate::error::{Error, Result};
+use crate::weld::Welder;
 
 type V = Vector3<f64>;
 
@@ -120,19 +121,9 @@ pub(crate) fn clean(
         });
     }
     // Weld: one index per distinct coordinate triple (-0.0 and 0.0 are one point).
-    let key = |v: &V| v.map(|x| if x == 0.0 { 0u64 } else { x.to_bits() });
-    let mut seen: HashMap<[u64; 3], u32> = HashMap::with_capacity(vertices.len());
-    let mut welded: Vec<V> = Vec::with_capacity(vertices.len());
-    let mut index = Vec::with_capacity(vertices.len());
-    for v in &vertices {
-        let k = key(v);
-        let next = welded.len() as u32;
-        let i = *seen.entry([k.x, k.y, k.z]).or_insert_with(|| {
-            welded.push(*v);
-            next
-        });
-        index.push(i);
-    }
+    let mut weld = Welder::with_capacity(vertices.len());
+    let index: Vec<u32> = vertices.iter().map(|v| weld.index(v)).collect();
+    let welded = weld.into_vertices();
     let mut kept = Vec::with_capacity(triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         if tri.iter().any(|&i| i as usize >= vertices.len()) {

@@ -30,9 +30,8 @@
 //! needs one bounded, deterministic reduction.
 
 use std::cmp::Ordering;
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hash, Hasher};
 
+use geometry::weld::Welder;
 use nalgebra::Vector3;
 
 /// The geometric error allowed when a mesh is drawn on a page \[m\] (the bound of
@@ -327,43 +326,6 @@ impl Work {
     }
 }
 
-/// The weld's key: a vertex's coordinates as bits (`+ 0.0`: -0 and +0 alike), hashed by
-/// a multiply-xor per word and splitmix64's finaliser (SipHash, the std default, cost
-/// more than the rest of the weld; the keys are not chosen by an adversary that could
-/// make them collide, and a collision costs time, not correctness).
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct WeldKey([u64; 3]);
-
-impl Hash for WeldKey {
-    fn hash<H: Hasher>(&self, state: &mut H) {
-        let h = self.0.iter().fold(0u64, |h, &x| {
-            (h ^ x).wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(29)
-        });
-        state.write_u64(h);
-    }
-}
-
-/// The hasher of [`WeldKey`]: the key's one word through splitmix64's finaliser.
-#[derive(Default)]
-struct WeldHasher(u64);
-
-impl Hasher for WeldHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u64(&mut self, x: u64) {
-        let mut z = self.0 ^ x;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        self.0 = z ^ (z >> 31);
-    }
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
 /// Sorts `items` by their cost's bits, stably (equal costs keep their order): a
 /// least-significant-digit radix sort, 11 bits a digit, six digits, each a counting pass
 /// into `buffer` and back, skipping a digit that all the items share; a short slice by
@@ -443,21 +405,9 @@ pub fn simplify(
     max_triangles: usize,
 ) -> Simplified {
     // Weld coincident vertices.
-    let mut weld: HashMap<WeldKey, u32, BuildHasherDefault<WeldHasher>> =
-        HashMap::with_capacity_and_hasher(vertices.len(), BuildHasherDefault::default());
-    let mut pos: Vec<Vector3<f64>> = Vec::with_capacity(vertices.len());
-    let welded: Vec<u32> = vertices
-        .iter()
-        .map(|v| {
-            // `+ 0.0` makes -0 and +0 one key.
-            *weld
-                .entry(WeldKey(v.map(|x| (x + 0.0).to_bits()).into()))
-                .or_insert_with(|| {
-                    pos.push(*v);
-                    (pos.len() - 1) as u32
-                })
-        })
-        .collect();
+    let mut weld = Welder::with_capacity(vertices.len());
+    let welded: Vec<u32> = vertices.iter().map(|v| weld.index(v)).collect();
+    let pos = weld.into_vertices();
     let tris: Vec<[u32; 3]> = triangles
         .iter()
         .map(|t| t.map(|i| welded[i as usize]))
