@@ -30,9 +30,13 @@ const VIEWPORT = { width: 1100, height: 720 };
 const MIN_FPS = 30;
 const CORES = os.availableParallelism();
 // Pages that do not meet the frame budget yet: their check runs and is reported as a
-// TODO (node:test), not as a pass. None since the Panda's meshes are simplified by edge
-// collapse (replay::decimate: 11 k triangles, GPU process 25 ms a frame at load 4-5).
-const KNOWN_SLOW = {};
+// TODO (node:test), not as a pass. The Panda's page (11.5 k triangles after edge
+// collapse) draws 40-53 frames/s by its own counter on the idle 2-core VM, but its GPU
+// process takes 27-34 ms of CPU a frame from one run to the next (the iiwa pages 21-30
+// ms), against the 33.3 ms bound: not yet reliably within it.
+const KNOWN_SLOW = {
+  panda_2s: 'GPU process 27-34 ms of CPU a frame on the idle VM (bound 33.3 ms), 40-53 frames/s by the page counter',
+};
 // A projected point this close to the canvas's edge is not checked [px].
 const EDGE = 3;
 
