@@ -3,7 +3,7 @@
 use kinematics::Motion;
 use nalgebra::{DMatrix, Vector3};
 
-use crate::data::{Configuration, Data, joint_transform};
+use crate::data::{Configuration, Data, compute_transforms_with, joint_position};
 use crate::error::{Result, check_vector};
 use crate::model::{Model, SignedPermutation};
 use crate::spatial::{BaseInertia, Spatial, Transform};
@@ -72,16 +72,7 @@ fn crba_local(model: &Model, data: &mut Data, config: Configuration<'_>, ends: &
     // The joints' sines and cosines first: independent of each other, where the backward
     // pass below is one chain of dependent updates.
     for ((seg, joint), i) in segments.iter().zip(data.joint.iter_mut()).zip(0..) {
-        let (value, (s, c)) = match config {
-            Configuration::Q(q) => {
-                let value = seg.multiplier * q[seg.variable] + seg.offset;
-                match seg.motion {
-                    Motion::Revolute => (value, sin_cos(value)),
-                    Motion::Prismatic => (value, (0.0, 1.0)),
-                }
-            }
-            Configuration::Poses(p) => (p.segment_position(i), p.segment_sin_cos(i)),
-        };
+        let (value, (s, c)) = joint_position(seg, i, config, sin_cos);
         *joint = [s, c, value];
     }
     for (seg, y) in segments.iter().zip(data.composite.iter_mut()) {
@@ -319,21 +310,7 @@ fn crba_base(model: &Model, data: &mut Data, config: Configuration<'_>) {
 /// joint transforms (each with its own `sin_cos`) and the bodies are independent from
 /// segment to segment and overlap in the processor.
 fn base_bodies(model: &Model, data: &mut Data, config: Configuration<'_>) {
-    for (i, seg) in model.segments.iter().enumerate() {
-        data.x[i] = match config {
-            Configuration::Q(q) => {
-                let value = seg.multiplier * q[seg.variable] + seg.offset;
-                let sc = match seg.motion {
-                    Motion::Revolute => sin_cos(value),
-                    Motion::Prismatic => (0.0, 1.0),
-                };
-                joint_transform(seg, value, sc)
-            }
-            Configuration::Poses(p) => {
-                joint_transform(seg, p.segment_position(i), p.segment_sin_cos(i))
-            }
-        };
-    }
+    compute_transforms_with(model, data, config, sin_cos);
     for (i, seg) in model.segments.iter().enumerate() {
         let x = &data.x[i];
         data.pose[i] = match seg.parent {

@@ -156,18 +156,43 @@ pub(crate) fn check_poses(model: &Model, poses: &Poses) -> crate::Result<()> {
     }
 }
 
+/// Segment `i`'s joint position [rad or m] and, for a revolute joint, its sine and cosine
+/// by `sin_cos` (`(0, 1)` for a prismatic joint, whose transform does not read them).
+#[inline]
+pub(crate) fn joint_position(
+    seg: &SegmentModel,
+    i: usize,
+    config: Configuration<'_>,
+    sin_cos: impl Fn(f64) -> (f64, f64),
+) -> (f64, (f64, f64)) {
+    match config {
+        Configuration::Q(q) => {
+            let value = seg.multiplier * q[seg.variable] + seg.offset;
+            let sc = match seg.motion {
+                Motion::Revolute => sin_cos(value),
+                Motion::Prismatic => (0.0, 1.0),
+            };
+            (value, sc)
+        }
+        Configuration::Poses(p) => (p.segment_position(i), p.segment_sin_cos(i)),
+    }
+}
+
 /// Fills `data.x` (each segment's pose in its parent's frame).
 pub(crate) fn compute_transforms(model: &Model, data: &mut Data, config: Configuration<'_>) {
+    compute_transforms_with(model, data, config, f64::sin_cos);
+}
+
+/// [`compute_transforms`] with the joints' sines and cosines from `sin_cos`.
+pub(crate) fn compute_transforms_with(
+    model: &Model,
+    data: &mut Data,
+    config: Configuration<'_>,
+    sin_cos: impl Fn(f64) -> (f64, f64) + Copy,
+) {
     for (i, seg) in model.segments.iter().enumerate() {
-        data.x[i] = match config {
-            Configuration::Q(q) => {
-                let value = seg.multiplier * q[seg.variable] + seg.offset;
-                joint_transform(seg, value, value.sin_cos())
-            }
-            Configuration::Poses(p) => {
-                joint_transform(seg, p.segment_position(i), p.segment_sin_cos(i))
-            }
-        };
+        let (value, sc) = joint_position(seg, i, config, sin_cos);
+        data.x[i] = joint_transform(seg, value, sc);
     }
 }
 
