@@ -7,11 +7,12 @@
 // projects them (the projection is computed here, from the camera's matrices); the chosen
 // points and their ellipsoids show over the meshes; the first and the last frames differ
 // where the arm moved; the slider moves the arm; while playing, a frame (counted by the
-// page's own counter) costs each of the browser's processes at most 1/30 s of CPU time,
-// and all of them at most CORES/30 s.
+// page's own counter) costs each thread of the browser's processes at most 1/30 s of CPU
+// time, and all of them at most CORES/30 s.
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -30,13 +31,8 @@ const VIEWPORT = { width: 1100, height: 720 };
 const MIN_FPS = 30;
 const CORES = os.availableParallelism();
 // Pages that do not meet the frame budget yet: their check runs and is reported as a
-// TODO (node:test), not as a pass. The Panda's page (11.5 k triangles after edge
-// collapse) draws 40-53 frames/s by its own counter on the idle 2-core VM, but its GPU
-// process takes 27-34 ms of CPU a frame from one run to the next (the iiwa pages 21-30
-// ms), against the 33.3 ms bound: not yet reliably within it.
-const KNOWN_SLOW = {
-  panda_2s: 'GPU process 27-34 ms of CPU a frame on the idle VM (bound 33.3 ms), 40-53 frames/s by the page counter',
-};
+// TODO (node:test), not as a pass.
+const KNOWN_SLOW = {};
 // A projected point this close to the canvas's edge is not checked [px].
 const EDGE = 3;
 
@@ -64,10 +60,47 @@ after(async () => {
 });
 
 // CPU time [s] used so far by each of the browser's processes (browser, renderer, GPU
-// where SwiftShader draws, utilities), by process id.
+// where SwiftShader draws, utilities), by process id; and, where /proc lists them
+// (Linux), by each of their threads, by thread id.
 async function browserCpuTimes() {
   const { processInfo } = await cdp.send('SystemInfo.getProcessInfo');
-  return new Map(processInfo.map((p) => [p.id, { type: p.type, cpu: p.cpuTime }]));
+  const processes = new Map(processInfo.map((p) => [p.id, { type: p.type, cpu: p.cpuTime }]));
+  const threads = new Map();
+  for (const [pid, p] of processes) {
+    for (const [tid, t] of threadCpuTimes(pid)) threads.set(tid, { type: `${p.type} thread ${t.name}`, cpu: t.cpu });
+  }
+  return { processes, threads };
+}
+
+// Clock ticks a second, the unit of /proc's utime and stime (sysconf(_SC_CLK_TCK)).
+let clockTicks;
+// The CPU time [s] (user + system) used so far by each thread of process pid, by thread
+// id, from /proc/PID/task/TID/stat (proc(5): after the name in parentheses, which may
+// hold spaces, the 12th and 13th fields are utime and stime). Empty where /proc is not.
+function threadCpuTimes(pid) {
+  const tasks = `/proc/${pid}/task`;
+  const threads = new Map();
+  if (!fs.existsSync(tasks)) return threads;
+  clockTicks ??= Number(execFileSync('getconf', ['CLK_TCK'], { encoding: 'utf8' }).trim());
+  for (const tid of fs.readdirSync(tasks)) {
+    let stat;
+    try {
+      stat = fs.readFileSync(`${tasks}/${tid}/stat`, 'utf8');
+    } catch {
+      continue; // the thread ended between the listing and the read
+    }
+    const close = stat.lastIndexOf(')');
+    const name = stat.slice(stat.indexOf('(') + 1, close);
+    const fields = stat.slice(close + 2).split(' ');
+    threads.set(Number(tid), { name, cpu: (Number(fields[11]) + Number(fields[12])) / clockTicks });
+  }
+  return threads;
+}
+
+// CPU time [ms] per frame over a window, from two readings of one map of browserCpuTimes
+// (a thread or process seen only at the end counts from zero).
+function perFrame(before, after, frames) {
+  return [...after].map(([id, p]) => ({ type: p.type, ms: 1000 * (p.cpu - (before.get(id)?.cpu ?? 0)) / frames }));
 }
 
 // Column-major 4x4 times (x, y, z, 1).
@@ -353,17 +386,22 @@ for (const { name, file } of pages) {
     // Playing, everything shown, at 1x from the start, while the camera turns about the
     // scene (`replay.spin`, the orbit controls' auto-rotation: a new view each frame, so
     // that a page of one frame, `multipoint view`'s, draws too; the page draws only when
-    // its view changed). The page's own counter gives the
-    // frames drawn (logged, with its frames in the last second); but this machine is
-    // shared, and CI runs beside other jobs, so the wall-clock rate measures the load as
-    // much as the page. What is bounded is the CPU time a frame costs the browser's
-    // processes, which work on a frame one after the other as a pipeline (the renderer
-    // runs the page's script and records the GL calls, the GPU process runs them in
-    // SwiftShader, the browser composites): on CORES idle cores MIN_FPS frames a second
-    // need each process's time per frame <= 1/MIN_FPS s, and their sum <= CORES/MIN_FPS
-    // s. Contention only inflates CPU time (cache misses), so the bound errs on the strict
-    // side. The window lasts until FRAMES frames are drawn (or LONGEST ms): the times tick
-    // in 10 ms, a few ticks over FRAMES frames is 1 ms per frame or less.
+    // its view changed). The page's own counter gives the frames drawn (logged, with its
+    // frames in the last second); but this machine is shared, and CI runs beside other
+    // jobs, so the wall-clock rate measures the load as much as the page. What is bounded
+    // is the CPU time a frame costs the browser, which works on it as a pipeline of
+    // threads: the renderer's main thread runs the page's script and records the GL
+    // calls; in the GPU process, SwiftShader's worker threads (one a core) rasterise in
+    // parallel and the compositor thread composites. A thread runs one instruction stream,
+    // so MIN_FPS frames a second need each thread's time per frame <= 1/MIN_FPS s, and,
+    // on CORES cores, the sum over all threads <= CORES/MIN_FPS s. (A process is not one
+    // stream: in four runs on the idle 2-core VM, the Panda's GPU process spent 19-34 ms
+    // of CPU a frame, as two workers of 6-11 ms each beside a compositor of 3-5 ms, while
+    // the page's counter showed 42-61 frames/s.) Contention only inflates CPU time (cache misses), so the bounds err on
+    // the strict side. Where /proc does not list threads, each process is held to the
+    // thread's bound, which is stricter. The window lasts until FRAMES frames are drawn
+    // (or LONGEST ms): the times tick in 10 ms, a few ticks over FRAMES frames is 1 ms per
+    // frame or less.
     const FRAMES = 40;
     const LONGEST = 8000;
     await setToggles(page, { meshes: true, obstacles: true, ellipsoids: true });
@@ -386,12 +424,16 @@ for (const { name, file } of pages) {
     const frame = await page.evaluate(() => window.replay.frame());
     await page.evaluate(() => window.replay.spin(false));
     const frames = drawn1 - drawn0;
-    const perProcess = [...cpu1].map(([id, p]) => ({ type: p.type, ms: 1000 * (p.cpu - (cpu0.get(id)?.cpu ?? 0)) / frames }));
-    const busiest = perProcess.reduce((a, b) => (b.ms > a.ms ? b : a));
+    const perProcess = perFrame(cpu0.processes, cpu1.processes, frames);
+    const perThread = perFrame(cpu0.threads, cpu1.threads, frames);
+    const busiest = (perThread.length ? perThread : perProcess).reduce((a, b) => (b.ms > a.ms ? b : a));
     const total = perProcess.reduce((sum, p) => sum + p.ms, 0);
     console.log(`# ${name}: ${count} frames; ${frames} drawn in ${((t1 - t0) / 1000).toFixed(2)} s ` +
       `(the page's counter: ${fps} frames/s); CPU per frame: ${total.toFixed(1)} ms in all, ` +
-      perProcess.filter((p) => p.ms >= 0.5).map((p) => `${p.type} ${p.ms.toFixed(1)}`).join(', '));
+      perProcess.filter((p) => p.ms >= 0.5).map((p) => `${p.type} ${p.ms.toFixed(1)}`).join(', ') +
+      (perThread.length
+        ? '; the busiest threads: ' + perThread.sort((a, b) => b.ms - a.ms).slice(0, 4).map((t) => `${t.type} ${t.ms.toFixed(1)}`).join(', ')
+        : ''));
     assert.ok(count === 1 || frame > 0, 'playing advances the frames');
     assert.ok(frames >= 10, `only ${frames} frames drawn in ${t1 - t0} ms`);
     assert.deepEqual(errors, [], 'console errors');
