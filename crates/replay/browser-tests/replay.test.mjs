@@ -8,7 +8,8 @@
 // points and their ellipsoids show over the meshes; the first and the last frames differ
 // where the arm moved; the slider moves the arm; while playing, a frame (counted by the
 // page's own counter) costs each thread of the browser's processes at most 1/30 s of CPU
-// time, and all of them at most CORES/30 s.
+// time, and all of them at most CORES/30 s; and, when nothing else kept the machine busy
+// meanwhile, the page's counter drew at least 30 frames a second.
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -96,6 +97,24 @@ function threadCpuTimes(pid) {
   }
   return threads;
 }
+
+// The CPU time [s] the machine's cores have spent busy so far, summed over cores: from
+// the first line of /proc/stat (proc(5): user, nice, system, idle, iowait, irq, softirq,
+// steal, in clock ticks), all but idle and iowait; steal, time the hypervisor gave to
+// other machines, counts as busy (the page could not have it). null where /proc/stat is
+// not.
+function machineBusy() {
+  if (!fs.existsSync('/proc/stat')) return null;
+  clockTicks ??= Number(execFileSync('getconf', ['CLK_TCK'], { encoding: 'utf8' }).trim());
+  const [user, nice, system, , , irq, softirq, steal] = fs.readFileSync('/proc/stat', 'utf8')
+    .split('\n')[0].trim().split(/\s+/).slice(1).map(Number);
+  return (user + nice + system + irq + softirq + (steal || 0)) / clockTicks;
+}
+
+// The machine counts as idle during a window when the processes other than the browser
+// and this test used at most this many cores on average [-]: a tenth of a core, 5 % of
+// the 2-core machine, a fifth of the margin a 40-frames/s page has over MIN_FPS.
+const IDLE_CORES = 0.1;
 
 // CPU time [ms] per frame over a window, from two readings of one map of browserCpuTimes
 // (a thread or process seen only at the end counts from zero).
@@ -409,6 +428,8 @@ for (const { name, file } of pages) {
     await page.evaluate(() => window.replay.spin(true));
     await page.waitForTimeout(300);
     const cpu0 = await browserCpuTimes();
+    const busy0 = machineBusy();
+    const self0 = process.cpuUsage();
     const drawn0 = await page.evaluate(() => window.replay.rendered());
     const t0 = Date.now();
     // At the run's end the page pauses and stops drawing (nothing changes): Play again
@@ -418,6 +439,8 @@ for (const { name, file } of pages) {
       await page.waitForTimeout(200);
     }
     const cpu1 = await browserCpuTimes();
+    const busy1 = machineBusy();
+    const self1 = process.cpuUsage(self0);
     const drawn1 = await page.evaluate(() => window.replay.rendered());
     const t1 = Date.now();
     const fps = await page.evaluate(() => window.replay.fps());
@@ -428,7 +451,15 @@ for (const { name, file } of pages) {
     const perThread = perFrame(cpu0.threads, cpu1.threads, frames);
     const busiest = (perThread.length ? perThread : perProcess).reduce((a, b) => (b.ms > a.ms ? b : a));
     const total = perProcess.reduce((sum, p) => sum + p.ms, 0);
-    console.log(`# ${name}: ${count} frames; ${frames} drawn in ${((t1 - t0) / 1000).toFixed(2)} s ` +
+    // The frames a second the page drew by its own counter over the window, and the cores
+    // the rest of the machine kept busy meanwhile (its busy time less the browser's and
+    // this test's own).
+    const seconds = (t1 - t0) / 1000;
+    const rate = frames / seconds;
+    const others = busy0 === null ? null
+      : (busy1 - busy0 - total * frames / 1000 - (self1.user + self1.system) / 1e6) / seconds;
+    console.log(`# ${name}: ${count} frames; ${frames} drawn in ${seconds.toFixed(2)} s, ${rate.toFixed(1)} frames/s ` +
+      `(other processes: ${others === null ? 'unknown' : others.toFixed(2) + ' cores'}) ` +
       `(the page's counter: ${fps} frames/s); CPU per frame: ${total.toFixed(1)} ms in all, ` +
       perProcess.filter((p) => p.ms >= 0.5).map((p) => `${p.type} ${p.ms.toFixed(1)}`).join(', ') +
       (perThread.length
@@ -438,7 +469,7 @@ for (const { name, file } of pages) {
     assert.ok(frames >= 10, `only ${frames} frames drawn in ${t1 - t0} ms`);
     assert.deepEqual(errors, [], 'console errors');
     await page.close();
-    budget.set(name, { busiest, total });
+    budget.set(name, { busiest, total, rate, others });
   });
   test(`frame budget ${name}`, { todo: KNOWN_SLOW[name] }, () => {
     const b = budget.get(name);
@@ -446,5 +477,18 @@ for (const { name, file } of pages) {
     const limit = 1000 / MIN_FPS;
     assert.ok(b.busiest.ms <= limit, `${b.busiest.type}: ${b.busiest.ms.toFixed(1)} ms per frame > ${limit.toFixed(1)} ms`);
     assert.ok(b.total <= CORES * limit, `all processes: ${b.total.toFixed(1)} ms per frame > ${(CORES * limit).toFixed(1)} ms`);
+  });
+  // The issue's own measure, the page's counter, where it measures the page: the CPU
+  // bounds above are necessary for MIN_FPS, not sufficient (the threads of a frame wait on
+  // one another: a page made to draw 9 times the pixels took 117 ms of CPU a frame, which
+  // two cores could give 17 times a second, and drew 14).
+  test(`frame rate ${name}`, { todo: KNOWN_SLOW[name] }, (t) => {
+    const b = budget.get(name);
+    assert.ok(b, 'the page was measured');
+    if (b.others === null || b.others > IDLE_CORES) {
+      t.skip(`other processes kept ${b.others === null ? 'an unknown share of' : b.others.toFixed(2)} cores busy (more than ${IDLE_CORES}): the rate measures them too`);
+      return;
+    }
+    assert.ok(b.rate >= MIN_FPS, `${b.rate.toFixed(1)} frames/s < ${MIN_FPS}`);
   });
 }
