@@ -35,12 +35,16 @@ def assert_tick(cmd, ref, names):
     assert (cmd.rank, cmd.realizable, cmd.bounded) == (ref["rank"], ref["realizable"], ref["bounded"])
     assert len(cmd.chosen_points) == len(ref["chosen_points"])
     for c, r in zip(cmd.chosen_points, ref["chosen_points"]):
+        assert set(c) == set(r)
         assert (c["name"], c["obstacle"], c["link"]) == (r["name"], r["obstacle"], r["link"])
         assert np.array_equal(c["point"], r["point"]) and np.array_equal(c["normal"], r["normal"])
         assert c["distance"] == r["distance"] and np.array_equal(c["rotation"], np.array(r["rotation"]))
     e, re = cmd.evaluation, ref["evaluation"]
     assert (e is None) == (re is None)
     if e is not None:
+        # The dict is built field by field in the extension: the same keys as the CLI's
+        # serialised `solver::Evaluation`, so a field added on one side fails here.
+        assert set(e) == set(re)
         assert np.array_equal(e["closed_chain_stiffness"], np.array(re["closed_chain_stiffness"]))
         assert (e["true_compliance"] is None) == (re["true_compliance"] is None)
         if e["true_compliance"] is not None:
