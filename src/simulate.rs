@@ -42,17 +42,15 @@ pub struct PointSummary {
 pub type PointRates = simulation::PointSettling;
 
 /// How `settled` was decided ([`simulation::settling`]): the rates over the last tenth of
-/// the run against `0.001 max(motion made, 1e-6) / time_constant`.
+/// the run against `0.001 max(motion made, 1e-6) / time_constant`
+/// ([`simulation::SettlingRates`], serialised as it is), with the linearised chain's mode
+/// counts.
 #[derive(Debug, Clone, Serialize)]
 pub struct SettlingSummary {
-    /// The window the rates were measured over, `[start, end]` \[s\].
-    pub window: [f64; 2],
-    /// Largest joint speed in it [rad/s or m/s].
-    pub joint_speed: f64,
-    /// Its threshold [rad/s or m/s].
-    pub joint_speed_threshold: f64,
-    /// Per point, the contact last.
-    pub points: Vec<PointRates>,
+    /// The window, the largest joint speed and each point's rates, with their thresholds
+    /// (points: the contact last).
+    #[serde(flatten)]
+    pub rates: simulation::SettlingRates,
     /// Directions of the linearised chain without stiffness (neutral eigenvalues of its
     /// state matrix): the chain comes to rest along them but is not brought back.
     pub neutral_modes: usize,
@@ -642,13 +640,10 @@ impl Summary {
 }
 
 impl SettlingSummary {
-    /// `settling`'s window, rates and thresholds, with `decay`'s mode counts.
+    /// `settling`'s rates and thresholds, with `decay`'s mode counts.
     fn new(settling: &Settling, decay: &Decay) -> Self {
         SettlingSummary {
-            window: settling.window,
-            joint_speed: settling.joint_speed,
-            joint_speed_threshold: settling.joint_speed_threshold,
-            points: settling.points.clone(),
+            rates: settling.rates.clone(),
             neutral_modes: decay.neutral,
             undamped_modes: decay.undamped,
             unstable_modes: decay.unstable,

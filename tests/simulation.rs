@@ -176,7 +176,7 @@ fn a_creeping_run_is_not_settled() {
     println!("time constant {tau:.2} s, settling {:?}", summary.settling);
     assert!(!summary.settled);
     assert!(tau > 0.25 * summary.duration, "the slow mode: {tau} s");
-    assert!(summary.settling.joint_speed > summary.settling.joint_speed_threshold);
+    assert!(summary.settling.rates.joint_speed > summary.settling.rates.joint_speed_threshold);
     // And the equilibrium it creeps toward is the statics'.
     let eq = s.statics(Some(Method::Exact), 1.0, None).unwrap();
     assert!(eq.equilibrium.converged);

@@ -111,7 +111,7 @@ pub fn settled_line(out: &Outcome) -> String {
         )
     } else {
         let mut why = Vec::new();
-        let r = &s.settling;
+        let r = &s.settling.rates;
         if r.joint_speed > r.joint_speed_threshold {
             why.push(format!(
                 "joint speed {:.2e} > {:.2e}",

@@ -16,7 +16,8 @@ pub use object::{
     Object, log_jacobian_inverse, log_jacobian_inverse_derivative, pose_error, rotation_log,
 };
 pub use settle::{
-    PointSettling, SETTLED_FLOOR, SETTLED_FRACTION, SETTLING_WINDOW, Settling, settling,
+    PointSettling, SETTLED_FLOOR, SETTLED_FRACTION, SETTLING_WINDOW, Settling, SettlingRates,
+    settling,
 };
 pub use simulation::{Integrator, Simulation, SystemEnergy, check_duration, check_step};
 pub use system::{ForceScratch, System, TrackedPoint, check_removal, frame_pose};

@@ -44,6 +44,16 @@ pub struct Settling {
     pub time_constant: Option<f64>,
     /// The run's duration \[s\].
     pub duration: f64,
+    /// The rates over the window and their thresholds.
+    pub rates: SettlingRates,
+}
+
+/// The rates over the last tenth of a run ([`SETTLING_WINDOW`]) and the thresholds they
+/// are held to (serialised as it is into `summary.json`'s `settling` with the `serde`
+/// feature).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct SettlingRates {
     /// The window the rates are measured over, `[start, end]` \[s\].
     pub window: [f64; 2],
     /// Largest joint speed in the window, max over joints [rad/s or m/s].
@@ -98,7 +108,8 @@ pub struct Settling {
 /// assert!(simulation::settling(&relaxing(0.1), Some(0.1)).settled);
 /// // Two of 1 s have not: 13 % of the motion is still to come.
 /// let slow = simulation::settling(&relaxing(1.0), Some(1.0));
-/// assert!(!slow.settled && slow.points[0].linear_rate > slow.points[0].linear_threshold);
+/// let p = &slow.rates.points[0];
+/// assert!(!slow.settled && p.linear_rate > p.linear_threshold);
 /// ```
 pub fn settling(trace: &Trace, tau: Option<f64>) -> Settling {
     let n = trace.len();
@@ -169,9 +180,11 @@ pub fn settling(trace: &Trace, tau: Option<f64>) -> Settling {
         settled,
         time_constant: tau,
         duration,
-        window: [trace.time.get(first).copied().unwrap_or(0.0), duration],
-        joint_speed,
-        joint_speed_threshold,
-        points,
+        rates: SettlingRates {
+            window: [trace.time.get(first).copied().unwrap_or(0.0), duration],
+            joint_speed,
+            joint_speed_threshold,
+            points,
+        },
     }
 }
