@@ -98,17 +98,17 @@ function threadCpuTimes(pid) {
   return threads;
 }
 
-// The CPU time [s] the machine's cores have spent busy so far, summed over cores: from
-// the first line of /proc/stat (proc(5): user, nice, system, idle, iowait, irq, softirq,
-// steal, in clock ticks), all but idle and iowait; steal, time the hypervisor gave to
-// other machines, counts as busy (the page could not have it). null where /proc/stat is
-// not.
+// The CPU time [s] the machine's cores have spent busy so far, summed over cores, and the
+// part of it stolen: from the first line of /proc/stat (proc(5): user, nice, system,
+// idle, iowait, irq, softirq, steal, in clock ticks), all but idle and iowait; steal,
+// time the hypervisor gave to other machines, counts as busy (the page could not have
+// it). null where /proc/stat is not.
 function machineBusy() {
   if (!fs.existsSync('/proc/stat')) return null;
   clockTicks ??= Number(execFileSync('getconf', ['CLK_TCK'], { encoding: 'utf8' }).trim());
   const [user, nice, system, , , irq, softirq, steal] = fs.readFileSync('/proc/stat', 'utf8')
     .split('\n')[0].trim().split(/\s+/).slice(1).map(Number);
-  return (user + nice + system + irq + softirq + (steal || 0)) / clockTicks;
+  return { busy: (user + nice + system + irq + softirq + (steal || 0)) / clockTicks, steal: (steal || 0) / clockTicks };
 }
 
 // The machine counts as idle during a window when the processes other than the browser
@@ -457,9 +457,10 @@ for (const { name, file } of pages) {
     const seconds = (t1 - t0) / 1000;
     const rate = frames / seconds;
     const others = busy0 === null ? null
-      : (busy1 - busy0 - total * frames / 1000 - (self1.user + self1.system) / 1e6) / seconds;
+      : (busy1.busy - busy0.busy - total * frames / 1000 - (self1.user + self1.system) / 1e6) / seconds;
+    const stolen = busy0 === null ? null : (busy1.steal - busy0.steal) / seconds;
     console.log(`# ${name}: ${count} frames; ${frames} drawn in ${seconds.toFixed(2)} s, ${rate.toFixed(1)} frames/s ` +
-      `(other processes: ${others === null ? 'unknown' : others.toFixed(2) + ' cores'}) ` +
+      `(other processes: ${others === null ? 'unknown' : `${others.toFixed(2)} cores, of which stolen by the hypervisor ${stolen.toFixed(2)}`}) ` +
       `(the page's counter: ${fps} frames/s); CPU per frame: ${total.toFixed(1)} ms in all, ` +
       perProcess.filter((p) => p.ms >= 0.5).map((p) => `${p.type} ${p.ms.toFixed(1)}`).join(', ') +
       (perThread.length
