@@ -405,22 +405,23 @@ for (const { name, file } of pages) {
     // Playing, everything shown, at 1x from the start, while the camera turns about the
     // scene (`replay.spin`, the orbit controls' auto-rotation: a new view each frame, so
     // that a page of one frame, `multipoint view`'s, draws too; the page draws only when
-    // its view changed). The page's own counter gives the frames drawn (logged, with its
-    // frames in the last second); but this machine is shared, and CI runs beside other
-    // jobs, so the wall-clock rate measures the load as much as the page. What is bounded
-    // is the CPU time a frame costs the browser, which works on it as a pipeline of
-    // threads: the renderer's main thread runs the page's script and records the GL
-    // calls; in the GPU process, SwiftShader's worker threads (one a core) rasterise in
-    // parallel and the compositor thread composites. A thread runs one instruction stream,
-    // so MIN_FPS frames a second need each thread's time per frame <= 1/MIN_FPS s, and,
-    // on CORES cores, the sum over all threads <= CORES/MIN_FPS s. (A process is not one
-    // stream: in four runs on the idle 2-core VM, the Panda's GPU process spent 19-34 ms
-    // of CPU a frame, as two workers of 6-11 ms each beside a compositor of 3-5 ms, while
-    // the page's counter showed 42-61 frames/s.) Contention only inflates CPU time (cache misses), so the bounds err on
-    // the strict side. Where /proc does not list threads, each process is held to the
-    // thread's bound, which is stricter. The window lasts until FRAMES frames are drawn
-    // (or LONGEST ms): the times tick in 10 ms, a few ticks over FRAMES frames is 1 ms per
-    // frame or less.
+    // its view changed). The page's own counter gives the frames drawn; but this machine
+    // is shared (CI's too: a hypervisor that steals time, other jobs), so the wall-clock
+    // rate measures the load as much as the page, and it is checked only when the rest of
+    // the machine was idle (`frame rate`, below). What is bounded in every run is the CPU
+    // time a frame costs the browser, which works on it as a pipeline of threads: the
+    // renderer's main thread runs the page's script and records the GL calls; in the GPU
+    // process, SwiftShader's worker threads (one a core) rasterise in parallel and the
+    // compositor thread composites. A thread runs one instruction stream, so MIN_FPS
+    // frames a second need each thread's time per frame <= 1/MIN_FPS s, and, on CORES
+    // cores, the sum over all threads <= CORES/MIN_FPS s. (A process is not one stream: in
+    // four runs on the idle 2-core VM, the Panda's GPU process spent 19-34 ms of CPU a
+    // frame, as two workers of 6-11 ms each beside a compositor of 3-5 ms, while the
+    // page's counter showed 42-61 frames/s.) Contention only inflates CPU time (cache
+    // misses), so the bounds err on the strict side. Where /proc does not list threads,
+    // each process is held to the thread's bound, which is stricter. The window lasts
+    // until FRAMES frames are drawn (or LONGEST ms): the times tick in 10 ms, a few ticks
+    // over FRAMES frames is 1 ms per frame or less.
     const FRAMES = 40;
     const LONGEST = 8000;
     await setToggles(page, { meshes: true, obstacles: true, ellipsoids: true });
