@@ -121,20 +121,6 @@ impl Scenario {
         scale: f64,
         contact: Option<bool>,
     ) -> Result<StaticsReport> {
-        let (report, _) = self.equilibrium(method, scale, contact)?;
-        Ok(report)
-    }
-
-    /// [`Scenario::statics`], also returning the equilibrium itself (stiffness, `K_j`).
-    ///
-    /// # Errors
-    /// As [`Scenario::statics`].
-    pub fn equilibrium(
-        &self,
-        method: Option<Method>,
-        scale: f64,
-        contact: Option<bool>,
-    ) -> Result<(StaticsReport, Equilibrium)> {
         let start = Instant::now();
         let name = self.name();
         let err = |source: statics::Error| Error::Statics {
@@ -209,11 +195,27 @@ impl Scenario {
                     rows: setup.points[i].frame.rows.to_vec(),
                 })
                 .collect(),
-            equilibrium: equilibrium.clone(),
+            equilibrium,
             contact: contact_on,
             scale,
             seconds,
         };
+        Ok(report)
+    }
+
+    /// [`Scenario::statics`], also returning the equilibrium itself (stiffness, `K_j`):
+    /// a copy of the report's [`StaticsReport::equilibrium`].
+    ///
+    /// # Errors
+    /// As [`Scenario::statics`].
+    pub fn equilibrium(
+        &self,
+        method: Option<Method>,
+        scale: f64,
+        contact: Option<bool>,
+    ) -> Result<(StaticsReport, Equilibrium)> {
+        let report = self.statics(method, scale, contact)?;
+        let equilibrium = report.equilibrium.clone();
         Ok((report, equilibrium))
     }
 }

@@ -58,7 +58,7 @@ pub struct SolveReport {
 impl SolveReport {
     /// The report of a solution for `points` (in stacking order, the contact last).
     pub fn new(
-        solution: &Solution,
+        solution: Solution,
         points: &[Point],
         space: TaskSpace,
         chosen_points: Vec<ChosenPoint>,
@@ -70,7 +70,7 @@ impl SolveReport {
             task_dim: space.dim(),
             points: points.iter().map(|p| p.name.clone()).collect(),
             rows: points.iter().map(|p| p.frame.rows.to_vec()).collect(),
-            solution: solution.clone(),
+            solution,
             chosen_points,
             warnings,
         }

@@ -273,7 +273,7 @@ impl Scenario {
         let mut warnings = self.warnings.clone();
         warnings.extend(self.penetrations());
         Ok(crate::SolveReport::new(
-            &solution,
+            solution,
             &points,
             model.space(),
             crate::obstacles::chosen(&model, &self.chain, chosen),
