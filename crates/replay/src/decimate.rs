@@ -24,7 +24,7 @@
 //! an independent point-triangle distance, on shapes whose curvature makes it differ from
 //! the planes'.
 //!
-//! Hand-rolled (about 250 lines) rather than `meshopt`'s simplifier, which implements the
+//! Hand-rolled (about 400 lines of code) rather than `meshopt`'s simplifier, which implements the
 //! same method: that crate builds meshoptimizer's C++ with a C++ compiler in every Rust
 //! build of the workspace (the Python wheel and the C API included), for a page that
 //! needs one bounded, deterministic reduction.
@@ -346,6 +346,18 @@ fn radix_sort_by_cost(items: &mut Vec<Candidate>, buffer: &mut Vec<Candidate>) {
     let digit =
         |c: &Candidate, d: usize| ((c.cost >> (BITS as usize * d)) as usize) & (BUCKETS - 1);
     let mut counts = vec![[0u32; BUCKETS]; DIGITS];
+    // The scatter target; every slot is written in each pass, and the two vectors swap
+    // roles after it, so both keep the items' length.
+    buffer.clear();
+    buffer.resize(
+        items.len(),
+        Candidate {
+            cost: 0,
+            keep: 0,
+            gone: 0,
+            stamps: [0; 2],
+        },
+    );
     for c in items.iter() {
         for (d, count) in counts.iter_mut().enumerate() {
             count[digit(c, d)] += 1;
@@ -361,16 +373,6 @@ fn radix_sort_by_cost(items: &mut Vec<Candidate>, buffer: &mut Vec<Candidate>) {
             *k = start;
             start += n;
         }
-        buffer.clear();
-        buffer.resize(
-            items.len(),
-            Candidate {
-                cost: 0,
-                keep: 0,
-                gone: 0,
-                stamps: [0; 2],
-            },
-        );
         for c in items.iter() {
             let slot = &mut count[digit(c, d)];
             buffer[*slot as usize] = *c;
