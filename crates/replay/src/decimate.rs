@@ -42,7 +42,10 @@ use nalgebra::Vector3;
 /// metre in its 800 x 676 view, 2.4 mm a pixel for a Panda (`D` = 1.2 m). It is what the
 /// frame budget allows (issue 18: 30 frames/s in SwiftShader, whose cost on the Panda is
 /// per triangle, not per pixel): example-robot-data's Panda's visual meshes, 134 288
-/// triangles as read, are drawn with 18 276 at 1.5 mm and 11 543 at 3 mm.
+/// triangles as read, are drawn with 18 276 at 1.5 mm and 11 543 at 3 mm. Measured on
+/// them at 3 mm (the ignored `measure::panda_visual_meshes`, brute-force point-to-triangle
+/// distances): every kept vertex within 0.82 mm of the surface as read, and every vertex
+/// as read within 1.50 mm of the drawn surface.
 pub const MESH_TOLERANCE: f64 = 3e-3;
 
 /// A mesh after [`simplify`].
