@@ -40,8 +40,10 @@ use nalgebra::Vector3;
 /// 3 mm is about a pixel where it is seen: the page's camera (40° vertical field, at
 /// 1.88 times the scene's diagonal `D` from its centre) shows `676 / (1.37 D)` px per
 /// metre in its 800 x 676 view, 2.4 mm a pixel for a Panda (`D` = 1.2 m). It is what the
-/// frame budget allows (issue 18: 30 frames/s in SwiftShader, whose cost on the Panda is
-/// per triangle, not per pixel): example-robot-data's Panda's visual meshes, 134 288
+/// frame budget allows (issue 18: 30 frames/s in SwiftShader; on the Panda's page the
+/// meshes are about 18 of its GPU process's 30 ms of CPU a frame, and a flat unlit
+/// material instead of Lambert saves 3 of them, so it is rasterisation more than
+/// shading): example-robot-data's Panda's visual meshes, 134 288
 /// triangles as read, are drawn with 18 276 at 1.5 mm and 11 543 at 3 mm. Measured on
 /// them at 3 mm (the ignored `measure::panda_visual_meshes`, brute-force point-to-triangle
 /// distances): every kept vertex within 0.82 mm of the surface as read, and every vertex
