@@ -9,7 +9,17 @@ pub fn is_symmetric(m: &DMatrix<f64>, tolerance: f64) -> bool {
     if !m.is_square() {
         return false;
     }
-    let scale = m.amax();
+    let d = m.as_slice();
+    // The largest magnitude, NaN once any entry is NaN (then every comparison fails).
+    let scale = d.iter().fold(0.0_f64, |a, x| {
+        if x.abs() > a || x.is_nan() {
+            x.abs()
+        } else {
+            a
+        }
+    });
+    let bound = tolerance * scale;
     let n = m.nrows();
-    (0..n).all(|i| (0..i).all(|j| (m[(i, j)] - m[(j, i)]).abs() <= tolerance * scale))
+    // Column j (contiguous) against row j, below the diagonal: `m_ij` is `d[j n + i]`.
+    (0..n).all(|j| (j + 1..n).all(|i| (d[j * n + i] - d[i * n + j]).abs() <= bound))
 }

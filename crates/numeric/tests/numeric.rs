@@ -125,6 +125,10 @@ fn symmetry_is_relative_to_the_largest_entry() {
     let mut nan = a.clone();
     nan[(0, 4)] = f64::NAN;
     assert!(!is_symmetric(&nan, 1.0));
+    // On the diagonal too, although the test compares only the off-diagonal pairs.
+    let mut nan = a.clone();
+    nan[(2, 2)] = f64::NAN;
+    assert!(!is_symmetric(&nan, 1.0));
 }
 
 #[test]
