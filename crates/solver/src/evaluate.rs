@@ -4,7 +4,7 @@
 use nalgebra::DMatrix;
 
 use crate::dense::{
-    axpy, copy_into, mul_into, mul_tr_into, norm, reshape, reshape_zeros, symmetrize,
+    axpy, copy_into, is_finite, mul_into, mul_tr_into, norm, reshape, reshape_zeros, symmetrize,
     transpose_into,
 };
 use crate::problem::SYMMETRY_TOLERANCE;
@@ -44,6 +44,7 @@ pub(crate) fn evaluate_into(
     // only worth it when thin (fewer columns than joints).
     let k = if low_rank { s.p.ncols() } else { m };
     let extra = problem.object_stiffness().map_or(0, |_| problem.task_dim());
+    let mut split_leak = None;
     let symmetric = if low_rank && k + extra < m {
         reshape(&mut s.low_b, m, k + extra);
         reshape_zeros(&mut s.low_d, k + extra, k + extra);
@@ -63,9 +64,29 @@ pub(crate) fn evaluate_into(
         if full {
             s.sym.compute(k_theta, tol, what)?;
         } else {
-            // The boundedness test alone (a controller's tick): only the decision is read,
-            // so the sweeps may start from the last tick's eigenvectors.
-            s.sym.compute_from_last(k_theta, tol, what)?;
+            // The boundedness test alone (a controller's tick): only the decision is read.
+            // A positive definite K_theta, or a singular one whose spectrum splits cleanly,
+            // is decided by its pivoted Cholesky factor; otherwise the sweeps start from the
+            // last tick's eigenvectors.
+            // A K_theta that was positive definite at the last tick is tried with the plain
+            // Cholesky certificate first (the cheaper one when it holds: no pivoting, no
+            // bound of lambda_max).
+            if !is_finite(k_theta) {
+                return Err(Error::NonFinite { what });
+            }
+            let certified = s.definite_last && s.sym.certify_definite(k_theta, tol, what)?;
+            if certified {
+                split_leak = Some(0.0);
+            } else {
+                split_leak = s.split.leak(k_theta, a, tol, bounded_threshold(a));
+                // (When the split refuses, Symmetric's certificate fails too: the split ran
+                // it on a complete factorisation, and an incomplete one means an eigenvalue
+                // below `tol tr K`.)
+                if split_leak.is_none() {
+                    s.sym.eigen_from_last(k_theta, what)?;
+                }
+            }
+            s.definite_last = certified || (split_leak.is_some() && s.split.definite());
         }
         true
     } else {
@@ -75,7 +96,11 @@ pub(crate) fn evaluate_into(
         .true_compliance
         .take()
         .unwrap_or_else(|| std::mem::take(&mut s.spare_compliance));
-    let (stable, leak) = compliance_into(a, k_theta, symmetric, full, tol, s, &mut c_true)?;
+    // The split certifies positive semidefiniteness with the leak (crate::split).
+    let (stable, leak) = match split_leak {
+        Some(leak) => (true, leak),
+        None => compliance_into(a, k_theta, symmetric, full, tol, s, &mut c_true)?,
+    };
     let bounded = is_bounded(leak, a);
     out.bounded = bounded;
     out.stable = stable;
@@ -114,7 +139,12 @@ pub(crate) fn evaluate_into(
 /// The boundedness test: `leak = ||(I - K_theta K_theta^+) A^T||_F` against
 /// [`BOUNDED_TOLERANCE`] `* ||A||_F`.
 fn is_bounded(leak: f64, a: &DMatrix<f64>) -> bool {
-    leak <= BOUNDED_TOLERANCE * norm(a)
+    leak <= bounded_threshold(a)
+}
+
+/// The leak [`is_bounded`] allows: [`BOUNDED_TOLERANCE`] `* ||A||_F`.
+fn bounded_threshold(a: &DMatrix<f64>) -> f64 {
+    BOUNDED_TOLERANCE * norm(a)
 }
 
 /// From the decomposition of `K_theta` in `s.sym` (when `symmetric`; otherwise `k_theta`

@@ -14,6 +14,7 @@ mod paper;
 mod problem;
 mod solution;
 mod solve;
+mod split;
 mod stiffen;
 mod workspace;
 

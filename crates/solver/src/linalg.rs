@@ -867,15 +867,15 @@ pub(crate) struct Symmetric {
     small: DMatrix<f64>,
     tmp: DMatrix<f64>,
     small_vectors: DMatrix<f64>,
-    /// The start basis of [`Symmetric::compute_from_last`]: the eigenvectors it found last
+    /// The start basis of [`Symmetric::eigen_from_last`]: the eigenvectors it found last
     /// (empty before).
     start: DMatrix<f64>,
-    /// Decompositions [`Symmetric::compute_from_last`] started from `start` since it last
+    /// Decompositions [`Symmetric::eigen_from_last`] started from `start` since it last
     /// started from the identity.
     warm_runs: u32,
 }
 
-/// Warm starts of [`Symmetric::compute_from_last`] in a row before one from the identity:
+/// Warm starts of [`Symmetric::eigen_from_last`] in a row before one from the identity:
 /// each adds the rotations' rounding (about eps per rotation) to the start basis's
 /// orthonormality, so the basis is renewed before that drift could reach 1e-13.
 const WARM_RUNS: u32 = 64;
@@ -923,26 +923,31 @@ impl Symmetric {
         self.compute_with(m, rank_tolerance, what, false)
     }
 
-    /// [`Symmetric::compute`] for a caller that decomposes a slowly changing matrix (the
-    /// boundedness test at every step of a simulation): the Jacobi sweeps start from the
-    /// eigenvectors this decomposition found last (every [`WARM_RUNS`]-th time from the
-    /// identity), which nearly diagonalise `m`, so they stop after two or three sweeps
-    /// instead of seven or eight. The same stopping rule, so the same accuracy; the
-    /// eigenvalues and vectors differ from [`Symmetric::compute`]'s at rounding level
-    /// (and the vectors' order and signs may differ), so callers that report them use
-    /// [`Symmetric::compute`]. Like [`Symmetric::certify_or_decompose`], a certified
-    /// positive definite `m` leaves [`Symmetric::inverse`] unfilled: the test reads only
-    /// the decision.
-    pub fn compute_from_last(
+    /// The Cholesky certificate of [`Symmetric::compute`] alone: `true` (and
+    /// [`Symmetric::positive_definite`]) when `m` is certified positive definite, leaving
+    /// [`Symmetric::inverse`] unfilled as [`Symmetric::certify_or_decompose`] does; `false`
+    /// otherwise.
+    pub fn certify_definite(
         &mut self,
         m: &DMatrix<f64>,
         rank_tolerance: f64,
         what: &'static str,
-    ) -> Result<(), Error> {
+    ) -> Result<bool, Error> {
+        self.certify(m, rank_tolerance, what, false)
+    }
+
+    /// The eigen-decomposition of [`Symmetric::compute`] (without its certificate: the
+    /// caller has one, `crate::split`'s) for a caller that decomposes a slowly changing matrix (the boundedness test at every step
+    /// of a simulation): the Jacobi sweeps start from the eigenvectors this decomposition
+    /// found last (every [`WARM_RUNS`]-th time from the identity), which nearly
+    /// diagonalise `m`, so they stop after two or three sweeps instead of seven or eight.
+    /// The same stopping rule, so the same accuracy; the eigenvalues and vectors differ
+    /// from [`Symmetric::compute`]'s at rounding level (and the vectors' order and signs
+    /// may differ), so callers that report them use [`Symmetric::compute`].
+    pub fn eigen_from_last(&mut self, m: &DMatrix<f64>, what: &'static str) -> Result<(), Error> {
         let n = m.nrows();
-        if self.certify(m, rank_tolerance, what, false)? {
-            return Ok(());
-        }
+        self.n = n;
+        self.positive_definite = false;
         let warm = self.start.shape() == (n, n) && self.warm_runs < WARM_RUNS;
         let found = warm
             && symmetric_eigen_from_into(
@@ -1254,7 +1259,9 @@ mod tests {
             }));
             let mut k = &b * &d * b.transpose();
             symmetrize(&mut k);
-            warm.compute_from_last(&k, tol, "k").unwrap();
+            if !warm.certify(&k, tol, "k", false).unwrap() {
+                warm.eigen_from_last(&k, "k").unwrap();
+            }
             cold.compute(&k, tol, "k").unwrap();
             assert!(!warm.positive_definite && !cold.positive_definite);
             let scale = norm(&k);

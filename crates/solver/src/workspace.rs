@@ -83,6 +83,11 @@ pub(crate) struct Scratch {
     pub c_theta_pinv: DMatrix<f64>,
     pub sym: Symmetric,
     pub sym_j: Symmetric,
+    /// The boundedness test's pivoted-Cholesky shortcut for a singular `K_theta`.
+    pub split: crate::split::SemidefiniteSplit,
+    /// Whether the last boundedness test alone found `K_theta` positive definite (then
+    /// the next one tries the plain Cholesky certificate first).
+    pub definite_last: bool,
     pub low_b: DMatrix<f64>,
     pub low_d: DMatrix<f64>,
     /// `A Q_s` and its scaled copy (evaluation).
@@ -168,6 +173,7 @@ impl Workspace {
             y.reserve(d);
         }
         s.stiffen.reserve(d);
+        s.split.reserve(d);
         self.evaluation.reserve(d);
     }
 }
