@@ -128,7 +128,27 @@ fn compare(name: &str, s: &Scenario) -> usize {
 /// configuration), the statics says so, and the run is not held to it.
 #[test]
 fn statics_agrees_with_every_settled_run_where_the_points_are_determined() {
-    let compared: usize = SHIPPED.iter().map(|n| compare(n, &scenario(n))).sum();
+    // Every shipped run simulated until settled: 17 s on one core at the test profile's
+    // opt-level, so the files are shared out over two threads (the machines have two
+    // cores), alternately, which balances the 8-link and the iiwa files.
+    let compared: usize = std::thread::scope(|scope| {
+        let halves: Vec<_> = (0..2)
+            .map(|half| {
+                scope.spawn(move || {
+                    SHIPPED
+                        .iter()
+                        .skip(half)
+                        .step_by(2)
+                        .map(|n| compare(n, &scenario(n)))
+                        .sum::<usize>()
+                })
+            })
+            .collect();
+        halves
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .sum()
+    });
     // Of the 28 pairs 13 are settled with their points determined: on the 8-link cases
     // with a link-4 point the re-solved paper and free-end K_j leave a direction without
     // stiffness that moves the points, active stiffness leaves the points unrestrained
