@@ -34,6 +34,10 @@ pub struct Poses {
     pub(crate) segment_q: Vec<f64>,
     /// `(sin, cos)` of each segment's joint position (revolute; `(0, 1)` for prismatic).
     pub(crate) segment_sin_cos: Vec<(f64, f64)>,
+    /// Each segment's joint axis in the base frame, `R_base_segment a` (unit): computed
+    /// once per forward pass for the Jacobians (each reads every axis of its support,
+    /// and a simulation step takes about ten Jacobians of one pass).
+    pub(crate) axes: Vec<Vector3<f64>>,
 }
 
 impl Poses {
@@ -107,6 +111,7 @@ impl Data {
                 links: vec![Isometry3::identity(); chain.links.len()],
                 segment_q: vec![0.0; chain.segments.len()],
                 segment_sin_cos: vec![(0.0, 1.0); chain.segments.len()],
+                axes: chain.segments.iter().map(|s| s.axis.into_inner()).collect(),
             },
             support: Vec::with_capacity(chain.segments.len()),
         }
