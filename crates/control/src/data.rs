@@ -155,7 +155,7 @@ impl ControlData {
         evaluation.closed_chain_stiffness = DMatrix::from_vec(0, 0, Vec::with_capacity(d * d));
         evaluation.true_compliance = Some(DMatrix::from_vec(0, 0, Vec::with_capacity(d * d)));
         ControlData {
-            kinematics: kinematics::Data::new(model.chain()),
+            kinematics: kinematics::Data::with_axes(model.chain()),
             dynamics: model
                 .gravity
                 .as_ref()

@@ -34,9 +34,9 @@ pub struct Poses {
     pub(crate) segment_q: Vec<f64>,
     /// `(sin, cos)` of each segment's joint position (revolute; `(0, 1)` for prismatic).
     pub(crate) segment_sin_cos: Vec<(f64, f64)>,
-    /// Each segment's joint axis in the base frame, `R_base_segment a` (unit): computed
-    /// once per forward pass for the Jacobians (each reads every axis of its support,
-    /// and a simulation step takes about ten Jacobians of one pass).
+    /// Each segment's joint axis in the base frame, `R_base_segment a` (unit), when the
+    /// data was made by [`Data::with_axes`] (empty otherwise): computed once per forward
+    /// pass for the Jacobians, which each read every axis of their support.
     pub(crate) axes: Vec<Vector3<f64>>,
 }
 
@@ -49,6 +49,16 @@ impl Poses {
     /// `pose_base_link`: the link's frame in the base frame.
     pub fn link(&self, link: LinkId) -> &Isometry3<f64> {
         &self.links[link.0]
+    }
+
+    /// Segment `s`'s joint axis in the base frame, `R_base_segment a` (unit): stored by
+    /// the forward pass of a [`Data::with_axes`], else computed here.
+    #[inline]
+    pub(crate) fn axis(&self, chain: &Chain, s: usize) -> Vector3<f64> {
+        self.axes
+            .get(s)
+            .copied()
+            .unwrap_or_else(|| self.segments[s].rotation * chain.segments[s].axis.into_inner())
     }
 
     /// A link point in the base frame \[m\].
@@ -111,10 +121,22 @@ impl Data {
                 links: vec![Isometry3::identity(); chain.links.len()],
                 segment_q: vec![0.0; chain.segments.len()],
                 segment_sin_cos: vec![(0.0, 1.0); chain.segments.len()],
-                axes: chain.segments.iter().map(|s| s.axis.into_inner()).collect(),
+                axes: Vec::new(),
             },
             support: Vec::with_capacity(chain.segments.len()),
         }
+    }
+
+    /// Data sized for `chain` whose forward passes also store each joint's axis in the
+    /// base frame, which [`crate::jacobian_into`] (and the twists and Hessians) then read
+    /// instead of rotating each axis per call: for a caller that takes several Jacobians
+    /// of one pass (a control tick's virtual arms, a simulation stage's forces). The same
+    /// expression either way, so the same numbers to the bit; a forward pass costs
+    /// about 45 more instructions per segment, and each Jacobian as many fewer.
+    pub fn with_axes(chain: &Chain) -> Self {
+        let mut data = Self::new(chain);
+        data.poses.axes = chain.segments.iter().map(|s| s.axis.into_inner()).collect();
+        data
     }
 
     /// Checks that the data was made for a chain of this shape.

@@ -90,7 +90,7 @@ pub fn fk_link<'d>(
 }
 
 /// Writes segment `s`'s pose (its parent's must be placed), joint position, `(sin, cos)`
-/// and axis in the base frame into `poses`.
+/// and (for [`Data::with_axes`]) axis in the base frame into `poses`.
 #[inline]
 fn place_segment(chain: &Chain, poses: &mut Poses, q: &[f64], s: usize) {
     let (seg, c) = (&chain.segments[s], &chain.fk_segments[s]);
@@ -116,6 +116,8 @@ fn place_segment(chain: &Chain, poses: &mut Poses, q: &[f64], s: usize) {
         }
         None => Isometry3::from_parts(Translation3::from(translation), rotation),
     };
-    poses.axes[s] = poses.segments[s].rotation * seg.axis.into_inner();
+    if let Some(axis) = poses.axes.get_mut(s) {
+        *axis = poses.segments[s].rotation * seg.axis.into_inner();
+    }
     poses.segment_q[s] = value;
 }

@@ -104,7 +104,7 @@ pub fn hessian_into(
     while let Some(s) = cur {
         let seg = &chain.segments[s];
         let pose = &poses.segments[s];
-        let a = poses.axes[s];
+        let a = poses.axis(chain, s);
         let twist = match seg.motion {
             Motion::Revolute => {
                 let v = a.cross(&(p - pose.translation.vector));

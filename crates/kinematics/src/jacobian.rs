@@ -38,7 +38,7 @@ pub fn segment_twist(
 ) -> Vector6<f64> {
     let pose = poses.segment(segment);
     let seg = &chain.segments[segment];
-    let a = poses.axes[segment];
+    let a = poses.axis(chain, segment);
     match seg.motion {
         Motion::Revolute => {
             let v = a.cross(&(p.coords - pose.translation.vector));
@@ -120,7 +120,7 @@ pub fn jacobian_into(
     while let Some(s) = cur {
         let seg = &chain.segments[s];
         let pose = &poses.segments[s];
-        let a = poses.axes[s];
+        let a = poses.axis(chain, s);
         let m = seg.multiplier;
         let col = &mut columns[6 * seg.variable..6 * seg.variable + 6];
         match seg.motion {

@@ -128,6 +128,22 @@ fn check_tree(spec: &TreeSpec) -> Result<(), TestCaseError> {
             frame_jacobian_into(&chain, &mut support, q, &point, frame, &mut out).unwrap();
             prop_assert_eq!(&out, full);
         }
+        // Data that stores the base-frame axes in the forward pass (Data::with_axes):
+        // the Jacobians read them instead of rotating each axis, the same expression, so
+        // the same bits, from the full pass and from the support's.
+        let mut with_axes = Data::with_axes(&chain);
+        let cached = fk(&chain, &mut with_axes, q).unwrap();
+        let mut support_axes = Data::with_axes(&chain);
+        for (frame, full) in [
+            (Frame::LocalWorldAligned, &j),
+            (Frame::Local, &local),
+            (Frame::World, &world),
+        ] {
+            jacobian_into(&chain, cached, &point, frame, &mut out).unwrap();
+            prop_assert_eq!(&out, full);
+            frame_jacobian_into(&chain, &mut support_axes, q, &point, frame, &mut out).unwrap();
+            prop_assert_eq!(&out, full);
+        }
     }
     Ok(())
 }

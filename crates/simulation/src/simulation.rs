@@ -165,8 +165,8 @@ impl Simulation {
     /// forces. Its rest poses are set again at the start of each run.
     pub fn of(system: System) -> Self {
         let work = Work {
-            state: kinematics::Data::new(system.model().chain()),
-            stage: kinematics::Data::new(system.model().chain()),
+            state: kinematics::Data::with_axes(system.model().chain()),
+            stage: kinematics::Data::with_axes(system.model().chain()),
             scratch: Scratch {
                 data: Data::new(system.model()),
                 tau: DVector::zeros(system.model().nv()),
