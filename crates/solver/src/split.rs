@@ -115,7 +115,7 @@ impl SemidefiniteSplit {
         // max |lambda| lies in [big, ||K||_F], so an eigenvalue of magnitude below
         // `dropped` is dropped by the rule `|lambda| > tol max|lambda|`, one above `kept`
         // is kept.
-        let dropped = rank_tolerance * self.largest_eigenvalue_bound(k, frob);
+        let dropped = rank_tolerance * largest_eigenvalue_bound(k, frob);
         let kept = rank_tolerance * frob;
         // Stopped where the rest's trace, which bounds its norm if it is positive
         // semidefinite, leaves room below `dropped` for the rounding terms. (A positive
@@ -209,27 +209,6 @@ impl SemidefiniteSplit {
             }
         }
         n
-    }
-
-    /// A lower bound of `max |lambda|` of the symmetric `k`: the largest of `max K_ii`,
-    /// `||K||_F / sqrt n` and `||K x|| / ||x||` for `x` the column of the largest diagonal
-    /// entry (one power step, `<= max |lambda|` for any x), less that product's rounding
-    /// (`gamma_n ||K||_F ||x||`, Higham Lemma 3.5, and a relative `2 n u` for the norms).
-    fn largest_eigenvalue_bound(&mut self, k: &DMatrix<f64>, frob: f64) -> f64 {
-        let n = k.nrows();
-        let ks = k.as_slice();
-        let p = (0..n).fold(0, |p, i| if ks[i * n + i] > ks[p * n + p] { i } else { p });
-        let x = &ks[p * n..(p + 1) * n];
-        let mut y2 = 0.0;
-        for i in 0..n {
-            // (K x)_i = row i of K times x = column i of K (symmetric) times x.
-            let yi = dot(&ks[i * n..(i + 1) * n], x);
-            y2 += yi * yi;
-        }
-        let u = 0.5 * f64::EPSILON;
-        let gamma = n as f64 * u / (1.0 - n as f64 * u);
-        let power = (y2 / dot(x, x)).sqrt() * (1.0 - 2.0 * n as f64 * u) - gamma * frob;
-        ks[p * n + p].max(frob / (n as f64).sqrt()).max(power)
     }
 
     /// A bound `e >= ||K_P - L L^T||_F` for the factorisation's r columns, from its own
@@ -344,6 +323,27 @@ impl SemidefiniteSplit {
         }
         Some((leak2.sqrt(), w_norm))
     }
+}
+
+/// A lower bound of `max |lambda|` of the symmetric `k`: the largest of `max K_ii`,
+/// `||K||_F / sqrt n` and `||K x|| / ||x||` for `x` the column of the largest diagonal
+/// entry (one power step, `<= max |lambda|` for any x), less that product's rounding
+/// (`gamma_n ||K||_F ||x||`, Higham §3.5, and a relative `2 n u` for the norms).
+fn largest_eigenvalue_bound(k: &DMatrix<f64>, frob: f64) -> f64 {
+    let n = k.nrows();
+    let ks = k.as_slice();
+    let p = (0..n).fold(0, |p, i| if ks[i * n + i] > ks[p * n + p] { i } else { p });
+    let x = &ks[p * n..(p + 1) * n];
+    let mut y2 = 0.0;
+    for i in 0..n {
+        // (K x)_i = row i of K times x = column i of K (symmetric) times x.
+        let yi = dot(&ks[i * n..(i + 1) * n], x);
+        y2 += yi * yi;
+    }
+    let u = 0.5 * f64::EPSILON;
+    let gamma = n as f64 * u / (1.0 - n as f64 * u);
+    let power = (y2 / dot(x, x)).sqrt() * (1.0 - 2.0 * n as f64 * u) - gamma * frob;
+    ks[p * n + p].max(frob / (n as f64).sqrt()).max(power)
 }
 
 #[cfg(test)]
