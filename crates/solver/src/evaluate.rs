@@ -66,10 +66,9 @@ pub(crate) fn evaluate_into(
         } else {
             // The boundedness test alone (a controller's tick): only the decision is read.
             // A positive definite K_theta, or a singular one whose spectrum splits cleanly,
-            // is decided by its pivoted Cholesky factor; otherwise the sweeps start from the
-            // last tick's eigenvectors.
-            // A K_theta that was positive definite at the last tick is tried with the plain
-            // Cholesky certificate first (the cheaper one when it holds: no pivoting, no
+            // is decided by its pivoted Cholesky factor (crate::split); otherwise the sweeps
+            // start from the last tick's eigenvectors. After a positive definite tick the
+            // plain Cholesky certificate goes first (cheaper when it holds: no pivoting, no
             // bound of lambda_max).
             if !is_finite(k_theta) {
                 return Err(Error::NonFinite { what });

@@ -937,10 +937,11 @@ impl Symmetric {
     }
 
     /// The eigen-decomposition of [`Symmetric::compute`] (without its certificate: the
-    /// caller has one, `crate::split`'s) for a caller that decomposes a slowly changing matrix (the boundedness test at every step
-    /// of a simulation): the Jacobi sweeps start from the eigenvectors this decomposition
-    /// found last (every [`WARM_RUNS`]-th time from the identity), which nearly
-    /// diagonalise `m`, so they stop after two or three sweeps instead of seven or eight.
+    /// caller has one, `crate::split`'s) for a caller that decomposes a slowly changing
+    /// matrix (the boundedness test at every step of a simulation): the Jacobi sweeps
+    /// start from the eigenvectors this decomposition found last (every [`WARM_RUNS`]-th
+    /// time from the identity), which nearly diagonalise `m`, so they stop after two or
+    /// three sweeps instead of seven or eight.
     /// The same stopping rule, so the same accuracy; the eigenvalues and vectors differ
     /// from [`Symmetric::compute`]'s at rounding level (and the vectors' order and signs
     /// may differ), so callers that report them use [`Symmetric::compute`].

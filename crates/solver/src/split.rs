@@ -351,16 +351,14 @@ mod tests {
     use super::*;
     use crate::linalg::Symmetric;
 
-    /// A deterministic generator (splitmix64), so the cases are the same on every run.
-    struct Rng(u64);
+    /// testkit's SplitMix64, so the cases are the same on every run, with the draws here.
+    struct Rng(testkit::SplitMix64);
     impl Rng {
+        fn new(seed: u64) -> Self {
+            Self(testkit::SplitMix64::new(seed))
+        }
         fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
-            (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            self.0.uniform(-1.0, 1.0)
         }
         fn matrix(&mut self, r: usize, c: usize) -> DMatrix<f64> {
             DMatrix::from_fn(r, c, |_, _| self.next())
@@ -410,7 +408,7 @@ mod tests {
     /// with A inside the range (leak ~ 0) and outside it (leak O(||A||)).
     #[test]
     fn certifies_a_clean_split_and_agrees_with_the_eigen_decomposition() {
-        let mut rng = Rng(7);
+        let mut rng = Rng::new(7);
         let tol = crate::DEFAULT_RANK_TOLERANCE;
         let mut split = SemidefiniteSplit::default();
         let mut certified = 0;
@@ -466,7 +464,7 @@ mod tests {
     /// rank rule does.
     #[test]
     fn agrees_with_the_rank_decision_near_the_tolerance_or_refuses() {
-        let mut rng = Rng(5);
+        let mut rng = Rng::new(5);
         let mut split = SemidefiniteSplit::default();
         let n = 7;
         for tol in [crate::DEFAULT_RANK_TOLERANCE, 1e-6] {
@@ -520,7 +518,7 @@ mod tests {
     /// positive semidefinite), a zero matrix, and a leak within rounding of the threshold.
     #[test]
     fn refuses_what_it_cannot_certify() {
-        let mut rng = Rng(11);
+        let mut rng = Rng::new(11);
         let tol = crate::DEFAULT_RANK_TOLERANCE;
         let mut split = SemidefiniteSplit::default();
         let a = rng.matrix(2, 6);
