@@ -8,6 +8,7 @@ use crate::dense::{
     transpose_into,
 };
 use crate::problem::SYMMETRY_TOLERANCE;
+use crate::split::Certified;
 use crate::workspace::Scratch;
 use crate::{Arms, Error, Evaluation, Problem};
 use numeric::is_symmetric;
@@ -70,22 +71,27 @@ pub(crate) fn evaluate_into(
             // start from the last tick's eigenvectors. After a positive definite tick the
             // plain Cholesky certificate goes first (cheaper when it holds: no pivoting, no
             // bound of lambda_max).
-            if !is_finite(k_theta) {
-                return Err(Error::NonFinite { what });
-            }
-            let certified = s.definite_last && s.sym.certify_definite(k_theta, tol, what)?;
-            if certified {
-                split_leak = Some(0.0);
+            // (The certificate checks K_theta's entries are finite, as the split needs.)
+            let certified = if s.definite_last {
+                s.sym.certify_definite(k_theta, tol, what)?
+            } else if is_finite(k_theta) {
+                false
             } else {
-                split_leak = s.split.leak(k_theta, a, tol, bounded_threshold(a));
-                // (When the split refuses, Symmetric's certificate fails too: the split ran
-                // it on a complete factorisation, and an incomplete one means an eigenvalue
-                // below `tol tr K`.)
-                if split_leak.is_none() {
-                    s.sym.eigen_from_last(k_theta, what)?;
-                }
+                return Err(Error::NonFinite { what });
+            };
+            let decision = if certified {
+                Some(Certified::Definite)
+            } else {
+                s.split.leak(k_theta, a, tol, bounded_threshold(a))
+            };
+            // (When the split refuses, Symmetric's certificate fails too: the split ran it
+            // on a complete factorisation, and an incomplete one means an eigenvalue below
+            // `tol tr K`.)
+            if decision.is_none() {
+                s.sym.eigen_from_last(k_theta, what)?;
             }
-            s.definite_last = certified || (split_leak.is_some() && s.split.definite());
+            s.definite_last = decision == Some(Certified::Definite);
+            split_leak = decision.map(Certified::leak);
         }
         true
     } else {

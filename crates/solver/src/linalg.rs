@@ -726,19 +726,38 @@ impl Factors {
 
 /// `out = L^-1` of a lower-triangular L with a nonzero diagonal.
 fn lower_triangular_inverse_into(l: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    leading_lower_triangular_inverse_into(l, l.nrows(), out);
+}
+
+/// `out = L_11^-1` (r x r) of the leading r x r block `L_11` of the square `l`, lower
+/// triangular with a nonzero diagonal (the rest of `l` is not read), column by column by
+/// forward substitution.
+pub(crate) fn leading_lower_triangular_inverse_into(
+    l: &DMatrix<f64>,
+    r: usize,
+    out: &mut DMatrix<f64>,
+) {
     let n = l.nrows();
-    reshape_zeros(out, n, n);
+    reshape_zeros(out, r, r);
     let ld = l.as_slice();
-    for (j, col) in out.as_mut_slice().chunks_exact_mut(n.max(1)).enumerate() {
+    for (j, col) in out.as_mut_slice().chunks_exact_mut(r.max(1)).enumerate() {
         col[j] = 1.0;
-        for k in j..n {
+        for k in j..r {
             col[k] /= ld[k * n + k];
             let xk = col[k];
             if xk != 0.0 {
-                axpy(&mut col[k + 1..], -xk, &ld[k * n + k + 1..(k + 1) * n]);
+                axpy(&mut col[k + 1..], -xk, &ld[k * n + k + 1..k * n + r]);
             }
         }
     }
+}
+
+/// The positive definite certificate of a Cholesky factor L of K (`K = L L^T`, any
+/// symmetric pivoting): `sigma_max <= tr K` and `1 / sigma_min <= tr K^-1 = ||L^-1||_F^2`,
+/// so `tr K tr K^-1 tol < 1` certifies `sigma_min / sigma_max > tol`: full rank under the
+/// rank tolerance.
+pub(crate) fn certifies_definite(trace: f64, trace_inverse: f64, rank_tolerance: f64) -> bool {
+    trace * trace_inverse * rank_tolerance < 1.0
 }
 
 /// Cyclic two-sided Jacobi for the symmetric `a` (its symmetric part): `values` and the
@@ -1004,10 +1023,8 @@ impl Symmetric {
             copy_into(&mut self.chol, m);
             if numeric::cholesky_in_place(&mut self.chol, 0.0).is_ok() {
                 lower_triangular_inverse_into(&self.chol, &mut self.l_inv);
-                // K^-1 = L^-T L^-1, so tr K^-1 = |L^-1|_F^2. For K positive definite
-                // sigma_max <= tr K and 1 / sigma_min <= tr K^-1.
                 let trace_inverse = dot(self.l_inv.as_slice(), self.l_inv.as_slice());
-                if m.trace() * trace_inverse * rank_tolerance < 1.0 {
+                if certifies_definite(m.trace(), trace_inverse, rank_tolerance) {
                     if inverse {
                         crate::dense::tr_mul_into(&mut self.inverse, &self.l_inv, &self.l_inv);
                         symmetrize(&mut self.inverse);

@@ -42,6 +42,7 @@
 use nalgebra::DMatrix;
 
 use crate::dense::{axpy, dot, grow, norm, reshape};
+use crate::linalg::{certifies_definite, leading_lower_triangular_inverse_into};
 
 /// The rounding constant `c` of the margins above (`c n eps` per normalised quantity):
 /// the symmetric eigensolver's and the triangular solves' errors are a small multiple of
@@ -66,8 +67,25 @@ pub(crate) struct SemidefiniteSplit {
     /// A row of A in `perm`'s order (n), and `L_G^-1 (x_2 - W x_1)` for it (n - r).
     x: Vec<f64>,
     t: Vec<f64>,
-    /// Whether the last [`SemidefiniteSplit::leak`] certified a positive definite `K`.
-    definite: bool,
+}
+
+/// What [`SemidefiniteSplit::leak`] certified.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Certified {
+    /// K is positive definite under the rank tolerance: the leak is zero.
+    Definite,
+    /// K is singular and positive semidefinite, with this leak.
+    Leak(f64),
+}
+
+impl Certified {
+    /// The leak (zero when positive definite).
+    pub fn leak(self) -> f64 {
+        match self {
+            Certified::Definite => 0.0,
+            Certified::Leak(leak) => leak,
+        }
+    }
 }
 
 impl SemidefiniteSplit {
@@ -87,23 +105,21 @@ impl SemidefiniteSplit {
     }
 
     /// `||(I - Q Q^T) A^T||_F` for `Q` the kept eigenvectors of the symmetric, finite `k`
-    /// (n x n) under `rank_tolerance`, when it is certified: `Some(0.0)` when `k` is
-    /// positive definite with [`Symmetric`](crate::linalg::Symmetric)'s certificate
-    /// (`tr K tr K^-1 tol < 1`, with `tr K^-1 = ||L^-1||_F^2` from the pivoted factor:
-    /// the one factorisation serves both), else the leak when the split above certifies
-    /// that it is on the same side of `threshold` as the exact one and that `k` is
-    /// positive semidefinite; `None` when neither holds (the caller eigen-decomposes).
-    /// `a` is k x n.
+    /// (n x n) under `rank_tolerance`, when it is certified: [`Certified::Definite`] when
+    /// `k` passes [`Symmetric`](crate::linalg::Symmetric)'s positive definite certificate
+    /// ([`certifies_definite`], from the pivoted factor: the one factorisation serves
+    /// both), else [`Certified::Leak`] when the split above certifies that the leak is on
+    /// the same side of `threshold` as the exact one and that `k` is positive
+    /// semidefinite; `None` when neither holds (the caller eigen-decomposes). `a` is k x n.
     pub fn leak(
         &mut self,
         k: &DMatrix<f64>,
         a: &DMatrix<f64>,
         rank_tolerance: f64,
         threshold: f64,
-    ) -> Option<f64> {
+    ) -> Option<Certified> {
         let n = k.nrows();
         let frob = norm(k);
-        self.definite = false;
         // (A finite ||K||_F keeps NaN out of every bound below: the power step's overflow
         // gives infinity, which `max` and the comparisons handle.)
         if n == 0 || !frob.is_finite() {
@@ -123,10 +139,9 @@ impl SemidefiniteSplit {
         // eigenvalue, at most the rest's trace, exceeds `tol tr K >= dropped`.)
         let r = self.factorise(k, 0.9 * dropped - slack * frob);
         if r == n {
-            let (lo, _) = self.inverse_of_l11(n);
-            let trace: f64 = (0..n).map(|i| k[(i, i)]).sum();
-            self.definite = trace * rank_tolerance < lo;
-            return self.definite.then_some(0.0);
+            let (trace_inverse, _) = self.inverse_of_l11(n);
+            return certifies_definite(k.trace(), trace_inverse, rank_tolerance)
+                .then_some(Certified::Definite);
         }
         // A tolerance at rounding level leaves the decision to rounding: no certificate.
         if r == 0 || dropped <= 0.0 || 100.0 * slack * frob > dropped {
@@ -136,7 +151,8 @@ impl SemidefiniteSplit {
         if e + slack * frob > dropped {
             return None;
         }
-        let (lo, l11_norm) = self.inverse_of_l11(r);
+        let (trace_inverse, l11_norm) = self.inverse_of_l11(r);
+        let lo = 1.0 / trace_inverse;
         if lo - e <= kept + slack * frob {
             return None;
         }
@@ -146,13 +162,7 @@ impl SemidefiniteSplit {
         // distances (n eps (1 + ||W||_F) ||A||_F).
         let rounding = slack * (1.0 + w_norm) * (1.0 + l11_norm / lo.sqrt());
         let margin = (e / (lo - e) + rounding) * norm(a);
-        ((leak - threshold).abs() > margin).then_some(leak)
-    }
-
-    /// Whether the last [`SemidefiniteSplit::leak`] certified a positive definite `K`
-    /// (its `Some(0.0)` then).
-    pub fn definite(&self) -> bool {
-        self.definite
+        ((leak - threshold).abs() > margin).then_some(Certified::Leak(leak))
     }
 
     /// Cholesky with diagonal pivoting of `k` into `work` and `perm`, stopped once the
@@ -238,29 +248,18 @@ impl SemidefiniteSplit {
     }
 
     /// `L_11^-1` into `l_inv` (L_11 the leading r x r block of the factor, lower
-    /// triangular with a positive diagonal): `(1 / ||L_11^-1||_F^2, ||L_11||_F)`, the first
-    /// a lower bound of `sigma_min(L_11)^2 <= sigma_r(L)^2` (L = [I; W] L_11 and
-    /// `sigma_min([I; W]) >= 1`).
+    /// triangular with a positive diagonal): `(||L_11^-1||_F^2, ||L_11||_F)`. The
+    /// reciprocal of the first is a lower bound of `sigma_min(L_11)^2 <= sigma_r(L)^2`
+    /// (L = [I; W] L_11 and `sigma_min([I; W]) >= 1`).
     fn inverse_of_l11(&mut self, r: usize) -> (f64, f64) {
+        leading_lower_triangular_inverse_into(&self.work, r, &mut self.l_inv);
         let n = self.work.nrows();
         let w = self.work.as_slice();
-        reshape(&mut self.l_inv, r, r);
-        let out = self.l_inv.as_mut_slice();
-        out.fill(0.0);
-        let mut l11 = 0.0;
-        for j in 0..r {
-            let col = &mut out[j * r..(j + 1) * r];
-            col[j] = 1.0;
-            for c in j..r {
-                col[c] /= w[c * n + c];
-                let x = col[c];
-                if x != 0.0 {
-                    axpy(&mut col[c + 1..], -x, &w[c * n + c + 1..c * n + r]);
-                }
-            }
-            l11 += dot(&w[j * n + j..j * n + r], &w[j * n + j..j * n + r]);
-        }
-        (1.0 / dot(out, out), l11.sqrt())
+        let l11: f64 = (0..r)
+            .map(|j| dot(&w[j * n + j..j * n + r], &w[j * n + j..j * n + r]))
+            .sum();
+        let inv = self.l_inv.as_slice();
+        (dot(inv, inv), l11.sqrt())
     }
 
     /// The leak through the range of L, written as the graph `{[u; W u]}` of
@@ -431,7 +430,7 @@ mod tests {
             let threshold = crate::BOUNDED_TOLERANCE * a.norm();
             let (exact, psd) = eigen_leak(&k, &a, tol);
             assert!(psd);
-            let leak = split.leak(&k, &a, tol, threshold);
+            let leak = split.leak(&k, &a, tol, threshold).map(Certified::leak);
             let Some(leak) = leak else { continue };
             certified += 1;
             assert_eq!(
@@ -492,7 +491,7 @@ mod tests {
                 if (small / at - 1.0).abs() > 1e-3 {
                     assert_eq!(exact <= threshold, small > at, "small {small:e}: {exact:e}");
                 }
-                match split.leak(&k, &a, tol, threshold) {
+                match split.leak(&k, &a, tol, threshold).map(Certified::leak) {
                     Some(leak) => assert_eq!(
                         leak <= threshold,
                         exact <= threshold,
@@ -505,7 +504,10 @@ mod tests {
                 }
                 if step == 80 {
                     assert!(
-                        split.leak(&k, &a, tol, threshold).is_none(),
+                        split
+                            .leak(&k, &a, tol, threshold)
+                            .map(Certified::leak)
+                            .is_none(),
                         "at the threshold"
                     );
                 }
@@ -526,7 +528,10 @@ mod tests {
         // Positive definite: the certificate of `Symmetric`, a zero leak.
         let k = with_spectrum(&mut rng, &[1.0, 2.0, 3.0, 0.5, 0.1, 4.0]);
         assert_eq!(eigen_leak_any(&k, &a, tol), (None, true));
-        assert_eq!(split.leak(&k, &a, tol, threshold), Some(0.0));
+        assert_eq!(
+            split.leak(&k, &a, tol, threshold).map(Certified::leak),
+            Some(0.0)
+        );
         for values in [
             [1.0, 2.0, -3.0, 0.5, 0.0, 0.0],
             [1.0, 2.0, 3.0, 0.5, -1e-8, 0.0],
@@ -534,7 +539,13 @@ mod tests {
             let k = with_spectrum(&mut rng, &values);
             let (_, psd) = eigen_leak_any(&k, &a, tol);
             assert_eq!(psd, values[4] >= 0.0 && values[2] >= 0.0);
-            assert!(split.leak(&k, &a, tol, threshold).is_none(), "{values:?}");
+            assert!(
+                split
+                    .leak(&k, &a, tol, threshold)
+                    .map(Certified::leak)
+                    .is_none(),
+                "{values:?}"
+            );
         }
         assert!(
             split
@@ -544,8 +555,11 @@ mod tests {
         // The same matrix certifies with the threshold away from the leak, and refuses
         // with the threshold at it.
         let k = with_spectrum(&mut rng, &[1.0, 2.0, 3.0, 0.5, 0.0, 0.0]);
-        let leak = split.leak(&k, &a, tol, threshold).expect("a clean split");
+        let leak = split
+            .leak(&k, &a, tol, threshold)
+            .map(Certified::leak)
+            .expect("a clean split");
         assert!(leak > threshold);
-        assert!(split.leak(&k, &a, tol, leak).is_none());
+        assert!(split.leak(&k, &a, tol, leak).map(Certified::leak).is_none());
     }
 }
