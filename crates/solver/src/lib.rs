@@ -9,6 +9,7 @@ mod exact;
 mod fit;
 mod free_end;
 mod linalg;
+mod lu;
 mod model;
 mod paper;
 mod problem;

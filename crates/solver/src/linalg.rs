@@ -12,6 +12,7 @@ use crate::dense::{
     axpy, copy_into, dot, grow, is_finite, mul_into, norm, reshape, reshape_zeros, symmetrize,
     transpose_into,
 };
+use crate::lu::SquareInverse;
 
 /// One-sided Jacobi: a pair of columns of length p counts as orthogonal once
 /// `|x_i . x_j| <= p * JACOBI_TOLERANCE * |x_i| |x_j|`: the rounding error of a dot product
@@ -301,6 +302,8 @@ pub(crate) struct Factors {
 struct FactorScratch {
     qr: PivotedQr,
     cod: PivotedQr,
+    /// The square full-rank fast path of [`Factors::pseudo_inverse_of`].
+    square: SquareInverse,
     r_inv: DMatrix<f64>,
     r_top: DMatrix<f64>,
     qk_p2: DMatrix<f64>,
@@ -337,6 +340,7 @@ impl Factors {
         }
         s.qr.reserve(d);
         s.cod.reserve(d);
+        s.square.reserve(d);
         s.norms.reserve(d);
         s.order.reserve(d);
         s.row.reserve(d);
@@ -476,8 +480,9 @@ impl Factors {
     /// `out = m^+` and the rank, as [`Factors::compute`] then
     /// [`Factors::pseudo_inverse_into`] would give, but when the QR certifies full rank
     /// straight from `Q` and `R^-1` (`M^+ = P R^-1 Q^T`, or `Q R^-T P^T` for a wide M)
-    /// without forming the factors. The factors are left unset: use [`Factors::compute`]
-    /// when they are needed.
+    /// without forming the factors; a square M whose LU inverse passes the same
+    /// certificate (`|M|_F |M^-1|_F rank_tolerance < 1`) is inverted without the QR. The
+    /// factors are left unset: use [`Factors::compute`] when they are needed.
     ///
     /// # Errors
     /// As [`Factors::compute`].
@@ -496,6 +501,13 @@ impl Factors {
         }
         if !is_finite(m) {
             return Err(Error::NonFinite { what });
+        }
+        // Square and certified regular: M^+ = M^-1 by LU, with the QR's criterion.
+        if rows == cols {
+            if let Some(sigma_min) = self.scratch.square.compute(m, rank_tolerance, out) {
+                self.sigma_min = sigma_min;
+                return Ok(rows);
+            }
         }
         let transposed = cols > rows;
         self.scratch.qr.compute(m, transposed);

@@ -1,0 +1,179 @@
+//! The inverse of a square matrix by Gauss-Jordan elimination with partial pivoting, certified to have full rank
+//! under the relative rank tolerance the way the pivoted QR certifies it.
+//!
+//! Why not nalgebra: `DMatrix::try_inverse` and `LU::new` take or clone the matrix and
+//! allocate their own storage, and the controller's tick allocates nothing. The test
+//! `agrees_with_nalgebra` pins this inverse to nalgebra's on random matrices, and the
+//! solver's `Factors::pseudo_inverse_of` takes it before its QR: a 7 x 7 inverse here
+//! costs about 2.1k instructions against 13k for the QR's `P R^-1 Q^T`
+//! (benches/README "Issue 14's speed goal (session 9)").
+
+use nalgebra::DMatrix;
+
+use crate::dense::{axpy, is_finite, norm, reshape};
+
+/// Buffers of [`SquareInverse::compute`], sized by the first call.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SquareInverse {
+    /// The multipliers of one elimination step (a column).
+    multipliers: DMatrix<f64>,
+    /// Row `k` was swapped with row `swaps[k] >= k` at step `k` (LAPACK's `ipiv`).
+    swaps: Vec<usize>,
+}
+
+impl SquareInverse {
+    /// Room for a d x d input without allocating.
+    pub(crate) fn reserve(&mut self, d: usize) {
+        crate::dense::grow(&mut self.multipliers, d);
+        self.swaps.reserve(d);
+    }
+
+    /// `out = M^-1` for a finite square `m` when the inverse certifies full rank,
+    /// `|M|_F |M^-1|_F rank_tolerance < 1`; returns `1 / |M^-1|_F` then (a lower bound on
+    /// `sigma_min`, as `sigma_max <= |M|_F` and `1 / sigma_min = |M^-1|_2 <= |M^-1|_F`, so
+    /// `sigma_min / sigma_max > rank_tolerance`: the SVD's rank decision), and `None`
+    /// otherwise (`out` is then unspecified). This is the criterion of the QR's
+    /// certificate, `|R|_F |R^-1|_F`, since `|R|_F = |M|_F` and `|R^-1|_F = |M^-1|_F`.
+    ///
+    /// Gauss-Jordan elimination with partial pivoting in place (`n^3` multiplications,
+    /// as LU and its `n` solves): at step k, with the pivot row swapped to k, `d = 1 / a_kk`
+    /// and the multipliers `m_i = a_ik` (`m_k = 0`), row k becomes `a_kc d` (`a_kk = d`)
+    /// and every other row `a_ic - m_i a_kc` (`a_ik = -m_i d`). The result is
+    /// `(P M)^-1 = M^-1 P^T`, so the row swaps are undone as column swaps in reverse.
+    /// Every update is one whole column (contiguous), which is what makes it quick at the
+    /// solver's sizes. With partial pivoting its residual is of the order of LU's
+    /// inverse's (Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed.,
+    /// sec. 14.4), and a matrix that passes the certificate has `cond_F < 1 /
+    /// rank_tolerance`.
+    pub(crate) fn compute(
+        &mut self,
+        m: &DMatrix<f64>,
+        rank_tolerance: f64,
+        out: &mut DMatrix<f64>,
+    ) -> Option<f64> {
+        let n = m.nrows();
+        debug_assert_eq!(n, m.ncols(), "SquareInverse takes a square matrix");
+        debug_assert!(is_finite(m), "the caller checks finiteness");
+        if n == 0 {
+            return None;
+        }
+        crate::dense::copy_into(out, m);
+        reshape(&mut self.multipliers, n, 1);
+        self.swaps.clear();
+        let a = out.as_mut_slice();
+        let mult = self.multipliers.as_mut_slice();
+        for k in 0..n {
+            // The pivot: the largest |entry| of column k on and below the diagonal.
+            let col = &a[k * n..(k + 1) * n];
+            let (mut p, mut best) = (k, col[k].abs());
+            for (i, x) in col.iter().enumerate().skip(k + 1) {
+                if x.abs() > best {
+                    (p, best) = (i, x.abs());
+                }
+            }
+            if best == 0.0 {
+                return None; // exactly singular
+            }
+            self.swaps.push(p);
+            if p != k {
+                for c in 0..n {
+                    a.swap(c * n + k, c * n + p);
+                }
+            }
+            mult.copy_from_slice(&a[k * n..(k + 1) * n]);
+            let d = 1.0 / mult[k];
+            mult[k] = 0.0;
+            for (c, col) in a.chunks_exact_mut(n).enumerate() {
+                if c == k {
+                    continue;
+                }
+                let t = col[k] * d;
+                col[k] = t;
+                if t != 0.0 {
+                    axpy(col, -t, mult);
+                }
+            }
+            for (x, mi) in a[k * n..(k + 1) * n].iter_mut().zip(mult.iter()) {
+                *x = -mi * d;
+            }
+            a[k * n + k] = d;
+        }
+        for (k, &p) in self.swaps.iter().enumerate().rev() {
+            if p != k {
+                let (head, tail) = a.split_at_mut(p * n);
+                head[k * n..(k + 1) * n].swap_with_slice(&mut tail[..n]);
+            }
+        }
+        let inverse_norm = norm(out);
+        let bound = norm(m) * inverse_norm * rank_tolerance;
+        // `is_finite` also rejects the overflow of a near-singular matrix.
+        (bound.is_finite() && bound < 1.0).then(|| 1.0 / inverse_norm)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use testkit::SplitMix64;
+
+    fn random(n: usize, rng: &mut SplitMix64) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |_, _| rng.uniform(-1.0, 1.0))
+    }
+
+    #[test]
+    fn agrees_with_nalgebra() {
+        // Random matrices of sizes 1 to 12 (conditions up to about 1e4 here): the inverse
+        // agrees with nalgebra's LU inverse to cond * n * eps relative, and M M^-1 = I to
+        // the same order. cond_F comes from nalgebra's inverse.
+        let mut rng = SplitMix64::new(0x9e37);
+        let mut s = SquareInverse::default();
+        let mut out = DMatrix::zeros(0, 0);
+        for n in 1..=12 {
+            for _ in 0..20 {
+                let m = random(n, &mut rng);
+                let reference = m.clone().try_inverse().expect("a random matrix is regular");
+                let cond = m.norm() * reference.norm();
+                let sigma = s.compute(&m, 1e-9, &mut out).expect("certified");
+                let bound = 16.0 * cond * n as f64 * f64::EPSILON;
+                assert!((&out - &reference).norm() <= bound * reference.norm());
+                assert!((&m * &out - DMatrix::identity(n, n)).norm() <= bound);
+                // The certificate's sigma_min bound holds against the SVD.
+                let sv = m.clone().svd(false, false).singular_values;
+                assert!(sigma <= sv.min() * (1.0 + 1e-12));
+            }
+        }
+    }
+
+    #[test]
+    fn pivots_where_elimination_without_pivoting_fails() {
+        // A zero leading entry: only a row swap makes the first pivot nonzero.
+        let m = DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 2.0, 1.0, 0.0, 3.0, 4.0, -3.0, 8.0]);
+        let mut out = DMatrix::zeros(0, 0);
+        SquareInverse::default()
+            .compute(&m, 1e-9, &mut out)
+            .unwrap();
+        let reference = m.clone().try_inverse().unwrap();
+        approx::assert_relative_eq!(out, reference, epsilon = 1e-14);
+    }
+
+    #[test]
+    fn refuses_what_the_tolerance_does_not_certify() {
+        let mut s = SquareInverse::default();
+        let mut out = DMatrix::zeros(0, 0);
+        // Exactly singular (two equal rows): no pivot, refused.
+        let m = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 1.0, 2.0, 3.0, 0.0, 1.0, 5.0]);
+        assert!(s.compute(&m, 1e-9, &mut out).is_none());
+        // diag(1, d): cond_F = |M|_F |M^-1|_F = sqrt(1 + d^2) sqrt(1 + 1/d^2), refused
+        // exactly when that times the tolerance reaches 1 (tolerance 1e-6: d about 1e-6).
+        for d in [1e-3f64, 1e-5, 2e-6, 5e-7, 1e-7, 1e-12] {
+            let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, d]));
+            let cond = (1.0 + d * d).sqrt() * (1.0 + 1.0 / (d * d)).sqrt();
+            assert_eq!(
+                s.compute(&m, 1e-6, &mut out).is_some(),
+                cond * 1e-6 < 1.0,
+                "d = {d}"
+            );
+        }
+        assert!(s.compute(&DMatrix::zeros(0, 0), 1e-9, &mut out).is_none());
+    }
+}
