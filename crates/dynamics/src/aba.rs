@@ -1,11 +1,10 @@
 //! Forward dynamics: the articulated-body algorithm, or CRBA and a Cholesky solve.
 
-use kinematics::Motion;
 use nalgebra::{DVector, Vector3};
 use numeric::{cholesky_in_place, cholesky_solve_in_place};
 
 use crate::crba::crba_unchecked;
-use crate::data::{Configuration, Data, compute_transforms, project, subspace};
+use crate::data::{Configuration, Data, base_bodies};
 use crate::error::{Error, Result, check_vector};
 use crate::model::Model;
 use crate::rnea::rnea_unchecked;
@@ -96,13 +95,20 @@ pub(crate) fn aba_unchecked(
     gravity: &Vector3<f64>,
 ) -> Result<()> {
     if model.one_segment_per_variable {
-        articulated_body(model, data, config, v, tau, gravity)
+        articulated_body_world(model, data, config, v, tau, gravity)
     } else {
         crba_cholesky(model, data, config, v, tau, gravity)
     }
 }
 
-fn articulated_body(
+/// Featherstone's articulated-body algorithm with every quantity in the base frame about
+/// its origin (as Pinocchio 3 does): the inertias are moved to the base once, in pass 1,
+/// from each body's centre of mass, and no articulated inertia is transformed between
+/// frames in pass 2 (the step that costs most in local frames, 192 multiplications a
+/// segment). The motion subspace of segment i is `S_i = [p_i × z_i; z_i]` (revolute, axis
+/// `z_i` through the origin `p_i` of its frame) or `[z_i; 0]` (prismatic), and its rate
+/// `Ṡ_i = v_i × S_i`, so `c_i = v_i × S_i q̇_i` as in local frames.
+fn articulated_body_world(
     model: &Model,
     data: &mut Data,
     config: Configuration<'_>,
@@ -111,35 +117,29 @@ fn articulated_body(
     gravity: &Vector3<f64>,
 ) -> Result<()> {
     data.check(model);
-    compute_transforms(model, data, config);
+    base_bodies(model, data, config);
     let segs = &model.segments;
-    // Pass 1, outwards: velocities, velocity-product accelerations c_i, rigid inertias
-    // and bias forces pA_i = v ×* I v.
+    // Pass 1, outwards: velocities, c_i, the rigid inertias and pA_i = v ×* I v.
     for (i, seg) in segs.iter().enumerate() {
-        let s = subspace(seg);
-        let vj = s.scale(v[seg.variable]);
+        let vj = data.s[i].scale(v[seg.variable]);
         let vi = match seg.parent {
-            Some(p) => data.x[i].motion_to_child(&data.v[p]).add(&vj),
+            Some(p) => data.v[p].add(&vj),
             None => vj,
         };
+        let inertia = &data.composite[i];
         data.v[i] = vi;
         data.a[i] = vi.cross_motion(&vj);
-        data.articulated[i] = BlockInertia::from_rigid(&seg.inertia);
-        data.f[i] = vi.cross_force(&seg.inertia.mul_motion(&vi));
+        data.f[i] = vi.cross_force(&inertia.mul_motion(&vi));
+        data.articulated[i] = BlockInertia::from_base(inertia);
     }
-    // Pass 2, inwards: articulated inertias IA_i and bias forces pA_i.
+    // Pass 2, inwards: articulated inertias IA_i and bias forces pA_i, added to the
+    // parent's as they are (one frame).
     let tolerance = PIVOT_TOLERANCE * model.inertia_scale;
     for i in (0..segs.len()).rev() {
         let seg = &segs[i];
-        let ia = data.articulated[i];
-        // U = IA S for S = [0; z] or [z; 0]: third columns of the blocks.
-        let u = match seg.motion {
-            Motion::Revolute => {
-                Spatial::new(ia.b.column(2).into_owned(), ia.c.column(2).into_owned())
-            }
-            Motion::Prismatic => Spatial::new(ia.a.column(2).into_owned(), ia.b.row(2).transpose()),
-        };
-        let d = project(seg, &u);
+        let s = data.s[i];
+        let u = data.articulated[i].mul_motion(&s);
+        let d = s.dot(&u);
         if d.partial_cmp(&tolerance) != Some(std::cmp::Ordering::Greater) {
             return Err(Error::SingularMassMatrix {
                 joint: seg.name.clone(),
@@ -148,23 +148,20 @@ fn articulated_body(
             });
         }
         let d_inv = 1.0 / d;
-        let us = tau[seg.variable] - project(seg, &data.f[i]);
+        let us = tau[seg.variable] - s.dot(&data.f[i]);
         data.u[i] = u;
         data.d_inv[i] = d_inv;
         data.u_scalar[i] = us;
         if let Some(p) = seg.parent {
-            let ia_a = ia.sub_outer(&u, d_inv);
+            // With Ia = IA - U U^T / D: pa = pA + Ia c + U u / D = pA + IA c + U (u - U.c) / D,
+            // and the parent gains Ia and pa (the same frame).
+            let c = &data.a[i];
             let pa = data.f[i]
-                .add(&ia_a.mul_motion(&data.a[i]))
-                .add(&u.scale(us * d_inv));
-            let x = &data.x[i];
-            let moved = if seg.turns_about_z {
-                ia_a.to_parent_about_z(x.rot[(0, 0)], x.rot[(1, 0)], &x.trans)
-            } else {
-                ia_a.to_parent(x)
-            };
-            data.articulated[p].add_assign(&moved);
-            data.f[p] = data.f[p].add(&x.force_to_parent(&pa));
+                .add(&data.articulated[i].mul_motion(c))
+                .add(&u.scale((us - u.dot(c)) * d_inv));
+            data.f[p] = data.f[p].add(&pa);
+            let (parents, rest) = data.articulated.split_at_mut(i);
+            parents[p].add_downdated(&rest[0], &u, d_inv);
         }
     }
     // Pass 3, outwards: accelerations (gravity enters as the base acceleration -g).
@@ -174,10 +171,10 @@ fn articulated_body(
             Some(p) => data.a[p],
             None => base_acc,
         };
-        let a_prime = data.x[i].motion_to_child(&ap).add(&data.a[i]);
+        let a_prime = ap.add(&data.a[i]);
         let qdd = (data.u_scalar[i] - data.u[i].dot(&a_prime)) * data.d_inv[i];
         data.ddq[seg.variable] = qdd;
-        data.a[i] = a_prime.add(&subspace(seg).scale(qdd));
+        data.a[i] = a_prime.add(&data.s[i].scale(qdd));
     }
     Ok(())
 }

@@ -3,10 +3,10 @@
 use kinematics::Motion;
 use nalgebra::{DMatrix, Vector3};
 
-use crate::data::{Configuration, Data, compute_transforms_with, joint_position};
+use crate::data::{Configuration, Data, base_bodies, joint_position};
 use crate::error::{Result, check_vector};
 use crate::model::{Model, SignedPermutation};
-use crate::spatial::{BaseInertia, Spatial, Transform};
+use crate::spatial::{BaseInertia, Spatial};
 use crate::trig::sin_cos;
 
 /// The joint-space mass matrix `M(q)` (nv × nv, symmetric) [kg m^2, kg m or kg].
@@ -249,7 +249,7 @@ fn crba_base(model: &Model, data: &mut Data, config: Configuration<'_>) {
         }
     }
     for k in 0..n {
-        data.f[k] = data.composite[k].mul_motion(&data.u[k]);
+        data.f[k] = data.composite[k].mul_motion(&data.s[k]);
     }
     let mass = data.mass.as_mut_slice(); // column-major: (r, c) at r + c nv
     match &model.subtree_end {
@@ -258,7 +258,7 @@ fn crba_base(model: &Model, data: &mut Data, config: Configuration<'_>) {
         // is zero, and the part above it is the mirror of row i.
         Some(ends) if nv <= SMALL => {
             // Small enough for L1: each entry written to both triangles at once.
-            for (i, (si, &end)) in data.u.iter().zip(ends).enumerate() {
+            for (i, (si, &end)) in data.s.iter().zip(ends).enumerate() {
                 for (k, f) in data.f.iter().enumerate().take(end).skip(i) {
                     let value = si.dot(f);
                     mass[k + i * nv] = value;
@@ -271,7 +271,7 @@ fn crba_base(model: &Model, data: &mut Data, config: Configuration<'_>) {
             }
         }
         Some(ends) => {
-            for (i, (si, &end)) in data.u.iter().zip(ends).enumerate() {
+            for (i, (si, &end)) in data.s.iter().zip(ends).enumerate() {
                 let column = &mut mass[i * nv..(i + 1) * nv];
                 let (inside, outside) = column[i..].split_at_mut(end - i);
                 for (m, f) in inside.iter_mut().zip(&data.f[i..end]) {
@@ -288,61 +288,17 @@ fn crba_base(model: &Model, data: &mut Data, config: Configuration<'_>) {
             mass.fill(0.0);
             for i in 0..n {
                 let (f, vi, mi) = (&data.f[i], vars[i], mults[i]);
-                mass[vi + vi * nv] += mi * mi * data.u[i].dot(f);
+                mass[vi + vi * nv] += mi * mi * data.s[i].dot(f);
                 let mut j = i;
                 while let Some(p) = parents[j] {
                     j = p;
-                    let value = mi * mults[j] * data.u[j].dot(f);
+                    let value = mi * mults[j] * data.s[j].dot(f);
                     let vj = vars[j];
                     mass[vi + vj * nv] += value;
                     mass[vj + vi * nv] += value;
                 }
             }
         }
-    }
-}
-
-/// The forward pass of [`crba_unchecked`]: each segment's base-frame pose (`data.pose`),
-/// its body's inertia about the base origin in base axes (`data.composite`) and its
-/// motion subspace there (`data.u`).
-///
-/// Three loops, so that only the pose composition is a chain of dependent steps: the
-/// joint transforms (each with its own `sin_cos`) and the bodies are independent from
-/// segment to segment and overlap in the processor.
-fn base_bodies(model: &Model, data: &mut Data, config: Configuration<'_>) {
-    compute_transforms_with(model, data, config, sin_cos);
-    for (i, seg) in model.segments.iter().enumerate() {
-        let x = &data.x[i];
-        data.pose[i] = match seg.parent {
-            // The turn alone (`pose_parent_joint.rot` the identity): only the first two
-            // columns of the parent's rotation mix.
-            Some(p) if seg.turns_about_z => {
-                let parent = &data.pose[p];
-                let (p0, p1) = (parent.rot.column(0), parent.rot.column(1));
-                let mut rot = parent.rot;
-                rot.set_column(0, &(p0 * x.rot[(0, 0)] + p1 * x.rot[(1, 0)]));
-                rot.set_column(1, &(p0 * x.rot[(0, 1)] + p1 * x.rot[(1, 1)]));
-                Transform {
-                    rot,
-                    trans: parent.trans + parent.rot * x.trans,
-                }
-            }
-            Some(p) => data.pose[p].compose(x),
-            None => *x,
-        };
-    }
-    for (i, seg) in model.segments.iter().enumerate() {
-        let pose = &data.pose[i];
-        // Moved to the base origin about the centre of mass (cheaper than the general
-        // shift), c the base-frame centre of mass.
-        let c = pose.rot * seg.com + pose.trans;
-        data.composite[i] = BaseInertia::of_body(seg.inertia.mass, &c, &pose.rot, &seg.inertia_com);
-        // S in base coordinates at the base origin: revolute [o × a; a], prismatic [a; 0].
-        let a: Vector3<f64> = pose.rot.column(2).into_owned();
-        data.u[i] = match seg.motion {
-            Motion::Revolute => Spatial::new(pose.trans.cross(&a), a),
-            Motion::Prismatic => Spatial::new(a, Vector3::zeros()),
-        };
     }
 }
 

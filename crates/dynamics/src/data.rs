@@ -3,6 +3,8 @@
 use kinematics::{Motion, Poses};
 use nalgebra::{DMatrix, DVector, Vector3};
 
+use crate::trig::sin_cos;
+
 use crate::model::{Model, SegmentModel};
 use crate::spatial::{BaseInertia, BlockInertia, Spatial, Transform};
 
@@ -21,10 +23,12 @@ pub struct Data {
     pub(crate) a: Vec<Spatial>,
     /// Spatial force (ABA: bias force `pA`).
     pub(crate) f: Vec<Spatial>,
-    /// Composite rigid-body inertias (CRBA).
+    /// Composite rigid-body inertias (CRBA; each body's own in ABA), in the base frame.
     pub(crate) composite: Vec<BaseInertia>,
     /// Articulated-body inertias (ABA).
     pub(crate) articulated: Vec<BlockInertia>,
+    /// The motion subspace `S` of each segment in the base frame (CRBA, ABA).
+    pub(crate) s: Vec<Spatial>,
     /// `U = IA S` (ABA).
     pub(crate) u: Vec<Spatial>,
     /// `1 / D` (ABA).
@@ -56,6 +60,7 @@ impl Data {
             f: vec![Spatial::zero(); ns],
             composite: vec![BaseInertia::zero(); ns],
             articulated: vec![BlockInertia::zero(); ns],
+            s: vec![Spatial::zero(); ns],
             u: vec![Spatial::zero(); ns],
             d_inv: vec![0.0; ns],
             u_scalar: vec![0.0; ns],
@@ -203,6 +208,50 @@ pub(crate) fn compute_poses(model: &Model, data: &mut Data, config: Configuratio
         data.pose[i] = match seg.parent {
             Some(p) => data.pose[p].compose(&data.x[i]),
             None => data.x[i],
+        };
+    }
+}
+
+/// The forward pass of CRBA and ABA in the base frame: each segment's base-frame pose
+/// (`data.pose`), its body's inertia about the base origin in base axes
+/// (`data.composite`) and its motion subspace there (`data.s`).
+///
+/// Three loops, so that only the pose composition is a chain of dependent steps: the
+/// joint transforms (each with its own `sin_cos`) and the bodies are independent from
+/// segment to segment and overlap in the processor.
+pub(crate) fn base_bodies(model: &Model, data: &mut Data, config: Configuration<'_>) {
+    compute_transforms_with(model, data, config, sin_cos);
+    for (i, seg) in model.segments.iter().enumerate() {
+        let x = &data.x[i];
+        data.pose[i] = match seg.parent {
+            // The turn alone (`pose_parent_joint.rot` the identity): only the first two
+            // columns of the parent's rotation mix.
+            Some(p) if seg.turns_about_z => {
+                let parent = &data.pose[p];
+                let (p0, p1) = (parent.rot.column(0), parent.rot.column(1));
+                let mut rot = parent.rot;
+                rot.set_column(0, &(p0 * x.rot[(0, 0)] + p1 * x.rot[(1, 0)]));
+                rot.set_column(1, &(p0 * x.rot[(0, 1)] + p1 * x.rot[(1, 1)]));
+                Transform {
+                    rot,
+                    trans: parent.trans + parent.rot * x.trans,
+                }
+            }
+            Some(p) => data.pose[p].compose(x),
+            None => *x,
+        };
+    }
+    for (i, seg) in model.segments.iter().enumerate() {
+        let pose = &data.pose[i];
+        // Moved to the base origin about the centre of mass (cheaper than the general
+        // shift), c the base-frame centre of mass.
+        let c = pose.rot * seg.com + pose.trans;
+        data.composite[i] = BaseInertia::of_body(seg.inertia.mass, &c, &pose.rot, &seg.inertia_com);
+        // S in base coordinates at the base origin: revolute [o × a; a], prismatic [a; 0].
+        let a: Vector3<f64> = pose.rot.column(2).into_owned();
+        data.s[i] = match seg.motion {
+            Motion::Revolute => Spatial::new(pose.trans.cross(&a), a),
+            Motion::Prismatic => Spatial::new(a, Vector3::zeros()),
         };
     }
 }

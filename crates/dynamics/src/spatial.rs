@@ -371,6 +371,22 @@ impl BlockInertia {
         }
     }
 
+    /// From a rigid body's inertia with six rotational entries: `A = m 1`, `B = -[h]×`,
+    /// `C = I`.
+    #[inline]
+    pub(crate) fn from_base(r: &BaseInertia) -> Self {
+        let [xx, yy, zz, xy, xz, yz] = r.rot;
+        BlockInertia {
+            a: Matrix3::from_diagonal_element(r.mass),
+            b: -skew(&r.h),
+            c: Matrix3::new(
+                xx, xy, xz, //
+                xy, yy, yz, //
+                xz, yz, zz,
+            ),
+        }
+    }
+
     /// Force for a motion.
     #[inline]
     pub fn mul_motion(&self, m: &Spatial) -> Spatial {
@@ -399,6 +415,23 @@ impl BlockInertia {
             a: sub_sym_outer(&self.a, &ul, &u.lin),
             b: self.b - ul * u.ang.transpose(),
             c: sub_sym_outer(&self.c, &ua, &u.ang),
+        }
+    }
+
+    /// `self += child - u u^T / d` (ABA's pass 2 in one frame: the child's articulated
+    /// inertia less its joint's direction, added to the parent's) without forming the
+    /// difference. The symmetric blocks are updated on one triangle and mirrored, so they
+    /// stay exactly symmetric.
+    #[inline]
+    pub fn add_downdated(&mut self, child: &BlockInertia, u: &Spatial, d_inv: f64) {
+        let ul = u.lin * d_inv;
+        let ua = u.ang * d_inv;
+        add_sym_downdated(&mut self.a, &child.a, &ul, &u.lin);
+        add_sym_downdated(&mut self.c, &child.c, &ua, &u.ang);
+        for j in 0..3 {
+            for i in 0..3 {
+                self.b[(i, j)] += child.b[(i, j)] - ul[i] * u.ang[j];
+            }
         }
     }
 
@@ -549,6 +582,19 @@ fn rotate_symmetric(s: &Matrix3<f64>, r: &Matrix3<f64>) -> Matrix3<f64> {
         x01, x11, x12, //
         x02, x12, x22,
     )
+}
+
+/// `out += S - w u^T` on the upper triangle of the symmetric `out` and `S`, mirrored
+/// (`w = u / d`).
+#[inline]
+fn add_sym_downdated(out: &mut Matrix3<f64>, s: &Matrix3<f64>, w: &Vector3<f64>, u: &Vector3<f64>) {
+    for j in 0..3 {
+        for i in 0..=j {
+            let x = out[(i, j)] + (s[(i, j)] - w[i] * u[j]);
+            out[(i, j)] = x;
+            out[(j, i)] = x;
+        }
+    }
 }
 
 /// `S - w u^T` on the upper triangle of the symmetric `S`, mirrored (`w = u / d`).
