@@ -60,6 +60,42 @@ fn rnea_inverts_aba() {
     }
 }
 
+/// ABA against the mass matrix: `M a + nle = tau` from CRBA and RNEA (separate code
+/// paths), on chains of 8 to 128 joints whose links reach several metres from the base
+/// origin (where ABA keeps its inertias). The residual of a backward-stable solve is a
+/// few `n eps` of the terms' size, `|M| |a| + |nle| + |tau|`; 8 n eps allows for the
+/// rounding of M and nle themselves. Measured (seed 5): 0.094, 0.044, 0.010 and 0.011 n eps
+/// in the base frame, 0.082, 0.036, 0.010 and 0.017 with the local-frame ABA before it.
+#[test]
+fn aba_satisfies_the_mass_matrix_equation_on_long_chains() {
+    let mut rng = Rng::new(5);
+    let g = Vector3::new(0.3, -1.0, -9.81);
+    for robot in ["chain8", "chain32", "chain64", "chain128"] {
+        let model = Model::new(chain(robot));
+        let nv = model.nv();
+        let mut data = Data::new(&model);
+        let mut worst = 0.0f64;
+        for _ in 0..4 {
+            let (q, v, tau) = (
+                rng.vector(nv, 2.0),
+                rng.vector(nv, 1.0),
+                rng.vector(nv, 3.0),
+            );
+            let a = aba(&model, &mut data, &q, &v, &tau, &g).unwrap().clone();
+            let nle = rnea(&model, &mut data, &q, &v, &vec![0.0; nv], &g)
+                .unwrap()
+                .clone();
+            let m = dynamics::crba(&model, &mut data, &q).unwrap().clone();
+            let residual = (&m * &a + &nle - nalgebra::DVector::from_vec(tau.clone())).amax();
+            let size =
+                m.amax() * a.amax() + nle.amax() + tau.iter().fold(0.0f64, |x, t| x.max(t.abs()));
+            worst = worst.max(residual / (size * nv as f64 * f64::EPSILON));
+        }
+        eprintln!("{robot}: residual {worst:.3} n eps");
+        assert!(worst <= 8.0, "{robot}: residual {worst} n eps");
+    }
+}
+
 #[test]
 fn mimic_chain_uses_cholesky_and_inverts_rnea() {
     let robot = Robot::from_urdf_file(

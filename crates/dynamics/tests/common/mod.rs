@@ -21,6 +21,8 @@ pub fn ends(robot: &str) -> (&'static str, &'static str) {
         "ur5" => ("base_link", "tool0"),
         "chain8" => ("base_link", "link8"),
         "chain32" => ("base_link", "link32"),
+        "chain64" => ("base_link", "link64"),
+        "chain128" => ("base_link", "link128"),
         other => panic!("no chain ends known for test robot {other}"),
     }
 }
