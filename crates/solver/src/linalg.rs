@@ -12,7 +12,7 @@ use crate::dense::{
     axpy, copy_into, dot, grow, is_finite, mul_into, norm, reshape, reshape_zeros, symmetrize,
     transpose_into,
 };
-use crate::lu::SquareInverse;
+use crate::gauss_jordan::SquareInverse;
 
 /// One-sided Jacobi: a pair of columns of length p counts as orthogonal once
 /// `|x_i . x_j| <= p * JACOBI_TOLERANCE * |x_i| |x_j|`: the rounding error of a dot product

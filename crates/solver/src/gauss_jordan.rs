@@ -1,11 +1,12 @@
-//! The inverse of a square matrix by Gauss-Jordan elimination with partial pivoting, certified to have full rank
-//! under the relative rank tolerance the way the pivoted QR certifies it.
+//! The inverse of a square matrix by Gauss-Jordan elimination with partial pivoting,
+//! certified to have full rank under the relative rank tolerance the way the pivoted QR
+//! certifies it.
 //!
 //! Why not nalgebra: `DMatrix::try_inverse` and `LU::new` take or clone the matrix and
 //! allocate their own storage, and the controller's tick allocates nothing. The test
 //! `agrees_with_nalgebra` pins this inverse to nalgebra's on random matrices, and the
 //! solver's `Factors::pseudo_inverse_of` takes it before its QR: a 7 x 7 inverse here
-//! costs about 2.1k instructions against 13k for the QR's `P R^-1 Q^T`
+//! costs about 5.1k instructions against about 12.5k for the QR's `P R^-1 Q^T`
 //! (benches/README "Issue 14's speed goal (session 9)").
 
 use nalgebra::DMatrix;
