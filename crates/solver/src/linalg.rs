@@ -503,11 +503,11 @@ impl Factors {
             return Err(Error::NonFinite { what });
         }
         // Square and certified regular: M^+ = M^-1 by LU, with the QR's criterion.
-        if rows == cols {
-            if let Some(sigma_min) = self.scratch.square.compute(m, rank_tolerance, out) {
-                self.sigma_min = sigma_min;
-                return Ok(rows);
-            }
+        if rows == cols
+            && let Some(sigma_min) = self.scratch.square.compute(m, rank_tolerance, out)
+        {
+            self.sigma_min = sigma_min;
+            return Ok(rows);
         }
         let transposed = cols > rows;
         self.scratch.qr.compute(m, transposed);
