@@ -147,7 +147,9 @@ pub(crate) fn symmetrize(m: &mut DMatrix<f64>) {
     }
 }
 
-/// `out = p x p^T`, symmetrised (`p`: n x k, `x`: k x k symmetric); `tmp` is scratch.
+/// `out = p x p^T` (`p`: n x k, `x`: k x k symmetric), exactly symmetric: `T = p x`, then
+/// the upper triangle of `T p^T` (column j: `sum_l p_jl T[..=j, l]`), mirrored. That is
+/// `n k^2 + n (n + 1) k / 2` multiplications, not `n k^2 + n^2 k`. `tmp` is scratch.
 pub(crate) fn congruence_into(
     out: &mut DMatrix<f64>,
     p: &DMatrix<f64>,
@@ -155,11 +157,33 @@ pub(crate) fn congruence_into(
     tmp: &mut DMatrix<f64>,
 ) {
     mul_into(tmp, p, x);
-    mul_tr_into(out, tmp, p);
-    symmetrize(out);
+    let (n, k) = p.shape();
+    reshape_zeros(out, n, n);
+    let (td, pd) = (tmp.as_slice(), p.as_slice());
+    let od = out.as_mut_slice();
+    for l in 0..k {
+        let (tcol, pcol) = (&td[l * n..(l + 1) * n], &pd[l * n..(l + 1) * n]);
+        for (j, &pjl) in pcol.iter().enumerate() {
+            if pjl != 0.0 {
+                axpy(&mut od[j * n..j * n + j + 1], pjl, &tcol[..=j]);
+            }
+        }
+    }
+    mirror_upper(od, n);
 }
 
-/// `out = a^T x a`, symmetrised (`a`: k x n, `x`: k x k symmetric); `tmp` is scratch.
+/// The strict upper triangle of the column-major `n x n` `m` copied onto the lower.
+fn mirror_upper(m: &mut [f64], n: usize) {
+    for j in 0..n {
+        for i in j + 1..n {
+            m[j * n + i] = m[i * n + j];
+        }
+    }
+}
+
+/// `out = a^T x a` (`a`: k x n, `x`: k x k symmetric), exactly symmetric: `T = x a`, then
+/// the dots `a_i · T_j` for `i <= j`, mirrored (`n (n + 1) k / 2` multiplications for the
+/// second product, not `n^2 k`). `tmp` is scratch.
 pub(crate) fn tr_congruence_into(
     out: &mut DMatrix<f64>,
     a: &DMatrix<f64>,
@@ -167,8 +191,21 @@ pub(crate) fn tr_congruence_into(
     tmp: &mut DMatrix<f64>,
 ) {
     mul_into(tmp, x, a);
-    tr_mul_into(out, a, tmp);
-    symmetrize(out);
+    let (k, n) = a.shape();
+    reshape(out, n, n);
+    if k == 0 {
+        out.fill(0.0);
+        return;
+    }
+    let (ad, td) = (a.as_slice(), tmp.as_slice());
+    let od = out.as_mut_slice();
+    for j in 0..n {
+        let tcol = &td[j * k..(j + 1) * k];
+        for i in 0..=j {
+            od[j * n + i] = dot(&ad[i * k..(i + 1) * k], tcol);
+        }
+    }
+    mirror_upper(od, n);
 }
 
 /// The Frobenius norm.
@@ -247,8 +284,17 @@ mod tests {
         let mut tmp = DMatrix::zeros(0, 0);
         congruence_into(&mut out, &d, &x, &mut tmp);
         approx::assert_relative_eq!(out, &d * &x * d.transpose(), epsilon = 1e-13);
+        assert_eq!(out, out.transpose(), "exactly symmetric");
         tr_congruence_into(&mut out, &a.transpose(), &x, &mut tmp);
         approx::assert_relative_eq!(out, &a * &x * a.transpose(), epsilon = 1e-13);
+        assert_eq!(out, out.transpose(), "exactly symmetric");
+        tr_congruence_into(
+            &mut out,
+            &DMatrix::zeros(0, 3),
+            &DMatrix::zeros(0, 0),
+            &mut tmp,
+        );
+        assert_eq!(out, DMatrix::zeros(3, 3));
         // Empty inner dimension: a zero product of the right shape.
         mul_into(&mut out, &DMatrix::zeros(3, 0), &DMatrix::zeros(0, 2));
         assert_eq!(out, DMatrix::zeros(3, 2));
