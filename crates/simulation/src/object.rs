@@ -257,8 +257,6 @@ fn check_square(what: &'static str, m: &DMatrix<f64>, l: usize) -> Result<()> {
 /// Scratch for the object's generalised force, sized once.
 #[derive(Debug, Clone)]
 pub(crate) struct SpringScratch {
-    /// `∂e/∂q` (l × nv).
-    pub de_dq: DMatrix<f64>,
     /// e, then the force `-K e - D ė` (l).
     pub e: DVector<f64>,
     pub force: DVector<f64>,
@@ -266,9 +264,8 @@ pub(crate) struct SpringScratch {
 }
 
 impl SpringScratch {
-    pub fn new(l: usize, nv: usize) -> Self {
+    pub fn new(l: usize) -> Self {
         SpringScratch {
-            de_dq: DMatrix::zeros(l, nv),
             e: DVector::zeros(l),
             force: DVector::zeros(l),
             e_dot: DVector::zeros(l),
@@ -294,25 +291,38 @@ impl Object {
         let rt = self.task_rotation.matrix().transpose();
         let ang_map = rt * log_jacobian_inverse(&phi);
         let rows = self.space.rows();
-        for (c, col) in jac.column_iter().enumerate() {
-            let lin: Vector3<f64> = rt * col.fixed_rows::<3>(0);
-            let ang: Vector3<f64> = ang_map * col.fixed_rows::<3>(3);
-            for (k, &r) in rows.iter().enumerate() {
-                s.de_dq[(k, c)] = if r < 3 { lin[r] } else { ang[r - 3] };
-            }
-        }
         for (k, &r) in rows.iter().enumerate() {
             s.e[k] = e6[r];
         }
         s.force.gemv(-1.0, &self.stiffness, &s.e, 0.0);
         if let Some(d) = &self.damping {
-            s.e_dot.fill(0.0);
-            for (c, vc) in v.iter().enumerate() {
-                s.e_dot.axpy(*vc, &s.de_dq.column(c), 1.0);
+            // ė = ∂e/∂q v: the rows of [R_t^T (J v)_lin; R_t^T J_l^-1 (J v)_ang].
+            let mut jv = Vector6::zeros();
+            for (col, vc) in jac.column_iter().zip(v) {
+                jv += col * *vc;
+            }
+            let lin = rt * jv.fixed_rows::<3>(0);
+            let ang = ang_map * jv.fixed_rows::<3>(3);
+            for (k, &r) in rows.iter().enumerate() {
+                s.e_dot[k] = if r < 3 { lin[r] } else { ang[r - 3] };
             }
             s.force.gemv(-1.0, d, &s.e_dot, 1.0);
         }
-        tau.gemv_tr(1.0, &s.de_dq, &s.force, 1.0);
+        // tau += (∂e/∂q)^T f = J^T [R_t f_lin; (R_t^T J_l^-1)^T f_ang], f's rows placed in
+        // the full six (zeros for the rows the task space leaves out).
+        let (mut f_lin, mut f_ang) = (Vector3::zeros(), Vector3::zeros());
+        for (k, &r) in rows.iter().enumerate() {
+            if r < 3 {
+                f_lin[r] = s.force[k];
+            } else {
+                f_ang[r - 3] = s.force[k];
+            }
+        }
+        let w_lin = rt.tr_mul(&f_lin);
+        let w_ang = ang_map.tr_mul(&f_ang);
+        for (t, col) in tau.iter_mut().zip(jac.column_iter()) {
+            *t += col.fixed_rows::<3>(0).dot(&w_lin) + col.fixed_rows::<3>(3).dot(&w_ang);
+        }
     }
 }
 

@@ -87,7 +87,7 @@ impl ForceScratch {
     pub fn new(system: &System) -> Self {
         ForceScratch {
             jac: Matrix6xX::zeros(system.model.nv()),
-            spring: SpringScratch::new(system.space.dim(), system.model.nv()),
+            spring: SpringScratch::new(system.space.dim()),
             tau: DVector::zeros(system.model.nv()),
         }
     }
