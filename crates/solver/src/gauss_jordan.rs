@@ -6,7 +6,7 @@
 //! allocate their own storage, and the controller's tick allocates nothing. The test
 //! `agrees_with_nalgebra` pins this inverse to nalgebra's on random matrices, and the
 //! solver's `Factors::pseudo_inverse_of` takes it before its QR: a 7 x 7 inverse here
-//! costs about 5.1k instructions against about 12.5k for the QR's `P R^-1 Q^T`
+//! costs about 3.3k instructions against about 12.5k for the QR's `P R^-1 Q^T`
 //! (benches/README "Issue 14's speed goal (session 9)").
 
 use nalgebra::DMatrix;
@@ -41,11 +41,11 @@ impl SquareInverse {
     /// and the multipliers `m_i = a_ik` (`m_k = 0`), row k becomes `a_kc d` (`a_kk = d`)
     /// and every other row `a_ic - m_i a_kc` (`a_ik = -m_i d`). The result is
     /// `(P M)^-1 = M^-1 P^T`, so the row swaps are undone as column swaps in reverse.
-    /// Every update is one whole column (contiguous), which is what makes it quick at the
-    /// solver's sizes. With partial pivoting its residual is of the order of LU's
-    /// inverse's (Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed.,
-    /// sec. 14.4), and a matrix that passes the certificate has `cond_F < 1 /
-    /// rank_tolerance`.
+    /// Every update is one whole column (contiguous; up to 8 rows in a stack buffer of
+    /// fixed stride 8), which is what makes it quick at the solver's sizes. With partial
+    /// pivoting its residual is of the order of LU's inverse's (Higham, *Accuracy and
+    /// Stability of Numerical Algorithms*, 2nd ed., sec. 14.4), and a matrix that passes
+    /// the certificate has `cond_F < 1 / rank_tolerance`.
     pub(crate) fn compute(
         &mut self,
         m: &DMatrix<f64>,
@@ -58,58 +58,94 @@ impl SquareInverse {
         if n == 0 {
             return None;
         }
-        crate::dense::copy_into(out, m);
-        reshape(&mut self.multipliers, n, 1);
         self.swaps.clear();
-        let a = out.as_mut_slice();
-        let mult = self.multipliers.as_mut_slice();
-        for k in 0..n {
-            // The pivot: the largest |entry| of column k on and below the diagonal.
-            let col = &a[k * n..(k + 1) * n];
-            let (mut p, mut best) = (k, col[k].abs());
-            for (i, x) in col.iter().enumerate().skip(k + 1) {
-                if x.abs() > best {
-                    (p, best) = (i, x.abs());
-                }
+        let regular = if n <= SMALL {
+            // Columns padded with zeros to the fixed stride SMALL: the column updates run
+            // over SMALL entries of known count (unrolled, vectorised), the padding stays
+            // zero (its multipliers are zero), and nothing is allocated.
+            let mut a = [0.0; SMALL * SMALL];
+            let mut mult = [0.0; SMALL];
+            for (c, col) in m.as_slice().chunks_exact(n).enumerate() {
+                a[c * SMALL..c * SMALL + n].copy_from_slice(col);
             }
-            if best == 0.0 {
-                return None; // exactly singular
+            let regular = eliminate::<SMALL>(&mut a, n, &mut mult, &mut self.swaps);
+            reshape(out, n, n);
+            for (c, col) in out.as_mut_slice().chunks_exact_mut(n).enumerate() {
+                col.copy_from_slice(&a[c * SMALL..c * SMALL + n]);
             }
-            self.swaps.push(p);
-            if p != k {
-                for c in 0..n {
-                    a.swap(c * n + k, c * n + p);
-                }
-            }
-            mult.copy_from_slice(&a[k * n..(k + 1) * n]);
-            let d = 1.0 / mult[k];
-            mult[k] = 0.0;
-            for (c, col) in a.chunks_exact_mut(n).enumerate() {
-                if c == k {
-                    continue;
-                }
-                let t = col[k] * d;
-                col[k] = t;
-                if t != 0.0 {
-                    axpy(col, -t, mult);
-                }
-            }
-            for (x, mi) in a[k * n..(k + 1) * n].iter_mut().zip(mult.iter()) {
-                *x = -mi * d;
-            }
-            a[k * n + k] = d;
-        }
-        for (k, &p) in self.swaps.iter().enumerate().rev() {
-            if p != k {
-                let (head, tail) = a.split_at_mut(p * n);
-                head[k * n..(k + 1) * n].swap_with_slice(&mut tail[..n]);
-            }
+            regular
+        } else {
+            crate::dense::copy_into(out, m);
+            reshape(&mut self.multipliers, n, 1);
+            let mult = self.multipliers.as_mut_slice();
+            eliminate::<0>(out.as_mut_slice(), n, mult, &mut self.swaps)
+        };
+        if !regular {
+            return None;
         }
         let inverse_norm = norm(out);
         let bound = norm(m) * inverse_norm * rank_tolerance;
         // `is_finite` also rejects the overflow of a near-singular matrix.
         (bound.is_finite() && bound < 1.0).then(|| 1.0 / inverse_norm)
     }
+}
+
+/// Up to this many rows the elimination runs in a stack buffer of this column stride.
+const SMALL: usize = 8;
+
+/// Gauss-Jordan elimination with partial pivoting, in place, of the `n x n` matrix in
+/// `a` stored by columns of stride `LD` (`LD = 0`: stride `n`), `mult` one column of
+/// scratch (`LD` or `n` entries, zero beyond row n): `a` becomes its inverse. `false` for
+/// an exactly zero pivot (`a` then unspecified).
+fn eliminate<const LD: usize>(
+    a: &mut [f64],
+    n: usize,
+    mult: &mut [f64],
+    swaps: &mut Vec<usize>,
+) -> bool {
+    let ld = if LD == 0 { n } else { LD };
+    debug_assert!(n <= ld && a.len() >= ld * n && mult.len() == ld);
+    for k in 0..n {
+        // The pivot: the largest |entry| of column k on and below the diagonal.
+        let col = &a[k * ld..k * ld + n];
+        let (mut p, mut best) = (k, col[k].abs());
+        for (i, x) in col.iter().enumerate().skip(k + 1) {
+            if x.abs() > best {
+                (p, best) = (i, x.abs());
+            }
+        }
+        if best == 0.0 {
+            return false;
+        }
+        swaps.push(p);
+        if p != k {
+            for c in 0..n {
+                a.swap(c * ld + k, c * ld + p);
+            }
+        }
+        mult.copy_from_slice(&a[k * ld..k * ld + ld]);
+        let d = 1.0 / mult[k];
+        mult[k] = 0.0;
+        for c in (0..n).filter(|&c| c != k) {
+            let col = &mut a[c * ld..c * ld + ld];
+            let t = col[k] * d;
+            col[k] = t;
+            if t != 0.0 {
+                axpy(col, -t, mult);
+            }
+        }
+        for (x, mi) in a[k * ld..k * ld + ld].iter_mut().zip(mult.iter()) {
+            *x = -mi * d;
+        }
+        a[k * ld + k] = d;
+    }
+    for (k, &p) in swaps.iter().enumerate().rev() {
+        if p != k {
+            let (head, tail) = a.split_at_mut(p * ld);
+            head[k * ld..(k + 1) * ld].swap_with_slice(&mut tail[..ld]);
+        }
+    }
+    true
 }
 
 #[cfg(test)]
