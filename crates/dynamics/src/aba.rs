@@ -160,8 +160,8 @@ fn articulated_body_world(
                 .add(&data.articulated[i].mul_motion(c))
                 .add(&u.scale((us - u.dot(c)) * d_inv));
             data.f[p] = data.f[p].add(&pa);
-            let (parents, rest) = data.articulated.split_at_mut(i);
-            parents[p].add_downdated(&rest[0], &u, d_inv);
+            let ia_a = data.articulated[i].sub_outer(&u, d_inv);
+            data.articulated[p].add_assign(&ia_a);
         }
     }
     // Pass 3, outwards: accelerations (gravity enters as the base acceleration -g).

@@ -3,10 +3,9 @@
 use kinematics::{Motion, Poses};
 use nalgebra::{DMatrix, DVector, Vector3};
 
-use crate::trig::sin_cos;
-
 use crate::model::{Model, SegmentModel};
 use crate::spatial::{BaseInertia, BlockInertia, Spatial, Transform};
+use crate::trig::sin_cos;
 
 /// Scratch and results for one [`Model`]: made once with [`Data::new`], reused by every
 /// algorithm call without allocating. Outputs are read through the algorithms' return
@@ -204,23 +203,12 @@ pub(crate) fn compute_transforms_with(
 /// Fills `data.x` and `data.pose` (base-frame poses).
 pub(crate) fn compute_poses(model: &Model, data: &mut Data, config: Configuration<'_>) {
     compute_transforms(model, data, config);
-    for (i, seg) in model.segments.iter().enumerate() {
-        data.pose[i] = match seg.parent {
-            Some(p) => data.pose[p].compose(&data.x[i]),
-            None => data.x[i],
-        };
-    }
+    compose_poses(model, data);
 }
 
-/// The forward pass of CRBA and ABA in the base frame: each segment's base-frame pose
-/// (`data.pose`), its body's inertia about the base origin in base axes
-/// (`data.composite`) and its motion subspace there (`data.s`).
-///
-/// Three loops, so that only the pose composition is a chain of dependent steps: the
-/// joint transforms (each with its own `sin_cos`) and the bodies are independent from
-/// segment to segment and overlap in the processor.
-pub(crate) fn base_bodies(model: &Model, data: &mut Data, config: Configuration<'_>) {
-    compute_transforms_with(model, data, config, sin_cos);
+/// `data.pose` from `data.x`: each segment's pose in the base frame, its parent's composed
+/// with its own.
+fn compose_poses(model: &Model, data: &mut Data) {
     for (i, seg) in model.segments.iter().enumerate() {
         let x = &data.x[i];
         data.pose[i] = match seg.parent {
@@ -241,6 +229,18 @@ pub(crate) fn base_bodies(model: &Model, data: &mut Data, config: Configuration<
             None => *x,
         };
     }
+}
+
+/// The forward pass of CRBA and ABA in the base frame: each segment's base-frame pose
+/// (`data.pose`), its body's inertia about the base origin in base axes
+/// (`data.composite`) and its motion subspace there (`data.s`).
+///
+/// Three loops, so that only the pose composition is a chain of dependent steps: the
+/// joint transforms (each with its own `sin_cos`) and the bodies are independent from
+/// segment to segment and overlap in the processor.
+pub(crate) fn base_bodies(model: &Model, data: &mut Data, config: Configuration<'_>) {
+    compute_transforms_with(model, data, config, sin_cos);
+    compose_poses(model, data);
     for (i, seg) in model.segments.iter().enumerate() {
         let pose = &data.pose[i];
         // Moved to the base origin about the centre of mass (cheaper than the general

@@ -42,8 +42,9 @@ pub struct SegmentModel {
     /// Rotational inertia of `inertia` about its centre of mass [kg m^2].
     pub(crate) inertia_com: Matrix3<f64>,
     /// A revolute segment whose zero pose has the parent's axes (`pose_parent_joint.rot`
-    /// exactly the identity): its rotation in the parent is the turn `R_z(q)` alone, and
-    /// ABA moves its inertia with [`crate::spatial::BlockInertia::to_parent_about_z`].
+    /// exactly the identity): its rotation in the parent is the turn `R_z(q)` alone, so
+    /// composing its base-frame pose mixes only two columns of the parent's rotation
+    /// (`data::compose_poses`).
     pub(crate) turns_about_z: bool,
     /// `pose_parent_joint.rot` as the signed permutation it is, when it is one (every
     /// joint of the sample arms: axes along the frames' axes, rpy in quarter turns).

@@ -418,23 +418,6 @@ impl BlockInertia {
         }
     }
 
-    /// `self += child - u u^T / d` (ABA's pass 2 in one frame: the child's articulated
-    /// inertia less its joint's direction, added to the parent's) without forming the
-    /// difference. The symmetric blocks are updated on one triangle and mirrored, so they
-    /// stay exactly symmetric.
-    #[inline]
-    pub fn add_downdated(&mut self, child: &BlockInertia, u: &Spatial, d_inv: f64) {
-        let ul = u.lin * d_inv;
-        let ua = u.ang * d_inv;
-        add_sym_downdated(&mut self.a, &child.a, &ul, &u.lin);
-        add_sym_downdated(&mut self.c, &child.c, &ua, &u.ang);
-        for j in 0..3 {
-            for i in 0..3 {
-                self.b[(i, j)] += child.b[(i, j)] - ul[i] * u.ang[j];
-            }
-        }
-    }
-
     /// `X^T I X`: this child-frame inertia about the parent origin in parent axes, for
     /// symmetric `A` and `C` (read on their upper triangle). Rotated `A' = R A R^T` (same
     /// for B, C), then shifted by p: `B_p = B' - A' [p]×`,
@@ -582,19 +565,6 @@ fn rotate_symmetric(s: &Matrix3<f64>, r: &Matrix3<f64>) -> Matrix3<f64> {
         x01, x11, x12, //
         x02, x12, x22,
     )
-}
-
-/// `out += S - w u^T` on the upper triangle of the symmetric `out` and `S`, mirrored
-/// (`w = u / d`).
-#[inline]
-fn add_sym_downdated(out: &mut Matrix3<f64>, s: &Matrix3<f64>, w: &Vector3<f64>, u: &Vector3<f64>) {
-    for j in 0..3 {
-        for i in 0..=j {
-            let x = out[(i, j)] + (s[(i, j)] - w[i] * u[j]);
-            out[(i, j)] = x;
-            out[(j, i)] = x;
-        }
-    }
 }
 
 /// `S - w u^T` on the upper triangle of the symmetric `S`, mirrored (`w = u / d`).
