@@ -16,8 +16,8 @@ use crate::dense::{axpy, is_finite, norm, reshape};
 /// Buffers of [`SquareInverse::compute`], sized by the first call.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct SquareInverse {
-    /// The multipliers of one elimination step (a column).
-    multipliers: DMatrix<f64>,
+    /// The multipliers of one elimination step (a column; above [`SMALL`] rows).
+    multipliers: Vec<f64>,
     /// Row `k` was swapped with row `swaps[k] >= k` at step `k` (LAPACK's `ipiv`).
     swaps: Vec<usize>,
 }
@@ -25,7 +25,7 @@ pub(crate) struct SquareInverse {
 impl SquareInverse {
     /// Room for a d x d input without allocating.
     pub(crate) fn reserve(&mut self, d: usize) {
-        crate::dense::grow(&mut self.multipliers, d);
+        self.multipliers.reserve(d);
         self.swaps.reserve(d);
     }
 
@@ -76,9 +76,14 @@ impl SquareInverse {
             regular
         } else {
             crate::dense::copy_into(out, m);
-            reshape(&mut self.multipliers, n, 1);
-            let mult = self.multipliers.as_mut_slice();
-            eliminate::<0>(out.as_mut_slice(), n, mult, &mut self.swaps)
+            self.multipliers.clear();
+            self.multipliers.resize(n, 0.0);
+            eliminate::<0>(
+                out.as_mut_slice(),
+                n,
+                &mut self.multipliers,
+                &mut self.swaps,
+            )
         };
         if !regular {
             return None;

@@ -480,7 +480,7 @@ impl Factors {
     /// `out = m^+` and the rank, as [`Factors::compute`] then
     /// [`Factors::pseudo_inverse_into`] would give, but when the QR certifies full rank
     /// straight from `Q` and `R^-1` (`M^+ = P R^-1 Q^T`, or `Q R^-T P^T` for a wide M)
-    /// without forming the factors; a square M whose LU inverse passes the same
+    /// without forming the factors; a square M whose Gauss-Jordan inverse passes the same
     /// certificate (`|M|_F |M^-1|_F rank_tolerance < 1`) is inverted without the QR. The
     /// factors are left unset: use [`Factors::compute`] when they are needed.
     ///
@@ -502,7 +502,7 @@ impl Factors {
         if !is_finite(m) {
             return Err(Error::NonFinite { what });
         }
-        // Square and certified regular: M^+ = M^-1 by LU, with the QR's criterion.
+        // Square and certified regular: M^+ = M^-1 by Gauss-Jordan, with the QR's criterion.
         if rows == cols
             && let Some(sigma_min) = self.scratch.square.compute(m, rank_tolerance, out)
         {
